@@ -1,0 +1,69 @@
+// Generalized discrepancy D(N) of a point set on the unit sphere (Cui & Freeden, SIAM J. Sci. Comput.
+// 18(2):595-609, 1997; the form used by Penzov et al.):
+//   D(N) = 1/(2N sqrt(pi)) * [ sum_{i,j} K(P_i . P_j) ]^{1/2},  K(t) = 1 - 2 ln(1 + sqrt((1 - t)/2)).
+//
+// Numerics (see docs/discrepancy-reproduction.md for the error budget):
+// - sqrt((1 - t)/2) is evaluated as |P_i - P_j| / 2 (no cancellation, exact 0 on the diagonal);
+// - the diagonal contributes exactly N, the off-diagonal part is 2 * sum_{i<j};
+// - sum_{i<j} ln(1 + d_ij/2) is taken as ln of products of (1 + d_ij/2) over runs of at most 64
+//   factors per SIMD lane, each product split exactly into 2^e * m (m in [1,2)); the exponents are
+//   summed as integers (exact), the ln m with TwoSum-compensated vector sums, and the final
+//   N^2 - 4 (E ln 2 + sum ln m) is formed in double-double, then clamped to >= 0.
+//   One rounding per factor and per product (~1.1e-16 each, unbiased) replaces the per-pair log1p
+//   rounding, so the absolute error of the sum stays at the random-walk level ~ N * 1e-16; the
+//   per-pair SLEEF log1p kernel is kept (Avx512Log1p) for comparison and is ~7x slower.
+// Inputs are renormalized to unit length; empty sets, zero vectors and non-finite coordinates are
+// rejected with std::invalid_argument. Memory is O(N) (one SoA copy of the points).
+#pragma once
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "samplers/vec3.h"
+
+namespace sph {
+
+enum class DiscrepancyKernel {
+  Auto,         // best available: Avx512, else Avx2, else Scalar
+  Scalar,       // portable C++ (same product algorithm), always available
+  Avx2,         // AVX2 + FMA, 4 lanes, SLEEF vector log on the products
+  Avx512,       // AVX-512F, 8 lanes, SLEEF vector log on the products
+  Avx512Log1p,  // AVX-512F with SLEEF log1p on every pair (slower; for comparison only)
+};
+
+std::string_view toString(DiscrepancyKernel k);
+// Accepts auto, scalar, avx2, avx512, avx512-log1p; throws std::invalid_argument otherwise.
+DiscrepancyKernel parseDiscrepancyKernel(std::string_view s);
+// Compiled in and supported by the running CPU. Auto and Scalar are always available.
+bool kernelAvailable(DiscrepancyKernel k);
+// What Auto resolves to on this machine.
+DiscrepancyKernel bestDiscrepancyKernel();
+
+struct DiscrepancyOptions {
+  DiscrepancyKernel kernel = DiscrepancyKernel::Auto;
+  bool parallel = true;  // TBB over row blocks; the result does not depend on the thread count
+};
+
+// The kernel sum S = sum_{i,j} K(P_i . P_j) of the renormalized points, clamped to >= 0.
+// Throws std::invalid_argument for an empty set, a non-finite or zero vector (message names the
+// index), or a kernel that is not available.
+double discrepancyKernelSum(std::span<const Vec3> points, const DiscrepancyOptions& opt = {});
+
+// D(N) = sqrt(S / N^2) / (2 sqrt(pi)).
+double discrepancy(std::span<const Vec3> points, const DiscrepancyOptions& opt = {});
+
+// Slow O(N^2) reference in long double (all N^2 terms, difference form, log1pl, Neumaier sum).
+// For tests only.
+long double discrepancyReference(std::span<const Vec3> points);
+
+// Plain scalar double loop over all N^2 terms (difference form, std::log1p, naive sum): the
+// baseline the benchmark measures the engine against. Same input checks.
+double discrepancyPlainLoop(std::span<const Vec3> points);
+
+// 1/(2 sqrt(pi)): D of N copies of one point, for every N.
+inline constexpr double kDiscrepancyOnePoint = 0.28209479177387814;
+// sqrt(E[D^2]) = 1/(2 sqrt(pi N)) for N iid uniform points on the sphere.
+double discrepancyIid(double n);
+
+}  // namespace sph

@@ -1,0 +1,73 @@
+// Sobol' (0,2)-sequence in 2-D (dimension 0 = van der Corput, dimension 1 = Sobol's second
+// dimension, primitive polynomial x + 1) with hash-based nested uniform (Owen) scrambling,
+// Burley 2020, "Practical Hash-based Owen Scrambling", JCGT 9(4). Every (seed, stream) is an
+// independent scramble; the index starts at 0 (scrambling moves point 0 off the corner).
+#include "samplers/generator.h"
+#include "samplers/hash.h"
+
+namespace sph {
+namespace {
+
+constexpr uint32_t reverseBits(uint32_t x) {
+  x = ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
+  x = ((x >> 2) & 0x33333333u) | ((x & 0x33333333u) << 2);
+  x = ((x >> 4) & 0x0F0F0F0Fu) | ((x & 0x0F0F0F0Fu) << 4);
+  x = ((x >> 8) & 0x00FF00FFu) | ((x & 0x00FF00FFu) << 8);
+  return (x >> 16) | (x << 16);
+}
+
+// Burley 2020, eq. for the improved Laine-Karras hash: each bit is flipped depending only on
+// the bits below it (in reversed order: the digits above it in the fraction), i.e. an Owen scramble.
+constexpr uint32_t laineKarras(uint32_t x, uint32_t seed) {
+  x += seed;
+  x ^= x * 0x6c50b47cu;
+  x ^= x * 0xb82f1e52u;
+  x ^= x * 0xc7afe638u;
+  x ^= x * 0x8d22f6e6u;
+  return x;
+}
+
+constexpr uint32_t owenScramble(uint32_t x, uint32_t seed) {
+  return reverseBits(laineKarras(reverseBits(x), seed));
+}
+
+// Second Sobol dimension: direction numbers v_k = v_{k-1} ^ (v_{k-1} >> 1), v_0 = 2^31.
+uint32_t sobolDim1(uint32_t index) {
+  uint32_t result = 0, v = 0x80000000u;
+  for (; index; index >>= 1, v ^= v >> 1)
+    if (index & 1) result ^= v;
+  return result;
+}
+
+class SobolOwen final : public Generator {
+ public:
+  SobolOwen(uint64_t seed, uint64_t stream) {
+    const uint64_t h = hashWords({seed, stream, 0x50b});
+    seed0_ = uint32_t(h), seed1_ = uint32_t(h >> 32);
+  }
+  Point2 next() override {
+    const uint32_t i = index_++;
+    const uint32_t x = owenScramble(reverseBits(i), seed0_);
+    const uint32_t y = owenScramble(sobolDim1(i), seed1_);
+    // Fill the 21 bits below the 32-bit Sobol resolution from a hash, so values are not on a
+    // 2^-32 lattice (keeps them strictly inside [0, 1)).
+    const uint64_t low = mix64((uint64_t(seed0_) << 32) ^ i);
+    return {(double(x) + double(low & 0x1FFFFF) * 0x1p-21) * 0x1p-32,
+            (double(y) + double((low >> 21) & 0x1FFFFF) * 0x1p-21) * 0x1p-32};
+  }
+
+ private:
+  uint32_t seed0_, seed1_;
+  uint32_t index_ = 0;
+};
+}  // namespace
+
+std::unique_ptr<Generator> make_sobol_owen(uint64_t seed, uint64_t stream) {
+  return std::make_unique<SobolOwen>(seed, stream);
+}
+extern const GeneratorInfo info_sobol_owen{
+    "sobol-owen",
+    "2-D Sobol' (0,2)-sequence with hash-based Owen scrambling (Burley 2020); period 2^32 points, state 12 "
+    "bytes; seed/stream hashed to the two scramble seeds",
+    true, make_sobol_owen};
+}  // namespace sph

@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package the project builds, tests and plots with.
+# Run as root (or with sudo). Safe to run again: apt-get skips what is installed.
+set -euo pipefail
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends \
+  cmake ninja-build g++ pkg-config git \
+  libembree-dev embree-tools \
+  libopenimageio-dev openimageio-tools libopenexr-dev \
+  libtinyobjloader-dev libtbb-dev libcli11-dev nlohmann-json3-dev \
+  libgtest-dev libgmock-dev libbenchmark-dev \
+  libsleef-dev libhwy-dev libboost-dev \
+  python3 python3-matplotlib python3-numpy \
+  clang libclang-rt-14-dev >/dev/null
+echo "setup-debian: all packages installed"
