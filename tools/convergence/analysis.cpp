@@ -1,0 +1,333 @@
+#include "analysis.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <tuple>
+
+namespace sph::conv {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::string g(double v, int prec = 3) {
+  if (!std::isfinite(v)) return "–";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", prec, v);
+  return buf;
+}
+
+std::string fmtSeconds(double s) {
+  if (!std::isfinite(s)) return "–";
+  char buf[64];
+  if (s < 1.0)
+    std::snprintf(buf, sizeof buf, "%.3g s", s);
+  else
+    std::snprintf(buf, sizeof buf, "%.2f s", s);
+  return buf;
+}
+
+std::string seriesId(const RunRow& r) {
+  const RunKey& k = r.key;
+  std::ostringstream os;
+  os << k.sceneHash << '|' << k.sampler << '|' << k.rng << '|' << k.width << 'x' << k.height << '|' << k.maxDepth
+     << '|' << k.integrator << '|' << k.effects << '|' << k.reference;
+  return os.str();
+}
+
+std::string timeCell(const TimeToRmse& t) {
+  switch (t.kind) {
+    case TimeToRmse::Kind::Interpolated:
+      return fmtSeconds(t.seconds) + " (" + g(t.spp, 3) + " spp)";
+    case TimeToRmse::Kind::AtFirstPoint:
+      return "≤ " + fmtSeconds(t.seconds);
+    case TimeToRmse::Kind::NotReached:
+      return "not reached (best " + g(t.bestRmse) + ")";
+  }
+  return "";
+}
+
+const Series* findSeries(const std::vector<const Series*>& ss, const std::string& sampler, const std::string& rng) {
+  for (const Series* s : ss)
+    if (s->sampler == sampler && s->rng == rng) return s;
+  return nullptr;
+}
+
+}  // namespace
+
+PowerFit fitLogLog(const std::vector<double>& x, const std::vector<double>& y) {
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  int n = 0;
+  for (size_t i = 0; i < x.size() && i < y.size(); ++i) {
+    if (!(x[i] > 0) || !(y[i] > 0) || !std::isfinite(x[i]) || !std::isfinite(y[i])) continue;
+    const double lx = std::log(x[i]), ly = std::log(y[i]);
+    sx += lx, sy += ly, sxx += lx * lx, sxy += lx * ly;
+    ++n;
+  }
+  if (n < 2) return {kNaN, kNaN, n};
+  const double den = n * sxx - sx * sx;
+  if (den == 0) return {kNaN, kNaN, n};
+  const double b = (n * sxy - sx * sy) / den;
+  return {b, (sy - b * sx) / n, n};
+}
+
+std::vector<Series> aggregate(const std::vector<RunRow>& rows, int minSlopeSpp) {
+  std::map<std::string, size_t> sceneOrder;
+  for (const RunRow& r : rows) sceneOrder.emplace(r.key.sceneHash, sceneOrder.size());
+  std::map<std::string, std::map<int, std::vector<const RunRow*>>> groups;
+  for (const RunRow& r : rows) groups[seriesId(r)][r.key.spp].push_back(&r);
+
+  std::vector<Series> out;
+  for (const auto& [id, bySpp] : groups) {
+    const RunRow& first = *bySpp.begin()->second.front();
+    Series s;
+    s.scene = first.scene;
+    s.sceneHash = first.key.sceneHash;
+    s.sampler = first.key.sampler;
+    s.rng = first.key.rng;
+    s.integrator = first.key.integrator;
+    s.effects = first.key.effects;
+    s.reference = first.key.reference;
+    s.width = first.key.width;
+    s.height = first.key.height;
+    s.maxDepth = first.key.maxDepth;
+    for (const auto& [spp, runs] : bySpp) {
+      ConfigPoint p;
+      p.spp = spp;
+      p.seeds = int(runs.size());
+      p.rmseMin = std::numeric_limits<double>::infinity();
+      p.rmseMax = 0;
+      for (const RunRow* r : runs) {
+        p.mse += r->mse;
+        p.relMse += r->relMse;
+        p.seconds += r->seconds;
+        p.pathsPerSec += r->pathsPerSec;
+        p.dn += r->dn;
+        p.nonFinite += r->nonFinite;
+        p.rmseMin = std::min(p.rmseMin, r->rmse);
+        p.rmseMax = std::max(p.rmseMax, r->rmse);
+      }
+      const double n = double(runs.size());
+      p.mse /= n, p.relMse /= n, p.seconds /= n, p.pathsPerSec /= n, p.dn /= n;
+      p.rmse = std::sqrt(p.mse);
+      p.efficiency = (p.mse > 0 && p.seconds > 0) ? 1.0 / (p.mse * p.seconds) : kNaN;
+      p.dnN = runs.front()->dnN;
+      p.dnDomain = runs.front()->dnDomain;
+      s.points.push_back(p);
+    }
+    std::vector<double> xs, ys;
+    for (const ConfigPoint& p : s.points)
+      if (p.spp >= minSlopeSpp) xs.push_back(p.spp), ys.push_back(p.rmse);
+    const PowerFit f = fitLogLog(xs, ys);
+    s.slope = f.slope;
+    s.slopePoints = f.n;
+    out.push_back(std::move(s));
+  }
+  std::stable_sort(out.begin(), out.end(), [&](const Series& a, const Series& b) {
+    return std::tuple(sceneOrder[a.sceneHash], a.sampler, a.rng) < std::tuple(sceneOrder[b.sceneHash], b.sampler, b.rng);
+  });
+  return out;
+}
+
+TimeToRmse timeToReach(const Series& s, double target) {
+  TimeToRmse r;
+  r.bestRmse = std::numeric_limits<double>::infinity();
+  for (const ConfigPoint& p : s.points) r.bestRmse = std::min(r.bestRmse, p.rmse);
+  if (s.points.empty() || !(target > 0)) return r;
+  if (s.points.front().rmse <= target) {
+    r.kind = TimeToRmse::Kind::AtFirstPoint;
+    r.seconds = s.points.front().seconds;
+    r.spp = s.points.front().spp;
+    return r;
+  }
+  for (size_t i = 1; i < s.points.size(); ++i) {
+    const ConfigPoint& a = s.points[i - 1];
+    const ConfigPoint& b = s.points[i];
+    if (b.rmse > target) continue;
+    // Power law between the two points: log t and log spp are linear in log RMSE.
+    const double la = std::log(a.rmse), lb = std::log(b.rmse);
+    const double f = (lb == la) ? 1.0 : (std::log(target) - la) / (lb - la);
+    r.kind = TimeToRmse::Kind::Interpolated;
+    r.seconds = std::exp(std::log(a.seconds) + f * (std::log(b.seconds) - std::log(a.seconds)));
+    r.spp = std::exp(std::log(double(a.spp)) + f * (std::log(double(b.spp)) - std::log(double(a.spp))));
+    return r;
+  }
+  return r;
+}
+
+std::vector<double> defaultTargets(const std::vector<Series>& sceneSeries, const ReportContext& ctx) {
+  std::vector<const Series*> ptrs;
+  for (const Series& s : sceneSeries) ptrs.push_back(&s);
+  const Series* base = findSeries(ptrs, ctx.baselineSampler, ctx.baselineRng);
+  if (!base && !ptrs.empty()) base = ptrs.front();
+  std::vector<double> t;
+  if (!base || base->points.empty()) return t;
+  const ConfigPoint& last = base->points.back();
+  for (const ConfigPoint& p : base->points)
+    if (p.spp * 16 == last.spp) t.push_back(p.rmse);
+  t.push_back(last.rmse);
+  return t;
+}
+
+std::string markdownReport(const std::vector<Series>& series, const ReportContext& ctx) {
+  std::ostringstream md;
+  md << "# " << ctx.title << "\n\n";
+  if (!ctx.command.empty()) md << "Command:\n\n```sh\n" << ctx.command << "\n```\n\n";
+  for (const std::string& n : ctx.notes) md << "- " << n << "\n";
+  if (!ctx.notes.empty()) md << "\n";
+  md << "## How the numbers are made\n\n"
+     << "- **RMSE**: root mean square over all pixels and the three linear-RGB channels of (run − reference); "
+        "per configuration it is sqrt(mean MSE over seeds), i.e. the RMS error of one run.\n"
+     << "- **rel. MSE**: mean((x − ref)² / (ref² + ε)) with ε = " << kRelMseEpsilon
+     << ", mean over seeds.\n"
+     << "- **slope**: least-squares slope of log RMSE against log spp (−0.5 is plain Monte Carlo). The "
+        "reference's own noise is part of every RMSE (noise floor given per scene), so slopes flatten once "
+        "RMSE approaches it.\n"
+     << "- **1/(MSE·s)**: efficiency, higher is better; s is the renderer's wall time of one run.\n"
+     << "- **time to RMSE T**: seconds one run needs to reach RMSE T, interpolated log-log between the two "
+        "measured spp levels around T (and the spp that takes); \"≤\" means the cheapest run already reaches "
+        "it. Targets: the baseline's (" << ctx.baselineSampler << " × " << ctx.baselineRng
+     << ") RMSE at 1/16 of the largest spp and at the largest spp. × = baseline time / this time (> 1 is faster).\n"
+     << "- **D(N′)**: the Cui–Freeden discrepancy of the sampler's N′-point direction set "
+        "(generatePoints with the run's generator and seed, stream 0) on the scene's integration domain; N′ "
+        "is the smallest full-set size of the method that is ≥ spp (N′ = spp when spp is a full set). The "
+        "renderer's per-pixel sets are other streams of the same construction.\n"
+     << "- **bias**: per seed the image-mean luminance difference to the reference; the mean over seeds "
+        "divided by its standard error (seeds, plus the reference's variance when known) is a Student t, "
+        "reported as the normal-equivalent σ of its two-sided p-value. **Flag** when σ > " << g(ctx.flagSigma)
+     << " (p < 6.3e-5). \"σ max\" is the largest over the spp levels. Per pixel, the fraction of |t| > 4 is "
+        "listed in the bias section next to its expectation without bias.\n\n";
+
+  for (size_t si = 0; si < ctx.scenes.size(); ++si) {
+    const SceneInfo& sc = ctx.scenes[si];
+    std::vector<Series> ss;
+    for (const Series& s : series)
+      if (s.sceneHash == sc.sceneHash) ss.push_back(s);
+    md << "## Scene `" << sc.scene << "`\n\n";
+    if (ss.empty()) {
+      md << "No finished runs.\n\n";
+      continue;
+    }
+    const Series& any = ss.front();
+    md << "- scene hash `" << sc.sceneHash << "`, " << any.width << "×" << any.height << " px, max depth "
+       << any.maxDepth << ", integrator `" << any.integrator << "`, effects `" << any.effects << "`";
+    if (!sc.effectsSummary.empty()) md << " (" << sc.effectsSummary << ")";
+    md << "\n";
+    if (!any.points.empty()) md << "- D(N′) domain: " << any.points.front().dnDomain << "\n";
+    md << "- reference: " << sc.referenceDescription << "\n";
+    if (sc.referenceNoiseRmse >= 0)
+      md << "- reference noise floor (RMS standard error of its pixels): " << g(sc.referenceNoiseRmse) << "\n";
+    const std::vector<double> targets = defaultTargets(ss, ctx);
+    md << "- RMSE targets: ";
+    for (size_t i = 0; i < targets.size(); ++i) md << (i ? ", " : "") << "T" << i + 1 << " = " << g(targets[i]);
+    md << "\n\n";
+    if (si < ctx.plots.size() && !ctx.plots[si].empty()) md << "![" << sc.scene << "](" << ctx.plots[si] << ")\n\n";
+
+    std::vector<const Series*> ptrs;
+    for (const Series& s : ss) ptrs.push_back(&s);
+    const Series* base = findSeries(ptrs, ctx.baselineSampler, ctx.baselineRng);
+    std::vector<TimeToRmse> baseTimes;
+    for (double t : targets) baseTimes.push_back(base ? timeToReach(*base, t) : TimeToRmse{});
+    // Rank by RMSE at the largest spp common to the scene.
+    std::sort(ptrs.begin(), ptrs.end(), [](const Series* a, const Series* b) {
+      return a->points.back().rmse < b->points.back().rmse;
+    });
+    md << "| sampler | rng | slope | spp | RMSE | rel. MSE | s | paths/s | 1/(MSE·s) | D(N′) (N′)";
+    for (size_t i = 0; i < targets.size(); ++i) md << " | time to T" << i + 1 << " | ×";
+    md << " | bias σ max (spp) | 4σ flag |\n|---|---|---|---|---|---|---|---|---|---";
+    for (size_t i = 0; i < targets.size(); ++i) md << "|---|---";
+    md << "|---|---|\n";
+    for (const Series* s : ptrs) {
+      const ConfigPoint& p = s->points.back();
+      md << "| " << s->sampler << " | " << s->rng << " | " << g(s->slope, 3) << " | " << p.spp << " | " << g(p.rmse, 4)
+         << " | " << g(p.relMse, 3) << " | " << fmtSeconds(p.seconds) << " | " << g(p.pathsPerSec, 3) << " | "
+         << g(p.efficiency, 3) << " | " << g(p.dn, 3) << " (" << p.dnN << ")";
+      for (size_t i = 0; i < targets.size(); ++i) {
+        const TimeToRmse t = timeToReach(*s, targets[i]);
+        md << " | " << timeCell(t) << " | ";
+        if (t.kind != TimeToRmse::Kind::NotReached && baseTimes[i].kind != TimeToRmse::Kind::NotReached &&
+            t.seconds > 0)
+          md << g(baseTimes[i].seconds / t.seconds, 3);
+        else
+          md << "–";
+      }
+      double worst = -1;
+      int worstSpp = 0;
+      bool flagged = false;
+      for (const ConfigPoint& q : s->points)
+        if (q.bias) {
+          if (q.bias->sigma > worst) worst = q.bias->sigma, worstSpp = q.spp;
+          flagged = flagged || q.bias->flagged;
+        }
+      md << " | " << (worst >= 0 ? g(worst, 3) + " (" + std::to_string(worstSpp) + ")" : "–") << " | "
+         << (worst < 0 ? "n/a" : (flagged ? "**BIASED?**" : "no")) << " |\n";
+    }
+    md << "\n";
+
+    // RMSE per spp.
+    std::vector<int> spps;
+    for (const Series& s : ss)
+      for (const ConfigPoint& p : s.points)
+        if (std::find(spps.begin(), spps.end(), p.spp) == spps.end()) spps.push_back(p.spp);
+    std::sort(spps.begin(), spps.end());
+    md << "<details><summary>RMSE at every spp (" << sc.scene << ")</summary>\n\n| sampler × rng";
+    for (int n : spps) md << " | " << n;
+    md << " |\n|---";
+    for (size_t i = 0; i < spps.size(); ++i) md << "|---";
+    md << "|\n";
+    for (const Series* s : ptrs) {
+      md << "| " << s->label();
+      for (int n : spps) {
+        auto it = std::find_if(s->points.begin(), s->points.end(), [&](const ConfigPoint& p) { return p.spp == n; });
+        md << " | " << (it == s->points.end() ? "" : g(it->rmse, 3));
+      }
+      md << " |\n";
+    }
+    md << "\n</details>\n\n";
+
+    // Bias details: every flagged configuration, and the per-pixel diagnostic at the largest spp.
+    md << "<details><summary>Bias test details (" << sc.scene << ")</summary>\n\n"
+       << "| sampler × rng | spp | seeds | mean bias | rel. bias | SE | dof | σ | pixels |t|>4 | expected |\n"
+       << "|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const Series* s : ptrs)
+      for (const ConfigPoint& q : s->points) {
+        if (!q.bias) continue;
+        if (!(q.bias->flagged || &q == &s->points.back())) continue;
+        const BiasResult& b = *q.bias;
+        md << "| " << s->label() << (b.flagged ? " **(flag)**" : "") << " | " << q.spp << " | " << b.runs << " | "
+           << g(b.meanBias, 3) << " | " << g(b.relBias, 3) << " | " << g(b.stdError, 3) << " | " << g(b.dof, 3)
+           << " | " << g(b.sigma, 3) << " | "
+           << g(b.pixelsTested ? double(b.pixelsOver4) / double(b.pixelsTested) : 0.0, 3) << " | "
+           << g(b.expectedFracOver4, 3) << " |\n";
+      }
+    md << "\n</details>\n\n";
+  }
+  return md.str();
+}
+
+std::string summaryCsv(const std::vector<Series>& series) {
+  std::ostringstream os;
+  os << "scene,scene_hash,sampler,rng,spp,seeds,rmse,rmse_min,rmse_max,rel_mse,seconds,paths_per_s,efficiency,dn,"
+        "dn_n,dn_domain,slope,bias_sigma,bias_flag\n";
+  char buf[64];
+  auto d = [&](double v) {
+    std::snprintf(buf, sizeof buf, "%.9g", v);
+    return std::string(buf);
+  };
+  for (const Series& s : series)
+    for (const ConfigPoint& p : s.points) {
+      std::string scene = s.scene;
+      std::replace(scene.begin(), scene.end(), ',', ';');
+      os << scene << ',' << s.sceneHash << ',' << s.sampler << ',' << s.rng << ',' << p.spp << ',' << p.seeds << ','
+         << d(p.rmse) << ',' << d(p.rmseMin) << ',' << d(p.rmseMax) << ',' << d(p.relMse) << ',' << d(p.seconds)
+         << ',' << d(p.pathsPerSec) << ',' << d(p.efficiency) << ',' << d(p.dn) << ',' << p.dnN << ','
+         << p.dnDomain << ',' << d(s.slope) << ',' << (p.bias ? d(p.bias->sigma) : "") << ','
+         << (p.bias ? (p.bias->flagged ? "1" : "0") : "") << '\n';
+    }
+  return os.str();
+}
+
+}  // namespace sph::conv

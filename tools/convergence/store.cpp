@@ -1,0 +1,316 @@
+#include "store.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <charconv>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <unordered_set>
+
+namespace sph::conv {
+namespace {
+
+std::string fmtDouble(double v) {
+  char buf[64];
+  // %.17g round-trips every double.
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+std::string quote(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
+}
+
+template <class T>
+T parseInt(const std::string& s, const std::string& col, const std::string& where) {
+  T v{};
+  auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (ec != std::errc() || p != s.data() + s.size())
+    throw std::invalid_argument(where + ": column '" + col + "': not an integer: '" + s + "'");
+  return v;
+}
+
+double parseDouble(const std::string& s, const std::string& col, const std::string& where) {
+  if (s.empty()) throw std::invalid_argument(where + ": column '" + col + "' is empty");
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(s.c_str(), &end);
+  if (end != s.c_str() + s.size() || errno == ERANGE)
+    throw std::invalid_argument(where + ": column '" + col + "': not a number: '" + s + "'");
+  return v;
+}
+
+void writeAll(int fd, const std::string& data, const std::string& path) {
+  size_t done = 0;
+  while (done < data.size()) {
+    const ssize_t n = ::write(fd, data.data() + done, data.size() - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw std::runtime_error("cannot write '" + path + "': " + std::strerror(errno));
+    }
+    done += size_t(n);
+  }
+}
+
+void appendDurably(const std::string& path, const std::string& data) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::runtime_error("cannot open '" + path + "' for appending: " + std::strerror(errno));
+  try {
+    writeAll(fd, data, path);
+    if (::fsync(fd) != 0) throw std::runtime_error("cannot fsync '" + path + "': " + std::strerror(errno));
+  } catch (...) {
+    ::close(fd);
+    throw;
+  }
+  ::close(fd);
+}
+
+// Replace `path` with `data` atomically (temporary file in the same directory + rename).
+void rewriteAtomically(const std::string& path, const std::string& data) {
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  {
+    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) throw std::runtime_error("cannot create '" + tmp + "': " + std::strerror(errno));
+    try {
+      writeAll(fd, data, tmp);
+      if (::fsync(fd) != 0) throw std::runtime_error("cannot fsync '" + tmp + "': " + std::strerror(errno));
+    } catch (...) {
+      ::close(fd);
+      std::remove(tmp.c_str());
+      throw;
+    }
+    ::close(fd);
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string err = std::strerror(errno);
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot rename '" + tmp + "' to '" + path + "': " + err);
+  }
+}
+
+std::string headerLine() {
+  std::string h;
+  for (const std::string& c : csvColumns()) {
+    if (!h.empty()) h += ',';
+    h += c;
+  }
+  return h;
+}
+
+}  // namespace
+
+std::string RunKey::str() const {
+  std::ostringstream os;
+  os << sceneHash << '|' << sampler << '|' << rng << '|' << spp << '|' << seed << '|' << width << 'x' << height
+     << '|' << maxDepth << '|' << integrator << '|' << effects << '|' << reference;
+  return os.str();
+}
+
+const std::vector<std::string>& csvColumns() {
+  static const std::vector<std::string> cols = {
+      "key",     "scene",     "scene_hash", "sampler",   "rng",      "spp",         "seed",     "width",
+      "height",  "max_depth", "integrator", "effects",   "reference", "threads",    "rmse",     "rel_mse",
+      "mse",     "mean",      "seconds",    "paths",     "rays",     "paths_per_s", "non_finite", "dn",
+      "dn_n",    "dn_domain", "image"};
+  return cols;
+}
+
+std::string toCsvLine(const RunRow& r) {
+  const RunKey& k = r.key;
+  const std::vector<std::string> f = {
+      k.str(), r.scene, k.sceneHash, k.sampler, k.rng, std::to_string(k.spp), std::to_string(k.seed),
+      std::to_string(k.width), std::to_string(k.height), std::to_string(k.maxDepth), k.integrator, k.effects,
+      k.reference, std::to_string(r.threads), fmtDouble(r.rmse), fmtDouble(r.relMse), fmtDouble(r.mse),
+      fmtDouble(r.mean), fmtDouble(r.seconds), std::to_string(r.paths), std::to_string(r.rays),
+      fmtDouble(r.pathsPerSec), std::to_string(r.nonFinite), fmtDouble(r.dn), std::to_string(r.dnN), r.dnDomain,
+      r.image};
+  std::string line;
+  for (size_t i = 0; i < f.size(); ++i) {
+    if (i) line += ',';
+    line += quote(f[i]);
+  }
+  return line + "\n";
+}
+
+std::vector<std::string> splitCsvLine(const std::string& line, const std::string& where) {
+  std::vector<std::string> out;
+  std::string cur;
+  bool inQuotes = false, wasQuoted = false;
+  for (size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (inQuotes) {
+      if (c == '"') {
+        if (i + 1 < line.size() && line[i + 1] == '"') {
+          cur += '"';
+          ++i;
+        } else {
+          inQuotes = false;
+        }
+      } else {
+        cur += c;
+      }
+    } else if (c == '"') {
+      if (!cur.empty() || wasQuoted) throw std::invalid_argument(where + ": stray quote in field");
+      inQuotes = wasQuoted = true;
+    } else if (c == ',') {
+      out.push_back(std::move(cur));
+      cur.clear();
+      wasQuoted = false;
+    } else {
+      if (wasQuoted) throw std::invalid_argument(where + ": text after closing quote");
+      cur += c;
+    }
+  }
+  if (inQuotes) throw std::invalid_argument(where + ": unterminated quoted field");
+  out.push_back(std::move(cur));
+  return out;
+}
+
+RunRow fromCsvFields(const std::vector<std::string>& f, const std::string& where) {
+  const auto& cols = csvColumns();
+  if (f.size() != cols.size())
+    throw std::invalid_argument(where + ": " + std::to_string(f.size()) + " fields, expected " +
+                                std::to_string(cols.size()));
+  RunRow r;
+  size_t i = 0;
+  auto next = [&]() -> const std::string& { return f[i++]; };
+  auto col = [&]() -> const std::string& { return cols[i - 1]; };
+  const std::string key = next();
+  r.scene = next();
+  r.key.sceneHash = next();
+  r.key.sampler = next();
+  r.key.rng = next();
+  r.key.spp = parseInt<int>(next(), col(), where);
+  r.key.seed = parseInt<uint64_t>(next(), col(), where);
+  r.key.width = parseInt<int>(next(), col(), where);
+  r.key.height = parseInt<int>(next(), col(), where);
+  r.key.maxDepth = parseInt<int>(next(), col(), where);
+  r.key.integrator = next();
+  r.key.effects = next();
+  r.key.reference = next();
+  r.threads = parseInt<int>(next(), col(), where);
+  r.rmse = parseDouble(next(), col(), where);
+  r.relMse = parseDouble(next(), col(), where);
+  r.mse = parseDouble(next(), col(), where);
+  r.mean = parseDouble(next(), col(), where);
+  r.seconds = parseDouble(next(), col(), where);
+  r.paths = parseInt<uint64_t>(next(), col(), where);
+  r.rays = parseInt<uint64_t>(next(), col(), where);
+  r.pathsPerSec = parseDouble(next(), col(), where);
+  r.nonFinite = parseInt<uint64_t>(next(), col(), where);
+  r.dn = parseDouble(next(), col(), where);
+  r.dnN = parseInt<int>(next(), col(), where);
+  r.dnDomain = next();
+  r.image = next();
+  if (key != r.key.str())
+    throw std::invalid_argument(where + ": key column '" + key + "' does not match the row's fields ('" +
+                                r.key.str() + "')");
+  return r;
+}
+
+CsvStore::CsvStore(std::string path) : path_(std::move(path)) {
+  namespace fs = std::filesystem;
+  if (!fs::exists(path_)) {
+    if (fs::path(path_).has_parent_path()) fs::create_directories(fs::path(path_).parent_path());
+    rewriteAtomically(path_, headerLine() + "\n");
+    return;
+  }
+  std::ifstream in(path_, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read '" + path_ + "'");
+  std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (content.empty()) {
+    rewriteAtomically(path_, headerLine() + "\n");
+    return;
+  }
+  // A last line without its newline is a torn append: drop it and rewrite the file without it.
+  bool torn = false;
+  if (content.back() != '\n') {
+    const size_t cut = content.rfind('\n');
+    if (cut == std::string::npos) {
+      content.clear();  // even the header is incomplete
+    } else {
+      content.resize(cut + 1);
+    }
+    torn = true;
+    droppedTorn_ = 1;
+  }
+  std::istringstream lines(content);
+  std::string line;
+  size_t lineNo = 0;
+  bool sawHeader = false;
+  while (std::getline(lines, line)) {
+    ++lineNo;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const std::string where = path_ + ":" + std::to_string(lineNo);
+    if (!sawHeader) {
+      if (line != headerLine())
+        throw std::runtime_error(where + ": header does not match this tool's columns (expected '" + headerLine() +
+                                 "'); use another --out directory or remove the file");
+      sawHeader = true;
+      continue;
+    }
+    if (line.empty()) continue;
+    RunRow row;
+    try {
+      row = fromCsvFields(splitCsvLine(line, where), where);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(std::string("malformed row: ") + e.what());
+    }
+    const std::string k = row.key.str();
+    if (index_.count(k)) {
+      ++droppedDup_;
+      continue;
+    }
+    index_.emplace(k, rows_.size());
+    rows_.push_back(std::move(row));
+  }
+  if (!sawHeader) content = headerLine() + "\n";
+  if (torn || !sawHeader) rewriteAtomically(path_, content);
+}
+
+void CsvStore::append(const RunRow& row) {
+  const std::string k = row.key.str();
+  if (index_.count(k)) throw std::invalid_argument("run '" + k + "' is already in " + path_);
+  appendDurably(path_, toCsvLine(row));
+  index_.emplace(k, rows_.size());
+  rows_.push_back(row);
+}
+
+std::vector<RunKey> pendingRuns(const CsvStore& store, const std::vector<RunKey>& plan) {
+  std::vector<RunKey> out;
+  std::unordered_set<std::string> seen;
+  for (const RunKey& k : plan) {
+    const std::string s = k.str();
+    if (store.has(s) || !seen.insert(s).second) continue;
+    out.push_back(k);
+  }
+  return out;
+}
+
+size_t runPending(CsvStore& store, const std::vector<RunKey>& plan, const RunFn& run) {
+  const std::vector<RunKey> todo = pendingRuns(store, plan);
+  size_t done = 0;
+  for (size_t i = 0; i < todo.size(); ++i) {
+    RunRow row = run(todo[i], i, todo.size());
+    if (row.key.str() != todo[i].str())
+      throw std::logic_error("run function returned a row for '" + row.key.str() + "' instead of '" +
+                             todo[i].str() + "'");
+    store.append(row);
+    ++done;
+  }
+  return done;
+}
+
+}  // namespace sph::conv
