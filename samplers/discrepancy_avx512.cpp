@@ -6,6 +6,9 @@
 #include <immintrin.h>
 #include <sleef.h>
 
+// GCC 12 warns falsely inside _mm512_sqrt_pd/_mm512_mul_pd (their undefined pass-through operand).
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
 namespace sph::detail {
 namespace {
 
@@ -13,24 +16,33 @@ struct Row {
   __m512d x, y, z;
 };
 
-// 1 + |P_i - P_j| / 2 for the 8 points starting at j.
-inline __m512d factor(const Row& r, const DiscPoints& p, int j) {
+// |P_i - P_j|^2 for the 8 points starting at j.
+inline __m512d dist2(const Row& r, const DiscPoints& p, int j) {
   const __m512d dx = _mm512_sub_pd(r.x, _mm512_loadu_pd(p.x + j));
   const __m512d dy = _mm512_sub_pd(r.y, _mm512_loadu_pd(p.y + j));
   const __m512d dz = _mm512_sub_pd(r.z, _mm512_loadu_pd(p.z + j));
-  const __m512d s = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
-  return _mm512_fmadd_pd(_mm512_set1_pd(0.5), _mm512_sqrt_pd(s), _mm512_set1_pd(1.0));
+  return _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
 }
 
-// Same for the first `count` (< 8) points; the other lanes give exactly 1.
-inline __m512d factorTail(const Row& r, const DiscPoints& p, int j, int count) {
-  const __mmask8 m = static_cast<__mmask8>((1u << count) - 1u);
+// Same for the first `count` (< 8) points; lanes past them hold garbage the callers mask.
+inline __m512d dist2Tail(const Row& r, const DiscPoints& p, int j, __mmask8 m) {
   const __m512d dx = _mm512_sub_pd(r.x, _mm512_maskz_loadu_pd(m, p.x + j));
   const __m512d dy = _mm512_sub_pd(r.y, _mm512_maskz_loadu_pd(m, p.y + j));
   const __m512d dz = _mm512_sub_pd(r.z, _mm512_maskz_loadu_pd(m, p.z + j));
-  const __m512d s = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
-  const __m512d f = _mm512_fmadd_pd(_mm512_set1_pd(0.5), _mm512_sqrt_pd(s), _mm512_set1_pd(1.0));
-  return _mm512_mask_blend_pd(m, _mm512_set1_pd(1.0), f);
+  return _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
+}
+
+inline __mmask8 tailMask(int count) { return static_cast<__mmask8>((1u << count) - 1u); }
+
+// 1 + |P_i - P_j| / 2.
+inline __m512d factor(const Row& r, const DiscPoints& p, int j) {
+  return _mm512_fmadd_pd(_mm512_set1_pd(0.5), _mm512_sqrt_pd(dist2(r, p, j)), _mm512_set1_pd(1.0));
+}
+inline __m512d factorTail(const Row& r, const DiscPoints& p, int j, int count) {
+  const __mmask8 m = tailMask(count);
+  const __m512d f =
+      _mm512_fmadd_pd(_mm512_set1_pd(0.5), _mm512_sqrt_pd(dist2Tail(r, p, j, m)), _mm512_set1_pd(1.0));
+  return _mm512_mask_blend_pd(m, _mm512_set1_pd(1.0), f);  // masked lanes: factor exactly 1
 }
 
 // Knuth's TwoSum: s + c += v with the rounding error of the addition kept in c.
@@ -92,18 +104,21 @@ void tileProduct(const DiscPoints& p, int i0, int i1, int j0, int j1, DiscAcc* a
   finish(s, c, e, acc);
 }
 
-// Per-pair SLEEF log1p, kept to measure what the product form saves.
+// Per-pair SLEEF log1p(|P_i - P_j| / 2), kept to measure what the product form saves.
 void tileLog1p(const DiscPoints& p, int i0, int i1, int j0, int j1, DiscAcc* acc) {
   __m512d s = _mm512_setzero_pd(), c = _mm512_setzero_pd();
-  const __m512d one = _mm512_set1_pd(1.0);
+  const __m512d half = _mm512_set1_pd(0.5);
   for (int i = i0; i < i1; ++i) {
     int j = j0 > i + 1 ? j0 : i + 1;
     if (j >= j1) continue;
     const Row r{_mm512_set1_pd(p.x[i]), _mm512_set1_pd(p.y[i]), _mm512_set1_pd(p.z[i])};
     for (; j + 8 <= j1; j += 8)
-      twoSum(s, c, Sleef_log1pd8_u10avx512f(_mm512_sub_pd(factor(r, p, j), one)));
-    // (1 + d/2) - 1 is not d/2 exactly; recompute d/2 for accuracy instead.
-    if (j < j1) twoSum(s, c, Sleef_log1pd8_u10avx512f(_mm512_sub_pd(factorTail(r, p, j, j1 - j), one)));
+      twoSum(s, c, Sleef_log1pd8_u10avx512f(_mm512_mul_pd(half, _mm512_sqrt_pd(dist2(r, p, j)))));
+    if (j < j1) {
+      const __mmask8 m = tailMask(j1 - j);
+      const __m512d y = _mm512_maskz_mul_pd(m, half, _mm512_sqrt_pd(dist2Tail(r, p, j, m)));
+      twoSum(s, c, Sleef_log1pd8_u10avx512f(y));  // masked lanes: log1p(0) = 0
+    }
   }
   finish(s, c, _mm512_setzero_si512(), acc);
 }
