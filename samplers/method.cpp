@@ -12,6 +12,14 @@ Domain parseDomain(std::string_view s) {
   throw std::invalid_argument("unknown domain '" + std::string(s) + "'; valid: sphere, hemisphere");
 }
 
+std::string_view toString(Fill f) { return f == Fill::Symmetric ? "symmetric" : "independent"; }
+
+Fill parseFill(std::string_view s) {
+  if (s == "independent") return Fill::Independent;
+  if (s == "symmetric") return Fill::Symmetric;
+  throw std::invalid_argument("unknown fill '" + std::string(s) + "'; valid: independent, symmetric");
+}
+
 std::string Method::validSizes(Domain d) const {
   (void)d;
   return "any N >= 1";

@@ -1,12 +1,22 @@
 // A method maps uniform (u, v) points onto the sphere or the upper hemisphere (z >= 0).
 //
-// Every method deals an N-sample set over `slots(domain, n)` equal-probability slots; sample i of a
-// set goes to slot (i + offset) mod slots. A slot belongs to one cell (the paper's sub-domains: a
-// spherical triangle, quadrangle, grid cell or hemisphere). With offset drawn uniformly (as the
-// renderer does) every sample is marginally distributed with density pdf(), whatever N is, so an
-// estimator that divides by pdf() is unbiased; when N is a multiple of slots() and offset = 0 the
-// set is the paper's point set.
+// Every method deals an N-sample set over `slots(domain, n)` equal-probability slots; slotOf()
+// says which slot sample i takes. A slot belongs to one cell (the paper's sub-domains: a
+// spherical triangle, quadrangle, grid cell or hemisphere). With the slot offset drawn uniformly
+// (as the renderer does) every sample is marginally distributed with density pdf(), whatever N
+// is, so an estimator that divides by pdf() is unbiased; when N is a multiple of slots() and
+// offset = 0 the set is the paper's point set.
+//
+// Two fills say which generator point a sample uses:
+//  - Independent (default): sample i uses point i, and consecutive runs of samples share a slot
+//    (slot = floor(i * slots / n)), so each cell receives a contiguous run of the sequence. Dealing
+//    points round-robin instead would give cell c only the indices i = c mod slots, which for a
+//    Halton or Sobol' sequence fixes their leading digits and confines the cell to a sub-box.
+//  - Symmetric: the paper's parallel scheme, "sample only one sub-domain and calculate the
+//    symmetric points": sample i takes slot i mod slots and point i / slots, so each generator
+//    point is copied into every cell (and, for the cosine family on the sphere, mirrored).
 #pragma once
+#include <cstdint>
 #include <optional>
 #include <span>
 #include <string>
@@ -19,6 +29,10 @@ namespace sph {
 enum class Domain { Sphere, Hemisphere };
 std::string_view toString(Domain d);
 Domain parseDomain(std::string_view s);  // "sphere" | "hemisphere"; throws std::invalid_argument
+
+enum class Fill { Independent, Symmetric };
+std::string_view toString(Fill f);
+Fill parseFill(std::string_view s);  // "independent" | "symmetric"; throws std::invalid_argument
 
 struct SlotUv {
   int slot = 0;
@@ -45,11 +59,21 @@ class Method {
   // Direction of slot `slot` for (u, v) in [0,1]^2; always a unit vector in the domain.
   virtual Vec3 map(int slot, Point2 uv, Domain d, int n) const = 0;
 
-  // Sample i (0 <= i < n) of an n-sample set, given the set's n generator points `pts`
-  // (pts.size() >= n). The default uses pts[i] in slot (i + slotOffset) mod slots; methods
-  // that share or combine points (systematic, stratified, Fibonacci) override it.
-  virtual Vec3 setSample(int i, int n, Domain d, std::span<const Point2> pts, int slotOffset) const {
-    return map((i + slotOffset) % slots(d, n), pts[i], d, n);
+  // The slot of sample i (0 <= i < n) of an n-sample set.
+  virtual int slotOf(int i, int n, Domain d, int slotOffset, Fill fill) const {
+    const int s = slots(d, n);
+    const int base = fill == Fill::Symmetric ? i % s : int(int64_t(i) * s / n);
+    return (base + slotOffset) % s;
+  }
+  // Sample i of an n-sample set, given the set's n generator points `pts` (pts.size() >= n).
+  // The default uses the point the fill names in slot slotOf(i, ...); methods that share or
+  // combine points (systematic, stratified, Fibonacci) override it.
+  virtual Vec3 setSample(int i, int n, Domain d, std::span<const Point2> pts, int slotOffset, Fill fill) const {
+    const int slot = slotOf(i, n, d, slotOffset, fill);
+    return map(slot, pts[fill == Fill::Symmetric ? i / slots(d, n) : i], d, n);
+  }
+  Vec3 setSample(int i, int n, Domain d, std::span<const Point2> pts, int slotOffset) const {
+    return setSample(i, n, d, pts, slotOffset, Fill::Independent);
   }
 
   // Density w.r.t. solid angle of one sample of a set (marginal over its random slot).

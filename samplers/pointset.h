@@ -9,13 +9,14 @@
 
 namespace sph {
 
-// N points of `method` fed by the first N points of `gen` (slot offset 0).
+// N points of `method` fed by the first N points of `gen` (slot offset 0; see Fill in method.h).
 // Throws std::invalid_argument if n < 1 or n is not a full set for the method (message states
 // the valid sizes).
-std::vector<Vec3> generatePoints(const Method& method, Generator& gen, int n, Domain d);
+std::vector<Vec3> generatePoints(const Method& method, Generator& gen, int n, Domain d,
+                                 Fill fill = Fill::Independent);
 
 // Same by names, with the generator stream (seed, stream 0).
 std::vector<Vec3> generatePoints(std::string_view method, std::string_view rng, int n, uint64_t seed,
-                                 Domain d);
+                                 Domain d, Fill fill = Fill::Independent);
 
 }  // namespace sph

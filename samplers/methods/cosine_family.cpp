@@ -76,18 +76,22 @@ class CosineFamily final : public Method {
     // phi_i = t1 (u + i), theta_j = arcsin sqrt(t2 (v + j)): the paper's loops.
     return fromPhiS2(2 * kPi / g.n1 * (uv.u + col), (uv.v + row) / g.n2, lower);
   }
-  Vec3 setSample(int i, int n, Domain d, std::span<const Point2> pts, int slotOffset) const override {
-    const int slot = (i + slotOffset) % slots(d, n);
-    if (kind_ == Kind::Cosine) return map(slot, pts[i], d, n);
+  int slotOf(int i, int n, Domain d, int slotOffset, Fill fill) const override {
+    if (kind_ == Kind::Cosine) return Method::slotOf(i, n, d, slotOffset, fill);
+    return (i + slotOffset) % slots(d, n);  // one sample per grid cell
+  }
+  Vec3 setSample(int i, int n, Domain d, std::span<const Point2> pts, int slotOffset, Fill fill) const override {
+    if (kind_ == Kind::Cosine) return Method::setSample(i, n, d, pts, slotOffset, fill);
+    const int slot = slotOf(i, n, d, slotOffset, fill);
     const int h = hemiSlots(d, n);
-    const bool lower = slot >= h;
+    // The mirrored half uses its own points (Independent) or mirrors the upper half (Symmetric).
+    const bool ownPoints = slot >= h && fill == Fill::Independent;
     if (kind_ == Kind::Systematic)  // one (u, v) per hemisphere of the set
-      return map(slot, pts[lower && n > 1 ? 1 : 0], d, n);
-    // Stratified: the paper draws u_i per column and v_j per row, so cell (i, j) takes
-    // (u_i, v_j); the mirrored half uses the second half of the set's points.
+      return map(slot, pts[ownPoints && n > 1 ? 1 : 0], d, n);
+    // Stratified: the paper draws u_i per column and v_j per row, so cell (i, j) takes (u_i, v_j).
     const Grid g(h);
     const int s = slot % h, col = s / g.n2, row = s % g.n2;
-    const int base = lower ? n / 2 : 0;
+    const int base = ownPoints ? n / 2 : 0;
     return map(slot, {pts[base + col].u, pts[base + row].v}, d, n);
   }
   double pdf(Vec3 w, Domain d) const override {

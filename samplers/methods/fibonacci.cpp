@@ -35,8 +35,9 @@ class Fibonacci final : public Method {
     const double phi = 2 * kPi * (frac + uv.u);
     return {r * std::cos(phi), r * std::sin(phi), z};
   }
-  Vec3 setSample(int i, int n, Domain d, std::span<const Point2> pts, int slotOffset) const override {
-    return map((i + slotOffset) % slots(d, n), pts[0], d, n);
+  int slotOf(int i, int n, Domain d, int slotOffset, Fill) const override { return (i + slotOffset) % slots(d, n); }
+  Vec3 setSample(int i, int n, Domain d, std::span<const Point2> pts, int slotOffset, Fill fill) const override {
+    return map(slotOf(i, n, d, slotOffset, fill), pts[0], d, n);
   }
   double pdf(Vec3 w, Domain d) const override {
     if (d == Domain::Hemisphere) return w.z >= 0 ? 1 / (2 * kPi) : 0.0;
