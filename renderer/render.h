@@ -1,0 +1,82 @@
+// Public API of the renderer library `sph_renderer` (the contract other components build on).
+#pragma once
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace sph::render {
+
+struct RenderSettings {
+  std::string sampler = "cosine";  // registry method used for diffuse lobes
+  std::string rng = "mt19937";     // registry generator feeding the method
+  int spp = 16;
+  uint64_t seed = 0;
+  int threads = 0;  // 0 = all
+  int maxDepth = 8;  // maximum number of scattering events (1 = direct lighting only)
+  std::string integrator = "mis";  // bsdf | mis
+  std::string effects = "auto";    // auto | all
+  int width = 0, height = 0;       // 0 = scene's
+  // Extensions (not in the original contract): restrict rendering to one pixel / one sample and
+  // record a per-vertex trace of it (see debugPixel()).
+  int debugX = -1, debugY = -1, debugSample = -1;
+};
+
+struct Image {
+  int width = 0, height = 0;
+  std::vector<float> rgb;  // linear RGB, row-major, 3 floats per pixel
+};
+
+struct RenderStats {
+  double seconds = 0;
+  uint64_t paths = 0, rays = 0, nonFinite = 0;
+  bool partial = false;
+};
+
+// One excluded non-finite sample (the first few are kept for reporting).
+struct NonFiniteSample {
+  int x = 0, y = 0, sample = 0;
+};
+
+struct RenderOutput {
+  Image image;
+  Image variance;  // per-pixel variance of the pixel mean estimate
+  RenderStats stats;
+  std::string sceneHash;
+  std::string effectsSummary;
+  std::map<std::string, std::string> metadata;
+  // Extensions: where non-finite samples occurred (first 32), the integrator variant used, and
+  // the trace text of a debug pixel/sample if one was requested.
+  std::vector<NonFiniteSample> nonFiniteSamples;
+  std::string variant;
+  std::string debugTrace;
+};
+
+class Scene;  // opaque
+
+// Loads a JSON scene (.json) or a bare OBJ model (.obj, default camera and environment).
+// Throws std::runtime_error with a "file:line: message" text on bad input.
+std::shared_ptr<const Scene> loadScene(const std::string& path);
+
+// Throws std::invalid_argument on bad settings (unknown sampler/rng listing valid names, ...).
+RenderOutput render(const Scene&, const RenderSettings&, const std::atomic<bool>* cancel = nullptr,
+                    std::function<void(double fraction)> progress = {});
+
+// Scene facts for `--list` and tests.
+std::string effectsSummary(const Scene&);  // e.g. "lobes=R.diffuse lights=area btdf=no"
+int sceneWidth(const Scene&);
+int sceneHeight(const Scene&);
+std::string sceneHashOf(const Scene&);
+std::vector<std::string> sceneWarnings(const Scene&);
+
+// Float32 RGB EXR with string metadata (stored as "sph:<key>" header attributes). Atomic:
+// written to a temporary file in the same folder, then renamed. Throws on error.
+void writeExr(const std::string& path, const Image&, const std::map<std::string, std::string>& metadata);
+Image readExr(const std::string& path, std::map<std::string, std::string>* metadata = nullptr);
+// sRGB 8-bit preview (clamped), atomic.
+void writePng(const std::string& path, const Image&);
+
+}  // namespace sph::render

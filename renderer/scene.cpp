@@ -1,0 +1,260 @@
+// Scene finalisation: effect-set derivation, light distribution and the Embree BVH
+// (triangle meshes + one user geometry for analytic spheres).
+#include "scene.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace sph::render {
+
+namespace {
+
+float avg(V3 c) { return (c.x + c.y + c.z) * (1.0f / 3.0f); }
+
+void embreeError(void*, RTCError code, const char* str) {
+  // Errors surface as exceptions at the call sites (rtcGetDeviceError); keep the message.
+  (void)code, (void)str;
+}
+
+// Ray/sphere intersection in double with the discriminant form of Haines et al., "Precision
+// Improvements for Ray/Sphere Intersection", Ray Tracing Gems (2019) ch. 7, which stays accurate
+// when the sphere is small relative to its distance (scene scales up to 1e5).
+bool intersectSphere(const Sphere& s, const float o[3], const float d[3], double tnear, double tfar, double& tHit) {
+  const double fx = double(o[0]) - s.center.x, fy = double(o[1]) - s.center.y, fz = double(o[2]) - s.center.z;
+  const double dx = d[0], dy = d[1], dz = d[2];
+  const double a = dx * dx + dy * dy + dz * dz;
+  const double b = -(fx * dx + fy * dy + fz * dz);  // -f.d
+  const double r = s.radius;
+  const double k = b / a;
+  const double lx = fx + k * dx, ly = fy + k * dy, lz = fz + k * dz;  // f - (f.d/a) d
+  const double disc = a * (r * r - (lx * lx + ly * ly + lz * lz));
+  if (disc < 0) return false;
+  const double c = fx * fx + fy * fy + fz * fz - r * r;
+  const double q = b + std::copysign(std::sqrt(disc), b);
+  double t0 = c / q, t1 = q / a;
+  if (q == 0) t0 = t1 = 0;
+  if (t0 > t1) std::swap(t0, t1);
+  if (t0 > tnear && t0 < tfar) { tHit = t0; return true; }
+  if (t1 > tnear && t1 < tfar) { tHit = t1; return true; }
+  return false;
+}
+
+void sphereBounds(const RTCBoundsFunctionArguments* args) {
+  const auto* scene = static_cast<const Scene*>(args->geometryUserPtr);
+  const Sphere& s = scene->spheres[args->primID];
+  RTCBounds* b = args->bounds_o;
+  // Slightly enlarged so float rounding of centre +- radius never cuts the sphere.
+  const float r = s.radius * (1.0f + 1e-6f);
+  b->lower_x = s.center.x - r, b->lower_y = s.center.y - r, b->lower_z = s.center.z - r;
+  b->upper_x = s.center.x + r, b->upper_y = s.center.y + r, b->upper_z = s.center.z + r;
+}
+
+void sphereIntersect(const RTCIntersectFunctionNArguments* args) {
+  if (!args->valid[0]) return;
+  const auto* scene = static_cast<const Scene*>(args->geometryUserPtr);
+  const Sphere& s = scene->spheres[args->primID];
+  auto* rh = reinterpret_cast<RTCRayHit*>(args->rayhit);  // N == 1: we only trace single rays
+  const float o[3] = {rh->ray.org_x, rh->ray.org_y, rh->ray.org_z};
+  const float d[3] = {rh->ray.dir_x, rh->ray.dir_y, rh->ray.dir_z};
+  double t;
+  if (!intersectSphere(s, o, d, rh->ray.tnear, rh->ray.tfar, t)) return;
+  rh->ray.tfar = float(t);
+  rh->hit.Ng_x = float(o[0] + t * d[0] - s.center.x);
+  rh->hit.Ng_y = float(o[1] + t * d[1] - s.center.y);
+  rh->hit.Ng_z = float(o[2] + t * d[2] - s.center.z);
+  rh->hit.u = rh->hit.v = 0;
+  rh->hit.primID = args->primID;
+  rh->hit.geomID = args->geomID;
+  rh->hit.instID[0] = args->context->instID[0];
+}
+
+void sphereOccluded(const RTCOccludedFunctionNArguments* args) {
+  if (!args->valid[0]) return;
+  const auto* scene = static_cast<const Scene*>(args->geometryUserPtr);
+  const Sphere& s = scene->spheres[args->primID];
+  auto* ray = reinterpret_cast<RTCRay*>(args->ray);
+  const float o[3] = {ray->org_x, ray->org_y, ray->org_z};
+  const float d[3] = {ray->dir_x, ray->dir_y, ray->dir_z};
+  double t;
+  if (intersectSphere(s, o, d, ray->tnear, ray->tfar, t)) ray->tfar = -INFINITY;
+}
+
+}  // namespace
+
+std::string effectsToString(uint32_t e) {
+  std::string lobes, lights;
+  auto add = [](std::string& s, bool on, const char* name) {
+    if (!on) return;
+    if (!s.empty()) s += "+";
+    s += name;
+  };
+  add(lobes, e & kDiffuseR, "R.diffuse");
+  add(lobes, e & kDiffuseT, "T.diffuse");
+  add(lobes, e & kGlossyR, "R.glossy");
+  add(lobes, e & kSpecularR, "R.specular");
+  add(lobes, e & kSpecularT, "RT.specular");
+  add(lights, e & kAreaLight, "area");
+  add(lights, e & kEnvLight, "environment");
+  add(lights, e & kPointLight, "point");
+  if (lobes.empty()) lobes = "none";
+  if (lights.empty()) lights = "none";
+  const bool btdf = e & (kDiffuseT | kSpecularT);
+  return "lobes=" + lobes + " lights=" + lights + " btdf=" + (btdf ? "yes" : "no") +
+         " spheres=" + ((e & kSpheres) ? "yes" : "no") + " textures=no";
+}
+
+void Material::finalize() {
+  lobes = 0;
+  if (dielectric) {  // a smooth dielectric is used alone (validated by the loader)
+    lobes = kSpecularT;
+    pDiffuse = pGlossy = pMirror = 0;
+    return;
+  }
+  if (!isBlack(diffuse)) lobes |= kDiffuseR;
+  if (!isBlack(translucent)) lobes |= kDiffuseT;
+  if (!isBlack(glossy)) lobes |= kGlossyR;
+  if (!isBlack(mirror)) lobes |= kSpecularR;
+  const float wd = avg(diffuse) + avg(translucent), wg = avg(glossy), wm = avg(mirror);
+  const float w = wd + wg + wm;
+  if (w > 0) {
+    pDiffuse = wd / w, pGlossy = wg / w, pMirror = wm / w;
+  } else {
+    pDiffuse = pGlossy = pMirror = 0;
+  }
+}
+
+Scene::Scene() {
+  device = rtcNewDevice(nullptr);
+  if (!device) throw std::runtime_error("cannot create Embree device");
+  rtcSetDeviceErrorFunction(device, embreeError, nullptr);
+}
+
+Scene::~Scene() {
+  if (rtc) rtcReleaseScene(rtc);
+  if (device) rtcReleaseDevice(device);
+}
+
+void Scene::build() {
+  // Degenerate triangles (zero or non-finite area) are dropped with one warning per mesh.
+  bool any = false;
+  boundsMin = V3(INFINITY), boundsMax = V3(-INFINITY);
+  std::vector<bool> used(materials.size(), false);
+  for (Mesh& m : meshes) {
+    std::vector<uint32_t> idx, mats;
+    size_t dropped = 0;
+    for (size_t t = 0; t * 3 < m.indices.size(); ++t) {
+      const V3 a = m.positions[m.indices[3 * t]], b = m.positions[m.indices[3 * t + 1]],
+               c = m.positions[m.indices[3 * t + 2]];
+      const V3 n = cross(b - a, c - a);
+      const float len = length(n);
+      if (!(len > 0) || !std::isfinite(len)) {
+        ++dropped;
+        continue;
+      }
+      for (int k = 0; k < 3; ++k) idx.push_back(m.indices[3 * t + k]);
+      mats.push_back(m.materials[t]);
+      used[m.materials[t]] = true;
+      for (V3 p : {a, b, c}) boundsMin = vmin(boundsMin, p), boundsMax = vmax(boundsMax, p);
+      any = true;
+    }
+    if (dropped)
+      warnings.push_back("mesh '" + m.name + "': skipped " + std::to_string(dropped) + " degenerate triangle(s)");
+    m.indices = std::move(idx);
+    m.materials = std::move(mats);
+  }
+  for (const Sphere& s : spheres) {
+    used[s.material] = true;
+    boundsMin = vmin(boundsMin, s.center - V3(s.radius));
+    boundsMax = vmax(boundsMax, s.center + V3(s.radius));
+    any = true;
+  }
+  if (!any) throw std::runtime_error(path + ": scene has no geometry");
+  sceneScale = std::max(maxComp(vmax(-boundsMin, boundsMax)), 1e-30f);
+  sceneRadius = 0.5f * length(boundsMax - boundsMin);
+
+  // Effect set: lobes of materials actually assigned to geometry, plus the light types present.
+  effects = 0;
+  for (size_t i = 0; i < materials.size(); ++i)
+    if (used[i]) effects |= materials[i].lobes;
+  if (!spheres.empty()) effects |= kSpheres;
+
+  lights.clear();
+  for (uint32_t mi = 0; mi < meshes.size(); ++mi) {
+    const Mesh& m = meshes[mi];
+    for (uint32_t t = 0; t < m.materials.size(); ++t) {
+      const Material& mat = materials[m.materials[t]];
+      if (!mat.emissive()) continue;
+      const V3 a = m.positions[m.indices[3 * t]], b = m.positions[m.indices[3 * t + 1]],
+               c = m.positions[m.indices[3 * t + 2]];
+      const float area = 0.5f * length(cross(b - a, c - a));
+      lights.push_back({LightRef::Triangle, mi, t, kPi * avg(mat.emission) * area});
+    }
+  }
+  for (uint32_t i = 0; i < spheres.size(); ++i) {
+    const Material& mat = materials[spheres[i].material];
+    if (mat.emissive())
+      lights.push_back({LightRef::SphereL, i, 0,
+                        kPi * avg(mat.emission) * 4 * kPi * spheres[i].radius * spheres[i].radius});
+  }
+  if (!lights.empty()) effects |= kAreaLight;
+  for (uint32_t i = 0; i < pointLights.size(); ++i) {
+    lights.push_back({LightRef::Point, i, 0, 4 * kPi * avg(pointLights[i].intensity)});
+    effects |= kPointLight;
+  }
+  if (hasEnv && !isBlack(envRadiance)) {
+    lights.push_back({LightRef::Env, 0, 0, kPi * avg(envRadiance) * 4 * kPi * sceneRadius * sceneRadius});
+    effects |= kEnvLight;
+  } else {
+    hasEnv = false;
+  }
+  // Selection by power; pdf of a triangle = weight/total, so the area pdf of an emitter point is
+  // pi * avg(Le) / total for every emissive triangle and sphere (see integrator).
+  double total = 0;
+  lightCdf.clear();
+  for (const LightRef& l : lights) total += l.weight;
+  double run = 0;
+  for (const LightRef& l : lights) {
+    run += l.weight;
+    lightCdf.push_back(float(run / total));
+  }
+  if (!lightCdf.empty()) lightCdf.back() = 1.0f;
+  lightTotal = float(total);
+
+  // Embree BVH.
+  rtc = rtcNewScene(device);
+  rtcSetSceneBuildQuality(rtc, RTC_BUILD_QUALITY_HIGH);
+  for (Mesh& m : meshes) {
+    RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                           3 * sizeof(float), m.positions.size()));
+    for (size_t i = 0; i < m.positions.size(); ++i)
+      vb[3 * i] = m.positions[i].x, vb[3 * i + 1] = m.positions[i].y, vb[3 * i + 2] = m.positions[i].z;
+    auto* ib = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                              3 * sizeof(uint32_t), m.indices.size() / 3));
+    std::copy(m.indices.begin(), m.indices.end(), ib);
+    rtcCommitGeometry(g);
+    rtcAttachGeometry(rtc, g);  // geomID = mesh index (attached in order)
+    rtcReleaseGeometry(g);
+  }
+  if (!spheres.empty()) {
+    RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
+    rtcSetGeometryUserPrimitiveCount(g, unsigned(spheres.size()));
+    rtcSetGeometryUserData(g, this);
+    rtcSetGeometryBoundsFunction(g, sphereBounds, this);
+    rtcSetGeometryIntersectFunction(g, sphereIntersect);
+    rtcSetGeometryOccludedFunction(g, sphereOccluded);
+    rtcCommitGeometry(g);
+    sphereGeomId = rtcAttachGeometry(rtc, g);
+    rtcReleaseGeometry(g);
+  }
+  rtcCommitScene(rtc);
+  if (rtcGetDeviceError(device) != RTC_ERROR_NONE) throw std::runtime_error(path + ": Embree failed to build the scene");
+}
+
+std::string effectsSummary(const Scene& s) { return effectsToString(s.effects); }
+int sceneWidth(const Scene& s) { return s.width; }
+int sceneHeight(const Scene& s) { return s.height; }
+std::string sceneHashOf(const Scene& s) { return s.hash; }
+std::vector<std::string> sceneWarnings(const Scene& s) { return s.warnings; }
+
+}  // namespace sph::render

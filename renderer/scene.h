@@ -1,0 +1,109 @@
+// Internal scene representation: materials as lobe sets, meshes, spheres, lights, camera, the
+// derived effect set and the Embree BVH. Not part of the public API (render.h keeps Scene opaque).
+#pragma once
+#include <embree3/rtcore.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "render.h"
+#include "vecmath.h"
+
+namespace sph::render {
+
+// Effect bits. The low five are lobes (reflection/transmission x diffuse/glossy/specular);
+// the integrator is compiled for fixed subsets of these bits (see integrator.cpp).
+enum Effect : uint32_t {
+  kDiffuseR = 1u << 0,   // Lambertian reflection
+  kDiffuseT = 1u << 1,   // diffuse transmission (BTDF over the opposite hemisphere)
+  kGlossyR = 1u << 2,    // GGX microfacet reflection
+  kSpecularR = 1u << 3,  // perfect mirror
+  kSpecularT = 1u << 4,  // smooth dielectric (Fresnel reflection + refraction)
+  kAreaLight = 1u << 5,  // emissive triangles or spheres
+  kEnvLight = 1u << 6,   // constant environment
+  kPointLight = 1u << 7,
+  kSpheres = 1u << 8,    // analytic spheres present (hit-point reprojection)
+  kAllEffects = (1u << 9) - 1,
+};
+std::string effectsToString(uint32_t effects);
+
+struct Material {
+  std::string name;
+  V3 diffuse{0.f}, translucent{0.f}, glossy{0.f}, mirror{0.f}, tint{1.f}, emission{0.f};
+  float alpha = 0;   // GGX roughness (alpha = roughness^2 is NOT applied: alpha is given directly)
+  float ior = 1.5f;  // of the inside (the side the geometric normal points away from)
+  bool dielectric = false;
+  uint32_t lobes = 0;
+  // Lobe selection probabilities for opaque multi-lobe materials (diffuse R+T share one lobe).
+  float pDiffuse = 0, pGlossy = 0, pMirror = 0;
+  bool emissive() const { return !isBlack(emission); }
+  void finalize();  // sets lobes and selection probabilities from the colours
+};
+
+struct Mesh {
+  std::string name;
+  std::vector<V3> positions;
+  std::vector<V3> normals;          // per vertex, empty if none
+  std::vector<uint32_t> indices;    // 3 per triangle
+  std::vector<uint32_t> materials;  // per triangle
+};
+
+struct Sphere {
+  V3 center;
+  float radius = 1;
+  uint32_t material = 0;
+};
+
+struct PointLight {
+  V3 position, intensity;
+};
+
+// One entry of the light-selection distribution.
+struct LightRef {
+  enum Kind : uint8_t { Triangle, SphereL, Point, Env } kind;
+  uint32_t a = 0, b = 0;  // mesh/prim, sphere index, point-light index
+  float weight = 0;
+};
+
+struct Camera {
+  V3 position{0, 0, 1}, lookAt{0, 0, 0}, up{0, 1, 0};
+  float fovDeg = 40;
+};
+
+class Scene {
+ public:
+  Scene();
+  ~Scene();
+  Scene(const Scene&) = delete;
+  Scene& operator=(const Scene&) = delete;
+
+  std::string path;
+  int width = 128, height = 128;
+  Camera camera;
+  std::vector<Material> materials;
+  std::vector<Mesh> meshes;
+  std::vector<Sphere> spheres;
+  std::vector<PointLight> pointLights;
+  bool hasEnv = false;
+  V3 envRadiance{0.f};
+  std::vector<LightRef> lights;
+  std::vector<float> lightCdf;  // inclusive prefix sums / total
+  float lightTotal = 0;
+  float sceneScale = 1;  // largest absolute coordinate: scales the ray-offset constants
+  float sceneRadius = 1;
+  V3 boundsMin, boundsMax;
+  uint32_t effects = 0;
+  std::vector<std::string> warnings;
+  std::string hash;
+
+  RTCDevice device = nullptr;
+  RTCScene rtc = nullptr;
+  unsigned sphereGeomId = RTC_INVALID_GEOMETRY_ID;
+
+  // After meshes/spheres/lights are filled: validates, drops degenerate triangles, derives the
+  // effect set and light distribution, builds the BVH.
+  void build();
+};
+
+}  // namespace sph::render
