@@ -1,0 +1,12 @@
+# The discrepancy CLI and the paper readings it investigates.
+if(NOT TARGET CLI11::CLI11)
+  message(STATUS "discrepancy: CLI11 not found, the discrepancy tool is not built")
+  return()
+endif()
+add_library(sph_disc_readings STATIC readings.cpp)
+target_link_libraries(sph_disc_readings PUBLIC sph_samplers)
+target_include_directories(sph_disc_readings PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+add_executable(discrepancy main.cpp)
+target_link_libraries(discrepancy PRIVATE sph_disc_readings CLI11::CLI11)
+target_compile_definitions(discrepancy PRIVATE SPH_SOURCE_DIR="${SPH_SOURCE_DIR}")

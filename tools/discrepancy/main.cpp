@@ -1,0 +1,445 @@
+// discrepancy: generalized discrepancy D(N) of point sets (points, eval, table, readings).
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "readings.h"
+#include "samplers/discrepancy.h"
+#include "samplers/pointset.h"
+#include "samplers/registry.h"
+
+namespace fs = std::filesystem;
+using namespace sph;
+
+namespace {
+
+struct UserError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+std::string trim(std::string_view s) {
+  const auto b = s.find_first_not_of(" \t\r");
+  if (b == std::string_view::npos) return {};
+  const auto e = s.find_last_not_of(" \t\r");
+  return std::string(s.substr(b, e - b + 1));
+}
+
+std::vector<std::string> splitComma(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string f;
+  while (std::getline(ss, f, ',')) out.push_back(trim(f));
+  if (!s.empty() && s.back() == ',') out.push_back("");
+  return out;
+}
+
+bool parseDouble(const std::string& s, double& v) {
+  if (s.empty()) return false;
+  const char* b = s.data() + (s[0] == '+' ? 1 : 0);
+  auto [p, ec] = std::from_chars(b, s.data() + s.size(), v);
+  return ec == std::errc() && p == s.data() + s.size();
+}
+
+// Writes to path.tmp then renames, so a failed run never leaves a truncated file.
+void writeFileAtomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    if (!f) throw UserError("cannot write '" + path + "'");
+    f << text;
+    f.flush();
+    if (!f) throw UserError("error while writing '" + path + "'");
+  }
+  fs::rename(tmp, path);
+}
+
+// "x,y,z" per line; blank lines and lines starting with '#' are skipped; an optional header
+// "x,y,z" on the first data line is allowed.
+std::vector<Vec3> readPoints(std::istream& in, const std::string& name) {
+  std::vector<Vec3> pts;
+  std::string line;
+  int lineNo = 0;
+  bool first = true;
+  while (std::getline(in, line)) {
+    ++lineNo;
+    const std::string t = trim(line);
+    if (t.empty() || t[0] == '#') continue;
+    if (first && (t == "x,y,z" || t == "x, y, z")) {
+      first = false;
+      continue;
+    }
+    first = false;
+    const auto f = splitComma(t);
+    Vec3 p;
+    if (f.size() != 3)
+      throw UserError(name + ":" + std::to_string(lineNo) + ": expected 3 comma-separated numbers x,y,z, got " +
+                      std::to_string(f.size()) + " field(s): '" + t + "'");
+    for (int k = 0; k < 3; ++k) {
+      if (!parseDouble(f[k], p[k]))
+        throw UserError(name + ":" + std::to_string(lineNo) + ": field " + std::to_string(k + 1) + " '" + f[k] +
+                        "' is not a number");
+      if (!std::isfinite(p[k]))
+        throw UserError(name + ":" + std::to_string(lineNo) + ": field " + std::to_string(k + 1) + " is not finite");
+    }
+    if (p.x == 0 && p.y == 0 && p.z == 0)
+      throw UserError(name + ":" + std::to_string(lineNo) + ": the zero vector has no direction");
+    pts.push_back(p);
+  }
+  if (in.bad()) throw UserError("error reading " + name);
+  if (pts.empty()) throw UserError(name + ": no points (expected lines x,y,z)");
+  return pts;
+}
+
+// The paper's Figure 2: (method, rng, N) -> D.
+using PaperKey = std::tuple<std::string, std::string, int>;
+std::map<PaperKey, double> readPaper(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw UserError("cannot open the paper's table '" + path + "' (use --paper-csv)");
+  std::map<PaperKey, double> m;
+  std::string line;
+  int lineNo = 0;
+  bool header = false;
+  while (std::getline(f, line)) {
+    ++lineNo;
+    const std::string t = trim(line);
+    if (t.empty() || t[0] == '#') continue;
+    if (!header) {
+      if (t != "method,rng,N,D") throw UserError(path + ":" + std::to_string(lineNo) + ": expected header method,rng,N,D");
+      header = true;
+      continue;
+    }
+    const auto c = splitComma(t);
+    double n = 0, d = 0;
+    if (c.size() != 4 || !parseDouble(c[2], n) || !parseDouble(c[3], d) || n < 1 || n != std::floor(n) || !(d >= 0))
+      throw UserError(path + ":" + std::to_string(lineNo) + ": expected method,rng,N,D with integer N >= 1 and D >= 0");
+    m[{c[0], c[1], int(n)}] = d;
+  }
+  if (m.empty()) throw UserError(path + ": no data rows");
+  return m;
+}
+
+std::string fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+std::string padLeft(const std::string& s, size_t w) {
+  return s.size() >= w ? " " + s : std::string(w - s.size(), ' ') + s;
+}
+
+struct Cell {
+  std::string method, rng;
+  int n;
+  double d;
+  double paper;  // < 0 if absent
+};
+
+std::vector<int> sizes(int nMin, int nMax) {
+  std::vector<int> ns;
+  for (long long n = nMin; n <= nMax; n *= 2) ns.push_back(int(n));
+  return ns;
+}
+
+// One block per method: rows N, columns generators (the paper's Figure-2 layout).
+std::string layout(const std::vector<Cell>& cells, const std::vector<std::string>& methods,
+                   const std::vector<std::string>& rngs, const std::vector<int>& ns, bool compare, bool markdown) {
+  std::ostringstream o;
+  auto find = [&](const std::string& m, const std::string& r, int n) -> const Cell* {
+    for (const Cell& c : cells)
+      if (c.method == m && c.rng == r && c.n == n) return &c;
+    return nullptr;
+  };
+  for (const std::string& m : methods) {
+    if (markdown) {
+      o << "\n#### " << m << "\n\n| N |";
+      for (const auto& r : rngs) o << ' ' << r << (compare ? " (ours / paper / ratio)" : "") << " |";
+      o << "\n|---|";
+      for (size_t k = 0; k < rngs.size(); ++k) o << "---|";
+      o << '\n';
+    } else {
+      o << "\n" << m << (compare ? "  (ours  paper  ours/paper)" : "") << "\n" << padLeft("N", 8);
+      for (const auto& r : rngs) o << padLeft(r, compare ? 30 : 12);
+      o << '\n';
+    }
+    for (int n : ns) {
+      o << (markdown ? "| " + std::to_string(n) + " |" : padLeft(std::to_string(n), 8));
+      for (const auto& r : rngs) {
+        const Cell* c = find(m, r, n);
+        std::string s = c ? fmt("%.6f", c->d) : "-";
+        if (compare && c)
+          s += c->paper >= 0 ? (markdown ? " / " : "  ") + fmt("%.6f", c->paper) + (markdown ? " / " : " ") +
+                                   fmt("%6.3f", c->d / c->paper)
+                             : " (no paper value)";
+        if (markdown)
+          o << ' ' << s << " |";
+        else
+          o << padLeft(s, compare ? 30 : 12);
+      }
+      o << '\n';
+    }
+  }
+  return o.str();
+}
+
+std::string csvOf(const std::vector<Cell>& cells) {
+  std::ostringstream o;
+  o << "method,rng,N,D,paper_D\n";
+  for (const Cell& c : cells)
+    o << c.method << ',' << c.rng << ',' << c.n << ',' << fmt("%.17g", c.d) << ','
+      << (c.paper >= 0 ? fmt("%.6f", c.paper) : "") << '\n';
+  return o.str();
+}
+
+std::string shellQuote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Generalized discrepancy D(N) of point sets on the sphere (Cui & Freeden 1997), and the\n"
+               "reproduction of Figure 2 of Penzov et al."};
+  app.require_subcommand(1);
+  std::string kernelName = "auto";
+  app.add_option("--kernel", kernelName, "engine kernel: auto, scalar, avx2, avx512, avx512-log1p")->capture_default_str();
+
+  // points
+  auto* pts = app.add_subcommand("points", "write one point set as x,y,z lines (full double precision)");
+  std::string method, rng, domainName = "sphere", fillName = "independent", out;
+  int n = 0;
+  uint64_t seed = 0;
+  pts->add_option("--method", method, "sampling method (see `samplers list`)")->required();
+  pts->add_option("--rng", rng, "generator")->required();
+  pts->add_option("--n", n, "number of points N")->required();
+  pts->add_option("--seed", seed, "seed (0 = the generator's default seeding)")->capture_default_str();
+  pts->add_option("--domain", domainName, "sphere | hemisphere")->capture_default_str();
+  pts->add_option("--fill", fillName, "independent | symmetric (the paper's copies of one sub-domain)")
+      ->capture_default_str();
+  pts->add_option("-o,--output", out, "output file (default: standard output)");
+
+  // eval
+  auto* ev = app.add_subcommand("eval", "print D(N) of a point set read from a CSV file of x,y,z lines");
+  std::string evalFile;
+  ev->add_option("file", evalFile, "CSV file (one x,y,z per line; '-' = standard input)")->required();
+
+  // table
+  auto* tb = app.add_subcommand("table", "D(N) for methods x generators x N = n-min * 2^k <= n-max");
+  std::string methodsArg, rngsArg, csvOut, plotOut, reportOut;
+  std::string paperCsv = std::string(SPH_SOURCE_DIR) + "/data/paper/figure2-discrepancy.csv";
+  std::string plotScript = std::string(SPH_SOURCE_DIR) + "/tools/plot_discrepancy.py";
+  int nMin = 96, nMax = 12288;
+  bool compare = false;
+  std::string tDomain = "sphere", tFill = "independent";
+  uint64_t tSeed = 0;
+  tb->add_option("--methods", methodsArg, "comma-separated methods (default: the paper's six)");
+  tb->add_option("--rngs", rngsArg, "comma-separated generators (default: the paper's four)");
+  tb->add_option("--n-min", nMin, "smallest N")->capture_default_str();
+  tb->add_option("--n-max", nMax, "largest N")->capture_default_str();
+  tb->add_option("--seed", tSeed, "seed of every generator stream")->capture_default_str();
+  tb->add_option("--domain", tDomain, "sphere | hemisphere")->capture_default_str();
+  tb->add_option("--fill", tFill, "independent | symmetric")->capture_default_str();
+  tb->add_flag("--compare-paper", compare, "show the paper's Figure-2 value and our/paper ratio beside each cell");
+  tb->add_option("--paper-csv", paperCsv, "the paper's table (method,rng,N,D)")->capture_default_str();
+  tb->add_option("--csv", csvOut, "also write method,rng,N,D,paper_D to this file");
+  tb->add_option("--plot", plotOut, "also plot (PNG; an SVG is written beside it) with tools/plot_discrepancy.py");
+  tb->add_option("--plot-script", plotScript, "plot script")->capture_default_str();
+  // Debian's interpreter has python3-matplotlib; a python3 earlier on PATH (pyenv, venv) may not.
+  std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  tb->add_option("--python", python, "Python interpreter with matplotlib")->capture_default_str();
+  tb->add_option("--report", reportOut,
+                 "write the reproduction report (Markdown: this table vs the paper, then every reading)");
+
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    DiscrepancyOptions opt;
+    try {
+      opt.kernel = parseDiscrepancyKernel(kernelName);
+    } catch (const std::invalid_argument& e) {
+      throw UserError(std::string("--kernel: ") + e.what());
+    }
+    if (!kernelAvailable(opt.kernel)) throw UserError("--kernel: '" + kernelName + "' is not available on this CPU");
+
+    if (*pts) {
+      if (n < 1) throw UserError("--n: must be >= 1, got " + std::to_string(n));
+      Domain d;
+      Fill fill;
+      try {
+        d = parseDomain(domainName);
+      } catch (const std::invalid_argument& e) {
+        throw UserError(std::string("--domain: ") + e.what());
+      }
+      try {
+        fill = parseFill(fillName);
+      } catch (const std::invalid_argument& e) {
+        throw UserError(std::string("--fill: ") + e.what());
+      }
+      std::vector<Vec3> p;
+      try {
+        p = generatePoints(method, rng, n, seed, d, fill);
+      } catch (const std::invalid_argument& e) {
+        throw UserError(e.what());
+      }
+      std::string text;
+      text.reserve(p.size() * 72);
+      for (const Vec3& v : p) {
+        char b[96];
+        std::snprintf(b, sizeof b, "%.17g,%.17g,%.17g\n", v.x, v.y, v.z);
+        text += b;
+      }
+      if (out.empty())
+        std::cout << text;
+      else
+        writeFileAtomically(out, text);
+      return 0;
+    }
+
+    if (*ev) {
+      std::vector<Vec3> p;
+      if (evalFile == "-") {
+        p = readPoints(std::cin, "<stdin>");
+      } else {
+        std::ifstream f(evalFile);
+        if (!f) throw UserError("cannot open '" + evalFile + "'");
+        p = readPoints(f, evalFile);
+      }
+      const double d = discrepancy(p, opt);
+      std::printf("N %zu\nD %.17g\nD*sqrt(N) %.6f\n", p.size(), d, d * std::sqrt(double(p.size())));
+      return 0;
+    }
+
+    // table
+    if (nMin < 1) throw UserError("--n-min: must be >= 1, got " + std::to_string(nMin));
+    if (nMax < nMin) throw UserError("--n-max: must be >= --n-min (" + std::to_string(nMin) + "), got " + std::to_string(nMax));
+    if (nMax > 200000) throw UserError("--n-max: at most 200000, got " + std::to_string(nMax));
+    const auto methods = methodsArg.empty() ? paperMethodNames() : splitComma(methodsArg);
+    const auto rngs = rngsArg.empty() ? paperGeneratorNames() : splitComma(rngsArg);
+    for (const auto& m : methods) try {
+        findMethod(m);
+      } catch (const std::invalid_argument& e) {
+        throw UserError(std::string("--methods: ") + e.what());
+      }
+    for (const auto& r : rngs) try {
+        findGenerator(r);
+      } catch (const std::invalid_argument& e) {
+        throw UserError(std::string("--rngs: ") + e.what());
+      }
+    Domain d;
+    Fill fill;
+    try {
+      d = parseDomain(tDomain);
+    } catch (const std::invalid_argument& e) {
+      throw UserError(std::string("--domain: ") + e.what());
+    }
+    try {
+      fill = parseFill(tFill);
+    } catch (const std::invalid_argument& e) {
+      throw UserError(std::string("--fill: ") + e.what());
+    }
+    std::map<PaperKey, double> paper;
+    const bool needPaper = compare || !reportOut.empty();
+    if (needPaper) paper = readPaper(paperCsv);
+    const auto ns = sizes(nMin, nMax);
+    std::vector<Cell> cells;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (const auto& m : methods)
+      for (const auto& r : rngs)
+        for (int nn : ns) {
+          std::vector<Vec3> p;
+          try {
+            p = generatePoints(m, r, nn, tSeed, d, fill);
+          } catch (const std::invalid_argument& e) {
+            throw UserError(std::string("--n-min/--n-max: ") + e.what());
+          }
+          auto it = paper.find({m, r, nn});
+          cells.push_back({m, r, nn, discrepancy(p, opt), it == paper.end() ? -1.0 : it->second});
+        }
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::cout << "D(N), " << toString(d) << ", fill " << toString(fill) << ", seed " << tSeed << ", kernel "
+              << toString(opt.kernel == DiscrepancyKernel::Auto ? bestDiscrepancyKernel() : opt.kernel) << ", "
+              << cells.size() << " point sets in " << fmt("%.2f", secs) << " s\n";
+    std::cout << layout(cells, methods, rngs, ns, compare, false);
+    if (!csvOut.empty()) writeFileAtomically(csvOut, csvOf(cells));
+    if (!plotOut.empty()) {
+      const std::string tmpCsv = plotOut + ".data.csv";
+      writeFileAtomically(tmpCsv, csvOf(cells));
+      const std::string cmd = shellQuote(python) + " " + shellQuote(plotScript) + " --csv " + shellQuote(tmpCsv) + " --out " +
+                              shellQuote(plotOut);
+      const int rc = std::system(cmd.c_str());
+      fs::remove(tmpCsv);
+      if (rc != 0) throw UserError("--plot: the plot script failed (" + cmd + ")");
+    }
+    if (!reportOut.empty()) {
+      std::ostringstream r;
+      r << "# Reproducing Figure 2 of Penzov et al.: which readings give which columns\n\n"
+        << "Generated by `discrepancy table --compare-paper --report " << reportOut
+        << "` (tools/discrepancy); do not edit by hand. D(N) is the Cui & Freeden (1997) discrepancy computed by "
+           "the exact engine in samplers/discrepancy.h; paper values from data/paper/figure2-discrepancy.csv. "
+           "Seed " << tSeed << " (each generator's default seeding), N = " << nMin << " ... " << nMax << ".\n\n"
+        << "## 1. The library's methods (" << toString(d) << ", fill " << toString(fill)
+        << ") beside the paper\n\nEach cell: our D / the paper's D / ratio.\n"
+        << layout(cells, methods, rngs, ns, true, true);
+      r << "\n## 2. Readings of the paper\n\nEach reading is a hypothesis about how the authors built their "
+           "point sets (tools/discrepancy/readings.cpp). Columns: generator; each cell our D / paper D / ratio. "
+           "\"max |diff|\" is the largest absolute difference from the paper over the column's eight N.\n";
+      std::string group;
+      for (const auto& rd : readings::allReadings()) {
+        if (rd.paperMethod != group) {
+          group = rd.paperMethod;
+          r << "\n### Paper block: " << group << "\n";
+        }
+        r << "\n#### " << rd.id << "\n\n" << rd.description << ".\n\n| N |";
+        for (const auto& g : rngs) r << ' ' << g << " |";
+        r << "\n|---|";
+        for (size_t k = 0; k < rngs.size(); ++k) r << "---|";
+        r << '\n';
+        std::map<std::string, double> maxDiff;
+        for (int nn : ns) {
+          r << "| " << nn << " |";
+          for (const auto& g : rngs) {
+            const double dv = discrepancy(rd.make(g, nn, tSeed), opt);
+            auto it = paper.find({rd.paperMethod, g, nn});
+            if (it == paper.end()) {
+              r << ' ' << fmt("%.6f", dv) << " |";
+            } else {
+              maxDiff[g] = std::max(maxDiff[g], std::fabs(dv - it->second));
+              r << ' ' << fmt("%.6f", dv) << " / " << fmt("%.6f", it->second) << " / " << fmt("%.3f", dv / it->second)
+                << " |";
+            }
+          }
+          r << '\n';
+        }
+        r << "| max \\|diff\\| |";
+        for (const auto& g : rngs) r << ' ' << (maxDiff.count(g) ? fmt("%.2e", maxDiff[g]) : "-") << " |";
+        r << '\n';
+      }
+      // Findings (written from the numbers above by the helper who ran the investigation).
+      const std::string findings = std::string(SPH_SOURCE_DIR) + "/tools/discrepancy/findings.md";
+      std::ifstream ff(findings);
+      if (ff) r << "\n## 3. Findings\n\n" << ff.rdbuf();
+      writeFileAtomically(reportOut, r.str());
+    }
+    return 0;
+  } catch (const UserError& e) {
+    std::cerr << "discrepancy: error: " << e.what() << '\n';
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "discrepancy: error: " << e.what() << '\n';
+    return 1;
+  }
+}
