@@ -1,0 +1,137 @@
+// The `convergence` executable end to end on a tiny OBJ scene: bad references are clear errors
+// with a non-zero exit, and a finished study run again renders nothing (resume).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "renderer/render.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int code;
+  std::string output;
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(CONVERGENCE_EXE) + " " + args + " 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (!p) return {-1, "popen failed"};
+  std::string out;
+  char buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  const int st = ::pclose(p);
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
+
+class ConvergenceCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("sph_conv_cli_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    // A diffuse floor quad and an emissive quad above it: enough for every code path of the study.
+    std::ofstream(dir_ / "box.mtl") << "newmtl white\nKd 0.7 0.7 0.7\nnewmtl light\nKd 0 0 0\nKe 8 8 8\n";
+    std::ofstream(dir_ / "box.obj") << "mtllib box.mtl\n"
+                                       "v -1 0 -1\nv 1 0 -1\nv 1 0 1\nv -1 0 1\n"
+                                       "v -0.3 1 -0.3\nv 0.3 1 -0.3\nv 0.3 1 0.3\nv -0.3 1 0.3\n"
+                                       "usemtl white\nf 1 3 2\nf 1 4 3\nusemtl light\nf 5 6 7\nf 5 7 8\n";
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string scene() const { return (dir_ / "box.obj").string(); }
+  std::string common() const {
+    return scene() + " --width 8 --height 6 --max-depth 3 --no-plots --out " + (dir_ / "out").string();
+  }
+  void writeRef(const std::string& name, int w, int h, float fill) {
+    sph::render::Image im{w, h, std::vector<float>(size_t(w) * h * 3, 0.5f)};
+    im.rgb[3 * (1 * w + 2) + 1] = fill;
+    sph::render::writeExr((dir_ / name).string(), im, {});
+  }
+  fs::path dir_;
+};
+
+size_t lines(const fs::path& p) {
+  std::ifstream in(p);
+  size_t n = 0;
+  std::string l;
+  while (std::getline(in, l)) ++n;
+  return n;
+}
+
+}  // namespace
+
+TEST_F(ConvergenceCli, ReferenceOfAnotherSizeIsAClearError) {
+  writeRef("small.exr", 5, 7, 0.5f);
+  const Result r = run(common() + " --samplers cosine --rngs mt19937 --spp 1 --seeds 2 --reference " +
+                       (dir_ / "small.exr").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("is 5x7 but the study renders"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("8x6"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "out" / "runs.csv"));  // nothing rendered
+}
+
+TEST_F(ConvergenceCli, NaNInReferenceIsAClearError) {
+  writeRef("nan.exr", 8, 6, std::numeric_limits<float>::quiet_NaN());
+  const Result r = run(common() + " --samplers cosine --rngs mt19937 --spp 1 --seeds 2 --reference " +
+                       (dir_ / "nan.exr").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("non-finite"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("pixel (2, 1) channel G"), std::string::npos) << r.output;
+}
+
+TEST_F(ConvergenceCli, BadOptionsAreClearErrors) {
+  Result r = run(common() + " --samplers no-such-method");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.output.find("quad-sep"), std::string::npos) << r.output;  // lists the valid names
+  r = run(common() + " --spp 0");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.output.find("--spp"), std::string::npos) << r.output;
+  r = run(common() + " --reference-seed 1 --seeds 4");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.output.find("--reference-seed"), std::string::npos) << r.output;
+  r = run((dir_ / "missing.json").string() + " --out " + (dir_ / "out").string());
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.output.find("missing.json"), std::string::npos) << r.output;
+}
+
+TEST_F(ConvergenceCli, StudyRunsAndResumesWithoutRepeatingRuns) {
+  const std::string args = common() + " --samplers cosine,quad-sep --rngs mt19937,halton --spp 1,4 --seeds 2 "
+                                      "--reference-spp 64 --threads 1";
+  const Result first = run(args);
+  ASSERT_EQ(first.code, 0) << first.output;
+  const fs::path out = dir_ / "out";
+  EXPECT_EQ(lines(out / "runs.csv"), 1u + 2 * 2 * 2 * 2);
+  EXPECT_TRUE(fs::exists(out / "report.md"));
+  EXPECT_TRUE(fs::exists(out / "summary.csv"));
+  std::ifstream rep(out / "report.md");
+  std::stringstream ss;
+  ss << rep.rdbuf();
+  EXPECT_NE(ss.str().find("## Scene `box`"), std::string::npos);
+  const auto csvTime = fs::last_write_time(out / "runs.csv");
+
+  const Result again = run(args);
+  ASSERT_EQ(again.code, 0) << again.output;
+  EXPECT_NE(again.output.find("16 already in"), std::string::npos) << again.output;
+  EXPECT_NE(again.output.find("0 to render"), std::string::npos) << again.output;
+  EXPECT_NE(again.output.find("cached reference"), std::string::npos) << again.output;
+  EXPECT_EQ(lines(out / "runs.csv"), 17u);
+  EXPECT_EQ(fs::last_write_time(out / "runs.csv"), csvTime);
+
+  // One more seed: only the 8 new runs are rendered.
+  const Result wider = run(common() + " --samplers cosine,quad-sep --rngs mt19937,halton --spp 1,4 --seeds 3 "
+                                      "--reference-spp 64 --threads 1");
+  ASSERT_EQ(wider.code, 0) << wider.output;
+  EXPECT_NE(wider.output.find("8 to render"), std::string::npos) << wider.output;
+  EXPECT_EQ(lines(out / "runs.csv"), 25u);
+}

@@ -1,0 +1,77 @@
+// convergence: image error against a high-sample reference for every sampler x rng x spp x seed,
+// with D(N), timing, bias tests, a resumable CSV, a Markdown report and plots.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <exception>
+#include <sstream>
+
+#include "samplers/registry.h"
+#include "study.h"
+
+int main(int argc, char** argv) {
+  sph::conv::StudyOptions o;
+  CLI::App app{
+      "Convergence study: RMSE / relative MSE of renders against a high-sample reference for each sampler, "
+      "rng, spp and seed, next to the sampler's D(N) and the render time. Outputs in --out: runs.csv (one "
+      "row per run; an interrupted study resumes from it), summary.csv, report.md, plots/*.png|svg, runs/*.exr."};
+  std::string samplers = "all", rngs = "halton,mt19937", spp = "1..1024", baseline = "cosine:mt19937";
+  app.add_option("scenes", o.scenes, "scene files (JSON or OBJ), one table each in the report")->required();
+  app.add_option("--samplers", samplers, "all | paper | comma list of methods (" +
+                                             sph::joinNames(sph::methodNames()) + ")")
+      ->capture_default_str();
+  app.add_option("--rngs", rngs, "all | paper | comma list of generators (" + sph::joinNames(sph::generatorNames()) + ")")
+      ->capture_default_str();
+  app.add_option("--spp", spp, "spp levels: comma list; A..B = powers of 2, A..BxF = factor F")->capture_default_str();
+  app.add_option("--seeds", o.seeds, "seeds per configuration (>= 2 for the bias test)")->capture_default_str();
+  app.add_option("--seed-base", o.seedBase, "first seed")->capture_default_str();
+  auto* ref = app.add_option("--reference", o.references, "reference EXR (one per scene, in order) instead of rendering one");
+  app.add_option("--reference-variance", o.referenceVariances,
+                 "per-pixel variance of the supplied reference's pixel mean (EXR), one per --reference");
+  auto* refSpp = app.add_option("--reference-spp", o.referenceSpp, "spp of the rendered reference")->capture_default_str();
+  ref->excludes(refSpp);
+  app.add_option("--reference-sampler", o.referenceSampler, "method of the rendered reference")->capture_default_str();
+  app.add_option("--reference-rng", o.referenceRng, "generator of the rendered reference")->capture_default_str();
+  app.add_option("--reference-seed", o.referenceSeed, "seed of the rendered reference (not a study seed)")
+      ->capture_default_str();
+  app.add_option("--cache-dir", o.cacheDir, "where rendered references are cached (default OUT/reference)");
+  app.add_option("--out", o.outDir, "output directory")->required();
+  app.add_option("--threads", o.threads, "render threads (0 = all)")->capture_default_str();
+  app.add_option("--max-depth", o.maxDepth, "maximum path depth")->capture_default_str();
+  app.add_option("--integrator", o.integrator, "bsdf | mis")->capture_default_str();
+  app.add_option("--effects", o.effects, "auto | all (renderer's integrator variant selection)")->capture_default_str();
+  app.add_option("--width", o.width, "image width override (0 = scene's)")->capture_default_str();
+  app.add_option("--height", o.height, "image height override (0 = scene's)")->capture_default_str();
+  app.add_option("--baseline", baseline, "sampler:rng whose RMSE sets the time-to-RMSE targets")->capture_default_str();
+  app.add_option("--title", o.title, "report title")->capture_default_str();
+  app.add_option("--note", o.notes, "extra line for the report (repeatable), e.g. machine load");
+  app.add_option("--python", o.python, "python with matplotlib for the plots (default /usr/bin/python3)");
+  bool noPlots = false;
+  app.add_flag("--no-plots", noPlots, "skip the matplotlib plots");
+  app.add_flag("--dry-run", o.dryRun, "print the number of runs and camera paths, render nothing");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  o.plots = !noPlots;
+  std::ostringstream cmd;
+  for (int i = 0; i < argc; ++i) {
+    const std::string a = argv[i];
+    cmd << (i ? " " : "") << (a.find_first_of(" \t'\"") == std::string::npos ? a : "'" + a + "'");
+  }
+  o.commandLine = cmd.str();
+  try {
+    o.samplers = sph::conv::parseSamplerList(samplers);
+    o.rngs = sph::conv::parseRngList(rngs);
+    o.spps = sph::conv::parseSppList(spp);
+    const size_t colon = baseline.find(':');
+    if (colon == std::string::npos) throw std::invalid_argument("--baseline: expected sampler:rng, got '" + baseline + "'");
+    o.baselineSampler = baseline.substr(0, colon);
+    o.baselineRng = baseline.substr(colon + 1);
+    return sph::conv::runStudy(o);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "convergence: error: %s\n", e.what());
+    return 2;
+  }
+}

@@ -1,0 +1,631 @@
+#include "study.h"
+
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "analysis.h"
+#include "metrics.h"
+#include "renderer/render.h"
+#include "samplers/discrepancy.h"
+#include "samplers/hash.h"
+#include "samplers/pointset.h"
+#include "samplers/registry.h"
+#include "store.h"
+
+namespace sph::conv {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::atomic<bool> g_cancel{false};
+
+extern "C" void onSigint(int) {
+  g_cancel.store(true);
+  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the process at once
+}
+
+struct Interrupted {};
+
+std::vector<std::string> splitComma(const std::string& s) {
+  std::vector<std::string> out;
+  std::string cur;
+  std::istringstream is(s);
+  while (std::getline(is, cur, ',')) {
+    const size_t a = cur.find_first_not_of(" \t"), b = cur.find_last_not_of(" \t");
+    if (a == std::string::npos) continue;
+    out.push_back(cur.substr(a, b - a + 1));
+  }
+  return out;
+}
+
+std::string hex64(uint64_t v, int digits = 16) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+  return std::string(buf).substr(16 - size_t(digits));
+}
+
+// FNV-1a 64 over bytes: identity of strings and of supplied reference pixels.
+uint64_t fnv1a(const void* data, size_t n, uint64_t h = 0xcbf29ce484222325ull) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 0x100000001b3ull;
+  return h;
+}
+uint64_t fnv1a(const std::string& s) { return fnv1a(s.data(), s.size()); }
+
+std::string fmtDuration(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  const long t = std::lround(s);
+  char buf[32];
+  if (t >= 3600)
+    std::snprintf(buf, sizeof buf, "%ldh%02ldm", t / 3600, (t / 60) % 60);
+  else if (t >= 60)
+    std::snprintf(buf, sizeof buf, "%ldm%02lds", t / 60, t % 60);
+  else
+    std::snprintf(buf, sizeof buf, "%.1fs", s);
+  return buf;
+}
+
+void writeTextAtomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error("cannot write '" + tmp + "'");
+    out << text;
+    out.flush();
+    if (!out) throw std::runtime_error("cannot write '" + tmp + "'");
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw std::runtime_error("cannot rename '" + tmp + "' to '" + path + "'");
+  }
+}
+
+// fork/exec without a shell, so paths need no quoting. Returns the exit status (or -1).
+int runProcess(const std::vector<std::string>& argv) {
+  std::vector<char*> args;
+  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  const pid_t pid = ::fork();
+  if (pid < 0) return -1;
+  if (pid == 0) {
+    ::execvp(args[0], args.data());
+    std::fprintf(stderr, "convergence: cannot run %s: %s\n", args[0], std::strerror(errno));
+    ::_exit(127);
+  }
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+ImageView view(const render::Image& im, const std::string& name) { return {im.width, im.height, im.rgb, name}; }
+
+struct SceneCtx {
+  std::string path, label;
+  std::shared_ptr<const render::Scene> scene;
+  std::string hash, effects;
+  int width = 0, height = 0;
+  Domain domain = Domain::Hemisphere;
+  render::Image reference;
+  std::optional<render::Image> referenceVariance;
+  std::string referenceId, referenceDescription;
+  double noiseFloor = -1;
+};
+
+render::RenderSettings baseSettings(const StudyOptions& o, const SceneCtx& s) {
+  render::RenderSettings st;
+  st.threads = o.threads;
+  st.maxDepth = o.maxDepth;
+  st.integrator = o.integrator;
+  st.effects = o.effects;
+  st.width = s.width;
+  st.height = s.height;
+  return st;
+}
+
+double noiseFloorOf(const render::Image& var) {
+  double s = 0;
+  for (float v : var.rgb) s += v;
+  return std::sqrt(s / double(var.rgb.size()));
+}
+
+// Progress on stderr: a live line on a terminal, a line per ~5% otherwise.
+class Progress {
+ public:
+  Progress(double totalWork, size_t totalRuns)
+      : total_(totalWork), runs_(totalRuns), tty_(::isatty(2)), t0_(std::chrono::steady_clock::now()) {}
+  void start(size_t i, const std::string& what) {
+    if (!tty_) return;
+    std::fprintf(stderr, "\r\033[K[%zu/%zu] %s  elapsed %s  ETA %s", i + 1, runs_, what.c_str(),
+                 fmtDuration(elapsed()).c_str(), fmtDuration(eta()).c_str());
+    std::fflush(stderr);
+  }
+  void finish(size_t i, double work) {
+    done_ += work;
+    if (tty_) return;
+    const int pct = int(100.0 * done_ / std::max(total_, 1e-9));
+    if (pct >= nextPct_ || i + 1 == runs_) {
+      std::fprintf(stderr, "convergence: %zu/%zu runs (%d%% of the work), elapsed %s, ETA %s\n", i + 1, runs_, pct,
+                   fmtDuration(elapsed()).c_str(), fmtDuration(eta()).c_str());
+      nextPct_ = pct + 5;
+    }
+  }
+  void end() {
+    if (tty_) std::fprintf(stderr, "\r\033[K");
+  }
+  double elapsed() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+  }
+
+ private:
+  double eta() const { return done_ > 0 ? elapsed() / done_ * (total_ - done_) : std::nan(""); }
+  double total_, done_ = 0;
+  size_t runs_;
+  bool tty_;
+  int nextPct_ = 0;
+  std::chrono::steady_clock::time_point t0_;
+};
+
+// Cost model for the ETA: proportional to spp plus one spp-equivalent of fixed cost per run.
+double workOf(int spp, const SceneCtx& s) { return double(spp + 1) * s.width * s.height; }
+
+void loadReference(const StudyOptions& o, SceneCtx& s, size_t index) {
+  const render::RenderSettings base = baseSettings(o, s);
+  if (!o.references.empty()) {
+    const std::string& path = o.references[index];
+    render::Image ref;
+    try {
+      ref = render::readExr(path);
+    } catch (const std::exception& e) {
+      throw std::invalid_argument(std::string("cannot read reference: ") + e.what());
+    }
+    if (ref.width != s.width || ref.height != s.height)
+      throw std::invalid_argument("reference '" + path + "' is " + std::to_string(ref.width) + "x" +
+                                  std::to_string(ref.height) + " but the study renders '" + s.path + "' at " +
+                                  std::to_string(s.width) + "x" + std::to_string(s.height) +
+                                  " (set --width/--height or supply a matching reference)");
+    try {
+      checkFinite(view(ref, path));
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("bad reference: ") + e.what());
+    }
+    if (index < o.referenceVariances.size() && !o.referenceVariances[index].empty()) {
+      const std::string& vp = o.referenceVariances[index];
+      render::Image var = render::readExr(vp);
+      checkSameSize(view(var, vp), view(ref, path));
+      checkFinite(view(var, vp));
+      s.noiseFloor = noiseFloorOf(var);
+      s.referenceVariance = std::move(var);
+    }
+    s.referenceId = "file:" + hex64(fnv1a(ref.rgb.data(), ref.rgb.size() * sizeof(float)));
+    s.referenceDescription = "supplied file `" + path + "`" +
+                             (s.referenceVariance ? " with variance image" : " (treated as exact: no variance image)");
+    s.reference = std::move(ref);
+    return;
+  }
+  // Rendered reference, cached by everything that determines it.
+  std::ostringstream id;
+  id << o.referenceSampler << "/" << o.referenceRng << "/" << o.referenceSpp << "spp/seed" << o.referenceSeed;
+  s.referenceId = "render:" + id.str();
+  std::ostringstream full;
+  full << s.hash << "|" << s.width << "x" << s.height << "|" << o.maxDepth << "|" << o.integrator << "|" << o.effects
+       << "|" << id.str();
+  const std::string refKey = full.str();
+  const fs::path dir = o.cacheDir.empty() ? fs::path(o.outDir) / "reference" : fs::path(o.cacheDir);
+  fs::create_directories(dir);
+  const std::string stem = s.label + "-" + hex64(fnv1a(refKey), 12);
+  const std::string imgPath = (dir / (stem + ".exr")).string(), varPath = (dir / (stem + "-variance.exr")).string();
+  s.referenceDescription = "`" + o.referenceSampler + "` × `" + o.referenceRng + "`, " +
+                           std::to_string(o.referenceSpp) + " spp, seed " + std::to_string(o.referenceSeed) +
+                           " (an unbiased independent sampler; cached as `" + imgPath + "`)";
+  if (fs::exists(imgPath) && fs::exists(varPath)) {
+    std::map<std::string, std::string> md;
+    render::Image ref = render::readExr(imgPath, &md);
+    render::Image var = render::readExr(varPath);
+    if (md["refKey"] == refKey && ref.width == s.width && ref.height == s.height && var.width == s.width &&
+        var.height == s.height && md["partial"] != "true") {
+      checkFinite(view(ref, imgPath));
+      s.noiseFloor = noiseFloorOf(var);
+      s.reference = std::move(ref);
+      s.referenceVariance = std::move(var);
+      std::fprintf(stderr, "convergence: %s: cached reference %s\n", s.label.c_str(), imgPath.c_str());
+      return;
+    }
+    std::fprintf(stderr, "convergence: %s: cached reference %s does not match the settings; rendering again\n",
+                 s.label.c_str(), imgPath.c_str());
+  }
+  render::RenderSettings st = base;
+  st.sampler = o.referenceSampler;
+  st.rng = o.referenceRng;
+  st.spp = o.referenceSpp;
+  st.seed = o.referenceSeed;
+  const bool tty = ::isatty(2);
+  std::fprintf(stderr, "convergence: %s: rendering the reference (%s x %s, %d spp, %dx%d)%s", s.label.c_str(),
+               st.sampler.c_str(), st.rng.c_str(), st.spp, s.width, s.height, tty ? "" : "\n");
+  const auto t0 = std::chrono::steady_clock::now();
+  render::RenderOutput out = render::render(*s.scene, st, &g_cancel, [&](double f) {
+    if (!tty) return;
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::fprintf(stderr, "\r\033[Kconvergence: %s: reference %5.1f%%  ETA %s", s.label.c_str(), 100 * f,
+                 fmtDuration(f > 0 ? el / f * (1 - f) : std::nan("")).c_str());
+  });
+  if (tty) std::fprintf(stderr, "\r\033[K");
+  if (out.stats.partial || g_cancel.load()) throw Interrupted{};
+  checkFinite(view(out.image, "rendered reference of " + s.path));
+  std::fprintf(stderr, "convergence: %s: reference done in %.1f s (%llu non-finite samples excluded)\n",
+               s.label.c_str(), out.stats.seconds, static_cast<unsigned long long>(out.stats.nonFinite));
+  auto md = out.metadata;
+  md["refKey"] = refKey;
+  md["role"] = "convergence reference: unbiased independent sampler " + o.referenceSampler + " x " + o.referenceRng;
+  md["referenceSampler"] = o.referenceSampler;
+  md["referenceRng"] = o.referenceRng;
+  md["referenceSpp"] = std::to_string(o.referenceSpp);
+  md["referenceSeed"] = std::to_string(o.referenceSeed);
+  md["width"] = std::to_string(s.width);
+  md["height"] = std::to_string(s.height);
+  auto vmd = md;
+  vmd["role"] = "variance of the pixel mean of the convergence reference";
+  render::writeExr(varPath, out.variance, vmd);  // variance first: the image's presence marks completion
+  render::writeExr(imgPath, out.image, md);
+  s.noiseFloor = noiseFloorOf(out.variance);
+  s.reference = std::move(out.image);
+  s.referenceVariance = std::move(out.variance);
+}
+
+// D(N') of the method's N'-point set, N' the smallest full set >= n. Cached.
+struct DnCache {
+  std::map<std::string, std::pair<double, int>> memo;
+  std::pair<double, int> get(const std::string& method, const std::string& rng, int n, uint64_t seed, Domain d) {
+    const std::string k = method + "|" + rng + "|" + std::to_string(n) + "|" + std::to_string(seed) + "|" +
+                          std::string(toString(d));
+    auto it = memo.find(k);
+    if (it != memo.end()) return it->second;
+    const Method& m = findMethod(method);
+    int full = 0;
+    for (int c = std::max(n, 1); c <= n + 100000; ++c)
+      if (m.fullSet(d, c)) {
+        full = c;
+        break;
+      }
+    std::pair<double, int> r{std::numeric_limits<double>::quiet_NaN(), 0};
+    if (full > 0) {
+      const std::vector<Vec3> pts = generatePoints(method, rng, full, seed, d);
+      r = {discrepancy(pts), full};
+    }
+    memo.emplace(k, r);
+    return r;
+  }
+};
+
+std::string pythonExe(const StudyOptions& o) {
+  if (!o.python.empty()) return o.python;
+  // Debian's python3 has python3-matplotlib; a pyenv shim earlier in PATH may not.
+  if (fs::exists("/usr/bin/python3")) return "/usr/bin/python3";
+  return "python3";
+}
+
+}  // namespace
+
+std::vector<int> parseSppList(const std::string& s) {
+  std::set<int> out;
+  for (const std::string& item : splitComma(s)) {
+    const size_t dots = item.find("..");
+    auto toInt = [&](const std::string& t) {
+      size_t pos = 0;
+      long v = 0;
+      try {
+        v = std::stol(t, &pos);
+      } catch (const std::exception&) {
+        pos = std::string::npos;
+      }
+      if (pos != t.size() || v < 1 || v > (1 << 24))
+        throw std::invalid_argument("--spp: '" + t + "' in '" + s + "' is not an integer in [1, 16777216]");
+      return int(v);
+    };
+    if (dots == std::string::npos) {
+      out.insert(toInt(item));
+      continue;
+    }
+    const std::string a = item.substr(0, dots), rest = item.substr(dots + 2);
+    const size_t x = rest.find('x');
+    const int lo = toInt(a), hi = toInt(rest.substr(0, x));
+    const int f = x == std::string::npos ? 2 : toInt(rest.substr(x + 1));
+    if (f < 2 || hi < lo) throw std::invalid_argument("--spp: bad range '" + item + "' (use A..B or A..BxF, F >= 2)");
+    for (long v = lo; v <= hi; v *= f) out.insert(int(v));
+  }
+  if (out.empty()) throw std::invalid_argument("--spp: empty list");
+  return {out.begin(), out.end()};
+}
+
+std::vector<std::string> parseSamplerList(const std::string& s) {
+  if (s == "all") return methodNames();
+  if (s == "paper") return paperMethodNames();
+  std::vector<std::string> out;
+  for (const std::string& n : splitComma(s)) {
+    findMethod(n);  // throws listing the valid names
+    if (std::find(out.begin(), out.end(), n) == out.end()) out.push_back(n);
+  }
+  if (out.empty()) throw std::invalid_argument("--samplers: empty list");
+  return out;
+}
+
+std::vector<std::string> parseRngList(const std::string& s) {
+  if (s == "all") return generatorNames();
+  if (s == "paper") return paperGeneratorNames();
+  std::vector<std::string> out;
+  for (const std::string& n : splitComma(s)) {
+    findGenerator(n);
+    if (std::find(out.begin(), out.end(), n) == out.end()) out.push_back(n);
+  }
+  if (out.empty()) throw std::invalid_argument("--rngs: empty list");
+  return out;
+}
+
+int runStudy(const StudyOptions& o) {
+  if (o.scenes.empty()) throw std::invalid_argument("no scene given");
+  if (o.seeds < 1) throw std::invalid_argument("--seeds must be >= 1");
+  if (!o.references.empty() && o.references.size() != o.scenes.size())
+    throw std::invalid_argument("--reference given " + std::to_string(o.references.size()) + " time(s) for " +
+                                std::to_string(o.scenes.size()) + " scene(s): give one per scene, in order");
+  if (o.references.empty()) {
+    findMethod(o.referenceSampler);
+    findGenerator(o.referenceRng);
+    if (o.referenceSpp < 1) throw std::invalid_argument("--reference-spp must be >= 1");
+    if (o.referenceSeed >= o.seedBase && o.referenceSeed < o.seedBase + uint64_t(o.seeds))
+      throw std::invalid_argument("--reference-seed " + std::to_string(o.referenceSeed) +
+                                  " is one of the study's seeds; the reference must be independent of the runs");
+    if (o.referenceSpp < 4 * o.spps.back())
+      std::fprintf(stderr,
+                   "convergence: warning: --reference-spp %d is less than 4x the largest study spp (%d); the "
+                   "reference noise will dominate the high-spp errors\n",
+                   o.referenceSpp, o.spps.back());
+  }
+  const auto wall0 = std::chrono::steady_clock::now();
+  fs::create_directories(o.outDir);
+
+  // Scenes.
+  std::vector<SceneCtx> scenes;
+  std::set<std::string> labels;
+  for (const std::string& p : o.scenes) {
+    SceneCtx s;
+    s.path = p;
+    s.scene = render::loadScene(p);
+    s.hash = render::sceneHashOf(*s.scene);
+    s.effects = render::effectsSummary(*s.scene);
+    s.width = o.width > 0 ? o.width : render::sceneWidth(*s.scene);
+    s.height = o.height > 0 ? o.height : render::sceneHeight(*s.scene);
+    // The sampler works on the sphere only for diffuse-transmission lobes (the renderer's rule).
+    s.domain = s.effects.find("T.diffuse") != std::string::npos ? Domain::Sphere : Domain::Hemisphere;
+    std::string label = fs::path(p).stem().string();
+    for (int i = 2; labels.count(label); ++i) label = fs::path(p).stem().string() + "-" + std::to_string(i);
+    labels.insert(label);
+    s.label = label;
+    for (const std::string& w : render::sceneWarnings(*s.scene))
+      std::fprintf(stderr, "convergence: %s: warning: %s\n", p.c_str(), w.c_str());
+    scenes.push_back(std::move(s));
+  }
+
+  // Plan.
+  struct Planned {
+    RunKey key;
+    size_t scene;
+  };
+  std::vector<Planned> planned;
+  for (size_t si = 0; si < scenes.size(); ++si)
+    for (int spp : o.spps)
+      for (const std::string& m : o.samplers)
+        for (const std::string& r : o.rngs)
+          for (int k = 0; k < o.seeds; ++k) {
+            RunKey key;
+            key.sceneHash = scenes[si].hash;
+            key.sampler = m;
+            key.rng = r;
+            key.spp = spp;
+            key.seed = o.seedBase + uint64_t(k);
+            key.width = scenes[si].width;
+            key.height = scenes[si].height;
+            key.maxDepth = o.maxDepth;
+            key.integrator = o.integrator;
+            key.effects = o.effects;
+            planned.push_back({key, si});
+          }
+  if (o.dryRun) {
+    double paths = 0;
+    for (const Planned& p : planned) paths += double(p.key.spp) * p.key.width * p.key.height;
+    std::printf("%zu runs, %.4g camera paths (plus references)\n", planned.size(), paths);
+    return 0;
+  }
+
+  std::signal(SIGINT, onSigint);
+  try {
+    for (size_t si = 0; si < scenes.size(); ++si) loadReference(o, scenes[si], si);
+  } catch (const Interrupted&) {
+    std::fprintf(stderr, "\nconvergence: interrupted while rendering a reference; nothing was written for it\n");
+    return 130;
+  }
+  for (Planned& p : planned) p.key.reference = scenes[p.scene].referenceId;
+
+  CsvStore store((fs::path(o.outDir) / "runs.csv").string());
+  if (store.droppedTorn())
+    std::fprintf(stderr, "convergence: dropped a torn last line of %s (an interrupted write); that run is redone\n",
+                 store.path().c_str());
+  std::vector<RunKey> plan;
+  std::map<std::string, size_t> sceneOfKey;
+  for (const Planned& p : planned) {
+    plan.push_back(p.key);
+    sceneOfKey[p.key.str()] = p.scene;
+  }
+  const std::vector<RunKey> pending = pendingRuns(store, plan);
+  std::fprintf(stderr, "convergence: %zu runs planned, %zu already in %s, %zu to render\n", plan.size(),
+               plan.size() - pending.size(), store.path().c_str(), pending.size());
+  double totalWork = 0;
+  for (const RunKey& k : pending) totalWork += workOf(k.spp, scenes[sceneOfKey[k.str()]]);
+  Progress progress(totalWork, pending.size());
+  DnCache dn;
+  double renderSeconds = 0;
+  size_t executed = 0;
+  try {
+    executed = runPending(store, plan, [&](const RunKey& k, size_t i, size_t) {
+      const SceneCtx& s = scenes[sceneOfKey[k.str()]];
+      std::ostringstream what;
+      what << s.label << " " << k.sampler << " x " << k.rng << " spp " << k.spp << " seed " << k.seed;
+      progress.start(i, what.str());
+      render::RenderSettings st = baseSettings(o, s);
+      st.sampler = k.sampler;
+      st.rng = k.rng;
+      st.spp = k.spp;
+      st.seed = k.seed;
+      render::RenderOutput out = render::render(*s.scene, st, &g_cancel);
+      if (out.stats.partial || g_cancel.load()) throw Interrupted{};
+      if (out.sceneHash != s.hash) throw std::runtime_error("renderer reported another scene hash for " + s.path);
+      const std::string name = what.str();
+      RunRow row;
+      row.key = k;
+      row.scene = s.label;
+      row.threads = o.threads;
+      const ImageView img = view(out.image, name), ref = view(s.reference, s.label + " reference");
+      row.mse = mse(img, ref);
+      row.rmse = std::sqrt(row.mse);
+      row.relMse = relMse(img, ref);
+      row.mean = meanValue(img);
+      row.seconds = out.stats.seconds;
+      row.paths = out.stats.paths;
+      row.rays = out.stats.rays;
+      row.nonFinite = out.stats.nonFinite;
+      row.pathsPerSec = out.stats.seconds > 0 ? double(out.stats.paths) / out.stats.seconds : 0.0;
+      const auto [d, n] = dn.get(k.sampler, k.rng, k.spp, k.seed, s.domain);
+      row.dn = d;
+      row.dnN = n;
+      row.dnDomain = std::string(toString(s.domain));
+      const fs::path rel = fs::path("runs") / s.label /
+                           (k.sampler + "_" + k.rng + "_spp" + std::to_string(k.spp) + "_seed" +
+                            std::to_string(k.seed) + "_" + hex64(fnv1a(k.str()), 8) + ".exr");
+      fs::create_directories((fs::path(o.outDir) / rel).parent_path());
+      render::writeExr((fs::path(o.outDir) / rel).string(), out.image, out.metadata);
+      row.image = rel.string();
+      renderSeconds += out.stats.seconds;
+      progress.finish(i, workOf(k.spp, s));
+      return row;
+    });
+  } catch (const Interrupted&) {
+    progress.end();
+    std::fprintf(stderr,
+                 "convergence: interrupted; %zu finished runs are in %s; run the same command again to resume\n",
+                 store.rows().size(), store.path().c_str());
+    return 130;
+  }
+  progress.end();
+  std::signal(SIGINT, SIG_DFL);
+
+  // Rows of this plan only (the CSV may also hold runs of other settings).
+  std::set<std::string> planKeys;
+  for (const RunKey& k : plan) planKeys.insert(k.str());
+  std::vector<RunRow> rows;
+  double studyRenderSeconds = 0;
+  for (const RunRow& r : store.rows())
+    if (planKeys.count(r.key.str())) rows.push_back(r), studyRenderSeconds += r.seconds;
+  std::vector<Series> series = aggregate(rows, 1);
+
+  // Bias test per configuration from the stored run images.
+  std::map<std::string, size_t> sceneByHash;
+  for (size_t si = 0; si < scenes.size(); ++si) sceneByHash[scenes[si].hash] = si;
+  size_t missingImages = 0;
+  for (Series& s : series) {
+    const SceneCtx& sc = scenes[sceneByHash[s.sceneHash]];
+    for (ConfigPoint& p : s.points) {
+      std::vector<render::Image> imgs;
+      for (const RunRow& r : rows) {
+        if (r.key.sceneHash != s.sceneHash || r.key.sampler != s.sampler || r.key.rng != s.rng || r.key.spp != p.spp)
+          continue;
+        const fs::path ip = fs::path(o.outDir) / r.image;
+        if (r.image.empty() || !fs::exists(ip)) {
+          ++missingImages;
+          continue;
+        }
+        imgs.push_back(render::readExr(ip.string()));
+      }
+      if (imgs.size() < 2) continue;
+      std::vector<ImageView> views;
+      for (const render::Image& im : imgs) views.push_back(view(im, s.label()));
+      std::optional<ImageView> var;
+      if (sc.referenceVariance) var = view(*sc.referenceVariance, sc.label + " reference variance");
+      p.bias = biasTest(views, view(sc.reference, sc.label + " reference"), var ? &*var : nullptr, 4.0);
+    }
+  }
+  if (missingImages)
+    std::fprintf(stderr, "convergence: warning: %zu run images missing; their configurations' bias tests use fewer seeds\n",
+                 missingImages);
+
+  // Outputs.
+  const std::string summaryPath = (fs::path(o.outDir) / "summary.csv").string();
+  writeTextAtomically(summaryPath, summaryCsv(series));
+  ReportContext ctx;
+  ctx.title = o.title;
+  ctx.command = o.commandLine;
+  ctx.baselineSampler = o.baselineSampler;
+  ctx.baselineRng = o.baselineRng;
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  {
+    std::ostringstream n;
+    n << rows.size() << " runs (" << o.samplers.size() << " samplers × " << o.rngs.size() << " rngs × "
+      << o.spps.size() << " spp levels × " << o.seeds << " seeds × " << scenes.size() << " scenes); " << executed
+      << " rendered by this invocation, " << rows.size() - executed << " taken from an earlier one (resume)";
+    ctx.notes.push_back(n.str());
+    std::ostringstream t;
+    t << "wall time of this invocation: " << fmtDuration(wall) << " (" << std::lround(wall)
+      << " s, references included); sum of the study's run render times: " << fmtDuration(studyRenderSeconds);
+    ctx.notes.push_back(t.str());
+  }
+  for (const std::string& n : o.notes) ctx.notes.push_back(n);
+  for (const SceneCtx& sc : scenes) {
+    ctx.scenes.push_back({sc.label, sc.hash, sc.effects, sc.referenceDescription, sc.noiseFloor});
+    ctx.plots.push_back("");
+  }
+  std::string plotNote;
+  if (o.plots) {
+    const std::string script = std::string(SPH_SOURCE_DIR) + "/tools/plot_convergence.py";
+    const std::string plotDir = (fs::path(o.outDir) / "plots").string();
+    const int rc = runProcess({pythonExe(o), script, "--summary", summaryPath, "--out", plotDir});
+    if (rc == 0) {
+      for (size_t i = 0; i < scenes.size(); ++i)
+        if (fs::exists(fs::path(plotDir) / (scenes[i].label + ".png")))
+          ctx.plots[i] = "plots/" + scenes[i].label + ".png";
+    } else {
+      plotNote = "plots failed (exit " + std::to_string(rc) + " of " + script + ")";
+      std::fprintf(stderr, "convergence: warning: %s\n", plotNote.c_str());
+      ctx.notes.push_back(plotNote);
+    }
+  }
+  const std::string reportPath = (fs::path(o.outDir) / "report.md").string();
+  writeTextAtomically(reportPath, markdownReport(series, ctx));
+  size_t flagged = 0;
+  for (const Series& s : series)
+    for (const ConfigPoint& p : s.points)
+      if (p.bias && p.bias->flagged) ++flagged;
+  std::fprintf(stderr, "convergence: %zu runs, wall %s; report %s; %zu configuration(s) flagged as biased (>4 sigma)\n",
+               rows.size(), fmtDuration(wall).c_str(), reportPath.c_str(), flagged);
+  return plotNote.empty() ? 0 : 3;
+}
+
+}  // namespace sph::conv
