@@ -1,0 +1,79 @@
+// Engine vs a plain scalar double loop, both in the same run; pair-terms/s count all N^2 terms.
+#include <benchmark/benchmark.h>
+
+#include <random>
+#include <vector>
+
+#include "samplers/discrepancy.h"
+#include "samplers/pointset.h"
+#include "samplers/registry.h"
+
+namespace {
+using namespace sph;
+
+std::vector<Vec3> randomSphere(int n) {
+  std::mt19937_64 rng(42);
+  std::normal_distribution<double> g;
+  std::vector<Vec3> p(static_cast<size_t>(n));
+  for (Vec3& v : p) v = normalize(Vec3{g(rng), g(rng), g(rng)});
+  return p;
+}
+
+void setRate(benchmark::State& st, int n) {
+  st.counters["pair_terms_per_s"] =
+      benchmark::Counter(double(n) * double(n), benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void BM_Engine(benchmark::State& st) {
+  const int n = int(st.range(0));
+  const auto p = randomSphere(n);
+  const DiscrepancyOptions opt{static_cast<DiscrepancyKernel>(st.range(1)), st.range(2) != 0};
+  if (!kernelAvailable(opt.kernel)) {
+    st.SkipWithError("kernel not available on this CPU");
+    return;
+  }
+  for (auto _ : st) benchmark::DoNotOptimize(discrepancy(p, opt));
+  setRate(st, n);
+  st.SetLabel(std::string(toString(opt.kernel)) + (opt.parallel ? " tbb" : " 1-thread"));
+}
+
+void BM_PlainScalarLoop(benchmark::State& st) {
+  const int n = int(st.range(0));
+  const auto p = randomSphere(n);
+  for (auto _ : st) benchmark::DoNotOptimize(discrepancyPlainLoop(p));
+  setRate(st, n);
+}
+
+// The whole Figure-2 grid: 6 methods x 4 generators x N = 96 ... 12288 (point generation included).
+void BM_Figure2Grid(benchmark::State& st) {
+  for (auto _ : st) {
+    double acc = 0;
+    for (const auto& m : paperMethodNames())
+      for (const auto& g : paperGeneratorNames())
+        for (int n = 96; n <= 12288; n *= 2) acc += discrepancy(generatePoints(m, g, n, 0, Domain::Sphere));
+    benchmark::DoNotOptimize(acc);
+  }
+}
+
+constexpr int kAuto = int(DiscrepancyKernel::Auto), kScalar = int(DiscrepancyKernel::Scalar),
+              kAvx2 = int(DiscrepancyKernel::Avx2), kAvx512 = int(DiscrepancyKernel::Avx512),
+              kLog1p = int(DiscrepancyKernel::Avx512Log1p);
+
+BENCHMARK(BM_PlainScalarLoop)->Arg(4096)->Unit(benchmark::kMillisecond)->MinTime(0.5);
+BENCHMARK(BM_Engine)
+    ->Args({4096, kScalar, 0})
+    ->Args({4096, kAvx2, 0})
+    ->Args({4096, kAvx512, 0})
+    ->Args({4096, kLog1p, 0})
+    ->Args({4096, kAuto, 1})
+    ->Args({12288, kAuto, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(0.5)
+    ->UseRealTime();
+BENCHMARK(BM_Engine)->Args({100000, kAuto, 1})->Unit(benchmark::kSecond)->Iterations(3)->UseRealTime();
+BENCHMARK(BM_Engine)->Args({100000, kLog1p, 1})->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_Figure2Grid)->Unit(benchmark::kSecond)->Iterations(3)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();
