@@ -235,6 +235,41 @@ std::string markdownReport(const std::vector<Series>& series, const ReportContex
     std::sort(ptrs.begin(), ptrs.end(), [](const Series* a, const Series* b) {
       return a->points.back().rmse < b->points.back().rmse;
     });
+    // Headline: who wins at which cost.
+    {
+      const Series* bestRmse = ptrs.front();
+      const Series* bestEff = nullptr;
+      for (const Series* s : ptrs)
+        if (!bestEff || s->points.back().efficiency > bestEff->points.back().efficiency) bestEff = s;
+      md << "- lowest RMSE at " << bestRmse->points.back().spp << " spp: **" << bestRmse->label() << "** ("
+         << g(bestRmse->points.back().rmse, 4);
+      if (base) md << " vs " << g(base->points.back().rmse, 4) << " for the baseline";
+      md << ")\n- highest efficiency 1/(MSE·s) at that spp: **" << bestEff->label() << "** ("
+         << g(bestEff->points.back().efficiency, 3);
+      if (base) md << " vs " << g(base->points.back().efficiency, 3) << " for the baseline";
+      md << ")\n";
+      for (size_t i = 0; i < targets.size(); ++i) {
+        const Series* fastest = nullptr;
+        double best = std::numeric_limits<double>::infinity();
+        for (const Series* s : ptrs) {
+          const TimeToRmse t = timeToReach(*s, targets[i]);
+          if (t.kind == TimeToRmse::Kind::Interpolated && t.seconds < best) best = t.seconds, fastest = s;
+        }
+        if (fastest) {
+          md << "- fastest to T" << i + 1 << " = " << g(targets[i]) << ": **" << fastest->label() << "** ("
+             << fmtSeconds(best);
+          if (baseTimes[i].kind == TimeToRmse::Kind::Interpolated)
+            md << " vs " << fmtSeconds(baseTimes[i].seconds) << " for the baseline, " << g(baseTimes[i].seconds / best, 3)
+               << "× faster";
+          md << ")\n";
+        }
+      }
+      size_t nFlag = 0;
+      for (const Series* s : ptrs)
+        for (const ConfigPoint& q : s->points)
+          if (q.bias && q.bias->flagged) ++nFlag;
+      md << "- configurations flagged as biased (> " << g(ctx.flagSigma) << "σ): " << nFlag << "\n\n";
+    }
     md << "| sampler | rng | slope | spp | RMSE | rel. MSE | s | paths/s | 1/(MSE·s) | D(N′) (N′)";
     for (size_t i = 0; i < targets.size(); ++i) md << " | time to T" << i + 1 << " | ×";
     md << " | bias σ max (spp) | 4σ flag |\n|---|---|---|---|---|---|---|---|---|---";

@@ -21,6 +21,7 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 #include "analysis.h"
 #include "metrics.h"
@@ -238,7 +239,8 @@ void loadReference(const StudyOptions& o, SceneCtx& s, size_t index) {
   const std::string imgPath = (dir / (stem + ".exr")).string(), varPath = (dir / (stem + "-variance.exr")).string();
   s.referenceDescription = "`" + o.referenceSampler + "` × `" + o.referenceRng + "`, " +
                            std::to_string(o.referenceSpp) + " spp, seed " + std::to_string(o.referenceSeed) +
-                           " (an unbiased independent sampler; cached as `" + imgPath + "`)";
+                           " (an unbiased independent sampler; cached as `" +
+                           fs::path(imgPath).lexically_relative(o.outDir).string() + "`)";
   if (fs::exists(imgPath) && fs::exists(varPath)) {
     std::map<std::string, std::string> md;
     render::Image ref = render::readExr(imgPath, &md);
@@ -317,6 +319,13 @@ struct DnCache {
     return r;
   }
 };
+
+std::string loadAverage() {
+  std::ifstream in("/proc/loadavg");
+  std::string a, b, c;
+  if (!(in >> a >> b >> c)) return "unknown";
+  return a + " / " + b + " / " + c;
+}
 
 std::string pythonExe(const StudyOptions& o) {
   if (!o.python.empty()) return o.python;
@@ -402,6 +411,7 @@ int runStudy(const StudyOptions& o) {
                    o.referenceSpp, o.spps.back());
   }
   const auto wall0 = std::chrono::steady_clock::now();
+  const std::string load0 = loadAverage();
   fs::create_directories(o.outDir);
 
   // Scenes.
@@ -597,6 +607,9 @@ int runStudy(const StudyOptions& o) {
       << " s, references included); sum of the study's run render times: " << fmtDuration(studyRenderSeconds);
     ctx.notes.push_back(t.str());
   }
+  ctx.notes.push_back("machine: " + std::to_string(std::thread::hardware_concurrency()) +
+                      " hardware threads; load average (1/5/15 min) at start " + load0 + ", at end " + loadAverage() +
+                      " (other processes share the CPU, so the seconds include their interference)");
   for (const std::string& n : o.notes) ctx.notes.push_back(n);
   for (const SceneCtx& sc : scenes) {
     ctx.scenes.push_back({sc.label, sc.hash, sc.effects, sc.referenceDescription, sc.noiseFloor});
