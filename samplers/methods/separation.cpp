@@ -40,7 +40,7 @@ class Separation final : public Method {
     return cube::inCanonical(c.shape, cube::toCanonical(c, w));
   }
   Vec3 map(int slot, Point2 uv, Domain d, int) const override {
-    const Cell& c = layout(d).cells[layout(d).slotCell[slot]];
+    const Cell& c = layout(d).cells[size_t(layout(d).slotCell.at(size_t(slot)))];  // at(): a bad slot throws, never UB
     return cube::toWorld(c, cube::mapCanonical(c.shape, map_, uv));
   }
   double pdf(Vec3 w, Domain d) const override {
