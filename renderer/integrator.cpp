@@ -85,7 +85,10 @@ struct Hit {
 };
 
 inline float avg(V3 c) { return (c.x + c.y + c.z) * (1.0f / 3.0f); }
-inline V3 toV3(const Vec3& v) { return {float(v.x), float(v.y), float(v.z)}; }
+// Out of line on purpose: when inlined, GCC 12 (-O3) was seen to keep the double value of a
+// sampler direction in place of its float rounding in some variants, which made the specialised
+// and general integrators differ in the last bit.
+[[gnu::noinline]] V3 toV3(const Vec3& v) { return {float(v.x), float(v.y), float(v.z)}; }
 inline Vec3 toVec3(V3 v) { return {v.x, v.y, v.z}; }
 inline float powerHeuristic(float a, float b) {
   const float a2 = a * a, b2 = b * b;
@@ -171,7 +174,7 @@ class PathTracer {
             if constexpr (kNee)
               if (!specular) wgt = powerHeuristic(prevPdf, envPdfSel() * (1.0f / (4 * kPi)));
             L += wgt * beta * s_.envRadiance;
-            if (tr) tr->line("  depth %d: miss -> environment, weight %.6g, L = (%g %g %g)", depth, wgt, L.x, L.y, L.z);
+            if (tr) tr->line("  depth %d: miss -> environment, weight %.9g, L = (%.9g %.9g %.9g)", depth, wgt, L.x, L.y, L.z);
           }
         }
         if (tr && !(F & kEnvLight)) tr->line("  depth %d: miss", depth);
@@ -193,7 +196,7 @@ class PathTracer {
           if constexpr (kNee) {
             if (!specular) {
               const float cosL = std::fabs(dot(hit.ng, dir));
-              const float pdfL = kPi * avg(mat.emission) / s_.lightTotal * hit.t * hit.t / cosL;
+              const float pdfL = float(kPi * double(avg(mat.emission)) / s_.lightTotal) * hit.t * hit.t / cosL;
               wgt = powerHeuristic(prevPdf, pdfL);
             }
           }
@@ -244,8 +247,14 @@ class PathTracer {
         if (lobe == 0) {
           if (!(mat.lobes & (kDiffuseR | kDiffuseT))) break;
           const int slots = domain == Domain::Sphere ? slotsS_ : slotsH_;
-          const Vec3 w = m_.setSample(i, spp_, domain, sets.points(depth), int(sets.offset(depth) % uint64_t(slots)));
+          // points() first: it makes the set and its slot offset on first use at this depth.
+          const std::span<const Point2> pts = sets.points(depth);
+          const int offset = int(sets.offset(depth) % uint64_t(slots));
+          const Vec3 w = m_.setSample(i, spp_, domain, pts, offset);
           wiL = toV3(w);
+          if (tr) tr->line("    method sample %d of %d (%s): slot %d, uv=(%.17g %.17g), w=(%.17g %.17g %.17g)", i, spp_,
+                           domain == Domain::Sphere ? "sphere" : "hemisphere",
+                           m_.slotOf(i, spp_, domain, offset, Fill::Independent), pts[i].u, pts[i].v, w.x, w.y, w.z);
         } else if constexpr ((F & kGlossyR) != 0) {
           if (lobe == 1) {
             const float a2 = mat.alpha * mat.alpha;
@@ -277,7 +286,7 @@ class PathTracer {
           weight = f * (std::fabs(wiL.z) / pdf);
           prevPdf = pdf;
           specular = false;
-          if (tr) tr->line("    %s lobe: wi_local=(%g %g %g) pdf=%.6g weight=(%g %g %g)", lobe == 0 ? "diffuse" : "glossy",
+          if (tr) tr->line("    %s lobe: wi_local=(%.9g %.9g %.9g) pdf=%.9g weight=(%.9g %.9g %.9g)", lobe == 0 ? "diffuse" : "glossy",
                            wiL.x, wiL.y, wiL.z, pdf, weight.x, weight.y, weight.z);
         }
       }
@@ -302,7 +311,7 @@ class PathTracer {
   V3 fwd_, right_, up_;
   float tanHalf_;
 
-  float envPdfSel() const { return s_.lights.back().weight / s_.lightTotal; }  // env is last
+  float envPdfSel() const { return float(s_.lights.back().weight / s_.lightTotal); }  // env is last
 
   bool intersect(V3 o, V3 d, Hit& hit) const {
     RTCIntersectContext ctx;
@@ -392,9 +401,9 @@ class PathTracer {
     const size_t li = std::min<size_t>(size_t(std::lower_bound(s_.lightCdf.begin(), s_.lightCdf.end(), ul) - s_.lightCdf.begin()),
                                        s_.lights.size() - 1);
     const LightRef& lr = s_.lights[li];
-    const float pSel = lr.weight / s_.lightTotal;
+    const float pSel = float(lr.weight / s_.lightTotal);
     const float u1 = rng.get(depth, kDimLightU), u2 = rng.get(depth, kDimLightV);
-    V3 wi, Le;
+    V3 wi, Le, q, nL;  // q, nL: point and normal on the light (area lights)
     float dist = INFINITY, pdfL = 0;
     bool delta = false;
     switch (lr.kind) {
@@ -404,8 +413,9 @@ class PathTracer {
           const V3 p0 = m.positions[m.indices[3 * lr.b]], p1 = m.positions[m.indices[3 * lr.b + 1]],
                    p2 = m.positions[m.indices[3 * lr.b + 2]];
           const float su = std::sqrt(u1);  // uniform triangle point (Shirley's square-root map)
-          const V3 q = (1.0f - su) * p0 + (u2 * su) * p1 + ((1.0f - u2) * su) * p2;
+          q = (1.0f - su) * p0 + (u2 * su) * p1 + ((1.0f - u2) * su) * p2;
           const V3 c = cross(p1 - p0, p2 - p0);
+          nL = normalize(c);
           const float area = 0.5f * length(c);
           const V3 d = q - hit.p;
           const float d2 = dot(d, d);
@@ -422,7 +432,8 @@ class PathTracer {
           const Sphere& sp = s_.spheres[lr.a];
           const float z = 1.0f - 2.0f * u1, r = std::sqrt(std::max(0.0f, 1.0f - z * z)), phi = 2 * kPi * u2;
           const V3 n{r * std::cos(phi), r * std::sin(phi), z};
-          const V3 q = sp.center + sp.radius * n;
+          q = sp.center + sp.radius * n;
+          nL = n;
           const V3 d = q - hit.p;
           const float d2 = dot(d, d);
           dist = std::sqrt(d2);
@@ -436,6 +447,7 @@ class PathTracer {
       case LightRef::Point: {
         if constexpr ((F & kPointLight) != 0) {
           const PointLight& pl = s_.pointLights[lr.a];
+          q = pl.position;
           const V3 d = pl.position - hit.p;
           const float d2 = dot(d, d);
           dist = std::sqrt(d2);
@@ -456,25 +468,49 @@ class PathTracer {
         break;
       }
     }
-    if (!(pdfL > 0) || !std::isfinite(pdfL)) return V3(0.0f);
+    if (!(pdfL > 0) || !std::isfinite(pdfL)) {
+      if (tr) tr->line("    NEE light %zu: zero pdf", li);
+      return V3(0.0f);
+    }
     const V3 wiL = frame.toLocal(wi);
     const bool up = dot(wi, nGeo) > 0;
-    if ((wiL.z > 0) != up || wiL.z == 0) return V3(0.0f);
-    if (!(F & kDiffuseT) && !up) return V3(0.0f);
+    if ((wiL.z > 0) != up || wiL.z == 0 || (!(F & kDiffuseT) && !up)) {
+      if (tr) tr->line("    NEE light %zu: direction below the surface", li);
+      return V3(0.0f);
+    }
     const Domain domain = (F & kDiffuseT) && (mat.lobes & kDiffuseT) ? Domain::Sphere : Domain::Hemisphere;
     float pdfB;
     const V3 f = evalBsdf(mat, domain, woL, wiL, pdfB);
-    if (isBlack(f)) return V3(0.0f);
+    if (isBlack(f)) {
+      if (tr) tr->line("    NEE light %zu: BSDF is zero for the light direction", li);
+      return V3(0.0f);
+    }
     ++rays;
     const V3 o = offsetRayOrigin(hit.p, up ? nGeo : -nGeo, s_.sceneScale);
-    const float tfar = std::isinf(dist) ? INFINITY : dist * (1.0f - 1e-4f);
-    if (occluded(o, wi, tfar)) {
-      if (tr) tr->line("    NEE light %zu: occluded", li);
+    // The shadow ray runs between the two offset end points (both ends moved off their surfaces
+    // with the same robust offset), so it neither stops short nor reaches the emitter itself.
+    V3 sdir = wi;
+    float tfar = INFINITY;
+    if (!std::isinf(dist)) {
+      const V3 qo = delta ? q : offsetRayOrigin(q, dot(nL, wi) < 0 ? nL : -nL, s_.sceneScale);
+      const V3 d = qo - o;
+      tfar = length(d);
+      sdir = d * (1.0f / tfar);
+    }
+    if (occluded(o, sdir, tfar)) {
+      if (tr) {
+        Hit blocker;
+        if (intersect(o, sdir, blocker))
+          tr->line("    NEE light %zu: occluded by '%s' at t=%g of %g (origin (%.9g %.9g %.9g))", li,
+                   s_.materials[blocker.material].name.c_str(), blocker.t, tfar, o.x, o.y, o.z);
+        else
+          tr->line("    NEE light %zu: occluded", li);
+      }
       return V3(0.0f);
     }
     const float wgt = delta ? 1.0f : powerHeuristic(pdfL, pdfB);
     const V3 c = f * Le * (std::fabs(wiL.z) * wgt / pdfL);
-    if (tr) tr->line("    NEE light %zu: pdfL=%.6g pdfB=%.6g weight=%.6g contribution=(%g %g %g)", li, pdfL, pdfB, wgt, c.x, c.y, c.z);
+    if (tr) tr->line("    NEE light %zu: pdfL=%.6g pdfB=%.6g weight=%.6g contribution=(%.9g %.9g %.9g)", li, pdfL, pdfB, wgt, c.x, c.y, c.z);
     return c;
   }
 };

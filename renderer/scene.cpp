@@ -187,22 +187,22 @@ void Scene::build() {
       const V3 a = m.positions[m.indices[3 * t]], b = m.positions[m.indices[3 * t + 1]],
                c = m.positions[m.indices[3 * t + 2]];
       const float area = 0.5f * length(cross(b - a, c - a));
-      lights.push_back({LightRef::Triangle, mi, t, kPi * avg(mat.emission) * area});
+      lights.push_back({LightRef::Triangle, mi, t, double(kPi) * avg(mat.emission) * area});
     }
   }
   for (uint32_t i = 0; i < spheres.size(); ++i) {
     const Material& mat = materials[spheres[i].material];
     if (mat.emissive())
       lights.push_back({LightRef::SphereL, i, 0,
-                        kPi * avg(mat.emission) * 4 * kPi * spheres[i].radius * spheres[i].radius});
+                        double(kPi) * avg(mat.emission) * 4 * kPi * double(spheres[i].radius) * spheres[i].radius});
   }
   if (!lights.empty()) effects |= kAreaLight;
   for (uint32_t i = 0; i < pointLights.size(); ++i) {
-    lights.push_back({LightRef::Point, i, 0, 4 * kPi * avg(pointLights[i].intensity)});
+    lights.push_back({LightRef::Point, i, 0, 4 * double(kPi) * avg(pointLights[i].intensity)});
     effects |= kPointLight;
   }
   if (hasEnv && !isBlack(envRadiance)) {
-    lights.push_back({LightRef::Env, 0, 0, kPi * avg(envRadiance) * 4 * kPi * sceneRadius * sceneRadius});
+    lights.push_back({LightRef::Env, 0, 0, double(kPi) * avg(envRadiance) * 4 * kPi * double(sceneRadius) * sceneRadius});
     effects |= kEnvLight;
   } else {
     hasEnv = false;
@@ -218,7 +218,7 @@ void Scene::build() {
     lightCdf.push_back(float(run / total));
   }
   if (!lightCdf.empty()) lightCdf.back() = 1.0f;
-  lightTotal = float(total);
+  lightTotal = total;
 
   // Embree BVH.
   rtc = rtcNewScene(device);

@@ -63,7 +63,7 @@ struct PointLight {
 struct LightRef {
   enum Kind : uint8_t { Triangle, SphereL, Point, Env } kind;
   uint32_t a = 0, b = 0;  // mesh/prim, sphere index, point-light index
-  float weight = 0;
+  double weight = 0;  // double: emitters near FLT_MAX must not overflow the distribution
 };
 
 struct Camera {
@@ -89,7 +89,7 @@ class Scene {
   V3 envRadiance{0.f};
   std::vector<LightRef> lights;
   std::vector<float> lightCdf;  // inclusive prefix sums / total
-  float lightTotal = 0;
+  double lightTotal = 0;
   float sceneScale = 1;  // largest absolute coordinate: scales the ray-offset constants
   float sceneRadius = 1;
   V3 boundsMin, boundsMax;

@@ -1,0 +1,48 @@
+// Shared helpers for the renderer tests.
+#pragma once
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <unistd.h>
+
+#include "renderer/render.h"
+
+namespace sph::render::test {
+
+inline std::string scenePath(const std::string& rel) { return std::string(SPH_SOURCE_DIR) + "/scenes/" + rel; }
+
+// A fresh temporary folder per test.
+inline std::filesystem::path tempDir() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  auto d = std::filesystem::temp_directory_path() /
+           ("sph-render-" + std::string(info->test_suite_name()) + "-" + info->name() + "-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+inline void writeText(const std::filesystem::path& p, const std::string& text) {
+  std::ofstream(p) << text;
+}
+
+inline RenderSettings tiny(int w = 24, int h = 24, int spp = 4) {
+  RenderSettings s;
+  s.width = w, s.height = h, s.spp = spp, s.threads = 2;
+  return s;
+}
+
+struct Mean {
+  double value = 0, sigma = 0;  // mean over pixels and channels, and its standard error
+};
+// Mean of the image and its standard error from the per-pixel variance of the pixel means.
+inline Mean imageMean(const RenderOutput& r) {
+  const size_t n = r.image.rgb.size();
+  double s = 0, v = 0;
+  for (size_t i = 0; i < n; ++i) s += r.image.rgb[i], v += r.variance.rgb[i];
+  return {s / double(n), std::sqrt(v) / double(n)};
+}
+
+}  // namespace sph::render::test

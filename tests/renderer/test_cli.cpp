@@ -1,0 +1,128 @@
+// The `render` executable: exit codes, atomic output (a failed run leaves no file and keeps an
+// old one intact), Ctrl-C writes a partial image marked in its metadata.
+#include <signal.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <cstdio>
+#include <thread>
+
+#include "helpers.h"
+
+namespace sph::render::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CliRun {
+  int status = -1;
+  std::string out;
+};
+
+CliRun run(const std::string& args) {
+  const std::string cmd = std::string(SPH_RENDER_EXE) + " " + args + " 2>&1";
+  CliRun r;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  char buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  const int st = ::pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+size_t filesIn(const fs::path& d) {
+  size_t n = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(d)) ++n;
+  return n;
+}
+
+TEST(Cli, RendersExrPreviewAndVarianceWithSummary) {
+  const auto d = tempDir();
+  const CliRun r = run(scenePath("cornell-box/cornell-box.json") + " --spp 2 --width 16 --height 12 -o " + (d / "a.exr").string() +
+                    " --preview " + (d / "a.png").string() + " --variance " + (d / "v.exr").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("paths/s"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("effects: lobes=R.diffuse lights=area"), std::string::npos) << r.out;
+  std::map<std::string, std::string> md;
+  const Image img = readExr((d / "a.exr").string(), &md);
+  EXPECT_EQ(img.width, 16);
+  EXPECT_EQ(img.height, 12);
+  EXPECT_EQ(md["spp"], "2");
+  EXPECT_TRUE(fs::exists(d / "a.png"));
+  EXPECT_TRUE(fs::exists(d / "v.exr"));
+  EXPECT_EQ(filesIn(d), 3u);  // no temporary files left behind
+}
+
+TEST(Cli, BadInputExitsNonZeroAndWritesNothing) {
+  const auto d = tempDir();
+  const std::string o = (d / "o.exr").string();
+  const std::string cb = scenePath("cornell-box/cornell-box.json");
+  CliRun r = run(cb + " --sampler=nope -o " + o);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("quad-sep"), std::string::npos) << r.out;  // lists the valid names
+  r = run(cb + " --rng=nope -o " + o);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("halton"), std::string::npos) << r.out;
+  r = run((d / "missing.json").string() + " -o " + o);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("no such file"), std::string::npos) << r.out;
+  writeText(d / "bad.json", "{\n  \"camera\": {\n    \"fov\": \"wide\"\n  }\n}\n");
+  r = run((d / "bad.json").string() + " -o " + o);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("bad.json:3:"), std::string::npos) << r.out;
+  r = run(cb + " -o " + (d / "no-such-dir" / "o.exr").string());
+  EXPECT_NE(r.status, 0);
+  EXPECT_FALSE(fs::exists(o));
+  EXPECT_EQ(filesIn(d), 1u);  // only bad.json
+}
+
+TEST(Cli, FailedRunLeavesOldOutputIntact) {
+  const auto d = tempDir();
+  const std::string o = (d / "o.exr").string();
+  const std::string cb = scenePath("cornell-box/cornell-box.json");
+  ASSERT_EQ(run(cb + " --spp 1 --width 8 --height 8 -o " + o).status, 0);
+  const std::string before = slurp(o);
+  EXPECT_NE(run(cb + " --sampler=bogus -o " + o).status, 0);
+  writeText(d / "bad.obj", "v 0 0 0\nv 1 0 0\nv 0 1 inf\nf 1 2 3\n");
+  const CliRun r = run((d / "bad.obj").string() + " -o " + o);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("bad.obj:3:"), std::string::npos) << r.out;
+  EXPECT_EQ(slurp(o), before);
+  // Library level: a write that fails (folder vanished) throws and creates nothing.
+  Image img{2, 2, std::vector<float>(12, 0.5f)};
+  EXPECT_THROW(writeExr((d / "gone" / "x.exr").string(), img, {}), std::runtime_error);
+  EXPECT_FALSE(fs::exists(d / "gone"));
+}
+
+TEST(CliSlow, InterruptWritesPartialImage) {
+  const auto d = tempDir();
+  const std::string o = (d / "p.exr").string();
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string scene = scenePath("cornell-box/cornell-box.json");
+    ::execl(SPH_RENDER_EXE, SPH_RENDER_EXE, scene.c_str(), "--spp", "100000", "--threads", "1", "-o", o.c_str(),
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  ::kill(pid, SIGINT);
+  int st = 0;
+  ::waitpid(pid, &st, 0);
+  ASSERT_TRUE(WIFEXITED(st));
+  EXPECT_EQ(WEXITSTATUS(st), 130);
+  std::map<std::string, std::string> md;
+  const Image img = readExr(o, &md);
+  EXPECT_EQ(md["partial"], "true");
+  EXPECT_EQ(img.width, 128);
+  EXPECT_EQ(filesIn(d), 1u);
+}
+
+}  // namespace
+}  // namespace sph::render::test

@@ -1,0 +1,130 @@
+// Scene loading: errors name file:line; the effect set follows the assigned materials only.
+#include "helpers.h"
+
+namespace sph::render::test {
+namespace {
+
+// Loads `path`, expects a std::runtime_error whose text starts with `prefix` and contains `part`.
+void expectError(const std::string& path, const std::string& prefix, const std::string& part) {
+  try {
+    loadScene(path);
+    FAIL() << "no error for " << path;
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind(prefix, 0), 0u) << what;
+    EXPECT_NE(what.find(part), std::string::npos) << what;
+  }
+}
+
+const char* kCamera = R"("camera": {"position": [0, 0, -3], "look_at": [0, 0, 0], "up": [0, 1, 0], "fov": 40})";
+
+TEST(SceneParse, MalformedJsonNamesLine) {
+  const auto d = tempDir();
+  writeText(d / "s.json", std::string("{\n  ") + kCamera + ",\n  \"materials\": {\n    \"a\": {\"diffuse\": [1, 1, 1]\n  }\n}\n");
+  // The object opened on line 4 is not closed before line 6.
+  expectError((d / "s.json").string(), (d / "s.json").string() + ":", "syntax error");
+}
+
+TEST(SceneParse, UnknownMaterialParameterNamesItsLine) {
+  const auto d = tempDir();
+  writeText(d / "s.json", std::string("{\n") + kCamera + ",\n\"materials\": {\n  \"m\": {\n    \"diffuse\": 0.5,\n    \"shininess\": 3\n  }\n},\n"
+                                                        "\"spheres\": [{\"center\": [0,0,0], \"radius\": 1, \"material\": \"m\"}]\n}\n");
+  expectError((d / "s.json").string(), (d / "s.json").string() + ":6:", "unknown material parameter 'shininess'");
+}
+
+TEST(SceneParse, UnknownMaterialReferenceNamesLine) {
+  const auto d = tempDir();
+  writeText(d / "s.json", std::string("{\n") + kCamera + ",\n\"spheres\": [\n {\"center\": [0,0,0], \"radius\": 1,\n  \"material\": \"nope\"}\n]\n}\n");
+  expectError((d / "s.json").string(), (d / "s.json").string() + ":5:", "unknown material 'nope'");
+}
+
+TEST(SceneParse, MissingFile) {
+  expectError("/nonexistent/scene.json", "/nonexistent/scene.json:0:", "no such file");
+}
+
+TEST(SceneParse, MissingObjNamesSceneLine) {
+  const auto d = tempDir();
+  writeText(d / "s.json", std::string("{\n") + kCamera + ",\n\"meshes\": [\n  {\"file\": \"missing.obj\"}\n]\n}\n");
+  expectError((d / "s.json").string(), (d / "s.json").string() + ":4:", "cannot open OBJ");
+}
+
+TEST(SceneParse, NanVertexNamesObjLine) {
+  const auto d = tempDir();
+  writeText(d / "m.obj", "v 0 0 0\nv 1 0 0\nv 0 nan 0\nf 1 2 3\n");
+  expectError((d / "m.obj").string(), (d / "m.obj").string() + ":3:", "non-finite");
+}
+
+TEST(SceneParse, MalformedObjNumberAndFaceIndex) {
+  const auto d = tempDir();
+  writeText(d / "a.obj", "v 0 0 0\nv 1 0 zero\n");
+  expectError((d / "a.obj").string(), (d / "a.obj").string() + ":2:", "malformed number");
+  writeText(d / "b.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n\nf 1 2 7\n");
+  expectError((d / "b.obj").string(), (d / "b.obj").string() + ":5:", "out of range");
+}
+
+TEST(SceneParse, UnknownMtlParameterNamesMtlLine) {
+  const auto d = tempDir();
+  writeText(d / "m.mtl", "newmtl a\nKd 0.5 0.5 0.5\nKx 1\n");
+  writeText(d / "m.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n");
+  expectError((d / "m.obj").string(), (d / "m.mtl").string() + ":3:", "unknown material parameter 'Kx'");
+}
+
+TEST(SceneParse, DegenerateTrianglesSkippedWithWarning) {
+  const auto d = tempDir();
+  writeText(d / "m.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 2 0 0\nf 1 2 3\nf 1 2 4\n");
+  auto s = loadScene((d / "m.obj").string());
+  const auto w = sceneWarnings(*s);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("skipped 1 degenerate"), std::string::npos) << w[0];
+}
+
+TEST(SceneParse, EnergyGainingMaterialRejected) {
+  const auto d = tempDir();
+  writeText(d / "s.json", std::string("{\n") + kCamera + ",\n\"materials\": {\"m\": {\"diffuse\": 0.7, \"mirror\": 0.5}},\n"
+                                                        "\"spheres\": [{\"center\": [0,0,0], \"radius\": 1, \"material\": \"m\"}]\n}\n");
+  expectError((d / "s.json").string(), (d / "s.json").string() + ":3:", "more than it receives");
+}
+
+TEST(SceneParse, ObjAloneGetsDefaultCameraAndEnvironment) {
+  auto s = loadScene(scenePath("cornell-box/cornell-box.obj"));
+  EXPECT_NE(effectsSummary(*s).find("environment"), std::string::npos);
+  RenderSettings st = tiny(16, 16, 2);
+  const RenderOutput r = render(*s, st);
+  // The model is framed: the centre pixel sees it, and so do at least a quarter of the pixels
+  // (the rest see the radiance-1 environment).
+  int env = 0;
+  for (size_t p = 0; p < r.image.rgb.size() / 3; ++p) env += r.image.rgb[3 * p] == 1.0f;
+  EXPECT_LT(env, 16 * 16 * 3 / 4);
+  EXPECT_NE(r.image.rgb[3 * (8 * 16 + 8)], 1.0f);
+}
+
+TEST(Effects, DerivedFromAssignedMaterials) {
+  EXPECT_EQ(effectsSummary(*loadScene(scenePath("cornell-box/cornell-box.json"))),
+            "lobes=R.diffuse lights=area btdf=no spheres=no textures=no");
+  // Unused glass, glossy and translucent materials do not enable their effects.
+  EXPECT_EQ(effectsSummary(*loadScene(scenePath("hard/unused-material.json"))),
+            "lobes=R.diffuse lights=area btdf=no spheres=no textures=no");
+  EXPECT_EQ(effectsSummary(*loadScene(scenePath("glass-sphere/glass-sphere.json"))),
+            "lobes=R.diffuse+RT.specular lights=area+environment btdf=yes spheres=yes textures=no");
+  EXPECT_EQ(effectsSummary(*loadScene(scenePath("translucent-panel/translucent-panel.json"))),
+            "lobes=R.diffuse+T.diffuse lights=area+environment btdf=yes spheres=yes textures=no");
+  EXPECT_EQ(effectsSummary(*loadScene(scenePath("glossy/glossy.json"))),
+            "lobes=R.diffuse+R.glossy+R.specular lights=area+environment btdf=no spheres=yes textures=no");
+  // Overriding the only emissive MTL material removes the area light.
+  EXPECT_EQ(effectsSummary(*loadScene(scenePath("cornell-box/cornell-box-pointlight.json"))),
+            "lobes=R.diffuse lights=point btdf=no spheres=no textures=no");
+}
+
+TEST(Effects, VariantCoversSceneAndIsRecorded) {
+  auto s = loadScene(scenePath("cornell-box/cornell-box.json"));
+  RenderSettings st = tiny(8, 8, 1);
+  const RenderOutput a = render(*s, st);
+  EXPECT_EQ(a.variant, "lobes=R.diffuse lights=area btdf=no spheres=no textures=no");
+  EXPECT_EQ(a.metadata.at("effects"), a.effectsSummary);
+  st.effects = "all";
+  const RenderOutput b = render(*s, st);
+  EXPECT_EQ(b.variant.find("lobes=R.diffuse+T.diffuse+R.glossy+R.specular+RT.specular"), 0u) << b.variant;
+}
+
+}  // namespace
+}  // namespace sph::render::test
