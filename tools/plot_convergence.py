@@ -4,7 +4,8 @@
 One figure per scene, PNG and SVG, four panels:
   (a) RMSE vs spp, log-log, with the fitted slope of every sampler x rng in the legend
       (the -1/2 slope of plain Monte Carlo drawn for comparison);
-  (b) RMSE vs render seconds, log-log: what accuracy costs in time;
+  (b) RMSE vs seconds of one run (CPU or wall, as the study's cost_kind column says), log-log:
+      what accuracy costs in time;
   (c) efficiency 1/(MSE * seconds) vs spp: higher is better;
   (d) RMSE vs D(N'), the discrepancy of the sampler's direction set at N' >= spp.
 Colour = method, line style and marker = generator. Uses Debian's python3-matplotlib/numpy only.
@@ -55,7 +56,7 @@ def finite_pos(xs, ys):
     return [(x, y) for x, y in zip(xs, ys) if x > 0 and y > 0 and math.isfinite(x) and math.isfinite(y)]
 
 
-def plot_scene(name, series, outdir, dpi):
+def plot_scene(name, series, outdir, dpi, cost_label):
     methods = list(OrderedDict.fromkeys(k[0] for k in series))
     rngs = list(OrderedDict.fromkeys(k[1] for k in series))
     cmap = plt.get_cmap("tab20" if len(methods) > 10 else "tab10")
@@ -94,7 +95,7 @@ def plot_scene(name, series, outdir, dpi):
 
     a.set(xscale="log", yscale="log", xlabel="samples per pixel", ylabel="RMSE vs reference",
           title="(a) RMSE vs spp (fitted slope in legend)")
-    b.set(xscale="log", yscale="log", xlabel="render time of one run [s]", ylabel="RMSE",
+    b.set(xscale="log", yscale="log", xlabel=f"{cost_label} of one run [s]", ylabel="RMSE",
           title="(b) RMSE vs time: lower-left is better")
     c.set(xscale="log", yscale="log", xlabel="samples per pixel", ylabel="1 / (MSE · s)",
           title="(c) efficiency: higher is better")
@@ -136,10 +137,13 @@ def main(argv=None):
     if not os.path.exists(args.summary):
         raise SystemExit(f"plot_convergence: {args.summary}: no such file")
     scenes = read_summary(args.summary)
+    with open(args.summary, newline="") as f:
+        first = next(csv.DictReader(f), {})
+    cost_label = {"cpu": "CPU time", "wall": "wall time"}.get(first.get("cost_kind", "wall"), "time")
     for name, series in scenes.items():
         if args.scene and name not in args.scene:
             continue
-        for p in plot_scene(name, series, args.out, args.dpi):
+        for p in plot_scene(name, series, args.out, args.dpi, cost_label):
             print(f"plot_convergence: wrote {p}", file=sys.stderr)
 
 

@@ -25,6 +25,7 @@ RunRow powerRow(const std::string& sampler, int spp, uint64_t seed, double c, do
   r.rmse = c * std::pow(double(spp), slope);
   r.mse = r.rmse * r.rmse;
   r.seconds = t0 * spp;
+  r.cpuSeconds = 2 * t0 * spp;  // two busy render threads
   r.pathsPerSec = 64 * spp / r.seconds;
   r.dnN = spp;
   r.dnDomain = "hemisphere";
@@ -53,7 +54,7 @@ TEST(ConvergenceAnalysis, LogLogFitRecoversPowerLaw) {
 }
 
 TEST(ConvergenceAnalysis, AggregateGroupsSeedsAndFitsSlopes) {
-  const std::vector<Series> s = aggregate(study());
+  const std::vector<Series> s = aggregate(study(), 1, CostKind::Wall);
   ASSERT_EQ(s.size(), 2u);
   EXPECT_EQ(s[0].sampler, "cosine");
   EXPECT_EQ(s[1].sampler, "quad-sep");
@@ -64,10 +65,16 @@ TEST(ConvergenceAnalysis, AggregateGroupsSeedsAndFitsSlopes) {
   const ConfigPoint& p = s[1].points.back();
   EXPECT_EQ(p.spp, 256);
   EXPECT_NEAR(p.efficiency, 1.0 / (p.mse * p.seconds), 1e-9 * p.efficiency);
+  EXPECT_DOUBLE_EQ(p.seconds, p.wallSeconds);
+  // The CPU cost is the default: seconds and efficiency follow it.
+  const ConfigPoint& q = aggregate(study())[1].points.back();
+  EXPECT_DOUBLE_EQ(q.seconds, q.cpuSeconds);
+  EXPECT_DOUBLE_EQ(q.seconds, 2 * p.seconds);
+  EXPECT_NEAR(q.efficiency, p.efficiency / 2, 1e-9 * p.efficiency);
 }
 
 TEST(ConvergenceAnalysis, TimeToRmseInterpolatesLogLog) {
-  const std::vector<Series> s = aggregate(study());
+  const std::vector<Series> s = aggregate(study(), 1, CostKind::Wall);
   const Series& cos = s[0];
   // RMSE = 0.8 spp^-1/2 → spp = (0.8/T)², time = 0.01 spp; exact between measured points.
   const double T = 0.8 / std::sqrt(32.0);

@@ -48,6 +48,7 @@ RunRow row(const RunKey& k) {
   r.relMse = 0.1 / 3.0;
   r.mean = 0.123456789012345678;
   r.seconds = 0.001 * k.spp;
+  r.cpuSeconds = 0.0019 * k.spp;
   r.paths = 3072u * k.spp;
   r.rays = 4 * r.paths;
   r.pathsPerSec = r.paths / r.seconds;
@@ -92,6 +93,7 @@ TEST(ConvergenceStore, RowsRoundTripThroughTheFile) {
   EXPECT_EQ(b.scene, a.scene);
   EXPECT_EQ(b.mse, a.mse);  // %.17g round-trips exactly
   EXPECT_EQ(b.mean, a.mean);
+  EXPECT_EQ(b.cpuSeconds, a.cpuSeconds);
   EXPECT_EQ(b.paths, a.paths);
   EXPECT_EQ(b.dnN, a.dnN);
   EXPECT_EQ(b.image, a.image);

@@ -74,7 +74,7 @@ PowerFit fitLogLog(const std::vector<double>& x, const std::vector<double>& y) {
   return {b, (sy - b * sx) / n, n};
 }
 
-std::vector<Series> aggregate(const std::vector<RunRow>& rows, int minSlopeSpp) {
+std::vector<Series> aggregate(const std::vector<RunRow>& rows, int minSlopeSpp, CostKind cost) {
   std::map<std::string, size_t> sceneOrder;
   for (const RunRow& r : rows) sceneOrder.emplace(r.key.sceneHash, sceneOrder.size());
   std::map<std::string, std::map<int, std::vector<const RunRow*>>> groups;
@@ -103,7 +103,8 @@ std::vector<Series> aggregate(const std::vector<RunRow>& rows, int minSlopeSpp) 
       for (const RunRow* r : runs) {
         p.mse += r->mse;
         p.relMse += r->relMse;
-        p.seconds += r->seconds;
+        p.wallSeconds += r->seconds;
+        p.cpuSeconds += r->cpuSeconds;
         p.pathsPerSec += r->pathsPerSec;
         p.dn += r->dn;
         p.nonFinite += r->nonFinite;
@@ -111,7 +112,8 @@ std::vector<Series> aggregate(const std::vector<RunRow>& rows, int minSlopeSpp) 
         p.rmseMax = std::max(p.rmseMax, r->rmse);
       }
       const double n = double(runs.size());
-      p.mse /= n, p.relMse /= n, p.seconds /= n, p.pathsPerSec /= n, p.dn /= n;
+      p.mse /= n, p.relMse /= n, p.wallSeconds /= n, p.cpuSeconds /= n, p.pathsPerSec /= n, p.dn /= n;
+      p.seconds = cost == CostKind::Cpu ? p.cpuSeconds : p.wallSeconds;
       p.rmse = std::sqrt(p.mse);
       p.efficiency = (p.mse > 0 && p.seconds > 0) ? 1.0 / (p.mse * p.seconds) : kNaN;
       p.dnN = runs.front()->dnN;
@@ -186,7 +188,12 @@ std::string markdownReport(const std::vector<Series>& series, const ReportContex
      << "- **slope**: least-squares slope of log RMSE against log spp (−0.5 is plain Monte Carlo). The "
         "reference's own noise is part of every RMSE (noise floor given per scene), so slopes flatten once "
         "RMSE approaches it.\n"
-     << "- **1/(MSE·s)**: efficiency, higher is better; s is the renderer's wall time of one run.\n"
+     << (ctx.cost == CostKind::Cpu
+             ? "- **cost s**: CPU seconds of one run (user + system time of all render threads, getrusage around "
+               "the render call). CPU time rather than wall time because other processes share the machine and "
+               "stretch wall time unevenly; the wall time is listed too.\n"
+             : "- **cost s**: wall seconds of one run as the renderer reports them.\n")
+     << "- **1/(MSE·s)**: efficiency with that cost, higher is better.\n"
      << "- **time to RMSE T**: seconds one run needs to reach RMSE T, interpolated log-log between the two "
         "measured spp levels around T (and the spp that takes); \"≤\" means the cheapest run already reaches "
         "it. Targets: the baseline's (" << ctx.baselineSampler << " × " << ctx.baselineRng
@@ -270,15 +277,16 @@ std::string markdownReport(const std::vector<Series>& series, const ReportContex
           if (q.bias && q.bias->flagged) ++nFlag;
       md << "- configurations flagged as biased (> " << g(ctx.flagSigma) << "σ): " << nFlag << "\n\n";
     }
-    md << "| sampler | rng | slope | spp | RMSE | rel. MSE | s | paths/s | 1/(MSE·s) | D(N′) (N′)";
+    md << "| sampler | rng | slope | spp | RMSE | rel. MSE | cost s | wall s | paths/s (wall) | 1/(MSE·s) | D(N′) (N′)";
     for (size_t i = 0; i < targets.size(); ++i) md << " | time to T" << i + 1 << " | ×";
-    md << " | bias σ max (spp) | 4σ flag |\n|---|---|---|---|---|---|---|---|---|---";
+    md << " | bias σ max (spp) | 4σ flag |\n|---|---|---|---|---|---|---|---|---|---|---";
     for (size_t i = 0; i < targets.size(); ++i) md << "|---|---";
     md << "|---|---|\n";
     for (const Series* s : ptrs) {
       const ConfigPoint& p = s->points.back();
       md << "| " << s->sampler << " | " << s->rng << " | " << g(s->slope, 3) << " | " << p.spp << " | " << g(p.rmse, 4)
-         << " | " << g(p.relMse, 3) << " | " << fmtSeconds(p.seconds) << " | " << g(p.pathsPerSec, 3) << " | "
+         << " | " << g(p.relMse, 3) << " | " << fmtSeconds(p.seconds) << " | " << fmtSeconds(p.wallSeconds) << " | "
+         << g(p.pathsPerSec, 3) << " | "
          << g(p.efficiency, 3) << " | " << g(p.dn, 3) << " (" << p.dnN << ")";
       for (size_t i = 0; i < targets.size(); ++i) {
         const TimeToRmse t = timeToReach(*s, targets[i]);
@@ -323,6 +331,34 @@ std::string markdownReport(const std::vector<Series>& series, const ReportContex
     }
     md << "\n</details>\n\n";
 
+    // Heavy tails: a seed whose RMSE is far above what the other configurations at that spp reach
+    // is a firefly (a rare sample with a huge weight f/pdf), typical of maps whose pdf gets small.
+    {
+      std::ostringstream out;
+      size_t n = 0;
+      for (int spp : spps) {
+        std::vector<double> all;
+        for (const Series* s : ptrs)
+          for (const ConfigPoint& p : s->points)
+            if (p.spp == spp) all.push_back(p.rmse);
+        if (all.size() < 3) continue;
+        std::nth_element(all.begin(), all.begin() + all.size() / 2, all.end());
+        const double med = all[all.size() / 2];
+        for (const Series* s : ptrs)
+          for (const ConfigPoint& p : s->points)
+            if (p.spp == spp && p.rmseMax > 2.0 * med) {
+              out << "| " << s->label() << " | " << spp << " | " << g(p.rmseMax, 3) << " | " << g(p.rmseMin, 3) << " | "
+                  << g(med, 3) << " |\n";
+              ++n;
+            }
+      }
+      md << "Outlier runs (a seed with RMSE > 2× the median RMSE of all configurations at that spp: fireflies): "
+         << n << (n ? "\n\n| sampler × rng | spp | worst seed RMSE | best seed RMSE | median at spp |\n|---|---|---|---|---|\n" +
+                          out.str()
+                    : std::string("\n"))
+         << "\n";
+    }
+
     // Bias details: every flagged configuration, and the per-pixel diagnostic at the largest spp.
     md << "<details><summary>Bias test details (" << sc.scene << ")</summary>\n\n"
        << "| sampler × rng | spp | seeds | mean bias | rel. bias | SE | dof | σ | pixels |t|>4 | expected |\n"
@@ -343,10 +379,10 @@ std::string markdownReport(const std::vector<Series>& series, const ReportContex
   return md.str();
 }
 
-std::string summaryCsv(const std::vector<Series>& series) {
+std::string summaryCsv(const std::vector<Series>& series, CostKind cost) {
   std::ostringstream os;
   os << "scene,scene_hash,sampler,rng,spp,seeds,rmse,rmse_min,rmse_max,rel_mse,seconds,paths_per_s,efficiency,dn,"
-        "dn_n,dn_domain,slope,bias_sigma,bias_flag\n";
+        "dn_n,dn_domain,slope,bias_sigma,bias_flag,wall_seconds,cpu_seconds,cost_kind\n";
   char buf[64];
   auto d = [&](double v) {
     std::snprintf(buf, sizeof buf, "%.9g", v);
@@ -360,7 +396,8 @@ std::string summaryCsv(const std::vector<Series>& series) {
          << d(p.rmse) << ',' << d(p.rmseMin) << ',' << d(p.rmseMax) << ',' << d(p.relMse) << ',' << d(p.seconds)
          << ',' << d(p.pathsPerSec) << ',' << d(p.efficiency) << ',' << d(p.dn) << ',' << p.dnN << ','
          << p.dnDomain << ',' << d(s.slope) << ',' << (p.bias ? d(p.bias->sigma) : "") << ','
-         << (p.bias ? (p.bias->flagged ? "1" : "0") : "") << '\n';
+         << (p.bias ? (p.bias->flagged ? "1" : "0") : "") << ',' << d(p.wallSeconds) << ',' << d(p.cpuSeconds)
+         << ',' << (cost == CostKind::Cpu ? "cpu" : "wall") << '\n';
     }
   return os.str();
 }

@@ -18,7 +18,8 @@ struct ConfigPoint {
   double rmse = 0;        // sqrt(mean MSE): the RMS error of one run
   double rmseMin = 0, rmseMax = 0;  // spread over seeds
   double relMse = 0;      // mean over seeds
-  double seconds = 0;     // mean render wall time
+  double seconds = 0;     // mean cost of one run: CPU or wall seconds (see aggregate())
+  double wallSeconds = 0, cpuSeconds = 0;  // both means
   double pathsPerSec = 0; // mean
   double efficiency = 0;  // 1 / (MSE · seconds)
   double dn = 0;          // mean D(N') over seeds
@@ -47,7 +48,9 @@ PowerFit fitLogLog(const std::vector<double>& x, const std::vector<double>& y);
 
 // Group rows into series (ordered by scene as first seen, then sampler, rng) and fit slopes over
 // spp >= minSlopeSpp.
-std::vector<Series> aggregate(const std::vector<RunRow>& rows, int minSlopeSpp = 1);
+// `cost` is CostKind::Cpu or CostKind::Wall: which time is the cost in efficiency and time-to-RMSE.
+enum class CostKind { Cpu, Wall };
+std::vector<Series> aggregate(const std::vector<RunRow>& rows, int minSlopeSpp = 1, CostKind cost = CostKind::Cpu);
 
 // Time a series needs to reach RMSE `target`: log-log interpolation of seconds against RMSE
 // between the last point above the target and the first point at or below it.
@@ -72,6 +75,7 @@ struct ReportContext {
   std::string baselineSampler = "cosine", baselineRng = "mt19937";
   std::vector<std::string> plots;   // per scene (same order as scenes), relative to the report; may be ""
   double flagSigma = 4.0;
+  CostKind cost = CostKind::Cpu;
 };
 
 // Targets used for "time to RMSE": the baseline's RMSE at its largest spp and at 1/16 of it.
@@ -79,6 +83,6 @@ std::vector<double> defaultTargets(const std::vector<Series>& sceneSeries, const
 
 std::string markdownReport(const std::vector<Series>& series, const ReportContext& ctx);
 // One row per configuration, read by tools/plot_convergence.py.
-std::string summaryCsv(const std::vector<Series>& series);
+std::string summaryCsv(const std::vector<Series>& series, CostKind cost = CostKind::Cpu);
 
 }  // namespace sph::conv

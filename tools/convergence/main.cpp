@@ -25,9 +25,15 @@ int main(int argc, char** argv) {
   app.add_option("--spp", spp, "spp levels: comma list; A..B = powers of 2, A..BxF = factor F")->capture_default_str();
   app.add_option("--seeds", o.seeds, "seeds per configuration (>= 2 for the bias test)")->capture_default_str();
   app.add_option("--seed-base", o.seedBase, "first seed")->capture_default_str();
-  auto* ref = app.add_option("--reference", o.references, "reference EXR (one per scene, in order) instead of rendering one");
+  // One value per flag (repeat the flag per scene), so a vector option never swallows the scenes.
+  auto* ref = app.add_option("--reference", o.references,
+                             "reference EXR instead of rendering one; repeat once per scene, in scene order")
+                  ->expected(1)
+                  ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   app.add_option("--reference-variance", o.referenceVariances,
-                 "per-pixel variance of the supplied reference's pixel mean (EXR), one per --reference");
+                 "per-pixel variance of the supplied reference's pixel mean (EXR), one per --reference")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   auto* refSpp = app.add_option("--reference-spp", o.referenceSpp, "spp of the rendered reference")->capture_default_str();
   ref->excludes(refSpp);
   app.add_option("--reference-sampler", o.referenceSampler, "method of the rendered reference")->capture_default_str();
@@ -44,8 +50,14 @@ int main(int argc, char** argv) {
   app.add_option("--height", o.height, "image height override (0 = scene's)")->capture_default_str();
   app.add_option("--baseline", baseline, "sampler:rng whose RMSE sets the time-to-RMSE targets")->capture_default_str();
   app.add_option("--title", o.title, "report title")->capture_default_str();
-  app.add_option("--note", o.notes, "extra line for the report (repeatable), e.g. machine load");
+  app.add_option("--note", o.notes, "extra line for the report (repeatable)")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   app.add_option("--python", o.python, "python with matplotlib for the plots (default /usr/bin/python3)");
+  std::string cost = "cpu";
+  app.add_option("--cost", cost, "time used as the cost: cpu (process CPU seconds; robust on a shared machine) | wall")
+      ->check(CLI::IsMember({"cpu", "wall"}))
+      ->capture_default_str();
   bool noPlots = false;
   app.add_flag("--no-plots", noPlots, "skip the matplotlib plots");
   app.add_flag("--dry-run", o.dryRun, "print the number of runs and camera paths, render nothing");
@@ -55,6 +67,7 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
   o.plots = !noPlots;
+  o.cost = cost == "wall" ? sph::conv::CostKind::Wall : sph::conv::CostKind::Cpu;
   std::ostringstream cmd;
   for (int i = 0; i < argc; ++i) {
     const std::string a = argv[i];

@@ -122,7 +122,7 @@ const std::vector<std::string>& csvColumns() {
   static const std::vector<std::string> cols = {
       "key",     "scene",     "scene_hash", "sampler",   "rng",      "spp",         "seed",     "width",
       "height",  "max_depth", "integrator", "effects",   "reference", "threads",    "rmse",     "rel_mse",
-      "mse",     "mean",      "seconds",    "paths",     "rays",     "paths_per_s", "non_finite", "dn",
+      "mse",     "mean",      "seconds",    "cpu_seconds", "paths",     "rays",     "paths_per_s", "non_finite", "dn",
       "dn_n",    "dn_domain", "image"};
   return cols;
 }
@@ -133,7 +133,7 @@ std::string toCsvLine(const RunRow& r) {
       k.str(), r.scene, k.sceneHash, k.sampler, k.rng, std::to_string(k.spp), std::to_string(k.seed),
       std::to_string(k.width), std::to_string(k.height), std::to_string(k.maxDepth), k.integrator, k.effects,
       k.reference, std::to_string(r.threads), fmtDouble(r.rmse), fmtDouble(r.relMse), fmtDouble(r.mse),
-      fmtDouble(r.mean), fmtDouble(r.seconds), std::to_string(r.paths), std::to_string(r.rays),
+      fmtDouble(r.mean), fmtDouble(r.seconds), fmtDouble(r.cpuSeconds), std::to_string(r.paths), std::to_string(r.rays),
       fmtDouble(r.pathsPerSec), std::to_string(r.nonFinite), fmtDouble(r.dn), std::to_string(r.dnN), r.dnDomain,
       r.image};
   std::string line;
@@ -206,6 +206,7 @@ RunRow fromCsvFields(const std::vector<std::string>& f, const std::string& where
   r.mse = parseDouble(next(), col(), where);
   r.mean = parseDouble(next(), col(), where);
   r.seconds = parseDouble(next(), col(), where);
+  r.cpuSeconds = parseDouble(next(), col(), where);
   r.paths = parseInt<uint64_t>(next(), col(), where);
   r.rays = parseInt<uint64_t>(next(), col(), where);
   r.pathsPerSec = parseDouble(next(), col(), where);

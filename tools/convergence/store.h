@@ -34,6 +34,7 @@ struct RunRow {
   double rmse = 0, relMse = 0, mse = 0;
   double mean = 0;          // mean of all image values (a quick sanity column)
   double seconds = 0;       // render wall time reported by the renderer
+  double cpuSeconds = 0;    // process CPU time (user + system, all threads) spent in the render
   uint64_t paths = 0, rays = 0, nonFinite = 0;
   double pathsPerSec = 0;
   double dn = 0;            // D(N') of the sampler's direction set

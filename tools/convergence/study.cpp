@@ -1,6 +1,7 @@
 #include "study.h"
 
 #include <fcntl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -56,6 +57,13 @@ std::vector<std::string> splitComma(const std::string& s) {
     out.push_back(cur.substr(a, b - a + 1));
   }
   return out;
+}
+
+double processCpuSeconds() {
+  rusage ru{};
+  ::getrusage(RUSAGE_SELF, &ru);
+  auto sec = [](const timeval& t) { return double(t.tv_sec) + 1e-6 * double(t.tv_usec); };
+  return sec(ru.ru_utime) + sec(ru.ru_stime);
 }
 
 std::string hex64(uint64_t v, int digits = 16) {
@@ -442,11 +450,14 @@ int runStudy(const StudyOptions& o) {
     size_t scene;
   };
   std::vector<Planned> planned;
+  // Seeds outermost: the 4 runs of a configuration are spread over the whole study, so slow
+  // phases of a shared machine average out across samplers, and an interrupted study already has
+  // every configuration at its first seeds.
   for (size_t si = 0; si < scenes.size(); ++si)
-    for (int spp : o.spps)
-      for (const std::string& m : o.samplers)
-        for (const std::string& r : o.rngs)
-          for (int k = 0; k < o.seeds; ++k) {
+    for (int k = 0; k < o.seeds; ++k)
+      for (int spp : o.spps)
+        for (const std::string& m : o.samplers)
+          for (const std::string& r : o.rngs) {
             RunKey key;
             key.sceneHash = scenes[si].hash;
             key.sampler = m;
@@ -506,7 +517,9 @@ int runStudy(const StudyOptions& o) {
       st.rng = k.rng;
       st.spp = k.spp;
       st.seed = k.seed;
+      const double cpu0 = processCpuSeconds();
       render::RenderOutput out = render::render(*s.scene, st, &g_cancel);
+      const double cpu = processCpuSeconds() - cpu0;
       if (out.stats.partial || g_cancel.load()) throw Interrupted{};
       if (out.sceneHash != s.hash) throw std::runtime_error("renderer reported another scene hash for " + s.path);
       const std::string name = what.str();
@@ -520,6 +533,7 @@ int runStudy(const StudyOptions& o) {
       row.relMse = relMse(img, ref);
       row.mean = meanValue(img);
       row.seconds = out.stats.seconds;
+      row.cpuSeconds = cpu;
       row.paths = out.stats.paths;
       row.rays = out.stats.rays;
       row.nonFinite = out.stats.nonFinite;
@@ -555,7 +569,7 @@ int runStudy(const StudyOptions& o) {
   double studyRenderSeconds = 0;
   for (const RunRow& r : store.rows())
     if (planKeys.count(r.key.str())) rows.push_back(r), studyRenderSeconds += r.seconds;
-  std::vector<Series> series = aggregate(rows, 1);
+  std::vector<Series> series = aggregate(rows, 1, o.cost);
 
   // Bias test per configuration from the stored run images.
   std::map<std::string, size_t> sceneByHash;
@@ -589,12 +603,13 @@ int runStudy(const StudyOptions& o) {
 
   // Outputs.
   const std::string summaryPath = (fs::path(o.outDir) / "summary.csv").string();
-  writeTextAtomically(summaryPath, summaryCsv(series));
+  writeTextAtomically(summaryPath, summaryCsv(series, o.cost));
   ReportContext ctx;
   ctx.title = o.title;
   ctx.command = o.commandLine;
   ctx.baselineSampler = o.baselineSampler;
   ctx.baselineRng = o.baselineRng;
+  ctx.cost = o.cost;
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   {
     std::ostringstream n;

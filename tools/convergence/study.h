@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "analysis.h"
+
 namespace sph::conv {
 
 struct StudyOptions {
@@ -28,6 +30,7 @@ struct StudyOptions {
   std::string commandLine;
   std::vector<std::string> notes;     // extra bullet lines for the report
   bool dryRun = false;
+  CostKind cost = CostKind::Cpu;      // cost in efficiency / time-to-RMSE
 };
 
 // Runs (or resumes) the study; returns the process exit code. Throws std::invalid_argument /
