@@ -1,0 +1,1 @@
+#include "physics_util.h"
