@@ -117,6 +117,24 @@ RefImage toRef(const RenderOutput& r) {
   return o;
 }
 
+RefImage toRefWithFloor(const RenderOutput& r, const RefImage& ref, int spp) {
+  RefImage o = toRef(r);
+  for (size_t i = 0; i < o.var.size(); ++i) o.var[i] = std::max(o.var[i], ref.sampleVar[i] / spp);
+  return o;
+}
+
+RefImage footprintImage(int w, int h, int k, const std::function<std::array<double, 3>(double, double)>& f) {
+  RefImage ref;
+  ref.w = w, ref.h = h;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const FootprintMean fm = footprint(x, y, k, f);
+      for (int c = 0; c < 3; ++c)
+        ref.mean.push_back(fm.mean[c]), ref.var.push_back(fm.var[c]), ref.sampleVar.push_back(fm.sampleVar[c]);
+    }
+  return ref;
+}
+
 BlockResult compareBlocks(const RefImage& a, const RefImage& b, int bs, double absTol) {
   BlockResult res;
   for (int by = 0; by < a.h / bs; ++by)
@@ -131,12 +149,12 @@ BlockResult compareBlocks(const RefImage& a, const RefImage& b, int bs, double a
         const double n = double(bs) * bs;
         ma /= n, mb /= n, va /= n * n, vb /= n * n;
         ++res.tests;
-        double z;
-        if (va + vb > 0) {
-          z = (ma - mb) / std::sqrt(va + vb);
-        } else {
-          if (std::fabs(ma - mb) > absTol * std::max(1.0, std::fabs(mb))) ++res.exactFailures;
-          z = 0;
+        // Deviation beyond the float-rounding allowance, in standard errors.
+        const double dev = std::max(0.0, std::fabs(ma - mb) - absTol * std::max(1.0, std::fabs(mb)));
+        double z = 0;
+        if (dev > 0) {
+          if (va + vb > 0) z = dev / std::sqrt(va + vb);
+          else ++res.exactFailures;
         }
         if (std::fabs(z) > res.maxAbsZ || res.worstX < 0) {
           res.maxAbsZ = std::fabs(z);
@@ -229,7 +247,8 @@ FootprintMean footprint(int x, int y, int k, const std::function<std::array<doub
   const double n = double(k) * k;
   for (int c = 0; c < 3; ++c) {
     m.mean[c] /= n;
-    m.var[c] = std::max(0.0, s2[c] / n - m.mean[c] * m.mean[c]) / (n - 1);
+    m.sampleVar[c] = std::max(0.0, s2[c] / n - m.mean[c] * m.mean[c]) * n / (n - 1);
+    m.var[c] = m.sampleVar[c] / n;
   }
   return m;
 }

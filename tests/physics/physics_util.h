@@ -47,7 +47,9 @@ double sidak(double alphaFamily, double m);
 // Block comparison of two renders (or of a render and a reference with its variance): each
 // bs x bs block and channel gives z = (mean_a - mean_b) / sqrt(var_a + var_b), the variances of
 // the block means taken from the per-pixel variance images (pixels are independent: each has its
-// own random streams). Blocks where both variances vanish are compared with `absTol`.
+// own random streams). A deviation up to absTol * max(1, |mean_b|) is float rounding and
+// allowed; beyond it z counts the rest in standard errors, and a block with zero variance on both
+// sides is an "exact failure".
 struct BlockResult {
   double maxAbsZ = 0;
   int worstX = -1, worstY = -1, worstC = -1;
@@ -59,8 +61,18 @@ struct BlockResult {
 struct RefImage {
   int w = 0, h = 0;
   std::vector<double> mean, var;  // 3 per pixel
+  // Of a footprint reference: the variance of the value over the pixel footprint (one sample).
+  std::vector<double> sampleVar;
 };
 RefImage toRef(const RenderOutput& r);
+// The render as a RefImage whose per-pixel variance is at least ref.sampleVar / spp: by the law of
+// total variance one sample of a pixel varies at least as much as its expectation over the
+// pixel footprint, and this floor keeps the z-test valid where the render's own variance
+// estimate misses rare events (a pixel whose footprint grazes an edge it hit in no sample).
+RefImage toRefWithFloor(const RenderOutput& r, const RefImage& ref, int spp);
+// Reference image of a closed-form value f(px, py) averaged over each pixel footprint (k x k
+// stratified jittered samples).
+RefImage footprintImage(int w, int h, int k, const std::function<std::array<double, 3>(double, double)>& f);
 BlockResult compareBlocks(const RefImage& a, const RefImage& b, int bs, double absTol);
 
 // The renderer's pinhole camera (documented in render.h's contract: vertical fov, image x to the
@@ -93,7 +105,7 @@ double ggxAlbedo(double mu, double alpha, int n = 512);
 // Pixel-footprint average of f over a stratified jittered k x k grid (fixed seed): mean and the
 // (conservative, i.i.d.) variance of that mean.
 struct FootprintMean {
-  double mean[3] = {0, 0, 0}, var[3] = {0, 0, 0};
+  double mean[3] = {0, 0, 0}, var[3] = {0, 0, 0}, sampleVar[3] = {0, 0, 0};
 };
 FootprintMean footprint(int x, int y, int k, const std::function<std::array<double, 3>(double, double)>& f);
 

@@ -56,17 +56,10 @@ struct AlbedoTable {
 // Reference image of an object whose pixels are L (rhoD + rhoG A(mu)).
 RefImage glossyReference(const AlbedoTable& A, double rhoD, double rhoG) {
   const Camera cam(kSphereCameraPos, {0, 0, 0}, {0, 1, 0}, kSphereFov, kW, kW);
-  RefImage ref;
-  ref.w = ref.h = kW;
-  for (int y = 0; y < kW; ++y)
-    for (int x = 0; x < kW; ++x) {
-      const FootprintMean fm = footprint(x, y, 16, [&](double px, double py) {
-        const double v = rhoD + rhoG * A(viewCosine(cam, px, py));
-        return std::array<double, 3>{v, v, v};
-      });
-      for (int c = 0; c < 3; ++c) ref.mean.push_back(fm.mean[c]), ref.var.push_back(fm.var[c]);
-    }
-  return ref;
+  return footprintImage(kW, kW, 16, [&](double px, double py) {
+    const double v = rhoD + rhoG * A(viewCosine(cam, px, py));
+    return std::array<double, 3>{v, v, v};
+  });
 }
 
 double imageMean(const RenderOutput& r, double* se) {
