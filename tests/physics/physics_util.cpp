@@ -254,3 +254,15 @@ FootprintMean footprint(int x, int y, int k, const std::function<std::array<doub
 }
 
 }  // namespace sph::phys
+
+namespace {
+// Removes this process's temporary scene folder at the end of the run.
+class TempCleanup : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    std::error_code ec;
+    std::filesystem::remove_all(std::filesystem::temp_directory_path() / ("sph-physics-" + std::to_string(::getpid())), ec);
+  }
+};
+[[maybe_unused]] ::testing::Environment* const kCleanup = ::testing::AddGlobalTestEnvironment(new TempCleanup);
+}  // namespace
