@@ -10,7 +10,10 @@
 #include <iostream>
 #include <mutex>
 
+#include "metrics.h"  // tools/convergence: RMSE and relative MSE, shared with the convergence study
 #include "render.h"
+#include "samplers/discrepancy.h"
+#include "samplers/pointset.h"
 #include "samplers/registry.h"
 
 namespace {
@@ -43,13 +46,32 @@ void checkExt(const std::string& path, const char* ext, const char* what) {
     throw std::runtime_error(path + ": " + what + " must end in " + ext);
 }
 
+// D(N) of the direction set the sampler deals to one (pixel, depth) at N = spp, on the domain the
+// scene's diffuse lobes sample (the sphere only if some material has a BTDF). The paper's
+// experiment needs a full set; if spp is not one, the smallest full set above it is scored and
+// named (the convergence study does the same).
+void printDiscrepancy(const sph::render::RenderSettings& st, bool sphere) {
+  const sph::Method& m = sph::findMethod(st.sampler);
+  const sph::Domain d = sphere ? sph::Domain::Sphere : sph::Domain::Hemisphere;
+  int n = st.spp;
+  while (!m.fullSet(d, n) && n < st.spp + 100000) ++n;
+  const double dn = sph::discrepancy(sph::generatePoints(m.name(), st.rng, n, st.seed, d));
+  char context[128];
+  if (sphere)
+    std::snprintf(context, sizeof context, "iid uniform points: %.6f", sph::discrepancyIid(n));
+  else  // facts.md: the limits of hemisphere-only sets under the sphere kernel
+    std::snprintf(context, sizeof context, "hemisphere sets plateau: uniform 0.100322, cosine 0.136089");
+  std::printf("D(N): %s/%s, N = %d%s, %s: %.6f (%s)\n", st.sampler.c_str(), st.rng.c_str(), n,
+              n == st.spp ? "" : " (smallest full set >= spp)", std::string(sph::toString(d)).c_str(), dn, context);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace sph::render;
   CLI::App app{"spheresample path tracer: renders a JSON scene or an OBJ model to a float32 EXR"};
   RenderSettings st;
-  std::string scenePath, out, preview, variancePath, debugPixel;
+  std::string scenePath, out, preview, variancePath, debugPixel, referencePath;
   int debugSample = -1;
   bool list = false;
   app.add_option("scene", scenePath, "scene file (.json) or model (.obj)");
@@ -68,6 +90,7 @@ int main(int argc, char** argv) {
   app.add_option("-o,--output", out, "output EXR (float32, metadata)");
   app.add_option("--preview", preview, "sRGB PNG preview");
   app.add_option("--variance", variancePath, "EXR of the per-pixel variance of the pixel mean");
+  app.add_option("--reference", referencePath, "EXR to compare with: prints RMSE and relative MSE against it");
   app.add_option("--debug-pixel", debugPixel, "X,Y: render only this pixel and print a per-vertex trace");
   app.add_option("--debug-sample", debugSample, "with --debug-pixel: only this sample index");
   app.add_flag("--list", list, "list sampler methods, generators and (with SCENE) the scene's effect set");
@@ -111,6 +134,17 @@ int main(int argc, char** argv) {
 
     auto scene = loadScene(scenePath);
     for (const auto& w : sceneWarnings(*scene)) std::cerr << "warning: " << w << "\n";
+    // A reference that cannot be compared is an error before any rendering time is spent.
+    Image reference;
+    if (!referencePath.empty()) {
+      reference = readExr(referencePath);
+      const int w = st.width > 0 ? st.width : sceneWidth(*scene), h = st.height > 0 ? st.height : sceneHeight(*scene);
+      if (reference.width != w || reference.height != h)
+        throw std::runtime_error("--reference " + referencePath + ": image is " + std::to_string(reference.width) + "x" +
+                                 std::to_string(reference.height) + ", the render is " + std::to_string(w) + "x" +
+                                 std::to_string(h));
+      sph::conv::checkFinite({reference.width, reference.height, reference.rgb, referencePath});
+    }
     if (st.integrator == "bsdf" && effectsSummary(*scene).find("point") != std::string::npos)
       std::cerr << "warning: point lights contribute only through next-event estimation (--integrator=mis)\n";
 
@@ -154,6 +188,13 @@ int main(int argc, char** argv) {
                 r.image.height, st.spp, st.sampler.c_str(), st.rng.c_str(), st.integrator.c_str(), r.stats.seconds,
                 human(double(r.stats.paths) / s).c_str(), human(double(r.stats.rays) / s).c_str(),
                 r.effectsSummary.c_str(), r.stats.partial ? " [PARTIAL: interrupted]" : "");
+    if (!referencePath.empty() && !r.stats.partial) {
+      const sph::conv::ImageView a{r.image.width, r.image.height, r.image.rgb, out};
+      const sph::conv::ImageView b{reference.width, reference.height, reference.rgb, referencePath};
+      std::printf("RMSE vs %s: %.6g (relative MSE %.6g)\n", referencePath.c_str(), sph::conv::rmse(a, b),
+                  sph::conv::relMse(a, b));
+    }
+    printDiscrepancy(st, r.effectsSummary.find("T.diffuse") != std::string::npos);  // sphere sampling only at diffuse BTDFs
     if (r.stats.partial) {
       std::cerr << "interrupted: partial image written to " << out << " (metadata partial=true)\n";
       return 130;
