@@ -64,16 +64,37 @@ Region2 evaluate(const PdfFn& pdf, const Rect& r) {
   double g2 = 0;
   for (double a : {-x2, x2})
     for (double b : {-x2, x2}) g2 += safePdf(pdf, cz + hz * a, cp + hp * b);
+  // Tensor Simpson rule on the corners, edge midpoints and centre. Gauss nodes never see a
+  // discontinuity that only clips the outer ~11% of a region (beyond +-0.775), and such a
+  // sliver can repeat coherently along a seam that runs parallel to the bins; the edge nodes
+  // see it. An edge node may sit exactly on an integrable singularity (a pole, a cube-face
+  // centre), where the pdf may be infinite: then this rule is skipped for the region.
+  constexpr double sx[3] = {-1.0, 0.0, 1.0}, sw[3] = {1.0 / 3, 4.0 / 3, 1.0 / 3};
+  double s3 = 0, e[3][3];
+  bool simpsonOk = true;
+  for (int i = 0; i < 3 && simpsonOk; ++i)
+    for (int j = 0; j < 3; ++j) {
+      e[i][j] = pdf(directionOf(cz + hz * sx[i], cp + hp * sx[j]));
+      if (!std::isfinite(e[i][j])) {
+        simpsonOk = false;
+        break;
+      }
+      s3 += sw[i] * sw[j] * e[i][j];
+    }
   // Split where the second differences are largest (the Genz-Malik heuristic, simplified).
   double dz = 0, dp = 0;
   for (int k = 0; k < 3; ++k) {
     dz += std::abs(f[0][k] - 2 * f[1][k] + f[2][k]);
     dp += std::abs(f[k][0] - 2 * f[k][1] + f[k][2]);
+    if (simpsonOk) {
+      dz += std::abs(e[0][k] - 2 * e[1][k] + e[2][k]);
+      dp += std::abs(e[k][0] - 2 * e[k][1] + e[k][2]);
+    }
   }
   Region2 out;
   out.r = r;
   out.value = g3 * hz * hp;
-  out.error = std::abs(g3 - g2) * hz * hp;
+  out.error = std::max(std::abs(g3 - g2), simpsonOk ? std::abs(g3 - s3) : 0.0) * hz * hp;
   // Regions near the resolution of double are final: the nodes would coincide with the edges
   // (e.g. z rounding to 1 at a pole, where a pdf may be singular).
   if (hz < 1e-13 || hp < 1e-13) out.error = 0;
@@ -263,8 +284,14 @@ Result test(const SampleFn& sampler, const PdfFn& pdf, const Options& o,
     if (res.expected[b] < 1e-9 && res.observed[b] > 0) res.inZeroBins += int64_t(res.observed[b]);
     cells.push_back({res.observed[b], res.expected[b]});
   }
-  const double missingExp = std::max(0.0, n * (1.0 - res.pdfIntegral));
-  cells.push_back({double(res.invalid + res.outside + res.malformed), missingExp});
+  // With failures allowed (BSDF lobes that absorb), they form one more cell that expects the
+  // probability the pdf leaves out of the region. Otherwise any failure fails the test, and the
+  // statistic uses the bins alone (so the small, one-sided cubature error of the total is not
+  // turned into a spurious "missing" cell).
+  if (o.allowFailures) {
+    const double missingExp = std::max(0.0, n * (1.0 - res.pdfIntegral));
+    cells.push_back({double(res.invalid + res.outside), missingExp});
+  }
 
   // Pool low-expectation cells; if the pool is still below the limit, grow it with the next
   // smallest cells so that every cell of the statistic expects >= minExpected.
@@ -294,7 +321,8 @@ Result test(const SampleFn& sampler, const PdfFn& pdf, const Options& o,
   res.pValue = res.dof >= 1 ? chiSquareSurvival(res.dof, stat) : 0.0;
   const bool integralOk = res.pdfIntegral <= 1.0 + 1e-3;
   res.pdfNonFinite = st.nonFinite;
-  res.passed = res.dof >= 1 && res.pValue >= res.threshold && res.malformed == 0 && st.nonFinite == 0 &&
+  const bool failuresOk = o.allowFailures || (res.invalid == 0 && res.outside == 0);
+  res.passed = res.dof >= 1 && res.pValue >= res.threshold && res.malformed == 0 && st.nonFinite == 0 && failuresOk &&
                res.pdfMismatch == 0 && res.inZeroBins == 0 && integralOk;
 
   std::ostringstream m;
@@ -308,6 +336,7 @@ Result test(const SampleFn& sampler, const PdfFn& pdf, const Options& o,
     << res.pdfMismatch << " (max rel " << res.maxPdfRelError << "), in zero-pdf bins "
     << res.inZeroBins << ".";
   if (!integralOk) m << " The pdf integrates to more than 1.";
+  if (!failuresOk) m << " Failed or out-of-region samples, which these options do not allow.";
   if (st.nonFinite > 0) m << " The pdf returned NaN/Inf at " << st.nonFinite << " cubature nodes.";
   if (st.binsAtLimit > 0) m << " " << st.binsAtLimit << " bins reached the cubature's region limit.";
   if (!res.passed) {

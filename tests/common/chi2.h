@@ -44,6 +44,10 @@ struct Options {
   double alpha = 0.01;  // family-wise significance
   int numTests = 1;     // tests in the family, for the Sidak correction
   double minExpected = 5.0;  // bins expecting fewer samples are pooled
+  // Whether the sampler may fail or leave the region (a BSDF lobe that absorbs or transmits):
+  // such samples then form one more cell, expecting the mass 1 - (integral of the pdf over the
+  // region). When false, any such sample fails the test.
+  bool allowFailures = false;
   // Accuracy of the per-bin integration, as a fraction of the bin's Poisson standard deviation
   // sqrt(expected): the bias this adds to the statistic is about accuracy^2 per bin.
   double integrationAccuracy = 0.02;

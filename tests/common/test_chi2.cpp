@@ -89,7 +89,7 @@ TEST(Chi2Test, AcceptsCorrectUniformSphereSampler) {
   auto r = c2::test([&](int64_t) { return c2::Sample{true, uniformSphere(rng(), rng())}; },
                     [](const Vec3&) { return 1 / (4 * kPi); }, o);
   EXPECT_TRUE(r.passed) << r.message;
-  EXPECT_EQ(r.dof, 20 * 40 - 1);  // the empty missing cell is pooled with the smallest bin
+  EXPECT_EQ(r.dof, 20 * 40 - 1);
 }
 
 TEST(Chi2Test, AcceptsCosineSamplerWithReportedPdf) {
@@ -140,6 +140,7 @@ TEST(Chi2Test, FailuresAreAccountedByThePdfMass) {
   // 10% of the samples fail: correct when the pdf integrates to 0.9, wrong when it claims 1.
   c2::Options o;
   o.samples = 300'000;
+  o.allowFailures = true;
   auto run = [&](double scale) {
     Rng rng(5);
     return c2::test(
@@ -153,6 +154,12 @@ TEST(Chi2Test, FailuresAreAccountedByThePdfMass) {
   EXPECT_TRUE(good.passed) << good.message;
   EXPECT_NEAR(good.invalid, 30'000, 600);
   EXPECT_FALSE(bad.passed) << bad.message;
+  o.allowFailures = false;
+  Rng rng(5);
+  const auto strict = c2::test(
+      [&](int64_t) { return rng() < 0.1 ? c2::Sample{} : c2::Sample{true, uniformSphere(rng(), rng())}; },
+      [](const Vec3&) { return 0.9 / (4 * kPi); }, o);
+  EXPECT_FALSE(strict.passed) << "failures must fail when not allowed: " << strict.message;
 }
 
 TEST(Chi2Test, RejectsMismatchedReportedPdf) {
@@ -173,6 +180,7 @@ TEST(Chi2Test, RejectsSamplesOutsideTheHemisphere) {
   c2::Options o;
   o.region = c2::Region::Hemisphere;
   o.samples = 50'000;
+  o.allowFailures = true;  // even so, the out-of-region mass the pdf denies is caught
   auto r = c2::test([&](int64_t) { return c2::Sample{true, uniformSphere(rng(), rng())}; },
                     [](const Vec3& w) { return w.z >= 0 ? 1 / (2 * kPi) : 0.0; }, o);
   EXPECT_FALSE(r.passed) << r.message;

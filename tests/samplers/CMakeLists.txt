@@ -1,0 +1,12 @@
+# Sampler library tests (issue 2): every registry method x domain and every generator.
+include(GoogleTest)
+foreach(_t test_methods test_generators test_chi2_methods)
+  add_executable(${_t} ${_t}.cpp)
+  target_link_libraries(${_t} PRIVATE sph_samplers sph_testcommon GTest::gtest_main)
+  target_include_directories(${_t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+endforeach()
+gtest_discover_tests(test_methods DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(test_generators DISCOVERY_TIMEOUT 60)
+# The chi-square suite draws ~20 million directions (about 20 s in Release): label it slow so the
+# sanitizer pass skips it.
+gtest_discover_tests(test_chi2_methods DISCOVERY_TIMEOUT 60 PROPERTIES LABELS slow)
