@@ -1,0 +1,8 @@
+include(GoogleTest)
+if(TARGET imgcheck)
+  add_executable(test_imgcheck test_imgcheck.cpp)
+  target_link_libraries(test_imgcheck PRIVATE sph_imgcheck GTest::gtest_main)
+  target_compile_definitions(test_imgcheck PRIVATE IMGCHECK_EXE="$<TARGET_FILE:imgcheck>")
+  add_dependencies(test_imgcheck imgcheck)
+  gtest_discover_tests(test_imgcheck DISCOVERY_TIMEOUT 60)
+endif()

@@ -1,0 +1,160 @@
+// imgcheck on synthetic images: identical and noise-consistent renders pass, an offset of many
+// standard deviations fails (with a heat map), and bad input exits 2 with a clear message.
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "imgcheck.h"
+
+namespace fs = std::filesystem;
+using sph::imgcheck::Image;
+
+namespace {
+
+Image constant(int w, int h, float v) {
+  Image img;
+  img.width = w, img.height = h, img.channels = 3;
+  img.pixels.assign(size_t(w) * h * 3, v);
+  return img;
+}
+
+// A smooth synthetic "render" so pixels differ from each other.
+Image gradient(int w, int h) {
+  Image img = constant(w, h, 0);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int c = 0; c < 3; ++c) img.pixels[(size_t(y) * w + x) * 3 + c] = 0.2f + 0.01f * x + 0.02f * y + 0.1f * c;
+  return img;
+}
+
+struct ToolRun {
+  int code;
+  std::string out;
+};
+
+class ImgcheckTool : public ::testing::Test {
+ protected:
+  fs::path dir;
+  void SetUp() override {
+    dir = fs::temp_directory_path() /
+          ("imgcheck-test-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  void TearDown() override { fs::remove_all(dir); }
+  std::string put(const std::string& name, const Image& img) {
+    const std::string p = (dir / name).string();
+    sph::imgcheck::writeImage(p, img);
+    return p;
+  }
+  ToolRun run(const std::string& args) {
+    const std::string log = (dir / "log.txt").string();
+    const int st = std::system((std::string(IMGCHECK_EXE) + " " + args + " > " + log + " 2>&1").c_str());
+    std::ifstream f(log);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, ss.str()};
+  }
+};
+
+TEST_F(ImgcheckTool, IdenticalImagesPass) {
+  const auto ref = put("ref.exr", gradient(64, 48)), var = put("var.exr", constant(64, 48, 1e-4f));
+  const ToolRun r = run(ref + " --reference " + ref + " --variance " + var);
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("3072 of 3072 pixels pass"), std::string::npos) << r.out;
+}
+
+TEST_F(ImgcheckTool, NoiseConsistentWithTheVariancePassesAtTheNominalRate) {
+  // Test = reference + N(0, var): each pixel fails with probability alpha = 0.01, so about 1%
+  // of the 4096 pixels fail (sd of the fraction 0.0016); require 0.98..1 and --min-pass 0.97.
+  const float var = 0.01f;
+  Image ref = gradient(64, 64), test = ref;
+  std::mt19937_64 rng(3);
+  std::normal_distribution<float> n(0, std::sqrt(var));
+  for (float& v : test.pixels) v += n(rng);
+  const ToolRun r = run(put("t.exr", test) + " --reference " + put("ref.exr", ref) + " --variance " +
+                    put("var.exr", constant(64, 64, var)) + " --min-pass 0.97");
+  EXPECT_EQ(r.code, 0) << r.out;
+  const auto c = sph::imgcheck::compare(test, ref, constant(64, 64, var), nullptr, {});
+  EXPECT_GT(c.passFraction(), 0.98);
+  EXPECT_LT(c.passFraction(), 1.0);
+}
+
+TEST_F(ImgcheckTool, TestVarianceIsAdded) {
+  // Offset of 3 reference sigmas: fails alone, passes once the test's own equal variance is added
+  // (|z| = 3 / sqrt(2) = 2.12 < 2.94, the threshold for alpha = 0.01 over 3 channels).
+  const float var = 0.01f;
+  Image ref = gradient(16, 16), test = ref;
+  for (float& v : test.pixels) v += 3 * std::sqrt(var);
+  const auto t = put("t.exr", test), rf = put("ref.exr", ref), rv = put("var.exr", constant(16, 16, var));
+  EXPECT_EQ(run(t + " --reference " + rf + " --variance " + rv).code, 1);
+  EXPECT_EQ(run(t + " --reference " + rf + " --variance " + rv + " --test-variance " + rv).code, 0);
+}
+
+TEST_F(ImgcheckTool, OffsetByManySigmaFailsAndWritesAHeatMap) {
+  Image ref = gradient(32, 32), test = ref;
+  // 8 sigma brighter in the left half.
+  for (int y = 0; y < 32; ++y)
+    for (int x = 0; x < 16; ++x) test.pixels[(size_t(y) * 32 + x) * 3 + 1] += 8 * 0.1f;
+  const std::string heat = (dir / "fail.png").string();
+  const ToolRun r = run(put("t.exr", test) + " --reference " + put("ref.exr", ref) + " --variance " +
+                    put("var.exr", constant(32, 32, 0.01f)) + " --heatmap " + heat);
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("512 of 1024 pixels pass"), std::string::npos) << r.out;
+  ASSERT_TRUE(fs::exists(heat));
+  const Image h = sph::imgcheck::readImage(heat);
+  ASSERT_EQ(h.width, 32);
+  EXPECT_GT(h.at(3, 3, 0), 0.99f);   // failing: red
+  EXPECT_LT(h.at(3, 3, 2), 0.01f);
+  EXPECT_LT(h.at(20, 3, 0), 0.5f);   // passing: dim grey
+}
+
+TEST_F(ImgcheckTool, NaNInTheTestFailsThatPixel) {
+  Image ref = gradient(8, 8), test = ref;
+  test.pixels[0] = NAN;
+  const ToolRun r = run(put("t.exr", test) + " --reference " + put("ref.exr", ref) + " --variance " +
+                    put("var.exr", constant(8, 8, 0.01f)) + " --min-pass 1");
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("63 of 64"), std::string::npos) << r.out;
+}
+
+TEST_F(ImgcheckTool, SizeMismatchIsAnError) {
+  const ToolRun r = run(put("t.exr", gradient(16, 16)) + " --reference " + put("ref.exr", gradient(16, 8)) +
+                    " --variance " + put("var.exr", constant(16, 8, 0.01f)));
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("size mismatch"), std::string::npos) << r.out;
+}
+
+TEST_F(ImgcheckTool, MissingFileIsAnError) {
+  const auto v = put("var.exr", constant(8, 8, 0.01f));
+  const ToolRun r = run((dir / "nope.exr").string() + " --reference " + v + " --variance " + v);
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("nope.exr"), std::string::npos) << r.out;
+}
+
+TEST_F(ImgcheckTool, NaNInTheReferenceIsAnError) {
+  Image ref = gradient(8, 8);
+  ref.pixels[5 * 3 + 1] = NAN;
+  const ToolRun r = run(put("t.exr", gradient(8, 8)) + " --reference " + put("ref.exr", ref) + " --variance " +
+                    put("var.exr", constant(8, 8, 0.01f)));
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("non-finite"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(5, 0)"), std::string::npos) << r.out;
+}
+
+TEST_F(ImgcheckTool, NegativeVarianceAndBadOptionsAreErrors) {
+  const auto t = put("t.exr", gradient(8, 8));
+  EXPECT_EQ(run(t + " --reference " + t + " --variance " + put("v.exr", constant(8, 8, -1))).code, 2);
+  const auto v = put("v2.exr", constant(8, 8, 0.01f));
+  EXPECT_EQ(run(t + " --reference " + t + " --variance " + v + " --alpha 0").code, 2);
+  EXPECT_EQ(run(t + " --variance " + v).code, 2);  // --reference missing
+}
+
+}  // namespace
