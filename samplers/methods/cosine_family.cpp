@@ -63,7 +63,8 @@ class CosineFamily final : public Method {
     const int col = (cell % h) / g.n2, row = (cell % h) % g.n2;
     const double phi = azimuth(w), s2 = w.x * w.x + w.y * w.y;
     const double t1 = 2 * kPi / g.n1, t2 = 1.0 / g.n2;
-    const bool phiOk = (phi >= col * t1 - kTol && phi <= (col + 1) * t1 + kTol) ||
+    // The pole (s2 = 0) has every azimuth, so it belongs to every cell of the first row.
+    const bool phiOk = s2 <= kTol || (phi >= col * t1 - kTol && phi <= (col + 1) * t1 + kTol) ||
                        (col == 0 && phi >= 2 * kPi - kTol);  // the seam at phi = 2 pi = 0
     return phiOk && s2 >= row * t2 - kTol && s2 <= (row + 1) * t2 + kTol;
   }
