@@ -9,10 +9,18 @@
 
 int main(int argc, char** argv) {
   using namespace sph;
-  const bool markdown = argc > 1 && std::strcmp(argv[1], "--markdown") == 0;
-  if (argc > 1 && !markdown) {
-    std::fprintf(stderr, "usage: samplers [--markdown]\n  lists sampler methods and generators\n");
-    return std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0 ? 0 : 2;
+  // `samplers [list] [--markdown]`
+  bool markdown = false;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--markdown") == 0) {
+      markdown = true;
+    } else if (std::strcmp(argv[i], "list") != 0) {
+      const bool help = std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0;
+      std::fprintf(help ? stdout : stderr,
+                   "%susage: samplers [list] [--markdown]\n  lists sampler methods (--sampler) and generators (--rng)\n",
+                   help ? "" : ("samplers: unknown argument '" + std::string(argv[i]) + "'\n").c_str());
+      return help ? 0 : 2;
+    }
   }
   if (markdown) {
     std::printf("| method | cells (sphere / hemisphere) | slots at N=96 | valid N (sphere) | uniform | summary |\n");
