@@ -26,14 +26,17 @@ double radicalInverse(uint64_t a, unsigned base) {
 }
 
 // Owen scrambling: the permutation applied to digit k depends on digits 0..k-1, so the whole
-// digit tree is randomised. Digits beyond a's length (zeros) are permuted too, which fills the
-// low bits that the plain sequence leaves empty.
+// digit tree is randomised. Digits are permuted one by one down to the resolution where indices
+// of one stream could still share a prefix (2^24 points in base 2, 3^16 in base 3) or the index's
+// last digit, whichever is deeper; below that each index has a prefix of its own, its remaining
+// permuted digits are i.i.d. uniform, and they are drawn at once as a hashed uniform tail (same
+// distribution as scrambling every digit, about half the work).
 double owenRadicalInverse(uint64_t a, unsigned base, uint64_t key) {
   const double inv = 1.0 / base;
-  const int digits = base == 2 ? 53 : int(std::ceil(53.0 / std::log2(double(base))));
   double result = 0, scale = inv;
   uint64_t prefix = key;
-  for (int k = 0; k < digits; ++k) {
+  const int minDigits = base == 2 ? 24 : 16;
+  for (int k = 0; a > 0 || k < minDigits; ++k) {
     const unsigned digit = unsigned(a % base);
     a /= base;
     const uint64_t h = mix64(prefix ^ (uint64_t(k) << 56));
@@ -49,6 +52,8 @@ double owenRadicalInverse(uint64_t a, unsigned base, uint64_t key) {
     scale *= inv;
     prefix = mix64(prefix * 31 + digit + 1);
   }
+  // scale = base^-(digits used): the tail is uniform on [0, scale).
+  result += toUnit53(mix64(prefix ^ 0x7a11u)) * scale * base;
   return std::fmin(result, kOneMinusEps);
 }
 
