@@ -42,3 +42,7 @@ add_subdirectory(tests)
 if(benchmark_FOUND)
   add_subdirectory(bench)
 endif()
+# libFuzzer targets for the scene and OBJ parsers: clang only, built by fuzz/run.sh.
+if(SPH_FUZZ AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
+  add_subdirectory(fuzz)
+endif()
