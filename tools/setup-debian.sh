@@ -11,8 +11,8 @@ $SUDO apt-get install -y -qq --no-install-recommends \
   libembree-dev embree-tools \
   libopenimageio-dev openimageio-tools libopenexr-dev \
   libtinyobjloader-dev libtbb-dev libcli11-dev nlohmann-json3-dev \
-  libgtest-dev libgmock-dev libbenchmark-dev \
-  libsleef-dev libhwy-dev libboost-dev \
+  libgtest-dev libbenchmark-dev \
+  libsleef-dev libboost-dev \
   python3 python3-matplotlib python3-numpy \
   clang libclang-rt-14-dev >/dev/null
 echo "setup-debian: all packages installed"
