@@ -24,6 +24,7 @@
 #include <cstdio>
 #include <mutex>
 #include <stdexcept>
+#include <time.h>
 
 #include "samplers/hash.h"
 #include "samplers/registry.h"
@@ -47,12 +48,15 @@ struct SampleRng {
   }
 };
 
-// The per-pixel point sets of the direction sampler, one per bounce depth, made lazily.
+// The per-pixel point sets of the direction sampler, one per bounce depth, made lazily. The slot
+// offset of each set is reduced modulo the slot counts of both domains once, when the set is made
+// (a 64-bit modulo per vertex was measurable on the hot path).
 class PixelSets {
  public:
-  PixelSets(const GeneratorInfo& gen, uint64_t seed, int spp, int maxDepth)
-      : gen_(gen), seed_(seed), spp_(spp), pts_(size_t(spp) * std::max(maxDepth, 1)),
-        ready_(std::max(maxDepth, 1)), offset_(std::max(maxDepth, 1)) {}
+  PixelSets(const GeneratorInfo& gen, uint64_t seed, int spp, int maxDepth, int slotsH, int slotsS)
+      : gen_(gen), seed_(seed), spp_(spp), slotsH_(uint64_t(slotsH)), slotsS_(uint64_t(slotsS)),
+        pts_(size_t(spp) * std::max(maxDepth, 1)), ready_(std::max(maxDepth, 1)), offH_(std::max(maxDepth, 1)),
+        offS_(std::max(maxDepth, 1)) {}
   void reset(uint64_t pixel) {
     pixel_ = pixel;
     std::fill(ready_.begin(), ready_.end(), 0);
@@ -61,21 +65,25 @@ class PixelSets {
     if (!ready_[d]) {
       auto g = gen_.make(seed_, hashWords({pixel_, uint64_t(d)}));
       g->fill(std::span<Point2>(pts_.data() + size_t(d) * spp_, size_t(spp_)));
-      offset_[d] = hashWords({seed_, pixel_, uint64_t(d), 0x510770ffull});
+      const uint64_t offset = hashWords({seed_, pixel_, uint64_t(d), 0x510770ffull});
+      offH_[d] = int(offset % slotsH_);
+      offS_[d] = int(offset % slotsS_);
       ready_[d] = 1;
     }
     return {pts_.data() + size_t(d) * spp_, size_t(spp_)};
   }
-  uint64_t offset(int d) const { return offset_[d]; }
+  // The set's slot offset (uniform over the slots of `domain`); valid after points(d).
+  int offset(int d, Domain domain) const { return domain == Domain::Sphere ? offS_[d] : offH_[d]; }
 
  private:
   const GeneratorInfo& gen_;
   uint64_t seed_;
   int spp_;
+  uint64_t slotsH_, slotsS_;
   uint64_t pixel_ = 0;
   std::vector<Point2> pts_;
   std::vector<uint8_t> ready_;
-  std::vector<uint64_t> offset_;
+  std::vector<int> offH_, offS_;
 };
 
 struct Hit {
@@ -153,6 +161,8 @@ class PathTracer {
     tanHalf_ = std::tan(0.5f * fov);
   }
 
+  int slots(Domain d) const { return d == Domain::Sphere ? slotsS_ : slotsH_; }
+
   // Radiance of sample i of pixel (x, y) of a w x h image.
   V3 sample(PixelSets& sets, SampleRng rng, int x, int y, int w, int h, int i, uint64_t& rays, Trace* tr) const {
     const float aspect = float(w) / float(h);
@@ -196,7 +206,7 @@ class PathTracer {
           if constexpr (kNee) {
             if (!specular) {
               const float cosL = std::fabs(dot(hit.ng, dir));
-              const float pdfL = float(kPi * double(avg(mat.emission)) / s_.lightTotal) * hit.t * hit.t / cosL;
+              const float pdfL = mat.emitAreaPdf * hit.t * hit.t / cosL;
               wgt = powerHeuristic(prevPdf, pdfL);
             }
           }
@@ -246,10 +256,9 @@ class PathTracer {
         V3 wiL;
         if (lobe == 0) {
           if (!(mat.lobes & (kDiffuseR | kDiffuseT))) break;
-          const int slots = domain == Domain::Sphere ? slotsS_ : slotsH_;
           // points() first: it makes the set and its slot offset on first use at this depth.
           const std::span<const Point2> pts = sets.points(depth);
-          const int offset = int(sets.offset(depth) % uint64_t(slots));
+          const int offset = sets.offset(depth, domain);
           const Vec3 w = m_.setSample(i, spp_, domain, pts, offset);
           wiL = toV3(w);
           if (tr) tr->line("    method sample %d of %d (%s): slot %d, uv=(%.17g %.17g), w=(%.17g %.17g %.17g)", i, spp_,
@@ -311,7 +320,7 @@ class PathTracer {
   V3 fwd_, right_, up_;
   float tanHalf_;
 
-  float envPdfSel() const { return float(s_.lights.back().weight / s_.lightTotal); }  // env is last
+  float envPdfSel() const { return s_.lightSel.back(); }  // env is last
 
   bool intersect(V3 o, V3 d, Hit& hit) const {
     RTCIntersectContext ctx;
@@ -369,6 +378,9 @@ class PathTracer {
   }
 
   // f (non-delta lobes summed) and the pdf of sampling wi with this material's lobe selection.
+  // kPdf = false skips the pdf (the sampler's virtual, double-precision pdf() among it): NEE towards
+  // a delta light needs no MIS weight.
+  template <bool kPdf = true>
   V3 evalBsdf(const Material& mat, Domain domain, V3 woL, V3 wiL, float& pdf) const {
     V3 f(0.0f);
     pdf = 0;
@@ -377,7 +389,7 @@ class PathTracer {
     } else if constexpr ((F & kDiffuseT) != 0) {
       if (mat.lobes & kDiffuseT) f = mat.translucent * kInvPi;
     }
-    if (mat.lobes & (kDiffuseR | kDiffuseT)) {
+    if (kPdf && (mat.lobes & (kDiffuseR | kDiffuseT))) {
       const float pd = float(m_.pdf(toVec3(wiL), domain));
       if constexpr (kOpaqueMulti) pdf = mat.pDiffuse * pd;
       else pdf = pd;
@@ -389,7 +401,7 @@ class PathTracer {
         const float D = ggxD(hL.z, a2);
         const float G = ggxG1(woL.z, a2) * ggxG1(wiL.z, a2);
         f += mat.glossy * (D * G / (4.0f * woL.z * wiL.z));
-        pdf += mat.pGlossy * D * hL.z / (4.0f * std::fabs(dot(woL, hL)));
+        if (kPdf) pdf += mat.pGlossy * D * hL.z / (4.0f * std::fabs(dot(woL, hL)));
       }
     }
     return f;
@@ -401,7 +413,7 @@ class PathTracer {
     const size_t li = std::min<size_t>(size_t(std::lower_bound(s_.lightCdf.begin(), s_.lightCdf.end(), ul) - s_.lightCdf.begin()),
                                        s_.lights.size() - 1);
     const LightRef& lr = s_.lights[li];
-    const float pSel = float(lr.weight / s_.lightTotal);
+    const float pSel = s_.lightSel[li];
     const float u1 = rng.get(depth, kDimLightU), u2 = rng.get(depth, kDimLightV);
     V3 wi, Le, q, nL;  // q, nL: point and normal on the light (area lights)
     float dist = INFINITY, pdfL = 0;
@@ -479,8 +491,8 @@ class PathTracer {
       return V3(0.0f);
     }
     const Domain domain = (F & kDiffuseT) && (mat.lobes & kDiffuseT) ? Domain::Sphere : Domain::Hemisphere;
-    float pdfB;
-    const V3 f = evalBsdf(mat, domain, woL, wiL, pdfB);
+    float pdfB = 0;
+    const V3 f = delta ? evalBsdf<false>(mat, domain, woL, wiL, pdfB) : evalBsdf(mat, domain, woL, wiL, pdfB);
     if (isBlack(f)) {
       if (tr) tr->line("    NEE light %zu: BSDF is zero for the light direction", li);
       return V3(0.0f);
@@ -558,7 +570,7 @@ void runVariant(Job& job) {
 
   if (job.st.debugX >= 0) {  // one pixel (and optionally one sample), traced
     Trace tr;
-    PixelSets sets(job.gen, seed, spp, job.st.maxDepth);
+    PixelSets sets(job.gen, seed, spp, job.st.maxDepth, pt.slots(Domain::Hemisphere), pt.slots(Domain::Sphere));
     const int x = job.st.debugX, y = job.st.debugY;
     const uint64_t pix = uint64_t(y) * uint64_t(w) + uint64_t(x);
     sets.reset(pix);
@@ -589,7 +601,7 @@ void runVariant(Job& job) {
   tbb::task_arena arena(threads);
   arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<int>(0, nTiles, 1), [&](const tbb::blocked_range<int>& r) {
-      PixelSets sets(job.gen, seed, spp, job.st.maxDepth);
+      PixelSets sets(job.gen, seed, spp, job.st.maxDepth, pt.slots(Domain::Hemisphere), pt.slots(Domain::Sphere));
       for (int t = r.begin(); t < r.end(); ++t) {
         TileStats ts;
         const int x0 = (t % tx) * kTile, y0 = (t / tx) * kTile;
@@ -649,6 +661,12 @@ void dispatch(uint32_t variant, bool mis, Job& job) {
   }
 }
 
+double processCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
 std::string fmtDouble(double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.6g", v);
@@ -687,8 +705,10 @@ RenderOutput render(const Scene& scene, const RenderSettings& st, const std::ato
   std::vector<uint32_t> count(size_t(w) * h, 0);
   Job job{scene, st, method, gen, w, h, out, &sum, &count, cancel, std::move(progress)};
   const auto t0 = std::chrono::steady_clock::now();
+  const double c0 = processCpuSeconds();
   dispatch(variant, st.integrator == "mis", job);
   out.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.stats.cpuSeconds = processCpuSeconds() - c0;
 
   out.image.width = out.variance.width = w;
   out.image.height = out.variance.height = h;
@@ -720,6 +740,7 @@ RenderOutput render(const Scene& scene, const RenderSettings& st, const std::ato
   md["effectsMode"] = st.effects;
   md["variant"] = out.variant;
   md["renderSeconds"] = fmtDouble(out.stats.seconds);
+  md["renderCpuSeconds"] = fmtDouble(out.stats.cpuSeconds);
   md["sceneHash"] = scene.hash;
   md["scene"] = scene.path;
   md["partial"] = out.stats.partial ? "true" : "false";

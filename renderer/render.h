@@ -32,6 +32,9 @@ struct Image {
 
 struct RenderStats {
   double seconds = 0;
+  // Extension: CPU seconds of the whole process (all threads) spent in the render, robust to other
+  // load on a shared machine (benchmarks use it next to the wall-clock seconds).
+  double cpuSeconds = 0;
   uint64_t paths = 0, rays = 0, nonFinite = 0;
   bool partial = false;
 };

@@ -219,6 +219,10 @@ void Scene::build() {
   }
   if (!lightCdf.empty()) lightCdf.back() = 1.0f;
   lightTotal = total;
+  lightSel.clear();
+  for (const LightRef& l : lights) lightSel.push_back(float(l.weight / total));
+  for (Material& m : materials)
+    m.emitAreaPdf = m.emissive() && total > 0 ? float(kPi * double(avg(m.emission)) / total) : 0.0f;
 
   // Embree BVH.
   rtc = rtcNewScene(device);

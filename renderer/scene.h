@@ -37,6 +37,9 @@ struct Material {
   uint32_t lobes = 0;
   // Lobe selection probabilities for opaque multi-lobe materials (diffuse R+T share one lobe).
   float pDiffuse = 0, pGlossy = 0, pMirror = 0;
+  // Area pdf of NEE sampling a point of this emitter: pi avg(Le) / total light power (set by
+  // Scene::build; the same for every emissive triangle and sphere of the material).
+  float emitAreaPdf = 0;
   bool emissive() const { return !isBlack(emission); }
   void finalize();  // sets lobes and selection probabilities from the colours
 };
@@ -89,6 +92,7 @@ class Scene {
   V3 envRadiance{0.f};
   std::vector<LightRef> lights;
   std::vector<float> lightCdf;  // inclusive prefix sums / total
+  std::vector<float> lightSel;  // selection probability of each light, float(weight / total)
   double lightTotal = 0;
   float sceneScale = 1;  // largest absolute coordinate: scales the ray-offset constants
   float sceneRadius = 1;
