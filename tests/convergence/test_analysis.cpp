@@ -85,6 +85,12 @@ TEST(ConvergenceAnalysis, TimeToRmseInterpolatesLogLog) {
   // Exactly on a measured point.
   EXPECT_NEAR(timeToReach(cos, 0.8 / 8.0).seconds, 0.64, 1e-12);
   EXPECT_EQ(timeToReach(cos, 1.0).kind, TimeToRmse::Kind::AtFirstPoint);
+  // Slightly below the last point (0.05 at 256 spp): extrapolated along the power law, exact here.
+  const TimeToRmse ex = timeToReach(cos, 0.045);
+  ASSERT_EQ(ex.kind, TimeToRmse::Kind::Extrapolated);
+  EXPECT_NEAR(ex.spp, std::pow(0.8 / 0.045, 2), 1e-9);
+  EXPECT_NEAR(ex.seconds, 0.01 * std::pow(0.8 / 0.045, 2), 1e-9);
+  EXPECT_EQ(timeToReach(cos, 0.039).kind, TimeToRmse::Kind::NotReached);  // beyond 1.25x
   const TimeToRmse nr = timeToReach(cos, 0.001);
   EXPECT_EQ(nr.kind, TimeToRmse::Kind::NotReached);
   EXPECT_NEAR(nr.bestRmse, 0.05, 1e-12);

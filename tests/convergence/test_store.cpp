@@ -35,6 +35,7 @@ RunKey key(int spp, uint64_t seed, const std::string& sampler = "quad-sep") {
   k.integrator = "mis";
   k.effects = "auto";
   k.reference = "ref-cosine-pcg32-4096";
+  k.code = "0123456789abcdef";
   return k;
 }
 
@@ -218,7 +219,7 @@ TEST(ConvergenceStore, MalformedFilesAreClearErrors) {
 
 TEST(ConvergenceStore, KeyCoversEverySettingButThreads) {
   const RunKey a = key(16, 1);
-  for (int field = 0; field < 11; ++field) {
+  for (int field = 0; field < 12; ++field) {
     RunKey b = a;
     switch (field) {
       case 0: b.sceneHash = "other"; break;
@@ -232,6 +233,7 @@ TEST(ConvergenceStore, KeyCoversEverySettingButThreads) {
       case 8: b.integrator = "bsdf"; break;
       case 9: b.effects = "sphere"; break;
       case 10: b.reference = "other-ref"; break;
+      case 11: b.code = "fedcba9876543210"; break;
     }
     EXPECT_NE(a.str(), b.str()) << "field " << field;
   }

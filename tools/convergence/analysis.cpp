@@ -34,7 +34,7 @@ std::string seriesId(const RunRow& r) {
   const RunKey& k = r.key;
   std::ostringstream os;
   os << k.sceneHash << '|' << k.sampler << '|' << k.rng << '|' << k.width << 'x' << k.height << '|' << k.maxDepth
-     << '|' << k.integrator << '|' << k.effects << '|' << k.reference;
+     << '|' << k.integrator << '|' << k.effects << '|' << k.reference << '|' << k.code;
   return os.str();
 }
 
@@ -42,6 +42,8 @@ std::string timeCell(const TimeToRmse& t) {
   switch (t.kind) {
     case TimeToRmse::Kind::Interpolated:
       return fmtSeconds(t.seconds) + " (" + g(t.spp, 3) + " spp)";
+    case TimeToRmse::Kind::Extrapolated:
+      return "~" + fmtSeconds(t.seconds) + " (" + g(t.spp, 3) + " spp, extrap.)";
     case TimeToRmse::Kind::AtFirstPoint:
       return "≤ " + fmtSeconds(t.seconds);
     case TimeToRmse::Kind::NotReached:
@@ -134,7 +136,7 @@ std::vector<Series> aggregate(const std::vector<RunRow>& rows, int minSlopeSpp, 
   return out;
 }
 
-TimeToRmse timeToReach(const Series& s, double target) {
+TimeToRmse timeToReach(const Series& s, double target, double maxExtrapolation) {
   TimeToRmse r;
   r.bestRmse = std::numeric_limits<double>::infinity();
   for (const ConfigPoint& p : s.points) r.bestRmse = std::min(r.bestRmse, p.rmse);
@@ -156,6 +158,18 @@ TimeToRmse timeToReach(const Series& s, double target) {
     r.seconds = std::exp(std::log(a.seconds) + f * (std::log(b.seconds) - std::log(a.seconds)));
     r.spp = std::exp(std::log(double(a.spp)) + f * (std::log(double(b.spp)) - std::log(double(a.spp))));
     return r;
+  }
+  // Just beyond the last point: continue the last segment's power law if it is decreasing.
+  if (s.points.size() >= 2 && target * maxExtrapolation >= s.points.back().rmse) {
+    const ConfigPoint& a = s.points[s.points.size() - 2];
+    const ConfigPoint& b = s.points.back();
+    const double la = std::log(a.rmse), lb = std::log(b.rmse);
+    if (lb < la) {
+      const double f = (std::log(target) - la) / (lb - la);
+      r.kind = TimeToRmse::Kind::Extrapolated;
+      r.seconds = std::exp(std::log(a.seconds) + f * (std::log(b.seconds) - std::log(a.seconds)));
+      r.spp = std::exp(std::log(double(a.spp)) + f * (std::log(double(b.spp)) - std::log(double(a.spp))));
+    }
   }
   return r;
 }
@@ -196,7 +210,8 @@ std::string markdownReport(const std::vector<Series>& series, const ReportContex
      << "- **1/(MSE·s)**: efficiency with that cost, higher is better.\n"
      << "- **time to RMSE T**: seconds one run needs to reach RMSE T, interpolated log-log between the two "
         "measured spp levels around T (and the spp that takes); \"≤\" means the cheapest run already reaches "
-        "it. Targets: the baseline's (" << ctx.baselineSampler << " × " << ctx.baselineRng
+        "it; \"~ … extrap.\" continues the last two points' power law for a target at most 1.25× below the "
+        "last measured RMSE. Targets: the baseline's (" << ctx.baselineSampler << " × " << ctx.baselineRng
      << ") RMSE at 1/16 of the largest spp and at the largest spp. × = baseline time / this time (> 1 is faster).\n"
      << "- **D(N′)**: the Cui–Freeden discrepancy of the sampler's N′-point direction set "
         "(generatePoints with the run's generator and seed, stream 0) on the scene's integration domain; N′ "
@@ -227,7 +242,7 @@ std::string markdownReport(const std::vector<Series>& series, const ReportContex
     md << "- reference: " << sc.referenceDescription << "\n";
     if (sc.referenceNoiseRmse >= 0)
       md << "- reference noise floor (RMS standard error of its pixels): " << g(sc.referenceNoiseRmse) << "\n";
-    const std::vector<double> targets = defaultTargets(ss, ctx);
+    const std::vector<double> targets = ctx.targets.empty() ? defaultTargets(ss, ctx) : ctx.targets;
     md << "- RMSE targets: ";
     for (size_t i = 0; i < targets.size(); ++i) md << (i ? ", " : "") << "T" << i + 1 << " = " << g(targets[i]);
     md << "\n\n";
@@ -260,12 +275,14 @@ std::string markdownReport(const std::vector<Series>& series, const ReportContex
         double best = std::numeric_limits<double>::infinity();
         for (const Series* s : ptrs) {
           const TimeToRmse t = timeToReach(*s, targets[i]);
-          if (t.kind == TimeToRmse::Kind::Interpolated && t.seconds < best) best = t.seconds, fastest = s;
+          if ((t.kind == TimeToRmse::Kind::Interpolated || t.kind == TimeToRmse::Kind::Extrapolated) &&
+              t.seconds < best)
+            best = t.seconds, fastest = s;
         }
         if (fastest) {
           md << "- fastest to T" << i + 1 << " = " << g(targets[i]) << ": **" << fastest->label() << "** ("
              << fmtSeconds(best);
-          if (baseTimes[i].kind == TimeToRmse::Kind::Interpolated)
+          if (baseTimes[i].kind == TimeToRmse::Kind::Interpolated || baseTimes[i].kind == TimeToRmse::Kind::Extrapolated)
             md << " vs " << fmtSeconds(baseTimes[i].seconds) << " for the baseline, " << g(baseTimes[i].seconds / best, 3)
                << "× faster";
           md << ")\n";

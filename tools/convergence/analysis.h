@@ -53,14 +53,16 @@ enum class CostKind { Cpu, Wall };
 std::vector<Series> aggregate(const std::vector<RunRow>& rows, int minSlopeSpp = 1, CostKind cost = CostKind::Cpu);
 
 // Time a series needs to reach RMSE `target`: log-log interpolation of seconds against RMSE
-// between the last point above the target and the first point at or below it.
+// between the last point above the target and the first point at or below it. A target slightly
+// below the last measured RMSE (down to lastRmse / maxExtrapolation) is extrapolated along the
+// log-log line through the last two points and marked as such; further below it is NotReached.
 struct TimeToRmse {
-  enum class Kind { Interpolated, AtFirstPoint, NotReached } kind = Kind::NotReached;
+  enum class Kind { Interpolated, Extrapolated, AtFirstPoint, NotReached } kind = Kind::NotReached;
   double seconds = 0;  // Interpolated: the estimate; AtFirstPoint: time of the first (cheapest) point
   double spp = 0;      // spp interpolated the same way (log-log)
   double bestRmse = 0; // NotReached: the lowest RMSE measured
 };
-TimeToRmse timeToReach(const Series& s, double target);
+TimeToRmse timeToReach(const Series& s, double target, double maxExtrapolation = 1.25);
 
 struct SceneInfo {
   std::string scene, sceneHash, effectsSummary, referenceDescription;
@@ -76,6 +78,7 @@ struct ReportContext {
   std::vector<std::string> plots;   // per scene (same order as scenes), relative to the report; may be ""
   double flagSigma = 4.0;
   CostKind cost = CostKind::Cpu;
+  std::vector<double> targets;      // explicit RMSE targets (all scenes); empty = defaultTargets()
 };
 
 // Targets used for "time to RMSE": the baseline's RMSE at its largest spp and at 1/16 of it.

@@ -38,6 +38,9 @@ int main(int argc, char** argv) {
   ref->excludes(refSpp);
   app.add_option("--reference-sampler", o.referenceSampler, "method of the rendered reference")->capture_default_str();
   app.add_option("--reference-rng", o.referenceRng, "generator of the rendered reference")->capture_default_str();
+  app.add_option("--reference-integrator", o.referenceIntegrator,
+                 "integrator of the rendered reference (default: --integrator); e.g. mis for a bsdf study")
+      ->check(CLI::IsMember({"bsdf", "mis"}));
   app.add_option("--reference-seed", o.referenceSeed, "seed of the rendered reference (not a study seed)")
       ->capture_default_str();
   app.add_option("--cache-dir", o.cacheDir, "where rendered references are cached (default OUT/reference)");
@@ -54,6 +57,11 @@ int main(int argc, char** argv) {
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   app.add_option("--python", o.python, "python with matplotlib for the plots (default /usr/bin/python3)");
+  app.add_option("--target-rmse", o.targets,
+                 "RMSE values for the time-to-RMSE columns (comma list; default: the baseline's RMSE at 1/16 of "
+                 "and at the largest spp)")
+      ->delimiter(',')
+      ->check(CLI::PositiveNumber);
   std::string cost = "cpu";
   app.add_option("--cost", cost, "time used as the cost: cpu (process CPU seconds; robust on a shared machine) | wall")
       ->check(CLI::IsMember({"cpu", "wall"}))

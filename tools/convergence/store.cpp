@@ -114,14 +114,14 @@ std::string headerLine() {
 std::string RunKey::str() const {
   std::ostringstream os;
   os << sceneHash << '|' << sampler << '|' << rng << '|' << spp << '|' << seed << '|' << width << 'x' << height
-     << '|' << maxDepth << '|' << integrator << '|' << effects << '|' << reference;
+     << '|' << maxDepth << '|' << integrator << '|' << effects << '|' << reference << '|' << code;
   return os.str();
 }
 
 const std::vector<std::string>& csvColumns() {
   static const std::vector<std::string> cols = {
       "key",     "scene",     "scene_hash", "sampler",   "rng",      "spp",         "seed",     "width",
-      "height",  "max_depth", "integrator", "effects",   "reference", "threads",    "rmse",     "rel_mse",
+      "height",  "max_depth", "integrator", "effects",   "reference", "code", "threads",    "rmse",     "rel_mse",
       "mse",     "mean",      "seconds",    "cpu_seconds", "paths",     "rays",     "paths_per_s", "non_finite", "dn",
       "dn_n",    "dn_domain", "image"};
   return cols;
@@ -132,7 +132,7 @@ std::string toCsvLine(const RunRow& r) {
   const std::vector<std::string> f = {
       k.str(), r.scene, k.sceneHash, k.sampler, k.rng, std::to_string(k.spp), std::to_string(k.seed),
       std::to_string(k.width), std::to_string(k.height), std::to_string(k.maxDepth), k.integrator, k.effects,
-      k.reference, std::to_string(r.threads), fmtDouble(r.rmse), fmtDouble(r.relMse), fmtDouble(r.mse),
+      k.reference, k.code, std::to_string(r.threads), fmtDouble(r.rmse), fmtDouble(r.relMse), fmtDouble(r.mse),
       fmtDouble(r.mean), fmtDouble(r.seconds), fmtDouble(r.cpuSeconds), std::to_string(r.paths), std::to_string(r.rays),
       fmtDouble(r.pathsPerSec), std::to_string(r.nonFinite), fmtDouble(r.dn), std::to_string(r.dnN), r.dnDomain,
       r.image};
@@ -200,6 +200,7 @@ RunRow fromCsvFields(const std::vector<std::string>& f, const std::string& where
   r.key.integrator = next();
   r.key.effects = next();
   r.key.reference = next();
+  r.key.code = next();
   r.threads = parseInt<int>(next(), col(), where);
   r.rmse = parseDouble(next(), col(), where);
   r.relMse = parseDouble(next(), col(), where);

@@ -23,7 +23,8 @@ struct RunKey {
   int width = 0, height = 0, maxDepth = 0;
   std::string integrator, effects;
   std::string reference;  // identity of the reference the errors are measured against
-  // "hash|sampler|rng|spp|seed|WxH|depth|integrator|effects|reference"
+  std::string code;       // identity of the renderer + sampler code that made the image
+  // "hash|sampler|rng|spp|seed|WxH|depth|integrator|effects|reference|code"
   std::string str() const;
 };
 

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <ctime>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -25,6 +26,7 @@
 #include <thread>
 
 #include "analysis.h"
+#include "image_code_id.h"
 #include "metrics.h"
 #include "renderer/render.h"
 #include "samplers/discrepancy.h"
@@ -234,8 +236,10 @@ void loadReference(const StudyOptions& o, SceneCtx& s, size_t index) {
     return;
   }
   // Rendered reference, cached by everything that determines it.
+  const std::string refIntegrator = o.referenceIntegrator.empty() ? o.integrator : o.referenceIntegrator;
   std::ostringstream id;
   id << o.referenceSampler << "/" << o.referenceRng << "/" << o.referenceSpp << "spp/seed" << o.referenceSeed;
+  if (refIntegrator != o.integrator) id << "/" << refIntegrator;
   s.referenceId = "render:" + id.str();
   std::ostringstream full;
   full << s.hash << "|" << s.width << "x" << s.height << "|" << o.maxDepth << "|" << o.integrator << "|" << o.effects
@@ -247,6 +251,7 @@ void loadReference(const StudyOptions& o, SceneCtx& s, size_t index) {
   const std::string imgPath = (dir / (stem + ".exr")).string(), varPath = (dir / (stem + "-variance.exr")).string();
   s.referenceDescription = "`" + o.referenceSampler + "` × `" + o.referenceRng + "`, " +
                            std::to_string(o.referenceSpp) + " spp, seed " + std::to_string(o.referenceSeed) +
+                           ", integrator `" + refIntegrator + "`" +
                            " (an unbiased independent sampler; cached as `" +
                            fs::path(imgPath).lexically_relative(o.outDir).string() + "`)";
   if (fs::exists(imgPath) && fs::exists(varPath)) {
@@ -270,6 +275,7 @@ void loadReference(const StudyOptions& o, SceneCtx& s, size_t index) {
   st.rng = o.referenceRng;
   st.spp = o.referenceSpp;
   st.seed = o.referenceSeed;
+  st.integrator = refIntegrator;
   const bool tty = ::isatty(2);
   std::fprintf(stderr, "convergence: %s: rendering the reference (%s x %s, %d spp, %dx%d)%s", s.label.c_str(),
                st.sampler.c_str(), st.rng.c_str(), st.spp, s.width, s.height, tty ? "" : "\n");
@@ -292,6 +298,7 @@ void loadReference(const StudyOptions& o, SceneCtx& s, size_t index) {
   md["referenceRng"] = o.referenceRng;
   md["referenceSpp"] = std::to_string(o.referenceSpp);
   md["referenceSeed"] = std::to_string(o.referenceSeed);
+  md["referenceIntegrator"] = refIntegrator;
   md["width"] = std::to_string(s.width);
   md["height"] = std::to_string(s.height);
   auto vmd = md;
@@ -469,6 +476,7 @@ int runStudy(const StudyOptions& o) {
             key.maxDepth = o.maxDepth;
             key.integrator = o.integrator;
             key.effects = o.effects;
+            key.code = SPH_IMAGE_CODE_ID;
             planned.push_back({key, si});
           }
   if (o.dryRun) {
@@ -610,6 +618,7 @@ int runStudy(const StudyOptions& o) {
   ctx.baselineSampler = o.baselineSampler;
   ctx.baselineRng = o.baselineRng;
   ctx.cost = o.cost;
+  ctx.targets = o.targets;
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   {
     std::ostringstream n;
@@ -621,10 +630,33 @@ int runStudy(const StudyOptions& o) {
     t << "wall time of this invocation: " << fmtDuration(wall) << " (" << std::lround(wall)
       << " s, references included); sum of the study's run render times: " << fmtDuration(studyRenderSeconds);
     ctx.notes.push_back(t.str());
+    // Every invocation appends one line, so a resumed study still shows what each part cost.
+    const std::string logPath = (fs::path(o.outDir) / "invocations.log").string();
+    {
+      const std::time_t now = std::time(nullptr);
+      char when[32];
+      std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+      std::ostringstream line;
+      line << when << " wall " << std::lround(wall) << " s, rendered " << executed << " of " << rows.size()
+           << " runs, load " << load0 << " -> " << loadAverage() << ": " << o.commandLine << "\n";
+      std::ofstream(logPath, std::ios::app) << line.str();
+    }
+    std::ifstream log(logPath);
+    std::string l;
+    std::vector<std::string> entries;
+    while (std::getline(log, l))
+      if (!l.empty()) entries.push_back(l);
+    if (entries.size() > 1) {
+      std::string all = "invocations of this study (from invocations.log):";
+      for (const std::string& e : entries) all += "<br>" + e;
+      ctx.notes.push_back(all);
+    }
   }
   ctx.notes.push_back("machine: " + std::to_string(std::thread::hardware_concurrency()) +
                       " hardware threads; load average (1/5/15 min) at start " + load0 + ", at end " + loadAverage() +
                       " (other processes share the CPU, so the seconds include their interference)");
+  ctx.notes.push_back(std::string("renderer + sampler code id (hash of renderer/ and samplers/ sources, part of "
+                                   "every run key): `") + SPH_IMAGE_CODE_ID + "`");
   for (const std::string& n : o.notes) ctx.notes.push_back(n);
   for (const SceneCtx& sc : scenes) {
     ctx.scenes.push_back({sc.label, sc.hash, sc.effects, sc.referenceDescription, sc.noiseFloor});

@@ -19,6 +19,7 @@ struct StudyOptions {
   std::vector<std::string> referenceVariances;  // optional, parallel to references
   int referenceSpp = 16384;
   std::string referenceSampler = "cosine", referenceRng = "pcg32";
+  std::string referenceIntegrator;    // "" = the study's --integrator (same image either way: both unbiased)
   uint64_t referenceSeed = 0x5EEDF00Dull;
   std::string outDir, cacheDir;       // cacheDir "" = outDir/reference
   int threads = 0, maxDepth = 8, width = 0, height = 0;
@@ -31,6 +32,7 @@ struct StudyOptions {
   std::vector<std::string> notes;     // extra bullet lines for the report
   bool dryRun = false;
   CostKind cost = CostKind::Cpu;      // cost in efficiency / time-to-RMSE
+  std::vector<double> targets;        // explicit RMSE targets; empty = from the baseline
 };
 
 // Runs (or resumes) the study; returns the process exit code. Throws std::invalid_argument /
