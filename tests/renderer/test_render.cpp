@@ -167,6 +167,29 @@ TEST(RayOffsets, TinyAndHugeCornellBoxMatchTheUnitBox) {
   }
 }
 
+// The same comparison at a resolution where a 2% shift is far beyond the noise (5 sigma of the
+// difference of the two means is checked to be below 2%, so a 5% darkening of the huge box, as
+// once reported, fails both bounds by a wide margin). mis only (bsdf would need 4x the samples
+// for the same resolution); pcg32 keeps it fast (~1.5 s).
+TEST(RayOffsets, ScaledCornellBoxesMatchTheUnitBoxAtLowNoise) {
+  RenderSettings st = tiny(96, 96, 64);
+  st.rng = "pcg32";
+  st.seed = 5;
+  for (const char* integ : {"mis"}) {
+    st.integrator = integ;
+    const Mean mr = imageMean(render(*loadScene(scenePath("cornell-box/cornell-box.json")), st));
+    for (const char* scene : {"hard/tiny-scale.json", "hard/huge-scale.json"}) {
+      const RenderOutput r = render(*loadScene(scenePath(scene)), st);
+      const Mean m = imageMean(r);
+      const double sigma = std::hypot(m.sigma, mr.sigma);
+      ASSERT_LT(kSigmas * sigma, 0.02 * mr.value) << "test lacks resolution: " << scene << " " << integ;
+      EXPECT_NEAR(m.value, mr.value, kSigmas * sigma) << scene << " " << integ;
+      EXPECT_NEAR(m.value, mr.value, 0.02 * mr.value) << scene << " " << integ;
+      EXPECT_EQ(r.stats.nonFinite, 0u);
+    }
+  }
+}
+
 TEST(RayOffsets, IndexMatchedSphereIsInvisible) {
   RenderSettings st = tiny(16, 16, 32);
   const Mean with = imageMean(render(*loadScene(scenePath("hard/index-matched.json")), st));
