@@ -57,6 +57,8 @@ void checkSize(const Image& a, const Image& b, const char* what) {
 Result compare(const Image& test, const Image& ref, const Image& refVar, const Image* testVar, const Options& o) {
   if (!(o.alpha > 0 && o.alpha < 1)) throw std::invalid_argument("--alpha must be in (0, 1)");
   if (!(o.minPass >= 0 && o.minPass <= 1)) throw std::invalid_argument("--min-pass must be in [0, 1]");
+  if (!(o.testVarianceFloor >= 0 && std::isfinite(o.testVarianceFloor)))
+    throw std::invalid_argument("--test-variance-floor must be finite and >= 0");
   checkSize(test, ref, "the reference");
   checkSize(test, refVar, "the reference variance");
   if (testVar) checkSize(test, *testVar, "the test variance");
@@ -78,7 +80,8 @@ Result compare(const Image& test, const Image& ref, const Image& refVar, const I
       double worst = 0;
       for (int k = 0; k < c; ++k) {
         const double t = test.at(x, y, k), m = ref.at(x, y, k);
-        double var = refVar.at(x, y, k) + (testVar ? testVar->at(x, y, k) : 0.0);
+        const double rv = refVar.at(x, y, k);
+        double var = rv + std::max(testVar ? double(testVar->at(x, y, k)) : 0.0, o.testVarianceFloor * rv);
         // A floor for exactly-known pixels (zero variance, e.g. background): relative 1e-6.
         const double floorSd = 1e-6 * std::max(1.0, std::abs(m));
         var = std::max(var, floorSd * floorSd);

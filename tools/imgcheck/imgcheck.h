@@ -20,6 +20,11 @@ void writeImage(const std::string& path, const Image& img);  // EXR as float, PN
 struct Options {
   double alpha = 0.01;   // per-pixel significance (Sidak-split over the compared channels)
   double minPass = 0.99;  // fraction of pixels that must pass
+  // Lower bound of the test image's variance as this multiple of the reference variance (0 = none).
+  // With K = reference spp / test spp it is the reference estimator's variance at the test's spp: a
+  // low-spp render's own sample variance is too small exactly where its mean is too small (skewed
+  // per-pixel distributions), which alone fails a few percent of pixels of a correct render.
+  double testVarianceFloor = 0;
 };
 
 struct Result {

@@ -17,6 +17,8 @@ int main(int argc, char** argv) {
   app.add_option("--test-variance", testVar, "variance of the test image's pixel means (EXR)");
   app.add_option("--alpha", o.alpha, "per-pixel significance (default 0.01)");
   app.add_option("--min-pass", o.minPass, "fraction of pixels that must pass (default 0.99)");
+  app.add_option("--test-variance-floor", o.testVarianceFloor,
+                 "use at least K x the reference variance as the test variance (K = reference spp / test spp)");
   app.add_option("--heatmap", heat, "write a PNG heat map of failing pixels");
   try {
     app.parse(argc, argv);
