@@ -89,6 +89,7 @@ class PixelSets {
 struct Hit {
   V3 p, ng, ns;  // ng: unit geometric normal (as stored); ns: unit shading normal (same side as ng)
   float t;
+  float scale;  // magnitude of the data p was computed from: the ray-offset scale (vecmath.h)
   uint32_t material;
 };
 
@@ -307,7 +308,7 @@ class PathTracer {
         if (rng.get(depth, kDimRR) >= q) break;
         beta *= 1.0f / q;
       }
-      org = offsetRayOrigin(hit.p, dot(wi, nGeo) > 0 ? nGeo : -nGeo, s_.sceneScale);
+      org = offsetRayOrigin(hit.p, dot(wi, nGeo) > 0 ? nGeo : -nGeo, hit.scale);
       dir = wi;
     }
     return L;
@@ -340,6 +341,7 @@ class PathTracer {
         // Reproject onto the surface: removes the error of o + t d along the ray.
         const V3 n = normalize(V3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z));
         hit.p = sp.center + sp.radius * n;
+        hit.scale = maxAbsComp(sp.center) + sp.radius;
         hit.ng = hit.ns = n;
         hit.material = sp.material;
         return true;
@@ -352,6 +354,7 @@ class PathTracer {
     const V3 p0 = m.positions[i0], p1 = m.positions[i1], p2 = m.positions[i2];
     // Barycentric point: accurate to a few ulps of the vertices, unlike o + t d.
     hit.p = w * p0 + u * p1 + v * p2;
+    hit.scale = std::max(maxAbsComp(p0), std::max(maxAbsComp(p1), maxAbsComp(p2)));
     hit.ng = normalize(cross(p1 - p0, p2 - p0));
     hit.ns = hit.ng;
     if (!m.normals.empty()) {
@@ -416,6 +419,7 @@ class PathTracer {
     const float pSel = s_.lightSel[li];
     const float u1 = rng.get(depth, kDimLightU), u2 = rng.get(depth, kDimLightV);
     V3 wi, Le, q, nL;  // q, nL: point and normal on the light (area lights)
+    float qScale = 0;  // offset scale of q (see Hit::scale)
     float dist = INFINITY, pdfL = 0;
     bool delta = false;
     switch (lr.kind) {
@@ -426,6 +430,7 @@ class PathTracer {
                    p2 = m.positions[m.indices[3 * lr.b + 2]];
           const float su = std::sqrt(u1);  // uniform triangle point (Shirley's square-root map)
           q = (1.0f - su) * p0 + (u2 * su) * p1 + ((1.0f - u2) * su) * p2;
+          qScale = std::max(maxAbsComp(p0), std::max(maxAbsComp(p1), maxAbsComp(p2)));
           const V3 c = cross(p1 - p0, p2 - p0);
           nL = normalize(c);
           const float area = 0.5f * length(c);
@@ -445,6 +450,7 @@ class PathTracer {
           const float z = 1.0f - 2.0f * u1, r = std::sqrt(std::max(0.0f, 1.0f - z * z)), phi = 2 * kPi * u2;
           const V3 n{r * std::cos(phi), r * std::sin(phi), z};
           q = sp.center + sp.radius * n;
+          qScale = maxAbsComp(sp.center) + sp.radius;
           nL = n;
           const V3 d = q - hit.p;
           const float d2 = dot(d, d);
@@ -498,13 +504,13 @@ class PathTracer {
       return V3(0.0f);
     }
     ++rays;
-    const V3 o = offsetRayOrigin(hit.p, up ? nGeo : -nGeo, s_.sceneScale);
+    const V3 o = offsetRayOrigin(hit.p, up ? nGeo : -nGeo, hit.scale);
     // The shadow ray runs between the two offset end points (both ends moved off their surfaces
     // with the same robust offset), so it neither stops short nor reaches the emitter itself.
     V3 sdir = wi;
     float tfar = INFINITY;
     if (!std::isinf(dist)) {
-      const V3 qo = delta ? q : offsetRayOrigin(q, dot(nL, wi) < 0 ? nL : -nL, s_.sceneScale);
+      const V3 qo = delta ? q : offsetRayOrigin(q, dot(nL, wi) < 0 ? nL : -nL, qScale);
       const V3 d = qo - o;
       tfar = length(d);
       sdir = d * (1.0f / tfar);

@@ -31,6 +31,7 @@ constexpr V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x 
 inline float length(V3 a) { return std::sqrt(dot(a, a)); }
 inline V3 normalize(V3 a) { return a * (1.0f / length(a)); }
 constexpr float maxComp(V3 a) { return std::max(a.x, std::max(a.y, a.z)); }
+inline float maxAbsComp(V3 a) { return std::max(std::fabs(a.x), std::max(std::fabs(a.y), std::fabs(a.z))); }
 constexpr V3 vmin(V3 a, V3 b) { return {std::min(a.x, b.x), std::min(a.y, b.y), std::min(a.z, b.z)}; }
 constexpr V3 vmax(V3 a, V3 b) { return {std::max(a.x, b.x), std::max(a.y, b.y), std::max(a.z, b.z)}; }
 // Rec. 709 luminance weights.
@@ -59,9 +60,11 @@ struct Frame {
 // Robust ray origin offset: Wächter & Binder, "A Fast and Robust Method for Avoiding
 // Self-Intersection", Ray Tracing Gems (2019) ch. 6. The origin is moved along the geometric
 // normal n by a fixed number of float ulps (scale-independent far from 0) and, near 0 where ulps
-// are tiny, by a fixed absolute amount. The chapter's constants (1/32, 1/65536) assume a scene of
-// unit magnitude; `scale` (the scene's largest absolute coordinate) rescales the near-zero branch
-// so that scenes at 1e-3 and 1e5 get the same relative offset as a unit scene.
+// are tiny, by a fixed absolute amount. The chapter's constants (1/32, 1/65536) assume points
+// computed from unit-magnitude data; `scale` is the magnitude of the data the point was computed
+// from (the largest absolute vertex coordinate of its triangle, |centre| + radius of its sphere),
+// which bounds the point's rounding error. A local scale, not the scene's extent: a thin pane at
+// the origin of a large scene must get an offset far below its thickness.
 inline V3 offsetRayOrigin(V3 p, V3 n, float scale = 1.0f) {
   constexpr float kIntScale = 256.0f;
   const float origin = scale * (1.0f / 32.0f), floatScale = scale * (1.0f / 65536.0f);
