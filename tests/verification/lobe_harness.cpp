@@ -31,23 +31,41 @@ std::shared_ptr<render::Scene> makeScene(const LobeSetup& s) {
   black.finalize();
   scene->materials.push_back(black);
 
-  // Quad of half-size 10 in z = 0, counter-clockwise seen from +z: geometric normal +z.
+  // Quad of half-size 1 in z = 0, counter-clockwise seen from +z: geometric normal +z.
   render::Mesh quad;
   quad.name = "surface";
-  quad.positions = {{-10, -10, 0}, {10, -10, 0}, {10, 10, 0}, {-10, 10, 0}};
+  quad.positions = {{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}};
   quad.indices = {0, 1, 2, 0, 2, 3};
   quad.materials = {0, 0};
   scene->meshes.push_back(quad);
-  if (s.enclosure) scene->spheres.push_back({render::V3(0.f), 100.0f, 1});
+  if (s.enclosure) scene->spheres.push_back({render::V3(0.f), kEnclosureRadius, 1});
   scene->pointLights = s.pointLights;
 
-  const Vec3 camWorld = toWorld(incident(s.cosTheta), s.back);
+  const bool custom = s.view.x != 0 || s.view.y != 0 || s.view.z != 0;
+  const Vec3 camWorld = toWorld(custom ? normalize(s.view) : incident(s.cosTheta), s.back);
   scene->camera.position = toV3(camWorld);
   scene->camera.lookAt = render::V3(0.f);
-  scene->camera.up = {0, 1, 0};  // perpendicular to every view direction used (they lie in y = 0)
+  // Any up vector not parallel to the view direction (in-plane views: perpendicular to them).
+  scene->camera.up = camWorld.y == 0 || std::fabs(camWorld.z) >= 0.9 ? render::V3{0, 1, 0} : render::V3{0, 0, 1};
   scene->camera.fovDeg = 1e-8f;  // every pixel sample sees the same direction to float precision
   scene->build();
   return scene;
+}
+
+Vec3 viewLocal(const render::Scene& scene, bool back) {
+  const auto p = scene.camera.position;
+  return toLocal(normalize(Vec3{p.x, p.y, p.z}), back);
+}
+
+Vec3 outgoingLocal(const render::Scene&, const TracedSample& t, bool back) {
+  return toLocal(normalize(t.p1 - t.p0), back);
+}
+
+double outgoingTolerance(const render::Scene& scene) {
+  // Ray origins are moved along the normal by at most scale * 2^-16 (renderer/vecmath.h,
+  // offsetRayOrigin, near-zero branch; scale <= the scene's largest coordinate), which tilts the
+  // measured direction by at most that over the enclosure radius; plus the 6-digit printing.
+  return double(scene.sceneScale) * 0x1.0p-16 / double(kEnclosureRadius) + 2e-6;
 }
 
 std::vector<TracedSample> parseTrace(const std::string& text) {

@@ -30,11 +30,16 @@ namespace sph::lobe {
 using Vec3 = sph::Vec3;
 using Rgb = std::array<double, 3>;
 
+constexpr float kEnclosureRadius = 1e4f;
+
 struct LobeSetup {
   render::Material material;  // the material under test (finalize() is called by makeScene)
   double cosTheta = 1;        // cosine of the incident direction with the normal on its side
+  // If non-zero: the incident (towards the viewer) direction in the local frame, overriding
+  // cosTheta (for directions off the xz-plane).
+  Vec3 view{0, 0, 0};
   bool back = false;          // view the quad from the side its geometric normal points away from
-  // A black sphere of radius 100 around everything, so that delta-lobe directions end at a hit
+  // A black sphere of radius kEnclosureRadius around everything, so that delta-lobe directions end at a hit
   // point (the trace prints the next vertex only when something is hit).
   bool enclosure = false;
   std::vector<render::PointLight> pointLights;  // positions in world space
@@ -47,6 +52,13 @@ Vec3 toLocal(const Vec3& world, bool back);
 Vec3 toWorld(const Vec3& local, bool back);
 
 std::shared_ptr<render::Scene> makeScene(const LobeSetup& s);
+// The incident direction exactly as the renderer sees it (the float camera position, in double),
+// in the local frame.
+Vec3 viewLocal(const render::Scene& scene, bool back);
+// Direction from the depth-0 hit point to the depth-1 hit point (on the enclosure), local frame,
+// and the accuracy of that measurement.
+Vec3 outgoingLocal(const render::Scene& scene, const struct TracedSample& t, bool back);
+double outgoingTolerance(const render::Scene& scene);
 
 // One traced sample of the pixel, parsed from the debug trace.
 struct TracedSample {

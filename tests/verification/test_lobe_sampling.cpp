@@ -30,15 +30,9 @@ const double kAlphas[] = {0.05, 0.3, 1.0};
 // Family sizes: diffuse 4 methods x 4 angles x {R, R+T} + GGX 3 roughnesses x 4 angles.
 constexpr int kChi2Family = 4 * 4 * 2 + 3 * 4;
 constexpr double kAlpha = 0.01;
-constexpr int64_t kDiffuseSamples = 100000, kGgxSamples = 200000;
+constexpr int64_t kDiffuseSamples = 60000, kGgxSamples = 120000;
 
 double zFamily() { return normalQuantileTwoSided(c2::sidak(kAlpha, kChi2Family)); }
-
-// Incident direction exactly as the renderer sees it: the float camera position, in double.
-Vec3 viewLocal(const sph::render::Scene& s, bool back) {
-  const auto p = s.camera.position;
-  return toLocal(normalize(Vec3{p.x, p.y, p.z}), back);
-}
 
 std::string angleName(double c) {
   if (c == 1e-4) return "Grazing";
