@@ -67,7 +67,8 @@ TEST(ConvergenceAnalysis, AggregateGroupsSeedsAndFitsSlopes) {
   EXPECT_NEAR(p.efficiency, 1.0 / (p.mse * p.seconds), 1e-9 * p.efficiency);
   EXPECT_DOUBLE_EQ(p.seconds, p.wallSeconds);
   // The CPU cost is the default: seconds and efficiency follow it.
-  const ConfigPoint& q = aggregate(study())[1].points.back();
+  const std::vector<Series> cpu = aggregate(study());
+  const ConfigPoint& q = cpu[1].points.back();
   EXPECT_DOUBLE_EQ(q.seconds, q.cpuSeconds);
   EXPECT_DOUBLE_EQ(q.seconds, 2 * p.seconds);
   EXPECT_NEAR(q.efficiency, p.efficiency / 2, 1e-9 * p.efficiency);
