@@ -51,6 +51,12 @@ struct SampleRng {
 // The per-pixel point sets of the direction sampler, one per bounce depth, made lazily. The slot
 // offset of each set is reduced modulo the slot counts of both domains once, when the set is made
 // (a 64-bit modulo per vertex was measurable on the hot path).
+// Streams: a quasi-random generator gets an independent stream per (pixel, depth) — consecutive
+// chunks of one Sobol'/Halton stream are strongly dependent (indices i and i + spp differ in one
+// digit), which would correlate the bounces of a path. A pseudo-random generator gets one stream
+// per pixel whose consecutive chunks are the depths' sets, in the order the depths are first
+// reached (deterministic: one thread renders a pixel's samples in order); seeding an mt19937 or
+// lagged-Fibonacci engine per (pixel, depth) cost as much as the rendering itself.
 class PixelSets {
  public:
   PixelSets(const GeneratorInfo& gen, uint64_t seed, int spp, int maxDepth, int slotsH, int slotsS)
@@ -59,11 +65,20 @@ class PixelSets {
         offS_(std::max(maxDepth, 1)) {}
   void reset(uint64_t pixel) {
     pixel_ = pixel;
+    pixelGen_.reset();
     std::fill(ready_.begin(), ready_.end(), 0);
   }
   std::span<const Point2> points(int d) {
     if (!ready_[d]) {
-      auto g = gen_.make(seed_, hashWords({pixel_, uint64_t(d)}));
+      Generator* g;
+      std::unique_ptr<Generator> depthGen;
+      if (gen_.quasiRandom) {
+        depthGen = gen_.make(seed_, hashWords({pixel_, uint64_t(d)}));
+        g = depthGen.get();
+      } else {
+        if (!pixelGen_) pixelGen_ = gen_.make(seed_, hashWords({pixel_, 0x9e3779b9ull}));
+        g = pixelGen_.get();
+      }
       g->fill(std::span<Point2>(pts_.data() + size_t(d) * spp_, size_t(spp_)));
       const uint64_t offset = hashWords({seed_, pixel_, uint64_t(d), 0x510770ffull});
       offH_[d] = int(offset % slotsH_);
@@ -81,6 +96,7 @@ class PixelSets {
   int spp_;
   uint64_t slotsH_, slotsS_;
   uint64_t pixel_ = 0;
+  std::unique_ptr<Generator> pixelGen_;  // pseudo-random generators: the pixel's one stream
   std::vector<Point2> pts_;
   std::vector<uint8_t> ready_;
   std::vector<int> offH_, offS_;

@@ -3,11 +3,12 @@
 // sends to the pole. Stream (seed 0, stream 0) is the plain sequence (the paper's); any other
 // (seed, stream) applies a hash-based Owen scramble (nested uniform digit permutations keyed by
 // the digit prefix; Owen 1995, hashed as in pbrt-v4), so per-pixel streams are independent
-// randomised QMC sequences that keep the stratification.
+// randomised QMC sequences that keep the stratification. Scrambled streams hold 2^32 points.
 #include <cmath>
 
 #include "samplers/generator.h"
 #include "samplers/hash.h"
+#include "samplers/owen.h"
 
 namespace sph {
 namespace {
@@ -25,35 +26,25 @@ double radicalInverse(uint64_t a, unsigned base) {
   return result;
 }
 
-// Owen scrambling: the permutation applied to digit k depends on digits 0..k-1, so the whole
-// digit tree is randomised. Digits are permuted one by one down to the resolution where indices
-// of one stream could still share a prefix (2^24 points in base 2, 3^16 in base 3) or the index's
-// last digit, whichever is deeper; below that each index has a prefix of its own, its remaining
-// permuted digits are i.i.d. uniform, and they are drawn at once as a hashed uniform tail (same
-// distribution as scrambling every digit, about half the work).
-double owenRadicalInverse(uint64_t a, unsigned base, uint64_t key) {
-  const double inv = 1.0 / base;
-  double result = 0, scale = inv;
+// Owen scrambling in base 3: the permutation applied to digit k depends on digits 0..k-1, so the
+// whole digit tree is randomised. Digits are permuted one by one down to 3^-16 (deeper than any
+// stream of < 43 M points can share a prefix) or the index's last digit, whichever is deeper; below
+// that each index has a prefix of its own, its remaining permuted digits are i.i.d. uniform, and
+// they are drawn at once as a hashed uniform tail (the same distribution as permuting every digit).
+double owenRadicalInverse3(uint64_t a, uint64_t key) {
+  static constexpr unsigned kPerm[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+  double result = 0, scale = 1.0 / 3;
   uint64_t prefix = key;
-  const int minDigits = base == 2 ? 24 : 16;
-  for (int k = 0; a > 0 || k < minDigits; ++k) {
-    const unsigned digit = unsigned(a % base);
-    a /= base;
+  for (int k = 0; a > 0 || k < 16; ++k) {
+    const unsigned digit = unsigned(a % 3);
+    a /= 3;
     const uint64_t h = mix64(prefix ^ (uint64_t(k) << 56));
-    unsigned permuted;
-    if (base == 2) {
-      permuted = digit ^ unsigned(h & 1);
-    } else {  // base 3: one of the 6 permutations of {0, 1, 2}
-      static constexpr unsigned kPerm[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2},
-                                               {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
-      permuted = kPerm[h % 6][digit];
-    }
-    result += permuted * scale;
-    scale *= inv;
-    prefix = mix64(prefix * 31 + digit + 1);
+    result += kPerm[h % 6][digit] * scale;
+    scale *= 1.0 / 3;
+    prefix = h + digit;  // the next digit's permutation depends on this one
   }
-  // scale = base^-(digits used): the tail is uniform on [0, scale).
-  result += toUnit53(mix64(prefix ^ 0x7a11u)) * scale * base;
+  // scale = 3^-(digits used + 1): the tail spans [0, 3 * scale).
+  result += toUnit53(mix64(prefix ^ 0x7a11u)) * scale * 3;
   return std::fmin(result, kOneMinusEps);
 }
 
@@ -64,7 +55,10 @@ class Halton final : public Generator {
   Point2 next() override {
     const uint64_t i = index_++;
     if (!scrambled_) return {radicalInverse(i, 2), radicalInverse(i, 3)};
-    return {owenRadicalInverse(i, 2, key_), owenRadicalInverse(i, 3, mix64(key_ + 1))};
+    // Base 2: the radical inverse is the bit-reversed index, Owen-scrambled by Burley's hash
+    // (streams are limited to 2^32 points).
+    const uint32_t u = owenScramble(reverseBits(uint32_t(i)), uint32_t(key_));
+    return {fractionWithLowBits(u, mix64(key_ ^ i)), owenRadicalInverse3(i, mix64(key_ + 1))};
   }
 
  private:

@@ -9,12 +9,8 @@ namespace sph {
 namespace {
 class Mt19937 final : public Generator {
  public:
-  Mt19937(uint64_t seed, uint64_t stream) {
-    if (seed != 0 || stream != 0) {
-      const uint64_t h = hashWords({seed, stream, 0x319});
-      std::seed_seq seq{uint32_t(h), uint32_t(h >> 32), uint32_t(seed), uint32_t(stream)};
-      engine_.seed(seq);
-    }  // else the standard's default seed 5489
+  Mt19937(uint64_t seed, uint64_t stream) : seq_{hashWords({seed, stream, 0x319})}, engine_(seq_) {
+    if (seed == 0 && stream == 0) engine_.seed(5489u);  // the standard's default seed
   }
   Point2 next() override {
     const double u = res53();
@@ -26,6 +22,7 @@ class Mt19937 final : public Generator {
     const uint32_t a = engine_() >> 5, b = engine_() >> 6;
     return (a * 67108864.0 + b) * (1.0 / 9007199254740992.0);
   }
+  SplitMixSeedSeq seq_;  // declared first: engine_ is constructed from it (one state fill, not two)
   std::mt19937 engine_;
 };
 }  // namespace
@@ -36,6 +33,6 @@ std::unique_ptr<Generator> make_mt19937(uint64_t seed, uint64_t stream) {
 extern const GeneratorInfo info_mt19937{
     "mt19937",
     "Mersenne Twister (std::mt19937, period 2^19937-1, state 2.5 KB); 53-bit doubles from two outputs; "
-    "seed/stream through std::seed_seq of a hash, (0,0) = default seed 5489",
+    "state filled by splitmix64 from the hash of (seed, stream), (0,0) = default seed 5489",
     false, make_mt19937};
 }  // namespace sph

@@ -4,32 +4,10 @@
 // independent scramble; the index starts at 0 (scrambling moves point 0 off the corner).
 #include "samplers/generator.h"
 #include "samplers/hash.h"
+#include "samplers/owen.h"
 
 namespace sph {
 namespace {
-
-constexpr uint32_t reverseBits(uint32_t x) {
-  x = ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
-  x = ((x >> 2) & 0x33333333u) | ((x & 0x33333333u) << 2);
-  x = ((x >> 4) & 0x0F0F0F0Fu) | ((x & 0x0F0F0F0Fu) << 4);
-  x = ((x >> 8) & 0x00FF00FFu) | ((x & 0x00FF00FFu) << 8);
-  return (x >> 16) | (x << 16);
-}
-
-// Burley 2020, eq. for the improved Laine-Karras hash: each bit is flipped depending only on
-// the bits below it (in reversed order: the digits above it in the fraction), i.e. an Owen scramble.
-constexpr uint32_t laineKarras(uint32_t x, uint32_t seed) {
-  x += seed;
-  x ^= x * 0x6c50b47cu;
-  x ^= x * 0xb82f1e52u;
-  x ^= x * 0xc7afe638u;
-  x ^= x * 0x8d22f6e6u;
-  return x;
-}
-
-constexpr uint32_t owenScramble(uint32_t x, uint32_t seed) {
-  return reverseBits(laineKarras(reverseBits(x), seed));
-}
 
 // Second Sobol dimension: direction numbers v_k = v_{k-1} ^ (v_{k-1} >> 1), v_0 = 2^31.
 uint32_t sobolDim1(uint32_t index) {
@@ -49,11 +27,8 @@ class SobolOwen final : public Generator {
     const uint32_t i = index_++;
     const uint32_t x = owenScramble(reverseBits(i), seed0_);
     const uint32_t y = owenScramble(sobolDim1(i), seed1_);
-    // Fill the 21 bits below the 32-bit Sobol resolution from a hash, so values are not on a
-    // 2^-32 lattice (keeps them strictly inside [0, 1)).
     const uint64_t low = mix64((uint64_t(seed0_) << 32) ^ i);
-    return {(double(x) + double(low & 0x1FFFFF) * 0x1p-21) * 0x1p-32,
-            (double(y) + double((low >> 21) & 0x1FFFFF) * 0x1p-21) * 0x1p-32};
+    return {fractionWithLowBits(x, low), fractionWithLowBits(y, low >> 21)};
   }
 
  private:
