@@ -29,10 +29,12 @@ int main(int argc, char** argv) {
   auto* ref = app.add_option("--reference", o.references,
                              "reference EXR instead of rendering one; repeat once per scene, in scene order")
                   ->expected(1)
+                  ->allow_extra_args(false)
                   ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   app.add_option("--reference-variance", o.referenceVariances,
                  "per-pixel variance of the supplied reference's pixel mean (EXR), one per --reference")
       ->expected(1)
+      ->allow_extra_args(false)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   auto* refSpp = app.add_option("--reference-spp", o.referenceSpp, "spp of the rendered reference")->capture_default_str();
   ref->excludes(refSpp);
@@ -55,12 +57,16 @@ int main(int argc, char** argv) {
   app.add_option("--title", o.title, "report title")->capture_default_str();
   app.add_option("--note", o.notes, "extra line for the report (repeatable)")
       ->expected(1)
+      ->allow_extra_args(false)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   app.add_option("--python", o.python, "python with matplotlib for the plots (default /usr/bin/python3)");
   app.add_option("--target-rmse", o.targets,
                  "RMSE values for the time-to-RMSE columns (comma list; default: the baseline's RMSE at 1/16 of "
                  "and at the largest spp)")
       ->delimiter(',')
+      ->expected(1)
+      ->allow_extra_args(false)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
       ->check(CLI::PositiveNumber);
   std::string cost = "cpu";
   app.add_option("--cost", cost, "time used as the cost: cpu (process CPU seconds; robust on a shared machine) | wall")
