@@ -100,6 +100,11 @@ TEST_F(ConvergenceCli, BadOptionsAreClearErrors) {
   r = run(common() + " --reference-seed 1 --seeds 4");
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.output.find("--reference-seed"), std::string::npos) << r.output;
+  // --reference takes exactly one value, so the scene after it stays a scene.
+  r = run("--reference " + (dir_ / "absent.exr").string() + " " + common());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("cannot read reference"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("absent.exr"), std::string::npos) << r.output;
   r = run((dir_ / "missing.json").string() + " --out " + (dir_ / "out").string());
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.output.find("missing.json"), std::string::npos) << r.output;
