@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# Bounded fuzzing of the scene JSON parser and the OBJ/MTL loader (libFuzzer + ASan + UBSan).
+# Usage: bash fuzz/run.sh [SECONDS per target]  (default: $FUZZ_SECONDS, else 60)
+# Configures build-fuzz with clang and -DSPH_FUZZ=ON, builds only the fuzz targets, seeds each from
+# the bundled scenes, runs each target for the given time, prints its execution count, and exits
+# non-zero if any target crashed (the reproducer is left in fuzz/crashes/).
+# Env: FUZZ_BUILD_DIR (default <repo>/build-fuzz), FUZZ_JOBS (build parallelism, default 2).
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+seconds="${1:-${FUZZ_SECONDS:-60}}"
+[[ "$seconds" =~ ^[0-9]+$ ]] && [ "$seconds" -gt 0 ] || { echo "fuzz/run.sh: SECONDS must be a positive integer, got '$seconds'" >&2; exit 2; }
+build="${FUZZ_BUILD_DIR:-$root/build-fuzz}"
+cc="$(command -v clang || command -v clang-14 || true)"
+cxx="$(command -v clang++ || command -v clang++-14 || true)"
+[ -n "$cc" ] && [ -n "$cxx" ] || { echo "fuzz/run.sh: clang is required (Debian: clang libclang-rt-14-dev)" >&2; exit 2; }
+
+mkdir -p "$build"
+cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSPH_FUZZ=ON \
+  -DCMAKE_C_COMPILER="$cc" -DCMAKE_CXX_COMPILER="$cxx" >"$build/configure.log" 2>&1 ||
+  { cat "$build/configure.log" >&2; exit 2; }
+cmake --build "$build" -j"${FUZZ_JOBS:-2}" --target fuzz_scene_json fuzz_obj
+
+work="$build/fuzz-work"
+crashes="$root/fuzz/crashes"
+mkdir -p "$crashes"
+
+# Seed corpora from the bundled scenes (regenerated each run; the working corpora persist in
+# build-fuzz so longer runs on demand continue where the last one stopped).
+seed_json="$work/seed-json" seed_obj="$work/seed-obj"
+rm -rf "$seed_json" "$seed_obj"
+mkdir -p "$seed_json" "$seed_obj" "$work/corpus-json" "$work/corpus-obj"
+find "$root/scenes" -name '*.json' -exec cp {} "$seed_json/" \;
+for obj in $(find "$root/scenes" -name '*.obj'); do
+  base="$(basename "$obj" .obj)"
+  cp "$obj" "$seed_obj/$base-nomtl.obj"
+  mtl="$(dirname "$obj")/$base.mtl"
+  if [ -f "$mtl" ]; then
+    { sed 's/^mtllib .*/mtllib m.mtl/' "$obj"; printf '\n#--mtl--\n'; cat "$mtl"; } >"$seed_obj/$base-with-mtl.obj"
+  fi
+done
+
+status=0
+run_target() {  # NAME CORPUS SEEDS DICT
+  local name="$1" corpus="$2" seeds="$3" dict="$4" log="$work/$1.log"
+  local args=(-max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=16384
+              -artifact_prefix="$crashes/$name-" -print_final_stats=1)
+  [ -n "$dict" ] && args+=(-dict="$dict")
+  echo "== $name: ${seconds}s"
+  set +e
+  ASAN_OPTIONS="detect_leaks=1:abort_on_error=0" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
+    "$build/bin/$name" "${args[@]}" "$corpus" "$seeds" >"$log" 2>&1
+  local rc=$?
+  set -e
+  local execs
+  execs="$(grep -m1 'stat::number_of_executed_units' "$log" | awk '{print $2}')"
+  echo "$name: exit $rc, executions ${execs:-unknown}, corpus $(ls "$corpus" | wc -l) files"
+  if [ "$rc" -ne 0 ]; then
+    echo "$name: FAILED, tail of $log:" >&2
+    tail -n 60 "$log" >&2
+    status=1
+  fi
+}
+run_target fuzz_scene_json "$work/corpus-json" "$seed_json" "$root/fuzz/scene.dict"
+run_target fuzz_obj "$work/corpus-obj" "$seed_obj" "$root/fuzz/obj.dict"
+exit $status
