@@ -270,7 +270,8 @@ class PathTracer {
           if (lobe == 1 && !(mat.lobes & kGlossyR)) lobe = 0;
         }
         if (!(mat.lobes & (kDiffuseR | kDiffuseT | kGlossyR | kSpecularR))) break;  // black surface
-        V3 wiL;
+        V3 wiL, hL;
+        bool haveH = false;
         if (lobe == 0) {
           if (!(mat.lobes & (kDiffuseR | kDiffuseT))) break;
           // points() first: it makes the set and its slot offset on first use at this depth.
@@ -288,7 +289,8 @@ class PathTracer {
             const float tan2 = a2 * u / (1.0f - u);
             const float cosH = 1.0f / std::sqrt(1.0f + tan2), sinH = std::sqrt(std::max(0.0f, 1.0f - cosH * cosH));
             const float phi = 2 * kPi * v;
-            const V3 hL{sinH * std::cos(phi), sinH * std::sin(phi), cosH};
+            hL = {sinH * std::cos(phi), sinH * std::sin(phi), cosH};
+            haveH = true;
             wiL = 2.0f * dot(woL, hL) * hL - woL;
           }
         }
@@ -307,13 +309,16 @@ class PathTracer {
           // The sampled side must agree with the geometric normal (else light would leak).
           if ((wiL.z > 0) != (dot(wi, nGeo) > 0) || wiL.z == 0) break;
           float pdf;
-          const V3 f = evalBsdf(mat, domain, woL, wiL, pdf);
+          const V3 f = evalBsdf(mat, domain, woL, wiL, pdf, haveH ? &hL : nullptr);
           if (!(pdf > 0)) break;
           weight = f * (std::fabs(wiL.z) / pdf);
           prevPdf = pdf;
           specular = false;
-          if (tr) tr->line("    %s lobe: wi_local=(%.9g %.9g %.9g) pdf=%.9g weight=(%.9g %.9g %.9g)", lobe == 0 ? "diffuse" : "glossy",
-                           wiL.x, wiL.y, wiL.z, pdf, weight.x, weight.y, weight.z);
+          if (tr) {
+            tr->line("    %s lobe: wi_local=(%.9g %.9g %.9g) pdf=%.9g weight=(%.9g %.9g %.9g)", lobe == 0 ? "diffuse" : "glossy",
+                     wiL.x, wiL.y, wiL.z, pdf, weight.x, weight.y, weight.z);
+            if (haveH) tr->line("    sampled half vector h_local=(%.9g %.9g %.9g)", hL.x, hL.y, hL.z);
+          }
         }
       }
       beta *= weight;
@@ -400,7 +405,10 @@ class PathTracer {
   // kPdf = false skips the pdf (the sampler's virtual, double-precision pdf() among it): NEE towards
   // a delta light needs no MIS weight.
   template <bool kPdf = true>
-  V3 evalBsdf(const Material& mat, Domain domain, V3 woL, V3 wiL, float& pdf) const {
+  // hSampled: the half vector the glossy lobe sampled wiL from, if it did. Recomputing it as
+  // normalize(wo + wi) cancels when wi is close to -wo (back-scattering at grazing incidence) and
+  // gave pdfs up to 49% off there; the sampled one is exact.
+  V3 evalBsdf(const Material& mat, Domain domain, V3 woL, V3 wiL, float& pdf, const V3* hSampled = nullptr) const {
     V3 f(0.0f);
     pdf = 0;
     if (wiL.z > 0) {
@@ -415,7 +423,7 @@ class PathTracer {
     }
     if constexpr ((F & kGlossyR) != 0) {
       if ((mat.lobes & kGlossyR) && wiL.z > 0 && woL.z > 0) {
-        const V3 hL = normalize(woL + wiL);
+        const V3 hL = hSampled ? *hSampled : normalize(woL + wiL);
         const float a2 = mat.alpha * mat.alpha;
         const float D = ggxD(hL.z, a2);
         const float G = ggxG1(woL.z, a2) * ggxG1(wiL.z, a2);

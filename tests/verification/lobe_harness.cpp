@@ -113,6 +113,10 @@ std::vector<TracedSample> parseTrace(const std::string& text) {
       cur->wiLocal = w, cur->pdf = pdf, cur->weight = wt;
       continue;
     }
+    if (std::sscanf(s, "sampled half vector h_local=(%lf %lf %lf)", &w.x, &w.y, &w.z) == 3) {
+      cur->haveH = true, cur->hLocal = w;
+      continue;
+    }
     if (std::strncmp(s, "mirror lobe", 11) == 0) {
       cur->kind = TracedSample::Mirror;
       continue;
@@ -195,6 +199,11 @@ double ggxF(const Vec3& wo, const Vec3& wi, double alpha) {
 double ggxPdf(const Vec3& wo, const Vec3& wi, double alpha) {
   if (wo.z <= 0 || wi.z <= 0) return 0;
   const Vec3 h = normalize(wo + wi);
+  return ggxD(h.z, alpha) * h.z / (4 * std::fabs(dot(wo, h)));
+}
+
+double ggxPdfFromHalf(const Vec3& wo, const Vec3& h, double alpha) {
+  if (wo.z <= 0 || h.z <= 0) return 0;
   return ggxD(h.z, alpha) * h.z / (4 * std::fabs(dot(wo, h)));
 }
 

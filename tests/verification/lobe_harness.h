@@ -66,6 +66,8 @@ struct TracedSample {
   Vec3 wiLocal{};  // diffuse/glossy: the sampled direction in the shading frame
   double pdf = 0;  // diffuse/glossy: the pdf the estimator divides by
   Rgb weight{};    // diffuse/glossy: f |cos| / pdf
+  bool haveH = false;
+  Vec3 hLocal{};   // glossy: the half vector the direction was sampled from
   double fresnel = -1;  // dielectric: F printed by the renderer
   bool hit0 = false, hit1 = false;
   Vec3 p0{}, p1{};   // hit points of depth 0 and 1 (printed with 6 significant digits)
@@ -106,6 +108,10 @@ double ggxF(const Vec3& wo, const Vec3& wi, double alpha);
 // Density of sampling D(h) cos(theta_h) and reflecting wo about h: D cos_h / (4 |wo.h|) for wi
 // above the surface (Walter et al. eq. 38 with the reflection Jacobian, eq. 14).
 double ggxPdf(const Vec3& wo, const Vec3& wi, double alpha);
+// The same pdf from the half vector the direction was sampled from. At grazing incidence, when wi is
+// close to -wo, h = normalize(wo + wi) cancels: a float wi (error ~6e-8) no longer determines h, so
+// the reference must come from the sampled h itself.
+double ggxPdfFromHalf(const Vec3& wo, const Vec3& h, double alpha);
 // Unpolarised Fresnel reflectance of a smooth dielectric from the Fresnel equations
 // (Born & Wolf, Principles of Optics, sec. 1.5.2), eta = n_incident / n_transmitted; 1 on TIR.
 double fresnelDielectric(double cosI, double eta);

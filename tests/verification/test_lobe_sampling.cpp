@@ -244,9 +244,20 @@ void checkEverySampleHasGgxFAndPdf(const GgxParam& param) {
       ++wrongKind;
       continue;
     }
-    const double pdf = ggxPdf(gc.wo, t.wiLocal, gc.alpha);
+    // The estimator's pdf is that of the sampled half vector h (printed by the trace): wi must be the
+    // reflection of wo about h to float precision (|error| <= 1e-6), and the pdf must match the
+    // formula at h to 1e-3, plus the float rounding of wo in wo.h (4 * 2^-24 / |wo.h|).
+    if (!t.haveH) {
+      ++wrongKind;
+      continue;
+    }
+    const Vec3 h = t.hLocal;
+    const double woh = dot(gc.wo, h);
+    const Vec3 reflected = 2 * woh * h - gc.wo;
+    if (!(length(reflected - t.wiLocal) <= 1e-6) || !(std::fabs(length(h) - 1) <= 1e-6)) ++wrongKind;
+    const double pdf = ggxPdfFromHalf(gc.wo, h, gc.alpha);
     const double relPdf = std::fabs(t.pdf - pdf) / pdf;
-    if (!(relPdf <= 1e-3)) ++wrongPdf;
+    if (!(relPdf <= 1e-3 + 4 * 0x1p-24 / std::fabs(woh))) ++wrongPdf;
     if (!(relPdf <= worstPdf)) worstPdf = relPdf, worstPdfDir = t.wiLocal;
     const double ref = ggxF(gc.wo, t.wiLocal, gc.alpha);
     for (int c = 0; c < 3; ++c) {
