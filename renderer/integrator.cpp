@@ -1,10 +1,11 @@
 // Path tracer (bsdf and mis estimators), specialised at compile time on the scene's effect set.
 //
 // Random numbers (design documented in docs/renderer.md, "Sampling streams"):
-//  * diffuse-lobe directions at bounce depth d of pixel p come from the sampler method fed by one
-//    generator stream per (p, d): stream id hashWords({p, d}) with the user's --seed; the stream
-//    gives spp points (generated the first time a sample of the pixel reaches depth d); sample i
-//    uses method.setSample(i, spp, domain, points_d, offset_d) with a hashed uniform slot offset
+//  * diffuse-lobe directions at bounce depth d of pixel p come from the sampler method's spp-point
+//    set for (p, d) (generated the first time a sample of the pixel reaches depth d; stream per
+//    (p, d) for quasi-random generators, one stream per pixel for pseudo-random ones, see
+//    PixelSets); sample i uses set index pi_d(i), a random permutation per (p, d), through
+//    method.setSample(pi_d(i), spp, domain, points_d, offset_d) with a hashed uniform slot offset
 //    per (p, d), and the estimate divides by method.pdf().
 //  * every other decision (pixel jitter, lobe choice, glossy directions, light choice and
 //    position, dielectric reflect/refract, Russian roulette) uses a counter-based hash of
@@ -61,7 +62,7 @@ class PixelSets {
  public:
   PixelSets(const GeneratorInfo& gen, uint64_t seed, int spp, int maxDepth, int slotsH, int slotsS)
       : gen_(gen), seed_(seed), spp_(spp), slotsH_(uint64_t(slotsH)), slotsS_(uint64_t(slotsS)),
-        pts_(size_t(spp) * std::max(maxDepth, 1)), ready_(std::max(maxDepth, 1)), offH_(std::max(maxDepth, 1)),
+        pts_(size_t(spp) * std::max(maxDepth, 1)), perm_(pts_.size()), ready_(std::max(maxDepth, 1)), offH_(std::max(maxDepth, 1)),
         offS_(std::max(maxDepth, 1)) {}
   void reset(uint64_t pixel) {
     pixel_ = pixel;
@@ -83,10 +84,19 @@ class PixelSets {
       const uint64_t offset = hashWords({seed_, pixel_, uint64_t(d), 0x510770ffull});
       offH_[d] = int(offset % slotsH_);
       offS_[d] = int(offset % slotsS_);
+      // Which set index each sample takes at this depth: a uniformly random permutation
+      // (Fisher-Yates on a hash). With the identity, sample i would sit in the same slot, shifted,
+      // at every bounce, so a pixel would converge to its value given the offsets, not to E[L].
+      int* perm = perm_.data() + size_t(d) * spp_;
+      for (int k = 0; k < spp_; ++k) perm[k] = k;
+      for (int k = spp_ - 1; k > 0; --k)
+        std::swap(perm[k], perm[hashWords({offset, uint64_t(k)}) % uint64_t(k + 1)]);
       ready_[d] = 1;
     }
     return {pts_.data() + size_t(d) * spp_, size_t(spp_)};
   }
+  // The set index of sample i at depth d; valid after points(d).
+  int index(int d, int i) const { return perm_[size_t(d) * spp_ + size_t(i)]; }
   // The set's slot offset (uniform over the slots of `domain`); valid after points(d).
   int offset(int d, Domain domain) const { return domain == Domain::Sphere ? offS_[d] : offH_[d]; }
 
@@ -98,6 +108,7 @@ class PixelSets {
   uint64_t pixel_ = 0;
   std::unique_ptr<Generator> pixelGen_;  // pseudo-random generators: the pixel's one stream
   std::vector<Point2> pts_;
+  std::vector<int> perm_;
   std::vector<uint8_t> ready_;
   std::vector<int> offH_, offS_;
 };
@@ -277,11 +288,12 @@ class PathTracer {
           // points() first: it makes the set and its slot offset on first use at this depth.
           const std::span<const Point2> pts = sets.points(depth);
           const int offset = sets.offset(depth, domain);
-          const Vec3 w = m_.setSample(i, spp_, domain, pts, offset);
+          const int k = sets.index(depth, i);
+          const Vec3 w = m_.setSample(k, spp_, domain, pts, offset);
           wiL = toV3(w);
-          if (tr) tr->line("    method sample %d of %d (%s): slot %d, uv=(%.17g %.17g), w=(%.17g %.17g %.17g)", i, spp_,
+          if (tr) tr->line("    method sample %d of %d (%s): slot %d, uv=(%.17g %.17g), w=(%.17g %.17g %.17g)", k, spp_,
                            domain == Domain::Sphere ? "sphere" : "hemisphere",
-                           m_.slotOf(i, spp_, domain, offset, Fill::Independent), pts[i].u, pts[i].v, w.x, w.y, w.z);
+                           m_.slotOf(k, spp_, domain, offset, Fill::Independent), pts[k].u, pts[k].v, w.x, w.y, w.z);
         } else if constexpr ((F & kGlossyR) != 0) {
           if (lobe == 1) {
             const float a2 = mat.alpha * mat.alpha;

@@ -247,3 +247,47 @@ TEST(Settings, UnknownNamesListValidOnes) {
 
 }  // namespace
 }  // namespace sph::render::test
+
+namespace sph::render::test {
+namespace {
+
+// Per-pixel consistency: two renders with different seeds must differ only by their noise, i.e.
+// the rms of z = (a - b) / sqrt(var_a + var_b) over all pixel values is about 1. A sampler with
+// several slots whose set index at every bounce were tied to the sample index (one cyclic offset
+// per pixel and depth) makes each pixel converge to its value given the offsets instead: rms z
+// was 12.5 for cosine on the sphere (2 slots) in the translucent furnace at 1024 spp, 1.7 for
+// quad-sep and 2.2 for stratified in the Cornell box. Bound: rms z < 1.3 (~1 expected; over ~3000
+// values the rms of a unit variable has a standard error of ~0.02).
+double rmsZ(const RenderOutput& a, const RenderOutput& b) {
+  double s = 0;
+  size_t n = 0;
+  for (size_t i = 0; i < a.image.rgb.size(); ++i) {
+    const double var = double(a.variance.rgb[i]) + double(b.variance.rgb[i]);
+    if (!(var > 0)) continue;
+    const double z = (double(a.image.rgb[i]) - double(b.image.rgb[i])) / std::sqrt(var);
+    s += z * z, ++n;
+  }
+  return n ? std::sqrt(s / double(n)) : INFINITY;
+}
+
+TEST(Consistency, PixelsConvergeToTheExpectationNotToAStratumAssignment) {
+  struct Case {
+    const char* scene;
+    const char* sampler;
+    int maxDepth;
+  };
+  for (const Case& c : {Case{"furnace/furnace-translucent.json", "cosine", 2},
+                        Case{"cornell-box/cornell-box.json", "quad-sep", 8},
+                        Case{"cornell-box/cornell-box.json", "stratified", 8}}) {
+    auto s = loadScene(scenePath(c.scene));
+    RenderSettings st = tiny(24, 24, 1024);
+    st.sampler = c.sampler, st.rng = "pcg32", st.maxDepth = c.maxDepth, st.seed = 11;
+    const RenderOutput a = render(*s, st);
+    st.seed = 65537;
+    const RenderOutput b = render(*s, st);
+    EXPECT_LT(rmsZ(a, b), 1.3) << c.scene << " " << c.sampler;
+  }
+}
+
+}  // namespace
+}  // namespace sph::render::test
