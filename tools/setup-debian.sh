@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # Installs every Debian 12 package the project builds, tests and plots with.
-# Run as root (or with sudo). Safe to run again: apt-get skips what is installed.
+# Run as root (or with sudo). Safe to run again: apt-get skips what is installed. Recommended
+# packages are installed too, as on the machine the project was developed and measured on.
 set -euo pipefail
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends \
+$SUDO apt-get install -y -qq \
   cmake ninja-build g++ pkg-config git \
   libembree-dev embree-tools \
   libopenimageio-dev openimageio-tools libopenexr-dev \
