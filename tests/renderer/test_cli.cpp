@@ -126,3 +126,34 @@ TEST(CliSlow, InterruptWritesPartialImage) {
 
 }  // namespace
 }  // namespace sph::render::test
+
+namespace sph::render::test {
+namespace {
+
+// The main job's comparison: RMSE against a reference and D(N) of the sampler's set; a reference
+// that cannot be compared is an error before rendering, with nothing written.
+TEST(Cli, ReferenceComparisonAndDiscrepancyLine) {
+  const auto d = tempDir();
+  const std::string o = (d / "o.exr").string();
+  const std::string cb = scenePath("cornell-box/cornell-box.json");
+  ASSERT_EQ(run(cb + " --spp 4 --width 8 --height 8 -o " + o).status, 0);
+  // Against itself: RMSE exactly 0. quad-sep on the hemisphere has 12 slots, so N = 12 is scored.
+  CliRun r = run(cb + " --spp 4 --width 8 --height 8 --sampler=quad-sep -o " + (d / "p.exr").string() +
+                 " --reference " + (d / "p.exr").string());
+  EXPECT_NE(r.status, 0) << "the reference does not exist yet";
+  r = run(cb + " --spp 4 --width 8 --height 8 -o " + (d / "q.exr").string() + " --reference " + o);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("RMSE vs " + o + ": 0 "), std::string::npos) << r.out;  // same seed, same image
+  EXPECT_NE(r.out.find("D(N): cosine/mt19937, N = 4, hemisphere:"), std::string::npos) << r.out;
+  r = run(cb + " --spp 4 --sampler=quad-sep --width 8 --height 8 -o " + (d / "s.exr").string());
+  EXPECT_NE(r.out.find("D(N): quad-sep/mt19937, N = 12 (smallest full set >= spp), hemisphere:"), std::string::npos)
+      << r.out;
+  // Wrong size: an error naming both sizes, no output.
+  r = run(cb + " --spp 1 --width 16 --height 8 -o " + (d / "t.exr").string() + " --reference " + o);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("image is 8x8, the render is 16x8"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(d / "t.exr"));
+}
+
+}  // namespace
+}  // namespace sph::render::test
