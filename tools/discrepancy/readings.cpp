@@ -41,6 +41,10 @@ struct GridReading {
   bool thetaDegrees = false; // theta from arcsin (radians) converted again as if degrees
   bool mirror = false;       // half the set on the upper hemisphere, the other half mirrored (z -> -z)
   bool singleLoop = false;   // one loop k < N pairing phi_{k mod n1} with theta_{k mod n2}
+  // One loop k < N over (phi_k, theta_k), the two 1-D arrays of the paper's loops (n1 azimuths,
+  // n2 polar angles) indexed by the point index and zero past their ends: every point beyond
+  // min(n1, n2) sits at the pole (theta = 0) or on the meridian phi = 0.
+  bool indexedArrays = false;
 };
 
 std::vector<Vec3> gridSet(const GridReading& r, bool stratified, std::string_view rng, int n, uint64_t seed) {
@@ -66,7 +70,17 @@ std::vector<Vec3> gridSet(const GridReading& r, bool stratified, std::string_vie
       if (h == 1) w.z = -w.z;
       out.push_back(w);
     };
-    if (r.singleLoop)
+    if (r.indexedArrays) {
+      for (int k = 0; k < m; ++k) {
+        const double u = stratified ? pts[base + size_t(std::min(k, n1 - 1))].u : pts[base].u;
+        const double v = stratified ? pts[base + size_t(std::min(k, n2 - 1))].v : pts[base].v;
+        const double phi = k < n1 ? t1 * (u + k) : 0.0;
+        const double theta = k < n2 ? std::asin(std::sqrt(std::min(1.0, t2 * (v + k)))) : 0.0;
+        Vec3 w = sphericalDirection(theta, phi);
+        if (h == 1) w.z = -w.z;
+        out.push_back(w);
+      }
+    } else if (r.singleLoop)
       for (int k = 0; k < m; ++k) point(k % n1, k % n2);
     else
       for (int i = 0; i < n1; ++i)
@@ -155,6 +169,13 @@ std::vector<Reading> build() {
     g = {};
     g.singleLoop = true;
     r.push_back(grid(m + ": single loop", m, "one loop k < N over (phi_{k mod n1}, theta_{k mod n2})", g));
+    g = {};
+    g.indexedArrays = true;
+    r.push_back(grid(m + ": indexed arrays", m,
+                     "points (phi_k, theta_k), k < N, from the n1 phi's and n2 theta's indexed by k and 0 past their "
+                     "ends: all but min(n1, n2) points collapse to the pole or the phi = 0 meridian", g));
+    g.swapped = true;
+    r.push_back(grid(m + ": indexed arrays, n1 <= n2", m, "as above with the factorisation swapped", g));
   }
   r.push_back(lib("tri-sep: independent", "tri-sep", "paper's triangle map, own points per cell (library)", "tri-sep", S, I));
   r.push_back(lib("tri-sep: symmetric copies", "tri-sep", "one (u, v) copied into all 48 cells", "tri-sep", S, Y));
