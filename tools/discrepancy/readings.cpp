@@ -60,26 +60,20 @@ std::vector<Vec3> gridSet(const GridReading& r, bool stratified, std::string_vie
     const size_t base = stratified ? size_t(h) * size_t(std::max(n1, n2)) : size_t(h);
     const double t1 = r.phiDegrees ? 360.0 / n1 : 2 * kPi / n1;
     const double t2 = r.t2IntDiv ? double(1 / n2) : r.t2OverN ? 1.0 / n : 1.0 / n2;
+    // Column i's azimuth and row j's polar angle; an index past its array's end reads 0 (only the
+    // indexed-arrays reading goes there).
     auto point = [&](int i, int j) {
-      const double u = stratified ? pts[base + size_t(i)].u : pts[base].u;
-      const double v = stratified ? pts[base + size_t(j)].v : pts[base].v;
-      const double phi = t1 * (u + i);
-      double theta = std::asin(std::sqrt(std::min(1.0, t2 * (v + j))));
+      const double u = stratified ? pts[base + size_t(std::min(i, n1 - 1))].u : pts[base].u;
+      const double v = stratified ? pts[base + size_t(std::min(j, n2 - 1))].v : pts[base].v;
+      const double phi = i < n1 ? t1 * (u + i) : 0.0;
+      double theta = j < n2 ? std::asin(std::sqrt(std::min(1.0, t2 * (v + j)))) : 0.0;
       if (r.thetaDegrees) theta *= kPi / 180;
       Vec3 w = sphericalDirection(theta, phi);
       if (h == 1) w.z = -w.z;
       out.push_back(w);
     };
     if (r.indexedArrays) {
-      for (int k = 0; k < m; ++k) {
-        const double u = stratified ? pts[base + size_t(std::min(k, n1 - 1))].u : pts[base].u;
-        const double v = stratified ? pts[base + size_t(std::min(k, n2 - 1))].v : pts[base].v;
-        const double phi = k < n1 ? t1 * (u + k) : 0.0;
-        const double theta = k < n2 ? std::asin(std::sqrt(std::min(1.0, t2 * (v + k)))) : 0.0;
-        Vec3 w = sphericalDirection(theta, phi);
-        if (h == 1) w.z = -w.z;
-        out.push_back(w);
-      }
+      for (int k = 0; k < m; ++k) point(k, k);
     } else if (r.singleLoop)
       for (int k = 0; k < m; ++k) point(k % n1, k % n2);
     else
