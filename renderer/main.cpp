@@ -53,8 +53,8 @@ void checkExt(const std::string& path, const char* ext, const char* what) {
 void printDiscrepancy(const sph::render::RenderSettings& st, bool sphere) {
   const sph::Method& m = sph::findMethod(st.sampler);
   const sph::Domain d = sphere ? sph::Domain::Sphere : sph::Domain::Hemisphere;
-  int n = st.spp;
-  while (!m.fullSet(d, n) && n < st.spp + 100000) ++n;
+  const int n = m.smallestFullSet(d, st.spp);
+  if (n == 0) throw std::runtime_error("no full point set of " + st.sampler + " near spp = " + std::to_string(st.spp));
   const double dn = sph::discrepancy(sph::generatePoints(m.name(), st.rng, n, st.seed, d));
   char context[128];
   if (sphere)

@@ -16,6 +16,7 @@
 //    symmetric points": sample i takes slot i mod slots and point i / slots, so each generator
 //    point is copied into every cell (and, for the cosine family on the sphere, mirrored).
 #pragma once
+#include <algorithm>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -94,6 +95,13 @@ class Method {
   // Whether an n-point set fills every slot equally (n a multiple of slots); the paper's
   // experiment (generatePoints) requires it, the renderer does not.
   bool fullSet(Domain d, int n) const { return n >= 1 && n % slots(d, n) == 0; }
+  // The smallest full-set size >= max(n, 1) (searched up to n + 100000), or 0 if there is none:
+  // what to score when a renderer's spp is not itself a full set.
+  int smallestFullSet(Domain d, int n) const {
+    for (int c = std::max(n, 1); c <= std::max(n, 1) + 100000; ++c)
+      if (fullSet(d, c)) return c;
+    return 0;
+  }
   // Human-readable rule for valid set sizes, for error messages.
   virtual std::string validSizes(Domain d) const;
 };

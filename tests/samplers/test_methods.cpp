@@ -88,6 +88,17 @@ TEST_P(MethodTest, SetSamplesAreUnitAndInTheirSlotsCell) {
 }
 
 // A full set with offset 0 visits every slot equally often (the paper's point set).
+// smallestFullSet(n): a full set, not below n, and no full set lies between n and it.
+TEST_P(MethodTest, SmallestFullSetIsTheFirstFullSizeAtOrAboveN) {
+  for (int n : {-3, 0, 1, 2, 4, 7, 64, 96, 100, 256}) {
+    const int f = m().smallestFullSet(d(), n);
+    ASSERT_GT(f, 0) << "n " << n;
+    EXPECT_TRUE(m().fullSet(d(), f)) << "n " << n << " -> " << f;
+    EXPECT_GE(f, std::max(n, 1));
+    for (int c = std::max(n, 1); c < f; ++c) EXPECT_FALSE(m().fullSet(d(), c)) << "n " << n << ": " << c << " is full";
+  }
+}
+
 TEST_P(MethodTest, FullSetVisitsEverySlotEqually) {
   for (sph::Fill fill : {sph::Fill::Independent, sph::Fill::Symmetric}) {
     const int n = 96;

@@ -319,12 +319,7 @@ struct DnCache {
     auto it = memo.find(k);
     if (it != memo.end()) return it->second;
     const Method& m = findMethod(method);
-    int full = 0;
-    for (int c = std::max(n, 1); c <= n + 100000; ++c)
-      if (m.fullSet(d, c)) {
-        full = c;
-        break;
-      }
+    const int full = m.smallestFullSet(d, n);
     std::pair<double, int> r{std::numeric_limits<double>::quiet_NaN(), 0};
     if (full > 0) {
       const std::vector<Vec3> pts = generatePoints(method, rng, full, seed, d);
