@@ -194,18 +194,27 @@ class JsonCtx {
 
 // tinyobjloader is lenient (it silently reads "nan" or garbage as 0), so a line-level pass
 // checks what it would accept: numeric, finite vertices; in-range face indices; known MTL keys.
-void validateObj(const std::string& file, const std::string& text, std::vector<std::string>& warnings) {
+// Calls fn(line number, first word, rest of the line) for every non-blank, non-comment line of an
+// OBJ or MTL text (CRLF tolerated).
+template <class Fn>
+void forEachStatement(const std::string& text, Fn fn) {
   std::istringstream in(text);
   std::string line;
   int ln = 0;
-  long nv = 0, nvn = 0, nvt = 0;
-  std::set<std::string> unknown;
   while (std::getline(in, line)) {
     ++ln;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     std::istringstream ls(line);
     std::string key;
     if (!(ls >> key) || key[0] == '#') continue;
+    fn(ln, key, ls);
+  }
+}
+
+void validateObj(const std::string& file, const std::string& text, std::vector<std::string>& warnings) {
+  long nv = 0, nvn = 0, nvt = 0;
+  std::set<std::string> unknown;
+  forEachStatement(text, [&](int ln, const std::string& key, std::istringstream& ls) {
     if (key == "v" || key == "vn" || key == "vt") {
       const int need = key == "vt" ? 1 : 3;
       std::string tok;
@@ -249,27 +258,19 @@ void validateObj(const std::string& file, const std::string& text, std::vector<s
     } else if (unknown.insert(key).second) {
       warnings.push_back(file + ":" + std::to_string(ln) + ": ignoring unsupported OBJ statement '" + key + "'");
     }
-  }
+  });
 }
 
 void validateMtl(const std::string& file, const std::string& text, std::vector<std::string>& warnings) {
   static const std::set<std::string> numeric = {"Ka", "Kd", "Ks", "Ke", "Ns", "Ni", "d", "Tr", "Tf", "illum"};
   static const std::set<std::string> ignoredNumeric = {"Pr", "Pm", "Ps", "Pc", "Pcr", "aniso", "anisor", "sharpness"};
-  std::istringstream in(text);
-  std::string line;
-  int ln = 0;
   bool warnedTex = false;
-  while (std::getline(in, line)) {
-    ++ln;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    std::istringstream ls(line);
-    std::string key;
-    if (!(ls >> key) || key[0] == '#') continue;
-    if (key == "newmtl") continue;
+  forEachStatement(text, [&](int ln, const std::string& key, std::istringstream& ls) {
+    if (key == "newmtl") return;
     if (key.rfind("map_", 0) == 0 || key == "bump" || key == "disp" || key == "decal" || key == "refl" || key == "norm") {
       if (!warnedTex) warnings.push_back(file + ":" + std::to_string(ln) + ": textures are not supported; '" + key + "' ignored");
       warnedTex = true;
-      continue;
+      return;
     }
     if (numeric.count(key) || ignoredNumeric.count(key)) {
       std::string tok;
@@ -284,10 +285,10 @@ void validateMtl(const std::string& file, const std::string& text, std::vector<s
       }
       if (n == 0) failAt(file, ln, "material parameter '" + key + "' has no value");
       if (ignoredNumeric.count(key)) warnings.push_back(file + ":" + std::to_string(ln) + ": PBR parameter '" + key + "' ignored");
-      continue;
+      return;
     }
     failAt(file, ln, "unknown material parameter '" + key + "'");
-  }
+  });
 }
 
 // MTL -> lobes. illum: 0/1 diffuse; 2 diffuse + glossy (Ks, Ns); 3/5 diffuse + mirror (Ks);
