@@ -29,6 +29,17 @@ struct UserError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// f(), with a std::invalid_argument from the library turned into a UserError naming the option
+// ("" for none) that carried the bad value.
+template <class F>
+auto forOption(const std::string& option, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const std::invalid_argument& e) {
+    throw UserError(option.empty() ? std::string(e.what()) : option + ": " + e.what());
+  }
+}
+
 std::string trim(std::string_view s) {
   const auto b = s.find_first_not_of(" \t\r");
   if (b == std::string_view::npos) return {};
@@ -268,33 +279,14 @@ int main(int argc, char** argv) {
 
   try {
     DiscrepancyOptions opt;
-    try {
-      opt.kernel = parseDiscrepancyKernel(kernelName);
-    } catch (const std::invalid_argument& e) {
-      throw UserError(std::string("--kernel: ") + e.what());
-    }
+    opt.kernel = forOption("--kernel", [&] { return parseDiscrepancyKernel(kernelName); });
     if (!kernelAvailable(opt.kernel)) throw UserError("--kernel: '" + kernelName + "' is not available on this CPU");
 
     if (*pts) {
       if (n < 1) throw UserError("--n: must be >= 1, got " + std::to_string(n));
-      Domain d;
-      Fill fill;
-      try {
-        d = parseDomain(domainName);
-      } catch (const std::invalid_argument& e) {
-        throw UserError(std::string("--domain: ") + e.what());
-      }
-      try {
-        fill = parseFill(fillName);
-      } catch (const std::invalid_argument& e) {
-        throw UserError(std::string("--fill: ") + e.what());
-      }
-      std::vector<Vec3> p;
-      try {
-        p = generatePoints(method, rng, n, seed, d, fill);
-      } catch (const std::invalid_argument& e) {
-        throw UserError(e.what());
-      }
+      const Domain d = forOption("--domain", [&] { return parseDomain(domainName); });
+      const Fill fill = forOption("--fill", [&] { return parseFill(fillName); });
+      const std::vector<Vec3> p = forOption("", [&] { return generatePoints(method, rng, n, seed, d, fill); });
       std::string text;
       text.reserve(p.size() * 72);
       for (const Vec3& v : p) {
@@ -329,28 +321,10 @@ int main(int argc, char** argv) {
     if (nMax > 200000) throw UserError("--n-max: at most 200000, got " + std::to_string(nMax));
     const auto methods = methodsArg.empty() ? paperMethodNames() : splitComma(methodsArg);
     const auto rngs = rngsArg.empty() ? paperGeneratorNames() : splitComma(rngsArg);
-    for (const auto& m : methods) try {
-        findMethod(m);
-      } catch (const std::invalid_argument& e) {
-        throw UserError(std::string("--methods: ") + e.what());
-      }
-    for (const auto& r : rngs) try {
-        findGenerator(r);
-      } catch (const std::invalid_argument& e) {
-        throw UserError(std::string("--rngs: ") + e.what());
-      }
-    Domain d;
-    Fill fill;
-    try {
-      d = parseDomain(tDomain);
-    } catch (const std::invalid_argument& e) {
-      throw UserError(std::string("--domain: ") + e.what());
-    }
-    try {
-      fill = parseFill(tFill);
-    } catch (const std::invalid_argument& e) {
-      throw UserError(std::string("--fill: ") + e.what());
-    }
+    for (const auto& m : methods) forOption("--methods", [&] { findMethod(m); });
+    for (const auto& r : rngs) forOption("--rngs", [&] { findGenerator(r); });
+    const Domain d = forOption("--domain", [&] { return parseDomain(tDomain); });
+    const Fill fill = forOption("--fill", [&] { return parseFill(tFill); });
     std::map<PaperKey, double> paper;
     const bool needPaper = compare || !reportOut.empty();
     if (needPaper) paper = readPaper(paperCsv);
@@ -360,12 +334,7 @@ int main(int argc, char** argv) {
     for (const auto& m : methods)
       for (const auto& r : rngs)
         for (int nn : ns) {
-          std::vector<Vec3> p;
-          try {
-            p = generatePoints(m, r, nn, tSeed, d, fill);
-          } catch (const std::invalid_argument& e) {
-            throw UserError(std::string("--n-min/--n-max: ") + e.what());
-          }
+          const std::vector<Vec3> p = forOption("--n-min/--n-max", [&] { return generatePoints(m, r, nn, tSeed, d, fill); });
           auto it = paper.find({m, r, nn});
           cells.push_back({m, r, nn, discrepancy(p, opt), it == paper.end() ? -1.0 : it->second});
         }
