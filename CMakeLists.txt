@@ -19,6 +19,8 @@ if(SPH_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 add_compile_options(-Wall -Wextra)
+# errno is never read: without this, every sqrt carries a branch to the library call that sets it.
+add_compile_options(-fno-math-errno)
 
 # Where the tests find the bundled scenes and the paper's data.
 set(SPH_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})

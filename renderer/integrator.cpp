@@ -6,7 +6,9 @@
 //    (p, d) for quasi-random generators, one stream per pixel for pseudo-random ones, see
 //    PixelSets); sample i uses set index pi_d(i), a random permutation per (p, d), through
 //    method.setSample(pi_d(i), spp, domain, points_d, offset_d) with a hashed uniform slot offset
-//    per (p, d), and the estimate divides by method.pdf().
+//    per (p, d), and the estimate divides by method.pdf(). Exception ("stream mode"): with a
+//    pseudo-random generator and a method that has one slot in every domain the scene uses, each
+//    sample takes the next point of the pixel's stream when it needs one (see PixelSets).
 //  * every other decision (pixel jitter, lobe choice, glossy directions, light choice and
 //    position, dielectric reflect/refract, Russian roulette) uses a counter-based hash of
 //    (seed, pixel, sample, depth, dimension).
@@ -41,12 +43,17 @@ enum Dim : uint32_t {
   kDimCameraU, kDimCameraV,
 };
 
-struct SampleRng {
+// The hashed numbers of one bounce: the bounce key is mixed once per bounce, then each dimension
+// is one more splitmix64 step (two mixes per number were a measurable share of a bounce).
+struct BounceRng {
   uint64_t key;
-  float get(int depth, uint32_t dim) const {
-    const uint64_t h = mix64(key ^ mix64((uint64_t(depth) << 8) | dim));
-    return float(h >> 40) * 0x1.0p-24f;  // [0, 1), 24 bits
+  float get(uint32_t dim) const {
+    return float(mix64(key + uint64_t(dim) * 0x9e3779b97f4a7c15ull) >> 40) * 0x1.0p-24f;  // [0, 1), 24 bits
   }
+};
+struct SampleRng {
+  uint64_t key;  // hash of (seed, pixel, sample)
+  BounceRng bounce(int depth) const { return {mix64(key ^ (uint64_t(depth) * 0xd1b54a32d192ed03ull))}; }
 };
 
 // The per-pixel point sets of the direction sampler, one per bounce depth, made lazily. The slot
@@ -58,16 +65,32 @@ struct SampleRng {
 // per pixel whose consecutive chunks are the depths' sets, in the order the depths are first
 // reached (deterministic: one thread renders a pixel's samples in order); seeding an mt19937 or
 // lagged-Fibonacci engine per (pixel, depth) cost as much as the rendering itself.
+// Stream mode: when the points are iid (pseudo-random generator) and the method has a single slot
+// in every domain in use, a set carries no structure — sample i's direction depends on its own
+// point only — so sets are not made at all: each diffuse bounce takes the next point of the
+// pixel's stream, as a one-point set. Nothing is drawn that is not used (a depth-d set of spp
+// points was made as soon as one sample reached depth d). The order of use is deterministic
+// because a pixel's samples run in order on one thread; replaying sample s alone first runs
+// samples 0..s-1 untraced (see runVariant).
 class PixelSets {
  public:
-  PixelSets(const GeneratorInfo& gen, uint64_t seed, int spp, int maxDepth, int slotsH, int slotsS)
+  // sphereUsed: whether any surface of the scene samples the sphere (has a diffuse BTDF). It is
+  // taken from the scene, not from the compiled variant, so --effects=auto and all agree.
+  PixelSets(const GeneratorInfo& gen, uint64_t seed, int spp, int maxDepth, int slotsH, int slotsS, bool sphereUsed)
       : gen_(gen), seed_(seed), spp_(spp), slotsH_(uint64_t(slotsH)), slotsS_(uint64_t(slotsS)),
+        permute_(gen.quasiRandom || slotsH > 1 || (sphereUsed && slotsS > 1)), stream_(!permute_),
         pts_(size_t(spp) * std::max(maxDepth, 1)), perm_(pts_.size()), ready_(std::max(maxDepth, 1)), offH_(std::max(maxDepth, 1)),
         offS_(std::max(maxDepth, 1)) {}
   void reset(uint64_t pixel) {
     pixel_ = pixel;
     pixelGen_.reset();
     std::fill(ready_.begin(), ready_.end(), 0);
+  }
+  bool streaming() const { return stream_; }
+  // Stream mode: the next point of the pixel's stream.
+  Point2 next() {
+    if (!pixelGen_) pixelGen_ = gen_.make(seed_, hashWords({pixel_, 0x9e3779b9ull}));
+    return pixelGen_->next();
   }
   std::span<const Point2> points(int d) {
     if (!ready_[d]) {
@@ -87,10 +110,16 @@ class PixelSets {
       // Which set index each sample takes at this depth: a uniformly random permutation
       // (Fisher-Yates on a hash). With the identity, sample i would sit in the same slot, shifted,
       // at every bounce, so a pixel would converge to its value given the offsets, not to E[L].
+      // Not needed (and skipped) when every point is an iid draw and there is one slot: then the
+      // assignment of points to samples cannot matter.
       int* perm = perm_.data() + size_t(d) * spp_;
       for (int k = 0; k < spp_; ++k) perm[k] = k;
-      for (int k = spp_ - 1; k > 0; --k)
-        std::swap(perm[k], perm[hashWords({offset, uint64_t(k)}) % uint64_t(k + 1)]);
+      if (permute_)
+        for (int k = spp_ - 1; k > 0; --k) {
+          // One splitmix64 step per swap, reduced to [0, k] by Lemire's multiply-shift.
+          const uint64_t r = mix64(offset + uint64_t(k) * 0x9e3779b97f4a7c15ull) >> 32;
+          std::swap(perm[k], perm[(r * uint64_t(k + 1)) >> 32]);
+        }
       ready_[d] = 1;
     }
     return {pts_.data() + size_t(d) * spp_, size_t(spp_)};
@@ -105,6 +134,7 @@ class PixelSets {
   uint64_t seed_;
   int spp_;
   uint64_t slotsH_, slotsS_;
+  bool permute_, stream_;
   uint64_t pixel_ = 0;
   std::unique_ptr<Generator> pixelGen_;  // pseudo-random generators: the pixel's one stream
   std::vector<Point2> pts_;
@@ -118,6 +148,23 @@ struct Hit {
   float t;
   float scale;  // magnitude of the data p was computed from: the ray-offset scale (vecmath.h)
   uint32_t material;
+};
+
+// The offset ray origins of a hit point on either side of its surface, each computed on first use
+// (next-event estimation and the continuation ray usually leave on the same side).
+class HitOrigins {
+ public:
+  HitOrigins(const Hit& h, V3 nGeo) : h_(h), n_(nGeo) {}
+  [[gnu::always_inline]] V3 get(bool up) {
+    if (!have_[up]) o_[up] = offsetRayOrigin(h_.p, up ? n_ : -n_, h_.scale), have_[up] = true;
+    return o_[up];
+  }
+
+ private:
+  const Hit& h_;
+  V3 n_;
+  V3 o_[2];
+  bool have_[2] = {false, false};
 };
 
 inline float avg(V3 c) { return (c.x + c.y + c.z) * (1.0f / 3.0f); }
@@ -194,8 +241,9 @@ class PathTracer {
   // Radiance of sample i of pixel (x, y) of a w x h image.
   V3 sample(PixelSets& sets, SampleRng rng, int x, int y, int w, int h, int i, uint64_t& rays, Trace* tr) const {
     const float aspect = float(w) / float(h);
-    const float px = (2.0f * (float(x) + rng.get(0, kDimCameraU)) / float(w) - 1.0f) * tanHalf_ * aspect;
-    const float py = (1.0f - 2.0f * (float(y) + rng.get(0, kDimCameraV)) / float(h)) * tanHalf_;
+    const BounceRng cam = rng.bounce(-1);
+    const float px = (2.0f * (float(x) + cam.get(kDimCameraU)) / float(w) - 1.0f) * tanHalf_ * aspect;
+    const float py = (1.0f - 2.0f * (float(y) + cam.get(kDimCameraV)) / float(h)) * tanHalf_;
     V3 org = s_.camera.position;
     V3 dir = normalize(fwd_ + px * right_ + py * up_);
     V3 beta(1.0f), L(0.0f);
@@ -203,6 +251,7 @@ class PathTracer {
     float prevPdf = 0;     // solid-angle pdf of the previous BSDF sample (for MIS)
 
     for (int depth = 0;; ++depth) {
+      const BounceRng br = rng.bounce(depth);
       Hit hit;
       ++rays;
       if (!intersect(org, dir, hit)) {
@@ -244,6 +293,7 @@ class PathTracer {
       }
       if (depth >= maxDepth_) break;
 
+      HitOrigins origins(hit, nGeo);
       const Frame frame(nSh);
       const V3 woL = frame.toLocal(wo);
       V3 wi, weight;
@@ -254,7 +304,7 @@ class PathTracer {
         const float eta = front ? 1.0f / mat.ior : mat.ior;  // etaI / etaT
         float cosT;
         const float Fr = fresnelDielectric(woL.z, eta, cosT);
-        if (rng.get(depth, kDimFresnel) < Fr) {
+        if (br.get(kDimFresnel) < Fr) {
           wi = frame.toWorld({-woL.x, -woL.y, woL.z});
           weight = V3(1.0f);
           if (dot(wi, nGeo) <= 0) break;
@@ -269,13 +319,13 @@ class PathTracer {
         // Next-event estimation (one light, chosen by power), MIS with the BSDF pdf.
         if constexpr (kNee) {
           if (!s_.lights.empty() && (mat.lobes & (kDiffuseR | kDiffuseT | kGlossyR)))
-            L += beta * nee(hit, mat, frame, woL, nGeo, rng, depth, rays, tr);
+            L += beta * nee(hit, origins, mat, frame, woL, nGeo, br, rays, tr);
         }
         // BSDF sampling.
         const Domain domain = (F & kDiffuseT) && (mat.lobes & kDiffuseT) ? Domain::Sphere : Domain::Hemisphere;
         int lobe = 0;  // 0 diffuse, 1 glossy, 2 mirror
         if constexpr (kOpaqueMulti) {
-          const float u = rng.get(depth, kDimLobe);
+          const float u = br.get(kDimLobe);
           lobe = u < mat.pDiffuse ? 0 : (u < mat.pDiffuse + mat.pGlossy ? 1 : 2);
           if (lobe == 2 && !(mat.lobes & kSpecularR)) lobe = (mat.lobes & kGlossyR) ? 1 : 0;
           if (lobe == 1 && !(mat.lobes & kGlossyR)) lobe = 0;
@@ -285,19 +335,27 @@ class PathTracer {
         bool haveH = false;
         if (lobe == 0) {
           if (!(mat.lobes & (kDiffuseR | kDiffuseT))) break;
-          // points() first: it makes the set and its slot offset on first use at this depth.
-          const std::span<const Point2> pts = sets.points(depth);
-          const int offset = sets.offset(depth, domain);
-          const int k = sets.index(depth, i);
-          const Vec3 w = m_.setSample(k, spp_, domain, pts, offset);
-          wiL = toV3(w);
-          if (tr) tr->line("    method sample %d of %d (%s): slot %d, uv=(%.17g %.17g), w=(%.17g %.17g %.17g)", k, spp_,
-                           domain == Domain::Sphere ? "sphere" : "hemisphere",
-                           m_.slotOf(k, spp_, domain, offset, Fill::Independent), pts[k].u, pts[k].v, w.x, w.y, w.z);
+          if (sets.streaming()) {
+            const Point2 p = sets.next();
+            const Vec3 w = m_.setSample(0, 1, domain, std::span<const Point2>(&p, 1), 0);
+            wiL = toV3(w);
+            if (tr) tr->line("    method sample (stream, %s): uv=(%.17g %.17g), w=(%.17g %.17g %.17g)",
+                             domain == Domain::Sphere ? "sphere" : "hemisphere", p.u, p.v, w.x, w.y, w.z);
+          } else {
+            // points() first: it makes the set and its slot offset on first use at this depth.
+            const std::span<const Point2> pts = sets.points(depth);
+            const int offset = sets.offset(depth, domain);
+            const int k = sets.index(depth, i);
+            const Vec3 w = m_.setSample(k, spp_, domain, pts, offset);
+            wiL = toV3(w);
+            if (tr) tr->line("    method sample %d of %d (%s): slot %d, uv=(%.17g %.17g), w=(%.17g %.17g %.17g)", k, spp_,
+                             domain == Domain::Sphere ? "sphere" : "hemisphere",
+                             m_.slotOf(k, spp_, domain, offset, Fill::Independent), pts[k].u, pts[k].v, w.x, w.y, w.z);
+          }
         } else if constexpr ((F & kGlossyR) != 0) {
           if (lobe == 1) {
             const float a2 = mat.alpha * mat.alpha;
-            const float u = rng.get(depth, kDimGlossyU), v = rng.get(depth, kDimGlossyV);
+            const float u = br.get(kDimGlossyU), v = br.get(kDimGlossyV);
             const float tan2 = a2 * u / (1.0f - u);
             const float cosH = 1.0f / std::sqrt(1.0f + tan2), sinH = std::sqrt(std::max(0.0f, 1.0f - cosH * cosH));
             const float phi = 2 * kPi * v;
@@ -338,10 +396,14 @@ class PathTracer {
       // Russian roulette after three bounces, survival probability from the throughput.
       if (depth >= 3) {
         const float q = std::min(maxComp(beta), 0.95f);
-        if (rng.get(depth, kDimRR) >= q) break;
+        if (br.get(kDimRR) >= q) break;
         beta *= 1.0f / q;
       }
-      org = offsetRayOrigin(hit.p, dot(wi, nGeo) > 0 ? nGeo : -nGeo, hit.scale);
+      // Without emitters a ray can hit (area lights, environment), the ray after the last
+      // scattering event could only find emission that is not there: not traced.
+      if constexpr ((F & (kAreaLight | kEnvLight)) == 0)
+        if (depth + 1 >= maxDepth_) break;
+      org = origins.get(dot(wi, nGeo) > 0);
       dir = wi;
     }
     return L;
@@ -387,8 +449,9 @@ class PathTracer {
     const V3 p0 = m.positions[i0], p1 = m.positions[i1], p2 = m.positions[i2];
     // Barycentric point: accurate to a few ulps of the vertices, unlike o + t d.
     hit.p = w * p0 + u * p1 + v * p2;
-    hit.scale = std::max(maxAbsComp(p0), std::max(maxAbsComp(p1), maxAbsComp(p2)));
-    hit.ng = normalize(cross(p1 - p0, p2 - p0));
+    const Mesh::Face& face = m.faces[prim];
+    hit.scale = face.scale;
+    hit.ng = face.n;
     hit.ns = hit.ng;
     if (!m.normals.empty()) {
       const V3 n = w * m.normals[i0] + u * m.normals[i1] + v * m.normals[i2];
@@ -446,14 +509,14 @@ class PathTracer {
     return f;
   }
 
-  V3 nee(const Hit& hit, const Material& mat, const Frame& frame, V3 woL, V3 nGeo, SampleRng rng, int depth,
+  V3 nee(const Hit& hit, HitOrigins& origins, const Material& mat, const Frame& frame, V3 woL, V3 nGeo, BounceRng br,
          uint64_t& rays, Trace* tr) const {
-    const float ul = rng.get(depth, kDimLight);
+    const float ul = br.get(kDimLight);
     const size_t li = std::min<size_t>(size_t(std::lower_bound(s_.lightCdf.begin(), s_.lightCdf.end(), ul) - s_.lightCdf.begin()),
                                        s_.lights.size() - 1);
     const LightRef& lr = s_.lights[li];
     const float pSel = s_.lightSel[li];
-    const float u1 = rng.get(depth, kDimLightU), u2 = rng.get(depth, kDimLightV);
+    const float u1 = br.get(kDimLightU), u2 = br.get(kDimLightV);
     V3 wi, Le, q, nL;  // q, nL: point and normal on the light (area lights)
     float qScale = 0;  // offset scale of q (see Hit::scale)
     float dist = INFINITY, pdfL = 0;
@@ -464,18 +527,17 @@ class PathTracer {
           const Mesh& m = s_.meshes[lr.a];
           const V3 p0 = m.positions[m.indices[3 * lr.b]], p1 = m.positions[m.indices[3 * lr.b + 1]],
                    p2 = m.positions[m.indices[3 * lr.b + 2]];
+          const Mesh::Face& face = m.faces[lr.b];
           const float su = std::sqrt(u1);  // uniform triangle point (Shirley's square-root map)
           q = (1.0f - su) * p0 + (u2 * su) * p1 + ((1.0f - u2) * su) * p2;
-          qScale = std::max(maxAbsComp(p0), std::max(maxAbsComp(p1), maxAbsComp(p2)));
-          const V3 c = cross(p1 - p0, p2 - p0);
-          nL = normalize(c);
-          const float area = 0.5f * length(c);
+          qScale = face.scale;
+          nL = face.n;
           const V3 d = q - hit.p;
           const float d2 = dot(d, d);
           dist = std::sqrt(d2);
           wi = d * (1.0f / dist);
-          const float cosL = std::fabs(dot(c, wi)) / (2.0f * area);
-          pdfL = pSel / area * d2 / cosL;
+          const float cosL = std::fabs(dot(nL, wi));
+          pdfL = pSel / face.area * d2 / cosL;
           Le = s_.materials[m.materials[lr.b]].emission;
         }
         break;
@@ -540,13 +602,15 @@ class PathTracer {
       return V3(0.0f);
     }
     ++rays;
-    const V3 o = offsetRayOrigin(hit.p, up ? nGeo : -nGeo, hit.scale);
+    const V3 o = origins.get(up);
     // The shadow ray runs between the two offset end points (both ends moved off their surfaces
     // with the same robust offset), so it neither stops short nor reaches the emitter itself.
+    // A point light is in free space: the ray keeps wi and the distance from the hit point (the
+    // origin's offset is a few ulps), which saves a second normalisation.
     V3 sdir = wi;
-    float tfar = INFINITY;
-    if (!std::isinf(dist)) {
-      const V3 qo = delta ? q : offsetRayOrigin(q, dot(nL, wi) < 0 ? nL : -nL, qScale);
+    float tfar = delta ? dist : INFINITY;
+    if (!delta && !std::isinf(dist)) {
+      const V3 qo = offsetRayOrigin(q, dot(nL, wi) < 0 ? nL : -nL, qScale);
       const V3 d = qo - o;
       tfar = length(d);
       sdir = d * (1.0f / tfar);
@@ -612,13 +676,20 @@ void runVariant(Job& job) {
 
   if (job.st.debugX >= 0) {  // one pixel (and optionally one sample), traced
     Trace tr;
-    PixelSets sets(job.gen, seed, spp, job.st.maxDepth, pt.slots(Domain::Hemisphere), pt.slots(Domain::Sphere));
+    PixelSets sets(job.gen, seed, spp, job.st.maxDepth, pt.slots(Domain::Hemisphere), pt.slots(Domain::Sphere),
+                     (job.scene.effects & kDiffuseT) != 0);
     const int x = job.st.debugX, y = job.st.debugY;
     const uint64_t pix = uint64_t(y) * uint64_t(w) + uint64_t(x);
     sets.reset(pix);
     double* acc = job.sum->data() + 6 * pix;
     for (int i = 0; i < spp; ++i) {
-      if (job.st.debugSample >= 0 && i != job.st.debugSample) continue;
+      if (job.st.debugSample >= 0 && i != job.st.debugSample) {
+        // In stream mode the samples before s advance the pixel's stream: run them untraced.
+        uint64_t ignored = 0;
+        if (sets.streaming() && i < job.st.debugSample)
+          (void)pt.sample(sets, SampleRng{hashWords({seed, pix, uint64_t(i)})}, x, y, w, h, i, ignored, nullptr);
+        continue;
+      }
       tr.line("pixel (%d, %d) sample %d:", x, y, i);
       const V3 L = pt.sample(sets, SampleRng{hashWords({seed, pix, uint64_t(i)})}, x, y, w, h, i, rays, &tr);
       tr.line("  => L = (%.9g %.9g %.9g)%s", L.x, L.y, L.z, isFinite(L) ? "" : "  NON-FINITE");
@@ -636,14 +707,15 @@ void runVariant(Job& job) {
     return;
   }
 
-  constexpr int kTile = 16;
+  constexpr int kTile = 8;  // 8x8: a short tail when the last tiles run (2 cores, 128x128 = 256 tiles)
   const int tx = (w + kTile - 1) / kTile, ty = (h + kTile - 1) / kTile, nTiles = tx * ty;
   std::atomic<int> done{0};
   const int threads = job.st.threads > 0 ? job.st.threads : tbb::this_task_arena::max_concurrency();
   tbb::task_arena arena(threads);
   arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<int>(0, nTiles, 1), [&](const tbb::blocked_range<int>& r) {
-      PixelSets sets(job.gen, seed, spp, job.st.maxDepth, pt.slots(Domain::Hemisphere), pt.slots(Domain::Sphere));
+      PixelSets sets(job.gen, seed, spp, job.st.maxDepth, pt.slots(Domain::Hemisphere), pt.slots(Domain::Sphere),
+                     (job.scene.effects & kDiffuseT) != 0);
       for (int t = r.begin(); t < r.end(); ++t) {
         TileStats ts;
         const int x0 = (t % tx) * kTile, y0 = (t / tx) * kTile;

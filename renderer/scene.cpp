@@ -161,6 +161,13 @@ void Scene::build() {
       warnings.push_back("mesh '" + m.name + "': skipped " + std::to_string(dropped) + " degenerate triangle(s)");
     m.indices = std::move(idx);
     m.materials = std::move(mats);
+    m.faces.resize(m.materials.size());
+    for (size_t t = 0; t < m.faces.size(); ++t) {
+      const V3 p0 = m.positions[m.indices[3 * t]], p1 = m.positions[m.indices[3 * t + 1]],
+               p2 = m.positions[m.indices[3 * t + 2]];
+      const V3 c = cross(p1 - p0, p2 - p0);
+      m.faces[t] = {normalize(c), std::max(maxAbsComp(p0), std::max(maxAbsComp(p1), maxAbsComp(p2))), 0.5f * length(c)};
+    }
   }
   for (const Sphere& s : spheres) {
     used[s.material] = true;
@@ -184,9 +191,7 @@ void Scene::build() {
     for (uint32_t t = 0; t < m.materials.size(); ++t) {
       const Material& mat = materials[m.materials[t]];
       if (!mat.emissive()) continue;
-      const V3 a = m.positions[m.indices[3 * t]], b = m.positions[m.indices[3 * t + 1]],
-               c = m.positions[m.indices[3 * t + 2]];
-      const float area = 0.5f * length(cross(b - a, c - a));
+      const float area = m.faces[t].area;
       lights.push_back({LightRef::Triangle, mi, t, double(kPi) * avg(mat.emission) * area});
     }
   }

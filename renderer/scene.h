@@ -50,6 +50,14 @@ struct Mesh {
   std::vector<V3> normals;          // per vertex, empty if none
   std::vector<uint32_t> indices;    // 3 per triangle
   std::vector<uint32_t> materials;  // per triangle
+  // Per triangle, filled by Scene::build (saves a cross product, a square root and the offset
+  // scale on every hit and light sample): unit geometric normal, ray-offset scale
+  // (max |vertex coordinate|, see Hit::scale) and area.
+  struct Face {
+    V3 n;
+    float scale = 0, area = 0;
+  };
+  std::vector<Face> faces;
 };
 
 struct Sphere {

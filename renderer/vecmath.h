@@ -53,8 +53,8 @@ struct Frame {
     t = {1.0f + sign * n.x * n.x * a, sign * bb, -sign * n.x};
     b = {bb, sign + n.y * n.y * a, -n.y};
   }
-  V3 toLocal(V3 v) const { return {dot(v, t), dot(v, b), dot(v, n)}; }
-  V3 toWorld(V3 v) const { return v.x * t + v.y * b + v.z * n; }
+  [[gnu::always_inline]] V3 toLocal(V3 v) const { return {dot(v, t), dot(v, b), dot(v, n)}; }
+  [[gnu::always_inline]] V3 toWorld(V3 v) const { return v.x * t + v.y * b + v.z * n; }
 };
 
 // Robust ray origin offset: Wächter & Binder, "A Fast and Robust Method for Avoiding

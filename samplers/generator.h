@@ -16,8 +16,18 @@ class Generator {
   virtual ~Generator() = default;
   // The next point of the stream, both coordinates in [0, 1).
   virtual Point2 next() = 0;
-  void fill(std::span<Point2> out) {
-    for (Point2& p : out) p = next();
+  // The next out.size() points; one virtual call per set instead of one per point.
+  virtual void fill(std::span<Point2> out) = 0;
+};
+
+// Base of a concrete (final) generator: its fill() loops over its own next(), which the compiler
+// can then inline.
+template <class Derived>
+class GeneratorImpl : public Generator {
+ public:
+  void fill(std::span<Point2> out) final {
+    Derived& self = static_cast<Derived&>(*this);
+    for (Point2& p : out) p = self.Derived::next();
   }
 };
 

@@ -7,7 +7,7 @@
 
 namespace sph {
 namespace {
-class Drand48 final : public Generator {
+class Drand48 final : public GeneratorImpl<Drand48> {
  public:
   Drand48(uint64_t seed, uint64_t stream) {
     // (0,0): drand48's initial state before any srand48 call, X0 = 0x1234ABCD330E.

@@ -48,7 +48,7 @@ double owenRadicalInverse3(uint64_t a, uint64_t key) {
   return std::fmin(result, kOneMinusEps);
 }
 
-class Halton final : public Generator {
+class Halton final : public GeneratorImpl<Halton> {
  public:
   Halton(uint64_t seed, uint64_t stream)
       : scrambled_(seed != 0 || stream != 0), key_(hashWords({seed, stream, 0x4a1})) {}

@@ -7,7 +7,7 @@
 
 namespace sph {
 namespace {
-class Lfg final : public Generator {
+class Lfg final : public GeneratorImpl<Lfg> {
  public:
   Lfg(uint64_t seed, uint64_t stream) {
     // (0, 0) keeps Boost's default seeding, so the stream is "the generator as shipped". Others

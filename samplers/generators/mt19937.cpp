@@ -7,7 +7,7 @@
 
 namespace sph {
 namespace {
-class Mt19937 final : public Generator {
+class Mt19937 final : public GeneratorImpl<Mt19937> {
  public:
   Mt19937(uint64_t seed, uint64_t stream) : seq_{hashWords({seed, stream, 0x319})}, engine_(seq_) {
     if (seed == 0 && stream == 0) engine_.seed(5489u);  // the standard's default seed

@@ -6,7 +6,7 @@
 
 namespace sph {
 namespace {
-class Pcg32 final : public Generator {
+class Pcg32 final : public GeneratorImpl<Pcg32> {
  public:
   Pcg32(uint64_t seed, uint64_t stream) {
     inc_ = (mix64(stream ^ 0xda3e39cb94b95bdbull) << 1) | 1u;

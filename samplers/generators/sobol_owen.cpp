@@ -17,7 +17,7 @@ uint32_t sobolDim1(uint32_t index) {
   return result;
 }
 
-class SobolOwen final : public Generator {
+class SobolOwen final : public GeneratorImpl<SobolOwen> {
  public:
   SobolOwen(uint64_t seed, uint64_t stream) {
     const uint64_t h = hashWords({seed, stream, 0x50b});

@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "samplers/method.h"
+#include "samplers/trig.h"
 
 namespace sph {
 namespace {
@@ -31,11 +32,12 @@ struct Grid {
 
 enum class Kind { Cosine, Systematic, Stratified };
 
-// Direction with azimuth phi and sin^2(theta) = s2, upper (z >= 0) or mirrored.
-Vec3 fromPhiS2(double phi, double s2, bool lower) {
+// Direction with azimuth pi * phiPi and sin^2(theta) = s2, upper (z >= 0) or mirrored.
+Vec3 fromPhiS2(double phiPi, double s2, bool lower) {
   s2 = std::clamp(s2, 0.0, 1.0);
   const double r = std::sqrt(s2), z = std::sqrt(1 - s2);
-  return {r * std::cos(phi), r * std::sin(phi), lower ? -z : z};
+  const SinCos sc = sinCosPi(phiPi);
+  return {r * sc.c, r * sc.s, lower ? -z : z};
 }
 
 double azimuth(Vec3 w) {
@@ -64,25 +66,31 @@ class CosineFamily final : public Method {
     const double phi = azimuth(w), s2 = w.x * w.x + w.y * w.y;
     const double t1 = 2 * kPi / g.n1, t2 = 1.0 / g.n2;
     // The pole (s2 = 0) has every azimuth, so it belongs to every cell of the first row.
+    // The seam phi = 2 pi = 0 closes the last column and opens the first.
     const bool phiOk = s2 <= kTol || (phi >= col * t1 - kTol && phi <= (col + 1) * t1 + kTol) ||
-                       (col == 0 && phi >= 2 * kPi - kTol);  // the seam at phi = 2 pi = 0
+                       (col == 0 && phi >= 2 * kPi - kTol) || (col == g.n1 - 1 && phi <= kTol);
     return phiOk && s2 >= row * t2 - kTol && s2 <= (row + 1) * t2 + kTol;
   }
   Vec3 map(int slot, Point2 uv, Domain d, int n) const override {
     const int h = hemiSlots(d, n);
     const bool lower = slot >= h;
-    if (kind_ == Kind::Cosine) return fromPhiS2(2 * kPi * uv.u, uv.v, lower);
+    if (kind_ == Kind::Cosine) return fromPhiS2(2 * uv.u, uv.v, lower);
     const Grid g(h);
     const int s = slot % h, col = s / g.n2, row = s % g.n2;
     // phi_i = t1 (u + i), theta_j = arcsin sqrt(t2 (v + j)): the paper's loops.
-    return fromPhiS2(2 * kPi / g.n1 * (uv.u + col), (uv.v + row) / g.n2, lower);
+    return fromPhiS2(2.0 / g.n1 * (uv.u + col), (uv.v + row) / g.n2, lower);
   }
   int slotOf(int i, int n, Domain d, int slotOffset, Fill fill) const override {
     if (kind_ == Kind::Cosine) return Method::slotOf(i, n, d, slotOffset, fill);
     return (i + slotOffset) % slots(d, n);  // one sample per grid cell
   }
   Vec3 setSample(int i, int n, Domain d, std::span<const Point2> pts, int slotOffset, Fill fill) const override {
-    if (kind_ == Kind::Cosine) return Method::setSample(i, n, d, pts, slotOffset, fill);
+    if (kind_ == Kind::Cosine) {
+      // One slot on the hemisphere, so sample i takes point i under either fill: the generic
+      // path's virtual calls and integer divisions were a measurable share of a render.
+      if (d == Domain::Hemisphere) return fromPhiS2(2 * pts[i].u, pts[i].v, false);
+      return Method::setSample(i, n, d, pts, slotOffset, fill);
+    }
     const int slot = slotOf(i, n, d, slotOffset, fill);
     const int h = hemiSlots(d, n);
     // The mirrored half uses its own points (Independent) or mirrors the upper half (Symmetric).

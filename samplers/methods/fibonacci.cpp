@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "samplers/method.h"
+#include "samplers/trig.h"
 
 namespace sph {
 namespace {
@@ -32,8 +33,8 @@ class Fibonacci final : public Method {
     const double z = d == Domain::Sphere ? 1 - 2 * t : 1 - t;
     const double r = std::sqrt(std::max(0.0, (1 - z) * (1 + z)));
     const double frac = std::fmod(slot * kInvGolden, 1.0);
-    const double phi = 2 * kPi * (frac + uv.u);
-    return {r * std::cos(phi), r * std::sin(phi), z};
+    const SinCos sc = sinCosPi(2 * (frac + uv.u));  // phi = 2 pi (frac + u)
+    return {r * sc.c, r * sc.s, z};
   }
   int slotOf(int i, int n, Domain d, int slotOffset, Fill) const override { return (i + slotOffset) % slots(d, n); }
   Vec3 setSample(int i, int n, Domain d, std::span<const Point2> pts, int slotOffset, Fill fill) const override {

@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "samplers/method.h"
+#include "samplers/trig.h"
 
 namespace sph {
 namespace {
@@ -24,8 +25,8 @@ class Uniform final : public Method {
     const double z = d == Domain::Sphere ? 1 - 2 * uv.v : 1 - uv.v;
     // sin(theta) = sqrt((1 - z)(1 + z)) keeps precision near the poles.
     const double r = std::sqrt(std::max(0.0, (1 - z) * (1 + z)));
-    const double phi = 2 * kPi * uv.u;
-    return {r * std::cos(phi), r * std::sin(phi), z};
+    const SinCos sc = sinCosPi(2 * uv.u);  // phi = 2 pi u
+    return {r * sc.c, r * sc.s, z};
   }
   double pdf(Vec3 w, Domain d) const override {
     if (d == Domain::Hemisphere) return w.z >= 0 ? 1 / (2 * kPi) : 0.0;

@@ -36,8 +36,11 @@ struct FurnaceCase {
   double mu[3];
   // Gross per-pixel bound on |pixel - mu| / mu at kSpp samples per pixel (not a statistical
   // test: it catches isolated wrong pixels). 1 for the one- and few-bounce furnaces (largest seen
-  // over all samplers: 0.83), 5 for the translucent ones, whose paths bounce many times inside
-  // with Russian roulette (largest seen: 3.3).
+  // over all samplers: 0.83), 25 for the translucent ones, whose paths bounce many times inside
+  // with Russian roulette: a pixel is then a mean of products of ~40 per-bounce weights, heavy-
+  // tailed for the maps that are not equal-area. Measured for quad-sep/drand48 (16 x 16 x 16 spp,
+  // seeds 100..300, 51k pixels): largest deviation 13.2 with the random streams of Dec 2026's
+  // first release and 11.3 with the current ones; the bound is about twice that.
   double maxRel;
 };
 
@@ -80,7 +83,7 @@ std::vector<FurnaceCase> furnaceCases() {
     // Lossless reflect + transmit (0.5 + 0.5) sphere (bundled), sphere-domain sampling. Each
     // scattering event inside lets half the throughput out, so the sphere pixels are
     // L (1 - 0.5^D); at D = 40 that is 1 - 9e-13, the background is exactly 1.
-    cs.push_back({"translucent", scenePath("furnace/furnace-translucent.json"), 40, {1, 1, 1}, 5.0});
+    cs.push_back({"translucent", scenePath("furnace/furnace-translucent.json"), 40, {1, 1, 1}, 25.0});
   }
   {
     // Diffuse reflectance r and transmittance t: the first event reflects r out; t enters; each
@@ -91,7 +94,7 @@ std::vector<FurnaceCase> furnaceCases() {
     FurnaceCase c{"translucent-colour",
                   writeTempScene("translucent-colour.json",
                                  sphereInEnv(R"({"diffuse": )" + vec(r) + R"(, "translucent": )" + vec(t) + "}", L)),
-                  D, {}, 5.0};
+                  D, {}, 25.0};
     for (int k = 0; k < 3; ++k) c.mu[k] = L[k] * (r[k] + t[k] * t[k] * (1 - std::pow(r[k], D - 1)) / (1 - r[k]));
     cs.push_back(c);
   }

@@ -68,6 +68,34 @@ TEST(Determinism, DebugPixelReproducesTheSample) {
   EXPECT_NE(one.debugTrace.find("pixel (9, 7) sample 2:"), std::string::npos) << one.debugTrace;
 }
 
+// Stream mode (a pseudo-random generator with a one-slot method: each diffuse bounce takes the
+// next point of the pixel's stream) and set mode: replaying sample s alone gives the same path,
+// and so the same radiance, as sample s of the traced pixel.
+TEST(Determinism, DebugSampleReplaysTheSameRadiance) {
+  auto s = loadScene(scenePath("cornell-box/cornell-box.json"));
+  auto radiance = [](const std::string& trace, int sample) {
+    const std::string head = "sample " + std::to_string(sample) + ":";
+    const size_t at = trace.find(head);
+    EXPECT_NE(at, std::string::npos) << head;
+    const size_t l = trace.find("=> L = (", at);
+    EXPECT_NE(l, std::string::npos);
+    return trace.substr(l, trace.find('\n', l) - l);
+  };
+  for (const char* sampler : {"cosine", "quad-sep"}) {
+    RenderSettings st = tiny(16, 16, 12);
+    st.sampler = sampler, st.rng = "mt19937";
+    st.debugX = 5, st.debugY = 11;
+    const std::string all = render(*s, st).debugTrace;
+    EXPECT_EQ(all.find("method sample (stream") != std::string::npos, std::string(sampler) == "cosine") << sampler;
+    for (int k : {0, 7, 11}) {
+      st.debugSample = k;
+      const std::string one = render(*s, st).debugTrace;
+      EXPECT_EQ(radiance(one, k), radiance(all, k)) << sampler << " sample " << k;
+    }
+    st.debugSample = -1;
+  }
+}
+
 // Albedo-1 sphere in a radiance-1 environment: every estimator has mean 1, for each paper method
 // (hemisphere domain) and for a lossless reflect+transmit sphere (sphere domain).
 TEST(Furnace, EnvironmentValueForEveryPaperMethod) {
