@@ -53,6 +53,8 @@ struct BounceRng {
 };
 struct SampleRng {
   uint64_t key;  // hash of (seed, pixel, sample)
+  // Sample i of the pixel whose key is hashWords({seed, pixel}): one splitmix64 step per sample.
+  static SampleRng of(uint64_t pixelKey, int i) { return {mix64(pixelKey + uint64_t(i) * 0x9e3779b97f4a7c15ull)}; }
   BounceRng bounce(int depth) const { return {mix64(key ^ (uint64_t(depth) * 0xd1b54a32d192ed03ull))}; }
 };
 
@@ -88,21 +90,12 @@ class PixelSets {
   }
   bool streaming() const { return stream_; }
   // Stream mode: the next point of the pixel's stream.
-  Point2 next() {
-    if (!pixelGen_) pixelGen_ = gen_.make(seed_, hashWords({pixel_, 0x9e3779b9ull}));
-    return pixelGen_->next();
-  }
+  Point2 next() { return pixelGen().next(); }
   std::span<const Point2> points(int d) {
     if (!ready_[d]) {
-      Generator* g;
-      std::unique_ptr<Generator> depthGen;
-      if (gen_.quasiRandom) {
-        depthGen = gen_.make(seed_, hashWords({pixel_, uint64_t(d)}));
-        g = depthGen.get();
-      } else {
-        if (!pixelGen_) pixelGen_ = gen_.make(seed_, hashWords({pixel_, 0x9e3779b9ull}));
-        g = pixelGen_.get();
-      }
+      std::unique_ptr<Generator> depthGen;  // quasi-random generators: a stream per (pixel, depth)
+      if (gen_.quasiRandom) depthGen = gen_.make(seed_, hashWords({pixel_, uint64_t(d)}));
+      Generator* g = gen_.quasiRandom ? depthGen.get() : &pixelGen();
       g->fill(std::span<Point2>(pts_.data() + size_t(d) * spp_, size_t(spp_)));
       const uint64_t offset = hashWords({seed_, pixel_, uint64_t(d), 0x510770ffull});
       offH_[d] = int(offset % slotsH_);
@@ -136,7 +129,12 @@ class PixelSets {
   uint64_t slotsH_, slotsS_;
   bool permute_, stream_;
   uint64_t pixel_ = 0;
-  std::unique_ptr<Generator> pixelGen_;  // pseudo-random generators: the pixel's one stream
+  // The pixel's one stream (pseudo-random generators), made on first use.
+  Generator& pixelGen() {
+    if (!pixelGen_) pixelGen_ = gen_.make(seed_, hashWords({pixel_, 0x9e3779b9ull}));
+    return *pixelGen_;
+  }
+  std::unique_ptr<Generator> pixelGen_;
   std::vector<Point2> pts_;
   std::vector<int> perm_;
   std::vector<uint8_t> ready_;
@@ -238,7 +236,9 @@ class PathTracer {
 
   int slots(Domain d) const { return d == Domain::Sphere ? slotsS_ : slotsH_; }
 
-  // Radiance of sample i of pixel (x, y) of a w x h image.
+  // Radiance of sample i of pixel (x, y) of a w x h image. kTrace: compiled with the debug trace
+  // (tr may be non-null); the render loop uses the variant without it.
+  template <bool kTrace>
   V3 sample(PixelSets& sets, SampleRng rng, int x, int y, int w, int h, int i, uint64_t& rays, Trace* tr) const {
     const float aspect = float(w) / float(h);
     const BounceRng cam = rng.bounce(-1);
@@ -261,10 +261,10 @@ class PathTracer {
             if constexpr (kNee)
               if (!specular) wgt = powerHeuristic(prevPdf, envPdfSel() * (1.0f / (4 * kPi)));
             L += wgt * beta * s_.envRadiance;
-            if (tr) tr->line("  depth %d: miss -> environment, weight %.9g, L = (%.9g %.9g %.9g)", depth, wgt, L.x, L.y, L.z);
+            if (kTrace && tr) tr->line("  depth %d: miss -> environment, weight %.9g, L = (%.9g %.9g %.9g)", depth, wgt, L.x, L.y, L.z);
           }
         }
-        if (tr && !(F & kEnvLight)) tr->line("  depth %d: miss", depth);
+        if (kTrace && tr && !(F & kEnvLight)) tr->line("  depth %d: miss", depth);
         break;
       }
       const Material& mat = s_.materials[hit.material];
@@ -273,7 +273,7 @@ class PathTracer {
       const V3 nGeo = front ? hit.ng : -hit.ng;  // geometric normal on the side of wo
       V3 nSh = front ? hit.ns : -hit.ns;
       if (dot(wo, nSh) <= 1e-6f) nSh = nGeo;  // shading normal faces away from the viewer
-      if (tr)
+      if (kTrace && tr)
         tr->line("  depth %d: hit '%s' at (%g %g %g) t=%g, %s face, beta=(%g %g %g)", depth, mat.name.c_str(),
                  hit.p.x, hit.p.y, hit.p.z, hit.t, front ? "front" : "back", beta.x, beta.y, beta.z);
 
@@ -288,7 +288,7 @@ class PathTracer {
             }
           }
           L += wgt * beta * mat.emission;
-          if (tr) tr->line("    emitter, MIS weight %.6g, L = (%g %g %g)", wgt, L.x, L.y, L.z);
+          if (kTrace && tr) tr->line("    emitter, MIS weight %.6g, L = (%g %g %g)", wgt, L.x, L.y, L.z);
         }
       }
       if (depth >= maxDepth_) break;
@@ -313,13 +313,13 @@ class PathTracer {
           weight = (eta * eta) * mat.tint;
           if (dot(wi, nGeo) >= 0) break;
         }
-        if (tr) tr->line("    dielectric: F=%.6g, %s", Fr, dot(wi, nGeo) > 0 ? "reflect" : "refract");
+        if (kTrace && tr) tr->line("    dielectric: F=%.6g, %s", Fr, dot(wi, nGeo) > 0 ? "reflect" : "refract");
         specular = true;
       } else {
         // Next-event estimation (one light, chosen by power), MIS with the BSDF pdf.
         if constexpr (kNee) {
           if (!s_.lights.empty() && (mat.lobes & (kDiffuseR | kDiffuseT | kGlossyR)))
-            L += beta * nee(hit, origins, mat, frame, woL, nGeo, br, rays, tr);
+            L += beta * nee<kTrace>(hit, origins, mat, frame, woL, nGeo, br, rays, tr);
         }
         // BSDF sampling.
         const Domain domain = (F & kDiffuseT) && (mat.lobes & kDiffuseT) ? Domain::Sphere : Domain::Hemisphere;
@@ -339,7 +339,7 @@ class PathTracer {
             const Point2 p = sets.next();
             const Vec3 w = m_.setSample(0, 1, domain, std::span<const Point2>(&p, 1), 0);
             wiL = toV3(w);
-            if (tr) tr->line("    method sample (stream, %s): uv=(%.17g %.17g), w=(%.17g %.17g %.17g)",
+            if (kTrace && tr) tr->line("    method sample (stream, %s): uv=(%.17g %.17g), w=(%.17g %.17g %.17g)",
                              domain == Domain::Sphere ? "sphere" : "hemisphere", p.u, p.v, w.x, w.y, w.z);
           } else {
             // points() first: it makes the set and its slot offset on first use at this depth.
@@ -348,7 +348,7 @@ class PathTracer {
             const int k = sets.index(depth, i);
             const Vec3 w = m_.setSample(k, spp_, domain, pts, offset);
             wiL = toV3(w);
-            if (tr) tr->line("    method sample %d of %d (%s): slot %d, uv=(%.17g %.17g), w=(%.17g %.17g %.17g)", k, spp_,
+            if (kTrace && tr) tr->line("    method sample %d of %d (%s): slot %d, uv=(%.17g %.17g), w=(%.17g %.17g %.17g)", k, spp_,
                              domain == Domain::Sphere ? "sphere" : "hemisphere",
                              m_.slotOf(k, spp_, domain, offset, Fill::Independent), pts[k].u, pts[k].v, w.x, w.y, w.z);
           }
@@ -371,7 +371,7 @@ class PathTracer {
             if (dot(wi, nGeo) <= 0) break;
             weight = mat.mirror * (1.0f / mat.pMirror);
             specular = true;
-            if (tr) tr->line("    mirror lobe");
+            if (kTrace && tr) tr->line("    mirror lobe");
           }
         }
         if (lobe != 2) {
@@ -384,7 +384,7 @@ class PathTracer {
           weight = f * (std::fabs(wiL.z) / pdf);
           prevPdf = pdf;
           specular = false;
-          if (tr) {
+          if (kTrace && tr) {
             tr->line("    %s lobe: wi_local=(%.9g %.9g %.9g) pdf=%.9g weight=(%.9g %.9g %.9g)", lobe == 0 ? "diffuse" : "glossy",
                      wiL.x, wiL.y, wiL.z, pdf, weight.x, weight.y, weight.z);
             if (haveH) tr->line("    sampled half vector h_local=(%.9g %.9g %.9g)", hL.x, hL.y, hL.z);
@@ -444,16 +444,16 @@ class PathTracer {
     }
     const Mesh& m = s_.meshes[rh.hit.geomID];
     const uint32_t prim = rh.hit.primID;
-    const uint32_t i0 = m.indices[3 * prim], i1 = m.indices[3 * prim + 1], i2 = m.indices[3 * prim + 2];
+    const Mesh::Face& face = m.faces[prim];
     const float u = rh.hit.u, v = rh.hit.v, w = 1.0f - u - v;
-    const V3 p0 = m.positions[i0], p1 = m.positions[i1], p2 = m.positions[i2];
+    const V3 p0 = face.p0, p1 = face.p1, p2 = face.p2;
     // Barycentric point: accurate to a few ulps of the vertices, unlike o + t d.
     hit.p = w * p0 + u * p1 + v * p2;
-    const Mesh::Face& face = m.faces[prim];
     hit.scale = face.scale;
     hit.ng = face.n;
     hit.ns = hit.ng;
     if (!m.normals.empty()) {
+      const uint32_t i0 = m.indices[3 * prim], i1 = m.indices[3 * prim + 1], i2 = m.indices[3 * prim + 2];
       const V3 n = w * m.normals[i0] + u * m.normals[i1] + v * m.normals[i2];
       const float len = length(n);
       if (len > 0) {
@@ -509,6 +509,7 @@ class PathTracer {
     return f;
   }
 
+  template <bool kTrace>
   V3 nee(const Hit& hit, HitOrigins& origins, const Material& mat, const Frame& frame, V3 woL, V3 nGeo, BounceRng br,
          uint64_t& rays, Trace* tr) const {
     const float ul = br.get(kDimLight);
@@ -525,9 +526,8 @@ class PathTracer {
       case LightRef::Triangle: {
         if constexpr ((F & kAreaLight) != 0) {
           const Mesh& m = s_.meshes[lr.a];
-          const V3 p0 = m.positions[m.indices[3 * lr.b]], p1 = m.positions[m.indices[3 * lr.b + 1]],
-                   p2 = m.positions[m.indices[3 * lr.b + 2]];
           const Mesh::Face& face = m.faces[lr.b];
+          const V3 p0 = face.p0, p1 = face.p1, p2 = face.p2;
           const float su = std::sqrt(u1);  // uniform triangle point (Shirley's square-root map)
           q = (1.0f - su) * p0 + (u2 * su) * p1 + ((1.0f - u2) * su) * p2;
           qScale = face.scale;
@@ -585,20 +585,20 @@ class PathTracer {
       }
     }
     if (!(pdfL > 0) || !std::isfinite(pdfL)) {
-      if (tr) tr->line("    NEE light %zu: zero pdf", li);
+      if (kTrace && tr) tr->line("    NEE light %zu: zero pdf", li);
       return V3(0.0f);
     }
     const V3 wiL = frame.toLocal(wi);
     const bool up = dot(wi, nGeo) > 0;
     if ((wiL.z > 0) != up || wiL.z == 0 || (!(F & kDiffuseT) && !up)) {
-      if (tr) tr->line("    NEE light %zu: direction below the surface", li);
+      if (kTrace && tr) tr->line("    NEE light %zu: direction below the surface", li);
       return V3(0.0f);
     }
     const Domain domain = (F & kDiffuseT) && (mat.lobes & kDiffuseT) ? Domain::Sphere : Domain::Hemisphere;
     float pdfB = 0;
     const V3 f = delta ? evalBsdf<false>(mat, domain, woL, wiL, pdfB) : evalBsdf(mat, domain, woL, wiL, pdfB);
     if (isBlack(f)) {
-      if (tr) tr->line("    NEE light %zu: BSDF is zero for the light direction", li);
+      if (kTrace && tr) tr->line("    NEE light %zu: BSDF is zero for the light direction", li);
       return V3(0.0f);
     }
     ++rays;
@@ -616,7 +616,7 @@ class PathTracer {
       sdir = d * (1.0f / tfar);
     }
     if (occluded(o, sdir, tfar)) {
-      if (tr) {
+      if (kTrace && tr) {
         Hit blocker;
         if (intersect(o, sdir, blocker))
           tr->line("    NEE light %zu: occluded by '%s' at t=%g of %g (origin (%.9g %.9g %.9g))", li,
@@ -628,7 +628,7 @@ class PathTracer {
     }
     const float wgt = delta ? 1.0f : powerHeuristic(pdfL, pdfB);
     const V3 c = f * Le * (std::fabs(wiL.z) * wgt / pdfL);
-    if (tr) tr->line("    NEE light %zu: pdfL=%.6g pdfB=%.6g weight=%.6g contribution=(%.9g %.9g %.9g)", li, pdfL, pdfB, wgt, c.x, c.y, c.z);
+    if (kTrace && tr) tr->line("    NEE light %zu: pdfL=%.6g pdfB=%.6g weight=%.6g contribution=(%.9g %.9g %.9g)", li, pdfL, pdfB, wgt, c.x, c.y, c.z);
     return c;
   }
 };
@@ -681,17 +681,18 @@ void runVariant(Job& job) {
     const int x = job.st.debugX, y = job.st.debugY;
     const uint64_t pix = uint64_t(y) * uint64_t(w) + uint64_t(x);
     sets.reset(pix);
+    const uint64_t pixKey = hashWords({seed, pix});
     double* acc = job.sum->data() + 6 * pix;
     for (int i = 0; i < spp; ++i) {
       if (job.st.debugSample >= 0 && i != job.st.debugSample) {
         // In stream mode the samples before s advance the pixel's stream: run them untraced.
         uint64_t ignored = 0;
         if (sets.streaming() && i < job.st.debugSample)
-          (void)pt.sample(sets, SampleRng{hashWords({seed, pix, uint64_t(i)})}, x, y, w, h, i, ignored, nullptr);
+          (void)pt.template sample<false>(sets, SampleRng::of(pixKey, i), x, y, w, h, i, ignored, nullptr);
         continue;
       }
       tr.line("pixel (%d, %d) sample %d:", x, y, i);
-      const V3 L = pt.sample(sets, SampleRng{hashWords({seed, pix, uint64_t(i)})}, x, y, w, h, i, rays, &tr);
+      const V3 L = pt.template sample<true>(sets, SampleRng::of(pixKey, i), x, y, w, h, i, rays, &tr);
       tr.line("  => L = (%.9g %.9g %.9g)%s", L.x, L.y, L.z, isFinite(L) ? "" : "  NON-FINITE");
       ++paths;
       if (!isFinite(L)) {
@@ -727,10 +728,11 @@ void runVariant(Job& job) {
             }
             const uint64_t pix = uint64_t(y) * uint64_t(w) + uint64_t(x);
             sets.reset(pix);
+            const uint64_t pixKey = hashWords({seed, pix});
             double* acc = job.sum->data() + 6 * pix;
             uint32_t n = 0;
             for (int i = 0; i < spp; ++i) {
-              const V3 L = pt.sample(sets, SampleRng{hashWords({seed, pix, uint64_t(i)})}, x, y, w, h, i, ts.rays, nullptr);
+              const V3 L = pt.template sample<false>(sets, SampleRng::of(pixKey, i), x, y, w, h, i, ts.rays, nullptr);
               if (!isFinite(L)) {  // counted and reported, excluded from the pixel
                 ++ts.nonFinite;
                 if (ts.bad.size() < 32) ts.bad.push_back({x, y, i});

@@ -166,7 +166,8 @@ void Scene::build() {
       const V3 p0 = m.positions[m.indices[3 * t]], p1 = m.positions[m.indices[3 * t + 1]],
                p2 = m.positions[m.indices[3 * t + 2]];
       const V3 c = cross(p1 - p0, p2 - p0);
-      m.faces[t] = {normalize(c), std::max(maxAbsComp(p0), std::max(maxAbsComp(p1), maxAbsComp(p2))), 0.5f * length(c)};
+      m.faces[t] = {p0, p1, p2, normalize(c), std::max(maxAbsComp(p0), std::max(maxAbsComp(p1), maxAbsComp(p2))),
+                    0.5f * length(c)};
     }
   }
   for (const Sphere& s : spheres) {

@@ -50,11 +50,11 @@ struct Mesh {
   std::vector<V3> normals;          // per vertex, empty if none
   std::vector<uint32_t> indices;    // 3 per triangle
   std::vector<uint32_t> materials;  // per triangle
-  // Per triangle, filled by Scene::build (saves a cross product, a square root and the offset
-  // scale on every hit and light sample): unit geometric normal, ray-offset scale
-  // (max |vertex coordinate|, see Hit::scale) and area.
-  struct Face {
-    V3 n;
+  // Per triangle, filled by Scene::build (saves a cross product, a square root, the offset scale
+  // and the index indirection on every hit and light sample): vertices, unit geometric normal,
+  // ray-offset scale (max |vertex coordinate|, see Hit::scale) and area; one cache line.
+  struct alignas(64) Face {
+    V3 p0, p1, p2, n;
     float scale = 0, area = 0;
   };
   std::vector<Face> faces;
