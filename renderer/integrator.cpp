@@ -271,8 +271,11 @@ class PathTracer {
       const V3 wo = -dir;
       const bool front = dot(wo, hit.ng) > 0;
       const V3 nGeo = front ? hit.ng : -hit.ng;  // geometric normal on the side of wo
-      V3 nSh = front ? hit.ns : -hit.ns;
-      if (dot(wo, nSh) <= 1e-6f) nSh = nGeo;  // shading normal faces away from the viewer
+      V3 nSh = nGeo;
+      if constexpr ((F & kShadingNormals) != 0) {
+        nSh = front ? hit.ns : -hit.ns;
+        if (dot(wo, nSh) <= 1e-6f) nSh = nGeo;  // shading normal faces away from the viewer
+      }
       if (kTrace && tr)
         tr->line("  depth %d: hit '%s' at (%g %g %g) t=%g, %s face, beta=(%g %g %g)", depth, mat.name.c_str(),
                  hit.p.x, hit.p.y, hit.p.z, hit.t, front ? "front" : "back", beta.x, beta.y, beta.z);
@@ -452,7 +455,7 @@ class PathTracer {
     hit.scale = face.scale;
     hit.ng = face.n;
     hit.ns = hit.ng;
-    if (!m.normals.empty()) {
+    if ((F & kShadingNormals) && !m.normals.empty()) {
       const uint32_t i0 = m.indices[3 * prim], i1 = m.indices[3 * prim + 1], i2 = m.indices[3 * prim + 2];
       const V3 n = w * m.normals[i0] + u * m.normals[i1] + v * m.normals[i2];
       const float len = length(n);
@@ -640,10 +643,10 @@ constexpr uint32_t kVariants[] = {
     kDiffuseR | kPointLight,
     kDiffuseR | kEnvLight,
     kDiffuseR | kLights,
-    kDiffuseR | kLights | kSpheres,
-    kDiffuseR | kGlossyR | kSpecularR | kLights,
-    kDiffuseR | kDiffuseT | kLights | kSpheres,
-    kDiffuseR | kSpecularT | kLights | kSpheres,
+    kDiffuseR | kLights | kSpheres | kShadingNormals,
+    kDiffuseR | kGlossyR | kSpecularR | kLights | kSpheres | kShadingNormals,
+    kDiffuseR | kDiffuseT | kLights | kSpheres | kShadingNormals,
+    kDiffuseR | kSpecularT | kLights | kSpheres | kShadingNormals,
     kAllEffects,
 };
 

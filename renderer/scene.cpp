@@ -100,7 +100,8 @@ std::string effectsToString(uint32_t e) {
   if (lights.empty()) lights = "none";
   const bool btdf = e & (kDiffuseT | kSpecularT);
   return "lobes=" + lobes + " lights=" + lights + " btdf=" + (btdf ? "yes" : "no") +
-         " spheres=" + ((e & kSpheres) ? "yes" : "no") + " textures=no";
+         " spheres=" + ((e & kSpheres) ? "yes" : "no") + " normals=" + ((e & kShadingNormals) ? "yes" : "no") +
+         " textures=no";
 }
 
 void Material::finalize() {
@@ -185,6 +186,8 @@ void Scene::build() {
   for (size_t i = 0; i < materials.size(); ++i)
     if (used[i]) effects |= materials[i].lobes;
   if (!spheres.empty()) effects |= kSpheres;
+  for (const Mesh& m : meshes)
+    if (!m.normals.empty() && !m.indices.empty()) effects |= kShadingNormals;
 
   lights.clear();
   for (uint32_t mi = 0; mi < meshes.size(); ++mi) {

@@ -24,7 +24,8 @@ enum Effect : uint32_t {
   kEnvLight = 1u << 6,   // constant environment
   kPointLight = 1u << 7,
   kSpheres = 1u << 8,    // analytic spheres present (hit-point reprojection)
-  kAllEffects = (1u << 9) - 1,
+  kShadingNormals = 1u << 9,  // interpolated vertex normals on some used mesh (smooth shading)
+  kAllEffects = (1u << 10) - 1,
 };
 std::string effectsToString(uint32_t effects);
 

@@ -179,4 +179,44 @@ write("cornell-box/cornell-box-pointlight.json", {
     "materials": {"white": {"diffuse": [0.725, 0.71, 0.68]}},
     "meshes": [{"file": "cornell-box.obj", "overrides": {"light": "white"}}],
     "lights": [{"type": "point", "position": [213, 300, 227], "intensity": [100000, 100000, 100000]}]})
+# Interpolated (smooth) shading normals, the effect "normals=yes": a faceted 8 x 6 UV sphere with
+# per-vertex normals on a floor whose far vertex normals lean 80 degrees towards the camera, so a
+# grazing view sees shading normals facing away from it (the renderer falls back to the geometric
+# normal there) and others bent past the light.
+def smooth_objects():
+    import math
+    lines = ["# written by scenes/generate.py: faceted sphere with smooth vertex normals, floor with tilted normals"]
+    vs, ns, faces = [], [], []
+    nu, nv, r, c = 8, 6, 0.8, [0.0, 0.8, 0.0]
+    for j in range(nv + 1):
+        th = math.pi * j / nv
+        for i in range(nu):
+            ph = 2 * math.pi * i / nu
+            n = [math.sin(th) * math.cos(ph), math.cos(th), math.sin(th) * math.sin(ph)]
+            vs.append([c[k] + r * n[k] for k in range(3)]), ns.append(n)
+    for j in range(nv):
+        for i in range(nu):
+            a, b = j * nu + i, j * nu + (i + 1) % nu
+            d, e = a + nu, b + nu
+            if j > 0: faces.append((a, b, e))
+            if j < nv - 1: faces.append((a, e, d))
+    base = len(vs)
+    lean = math.radians(80)
+    for x, z, tilt in ((-3, -3, 0), (3, -3, 0), (3, 3, 1), (-3, 3, 1)):
+        vs.append([x, 0, z])
+        ns.append([0, math.cos(lean), -math.sin(lean)] if tilt else [0, 1, 0])
+    faces += [(base, base + 3, base + 2), (base, base + 2, base + 1)]
+    lines += ["v %.6f %.6f %.6f" % tuple(v) for v in vs] + ["vn %.6f %.6f %.6f" % tuple(n) for n in ns]
+    lines += ["f " + " ".join("%d//%d" % (q + 1, q + 1) for q in f) for f in faces]
+    with open(os.path.join(HERE, "hard", "shading-normals.obj"), "w") as f:
+        f.write("\n".join(lines) + "\n")
+
+
+smooth_objects()
+write("hard/shading-normals.json", {
+    "comment": "Faceted sphere with smooth vertex normals on a floor whose far normals lean 80 degrees: interpolated and back-facing shading normals.",
+    "image": {"width": 64, "height": 64}, "camera": cam([0, 0.6, -5], [0, 0.5, 0], 40),
+    "materials": {"grey": {"diffuse": [0.6, 0.6, 0.6]}, "lamp": {"emission": [10, 10, 10]}},
+    "meshes": [{"file": "shading-normals.obj", "material": "grey"}, light_quad(0.5, 3, -0.5, 0.5, "lamp")],
+    "lights": [{"type": "environment", "radiance": [0.3, 0.3, 0.35]}]})
 print("scenes written")

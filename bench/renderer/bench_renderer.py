@@ -16,9 +16,13 @@ runs interleaved so that load changes on a shared machine hit both sides).
    Target (issue 4): ratio >= 1.0.
 2. paths/s of --effects=auto vs --effects=all (render phase, CPU seconds, read from the EXR) on the
    opaque Cornell box and on the glass-sphere scene, with the default generator (mt19937) and with
-   pcg32. Target (issue 7): >= 1.1x on the opaque box, no loss on glass.
+   pcg32. Target (issue 7): >= 1.1x on the opaque box, no loss on glass. By default one render
+   thread and 256 spp (--effects-threads, --effects-spp): the ratio is a per-path cost, and on the
+   2-vCPU dev machine two-thread timings of these sub-second renders scattered by +-10 % between
+   runs (one-thread medians by ~1 %).
 
 Usage: bench/renderer/bench_renderer.py [--build build] [--reps 5] [--spp 64] [--size 128] [--depth 8]
+                                        [--effects-spp 256] [--effects-threads 1]
 """
 import argparse, os, re, resource, shutil, statistics, struct, subprocess, sys, tempfile, time
 
@@ -103,6 +107,8 @@ def main():
     ap.add_argument("--spp", type=int, default=64)
     ap.add_argument("--size", type=int, default=128)
     ap.add_argument("--depth", type=int, default=8)
+    ap.add_argument("--effects-spp", type=int, default=256)
+    ap.add_argument("--effects-threads", type=int, default=1, help="0 = all cores")
     ap.add_argument("--skip-embree", action="store_true")
     ap.add_argument("--skip-effects", action="store_true")
     a = ap.parse_args()
@@ -155,6 +161,10 @@ def main():
             print(f"  {k} s: {' '.join('%.3f' % t for t in v)}")
 
     if not a.skip_effects:
+        nfx = a.size * a.size * a.effects_spp
+        print(f"auto vs all: {a.size}x{a.size}, {a.effects_spp} spp, depth {a.depth}, "
+              f"{a.effects_threads or os.cpu_count()} render thread(s), {a.reps} reps, medians "
+              "(ratio = auto / all, target >= 1.1 on the opaque box, >= 1.0 on glass):")
         for rng in ("mt19937", "pcg32"):
             for scene in ("cornell-box/cornell-box.json", "glass-sphere/glass-sphere.json"):
                 res = {"auto": [], "all": []}
@@ -163,14 +173,14 @@ def main():
                     for mode in ("auto", "all"):
                         exr = os.path.join(tmp, "fx.exr")
                         run([render, os.path.join(ROOT, "scenes", scene), f"--effects={mode}", f"--rng={rng}",
-                             f"--spp={a.spp}", f"--width={a.size}", f"--height={a.size}", f"--max-depth={a.depth}",
-                             "-o", exr])
+                             f"--spp={a.effects_spp}", f"--width={a.size}", f"--height={a.size}", f"--max-depth={a.depth}",
+                             f"--threads={a.effects_threads}", "-o", exr])
                         md = exr_strings(exr)
                         res[mode].append(float(md["sph:renderCpuSeconds"]))
                         wall[mode].append(float(md["sph:renderSeconds"]))
                 ca, cl = med(res["auto"]), med(res["all"])
                 wa, wl = med(wall["auto"]), med(wall["all"])
-                print(f"{scene} ({rng}): render-phase CPU: auto {n / ca:,.0f} paths/s, all {n / cl:,.0f} paths/s, "
+                print(f"{scene} ({rng}): render-phase CPU: auto {nfx / ca:,.0f} paths/s, all {nfx / cl:,.0f} paths/s, "
                       f"auto/all {cl / ca:.3f} (wall: {wl / wa:.3f})")
                 print(f"  cpu s auto {' '.join('%.3f' % t for t in res['auto'])}; all {' '.join('%.3f' % t for t in res['all'])}")
     load = os.getloadavg()

@@ -100,26 +100,29 @@ TEST(SceneParse, ObjAloneGetsDefaultCameraAndEnvironment) {
 
 TEST(Effects, DerivedFromAssignedMaterials) {
   EXPECT_EQ(effectsSummary(*loadScene(scenePath("cornell-box/cornell-box.json"))),
-            "lobes=R.diffuse lights=area btdf=no spheres=no textures=no");
+            "lobes=R.diffuse lights=area btdf=no spheres=no normals=no textures=no");
   // Unused glass, glossy and translucent materials do not enable their effects.
   EXPECT_EQ(effectsSummary(*loadScene(scenePath("hard/unused-material.json"))),
-            "lobes=R.diffuse lights=area btdf=no spheres=no textures=no");
+            "lobes=R.diffuse lights=area btdf=no spheres=no normals=no textures=no");
   EXPECT_EQ(effectsSummary(*loadScene(scenePath("glass-sphere/glass-sphere.json"))),
-            "lobes=R.diffuse+RT.specular lights=area+environment btdf=yes spheres=yes textures=no");
+            "lobes=R.diffuse+RT.specular lights=area+environment btdf=yes spheres=yes normals=no textures=no");
   EXPECT_EQ(effectsSummary(*loadScene(scenePath("translucent-panel/translucent-panel.json"))),
-            "lobes=R.diffuse+T.diffuse lights=area+environment btdf=yes spheres=yes textures=no");
+            "lobes=R.diffuse+T.diffuse lights=area+environment btdf=yes spheres=yes normals=no textures=no");
   EXPECT_EQ(effectsSummary(*loadScene(scenePath("glossy/glossy.json"))),
-            "lobes=R.diffuse+R.glossy+R.specular lights=area+environment btdf=no spheres=yes textures=no");
+            "lobes=R.diffuse+R.glossy+R.specular lights=area+environment btdf=no spheres=yes normals=no textures=no");
+  // Vertex normals in an OBJ: the smooth-shading effect.
+  EXPECT_EQ(effectsSummary(*loadScene(scenePath("hard/shading-normals.json"))),
+            "lobes=R.diffuse lights=area+environment btdf=no spheres=no normals=yes textures=no");
   // Overriding the only emissive MTL material removes the area light.
   EXPECT_EQ(effectsSummary(*loadScene(scenePath("cornell-box/cornell-box-pointlight.json"))),
-            "lobes=R.diffuse lights=point btdf=no spheres=no textures=no");
+            "lobes=R.diffuse lights=point btdf=no spheres=no normals=no textures=no");
 }
 
 TEST(Effects, VariantCoversSceneAndIsRecorded) {
   auto s = loadScene(scenePath("cornell-box/cornell-box.json"));
   RenderSettings st = tiny(8, 8, 1);
   const RenderOutput a = render(*s, st);
-  EXPECT_EQ(a.variant, "lobes=R.diffuse lights=area btdf=no spheres=no textures=no");
+  EXPECT_EQ(a.variant, "lobes=R.diffuse lights=area btdf=no spheres=no normals=no textures=no");
   EXPECT_EQ(a.metadata.at("effects"), a.effectsSummary);
   st.effects = "all";
   const RenderOutput b = render(*s, st);
