@@ -198,12 +198,14 @@ class JsonCtx {
 // OBJ or MTL text (CRLF tolerated).
 template <class Fn>
 void forEachStatement(const std::string& text, Fn fn) {
-  std::istringstream in(text);
-  std::string line;
+  // Lines end at "\n", "\r\n" or a lone "\r", as tinyobjloader splits them: a validator that kept
+  // "#...\rf 1 2 3" as one comment line let tinyobjloader parse a face it had never checked.
   int ln = 0;
-  while (std::getline(in, line)) {
+  for (size_t pos = 0; pos < text.size();) {
+    const size_t end = text.find_first_of("\r\n", pos);
+    const std::string line = text.substr(pos, end == std::string::npos ? std::string::npos : end - pos);
+    pos = end == std::string::npos ? text.size() : end + ((text[end] == '\r' && end + 1 < text.size() && text[end + 1] == '\n') ? 2 : 1);
     ++ln;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
     std::istringstream ls(line);
     std::string key;
     if (!(ls >> key) || key[0] == '#') continue;
@@ -424,6 +426,11 @@ void loadObj(Scene& scene, const std::string& file, const Transform& xf, int ove
         if (ix.normal_index < 0) missingNormal = true;
         const auto key = std::make_pair(ix.vertex_index, hasNormals ? ix.normal_index : -1);
         auto [it, inserted] = vmap.emplace(key, uint32_t(mesh.positions.size()));
+        // The validator checked every face; this guards the indexing should the two parsers
+        // ever disagree on what a face is.
+        if (ix.vertex_index < 0 || 3 * size_t(ix.vertex_index) + 2 >= attrib.vertices.size() ||
+            (hasNormals && ix.normal_index >= 0 && 3 * size_t(ix.normal_index) + 2 >= attrib.normals.size()))
+          failAt(file, 0, "face refers to a vertex or normal the file does not define");
         if (inserted) {
           const float* p = &attrib.vertices[3 * ix.vertex_index];
           mesh.positions.push_back(xf.apply({p[0], p[1], p[2]}));

@@ -62,6 +62,17 @@ TEST(SceneParse, MalformedObjNumberAndFaceIndex) {
   expectError((d / "b.obj").string(), (d / "b.obj").string() + ":5:", "out of range");
 }
 
+// A lone carriage return ends a line for tinyobjloader, so it must for the validator too: found by
+// fuzz_obj (a face after "#...\r" reached tinyobjloader unchecked and indexed an empty vertex
+// array).
+TEST(SceneParse, LoneCarriageReturnEndsAnObjLine) {
+  const auto d = tempDir();
+  writeText(d / "cr.obj", "# comment\rf 30 27 26\n");
+  expectError((d / "cr.obj").string(), (d / "cr.obj").string() + ":2:", "out of range");
+  writeText(d / "ok.obj", "v 0 0 0\rv 1 0 0\r\nv 0 1 0\rf 1 2 3\r");
+  EXPECT_NO_THROW(loadScene((d / "ok.obj").string()));
+}
+
 TEST(SceneParse, UnknownMtlParameterNamesMtlLine) {
   const auto d = tempDir();
   writeText(d / "m.mtl", "newmtl a\nKd 0.5 0.5 0.5\nKx 1\n");
