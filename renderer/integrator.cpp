@@ -165,7 +165,6 @@ class HitOrigins {
   bool have_[2] = {false, false};
 };
 
-inline float avg(V3 c) { return (c.x + c.y + c.z) * (1.0f / 3.0f); }
 // Out of line on purpose: when inlined, GCC 12 (-O3) was seen to keep the double value of a
 // sampler direction in place of its float rounding in some variants, which made the specialised
 // and general integrators differ in the last bit.
