@@ -4,11 +4,18 @@
 # Configures build-fuzz with clang and -DSPH_FUZZ=ON, builds only the fuzz targets, seeds each from
 # the bundled scenes, runs each target for the given time, prints its execution count, and exits
 # non-zero if any target crashed (the reproducer is left in fuzz/crashes/).
-# Env: FUZZ_BUILD_DIR (default <repo>/build-fuzz), FUZZ_JOBS (build parallelism, default 2).
+# Env: FUZZ_BUILD_DIR (default <repo>/build-fuzz), FUZZ_JOBS (build parallelism, default 2),
+# FUZZ_SEED (libFuzzer's -seed; default 0 = a new random seed each run), FUZZ_RUNS (stop each
+# target after this many inputs; default 0 = only the time bound). CI sets both: with a fixed seed,
+# a fixed input count and a fresh corpus the run is deterministic, so CI's verdict does not depend
+# on luck; exploratory runs keep the default random seed.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 seconds="${1:-${FUZZ_SECONDS:-60}}"
 [[ "$seconds" =~ ^[0-9]+$ ]] && [ "$seconds" -gt 0 ] || { echo "fuzz/run.sh: SECONDS must be a positive integer, got '$seconds'" >&2; exit 2; }
+fuzz_seed="${FUZZ_SEED:-0}" fuzz_runs="${FUZZ_RUNS:-0}"
+[[ "$fuzz_seed" =~ ^[0-9]+$ ]] || { echo "fuzz/run.sh: FUZZ_SEED must be a non-negative integer, got '$fuzz_seed'" >&2; exit 2; }
+[[ "$fuzz_runs" =~ ^[0-9]+$ ]] || { echo "fuzz/run.sh: FUZZ_RUNS must be a non-negative integer, got '$fuzz_runs'" >&2; exit 2; }
 build="${FUZZ_BUILD_DIR:-$root/build-fuzz}"
 cc="$(command -v clang || command -v clang-14 || true)"
 cxx="$(command -v clang++ || command -v clang++-14 || true)"
@@ -43,9 +50,10 @@ status=0
 run_target() {  # NAME CORPUS SEEDS DICT
   local name="$1" corpus="$2" seeds="$3" dict="$4" log="$work/$1.log"
   local args=(-max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=16384
-              -artifact_prefix="$crashes/$name-" -print_final_stats=1)
+              -artifact_prefix="$crashes/$name-" -print_final_stats=1 -seed="$fuzz_seed")
+  [ "$fuzz_runs" -gt 0 ] && args+=(-runs="$fuzz_runs")
   [ -n "$dict" ] && args+=(-dict="$dict")
-  echo "== $name: ${seconds}s"
+  echo "== $name: at most ${seconds}s$([ "$fuzz_runs" -gt 0 ] && echo ", $fuzz_runs inputs"), seed $fuzz_seed"
   set +e
   ASAN_OPTIONS="detect_leaks=1:abort_on_error=0" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
     "$build/bin/$name" "${args[@]}" "$corpus" "$seeds" >"$log" 2>&1
