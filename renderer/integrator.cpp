@@ -78,11 +78,12 @@ class PixelSets {
  public:
   // sphereUsed: whether any surface of the scene samples the sphere (has a diffuse BTDF). It is
   // taken from the scene, not from the compiled variant, so --effects=auto and all agree.
+  // Stream mode needs none of the per-depth buffers.
   PixelSets(const GeneratorInfo& gen, uint64_t seed, int spp, int maxDepth, int slotsH, int slotsS, bool sphereUsed)
       : gen_(gen), seed_(seed), spp_(spp), slotsH_(uint64_t(slotsH)), slotsS_(uint64_t(slotsS)),
-        permute_(gen.quasiRandom || slotsH > 1 || (sphereUsed && slotsS > 1)), stream_(!permute_),
-        pts_(size_t(spp) * std::max(maxDepth, 1)), perm_(pts_.size()), ready_(std::max(maxDepth, 1)), offH_(std::max(maxDepth, 1)),
-        offS_(std::max(maxDepth, 1)) {}
+        stream_(!gen.quasiRandom && slotsH == 1 && (!sphereUsed || slotsS == 1)),
+        pts_(stream_ ? 0 : size_t(spp) * std::max(maxDepth, 1)), perm_(pts_.size()),
+        ready_(stream_ ? 0 : std::max(maxDepth, 1)), offH_(ready_.size()), offS_(ready_.size()) {}
   void reset(uint64_t pixel) {
     pixel_ = pixel;
     pixelGen_.reset();
@@ -103,16 +104,14 @@ class PixelSets {
       // Which set index each sample takes at this depth: a uniformly random permutation
       // (Fisher-Yates on a hash). With the identity, sample i would sit in the same slot, shifted,
       // at every bounce, so a pixel would converge to its value given the offsets, not to E[L].
-      // Not needed (and skipped) when every point is an iid draw and there is one slot: then the
-      // assignment of points to samples cannot matter.
+      // (Where the assignment cannot matter — iid points, one slot — stream mode makes no sets.)
       int* perm = perm_.data() + size_t(d) * spp_;
       for (int k = 0; k < spp_; ++k) perm[k] = k;
-      if (permute_)
-        for (int k = spp_ - 1; k > 0; --k) {
-          // One splitmix64 step per swap, reduced to [0, k] by Lemire's multiply-shift.
-          const uint64_t r = mix64(offset + uint64_t(k) * 0x9e3779b97f4a7c15ull) >> 32;
-          std::swap(perm[k], perm[(r * uint64_t(k + 1)) >> 32]);
-        }
+      for (int k = spp_ - 1; k > 0; --k) {
+        // One splitmix64 step per swap, reduced to [0, k] by Lemire's multiply-shift.
+        const uint64_t r = mix64(offset + uint64_t(k) * 0x9e3779b97f4a7c15ull) >> 32;
+        std::swap(perm[k], perm[(r * uint64_t(k + 1)) >> 32]);
+      }
       ready_[d] = 1;
     }
     return {pts_.data() + size_t(d) * spp_, size_t(spp_)};
@@ -127,7 +126,7 @@ class PixelSets {
   uint64_t seed_;
   int spp_;
   uint64_t slotsH_, slotsS_;
-  bool permute_, stream_;
+  bool stream_;
   uint64_t pixel_ = 0;
   // The pixel's one stream (pseudo-random generators), made on first use.
   Generator& pixelGen() {
@@ -438,7 +437,7 @@ class PathTracer {
         // Reproject onto the surface: removes the error of o + t d along the ray.
         const V3 n = normalize(V3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z));
         hit.p = sp.center + sp.radius * n;
-        hit.scale = maxAbsComp(sp.center) + sp.radius;
+        hit.scale = sp.offsetScale();
         hit.ng = hit.ns = n;
         hit.material = sp.material;
         return true;
@@ -550,7 +549,7 @@ class PathTracer {
           const float z = 1.0f - 2.0f * u1, r = std::sqrt(std::max(0.0f, 1.0f - z * z)), phi = 2 * kPi * u2;
           const V3 n{r * std::cos(phi), r * std::sin(phi), z};
           q = sp.center + sp.radius * n;
-          qScale = maxAbsComp(sp.center) + sp.radius;
+          qScale = sp.offsetScale();
           nL = n;
           const V3 d = q - hit.p;
           const float d2 = dot(d, d);
@@ -675,11 +674,14 @@ void runVariant(Job& job) {
   std::atomic<bool> stop{false};
   std::mutex mu;
   uint64_t rays = 0, paths = 0, nonFinite = 0;
+  auto makeSets = [&] {
+    return PixelSets(job.gen, seed, spp, job.st.maxDepth, pt.slots(Domain::Hemisphere), pt.slots(Domain::Sphere),
+                     (job.scene.effects & kDiffuseT) != 0);
+  };
 
   if (job.st.debugX >= 0) {  // one pixel (and optionally one sample), traced
     Trace tr;
-    PixelSets sets(job.gen, seed, spp, job.st.maxDepth, pt.slots(Domain::Hemisphere), pt.slots(Domain::Sphere),
-                     (job.scene.effects & kDiffuseT) != 0);
+    PixelSets sets = makeSets();
     const int x = job.st.debugX, y = job.st.debugY;
     const uint64_t pix = uint64_t(y) * uint64_t(w) + uint64_t(x);
     sets.reset(pix);
@@ -717,8 +719,7 @@ void runVariant(Job& job) {
   tbb::task_arena arena(threads);
   arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<int>(0, nTiles, 1), [&](const tbb::blocked_range<int>& r) {
-      PixelSets sets(job.gen, seed, spp, job.st.maxDepth, pt.slots(Domain::Hemisphere), pt.slots(Domain::Sphere),
-                     (job.scene.effects & kDiffuseT) != 0);
+      PixelSets sets = makeSets();
       for (int t = r.begin(); t < r.end(); ++t) {
         TileStats ts;
         const int x0 = (t % tx) * kTile, y0 = (t / tx) * kTile;

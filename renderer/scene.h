@@ -65,6 +65,8 @@ struct Sphere {
   V3 center;
   float radius = 1;
   uint32_t material = 0;
+  // Ray-offset scale of a point on the sphere (see Hit::scale): the magnitude of its data.
+  float offsetScale() const { return maxAbsComp(center) + radius; }
 };
 
 struct PointLight {

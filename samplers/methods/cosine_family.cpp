@@ -85,12 +85,7 @@ class CosineFamily final : public Method {
     return (i + slotOffset) % slots(d, n);  // one sample per grid cell
   }
   Vec3 setSample(int i, int n, Domain d, std::span<const Point2> pts, int slotOffset, Fill fill) const override {
-    if (kind_ == Kind::Cosine) {
-      // One slot on the hemisphere, so sample i takes point i under either fill: the generic
-      // path's virtual calls and integer divisions were a measurable share of a render.
-      if (d == Domain::Hemisphere) return fromPhiS2(2 * pts[i].u, pts[i].v, false);
-      return Method::setSample(i, n, d, pts, slotOffset, fill);
-    }
+    if (kind_ == Kind::Cosine) return Method::setSample(i, n, d, pts, slotOffset, fill);
     const int slot = slotOf(i, n, d, slotOffset, fill);
     const int h = hemiSlots(d, n);
     // The mirrored half uses its own points (Independent) or mirrors the upper half (Symmetric).
