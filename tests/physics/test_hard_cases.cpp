@@ -161,8 +161,11 @@ D3 grazingValue(const Camera& cam, double px, double py, bool withLight) {
   return env;
 }
 
+// The camera of hard/grazing.json.
+Camera grazingCamera(int W) { return Camera({0, 0.01, -10}, {0, 0, 30}, {0, 1, 0}, 30, W, W); }
+
 RefImage grazingReference(int W, bool withLight) {
-  const Camera cam({0, 0.01, -10}, {0, 0, 30}, {0, 1, 0}, 30, W, W);
+  const Camera cam = grazingCamera(W);
   return footprintImage(W, W, 24, [&](double px, double py) { return grazingValue(cam, px, py, withLight); });
 }
 
@@ -182,7 +185,7 @@ TEST(HardCases, GrazingViewMatchesSemiAnalyticFloor) {
   // the footprint floor miss it. Measured: with that row left in, the maximum |z| over seeds 4..15
   // is 3.4..4.8 (always in that row); without it, 3.0..4.6. Its mean is right: at 32768 spp the
   // row average is within 0.25% of the reference.
-  const Camera cam({0, 0.01, -10}, {0, 0, 30}, {0, 1, 0}, 30, W, W);
+  const Camera cam = grazingCamera(W);
   int skipped = 0, skippedRow = -1;
   for (int y = 0; y < W; ++y) {
     int underLight = 0;
