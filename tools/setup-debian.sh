@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs every Debian 12 package the project builds, tests and plots with.
 # Run as root (or with sudo). Safe to run again: apt-get skips what is installed. Recommended
-# packages are installed too, as on the machine the project was developed and measured on.
+# packages are installed too, as on the machines the project is built and measured on.
 set -euo pipefail
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
@@ -13,7 +13,9 @@ $SUDO apt-get install -y -qq \
   libopenimageio-dev openimageio-tools libopenexr-dev \
   libtinyobjloader-dev libtbb-dev libcli11-dev nlohmann-json3-dev \
   libgtest-dev libbenchmark-dev \
-  libsleef-dev libboost-dev \
+  libsleef-dev libhwy-dev libboost-dev \
+  libopenmpi-dev openmpi-bin \
+  chromium nodejs npm \
   python3 python3-matplotlib python3-numpy \
   clang libclang-rt-14-dev >/dev/null
 echo "setup-debian: all packages installed"

@@ -13,12 +13,12 @@ runs interleaved so that load changes on a shared machine hit both sides).
       render, image output, for both (`render -o x.exr` vs `pathtracer -o x.ppm`);
    c. our render phase in CPU seconds (sph:renderCpuSeconds) vs Embree's whole process in CPU
       seconds (its start-up and BVH build are ~0.02 s, so this is the render phase of both).
-   Target (issue 4): ratio >= 1.0.
+   Target: ratio >= 1.0.
 2. paths/s of --effects=auto vs --effects=all (render phase, CPU seconds, read from the EXR) on the
    opaque Cornell box and on the glass-sphere scene, with the default generator (mt19937) and with
-   pcg32. Target (issue 7): >= 1.1x on the opaque box, no loss on glass. By default one render
-   thread and 256 spp (--effects-threads, --effects-spp): the ratio is a per-path cost, and on the
-   2-vCPU dev machine two-thread timings of these sub-second renders scattered by +-10 % between
+   pcg32. Target: >= 1.1x on the opaque box, no loss on glass. By default one render
+   thread and 256 spp (--effects-threads, --effects-spp): the ratio is a per-path cost, and on a
+   2-vCPU machine two-thread timings of these sub-second renders scattered by +-10 % between
    runs (one-thread medians by ~1 %).
 
 Usage: bench/renderer/bench_renderer.py [--build build] [--reps 5] [--spp 64] [--size 128] [--depth 8]

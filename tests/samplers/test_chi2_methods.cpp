@@ -127,7 +127,7 @@ TEST_P(Uniformity, ChiSquareAgainstConstantDensity) {
     EXPECT_TRUE(r.passed) << m.name() << " claims to be uniform: " << r.message;
   } else {
     // Documented result: not uniform (for the paper's separation maps, because their maps are
-    // not equal-area within each cell; see docs/samplers.md and shared/paper/facts.md).
+    // not equal-area within each cell; see docs/samplers.md and data/paper/facts.md).
     EXPECT_FALSE(r.passed) << m.name() << " is not equal-area, yet passes as uniform: " << r.message;
     RecordProperty("chi2", std::to_string(r.statistic));
     RecordProperty("dof", std::to_string(r.dof));

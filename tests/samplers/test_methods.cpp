@@ -20,7 +20,7 @@ using sphtest::MethodDomain;
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kUnitTol = 1e-12;  // |‖w‖ - 1| for every output (issue 2)
+constexpr double kUnitTol = 1e-12;  // |‖w‖ - 1| for every output
 constexpr double kOneMinus = 0x1.fffffffffffffp-1;  // 1 - 2^-53
 
 double norm(Vec3 w) { return std::sqrt(w.x * w.x + w.y * w.y + w.z * w.z); }
