@@ -35,6 +35,8 @@ find_package(nlohmann_json REQUIRED)
 find_package(PkgConfig REQUIRED)
 
 add_subdirectory(samplers)
+add_subdirectory(common)
+add_subdirectory(image)
 if(SPH_BUILD_RENDERER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/renderer/CMakeLists.txt)
   add_subdirectory(renderer)
 endif()

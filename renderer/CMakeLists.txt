@@ -1,16 +1,15 @@
 # The Embree path tracer: library sph_renderer + executable `render`.
 find_package(embree 3 REQUIRED)
 find_package(tinyobjloader REQUIRED)
-pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 if(NOT TARGET CLI11::CLI11)
   find_package(CLI11 REQUIRED)
 endif()
 
 add_library(sph_renderer STATIC
-  scene.cpp scene_load.cpp integrator.cpp image_io.cpp)
+  scene.cpp scene_load.cpp integrator.cpp)
 target_include_directories(sph_renderer PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(sph_renderer PUBLIC sph_samplers embree PkgConfig::OIIO tinyobjloader::tinyobjloader
+target_link_libraries(sph_renderer PUBLIC sph_samplers sph_image sph_common embree tinyobjloader::tinyobjloader
   TBB::tbb nlohmann_json::nlohmann_json)
 
 add_executable(render main.cpp)
-target_link_libraries(render PRIVATE sph_renderer sph_convergence CLI11::CLI11)
+target_link_libraries(render PRIVATE sph_renderer sph_image sph_common CLI11::CLI11)

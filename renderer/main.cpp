@@ -2,28 +2,23 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <mutex>
 
-#include "metrics.h"  // tools/convergence: RMSE and relative MSE, shared with the convergence study
+#include "common/files.h"
+#include "common/signals.h"
+#include "image/metrics.h"
 #include "render.h"
 #include "samplers/discrepancy.h"
 #include "samplers/pointset.h"
 #include "samplers/registry.h"
 
 namespace {
-
-std::atomic<bool> gCancel{false};
-
-extern "C" void onSigint(int) {
-  gCancel.store(true);
-  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the process at once
-}
 
 std::string human(double v) {
   char buf[32];
@@ -34,11 +29,23 @@ std::string human(double v) {
   return buf;
 }
 
-void checkWritable(const std::string& path) {
-  namespace fs = std::filesystem;
-  const fs::path dir = fs::path(path).parent_path().empty() ? fs::path(".") : fs::path(path).parent_path();
-  if (!fs::is_directory(dir)) throw std::runtime_error(path + ": output folder '" + dir.string() + "' does not exist");
-  if (::access(dir.c_str(), W_OK) != 0) throw std::runtime_error(path + ": output folder is not writable");
+// The --reference as an image to compare with a WxH render: its header is checked (an EXR, R, G,
+// B, the size) before any pixel is decoded, so a wrong or huge file costs no memory.
+sph::render::Image loadReference(const std::string& path, int w, int h) {
+  try {
+    const sph::image::ExrHeader hd = sph::image::readExrHeader(path);
+    for (const char* c : {"R", "G", "B"})
+      if (std::find(hd.channels.begin(), hd.channels.end(), c) == hd.channels.end())
+        throw std::runtime_error(path + ": EXR has no channel " + std::string(c) + " (expected R, G, B)");
+    if (hd.width != w || hd.height != h)
+      throw std::runtime_error(path + ": image is " + std::to_string(hd.width) + "x" + std::to_string(hd.height) +
+                               ", the render is " + std::to_string(w) + "x" + std::to_string(h));
+    sph::render::Image ref = sph::image::readExr(path);
+    sph::image::checkFinite(ref);
+    return ref;
+  } catch (const std::exception& e) {
+    throw std::runtime_error(std::string("--reference ") + e.what());
+  }
 }
 
 void checkExt(const std::string& path, const char* ext, const char* what) {
@@ -127,28 +134,25 @@ int main(int argc, char** argv) {
     } else {
       if (out.empty()) throw std::runtime_error("no output given (-o out.exr)");
       checkExt(out, ".exr", "output");
-      checkWritable(out);
-      if (!preview.empty()) checkExt(preview, ".png", "--preview"), checkWritable(preview);
-      if (!variancePath.empty()) checkExt(variancePath, ".exr", "--variance"), checkWritable(variancePath);
+      sph::checkOutputPath("-o", out);
+      if (!preview.empty()) checkExt(preview, ".png", "--preview"), sph::checkOutputPath("--preview", preview);
+      if (!variancePath.empty())
+        checkExt(variancePath, ".exr", "--variance"), sph::checkOutputPath("--variance", variancePath);
+      sph::checkNoAliasing({{"scene", scenePath}, {"--reference", referencePath}},
+                           {{"-o", out}, {"--variance", variancePath}, {"--preview", preview}});
     }
 
     auto scene = loadScene(scenePath);
     for (const auto& w : sceneWarnings(*scene)) std::cerr << "warning: " << w << "\n";
     // A reference that cannot be compared is an error before any rendering time is spent.
     Image reference;
-    if (!referencePath.empty()) {
-      reference = readExr(referencePath);
-      const int w = st.width > 0 ? st.width : sceneWidth(*scene), h = st.height > 0 ? st.height : sceneHeight(*scene);
-      if (reference.width != w || reference.height != h)
-        throw std::runtime_error("--reference " + referencePath + ": image is " + std::to_string(reference.width) + "x" +
-                                 std::to_string(reference.height) + ", the render is " + std::to_string(w) + "x" +
-                                 std::to_string(h));
-      sph::conv::checkFinite({reference.width, reference.height, reference.rgb, referencePath});
-    }
+    if (!referencePath.empty())
+      reference = loadReference(referencePath, st.width > 0 ? st.width : sceneWidth(*scene),
+                                st.height > 0 ? st.height : sceneHeight(*scene));
     if (st.integrator == "bsdf" && effectsSummary(*scene).find("point") != std::string::npos)
       std::cerr << "warning: point lights contribute only through next-event estimation (--integrator=mis)\n";
 
-    std::signal(SIGINT, onSigint);
+    sph::installInterruptHandlers();  // Ctrl-C stops the render; SIGTERM removes temporary files
     const bool tty = ::isatty(2) && st.debugX < 0;
     const auto t0 = std::chrono::steady_clock::now();
     std::mutex mu;
@@ -162,7 +166,7 @@ int main(int argc, char** argv) {
                    "########################################", 40 - bar, "", 100 * f, el, eta);
       std::fflush(stderr);
     };
-    RenderOutput r = render(*scene, st, &gCancel, progress);
+    RenderOutput r = render(*scene, st, &sph::interruptRequested(), progress);
     if (tty) std::fprintf(stderr, "\r%*s\r", 90, "");
 
     if (st.debugX >= 0) {
@@ -176,23 +180,28 @@ int main(int argc, char** argv) {
                   << r.nonFiniteSamples[i].sample << ";";
       std::cerr << " reproduce with --debug-pixel X,Y --debug-sample S\n";
     }
-    writeExr(out, r.image, r.metadata);
-    if (!variancePath.empty()) {
-      auto md = r.metadata;
-      md["content"] = "variance of the pixel mean";
-      writeExr(variancePath, r.variance, md);
+    {
+      // All outputs or none: each goes to its temporary file, all are renamed once all are written.
+      sph::OutputSet files;
+      files.stage(out, [&](const std::string& tmp) { sph::image::writeExrFile(tmp, r.image, r.metadata); });
+      if (!variancePath.empty()) {
+        auto md = r.metadata;
+        md["content"] = "variance of the pixel mean";
+        files.stage(variancePath, [&](const std::string& tmp) { sph::image::writeExrFile(tmp, r.variance, md); });
+      }
+      if (!preview.empty())
+        files.stage(preview, [&](const std::string& tmp) { sph::image::writePngFile(tmp, r.image); });
+      files.commit();
     }
-    if (!preview.empty()) writePng(preview, r.image);
     const double s = std::max(r.stats.seconds, 1e-9);
     std::printf("render: %dx%d, %d spp, %s/%s, %s, %.3f s, %spaths/s, %srays/s, effects: %s%s\n", r.image.width,
                 r.image.height, st.spp, st.sampler.c_str(), st.rng.c_str(), st.integrator.c_str(), r.stats.seconds,
                 human(double(r.stats.paths) / s).c_str(), human(double(r.stats.rays) / s).c_str(),
                 r.effectsSummary.c_str(), r.stats.partial ? " [PARTIAL: interrupted]" : "");
     if (!referencePath.empty() && !r.stats.partial) {
-      const sph::conv::ImageView a{r.image.width, r.image.height, r.image.rgb, out};
-      const sph::conv::ImageView b{reference.width, reference.height, reference.rgb, referencePath};
-      std::printf("RMSE vs %s: %.6g (relative MSE %.6g)\n", referencePath.c_str(), sph::conv::rmse(a, b),
-                  sph::conv::relMse(a, b));
+      r.image.name = out;
+      std::printf("RMSE vs %s: %.6g (relative MSE %.6g)\n", referencePath.c_str(), sph::image::rmse(r.image, reference),
+                  sph::image::relMse(r.image, reference));
     }
     printDiscrepancy(st, r.effectsSummary.find("T.diffuse") != std::string::npos);  // sphere sampling only at diffuse BTDFs
     if (r.stats.partial) {

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "image/image.h"
+
 namespace sph::render {
 
 struct RenderSettings {
@@ -25,10 +27,8 @@ struct RenderSettings {
   int debugX = -1, debugY = -1, debugSample = -1;
 };
 
-struct Image {
-  int width = 0, height = 0;
-  std::vector<float> rgb;  // linear RGB, row-major, 3 floats per pixel
-};
+// Linear RGB float, row-major, 3 floats per pixel (the image layer's type).
+using Image = image::Image;
 
 struct RenderStats {
   double seconds = 0;
@@ -75,11 +75,10 @@ int sceneHeight(const Scene&);
 std::string sceneHashOf(const Scene&);
 std::vector<std::string> sceneWarnings(const Scene&);
 
-// Float32 RGB EXR with string metadata (stored as "sph:<key>" header attributes). Atomic:
-// written to a temporary file in the same folder, then renamed. Throws on error.
-void writeExr(const std::string& path, const Image&, const std::map<std::string, std::string>& metadata);
-Image readExr(const std::string& path, std::map<std::string, std::string>* metadata = nullptr);
-// sRGB 8-bit preview (clamped), atomic.
-void writePng(const std::string& path, const Image&);
+// Float32 RGB EXR with string metadata (stored as "sph:<key>" header attributes) and the sRGB
+// 8-bit PNG preview, both written atomically: see image/image.h.
+using image::readExr;
+using image::writeExr;
+using image::writePng;
 
 }  // namespace sph::render

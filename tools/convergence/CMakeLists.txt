@@ -3,7 +3,7 @@
 add_library(sph_convergence STATIC metrics.cpp store.cpp analysis.cpp)
 target_include_directories(sph_convergence PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 find_package(Boost REQUIRED)  # Boost.Math (header-only): Student t and normal quantiles
-target_link_libraries(sph_convergence PUBLIC Boost::boost)
+target_link_libraries(sph_convergence PUBLIC sph_image sph_common Boost::boost)
 
 if(TARGET sph_renderer AND TARGET CLI11::CLI11)
   # Identity of the code that makes the images (see image_code_id.cmake).

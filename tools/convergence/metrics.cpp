@@ -6,25 +6,12 @@
 #include <boost/math/distributions/students_t.hpp>
 #include <cmath>
 #include <limits>
-#include <sstream>
 #include <stdexcept>
 
 namespace sph::conv {
 namespace {
 
-std::string label(const ImageView& v) { return v.name.empty() ? std::string("<image>") : "'" + v.name + "'"; }
-
-void checkBuffer(const ImageView& v) {
-  if (v.width <= 0 || v.height <= 0)
-    throw std::invalid_argument("image " + label(v) + " has no pixels (" + std::to_string(v.width) + "x" +
-                                std::to_string(v.height) + ")");
-  if (v.rgb.size() != v.values())
-    throw std::invalid_argument("image " + label(v) + " holds " + std::to_string(v.rgb.size()) +
-                                " values, expected " + std::to_string(v.values()) + " for " +
-                                std::to_string(v.width) + "x" + std::to_string(v.height) + " RGB");
-}
-
-double luminance(const ImageView& v, size_t p) {
+double luminance(const Image& v, size_t p) {
   return 0.2126 * v.rgb[3 * p] + 0.7152 * v.rgb[3 * p + 1] + 0.0722 * v.rgb[3 * p + 2];
 }
 
@@ -39,71 +26,6 @@ double welchDof(double a, double dofA, double b, double dofB) {
 }
 
 }  // namespace
-
-void checkSameSize(const ImageView& a, const ImageView& ref) {
-  checkBuffer(a);
-  checkBuffer(ref);
-  if (a.width != ref.width || a.height != ref.height) {
-    std::ostringstream os;
-    os << "image size mismatch: " << label(a) << " is " << a.width << "x" << a.height << " but reference "
-       << label(ref) << " is " << ref.width << "x" << ref.height;
-    throw std::invalid_argument(os.str());
-  }
-}
-
-void checkFinite(const ImageView& img) {
-  checkBuffer(img);
-  size_t bad = 0, first = 0;
-  for (size_t i = 0; i < img.rgb.size(); ++i)
-    if (!std::isfinite(img.rgb[i])) {
-      if (bad == 0) first = i;
-      ++bad;
-    }
-  if (bad) {
-    const size_t pixel = first / 3;
-    std::ostringstream os;
-    os << "image " << label(img) << " has " << bad << " non-finite value(s); first at pixel ("
-       << pixel % size_t(img.width) << ", " << pixel / size_t(img.width) << ") channel " << "RGB"[first % 3]
-       << " = " << img.rgb[first];
-    throw std::invalid_argument(os.str());
-  }
-}
-
-double mse(const ImageView& a, const ImageView& ref) {
-  checkSameSize(a, ref);
-  checkFinite(a);
-  checkFinite(ref);
-  // Kahan-free but in double: 3·10^6 values of float data keep ~1e-10 relative accuracy.
-  double s = 0;
-  for (size_t i = 0; i < a.rgb.size(); ++i) {
-    const double d = double(a.rgb[i]) - double(ref.rgb[i]);
-    s += d * d;
-  }
-  return s / double(a.rgb.size());
-}
-
-double rmse(const ImageView& a, const ImageView& ref) { return std::sqrt(mse(a, ref)); }
-
-double relMse(const ImageView& a, const ImageView& ref, double eps) {
-  if (!(eps > 0)) throw std::invalid_argument("relMse: epsilon must be > 0");
-  checkSameSize(a, ref);
-  checkFinite(a);
-  checkFinite(ref);
-  double s = 0;
-  for (size_t i = 0; i < a.rgb.size(); ++i) {
-    const double r = ref.rgb[i];
-    const double d = double(a.rgb[i]) - r;
-    s += d * d / (r * r + eps);
-  }
-  return s / double(a.rgb.size());
-}
-
-double meanValue(const ImageView& a) {
-  checkBuffer(a);
-  double s = 0;
-  for (float v : a.rgb) s += v;
-  return s / double(a.rgb.size());
-}
 
 double twoSidedPStudent(double t, double dof) {
   if (std::isnan(t) || std::isnan(dof) || !(dof > 0)) throw std::invalid_argument("twoSidedPStudent: bad input");
@@ -125,12 +47,12 @@ double sigmaOfTwoSidedP(double p) {
   return boost::math::quantile(boost::math::complement(n, p / 2.0));
 }
 
-BiasResult biasTest(const std::vector<ImageView>& runs, const ImageView& ref, const ImageView* refVariance,
+BiasResult biasTest(const std::vector<Image>& runs, const Image& ref, const Image* refVariance,
                     double flagSigma) {
   const size_t K = runs.size();
   if (K < 2) throw std::invalid_argument("bias test needs at least 2 runs (seeds), got " + std::to_string(K));
   checkFinite(ref);
-  for (const ImageView& r : runs) {
+  for (const Image& r : runs) {
     checkSameSize(r, ref);
     checkFinite(r);
   }

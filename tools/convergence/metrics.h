@@ -1,41 +1,22 @@
-// Image error metrics and the bias test of the convergence study.
-//
-// Images are linear RGB, row-major, 3 floats per pixel (the renderer's layout). Every metric runs
-// over all pixels and all three channels, so RMSE here equals OpenImageIO's
-// ImageBufAlgo::compare().rms_error on the same pair (a test checks this).
+// The bias test of the convergence study (on the image layer's RGB float images).
 #pragma once
 #include <cstddef>
-#include <optional>
-#include <span>
 #include <string>
 #include <vector>
 
+#include "image/metrics.h"
+
 namespace sph::conv {
 
-// A read-only view of an RGB float image; `name` (a file or run label) goes into error messages.
-struct ImageView {
-  int width = 0, height = 0;
-  std::span<const float> rgb;
-  std::string name;
-  size_t values() const { return size_t(width) * size_t(height) * 3; }
-};
-
-// ε of the relative MSE, mean((x − ref)² / (ref² + ε)). 0.01 is the value common in the
-// denoising literature (e.g. Rousselle et al. 2011); it keeps near-black pixels from dominating.
-inline constexpr double kRelMseEpsilon = 1e-2;
-
-// Throw std::invalid_argument naming both images when their sizes differ or a buffer does not
-// hold width·height·3 values.
-void checkSameSize(const ImageView& a, const ImageView& ref);
-// Throw std::invalid_argument naming the image, the first non-finite pixel (x, y, channel) and
-// the count of non-finite values.
-void checkFinite(const ImageView& img);
-
-double mse(const ImageView& a, const ImageView& ref);
-double rmse(const ImageView& a, const ImageView& ref);
-double relMse(const ImageView& a, const ImageView& ref, double eps = kRelMseEpsilon);
-// Mean of all values (all channels).
-double meanValue(const ImageView& a);
+// The image type and the plain error metrics live in the image layer; the study uses them here.
+using image::Image;
+using image::checkFinite;
+using image::checkSameSize;
+using image::kRelMseEpsilon;
+using image::meanValue;
+using image::mse;
+using image::relMse;
+using image::rmse;
 
 // Bias of K independent runs (different seeds) of one configuration against a reference, on
 // luminance Y = 0.2126 R + 0.7152 G + 0.0722 B (Rec. 709) so there is one statistic per pixel.
@@ -79,8 +60,8 @@ struct BiasResult {
 // `runs` K >= 2 images of one configuration; `refVariance` (optional) the per-pixel variance of
 // the reference's pixel mean (RGB, same size). Throws std::invalid_argument on K < 2, size
 // mismatch or non-finite input.
-BiasResult biasTest(const std::vector<ImageView>& runs, const ImageView& ref,
-                    const ImageView* refVariance = nullptr, double flagSigma = 4.0);
+BiasResult biasTest(const std::vector<Image>& runs, const Image& ref,
+                    const Image* refVariance = nullptr, double flagSigma = 4.0);
 
 // Normal-equivalent sigma of a two-sided p-value (p = 6.3e-5 → 4). Exposed for tests.
 double sigmaOfTwoSidedP(double p);

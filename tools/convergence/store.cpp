@@ -13,15 +13,13 @@
 #include <stdexcept>
 #include <unordered_set>
 
+#include "common/files.h"
+#include "common/strings.h"
+
 namespace sph::conv {
 namespace {
 
-std::string fmtDouble(double v) {
-  char buf[64];
-  // %.17g round-trips every double.
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
+using sph::fmtDouble;
 
 std::string quote(const std::string& s) {
   if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
@@ -75,29 +73,6 @@ void appendDurably(const std::string& path, const std::string& data) {
     throw;
   }
   ::close(fd);
-}
-
-// Replace `path` with `data` atomically (temporary file in the same directory + rename).
-void rewriteAtomically(const std::string& path, const std::string& data) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    if (fd < 0) throw std::runtime_error("cannot create '" + tmp + "': " + std::strerror(errno));
-    try {
-      writeAll(fd, data, tmp);
-      if (::fsync(fd) != 0) throw std::runtime_error("cannot fsync '" + tmp + "': " + std::strerror(errno));
-    } catch (...) {
-      ::close(fd);
-      std::remove(tmp.c_str());
-      throw;
-    }
-    ::close(fd);
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string err = std::strerror(errno);
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot rename '" + tmp + "' to '" + path + "': " + err);
-  }
 }
 
 std::string headerLine() {
@@ -226,14 +201,14 @@ CsvStore::CsvStore(std::string path) : path_(std::move(path)) {
   namespace fs = std::filesystem;
   if (!fs::exists(path_)) {
     if (fs::path(path_).has_parent_path()) fs::create_directories(fs::path(path_).parent_path());
-    rewriteAtomically(path_, headerLine() + "\n");
+    writeFileAtomically(path_, headerLine() + "\n");
     return;
   }
   std::ifstream in(path_, std::ios::binary);
   if (!in) throw std::runtime_error("cannot read '" + path_ + "'");
   std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (content.empty()) {
-    rewriteAtomically(path_, headerLine() + "\n");
+    writeFileAtomically(path_, headerLine() + "\n");
     return;
   }
   // A last line without its newline is a torn append: drop it and rewrite the file without it.
@@ -279,7 +254,7 @@ CsvStore::CsvStore(std::string path) : path_(std::move(path)) {
     rows_.push_back(std::move(row));
   }
   if (!sawHeader) content = headerLine() + "\n";
-  if (torn || !sawHeader) rewriteAtomically(path_, content);
+  if (torn || !sawHeader) writeFileAtomically(path_, content);
 }
 
 void CsvStore::append(const RunRow& row) {

@@ -3,7 +3,8 @@
 //
 // Append safety: each row is one write(2) of the whole line on an O_APPEND descriptor followed by
 // fsync, so a crash leaves at most one torn last line; loading drops a torn last line (one without
-// its newline) and rewrites the file without it (temporary file + rename) before appending again.
+// its newline) and rewrites the file without it (common/files.h: temporary file + rename) before
+// appending again.
 #pragma once
 #include <cstddef>
 #include <cstdint>

@@ -1,7 +1,6 @@
 #include "study.h"
 
 #include <fcntl.h>
-#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -9,7 +8,6 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <ctime>
 #include <cstdio>
 #include <cstring>
@@ -26,11 +24,16 @@
 #include <thread>
 
 #include "analysis.h"
+#include "common/clock.h"
+#include "common/files.h"
+#include "common/hash.h"
+#include "common/signals.h"
+#include "common/strings.h"
 #include "image_code_id.h"
 #include "metrics.h"
+#include "image/image.h"
 #include "renderer/render.h"
 #include "samplers/discrepancy.h"
-#include "samplers/hash.h"
 #include "samplers/pointset.h"
 #include "samplers/registry.h"
 #include "store.h"
@@ -40,47 +43,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::atomic<bool> g_cancel{false};
-
-extern "C" void onSigint(int) {
-  g_cancel.store(true);
-  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the process at once
-}
+// Set by the first Ctrl-C (common/signals.h); every render polls it.
+std::atomic<bool>& g_cancel = interruptRequested();
 
 struct Interrupted {};
-
-std::vector<std::string> splitComma(const std::string& s) {
-  std::vector<std::string> out;
-  std::string cur;
-  std::istringstream is(s);
-  while (std::getline(is, cur, ',')) {
-    const size_t a = cur.find_first_not_of(" \t"), b = cur.find_last_not_of(" \t");
-    if (a == std::string::npos) continue;
-    out.push_back(cur.substr(a, b - a + 1));
-  }
-  return out;
-}
-
-double processCpuSeconds() {
-  rusage ru{};
-  ::getrusage(RUSAGE_SELF, &ru);
-  auto sec = [](const timeval& t) { return double(t.tv_sec) + 1e-6 * double(t.tv_usec); };
-  return sec(ru.ru_utime) + sec(ru.ru_stime);
-}
-
-std::string hex64(uint64_t v, int digits = 16) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
-  return std::string(buf).substr(16 - size_t(digits));
-}
-
-// FNV-1a 64 over bytes: identity of strings and of supplied reference pixels.
-uint64_t fnv1a(const void* data, size_t n, uint64_t h = 0xcbf29ce484222325ull) {
-  const auto* p = static_cast<const unsigned char*>(data);
-  for (size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 0x100000001b3ull;
-  return h;
-}
-uint64_t fnv1a(const std::string& s) { return fnv1a(s.data(), s.size()); }
 
 std::string fmtDuration(double s) {
   if (!std::isfinite(s) || s < 0) return "?";
@@ -93,23 +59,6 @@ std::string fmtDuration(double s) {
   else
     std::snprintf(buf, sizeof buf, "%.1fs", s);
   return buf;
-}
-
-void writeTextAtomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write '" + tmp + "'");
-    out << text;
-    out.flush();
-    if (!out) throw std::runtime_error("cannot write '" + tmp + "'");
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw std::runtime_error("cannot rename '" + tmp + "' to '" + path + "'");
-  }
 }
 
 // fork/exec without a shell, so paths need no quoting. Returns the exit status (or -1).
@@ -129,8 +78,6 @@ int runProcess(const std::vector<std::string>& argv) {
     if (errno != EINTR) return -1;
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
-
-ImageView view(const render::Image& im, const std::string& name) { return {im.width, im.height, im.rgb, name}; }
 
 struct SceneCtx {
   std::string path, label;
@@ -207,7 +154,7 @@ void loadReference(const StudyOptions& o, SceneCtx& s, size_t index) {
     const std::string& path = o.references[index];
     render::Image ref;
     try {
-      ref = render::readExr(path);
+      ref = image::readExr(path);
     } catch (const std::exception& e) {
       throw std::invalid_argument(std::string("cannot read reference: ") + e.what());
     }
@@ -217,19 +164,19 @@ void loadReference(const StudyOptions& o, SceneCtx& s, size_t index) {
                                   std::to_string(s.width) + "x" + std::to_string(s.height) +
                                   " (set --width/--height or supply a matching reference)");
     try {
-      checkFinite(view(ref, path));
+      checkFinite(ref);
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument(std::string("bad reference: ") + e.what());
     }
     if (index < o.referenceVariances.size() && !o.referenceVariances[index].empty()) {
       const std::string& vp = o.referenceVariances[index];
-      render::Image var = render::readExr(vp);
-      checkSameSize(view(var, vp), view(ref, path));
-      checkFinite(view(var, vp));
+      render::Image var = image::readExr(vp);
+      checkSameSize(var, ref);
+      checkFinite(var);
       s.noiseFloor = noiseFloorOf(var);
       s.referenceVariance = std::move(var);
     }
-    s.referenceId = "file:" + hex64(fnv1a(ref.rgb.data(), ref.rgb.size() * sizeof(float)));
+    s.referenceId = "file:" + hex64(fnv1a64(ref.rgb.data(), ref.rgb.size() * sizeof(float)));
     s.referenceDescription = "supplied file `" + path + "`" +
                              (s.referenceVariance ? " with variance image" : " (treated as exact: no variance image)");
     s.reference = std::move(ref);
@@ -247,7 +194,7 @@ void loadReference(const StudyOptions& o, SceneCtx& s, size_t index) {
   const std::string refKey = full.str();
   const fs::path dir = o.cacheDir.empty() ? fs::path(o.outDir) / "reference" : fs::path(o.cacheDir);
   fs::create_directories(dir);
-  const std::string stem = s.label + "-" + hex64(fnv1a(refKey), 12);
+  const std::string stem = s.label + "-" + hex64(fnv1a64(refKey), 12);
   const std::string imgPath = (dir / (stem + ".exr")).string(), varPath = (dir / (stem + "-variance.exr")).string();
   s.referenceDescription = "`" + o.referenceSampler + "` × `" + o.referenceRng + "`, " +
                            std::to_string(o.referenceSpp) + " spp, seed " + std::to_string(o.referenceSeed) +
@@ -256,11 +203,11 @@ void loadReference(const StudyOptions& o, SceneCtx& s, size_t index) {
                            fs::path(imgPath).lexically_relative(o.outDir).string() + "`)";
   if (fs::exists(imgPath) && fs::exists(varPath)) {
     std::map<std::string, std::string> md;
-    render::Image ref = render::readExr(imgPath, &md);
-    render::Image var = render::readExr(varPath);
+    render::Image ref = image::readExr(imgPath, &md);
+    render::Image var = image::readExr(varPath);
     if (md["refKey"] == refKey && ref.width == s.width && ref.height == s.height && var.width == s.width &&
         var.height == s.height && md["partial"] != "true") {
-      checkFinite(view(ref, imgPath));
+      checkFinite(ref);
       s.noiseFloor = noiseFloorOf(var);
       s.reference = std::move(ref);
       s.referenceVariance = std::move(var);
@@ -288,7 +235,8 @@ void loadReference(const StudyOptions& o, SceneCtx& s, size_t index) {
   });
   if (tty) std::fprintf(stderr, "\r\033[K");
   if (out.stats.partial || g_cancel.load()) throw Interrupted{};
-  checkFinite(view(out.image, "rendered reference of " + s.path));
+  out.image.name = "rendered reference of " + s.path;
+  checkFinite(out.image);
   std::fprintf(stderr, "convergence: %s: reference done in %.1f s (%llu non-finite samples excluded)\n",
                s.label.c_str(), out.stats.seconds, static_cast<unsigned long long>(out.stats.nonFinite));
   auto md = out.metadata;
@@ -303,8 +251,13 @@ void loadReference(const StudyOptions& o, SceneCtx& s, size_t index) {
   md["height"] = std::to_string(s.height);
   auto vmd = md;
   vmd["role"] = "variance of the pixel mean of the convergence reference";
-  render::writeExr(varPath, out.variance, vmd);  // variance first: the image's presence marks completion
-  render::writeExr(imgPath, out.image, md);
+  {
+    // Both or neither; the variance is renamed first, as the image's presence marks completion.
+    OutputSet files;
+    files.stage(varPath, [&](const std::string& tmp) { image::writeExrFile(tmp, out.variance, vmd); });
+    files.stage(imgPath, [&](const std::string& tmp) { image::writeExrFile(tmp, out.image, md); });
+    files.commit();
+  }
   s.noiseFloor = noiseFloorOf(out.variance);
   s.reference = std::move(out.image);
   s.referenceVariance = std::move(out.variance);
@@ -348,7 +301,7 @@ std::string pythonExe(const StudyOptions& o) {
 
 std::vector<int> parseSppList(const std::string& s) {
   std::set<int> out;
-  for (const std::string& item : splitComma(s)) {
+  for (const std::string& item : splitTrimmed(s, ',', EmptyFields::Drop)) {
     const size_t dots = item.find("..");
     auto toInt = [&](const std::string& t) {
       size_t pos = 0;
@@ -381,7 +334,7 @@ std::vector<std::string> parseSamplerList(const std::string& s) {
   if (s == "all") return methodNames();
   if (s == "paper") return paperMethodNames();
   std::vector<std::string> out;
-  for (const std::string& n : splitComma(s)) {
+  for (const std::string& n : splitTrimmed(s, ',', EmptyFields::Drop)) {
     findMethod(n);  // throws listing the valid names
     if (std::find(out.begin(), out.end(), n) == out.end()) out.push_back(n);
   }
@@ -393,7 +346,7 @@ std::vector<std::string> parseRngList(const std::string& s) {
   if (s == "all") return generatorNames();
   if (s == "paper") return paperGeneratorNames();
   std::vector<std::string> out;
-  for (const std::string& n : splitComma(s)) {
+  for (const std::string& n : splitTrimmed(s, ',', EmptyFields::Drop)) {
     findGenerator(n);
     if (std::find(out.begin(), out.end(), n) == out.end()) out.push_back(n);
   }
@@ -481,7 +434,7 @@ int runStudy(const StudyOptions& o) {
     return 0;
   }
 
-  std::signal(SIGINT, onSigint);
+  installInterruptHandlers();
   try {
     for (size_t si = 0; si < scenes.size(); ++si) loadReference(o, scenes[si], si);
   } catch (const Interrupted&) {
@@ -530,7 +483,9 @@ int runStudy(const StudyOptions& o) {
       row.key = k;
       row.scene = s.label;
       row.threads = o.threads;
-      const ImageView img = view(out.image, name), ref = view(s.reference, s.label + " reference");
+      out.image.name = name;
+      const Image& img = out.image;
+      const Image& ref = s.reference;
       row.mse = mse(img, ref);
       row.rmse = std::sqrt(row.mse);
       row.relMse = relMse(img, ref);
@@ -547,9 +502,9 @@ int runStudy(const StudyOptions& o) {
       row.dnDomain = std::string(toString(s.domain));
       const fs::path rel = fs::path("runs") / s.label /
                            (k.sampler + "_" + k.rng + "_spp" + std::to_string(k.spp) + "_seed" +
-                            std::to_string(k.seed) + "_" + hex64(fnv1a(k.str()), 8) + ".exr");
+                            std::to_string(k.seed) + "_" + hex64(fnv1a64(k.str()), 8) + ".exr");
       fs::create_directories((fs::path(o.outDir) / rel).parent_path());
-      render::writeExr((fs::path(o.outDir) / rel).string(), out.image, out.metadata);
+      image::writeExr((fs::path(o.outDir) / rel).string(), out.image, out.metadata);
       row.image = rel.string();
       renderSeconds += out.stats.seconds;
       progress.finish(i, workOf(k.spp, s));
@@ -563,7 +518,7 @@ int runStudy(const StudyOptions& o) {
     return 130;
   }
   progress.end();
-  std::signal(SIGINT, SIG_DFL);
+  restoreDefaultSignalHandlers();
 
   // Rows of this plan only (the CSV may also hold runs of other settings).
   std::set<std::string> planKeys;
@@ -590,14 +545,11 @@ int runStudy(const StudyOptions& o) {
           ++missingImages;
           continue;
         }
-        imgs.push_back(render::readExr(ip.string()));
+        imgs.push_back(image::readExr(ip.string()));
+        imgs.back().name = s.label();
       }
       if (imgs.size() < 2) continue;
-      std::vector<ImageView> views;
-      for (const render::Image& im : imgs) views.push_back(view(im, s.label()));
-      std::optional<ImageView> var;
-      if (sc.referenceVariance) var = view(*sc.referenceVariance, sc.label + " reference variance");
-      p.bias = biasTest(views, view(sc.reference, sc.label + " reference"), var ? &*var : nullptr, 4.0);
+p.bias = biasTest(imgs, sc.reference, sc.referenceVariance ? &*sc.referenceVariance : nullptr, 4.0);
     }
   }
   if (missingImages)
@@ -606,7 +558,7 @@ int runStudy(const StudyOptions& o) {
 
   // Outputs.
   const std::string summaryPath = (fs::path(o.outDir) / "summary.csv").string();
-  writeTextAtomically(summaryPath, summaryCsv(series, o.cost));
+  writeFileAtomically(summaryPath, summaryCsv(series, o.cost));
   ReportContext ctx;
   ctx.title = o.title;
   ctx.command = o.commandLine;
@@ -673,7 +625,7 @@ int runStudy(const StudyOptions& o) {
     }
   }
   const std::string reportPath = (fs::path(o.outDir) / "report.md").string();
-  writeTextAtomically(reportPath, markdownReport(series, ctx));
+  writeFileAtomically(reportPath, markdownReport(series, ctx));
   size_t flagged = 0;
   for (const Series& s : series)
     for (const ConfigPoint& p : s.points)

@@ -15,6 +15,8 @@
 #include <tuple>
 #include <vector>
 
+#include "common/files.h"
+#include "common/strings.h"
 #include "readings.h"
 #include "samplers/discrepancy.h"
 #include "samplers/pointset.h"
@@ -47,14 +49,8 @@ std::string trim(std::string_view s) {
   return std::string(s.substr(b, e - b + 1));
 }
 
-std::vector<std::string> splitComma(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string f;
-  while (std::getline(ss, f, ',')) out.push_back(trim(f));
-  if (!s.empty() && s.back() == ',') out.push_back("");
-  return out;
-}
+// Empty fields are kept, so "a,,b" is reported as a bad field rather than read as "a,b".
+std::vector<std::string> splitComma(const std::string& s) { return sph::splitTrimmed(s, ',', sph::EmptyFields::Keep); }
 
 bool parseDouble(const std::string& s, double& v) {
   if (s.empty()) return false;
@@ -63,17 +59,13 @@ bool parseDouble(const std::string& s, double& v) {
   return ec == std::errc() && p == s.data() + s.size();
 }
 
-// Writes to path.tmp then renames, so a failed run never leaves a truncated file.
-void writeFileAtomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    if (!f) throw UserError("cannot write '" + path + "'");
-    f << text;
-    f.flush();
-    if (!f) throw UserError("error while writing '" + path + "'");
+// Complete or absent (common/files.h); a path that cannot be written is the user's error.
+void writeOutput(const std::string& path, const std::string& text) {
+  try {
+    sph::writeFileAtomically(path, text);
+  } catch (const std::runtime_error& e) {
+    throw UserError(e.what());
   }
-  fs::rename(tmp, path);
 }
 
 // "x,y,z" per line; blank lines and lines starting with '#' are skipped; an optional header
@@ -297,7 +289,7 @@ int main(int argc, char** argv) {
       if (out.empty())
         std::cout << text;
       else
-        writeFileAtomically(out, text);
+        writeOutput(out, text);
       return 0;
     }
 
@@ -343,10 +335,10 @@ int main(int argc, char** argv) {
               << toString(opt.kernel == DiscrepancyKernel::Auto ? bestDiscrepancyKernel() : opt.kernel) << ", "
               << cells.size() << " point sets in " << fmt("%.2f", secs) << " s\n";
     std::cout << layout(cells, methods, rngs, ns, compare, false);
-    if (!csvOut.empty()) writeFileAtomically(csvOut, csvOf(cells));
+    if (!csvOut.empty()) writeOutput(csvOut, csvOf(cells));
     if (!plotOut.empty()) {
       const std::string tmpCsv = plotOut + ".data.csv";
-      writeFileAtomically(tmpCsv, csvOf(cells));
+      writeOutput(tmpCsv, csvOf(cells));
       const std::string cmd = shellQuote(python) + " " + shellQuote(plotScript) + " --csv " + shellQuote(tmpCsv) + " --out " +
                               shellQuote(plotOut);
       const int rc = std::system(cmd.c_str());
@@ -401,7 +393,7 @@ int main(int argc, char** argv) {
       const std::string findings = std::string(SPH_SOURCE_DIR) + "/tools/discrepancy/findings.md";
       std::ifstream ff(findings);
       if (ff) r << "\n## 3. Findings\n\n" << ff.rdbuf();
-      writeFileAtomically(reportOut, r.str());
+      writeOutput(reportOut, r.str());
     }
     return 0;
   } catch (const UserError& e) {

@@ -1,43 +1,19 @@
 #include "imgcheck.h"
 
-#include <OpenImageIO/imagebuf.h>
-#include <OpenImageIO/imageio.h>
-
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <stdexcept>
 
 #include <boost/math/special_functions/erf.hpp>
 
 namespace sph::imgcheck {
 
-Image readImage(const std::string& path) {
-  auto in = OIIO::ImageInput::open(path);
-  if (!in) throw std::runtime_error("cannot read image '" + path + "': " + OIIO::geterror());
-  const OIIO::ImageSpec& spec = in->spec();
-  Image img;
-  img.width = spec.width, img.height = spec.height, img.channels = spec.nchannels;
-  img.pixels.resize(size_t(img.width) * img.height * img.channels);
-  if (!in->read_image(0, 0, 0, img.channels, OIIO::TypeDesc::FLOAT, img.pixels.data()))
-    throw std::runtime_error("cannot decode image '" + path + "': " + in->geterror());
-  in->close();
-  return img;
-}
-
-void writeImage(const std::string& path, const Image& img) {
-  auto out = OIIO::ImageOutput::create(path);
-  if (!out) throw std::runtime_error("cannot create image '" + path + "': " + OIIO::geterror());
-  const bool exr = path.size() >= 4 && path.compare(path.size() - 4, 4, ".exr") == 0;
-  OIIO::ImageSpec spec(img.width, img.height, img.channels, exr ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8);
-  if (!out->open(path, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, img.pixels.data()) || !out->close())
-    throw std::runtime_error("cannot write image '" + path + "': " + out->geterror());
-}
-
 namespace {
 void checkFinite(const Image& img, const char* what, bool nonNegative) {
-  for (size_t i = 0; i < img.pixels.size(); ++i) {
-    const float v = img.pixels[i];
-    const long long p = (long long)(i / size_t(img.channels));
+  for (size_t i = 0; i < img.rgb.size(); ++i) {
+    const float v = img.rgb[i];
+    const long long p = (long long)(i / 3);
     if (!std::isfinite(v))
       throw std::invalid_argument(std::string(what) + " has a non-finite value (" + std::to_string(v) + ") at pixel (" +
                                   std::to_string(p % img.width) + ", " + std::to_string(p / img.width) + ")");
@@ -62,8 +38,8 @@ Result compare(const Image& test, const Image& ref, const Image& refVar, const I
   checkSize(test, ref, "the reference");
   checkSize(test, refVar, "the reference variance");
   if (testVar) checkSize(test, *testVar, "the test variance");
-  const int c = std::min({test.channels, ref.channels, refVar.channels, testVar ? testVar->channels : 3, 3});
-  if (c < 1) throw std::invalid_argument("images have no channels");
+  const int c = 3;
+  checkFinite(test, "the test image", false);
   checkFinite(ref, "the reference", false);
   checkFinite(refVar, "the reference variance", true);
   if (testVar) checkFinite(*testVar, "the test variance", true);
@@ -85,12 +61,12 @@ Result compare(const Image& test, const Image& ref, const Image& refVar, const I
         // A floor for exactly-known pixels (zero variance, e.g. background): relative 1e-6.
         const double floorSd = 1e-6 * std::max(1.0, std::abs(m));
         var = std::max(var, floorSd * floorSd);
-        const double z = std::isfinite(t) ? std::abs(t - m) / std::sqrt(var) : INFINITY;
+        const double z = std::abs(t - m) / std::sqrt(var);
         worst = std::max(worst, z);
       }
       r.absZ[size_t(y) * test.width + x] = float(worst);
       if (worst <= r.zCritical) ++r.passed;
-      if (std::isfinite(worst)) r.maxAbsZ = std::max(r.maxAbsZ, worst);
+      r.maxAbsZ = std::max(r.maxAbsZ, worst);
     }
   r.ok = r.passFraction() >= o.minPass;
   return r;
@@ -98,24 +74,38 @@ Result compare(const Image& test, const Image& ref, const Image& refVar, const I
 
 Image heatmap(const Result& r, const Image& ref) {
   Image h;
-  h.width = r.width, h.height = r.height, h.channels = 3;
-  h.pixels.resize(size_t(h.width) * h.height * 3);
+  h.width = r.width, h.height = r.height, h.name = "heat map";
+  h.rgb.resize(h.values());
   for (int y = 0; y < h.height; ++y)
     for (int x = 0; x < h.width; ++x) {
-      float* p = &h.pixels[(size_t(y) * h.width + x) * 3];
+      float* p = &h.rgb[(size_t(y) * h.width + x) * 3];
       const float z = r.absZ[size_t(y) * h.width + x];
       if (z <= r.zCritical) {
         double lum = 0;
-        for (int k = 0; k < std::min(ref.channels, 3); ++k) lum += ref.at(x, y, k) / std::min(ref.channels, 3);
+        for (int k = 0; k < 3; ++k) lum += ref.at(x, y, k) / 3;
         const float g = float(0.35 * std::clamp(lum / (1 + lum), 0.0, 1.0));  // tone-mapped, dimmed
         p[0] = p[1] = p[2] = g;
       } else {
-        // Red at the threshold, yellow at 4x the threshold or beyond (and for NaN).
-        const float t = std::isfinite(z) ? float(std::clamp((z / r.zCritical - 1) / 3, 0.0, 1.0)) : 1.0f;
+        // Red at the threshold, yellow at 4x the threshold or beyond.
+        const float t = float(std::clamp((z / r.zCritical - 1) / 3, 0.0, 1.0));
         p[0] = 1, p[1] = t, p[2] = 0;
       }
     }
   return h;
+}
+
+void checkHeatmapPath(const std::string& path) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  if (ext != ".png" && ext != ".exr")
+    throw std::invalid_argument("--heatmap " + path + ": the file name must end in .png or .exr");
+}
+
+void writeHeatmap(const std::string& path, const Image& heat) {
+  checkHeatmapPath(path);
+  if (std::filesystem::path(path).extension() == ".png")
+    image::writePng(path, heat, image::PngTransfer::Direct);
+  else
+    image::writeExr(path, heat, {{"content", "imgcheck heat map"}});
 }
 
 }  // namespace sph::imgcheck

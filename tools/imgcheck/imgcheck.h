@@ -5,17 +5,11 @@
 #include <string>
 #include <vector>
 
+#include "image/image.h"
+
 namespace sph::imgcheck {
 
-struct Image {
-  int width = 0, height = 0, channels = 0;
-  std::vector<float> pixels;  // interleaved, row-major
-  float at(int x, int y, int c) const { return pixels[(size_t(y) * width + x) * channels + c]; }
-};
-
-// Reads any OIIO-readable image as float; throws std::runtime_error naming the file.
-Image readImage(const std::string& path);
-void writeImage(const std::string& path, const Image& img);  // EXR as float, PNG etc. as 8-bit
+using image::Image;  // RGB float; the images are read with image::readExr
 
 struct Options {
   double alpha = 0.01;   // per-pixel significance (Sidak-split over the compared channels)
@@ -28,21 +22,26 @@ struct Options {
 };
 
 struct Result {
-  int width = 0, height = 0, channels = 0;  // compared channels (up to 3)
+  int width = 0, height = 0, channels = 3;
   long long pixels = 0, passed = 0;
   double zCritical = 0;  // |z| above this fails a channel
   double maxAbsZ = 0;
-  std::vector<float> absZ;  // per pixel, the largest |z| over channels (inf for NaN in test)
+  std::vector<float> absZ;  // per pixel, the largest |z| over channels
   double passFraction() const { return pixels ? double(passed) / double(pixels) : 0.0; }
   bool ok = false;
 };
 
-// Throws std::invalid_argument for bad input: size or channel mismatch, NaN/Inf in the
-// reference or a variance image, negative variance.
+// Throws std::invalid_argument for bad input: size mismatch, NaN/Inf in any image (naming the
+// image and its first such pixel), negative variance.
 Result compare(const Image& test, const Image& reference, const Image& referenceVariance,
                const Image* testVariance, const Options& options);
 
 // Heat map: passing pixels as dimmed reference luminance, failing ones red to yellow by |z|.
+// Display values (write with image::PngTransfer::Direct).
 Image heatmap(const Result& r, const Image& reference);
+// Writes the heat map as PNG (display values) or EXR, by the extension of `path`, atomically;
+// throws std::invalid_argument for another extension.
+void writeHeatmap(const std::string& path, const Image& heat);
+void checkHeatmapPath(const std::string& path);  // the extension test alone, before any work
 
 }  // namespace sph::imgcheck

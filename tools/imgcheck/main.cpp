@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <exception>
 
+#include "common/files.h"
 #include "imgcheck.h"
 
 int main(int argc, char** argv) {
@@ -19,7 +20,7 @@ int main(int argc, char** argv) {
   app.add_option("--min-pass", o.minPass, "fraction of pixels that must pass (default 0.99)");
   app.add_option("--test-variance-floor", o.testVarianceFloor,
                  "use at least K x the reference variance as the test variance (K = reference spp / test spp)");
-  app.add_option("--heatmap", heat, "write a PNG heat map of failing pixels");
+  app.add_option("--heatmap", heat, "write a heat map of failing pixels (.png, or .exr)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -28,16 +29,22 @@ int main(int argc, char** argv) {
   }
   try {
     using namespace sph::imgcheck;
-    const Image t = readImage(test), r = readImage(ref), rv = readImage(refVar);
+    if (!heat.empty()) {
+      checkHeatmapPath(heat);
+      sph::checkOutputPath("--heatmap", heat);
+      sph::checkNoAliasing({{"test image", test}, {"--reference", ref}, {"--variance", refVar}, {"--test-variance", testVar}},
+                           {{"--heatmap", heat}});
+    }
+    const Image t = sph::image::readExr(test), r = sph::image::readExr(ref), rv = sph::image::readExr(refVar);
     Image tv;
-    if (!testVar.empty()) tv = readImage(testVar);
+    if (!testVar.empty()) tv = sph::image::readExr(testVar);
     const Result res = compare(t, r, rv, testVar.empty() ? nullptr : &tv, o);
     std::printf("imgcheck: %lld of %lld pixels pass (%.4f; need %.4f), |z| threshold %.3f (alpha %.3g per pixel, %d "
                 "channels), max |z| %.3g -> %s\n",
                 res.passed, res.pixels, res.passFraction(), o.minPass, res.zCritical, o.alpha, res.channels,
                 res.maxAbsZ, res.ok ? "PASS" : "FAIL");
     if (!heat.empty()) {
-      writeImage(heat, heatmap(res, r));
+      writeHeatmap(heat, heatmap(res, r));
       std::printf("imgcheck: heat map written to %s\n", heat.c_str());
     }
     return res.ok ? 0 : 1;

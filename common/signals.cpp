@@ -1,0 +1,69 @@
+#include "common/signals.h"
+
+#include <limits.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <cstring>
+
+namespace sph {
+namespace {
+
+constexpr int kSlots = 32;
+// state: 0 free, 1 being written, 2 holds a path the handlers may remove.
+struct Slot {
+  std::atomic<int> state{0};
+  char path[PATH_MAX];
+};
+Slot gSlots[kSlots];
+std::atomic<bool> gInterrupt{false};
+
+void removeTemporaries() {  // async-signal-safe: atomics and unlink only
+  for (Slot& s : gSlots)
+    if (s.state.load() == 2) ::unlink(s.path);
+}
+
+extern "C" void onSignal(int sig) {
+  if (sig == SIGINT && !gInterrupt.exchange(true)) return;  // first Ctrl-C: ask the work to stop
+  removeTemporaries();
+  std::signal(sig, SIG_DFL);
+  std::raise(sig);
+}
+
+}  // namespace
+
+std::atomic<bool>& interruptRequested() { return gInterrupt; }
+
+void installInterruptHandlers() {
+  gInterrupt.store(false);
+  struct sigaction sa {};
+  sa.sa_handler = onSignal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESTART;
+  ::sigaction(SIGINT, &sa, nullptr);
+  ::sigaction(SIGTERM, &sa, nullptr);
+}
+
+void restoreDefaultSignalHandlers() {
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+}
+
+int registerTemporary(const std::string& path) {
+  if (path.size() >= PATH_MAX) return -1;
+  for (int i = 0; i < kSlots; ++i) {
+    int expected = 0;
+    if (gSlots[i].state.compare_exchange_strong(expected, 1)) {
+      std::memcpy(gSlots[i].path, path.c_str(), path.size() + 1);
+      gSlots[i].state.store(2);
+      return i;
+    }
+  }
+  return -1;
+}
+
+void unregisterTemporary(int slot) {
+  if (slot >= 0 && slot < kSlots) gSlots[slot].state.store(0);
+}
+
+}  // namespace sph

@@ -1,0 +1,41 @@
+#include "common/strings.h"
+
+#include <algorithm>
+#include <cstdio>
+
+namespace sph {
+
+std::string trimBlanks(std::string_view s) {
+  const size_t b = s.find_first_not_of(" \t\r");
+  if (b == std::string_view::npos) return {};
+  const size_t e = s.find_last_not_of(" \t\r");
+  return std::string(s.substr(b, e - b + 1));
+}
+
+std::vector<std::string> splitTrimmed(std::string_view s, char sep, EmptyFields empty) {
+  std::vector<std::string> out;
+  if (s.empty()) return out;
+  size_t start = 0;
+  while (true) {
+    const size_t end = s.find(sep, start);
+    std::string f = trimBlanks(s.substr(start, end == std::string_view::npos ? std::string_view::npos : end - start));
+    if (!f.empty() || empty == EmptyFields::Keep) out.push_back(std::move(f));
+    if (end == std::string_view::npos) break;
+    start = end + 1;
+  }
+  return out;
+}
+
+std::string fmtDouble(double v, int significantDigits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", std::clamp(significantDigits, 1, 17), v);
+  return buf;
+}
+
+std::string hex64(uint64_t v, int digits) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+  return std::string(buf).substr(16 - size_t(std::clamp(digits, 1, 16)));
+}
+
+}  // namespace sph
