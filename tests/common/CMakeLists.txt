@@ -9,3 +9,12 @@ target_link_libraries(sph_testcommon PUBLIC Boost::headers)
 add_executable(test_chi2 test_chi2.cpp)
 target_link_libraries(test_chi2 PRIVATE sph_testcommon GTest::gtest_main)
 gtest_discover_tests(test_chi2 DISCOVERY_TIMEOUT 60)
+
+# The common layer (common/): files, signals, strings, hashing, clock.
+add_executable(test_common_layer test_common_layer.cpp)
+target_link_libraries(test_common_layer PRIVATE sph_common GTest::gtest_main)
+if(TARGET discrepancy)
+  target_compile_definitions(test_common_layer PRIVATE DISCREPANCY_EXE="$<TARGET_FILE:discrepancy>")
+  add_dependencies(test_common_layer discrepancy)
+endif()
+gtest_discover_tests(test_common_layer DISCOVERY_TIMEOUT 60)

@@ -19,7 +19,7 @@ namespace {
 struct Img {
   int w, h;
   std::vector<float> rgb;
-  ImageView view(std::string name = "img") const { return {w, h, rgb, std::move(name)}; }
+  Image view(std::string name = "img") const { return {w, h, rgb, std::move(name)}; }
 };
 
 // Values on a 1/1024 grid so that adding a power-of-two offset is exact in float.
@@ -82,7 +82,7 @@ TEST(ConvergenceMetrics, RmseMatchesOpenImageIOCompare) {
   OIIO::ImageSpec spec(w, h, 3, OIIO::TypeDesc::FLOAT);
   OIIO::ImageBuf A(spec, a.data()), B(spec, b.data());
   const auto cmp = OIIO::ImageBufAlgo::compare(A, B, 1e9f, 1e9f);
-  EXPECT_NEAR(rmse({w, h, a, "a"}, {w, h, b, "b"}), cmp.rms_error, 1e-6 * cmp.rms_error);
+  EXPECT_NEAR(rmse(Image{w, h, a, "a"}, Image{w, h, b, "b"}), cmp.rms_error, 1e-6 * cmp.rms_error);
 }
 #endif
 
@@ -150,7 +150,7 @@ TEST(ConvergenceMetrics, BiasTestDoesNotFlagUnbiasedRunsAndFlagsBiasedOnes) {
     return runs;
   };
   auto views = [](const std::vector<Img>& rs) {
-    std::vector<ImageView> v;
+    std::vector<Image> v;
     for (const Img& r : rs) v.push_back(r.view("run"));
     return v;
   };
@@ -180,11 +180,11 @@ TEST(ConvergenceMetrics, BiasTestUsesReferenceVariance) {
   std::vector<Img> runs(3, truth);
   for (Img& r : runs)
     for (float& v : r.rgb) v += float(0.1 * n());
-  std::vector<ImageView> v;
+  std::vector<Image> v;
   for (const Img& r : runs) v.push_back(r.view());
   Img var{w, h, std::vector<float>(size_t(w) * h * 3, 0.01f)};
   const BiasResult without = biasTest(v, truth.view());
-  const ImageView varView = var.view("ref-variance");
+  const Image varView = var.view("ref-variance");
   const BiasResult with = biasTest(v, truth.view(), &varView);
   EXPECT_GT(with.stdError, without.stdError);
   EXPECT_THROW(biasTest({v[0]}, truth.view()), std::invalid_argument);
@@ -216,7 +216,7 @@ TEST(ConvergenceMetrics, CorrelatedPixelsFallBackToSeedVariance) {
     const double common = 0.2 * n();
     for (float& v : r.rgb) v = float(v + common + 0.01 * n());
   }
-  std::vector<ImageView> v;
+  std::vector<Image> v;
   for (const Img& r : runs) v.push_back(r.view());
   const BiasResult b = biasTest(v, truth.view());
   EXPECT_FALSE(b.pooled);

@@ -176,7 +176,7 @@ void loadReference(const StudyOptions& o, SceneCtx& s, size_t index) {
       s.noiseFloor = noiseFloorOf(var);
       s.referenceVariance = std::move(var);
     }
-    s.referenceId = "file:" + hex64(fnv1a64(ref.rgb.data(), ref.rgb.size() * sizeof(float)));
+    s.referenceId = "file:" + hex64(fnv1a64Bytes(ref.rgb.data(), ref.rgb.size() * sizeof(float)));
     s.referenceDescription = "supplied file `" + path + "`" +
                              (s.referenceVariance ? " with variance image" : " (treated as exact: no variance image)");
     s.reference = std::move(ref);
