@@ -128,6 +128,10 @@ void OutputSet::stage(const std::string& path, const Writer& write) {
   e.slot = registerTemporary(e.tmp);
   try {
     write(e.tmp);
+  } catch (const std::exception& ex) {
+    ::unlink(e.tmp.c_str());
+    unregisterTemporary(e.slot);
+    throw std::runtime_error(path + ": cannot write: " + ex.what());
   } catch (...) {
     ::unlink(e.tmp.c_str());
     unregisterTemporary(e.slot);
