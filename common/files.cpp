@@ -94,6 +94,16 @@ bool sameFile(const std::string& a, const std::string& b) {
   return fs::exists(a, ec) && fs::exists(b, ec) && fs::equivalent(a, b, ec);
 }
 
+bool insideFolder(const std::string& path, const std::string& folder) {
+  const fs::path p = resolved(path), f = resolved(folder);
+  auto pi = p.begin();
+  for (auto fi = f.begin(); fi != f.end(); ++fi, ++pi) {
+    if (fi->empty()) continue;  // a trailing separator
+    if (pi == p.end() || *pi != *fi) return false;
+  }
+  return true;
+}
+
 void checkNoAliasing(const std::vector<PathParam>& inputs, const std::vector<PathParam>& outputs) {
   for (size_t i = 0; i < outputs.size(); ++i) {
     const PathParam& o = outputs[i];

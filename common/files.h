@@ -29,6 +29,8 @@ struct PathParam {
 void checkNoAliasing(const std::vector<PathParam>& inputs, const std::vector<PathParam>& outputs);
 // Whether the two paths name the same file (or would, once created), by the rules above.
 bool sameFile(const std::string& a, const std::string& b);
+// Whether `path` resolves to `folder` or to something below it.
+bool insideFolder(const std::string& path, const std::string& folder);
 
 // All-or-nothing outputs. stage() writes one output to its temporary at once (a throwing writer
 // leaves nothing); commit() renames all of them; destroying the set before commit() removes every

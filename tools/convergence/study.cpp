@@ -148,21 +148,49 @@ class Progress {
 // Cost model for the ETA: proportional to spp plus one spp-equivalent of fixed cost per run.
 double workOf(int spp, const SceneCtx& s) { return double(spp + 1) * s.width * s.height; }
 
+// The study writes runs.csv, summary.csv, report.md and invocations.log in --out and images below
+// --out/runs and the reference cache: no input (scene, supplied reference or variance) may be one
+// of them, or the study would overwrite what it reads.
+void checkInputsSurvive(const StudyOptions& o) {
+  std::vector<PathParam> inputs;
+  for (const std::string& p : o.scenes) inputs.push_back({"scene", p});
+  for (const std::string& p : o.references) inputs.push_back({"--reference", p});
+  for (const std::string& p : o.referenceVariances) inputs.push_back({"--reference-variance", p});
+  std::vector<PathParam> outputs;
+  for (const char* f : {"runs.csv", "summary.csv", "report.md", "invocations.log"})
+    outputs.push_back({"--out", (fs::path(o.outDir) / f).string()});
+  checkNoAliasing(inputs, outputs);
+  const std::string cache = o.cacheDir.empty() ? (fs::path(o.outDir) / "reference").string() : o.cacheDir;
+  for (const PathParam& in : inputs)
+    for (const std::string& folder : {(fs::path(o.outDir) / "runs").string(), (fs::path(o.outDir) / "plots").string(), cache})
+      if (!in.path.empty() && insideFolder(in.path, folder))
+        throw std::invalid_argument(in.param + " " + in.path + " lies in " + folder +
+                                    ", where the study writes its own files; copy it elsewhere first");
+}
+
+// A supplied reference of the study's size: the header is checked before any pixel is decoded.
+render::Image readReferenceFile(const std::string& path, const SceneCtx& s) {
+  const image::ExrHeader h = image::readExrHeader(path);
+  if (h.width != s.width || h.height != s.height)
+    throw std::invalid_argument("reference '" + path + "' is " + std::to_string(h.width) + "x" +
+                                std::to_string(h.height) + " but the study renders '" + s.path + "' at " +
+                                std::to_string(s.width) + "x" + std::to_string(s.height) +
+                                " (set --width/--height or supply a matching reference)");
+  return image::readExr(path);
+}
+
 void loadReference(const StudyOptions& o, SceneCtx& s, size_t index) {
   const render::RenderSettings base = baseSettings(o, s);
   if (!o.references.empty()) {
     const std::string& path = o.references[index];
     render::Image ref;
     try {
-      ref = image::readExr(path);
+      ref = readReferenceFile(path, s);
+    } catch (const std::invalid_argument&) {
+      throw;
     } catch (const std::exception& e) {
       throw std::invalid_argument(std::string("cannot read reference: ") + e.what());
     }
-    if (ref.width != s.width || ref.height != s.height)
-      throw std::invalid_argument("reference '" + path + "' is " + std::to_string(ref.width) + "x" +
-                                  std::to_string(ref.height) + " but the study renders '" + s.path + "' at " +
-                                  std::to_string(s.width) + "x" + std::to_string(s.height) +
-                                  " (set --width/--height or supply a matching reference)");
     try {
       checkFinite(ref);
     } catch (const std::invalid_argument& e) {
@@ -170,7 +198,7 @@ void loadReference(const StudyOptions& o, SceneCtx& s, size_t index) {
     }
     if (index < o.referenceVariances.size() && !o.referenceVariances[index].empty()) {
       const std::string& vp = o.referenceVariances[index];
-      render::Image var = image::readExr(vp);
+      render::Image var = readReferenceFile(vp, s);
       checkSameSize(var, ref);
       checkFinite(var);
       s.noiseFloor = noiseFloorOf(var);
@@ -373,6 +401,7 @@ int runStudy(const StudyOptions& o) {
                    "reference noise will dominate the high-spp errors\n",
                    o.referenceSpp, o.spps.back());
   }
+  checkInputsSurvive(o);
   const auto wall0 = std::chrono::steady_clock::now();
   const std::string load0 = loadAverage();
   fs::create_directories(o.outDir);
