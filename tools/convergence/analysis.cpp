@@ -203,7 +203,7 @@ std::string markdownReport(const std::vector<Series>& series, const ReportContex
         "reference's own noise is part of every RMSE (noise floor given per scene), so slopes flatten once "
         "RMSE approaches it.\n"
      << (ctx.cost == CostKind::Cpu
-             ? "- **cost s**: CPU seconds of one run (user + system time of all render threads, getrusage around "
+             ? "- **cost s**: CPU seconds of one run (user + system time of all render threads, the process CPU clock around "
                "the render call). CPU time rather than wall time because other processes share the machine and "
                "stretch wall time unevenly; the wall time is listed too.\n"
              : "- **cost s**: wall seconds of one run as the renderer reports them.\n")
