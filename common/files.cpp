@@ -188,6 +188,25 @@ void OutputSet::commit() {
   }
 }
 
+void appendDurably(const std::string& path, const std::string& bytes) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    const int err = errno;
+    throw std::runtime_error("cannot open '" + path + "' for appending: " + sysError(err));
+  }
+  try {
+    writeAll(fd, bytes, path);
+    if (::fsync(fd) != 0) {
+      const int err = errno;
+      throw std::runtime_error("cannot fsync '" + path + "': " + sysError(err));
+    }
+  } catch (...) {
+    ::close(fd);
+    throw;
+  }
+  ::close(fd);
+}
+
 void writeFileAtomically(const std::string& path, const std::string& bytes) {
   OutputSet out;
   out.stageText(path, bytes);

@@ -59,5 +59,8 @@ class OutputSet {
 
 // One file, atomically (an OutputSet of one).
 void writeFileAtomically(const std::string& path, const std::string& bytes);
+// Appends `bytes` with one write(2) loop on an O_APPEND descriptor, then fsync: a crash leaves at
+// most a torn last piece, never a reordered one. Throws std::runtime_error with the reason.
+void appendDurably(const std::string& path, const std::string& bytes);
 
 }  // namespace sph

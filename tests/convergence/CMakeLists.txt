@@ -12,7 +12,7 @@ endif()
 gtest_discover_tests(test_convergence DISCOVERY_TIMEOUT 60)
 
 if(TARGET convergence)
-  add_executable(test_convergence_cli test_cli.cpp test_cli_outputs.cpp)
+  add_executable(test_convergence_cli test_cli.cpp)
   target_link_libraries(test_convergence_cli PRIVATE sph_renderer GTest::gtest_main)
   add_dependencies(test_convergence_cli convergence)
   target_compile_definitions(test_convergence_cli PRIVATE SPH_SOURCE_DIR="${SPH_SOURCE_DIR}"

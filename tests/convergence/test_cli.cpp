@@ -11,6 +11,7 @@
 #include <limits>
 #include <sstream>
 
+#include "image/image.h"
 #include "renderer/render.h"
 
 namespace fs = std::filesystem;
@@ -139,4 +140,33 @@ TEST_F(ConvergenceCli, StudyRunsAndResumesWithoutRepeatingRuns) {
   ASSERT_EQ(wider.code, 0) << wider.output;
   EXPECT_NE(wider.output.find("8 to render"), std::string::npos) << wider.output;
   EXPECT_EQ(lines(out / "runs.csv"), 25u);
+}
+
+// The study never overwrites what it reads: a supplied reference or variance where it writes its
+// own files is refused before anything is rendered.
+TEST_F(ConvergenceCli, AReferenceWhereTheStudyWritesIsRefused) {
+  for (const fs::path& p : {dir_ / "out" / "runs" / "r.exr", dir_ / "out" / "reference" / "r.exr"}) {
+    fs::create_directories(p.parent_path());
+    writeRef(fs::relative(p, dir_).string(), 8, 6, 0.5f);
+    const Result r = run(common() + " --samplers cosine --rngs mt19937 --spp 1 --seeds 2 --reference " + p.string());
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find("where the study writes"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir_ / "out" / "runs.csv"));
+  }
+  // The study's own CSV as a reference variance, spelled through "runs/..".
+  std::ofstream(dir_ / "out" / "summary.csv") << "x\n";
+  writeRef("ok.exr", 8, 6, 0.5f);
+  const Result r = run(common() + " --samplers cosine --rngs mt19937 --spp 1 --seeds 2 --reference " +
+                       (dir_ / "ok.exr").string() + " --reference-variance " +
+                       (dir_ / "out" / "runs" / ".." / "summary.csv").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("same file"), std::string::npos) << r.output;
+}
+
+TEST_F(ConvergenceCli, APngReferenceIsRefusedNamingIt) {
+  const std::string png = (dir_ / "ref.png").string();
+  sph::image::writePng(png, {8, 6, std::vector<float>(8 * 6 * 3, 0.5f), ""});
+  const Result r = run(common() + " --samplers cosine --rngs mt19937 --spp 1 --seeds 2 --reference " + png);
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find(png + ": not an OpenEXR file"), std::string::npos) << r.output;
 }

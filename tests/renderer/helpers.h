@@ -6,7 +6,10 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <cstdio>
 
 #include "renderer/render.h"
 
@@ -22,6 +25,23 @@ inline std::filesystem::path tempDir() {
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   return d;
+}
+
+struct CommandResult {
+  int status = -1;  // exit code, -1 if killed by a signal
+  std::string out;  // standard output and error
+};
+// Runs `cmd` through the shell (append " 2>&1" to capture errors too).
+inline CommandResult runCommand(const std::string& cmd) {
+  CommandResult r;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  const int st = ::pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
 }
 
 inline void writeText(const std::filesystem::path& p, const std::string& text) {

@@ -14,22 +14,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct RenderRun {
-  int status = -1;
-  std::string out;
-};
+using RenderRun = CommandResult;
 
 RenderRun render(const std::string& args) {
-  const std::string cmd = std::string(SPH_RENDER_EXE) + " " + scenePath("cornell-box/cornell-box.json") +
-                          " --spp 1 --width 8 --height 6 --threads 2 " + args + " 2>&1";
-  RenderRun r;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  char buf[4096];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int st = ::pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
+  return runCommand(std::string(SPH_RENDER_EXE) + " " + scenePath("cornell-box/cornell-box.json") +
+                    " --spp 1 --width 8 --height 6 --threads 2 " + args + " 2>&1");
 }
 
 std::string bytes(const fs::path& p) {

@@ -1,7 +1,5 @@
 #include "store.h"
 
-#include <fcntl.h>
-#include <unistd.h>
 
 #include <cerrno>
 #include <charconv>
@@ -48,31 +46,6 @@ double parseDouble(const std::string& s, const std::string& col, const std::stri
   if (end != s.c_str() + s.size() || errno == ERANGE)
     throw std::invalid_argument(where + ": column '" + col + "': not a number: '" + s + "'");
   return v;
-}
-
-void writeAll(int fd, const std::string& data, const std::string& path) {
-  size_t done = 0;
-  while (done < data.size()) {
-    const ssize_t n = ::write(fd, data.data() + done, data.size() - done);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      throw std::runtime_error("cannot write '" + path + "': " + std::strerror(errno));
-    }
-    done += size_t(n);
-  }
-}
-
-void appendDurably(const std::string& path, const std::string& data) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
-  if (fd < 0) throw std::runtime_error("cannot open '" + path + "' for appending: " + std::strerror(errno));
-  try {
-    writeAll(fd, data, path);
-    if (::fsync(fd) != 0) throw std::runtime_error("cannot fsync '" + path + "': " + std::strerror(errno));
-  } catch (...) {
-    ::close(fd);
-    throw;
-  }
-  ::close(fd);
 }
 
 std::string headerLine() {
