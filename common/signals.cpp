@@ -17,6 +17,7 @@ struct Slot {
 };
 Slot gSlots[kSlots];
 std::atomic<bool> gInterrupt{false};
+std::atomic<bool> gInterruptEnds{false};
 
 void removeTemporaries() {  // async-signal-safe: atomics and unlink only
   for (Slot& s : gSlots)
@@ -24,7 +25,8 @@ void removeTemporaries() {  // async-signal-safe: atomics and unlink only
 }
 
 extern "C" void onSignal(int sig) {
-  if (sig == SIGINT && !gInterrupt.exchange(true)) return;  // first Ctrl-C: ask the work to stop
+  // The first Ctrl-C asks the work to stop.
+  if (sig == SIGINT && !gInterruptEnds.load() && !gInterrupt.exchange(true)) return;
   removeTemporaries();
   std::signal(sig, SIG_DFL);
   std::raise(sig);
@@ -36,6 +38,7 @@ std::atomic<bool>& interruptRequested() { return gInterrupt; }
 
 void installInterruptHandlers() {
   gInterrupt.store(false);
+  gInterruptEnds.store(false);
   struct sigaction sa {};
   sa.sa_handler = onSignal;
   sigemptyset(&sa.sa_mask);
@@ -44,10 +47,7 @@ void installInterruptHandlers() {
   ::sigaction(SIGTERM, &sa, nullptr);
 }
 
-void restoreDefaultSignalHandlers() {
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
-}
+void stopCatchingInterrupts() { gInterruptEnds.store(true); }
 
 int registerTemporary(const std::string& path) {
   if (path.size() >= PATH_MAX) return -1;

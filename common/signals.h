@@ -12,8 +12,9 @@
 namespace sph {
 
 void installInterruptHandlers();
-// Back to the default actions (temporaries stay registered for a later install).
-void restoreDefaultSignalHandlers();
+// From now on a SIGINT ends the process at once, as a SIGTERM does (temporaries are still removed):
+// for the short final phase of a tool, where there is nothing left to stop gracefully.
+void stopCatchingInterrupts();
 // The flag the first SIGINT sets; pass it to work that can be cancelled.
 std::atomic<bool>& interruptRequested();
 

@@ -266,6 +266,16 @@ TEST(CommonSignals, FirstSigintOnlyRequestsAStop) {
   }
   ::waitpid(c2, &st, 0);
   EXPECT_TRUE(WIFSIGNALED(st) && WTERMSIG(st) == SIGINT) << st;
+  // After stopCatchingInterrupts() the first one does.
+  const pid_t c3 = ::fork();
+  if (c3 == 0) {
+    installInterruptHandlers();
+    stopCatchingInterrupts();
+    ::raise(SIGINT);
+    ::_exit(0);
+  }
+  ::waitpid(c3, &st, 0);
+  EXPECT_TRUE(WIFSIGNALED(st) && WTERMSIG(st) == SIGINT) << st;
 }
 
 TEST_F(CommonFiles, AliasingThroughSymlinksDotsAndHardLinksIsFound) {

@@ -547,7 +547,7 @@ int runStudy(const StudyOptions& o) {
     return 130;
   }
   progress.end();
-  restoreDefaultSignalHandlers();
+  stopCatchingInterrupts();
 
   // Rows of this plan only (the CSV may also hold runs of other settings).
   std::set<std::string> planKeys;
