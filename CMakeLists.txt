@@ -12,7 +12,7 @@ endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(SPH_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
-option(SPH_BUILD_RENDERER "Build the Embree renderer (needs Embree, OIIO, tinyobjloader)" ON)
+option(SPH_BUILD_RENDERER "Build the Embree renderer (needs Embree, OpenEXR, libpng, tinyobjloader)" ON)
 option(SPH_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 if(SPH_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

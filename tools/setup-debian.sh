@@ -10,7 +10,7 @@ $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq \
   cmake ninja-build g++ pkg-config git \
   libembree-dev embree-tools \
-  libopenimageio-dev openimageio-tools libopenexr-dev \
+  libopenimageio-dev openimageio-tools libopenexr-dev libpng-dev \
   libtinyobjloader-dev libtbb-dev libcli11-dev nlohmann-json3-dev \
   libgtest-dev libbenchmark-dev \
   libsleef-dev libhwy-dev libboost-dev \
