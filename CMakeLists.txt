@@ -22,8 +22,18 @@ add_compile_options(-Wall -Wextra)
 # errno is never read: without this, every sqrt carries a branch to the library call that sets it.
 add_compile_options(-fno-math-errno)
 
-# Where the tests find the bundled scenes and the paper's data.
+# Where the tests find the bundled scenes and the paper's data (tests only: the shipped tools find
+# their data beside the executable, see tools/datadir).
 set(SPH_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+
+include(GNUInstallDirs)
+# The tools' data folder relative to their bin folder, the same in the build tree and the install.
+set(SPH_DATA_INSTALL_DIR ${CMAKE_INSTALL_DATADIR}/spheresample)
+file(RELATIVE_PATH SPH_DATA_FROM_BINDIR ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}
+     ${CMAKE_INSTALL_PREFIX}/${SPH_DATA_INSTALL_DIR})
+# Interpreter for the plot scripts (overridable at run time with SPH_PYTHON).
+find_package(Python3 COMPONENTS Interpreter)
+set(SPH_CONFIGURED_PYTHON "${Python3_EXECUTABLE}")
 
 enable_testing()
 find_package(Threads REQUIRED)
@@ -34,17 +44,20 @@ find_package(CLI11 QUIET)
 find_package(nlohmann_json REQUIRED)
 find_package(PkgConfig REQUIRED)
 
+# Libraries from the bottom layer up, then the tools, tests and benchmarks.
 add_subdirectory(samplers)
-if(SPH_BUILD_RENDERER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/renderer/CMakeLists.txt)
+add_subdirectory(discrepancy)
+if(SPH_BUILD_RENDERER)
   add_subdirectory(renderer)
 endif()
-# tools/, tests/ and bench/ pick up every sub-folder that has a CMakeLists.txt.
 add_subdirectory(tools)
 add_subdirectory(tests)
 if(benchmark_FOUND)
   add_subdirectory(bench)
 endif()
 # libFuzzer targets for the scene and OBJ parsers: clang only, built by fuzz/run.sh.
-if(SPH_FUZZ AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
+if(SPH_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+include(cmake/install.cmake)

@@ -1,11 +1,3 @@
-# Each sub-folder with a CMakeLists.txt is one component; adding one needs no edit here.
-file(GLOB _children LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
-list(SORT _children)
-foreach(_c IN LISTS _children)
-  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${_c} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${_c}/CMakeLists.txt)
-    if(_c STREQUAL "renderer" AND NOT TARGET sph_renderer)
-      continue()
-    endif()
-    add_subdirectory(${_c})
-  endif()
-endforeach()
+# Google Benchmark programs (bench/renderer is a script over the render binary, no target).
+add_subdirectory(samplers)
+add_subdirectory(discrepancy)

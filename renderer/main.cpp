@@ -12,7 +12,7 @@
 
 #include "metrics.h"  // tools/convergence: RMSE and relative MSE, shared with the convergence study
 #include "render.h"
-#include "samplers/discrepancy.h"
+#include "discrepancy/discrepancy.h"
 #include "samplers/pointset.h"
 #include "samplers/registry.h"
 

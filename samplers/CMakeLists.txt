@@ -1,15 +1,25 @@
-# The sampler library: generators, sphere/hemisphere maps, registry, point sets, discrepancy.
+# The sampler library: generators, sphere/hemisphere maps, registry, point sets.
 # No Embree or image dependency, so the paper's experiment builds on its own.
-file(GLOB SPH_SAMPLER_SOURCES CONFIGURE_DEPENDS
-  ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/generators/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/methods/*.cpp)
-add_library(sph_samplers STATIC ${SPH_SAMPLER_SOURCES})
+# A new generator or method adds its file here (and its line in generators.def / methods.def).
+add_library(sph_samplers STATIC
+  cube_cells.cpp
+  method.cpp
+  pointset.cpp
+  registry.cpp
+  trig.cpp
+  generators/drand48.cpp
+  generators/halton.cpp
+  generators/lfg.cpp
+  generators/mt19937.cpp
+  generators/pcg32.cpp
+  generators/sobol_owen.cpp
+  methods/cosine_family.cpp
+  methods/fibonacci.cpp
+  methods/separation.cpp
+  methods/square_ea.cpp
+  methods/uniform.cpp)
 target_include_directories(sph_samplers PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(sph_samplers PUBLIC Threads::Threads)
+# SLEEF: sincospi for the maps' azimuths (trig.cpp).
+pkg_check_modules(SPH_SLEEF REQUIRED IMPORTED_TARGET sleef)
+target_link_libraries(sph_samplers PUBLIC Threads::Threads PRIVATE PkgConfig::SPH_SLEEF)
 set_target_properties(sph_samplers PROPERTIES POSITION_INDEPENDENT_CODE ON)
-# Components that extend the library (the discrepancy engine) add their link needs here.
-file(GLOB _extra_cmake ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
-foreach(_f IN LISTS _extra_cmake)
-  include(${_f})
-endforeach()

@@ -1,11 +1,6 @@
-# Each sub-folder with a CMakeLists.txt is one component; adding one needs no edit here.
-file(GLOB _children LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
-list(SORT _children)
-foreach(_c IN LISTS _children)
-  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${_c} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${_c}/CMakeLists.txt)
-    if(_c STREQUAL "renderer" AND NOT TARGET sph_renderer)
-      continue()
-    endif()
-    add_subdirectory(${_c})
-  endif()
-endforeach()
+# The command-line tools; each folder is one tool (a new tool adds its line here).
+add_subdirectory(datadir)
+add_subdirectory(samplers)
+add_subdirectory(discrepancy)
+add_subdirectory(imgcheck)
+add_subdirectory(convergence)

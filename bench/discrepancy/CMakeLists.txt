@@ -1,2 +1,2 @@
 add_executable(bench_discrepancy bench_discrepancy.cpp)
-target_link_libraries(bench_discrepancy PRIVATE sph_samplers benchmark::benchmark)
+target_link_libraries(bench_discrepancy PRIVATE sph_discrepancy benchmark::benchmark)

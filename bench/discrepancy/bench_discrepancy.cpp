@@ -1,10 +1,12 @@
 // Engine vs a plain scalar double loop, both in the same run; pair-terms/s count all N^2 terms.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <random>
 #include <vector>
 
-#include "samplers/discrepancy.h"
+#include "discrepancy/discrepancy.h"
+#include "discrepancy/pair_sum.h"
 #include "samplers/pointset.h"
 #include "samplers/registry.h"
 
@@ -34,7 +36,7 @@ void BM_Engine(benchmark::State& st) {
   }
   for (auto _ : st) benchmark::DoNotOptimize(discrepancy(p, opt));
   setRate(st, n);
-  st.SetLabel(std::string(toString(opt.kernel)) + (opt.parallel ? " tbb" : " 1-thread"));
+  st.SetLabel(kernelDescription(opt.kernel) + (opt.parallel ? " tbb" : " 1-thread"));
 }
 
 void BM_PlainScalarLoop(benchmark::State& st) {
@@ -55,18 +57,38 @@ void BM_Figure2Grid(benchmark::State& st) {
   }
 }
 
+// Weighted double sums (pairSum) with distinct weights: per-pair log1p or distance, TBB.
+void BM_PairSum(benchmark::State& st) {
+  const int n = int(st.range(0));
+  const auto p = randomSphere(n);
+  std::vector<double> w(p.size());
+  for (size_t i = 0; i < w.size(); ++i) w[i] = 1.0 + 0.5 * std::sin(double(i));
+  const auto k = static_cast<PairKernel>(st.range(1));
+  for (auto _ : st) benchmark::DoNotOptimize(pairSum(p, w, k));
+  setRate(st, n);
+  st.SetLabel(std::string(toString(k)) + " weighted");
+}
+
 constexpr int kAuto = int(DiscrepancyKernel::Auto), kScalar = int(DiscrepancyKernel::Scalar),
-              kAvx2 = int(DiscrepancyKernel::Avx2), kAvx512 = int(DiscrepancyKernel::Avx512),
-              kLog1p = int(DiscrepancyKernel::Avx512Log1p);
+              kSse4 = int(DiscrepancyKernel::Sse4), kAvx2 = int(DiscrepancyKernel::Avx2),
+              kAvx512 = int(DiscrepancyKernel::Avx512), kLog1p = int(DiscrepancyKernel::Log1p);
 
 BENCHMARK(BM_PlainScalarLoop)->Arg(4096)->Unit(benchmark::kMillisecond)->MinTime(0.5);
 BENCHMARK(BM_Engine)
     ->Args({4096, kScalar, 0})
+    ->Args({4096, kSse4, 0})
     ->Args({4096, kAvx2, 0})
     ->Args({4096, kAvx512, 0})
     ->Args({4096, kLog1p, 0})
+    ->Args({4096, kAuto, 0})
     ->Args({4096, kAuto, 1})
     ->Args({12288, kAuto, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(0.5)
+    ->UseRealTime();
+BENCHMARK(BM_PairSum)
+    ->Args({4096, int(PairKernel::CuiFreeden)})
+    ->Args({4096, int(PairKernel::Distance)})
     ->Unit(benchmark::kMillisecond)
     ->MinTime(0.5)
     ->UseRealTime();

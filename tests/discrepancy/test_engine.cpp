@@ -7,7 +7,7 @@
 #include <random>
 #include <vector>
 
-#include "samplers/discrepancy.h"
+#include "discrepancy/discrepancy.h"
 
 namespace sph {
 namespace {
@@ -20,7 +20,7 @@ std::vector<Vec3> randomSphere(int n, uint64_t seed) {
   return p;
 }
 
-// Spherical Fibonacci points (facts.md): z_i = 1 - (2i+1)/N, phi_i = 2 pi i / golden ratio.
+// Spherical Fibonacci points: z_i = 1 - (2i+1)/N, phi_i = 2 pi i / golden ratio.
 std::vector<Vec3> fibonacci(int n) {
   std::vector<Vec3> p(static_cast<size_t>(n));
   for (int i = 0; i < n; ++i) {
@@ -33,8 +33,8 @@ std::vector<Vec3> fibonacci(int n) {
 
 std::vector<DiscrepancyKernel> availableKernels() {
   std::vector<DiscrepancyKernel> ks;
-  for (DiscrepancyKernel k : {DiscrepancyKernel::Scalar, DiscrepancyKernel::Avx2, DiscrepancyKernel::Avx512,
-                              DiscrepancyKernel::Avx512Log1p})
+  for (DiscrepancyKernel k : {DiscrepancyKernel::Auto, DiscrepancyKernel::Scalar, DiscrepancyKernel::Sse4,
+                              DiscrepancyKernel::Avx2, DiscrepancyKernel::Avx512, DiscrepancyKernel::Log1p})
     if (kernelAvailable(k)) ks.push_back(k);
   return ks;
 }
@@ -42,10 +42,7 @@ std::vector<DiscrepancyKernel> availableKernels() {
 class PerKernel : public ::testing::TestWithParam<DiscrepancyKernel> {};
 INSTANTIATE_TEST_SUITE_P(Kernels, PerKernel, ::testing::ValuesIn(availableKernels()),
                          [](const auto& info) {
-                           std::string s(toString(info.param));
-                           for (char& c : s)
-                             if (c == '-') c = '_';
-                           return s;
+                           return std::string(toString(info.param));
                          });
 
 // Sizes around the SIMD widths (4, 8, 16) and the tile width (512).
@@ -158,7 +155,8 @@ TEST(Discrepancy, RejectsBadInput) {
   pts[2] = {0, 0, 0};
   EXPECT_THROW(discrepancy(pts), std::invalid_argument);
   EXPECT_THROW(parseDiscrepancyKernel("sse9"), std::invalid_argument);
-  EXPECT_EQ(parseDiscrepancyKernel("avx512-log1p"), DiscrepancyKernel::Avx512Log1p);
+  EXPECT_EQ(parseDiscrepancyKernel("log1p"), DiscrepancyKernel::Log1p);
+  EXPECT_EQ(parseDiscrepancyKernel("avx512"), DiscrepancyKernel::Avx512);
 }
 
 TEST(Discrepancy, TinyCoordinatesDoNotUnderflow) {

@@ -6,7 +6,7 @@
 #include <random>
 #include <vector>
 
-#include "samplers/discrepancy.h"
+#include "discrepancy/discrepancy.h"
 #include "samplers/pointset.h"
 
 namespace sph {

@@ -1,4 +1,4 @@
-# Sampler library tests (issue 2): every registry method x domain and every generator.
+# Sampler library tests: every registry method x domain and every generator.
 include(GoogleTest)
 foreach(_t test_methods test_generators test_chi2_methods)
   add_executable(${_t} ${_t}.cpp)

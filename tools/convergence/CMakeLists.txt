@@ -22,9 +22,8 @@ if(TARGET sph_renderer AND TARGET CLI11::CLI11)
     COMMENT "convergence: hashing renderer and sampler sources")
   add_executable(convergence main.cpp study.cpp ${_id_header})
   target_include_directories(convergence PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-  target_link_libraries(convergence PRIVATE sph_convergence sph_renderer sph_samplers CLI11::CLI11 Threads::Threads)
-  # Where the plot script lives, for --plots.
-  target_compile_definitions(convergence PRIVATE SPH_SOURCE_DIR="${SPH_SOURCE_DIR}")
+  target_link_libraries(convergence PRIVATE sph_convergence sph_renderer sph_discrepancy sph_samplers sph_datadir
+    CLI11::CLI11 Threads::Threads)
 elseif(NOT TARGET sph_renderer)
   message(STATUS "convergence: sph_renderer not available, building only the sph_convergence library")
 endif()

@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
       ->expected(1)
       ->allow_extra_args(false)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  app.add_option("--python", o.python, "python with matplotlib for the plots (default /usr/bin/python3)");
+  app.add_option("--python", o.python, "python with matplotlib for the plots (default: $SPH_PYTHON, else the one found at configure time, else python3 on PATH)");
   app.add_option("--target-rmse", o.targets,
                  "RMSE values for the time-to-RMSE columns (comma list; default: the baseline's RMSE at 1/16 of "
                  "and at the largest spp)")

@@ -26,10 +26,11 @@
 #include <thread>
 
 #include "analysis.h"
+#include "datadir.h"
 #include "image_code_id.h"
 #include "metrics.h"
 #include "renderer/render.h"
-#include "samplers/discrepancy.h"
+#include "discrepancy/discrepancy.h"
 #include "samplers/hash.h"
 #include "samplers/pointset.h"
 #include "samplers/registry.h"
@@ -337,12 +338,7 @@ std::string loadAverage() {
   return a + " / " + b + " / " + c;
 }
 
-std::string pythonExe(const StudyOptions& o) {
-  if (!o.python.empty()) return o.python;
-  // Debian's python3 has python3-matplotlib; a pyenv shim earlier in PATH may not.
-  if (fs::exists("/usr/bin/python3")) return "/usr/bin/python3";
-  return "python3";
-}
+std::string pythonExe(const StudyOptions& o) { return o.python.empty() ? pythonInterpreter() : o.python; }
 
 }  // namespace
 
@@ -659,7 +655,7 @@ int runStudy(const StudyOptions& o) {
   }
   std::string plotNote;
   if (o.plots) {
-    const std::string script = std::string(SPH_SOURCE_DIR) + "/tools/plot_convergence.py";
+    const std::string script = (dataDir() / "tools/plot_convergence.py").string();
     const std::string plotDir = (fs::path(o.outDir) / "plots").string();
     const int rc = runProcess({pythonExe(o), script, "--summary", summaryPath, "--out", plotDir});
     if (rc == 0) {

@@ -26,7 +26,7 @@ struct StudyOptions {
   std::string integrator = "mis", effects = "auto";
   std::string baselineSampler = "cosine", baselineRng = "mt19937";
   bool plots = true;
-  std::string python;                 // "" = /usr/bin/python3 if present, else python3
+  std::string python;                 // "" = sph::pythonInterpreter() (tools/datadir)
   std::string title = "Convergence study";
   std::string commandLine;
   std::vector<std::string> notes;     // extra bullet lines for the report

@@ -15,8 +15,9 @@
 #include <tuple>
 #include <vector>
 
+#include "datadir.h"
 #include "readings.h"
-#include "samplers/discrepancy.h"
+#include "discrepancy/discrepancy.h"
 #include "samplers/pointset.h"
 #include "samplers/registry.h"
 
@@ -37,6 +38,15 @@ auto forOption(const std::string& option, F&& f) -> decltype(f()) {
     return f();
   } catch (const std::invalid_argument& e) {
     throw UserError(option.empty() ? std::string(e.what()) : option + ": " + e.what());
+  }
+}
+
+// A file of the data folder, with a missing file reported against the option that defaults to it.
+std::string forData(const std::string& option, const std::string& rel) {
+  try {
+    return dataFile(rel).string();
+  } catch (const std::runtime_error& e) {
+    throw UserError(option + ": " + e.what() + "; or pass the file explicitly");
   }
 }
 
@@ -227,7 +237,7 @@ int main(int argc, char** argv) {
                "reproduction of Figure 2 of Penzov et al."};
   app.require_subcommand(1);
   std::string kernelName = "auto";
-  app.add_option("--kernel", kernelName, "engine kernel: auto, scalar, avx2, avx512, avx512-log1p")->capture_default_str();
+  app.add_option("--kernel", kernelName, "engine kernel: auto, scalar, sse4, avx2, avx512, log1p")->capture_default_str();
 
   // points
   auto* pts = app.add_subcommand("points", "write one point set as x,y,z lines (full double precision)");
@@ -251,8 +261,8 @@ int main(int argc, char** argv) {
   // table
   auto* tb = app.add_subcommand("table", "D(N) for methods x generators x N = n-min * 2^k <= n-max");
   std::string methodsArg, rngsArg, csvOut, plotOut, reportOut;
-  std::string paperCsv = std::string(SPH_SOURCE_DIR) + "/data/paper/figure2-discrepancy.csv";
-  std::string plotScript = std::string(SPH_SOURCE_DIR) + "/tools/plot_discrepancy.py";
+  // Empty: looked up in the data folder (see tools/datadir) when needed.
+  std::string paperCsv, plotScript, python;
   int nMin = 96, nMax = 12288;
   bool compare = false;
   std::string tDomain = "sphere", tFill = "independent";
@@ -265,13 +275,14 @@ int main(int argc, char** argv) {
   tb->add_option("--domain", tDomain, "sphere | hemisphere")->capture_default_str();
   tb->add_option("--fill", tFill, "independent | symmetric")->capture_default_str();
   tb->add_flag("--compare-paper", compare, "show the paper's Figure-2 value and our/paper ratio beside each cell");
-  tb->add_option("--paper-csv", paperCsv, "the paper's table (method,rng,N,D)")->capture_default_str();
+  tb->add_option("--paper-csv", paperCsv,
+                 "the paper's table (method,rng,N,D); default: data/paper/figure2-discrepancy.csv in the data folder");
   tb->add_option("--csv", csvOut, "also write method,rng,N,D,paper_D to this file");
   tb->add_option("--plot", plotOut, "also plot (PNG; an SVG is written beside it) with tools/plot_discrepancy.py");
-  tb->add_option("--plot-script", plotScript, "plot script")->capture_default_str();
-  // Debian's interpreter has python3-matplotlib; a python3 earlier on PATH (pyenv, venv) may not.
-  std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-  tb->add_option("--python", python, "Python interpreter with matplotlib")->capture_default_str();
+  tb->add_option("--plot-script", plotScript, "plot script; default: tools/plot_discrepancy.py in the data folder");
+  tb->add_option("--python", python,
+                 "Python interpreter with matplotlib; default: $SPH_PYTHON, else the one found at configure time, "
+                 "else python3 on PATH");
   tb->add_option("--report", reportOut,
                  "write the reproduction report (Markdown: this table vs the paper, then every reading)");
 
@@ -327,7 +338,10 @@ int main(int argc, char** argv) {
     const Fill fill = forOption("--fill", [&] { return parseFill(tFill); });
     std::map<PaperKey, double> paper;
     const bool needPaper = compare || !reportOut.empty();
-    if (needPaper) paper = readPaper(paperCsv);
+    if (needPaper) {
+      if (paperCsv.empty()) paperCsv = forData("--paper-csv", "data/paper/figure2-discrepancy.csv");
+      paper = readPaper(paperCsv);
+    }
     const auto ns = sizes(nMin, nMax);
     std::vector<Cell> cells;
     const auto t0 = std::chrono::steady_clock::now();
@@ -340,11 +354,13 @@ int main(int argc, char** argv) {
         }
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::cout << "D(N), " << toString(d) << ", fill " << toString(fill) << ", seed " << tSeed << ", kernel "
-              << toString(opt.kernel == DiscrepancyKernel::Auto ? bestDiscrepancyKernel() : opt.kernel) << ", "
+              << kernelDescription(opt.kernel) << ", "
               << cells.size() << " point sets in " << fmt("%.2f", secs) << " s\n";
     std::cout << layout(cells, methods, rngs, ns, compare, false);
     if (!csvOut.empty()) writeFileAtomically(csvOut, csvOf(cells));
     if (!plotOut.empty()) {
+      if (plotScript.empty()) plotScript = forData("--plot-script", "tools/plot_discrepancy.py");
+      if (python.empty()) python = pythonInterpreter();
       const std::string tmpCsv = plotOut + ".data.csv";
       writeFileAtomically(tmpCsv, csvOf(cells));
       const std::string cmd = shellQuote(python) + " " + shellQuote(plotScript) + " --csv " + shellQuote(tmpCsv) + " --out " +
@@ -358,7 +374,7 @@ int main(int argc, char** argv) {
       r << "# Reproducing Figure 2 of Penzov et al.: which readings give which columns\n\n"
         << "Generated by `discrepancy table --compare-paper --report " << reportOut
         << "` (tools/discrepancy); do not edit by hand. D(N) is the Cui & Freeden (1997) discrepancy computed by "
-           "the exact engine in samplers/discrepancy.h; paper values from data/paper/figure2-discrepancy.csv. "
+           "the exact engine in discrepancy/discrepancy.h; paper values from data/paper/figure2-discrepancy.csv. "
            "Seed " << tSeed << " (each generator's default seeding), N = " << nMin << " ... " << nMax << ".\n\n"
         << "## 1. The library's methods (" << toString(d) << ", fill " << toString(fill)
         << ") beside the paper\n\nEach cell: our D / the paper's D / ratio.\n"
@@ -397,10 +413,11 @@ int main(int argc, char** argv) {
         for (const auto& g : rngs) r << ' ' << (maxDiff.count(g) ? fmt("%.2e", maxDiff[g]) : "-") << " |";
         r << '\n';
       }
-      // Findings (written from the numbers above by the helper who ran the investigation).
-      const std::string findings = std::string(SPH_SOURCE_DIR) + "/tools/discrepancy/findings.md";
+      // Findings, written from the numbers above (tools/discrepancy/findings.md, installed as data).
+      const std::string findings = forData("--report", "tools/discrepancy/findings.md");
       std::ifstream ff(findings);
-      if (ff) r << "\n## 3. Findings\n\n" << ff.rdbuf();
+      if (!ff) throw UserError("--report: cannot read '" + findings + "'");
+      r << "\n## 3. Findings\n\n" << ff.rdbuf();
       writeFileAtomically(reportOut, r.str());
     }
     return 0;

@@ -11,9 +11,11 @@
 //   N^2 - 4 (E ln 2 + sum ln m) is formed in double-double, then clamped to >= 0.
 //   One rounding per factor and per product (~1.1e-16 each, unbiased) replaces the per-pair log1p
 //   rounding, so the absolute error of the sum stays at the random-walk level ~ N * 1e-16; the
-//   per-pair SLEEF log1p kernel is kept (Avx512Log1p) for comparison and is ~7x slower.
+//   per-pair log1p kernel is kept (Log1p) for comparison and is several times slower.
+// The SIMD kernels are one Google Highway source (kernels.cpp) compiled for SSE4, AVX2 and AVX-512
+// and chosen at run time; ln and log1p are Highway's (hwy/contrib/math, <= 4 ulp).
 // Inputs are renormalized to unit length; empty sets, zero vectors and non-finite coordinates are
-// rejected with std::invalid_argument. Memory is O(N) (one SoA copy of the points).
+// rejected with std::invalid_argument. Memory is O(N) (one padded SoA copy of the points).
 #pragma once
 #include <span>
 #include <string>
@@ -25,20 +27,21 @@
 namespace sph {
 
 enum class DiscrepancyKernel {
-  Auto,         // best available: Avx512, else Avx2, else Scalar
-  Scalar,       // portable C++ (same product algorithm), always available
-  Avx2,         // AVX2 + FMA, 4 lanes, SLEEF vector log on the products
-  Avx512,       // AVX-512F, 8 lanes, SLEEF vector log on the products
-  Avx512Log1p,  // AVX-512F with SLEEF log1p on every pair (slower; for comparison only)
+  Auto,    // the best SIMD target of the running CPU (Highway dynamic dispatch)
+  Scalar,  // portable C++ (same product algorithm), always available
+  Sse4,    // one SIMD target, for tests and benchmarks: 2 lanes
+  Avx2,    // 4 lanes (AVX2 + FMA)
+  Avx512,  // 8 lanes (AVX-512F)
+  Log1p,   // best SIMD target with log1p on every pair (slower; for comparison only)
 };
 
 std::string_view toString(DiscrepancyKernel k);
-// Accepts auto, scalar, avx2, avx512, avx512-log1p; throws std::invalid_argument otherwise.
+// Accepts auto, scalar, sse4, avx2, avx512, log1p; throws std::invalid_argument otherwise.
 DiscrepancyKernel parseDiscrepancyKernel(std::string_view s);
-// Compiled in and supported by the running CPU. Auto and Scalar are always available.
+// Compiled in and supported by the running CPU. Auto, Log1p and Scalar are always available.
 bool kernelAvailable(DiscrepancyKernel k);
-// What Auto resolves to on this machine.
-DiscrepancyKernel bestDiscrepancyKernel();
+// The kernel with the SIMD target it runs on here, e.g. "auto (AVX3)" or "avx2 (AVX2)".
+std::string kernelDescription(DiscrepancyKernel k);
 
 struct DiscrepancyOptions {
   DiscrepancyKernel kernel = DiscrepancyKernel::Auto;
