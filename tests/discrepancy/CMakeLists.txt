@@ -1,5 +1,5 @@
 include(GoogleTest)
-add_executable(test_discrepancy test_engine.cpp)
+add_executable(test_discrepancy test_engine.cpp test_pair_sum.cpp)
 target_link_libraries(test_discrepancy PRIVATE sph_discrepancy GTest::gtest GTest::gtest_main)
 gtest_discover_tests(test_discrepancy DISCOVERY_TIMEOUT 60)
 
