@@ -1,4 +1,4 @@
-// Known values of D(N) (facts.md) checked with the engine and the lead's samplers.
+// Known values of D(N) checked with the engine and the sampler library's point sets.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -37,7 +37,7 @@ TEST(DiscrepancyValues, IidUniformMeanSquareIsOneOverFourPiN) {
   }
 }
 
-// The lead's uniform method (exact area-preserving map) fed by mt19937 seeds gives the same law.
+// The library's uniform method (exact area-preserving map) fed by mt19937 seeds gives the same law.
 TEST(DiscrepancyValues, LibraryUniformSphereMatchesIidLaw) {
   const int n = 256, m = 300;
   double sum = 0, sum2 = 0;
@@ -50,7 +50,7 @@ TEST(DiscrepancyValues, LibraryUniformSphereMatchesIidLaw) {
   EXPECT_LE(std::fabs(mean - 1.0 / (4 * std::numbers::pi * n)), 3 * se);
 }
 
-// Spherical Fibonacci points: D ~ 0.255 N^{-3/4} (facts.md); the constant stays within 5 %
+// Spherical Fibonacci points: D ~ 0.255 N^{-3/4}; the constant stays within 5 %
 // while N grows 64-fold, i.e. the decay order is 3/4 (iid would be 1/2, a plateau 0).
 TEST(DiscrepancyValues, SphericalFibonacciDecaysLikeNToMinusThreeQuarters) {
   for (int n : {500, 4000, 32000}) {
@@ -65,9 +65,36 @@ TEST(DiscrepancyValues, SphericalFibonacciDecaysLikeNToMinusThreeQuarters) {
   }
 }
 
-// Hemisphere-only sets scored with the sphere kernel plateau at D_inf (facts.md): cosine-weighted
-// 0.136089, uniform 0.100322. With Halton points the excess over D_inf is O(1/N); the distance to the
-// plateau must shrink with N and be below 1e-3 at the paper's largest N.
+// Points with density f of z = cos(theta) (axially symmetric) have, as N -> infinity,
+//   4 pi D_inf^2 = sum_{n>=1} c_n^2 / (n(n+1)),  c_n = E_f[P_n(z)],
+// from the Legendre expansion K(t) = sum_{n>=1} P_n(t) / (n(n+1)) (Cui & Freeden 1997) and the
+// addition theorem. On the hemisphere: uniform f = 1 on [0, 1] gives c_n = I_n = int_0^1 P_n
+// = (P_{n-1}(0) - P_{n+1}(0)) / (2n+1); cosine-weighted f = 2z gives, with
+// z P_n = ((n+1) P_{n+1} + n P_{n-1}) / (2n+1), c_n = 2 ((n+1) I_{n+1} + n I_{n-1}) / (2n+1).
+// c_n = O(n^{-3/2}), so the terms fall like n^{-5} and 20000 terms leave < 1e-16.
+double hemisphereDInf(bool cosineWeighted) {
+  const int nMax = 20000;
+  std::vector<double> p0(nMax + 3);  // P_n(0): P_0 = 1, P_1 = 0, n P_n = -(n-1) P_{n-2}
+  p0[0] = 1;
+  p0[1] = 0;
+  for (int n = 2; n < nMax + 3; ++n) p0[n] = -double(n - 1) / n * p0[n - 2];
+  auto integral = [&](int n) { return n == 0 ? 1.0 : (p0[n - 1] - p0[n + 1]) / (2 * n + 1); };
+  double s = 0;
+  for (int n = nMax; n >= 1; --n) {  // small terms first
+    const double c = cosineWeighted ? 2 * ((n + 1) * integral(n + 1) + n * integral(n - 1)) / (2 * n + 1) : integral(n);
+    s += c * c / (double(n) * (n + 1));
+  }
+  return std::sqrt(s / (4 * std::numbers::pi));
+}
+
+TEST(DiscrepancyValues, HemispherePlateauSeries) {
+  EXPECT_NEAR(hemisphereDInf(true), 0.136089, 5e-7);
+  EXPECT_NEAR(hemisphereDInf(false), 0.100322, 5e-7);
+}
+
+// Hemisphere-only sets scored with the sphere kernel plateau at D_inf. With Halton points the excess
+// over D_inf is O(1/N); the distance to the plateau must shrink with N and be below 1e-3 at the
+// paper's largest N.
 void expectPlateau(const char* method, double dInf) {
   double prevGap = 1;
   for (int n : {96, 768, 12288}) {
@@ -78,8 +105,8 @@ void expectPlateau(const char* method, double dInf) {
   }
   EXPECT_LT(prevGap, 1e-3) << method;
 }
-TEST(DiscrepancyValues, CosineHemispherePlateau) { expectPlateau("cosine", 0.136089); }
-TEST(DiscrepancyValues, UniformHemispherePlateau) { expectPlateau("uniform", 0.100322); }
+TEST(DiscrepancyValues, CosineHemispherePlateau) { expectPlateau("cosine", hemisphereDInf(true)); }
+TEST(DiscrepancyValues, UniformHemispherePlateau) { expectPlateau("uniform", hemisphereDInf(false)); }
 
 // The exact equal-area separation variants on the sphere decay roughly like N^{-3/4}: the
 // log-log slope between N = 96 and 12288 lies in [-0.95, -0.6] (iid would be -0.5).

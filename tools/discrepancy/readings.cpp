@@ -97,7 +97,8 @@ Vec3 quadImage(int cell, Vec3 q) {
   return w;
 }
 
-// Printed: phi0 = u pi/4, theta = arccot(v / cos phi0) (leaves Q for phi0 > 0; facts.md).
+// Printed: phi0 = u pi/4, theta = arccot(v / cos phi0); it leaves Q for phi0 > 0 (at u = v = 1,
+// theta = 35.3 deg, inside T, whose edge is at 54.7 deg).
 // Consistent: theta = arccot(v cos phi0), the face point (1, tan phi0, v).
 Vec3 quadCanonical(Point2 uv, bool printed) {
   const double phi0 = uv.u * kPi / 4, c = std::cos(phi0);
