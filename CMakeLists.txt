@@ -21,6 +21,9 @@ endif()
 add_compile_options(-Wall -Wextra)
 # errno is never read: without this, every sqrt carries a branch to the library call that sets it.
 add_compile_options(-fno-math-errno)
+# Debug builds keep assert(): their __FILE__ strings name sources relative to the project, so no
+# installed binary carries the path of the tree it was built in.
+add_compile_options($<$<CONFIG:Debug>:-fmacro-prefix-map=${CMAKE_CURRENT_SOURCE_DIR}/=>)
 
 # Where the tests find the bundled scenes and the paper's data (tests only: the shipped tools find
 # their data beside the executable, see tools/datadir).

@@ -2,7 +2,7 @@
 // 18(2):595-609, 1997; the form used by Penzov et al.):
 //   D(N) = 1/(2N sqrt(pi)) * [ sum_{i,j} K(P_i . P_j) ]^{1/2},  K(t) = 1 - 2 ln(1 + sqrt((1 - t)/2)).
 //
-// Numerics (see docs/discrepancy-reproduction.md for the error budget):
+// Numerics (error budget):
 // - sqrt((1 - t)/2) is evaluated as |P_i - P_j| / 2 (no cancellation, exact 0 on the diagonal);
 // - the diagonal contributes exactly N, the off-diagonal part is 2 * sum_{i<j};
 // - sum_{i<j} ln(1 + d_ij/2) is taken as ln of products of (1 + d_ij/2) over runs of at most 64

@@ -17,7 +17,9 @@ if(inside)
   fail("temporary folder ${tmp} lies inside the source tree")
 endif()
 
-execute_process(COMMAND ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${tmp}/stage
+# --strip: debug information (Debug / ASan builds) names the build tree by design; the path check
+# below is about the strings the programs themselves contain.
+execute_process(COMMAND ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${tmp}/stage --strip
                 RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
   fail("cmake --install failed (${rc}): ${err}")
