@@ -39,7 +39,5 @@ cmake_path(NORMAL_PATH _stage)
 foreach(_p IN LISTS _sph_data_dirs _sph_data_files)
   get_filename_component(_parent ${_stage}/${_p} DIRECTORY)
   file(MAKE_DIRECTORY ${_parent})
-  if(NOT EXISTS ${_stage}/${_p})
-    file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${_p} ${_stage}/${_p} SYMBOLIC)
-  endif()
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${_p} ${_stage}/${_p} SYMBOLIC)  # replaces a stale link
 endforeach()

@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Plots of a convergence study (the summary.csv that `convergence` writes).
 
 One figure per scene, PNG and SVG, four panels:
