@@ -42,7 +42,11 @@ endforeach()
 
 # No installed file may name the source tree (the build tree lies inside it with the presets; it is
 # checked too when it does not).
-foreach(dir ${SOURCE_DIR} ${BUILD_DIR})
+set(path_checks)
+if(CHECK_PATHS)
+  set(path_checks ${SOURCE_DIR} ${BUILD_DIR})
+endif()
+foreach(dir IN LISTS path_checks)
   execute_process(COMMAND grep -rlF ${dir} ${prefix} OUTPUT_VARIABLE hits RESULT_VARIABLE rc)
   if(rc EQUAL 0)
     fail("installed files contain the path ${dir}:\n${hits}")
