@@ -32,4 +32,17 @@ if(TARGET discrepancy)
   disc_cli(table_bad_paper 2 "bad_paper.csv:3: expected method,rng,N,D" table --compare-paper --paper-csv ${_d}/bad_paper.csv --n-max 96)
   disc_cli(table_compare 0 "cosine.*\n +96 +0\\.[0-9]+ +0\\.142024" table --methods cosine --rngs lfg --n-max 96 --compare-paper)
   disc_cli(help_table 0 "--compare-paper" table --help)
+  # The data folder: SPH_DATA_DIR overrides the one beside the executable (a checkout works as one);
+  # a folder without the table is reported against the option that defaults to it.
+  function(disc_cli_env name env rc regex)
+    add_test(NAME discrepancy_cli.${name}
+             COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:discrepancy> "-DARGS=${ARGN}" -DRC=${rc} "-DREGEX=${regex}"
+                     "-DENV=${env}" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_cli.cmake)
+  endfunction()
+  disc_cli_env(data_dir_checkout "SPH_DATA_DIR=${PROJECT_SOURCE_DIR}" 0 "
+ +96 +0\\.[0-9]+ +0\\.142024"
+               table --methods cosine --rngs lfg --n-max 96 --compare-paper)
+  disc_cli_env(data_dir_missing "SPH_DATA_DIR=${CMAKE_CURRENT_BINARY_DIR}/no-such-folder" 2
+               "--paper-csv: data file '.*figure2-discrepancy.csv' not found \\(from SPH_DATA_DIR\\)"
+               table --methods cosine --rngs lfg --n-max 96 --compare-paper)
 endif()

@@ -1,6 +1,10 @@
 # Runs the discrepancy CLI with ARGS (a ;-list) and checks its exit code (RC) and that its combined
-# output matches REGEX. Usage: cmake -DEXE=... -DARGS=... -DRC=... -DREGEX=... -P run_cli.cmake
-execute_process(COMMAND ${EXE} ${ARGS} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+# output matches REGEX. Usage: cmake -DEXE=... -DARGS=... -DRC=... -DREGEX=... [-DENV=VAR=value] -P run_cli.cmake
+set(env)
+if(DEFINED ENV)
+  set(env ${CMAKE_COMMAND} -E env ${ENV})
+endif()
+execute_process(COMMAND ${env} ${EXE} ${ARGS} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT "${rc}" STREQUAL "${RC}")
   message(FATAL_ERROR "exit code '${rc}', expected ${RC}\nstdout:\n${out}\nstderr:\n${err}")
 endif()
