@@ -11,7 +11,7 @@
 //   N^2 - 4 (E ln 2 + sum ln m) is formed in double-double, then clamped to >= 0.
 //   One rounding per factor and per product (~1.1e-16 each, unbiased) replaces the per-pair log1p
 //   rounding, so the absolute error of the sum stays at the random-walk level ~ N * 1e-16; the
-//   per-pair log1p kernel is kept (Log1p) for comparison and is several times slower.
+//   per-pair log1p kernel is kept (Log1p) for comparison and is about 2.5x slower.
 // The SIMD kernels are one Google Highway source (kernels.cpp) compiled for SSE4, AVX2 and AVX-512
 // and chosen at run time; ln and log1p are Highway's (hwy/contrib/math, <= 4 ulp).
 // Inputs are renormalized to unit length; empty sets, zero vectors and non-finite coordinates are
