@@ -9,9 +9,14 @@
 //   factors per SIMD lane, each product split exactly into 2^e * m (m in [1,2)); the exponents are
 //   summed as integers (exact), the ln m with TwoSum-compensated vector sums, and the final
 //   N^2 - 4 (E ln 2 + sum ln m) is formed in double-double, then clamped to >= 0.
-//   One rounding per factor and per product (~1.1e-16 each, unbiased) replaces the per-pair log1p
-//   rounding, so the absolute error of the sum stays at the random-walk level ~ N * 1e-16; the
-//   per-pair log1p kernel is kept (Log1p) for comparison and is about 2.5x slower.
+//   One rounding per factor and per product (~1.1e-16 each) replaces the per-pair log1p rounding;
+//   the per-pair log1p kernel is kept (Log1p) for comparison and is about 2.5x slower.
+// - Conditioning: S is N^2 minus nearly as much, so its relative error grows with N for well-spread
+//   sets. The points are renormalized in double; a mean error e of |P|^2 - 1 stretches every
+//   distance alike and moves S by about -0.39 e N^2 (uniform sets). Against the long-double
+//   reference (renormalized in long double) D agrees to <= 1e-12 relative up to N ~ 1100 (tests);
+//   measured on spherical Fibonacci sets, the relative error of S is 3.3e-12 at N = 4096 and
+//   2.4e-11 at N = 12288 (D: half of that; the same for the product and the log1p kernel).
 // The SIMD kernels are one Google Highway source (kernels.cpp) compiled for SSE4, AVX2 and AVX-512
 // and chosen at run time; ln and log1p are Highway's (hwy/contrib/math, <= 4 ulp).
 // Inputs are renormalized to unit length; empty sets, zero vectors and non-finite coordinates are
