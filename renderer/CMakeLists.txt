@@ -12,4 +12,4 @@ target_link_libraries(sph_renderer PUBLIC sph_samplers sph_image sph_common embr
   TBB::tbb nlohmann_json::nlohmann_json)
 
 add_executable(render main.cpp)
-target_link_libraries(render PRIVATE sph_renderer sph_image sph_common CLI11::CLI11)
+target_link_libraries(render PRIVATE sph_renderer sph_discrepancy sph_image sph_common CLI11::CLI11)

@@ -14,7 +14,7 @@
 #include "common/signals.h"
 #include "image/metrics.h"
 #include "render.h"
-#include "samplers/discrepancy.h"
+#include "discrepancy/discrepancy.h"
 #include "samplers/pointset.h"
 #include "samplers/registry.h"
 

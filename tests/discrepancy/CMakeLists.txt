@@ -1,11 +1,11 @@
 include(GoogleTest)
-add_executable(test_discrepancy test_engine.cpp)
-target_link_libraries(test_discrepancy PRIVATE sph_samplers GTest::gtest GTest::gtest_main)
+add_executable(test_discrepancy test_engine.cpp test_pair_sum.cpp)
+target_link_libraries(test_discrepancy PRIVATE sph_discrepancy GTest::gtest GTest::gtest_main)
 gtest_discover_tests(test_discrepancy DISCOVERY_TIMEOUT 60)
 
 # Statistical and large-N value checks (seconds in Release, much slower under ASan).
 add_executable(test_discrepancy_values test_values.cpp)
-target_link_libraries(test_discrepancy_values PRIVATE sph_samplers GTest::gtest GTest::gtest_main)
+target_link_libraries(test_discrepancy_values PRIVATE sph_discrepancy GTest::gtest GTest::gtest_main)
 gtest_discover_tests(test_discrepancy_values DISCOVERY_TIMEOUT 60 PROPERTIES LABELS slow)
 
 # CLI: exit codes and messages for good and bad input.
@@ -32,4 +32,17 @@ if(TARGET discrepancy)
   disc_cli(table_bad_paper 2 "bad_paper.csv:3: expected method,rng,N,D" table --compare-paper --paper-csv ${_d}/bad_paper.csv --n-max 96)
   disc_cli(table_compare 0 "cosine.*\n +96 +0\\.[0-9]+ +0\\.142024" table --methods cosine --rngs lfg --n-max 96 --compare-paper)
   disc_cli(help_table 0 "--compare-paper" table --help)
+  # The data folder: SPH_DATA_DIR overrides the one beside the executable (a checkout works as one);
+  # a folder without the table is reported against the option that defaults to it.
+  function(disc_cli_env name env rc regex)
+    add_test(NAME discrepancy_cli.${name}
+             COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:discrepancy> "-DARGS=${ARGN}" -DRC=${rc} "-DREGEX=${regex}"
+                     "-DENV=${env}" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_cli.cmake)
+  endfunction()
+  disc_cli_env(data_dir_checkout "SPH_DATA_DIR=${PROJECT_SOURCE_DIR}" 0 "
+ +96 +0\\.[0-9]+ +0\\.142024"
+               table --methods cosine --rngs lfg --n-max 96 --compare-paper)
+  disc_cli_env(data_dir_missing "SPH_DATA_DIR=${CMAKE_CURRENT_BINARY_DIR}/no-such-folder" 2
+               "--paper-csv: data file '.*figure2-discrepancy.csv' not found \\(from SPH_DATA_DIR\\)"
+               table --methods cosine --rngs lfg --n-max 96 --compare-paper)
 endif()

@@ -2,18 +2,25 @@
 // 18(2):595-609, 1997; the form used by Penzov et al.):
 //   D(N) = 1/(2N sqrt(pi)) * [ sum_{i,j} K(P_i . P_j) ]^{1/2},  K(t) = 1 - 2 ln(1 + sqrt((1 - t)/2)).
 //
-// Numerics (see docs/discrepancy-reproduction.md for the error budget):
+// Numerics (error budget):
 // - sqrt((1 - t)/2) is evaluated as |P_i - P_j| / 2 (no cancellation, exact 0 on the diagonal);
 // - the diagonal contributes exactly N, the off-diagonal part is 2 * sum_{i<j};
 // - sum_{i<j} ln(1 + d_ij/2) is taken as ln of products of (1 + d_ij/2) over runs of at most 64
 //   factors per SIMD lane, each product split exactly into 2^e * m (m in [1,2)); the exponents are
 //   summed as integers (exact), the ln m with TwoSum-compensated vector sums, and the final
 //   N^2 - 4 (E ln 2 + sum ln m) is formed in double-double, then clamped to >= 0.
-//   One rounding per factor and per product (~1.1e-16 each, unbiased) replaces the per-pair log1p
-//   rounding, so the absolute error of the sum stays at the random-walk level ~ N * 1e-16; the
-//   per-pair SLEEF log1p kernel is kept (Avx512Log1p) for comparison and is ~7x slower.
+//   One rounding per factor and per product (~1.1e-16 each) replaces the per-pair log1p rounding;
+//   the per-pair log1p kernel is kept (Log1p) for comparison and is about 2.5x slower.
+// - Conditioning: S is N^2 minus nearly as much, so its relative error grows with N for well-spread
+//   sets. The points are renormalized in double; a mean error e of |P|^2 - 1 stretches every
+//   distance alike and moves S by about -0.39 e N^2 (uniform sets). Against the long-double
+//   reference (renormalized in long double) D agrees to <= 1e-12 relative up to N ~ 1100 (tests);
+//   measured on spherical Fibonacci sets, the relative error of S is 3.3e-12 at N = 4096 and
+//   2.4e-11 at N = 12288 (D: half of that; the same for the product and the log1p kernel).
+// The SIMD kernels are one Google Highway source (kernels.cpp) compiled for SSE4, AVX2 and AVX-512
+// and chosen at run time; ln and log1p are Highway's (hwy/contrib/math, <= 4 ulp).
 // Inputs are renormalized to unit length; empty sets, zero vectors and non-finite coordinates are
-// rejected with std::invalid_argument. Memory is O(N) (one SoA copy of the points).
+// rejected with std::invalid_argument. Memory is O(N) (one padded SoA copy of the points).
 #pragma once
 #include <span>
 #include <string>
@@ -25,20 +32,21 @@
 namespace sph {
 
 enum class DiscrepancyKernel {
-  Auto,         // best available: Avx512, else Avx2, else Scalar
-  Scalar,       // portable C++ (same product algorithm), always available
-  Avx2,         // AVX2 + FMA, 4 lanes, SLEEF vector log on the products
-  Avx512,       // AVX-512F, 8 lanes, SLEEF vector log on the products
-  Avx512Log1p,  // AVX-512F with SLEEF log1p on every pair (slower; for comparison only)
+  Auto,    // the best SIMD target of the running CPU (Highway dynamic dispatch)
+  Scalar,  // portable C++ (same product algorithm), always available
+  Sse4,    // one SIMD target, for tests and benchmarks: 2 lanes
+  Avx2,    // 4 lanes (AVX2 + FMA)
+  Avx512,  // 8 lanes (AVX-512F)
+  Log1p,   // best SIMD target with log1p on every pair (slower; for comparison only)
 };
 
 std::string_view toString(DiscrepancyKernel k);
-// Accepts auto, scalar, avx2, avx512, avx512-log1p; throws std::invalid_argument otherwise.
+// Accepts auto, scalar, sse4, avx2, avx512, log1p; throws std::invalid_argument otherwise.
 DiscrepancyKernel parseDiscrepancyKernel(std::string_view s);
-// Compiled in and supported by the running CPU. Auto and Scalar are always available.
+// Compiled in and supported by the running CPU. Auto, Log1p and Scalar are always available.
 bool kernelAvailable(DiscrepancyKernel k);
-// What Auto resolves to on this machine.
-DiscrepancyKernel bestDiscrepancyKernel();
+// The kernel with the SIMD target it runs on here, e.g. "auto (AVX3)" or "avx2 (AVX2)".
+std::string kernelDescription(DiscrepancyKernel k);
 
 struct DiscrepancyOptions {
   DiscrepancyKernel kernel = DiscrepancyKernel::Auto;
