@@ -34,9 +34,25 @@ include(GNUInstallDirs)
 set(SPH_DATA_INSTALL_DIR ${CMAKE_INSTALL_DATADIR}/spheresample)
 file(RELATIVE_PATH SPH_DATA_FROM_BINDIR ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}
      ${CMAKE_INSTALL_PREFIX}/${SPH_DATA_INSTALL_DIR})
-# Interpreter for the plot scripts (overridable at run time with SPH_PYTHON).
-find_package(Python3 COMPONENTS Interpreter)
-set(SPH_CONFIGURED_PYTHON "${Python3_EXECUTABLE}")
+# Interpreter for the plot scripts (overridable at run time with SPH_PYTHON): the first python3 on
+# PATH that imports matplotlib, then the system one (a pyenv or venv python3 first on PATH often lacks it).
+set(SPH_CONFIGURED_PYTHON "" CACHE FILEPATH "python3 with matplotlib for the plots")
+if(NOT SPH_CONFIGURED_PYTHON)
+  string(REPLACE ":" ";" _sph_path "$ENV{PATH}")
+  foreach(_dir IN LISTS _sph_path ITEMS /usr/bin)
+    if(EXISTS "${_dir}/python3")
+      execute_process(COMMAND "${_dir}/python3" -c "import matplotlib" RESULT_VARIABLE _sph_rc
+                      OUTPUT_QUIET ERROR_QUIET)
+      if(_sph_rc EQUAL 0)
+        set(SPH_CONFIGURED_PYTHON "${_dir}/python3" CACHE FILEPATH "python3 with matplotlib for the plots" FORCE)
+        break()
+      endif()
+    endif()
+  endforeach()
+  if(NOT SPH_CONFIGURED_PYTHON)
+    message(STATUS "No python3 with matplotlib found: plots need SPH_PYTHON at run time")
+  endif()
+endif()
 
 enable_testing()
 find_package(Threads REQUIRED)
