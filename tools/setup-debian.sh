@@ -22,4 +22,8 @@ $SUDO apt-get install -y -qq \
 if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
   $SUDO apt-get install -y -qq nodejs npm >/dev/null
 fi
+# The page test drives the system Chromium through playwright-core from npm (no browser download).
+if [ -f "$(dirname "$0")/../tests/report/package-lock.json" ]; then
+  (cd "$(dirname "$0")/../tests/report" && npm ci --no-audit --no-fund --loglevel=error >/dev/null)
+fi
 echo "setup-debian: all packages installed"
