@@ -3,7 +3,9 @@
 # against: the default 128x128 Cornell box, an unbiased independent sampler (cosine-weighted
 # directions from pcg32), next-event estimation + MIS, 4096 spp, a seed no study uses.
 set -euo pipefail
-here="$(cd "$(dirname "$0")" && pwd)"
-bin="${1:-$here/../../build/bin}"
-"$bin/render" "$here/cornell-box.json" --sampler=cosine --rng=pcg32 --spp 4096 --seed 4099 \
-  -o "$here/reference.exr" --variance "$here/reference-variance.exr" --preview "$here/reference.png"
+# Runs from the repository root so the image's sph:scene metadata is the repo-relative path.
+cd "$(dirname "$0")/../.."
+bin="$(cd "${1:-build/bin}" && pwd)"
+"$bin/render" scenes/cornell-box/cornell-box.json --sampler=cosine --rng=pcg32 --spp 4096 --seed 4099 \
+  -o scenes/cornell-box/reference.exr --variance scenes/cornell-box/reference-variance.exr \
+  --preview scenes/cornell-box/reference.png

@@ -5,9 +5,10 @@
 # Only regenerate after a deliberate change of the expected image (scene, material model); a failing
 # regression test is a finding to investigate first, not a reason to run this.
 set -euo pipefail
-root="$(cd "$(dirname "$0")/../.." && pwd)"
-manifest="$root/tests/references/manifest.txt"
-bin="${1:-$root/build/bin}"
+# Runs from the repository root so the images' sph:scene metadata holds repo-relative paths.
+cd "$(dirname "$0")/../.."
+manifest="tests/references/manifest.txt"
+bin="$(cd "${1:-build/bin}" && pwd)"
 shift || true
 [ -x "$bin/render" ] || { echo "make-references: no render executable in $bin (build target 'render')" >&2; exit 2; }
 
@@ -31,8 +32,8 @@ for line in "${scenes[@]}"; do
   sampler="${sampler:-${key[ref-sampler]}}"
   if [ ${#want[@]} -gt 0 ] && [[ ! " ${want[*]} " =~ " $name " ]]; then continue; fi
   echo "== $name: $file ${width}x${height}, $sampler/${key[ref-rng]}, ${key[ref-spp]} spp, seed ${key[ref-seed]}"
-  "$bin/render" "$root/$file" --width "$width" --height "$height" \
+  "$bin/render" "$file" --width "$width" --height "$height" \
     --sampler "$sampler" --rng "${key[ref-rng]}" --spp "${key[ref-spp]}" --seed "${key[ref-seed]}" \
     --integrator "${key[integrator]}" --max-depth "${key[max-depth]}" \
-    -o "$root/tests/references/$name.exr" --variance "$root/tests/references/$name-variance.exr"
+    -o "tests/references/$name.exr" --variance "tests/references/$name-variance.exr"
 done
