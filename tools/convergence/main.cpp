@@ -74,6 +74,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   bool noPlots = false;
   app.add_flag("--no-plots", noPlots, "skip the matplotlib plots");
+  app.add_flag("--html", o.html, "also write OUT/index.html: the study as a static page (see `report`)");
   app.add_flag("--dry-run", o.dryRun, "print the number of runs and camera paths, render nothing");
   try {
     app.parse(argc, argv);

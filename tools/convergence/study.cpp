@@ -29,6 +29,7 @@
 #include "image_code_id.h"
 #include "metrics.h"
 #include "renderer/render.h"
+#include "report.h"
 #include "samplers/discrepancy.h"
 #include "samplers/hash.h"
 #include "samplers/pointset.h"
@@ -674,6 +675,14 @@ int runStudy(const StudyOptions& o) {
   }
   const std::string reportPath = (fs::path(o.outDir) / "report.md").string();
   writeTextAtomically(reportPath, markdownReport(series, ctx));
+  if (o.html) {
+    report::PageOptions po;
+    po.studyDir = o.outDir;
+    if (!o.cacheDir.empty()) po.referenceDirs = {o.cacheDir};
+    for (size_t i = 0; i < o.references.size(); ++i) po.references[scenes[i].label] = o.references[i];
+    const report::PageResult page = report::writeStudyPage(po);
+    std::fprintf(stderr, "convergence: page %s (%zu gap(s))\n", page.indexPath.c_str(), page.gaps.size());
+  }
   size_t flagged = 0;
   for (const Series& s : series)
     for (const ConfigPoint& p : s.points)

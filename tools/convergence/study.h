@@ -26,6 +26,7 @@ struct StudyOptions {
   std::string integrator = "mis", effects = "auto";
   std::string baselineSampler = "cosine", baselineRng = "mt19937";
   bool plots = true;
+  bool html = false;                  // also write the study page index.html (tools/report)
   std::string python;                 // "" = /usr/bin/python3 if present, else python3
   std::string title = "Convergence study";
   std::string commandLine;

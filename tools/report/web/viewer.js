@@ -50,7 +50,7 @@
 
   // ---------------------------------------------------------------- state
   const VIEWS = ['image', 'relative squared error', 'absolute error'];
-  const S = { scene: 0, row: 1, sel: null, cmp: null, ev: 0, errEv: 0, tf: null, split: 0.5, mouse: null };
+  const S = { scene: 0, row: 1, sel: null, cmp: null, ev: 0, errEv: 0, tf: null, moved: false, split: 0.5, mouse: null };
   const scene = () => M.scenes[S.scene];
   const runIndex = M.scenes.map((sc) => new Map(sc.runs.map((r) => [`${r.m}|${r.g}|${r.s}|${r.k}`, r])));
   function rows() {
@@ -217,7 +217,7 @@
     const ev = S.sel.v ? null : `exposure ${S.ev >= 0 ? '+' : ''}${S.ev} EV`;
     $('info').textContent += ev ? ' · ' + ev : '';
     const view = S.sel.v;
-    $('scale').hidden = !view;
+    $('scale').classList.toggle('off', !view);
     if (view) colorbar(view);
     pixelInfo();
   }
@@ -257,7 +257,7 @@
     S.row = rowIndex;
     if (r.key === 'scene') {
       if (item === S.scene) return;
-      S.scene = item; S.cmp = null; S.sel = clampSel({ ...S.sel, scene: item }); S.tf = null;
+      S.scene = item; S.cmp = null; S.sel = clampSel({ ...S.sel, scene: item }); S.tf = null; S.moved = false;
       table(); plots();
     } else if (compare) {
       const c = { ...S.sel, [r.key]: item };
@@ -303,7 +303,7 @@
       if (S.sel.v) S.errEv += d; else S.ev += d;
       draw();
     } else if (ev.key === 'r') {
-      Object.assign(S, { ev: 0, errEv: 0, tf: null, cmp: null, split: 0.5 });
+      Object.assign(S, { ev: 0, errEv: 0, tf: null, moved: false, cmp: null, split: 0.5 });
       nav(); draw();
     } else if (ev.key === 'f') {
       if (document.fullscreenElement) document.exitFullscreen(); else $('viewer').requestFullscreen?.();
@@ -320,6 +320,7 @@
     const p = local(ev), t = S.tf, k = Math.pow(1.25, -Math.sign(ev.deltaY));
     const z = Math.min(256, Math.max(0.05, t.z * k)), s = z / t.z;
     S.tf = { z, x: p.x - (p.x - t.x) * s, y: p.y - (p.y - t.y) * s };
+    S.moved = true;
     const sc = scene();
     if (sc.factor > 1) draw(); else render();
   }, { passive: false });
@@ -334,13 +335,14 @@
     S.mouse = p;
     if (drag) {
       if (drag.split) S.split = Math.min(0.95, Math.max(0.05, p.x / stage.clientWidth));
-      else S.tf = { ...drag.tf, x: drag.tf.x + p.x - drag.p.x, y: drag.tf.y + p.y - drag.p.y };
+      else { S.tf = { ...drag.tf, x: drag.tf.x + p.x - drag.p.x, y: drag.tf.y + p.y - drag.p.y }; S.moved = true; }
       render();
     } else pixelInfo();
   });
   canvas.addEventListener('pointerup', () => { drag = null; });
   canvas.addEventListener('pointerleave', () => { S.mouse = null; });
-  new ResizeObserver(() => { if (drawn.layers.length) render(); }).observe(stage);
+  // Until the user zooms or pans, the image stays fitted to the stage.
+  new ResizeObserver(() => { if (!S.moved) fit(); if (drawn.layers.length) render(); }).observe(stage);
 
   // ---------------------------------------------------------------- page around the viewer
   function head() {
@@ -379,7 +381,7 @@
   const T = { sort: 6, dir: 1, spp: null };
   function table() {
     const box = $('table'), sc = scene();
-    if (T.spp == null || !sc.spps.includes(T.spp)) T.spp = sc.spps[sc.spps.length - 1] ?? 'all';
+    if (T.spp !== 'all' && !sc.spps.includes(T.spp)) T.spp = sc.spps[sc.spps.length - 1] ?? 'all';
     const pick = el('select', { ariaLabel: 'spp shown' });
     for (const v of ['all', ...sc.spps]) pick.append(el('option', { value: v, textContent: v === 'all' ? 'all spp' : v + ' spp', selected: String(v) === String(T.spp) }));
     pick.onchange = () => { T.spp = pick.value === 'all' ? 'all' : Number(pick.value); table(); };

@@ -1,0 +1,203 @@
+// The study page: `report` on folders that are not studies (exit 1), on a study with missing
+// images and a truncated runs.csv (a page that names the gaps), and `convergence --html` on a
+// small study opened in headless Chromium (e2e.mjs), whose screenshots must show the pixels
+// computed here from the run EXRs.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <Imath/half.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "imgcheck.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int code;
+  std::string output;
+};
+
+Result sh(const std::string& cmd) {
+  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
+  if (!p) return {-1, "popen failed"};
+  std::string out;
+  char buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  const int st = ::pclose(p);
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+nlohmann::json manifestOf(const fs::path& index) {
+  const std::string html = slurp(index);
+  const std::string open = "<script id=\"study\" type=\"application/json\">";
+  const size_t a = html.find(open), b = html.find("</script>", a);
+  if (a == std::string::npos || b == std::string::npos) return nullptr;
+  return nlohmann::json::parse(html.substr(a + open.size(), b - a - open.size()));
+}
+
+// One small study for every test: 2 samplers x 2 rngs x 2 spp x 2 seeds on the Cornell box at 24x18.
+const fs::path& study() {
+  static const fs::path dir = [] {
+    const fs::path d = fs::temp_directory_path() / ("sph_report_" + std::to_string(::getpid()));
+    fs::remove_all(d);
+    const Result r = sh(std::string(CONVERGENCE_EXE) + " " SPH_SOURCE_DIR "/scenes/cornell-box/cornell-box.json" +
+                        " --samplers cosine,uniform --rngs halton,mt19937 --spp 1,16 --seeds 2 --reference-spp 256" +
+                        " --width 24 --height 18 --threads 2 --no-plots --html --out " + (d / "study").string());
+    if (r.code != 0) ADD_FAILURE() << r.output;
+    return d / "study";
+  }();
+  return dir;
+}
+
+class Env : public ::testing::Environment {
+ public:
+  void TearDown() override { fs::remove_all(study().parent_path()); }
+};
+const auto* const kEnv = ::testing::AddGlobalTestEnvironment(new Env);
+
+std::string report(const std::string& args) { return std::string(REPORT_EXE) + " " + args; }
+
+}  // namespace
+
+TEST(Report, NotAStudyIsAnErrorWithExit1) {
+  const fs::path d = study().parent_path() / "not-a-study";
+  fs::create_directories(d);
+  std::ofstream(d / "notes.txt") << "hello\n";
+  Result r = sh(report(d.string()));
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("no runs.csv"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(d / "index.html"));
+
+  r = sh(report((d / "missing").string()));
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("not a directory"), std::string::npos) << r.output;
+
+  std::ofstream(d / "runs.csv") << "a,b,c\n1,2,3\n";
+  r = sh(report(d.string()));
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("not a convergence runs.csv"), std::string::npos) << r.output;
+}
+
+TEST(Report, ConvergenceHtmlWritesThePage) {
+  const nlohmann::json m = manifestOf(study() / "index.html");
+  ASSERT_TRUE(m.is_object());
+  ASSERT_EQ(m["scenes"].size(), 1u);
+  const auto& sc = m["scenes"][0];
+  EXPECT_EQ(sc["runs"].size(), 16u);
+  EXPECT_FALSE(sc["reference"].is_null());
+  EXPECT_EQ(sc["table"].size(), 8u);  // 2 samplers x 2 rngs x 2 spp
+  for (const auto& run : sc["runs"]) EXPECT_FALSE(run.contains("missing")) << run.dump();
+  // The study ran with --no-plots: the page says so instead of showing an empty plot.
+  ASSERT_EQ(m["gaps"].size(), 1u) << m["gaps"].dump();
+  EXPECT_NE(m["gaps"][0].get<std::string>().find("no convergence plot"), std::string::npos);
+}
+
+TEST(Report, RefusesToOverwriteAForeignIndexHtml) {
+  const fs::path d = study().parent_path() / "foreign";
+  fs::remove_all(d);
+  fs::copy(study(), d, fs::copy_options::recursive);
+  std::ofstream(d / "index.html") << "<html>someone else's page</html>\n";
+  const Result r = sh(report(d.string()));
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("not written by `report`"), std::string::npos) << r.output;
+  EXPECT_EQ(slurp(d / "index.html"), "<html>someone else's page</html>\n");
+}
+
+// A copy of the study with one image deleted and runs.csv cut in the middle of a line.
+fs::path gappyStudy(std::string* deleted) {
+  const fs::path d = study().parent_path() / "gappy";
+  if (fs::exists(d / "index.html")) {
+    *deleted = slurp(d / "deleted.txt");
+    return d;
+  }
+  fs::remove_all(d);
+  fs::copy(study(), d, fs::copy_options::recursive);
+  fs::remove(d / "index.html");
+  std::string csv = slurp(d / "runs.csv");
+  std::istringstream lines(csv);
+  std::string header, first;
+  std::getline(lines, header);
+  std::getline(lines, first);
+  *deleted = first.substr(first.rfind(',') + 1);
+  fs::remove(d / *deleted);
+  csv.resize(csv.size() - 40);  // the last row loses its end
+  std::ofstream(d / "runs.csv", std::ios::trunc) << csv;
+  std::ofstream(d / "deleted.txt") << *deleted;
+  const Result r = sh(report(d.string()));
+  EXPECT_EQ(r.code, 0) << r.output;
+  return d;
+}
+
+TEST(Report, MissingImagesAndTruncatedCsvAreNamed) {
+  std::string deleted;
+  const fs::path d = gappyStudy(&deleted);
+  const nlohmann::json m = manifestOf(d / "index.html");
+  ASSERT_TRUE(m.is_object());
+  const std::string gaps = m["gaps"].dump();
+  EXPECT_NE(gaps.find("line 17 is incomplete"), std::string::npos) << gaps;
+  EXPECT_NE(gaps.find("1 of 16 runs of the grid are not in runs.csv"), std::string::npos) << gaps;
+  EXPECT_NE(gaps.find(deleted + " is missing"), std::string::npos) << gaps;
+  size_t missing = 0;
+  for (const auto& run : m["scenes"][0]["runs"]) missing += run.contains("missing");
+  EXPECT_EQ(missing, 1u);
+  EXPECT_EQ(m["scenes"][0]["runs"].size(), 15u);
+}
+
+// Linear values as the page stores them (half floats), for the browser test's expected pixels.
+std::vector<float> halves(const fs::path& exr) {
+  const sph::imgcheck::Image im = sph::imgcheck::readImage(exr.string());
+  std::vector<float> out;
+  for (int p = 0; p < im.width * im.height; ++p)
+    for (int c = 0; c < 3; ++c) out.push_back(float(Imath::half(im.pixels[size_t(p) * im.channels + c])));
+  return out;
+}
+
+TEST(Report, BrowserShowsTheRightPixels) {
+  const fs::path tests = REPORT_TEST_DIR;
+  if (std::string(NODE_EXE).empty() || !fs::exists(tests / "node_modules" / "playwright-core"))
+    GTEST_SKIP() << "node or " << (tests / "node_modules").string()
+                 << " is absent: run `npm ci` in tests/report to run the browser test";
+  if (!fs::exists("/usr/bin/chromium") && !std::getenv("CHROMIUM"))
+    GTEST_SKIP() << "no Chromium at /usr/bin/chromium (set CHROMIUM)";
+  std::string deleted;
+  const fs::path gappy = gappyStudy(&deleted);
+  const nlohmann::json m = manifestOf(study() / "index.html");
+  const auto& sc = m["scenes"][0];
+  nlohmann::json expect = {{"page", (study() / "index.html").string()},
+                           {"gapsPage", (gappy / "index.html").string()},
+                           {"gapsMustMention", {deleted, "incomplete"}},
+                           {"width", sc["width"]},
+                           {"height", sc["height"]},
+                           {"images", nlohmann::json::object()}};
+  const std::string csv = slurp(study() / "runs.csv");
+  std::istringstream lines(csv);
+  std::string line;
+  std::getline(lines, line);
+  while (std::getline(lines, line)) {
+    // Columns: key, scene, scene_hash, sampler, rng, spp, seed, ... image (last).
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+    expect["images"][f[3] + "|" + f[4] + "|" + f[5] + "|" + f[6]] = halves(study() / f.back());
+  }
+  expect["images"]["reference"] = halves(study() / sc["reference"]["exr"].get<std::string>());
+  const fs::path ej = study().parent_path() / "expect.json";
+  std::ofstream(ej) << expect.dump();
+  const Result r = sh(std::string(NODE_EXE) + " " + (tests / "e2e.mjs").string() + " " + ej.string());
+  EXPECT_EQ(r.code, 0) << r.output;
+  std::printf("%s", r.output.c_str());
+}
