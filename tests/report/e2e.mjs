@@ -85,7 +85,7 @@ const meta = await (async () => {
 })();
 const sc = meta.scenes[0];
 const [m0, m1] = sc.methods, [g0] = sc.rngs, sppHi = sc.spps.at(-1), sppLo = sc.spps[0], [k0, k1] = sc.seeds;
-const key = (m, g, s, k) => `${m}|${g}|${s}|${k}`;
+const key = (m, g, s, k, scene = sc.label) => `${scene}|${m}|${g}|${s}|${k}`;
 
 // Meaningful only if the images the steps switch between differ.
 const differs = (a, b) => a.some((v, i) => Math.abs(v - b[i]) > 0.02);
@@ -115,6 +115,10 @@ for (let i = 0; i < 4; ++i) await page.mouse.wheel(0, -100);
 const v1 = await view();
 check(Math.abs(v1.z / v0.z - 1.25 ** 4) < 1e-6, `wheel x4 zooms by 1.25^4 (z ${v0.z} -> ${v1.z})`);
 await pixelsMatch(tone(cur, 0.5), 'zoomed, nearest-neighbour blocks', { offsets: [[0.5, 0.5], [0.12, 0.12], [0.88, 0.88], [0.12, 0.88]] });
+await page.keyboard.press('ArrowLeft');  // another image keeps the zoom, pan and exposure
+check((await view()).z === v1.z, 'zoom is kept when the image changes');
+await pixelsMatch(tone(img(key(m1, g0, sppLo, k0)), 0.5), 'zoomed view of seed ' + k0, { offsets: [[0.5, 0.5], [0.12, 0.88]] });
+await page.keyboard.press('ArrowRight');
 
 // The readout names the linear values of the pixel under the cursor.
 const [qx, qy] = [9, 8];
@@ -131,7 +135,7 @@ check(v2.z === v0.z && v2.x === v0.x, 'r resets the zoom');
 await pixelsMatch(tone(cur, 0), 'r resets the exposure');
 
 // Error maps against the reference, with the page's colour range (from the manifest).
-const ref = img('reference');
+const ref = img(sc.label + '|reference');
 await clickItem(5, 'absolute error');
 await pixelsMatch(errmap(cur, ref, 'abs', sc.absHi / 1e3, sc.absHi, meta.relEps), 'absolute error map', { tol: 3 });
 check(await page.$eval('#scale', (e) => getComputedStyle(e).visibility === 'visible') && (await page.textContent('#ticks')).includes('|I−R|'), 'colour bar with its scale is shown');
@@ -167,6 +171,46 @@ await page.click(`#table th:nth-child(${rmseCol})`);
 check(sorted(await col(rmseCol), -1), 'click on RMSE sorts descending');
 await page.click('#table th:nth-child(3)');
 check(sorted(await col(3), 1), 'click on spp sorts ascending');
+
+// A table row selects its image.
+const firstRow = await page.$$eval('#table tbody tr:first-child td', (tds) => tds.map((t) => t.textContent));
+await page.click('#table tbody tr:first-child');
+await pixelsMatch(tone(img(key(firstRow[0], firstRow[1], Number(firstRow[2]), k1)), 0), `table row click -> ${firstRow.slice(0, 3).join(' ')}`);
+
+// The scene row: key 2 shows the second scene with the same sampler, generator, spp and seed.
+for (let i = 0; i < 6; ++i) await page.keyboard.press('ArrowUp');
+await page.keyboard.press('2');
+const sc2 = meta.scenes[1];
+await pixelsMatch(tone(img(key(firstRow[0], firstRow[1], Number(firstRow[2]), k1, sc2.label)), 0), `key 2 in the scene row -> ${sc2.label}`);
+check((await page.textContent('#table h2')).includes(sc2.label), 'the table follows the scene');
+
+// f: fullscreen of the viewer, f again leaves it.
+await page.keyboard.press('f');
+await page.waitForTimeout(200);
+const fsOn = await page.evaluate(() => document.fullscreenElement && document.fullscreenElement.id);
+await page.keyboard.press('f');
+await page.waitForTimeout(200);
+check(fsOn === 'viewer' && !(await page.evaluate(() => document.fullscreenElement)), 'f enters and leaves fullscreen');
+
+// Large images: a 3x3 box-averaged preview, full resolution loaded when the view magnifies it.
+await page.goto('file://' + X.previewPage);
+await page.waitForSelector('body[data-ready="1"]', { timeout: 10000 });
+const pm = (await page.evaluate(() => window.sphReport.manifest)).scenes[0];
+check(pm.factor === 3 && pm.pw === 8 && pm.ph === 6, `preview factor ${pm.factor}, ${pm.pw}x${pm.ph}`);
+await page.waitForFunction(() => !document.getElementById('info').textContent.includes('preview'));
+const hi = img(key(m0, g0, sppHi, k0));
+await pixelsMatch(tone(hi, 0), 'fitted view shows the full-resolution image');
+const vp = await view();
+await page.mouse.move(vp.left + vp.x + 10 * vp.z, vp.top + vp.y + 7 * vp.z);
+for (let i = 0; i < 18; ++i) await page.mouse.wheel(0, 100);
+await page.waitForFunction(() => document.getElementById('info').textContent.includes('preview (3×3 box average'));
+const vq = await view();
+await page.mouse.move(vq.left + vq.x + 4.5 * vq.z, vq.top + vq.y + 4.5 * vq.z);  // image pixel (4, 4): preview pixel (1, 1)
+const pr = await page.textContent('#pixel');
+const avg = [0, 1, 2].map((c) => { let s = 0; for (let y = 3; y < 6; ++y) for (let x = 3; x < 6; ++x) s += hi[(y * W + x) * 3 + c]; return s / 9; });
+const pn = (pr.split('RGB')[1] || '').trim().split(/\s+/).slice(0, 3).map(Number);
+check(pr.includes('preview pixel (1, 1)') && pn.length === 3 && pn.every((u, c) => Math.abs(u - avg[c]) <= 2e-3 * Math.abs(avg[c]) + 1e-5),
+  `zoomed out: preview readout "${pr.slice(0, 80)}" = box average ${avg.map((u) => u.toPrecision(4)).join(' ')}`);
 
 // A study with a deleted image and a truncated runs.csv: the page names both.
 await page.goto('file://' + X.gapsPage);

@@ -49,13 +49,13 @@ nlohmann::json manifestOf(const fs::path& index) {
   return nlohmann::json::parse(html.substr(a + open.size(), b - a - open.size()));
 }
 
-// One small study for every test: 2 samplers x 2 rngs x 2 spp x 2 seeds on the Cornell box at 24x18.
+// One small study for every test: 2 samplers x 2 rngs x 2 spp x 2 seeds on two scenes at 24x18.
 const fs::path& study() {
   static const fs::path dir = [] {
     const fs::path d = fs::temp_directory_path() / ("sph_report_" + std::to_string(::getpid()));
     fs::remove_all(d);
     const Result r = sh(std::string(CONVERGENCE_EXE) + " " SPH_SOURCE_DIR "/scenes/cornell-box/cornell-box.json" +
-                        " --samplers cosine,uniform --rngs halton,mt19937 --spp 1,16 --seeds 2 --reference-spp 256" +
+                        " " SPH_SOURCE_DIR "/scenes/glass-sphere/glass-sphere.json --samplers cosine,uniform --rngs halton,mt19937 --spp 1,16 --seeds 2 --reference-spp 256" +
                         " --width 24 --height 18 --threads 2 --no-plots --html --out " + (d / "study").string());
     if (r.code != 0) ADD_FAILURE() << r.output;
     return d / "study";
@@ -95,15 +95,28 @@ TEST(Report, NotAStudyIsAnErrorWithExit1) {
 TEST(Report, ConvergenceHtmlWritesThePage) {
   const nlohmann::json m = manifestOf(study() / "index.html");
   ASSERT_TRUE(m.is_object());
-  ASSERT_EQ(m["scenes"].size(), 1u);
+  ASSERT_EQ(m["scenes"].size(), 2u);
   const auto& sc = m["scenes"][0];
   EXPECT_EQ(sc["runs"].size(), 16u);
   EXPECT_FALSE(sc["reference"].is_null());
   EXPECT_EQ(sc["table"].size(), 8u);  // 2 samplers x 2 rngs x 2 spp
   for (const auto& run : sc["runs"]) EXPECT_FALSE(run.contains("missing")) << run.dump();
-  // The study ran with --no-plots: the page says so instead of showing an empty plot.
-  ASSERT_EQ(m["gaps"].size(), 1u) << m["gaps"].dump();
+  // The study ran with --no-plots: the page says so (per scene) instead of showing an empty plot.
+  ASSERT_EQ(m["gaps"].size(), 2u) << m["gaps"].dump();
   EXPECT_NE(m["gaps"][0].get<std::string>().find("no convergence plot"), std::string::npos);
+  EXPECT_FALSE(m["links"].contains("quadrature report"));
+}
+
+TEST(Report, LinksTheQuadratureReportWhenPresent) {
+  const fs::path d = study().parent_path() / "with-quadrature";
+  fs::remove_all(d);
+  fs::copy(study(), d, fs::copy_options::recursive);
+  fs::create_directories(d / "quadrature");
+  std::ofstream(d / "quadrature" / "report.md") << "# Quadrature\n";
+  const Result r = sh(report(d.string()));
+  ASSERT_EQ(r.code, 0) << r.output;
+  const nlohmann::json m = manifestOf(d / "index.html");
+  EXPECT_EQ(m["links"].value("quadrature report", ""), "quadrature/report.md") << m["links"].dump();
 }
 
 TEST(Report, RefusesToOverwriteAForeignIndexHtml) {
@@ -148,13 +161,13 @@ TEST(Report, MissingImagesAndTruncatedCsvAreNamed) {
   const nlohmann::json m = manifestOf(d / "index.html");
   ASSERT_TRUE(m.is_object());
   const std::string gaps = m["gaps"].dump();
-  EXPECT_NE(gaps.find("line 17 is incomplete"), std::string::npos) << gaps;
+  EXPECT_NE(gaps.find("line 33 is incomplete"), std::string::npos) << gaps;
   EXPECT_NE(gaps.find("1 of 16 runs of the grid are not in runs.csv"), std::string::npos) << gaps;
   EXPECT_NE(gaps.find(deleted + " is missing"), std::string::npos) << gaps;
   size_t missing = 0;
   for (const auto& run : m["scenes"][0]["runs"]) missing += run.contains("missing");
   EXPECT_EQ(missing, 1u);
-  EXPECT_EQ(m["scenes"][0]["runs"].size(), 15u);
+  EXPECT_EQ(m["scenes"][0]["runs"].size() + m["scenes"][1]["runs"].size(), 31u);
 }
 
 // Linear values as the page stores them (half floats), for the browser test's expected pixels.
@@ -175,10 +188,17 @@ TEST(Report, BrowserShowsTheRightPixels) {
     GTEST_SKIP() << "no Chromium at /usr/bin/chromium (set CHROMIUM)";
   std::string deleted;
   const fs::path gappy = gappyStudy(&deleted);
+  // Previews of 8x6 (3x3 box averages), full resolution loaded on zoom.
+  const fs::path preview = study().parent_path() / "preview";
+  fs::remove_all(preview);
+  fs::copy(study(), preview, fs::copy_options::recursive);
+  const Result rp = sh(report(preview.string() + " --max-preview 8"));
+  ASSERT_EQ(rp.code, 0) << rp.output;
   const nlohmann::json m = manifestOf(study() / "index.html");
   const auto& sc = m["scenes"][0];
   nlohmann::json expect = {{"page", (study() / "index.html").string()},
                            {"gapsPage", (gappy / "index.html").string()},
+                           {"previewPage", (preview / "index.html").string()},
                            {"gapsMustMention", {deleted, "incomplete"}},
                            {"width", sc["width"]},
                            {"height", sc["height"]},
@@ -192,9 +212,10 @@ TEST(Report, BrowserShowsTheRightPixels) {
     std::vector<std::string> f;
     std::stringstream ss(line);
     for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
-    expect["images"][f[3] + "|" + f[4] + "|" + f[5] + "|" + f[6]] = halves(study() / f.back());
+    expect["images"][f[1] + "|" + f[3] + "|" + f[4] + "|" + f[5] + "|" + f[6]] = halves(study() / f.back());
   }
-  expect["images"]["reference"] = halves(study() / sc["reference"]["exr"].get<std::string>());
+  for (const auto& s : m["scenes"])
+    expect["images"][s["label"].get<std::string>() + "|reference"] = halves(study() / s["reference"]["exr"].get<std::string>());
   const fs::path ej = study().parent_path() / "expect.json";
   std::ofstream(ej) << expect.dump();
   const Result r = sh(std::string(NODE_EXE) + " " + (tests / "e2e.mjs").string() + " " + ej.string());
