@@ -119,6 +119,14 @@ TEST(Report, LinksTheQuadratureReportWhenPresent) {
   EXPECT_EQ(m["links"].value("quadrature report", ""), "quadrature/report.md") << m["links"].dump();
 }
 
+TEST(Report, UnknownSceneInReferenceOptionIsAnError) {
+  const Result r = sh(report(study().string() + " --reference no-such-scene=x.exr"));
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("the study has no scene 'no-such-scene' (its scenes: cornell-box, glass-sphere)"),
+            std::string::npos)
+      << r.output;
+}
+
 TEST(Report, RefusesToOverwriteAForeignIndexHtml) {
   const fs::path d = study().parent_path() / "foreign";
   fs::remove_all(d);

@@ -289,6 +289,13 @@ PageResult writeStudyPage(const PageOptions& o) {
     latestGroup[r.scene] = groupOf(r);
   }
   if (runs.rows.empty()) gaps.push_back("runs.csv holds no finished run: there is nothing to show");
+  for (const auto& [label, path] : o.references)
+    if (std::find(sceneOrder.begin(), sceneOrder.end(), label) == sceneOrder.end()) {
+      std::string all;
+      for (const std::string& l : sceneOrder) all += (all.empty() ? "" : ", ") + l;
+      throw std::invalid_argument("--reference " + label + "=" + path + ": the study has no scene '" + label +
+                                  "' (its scenes: " + (all.empty() ? "none" : all) + ")");
+    }
 
   std::vector<fs::path> refDirs;
   for (const std::string& d : o.referenceDirs) refDirs.push_back(d);
