@@ -212,6 +212,14 @@ const pn = (pr.split('RGB')[1] || '').trim().split(/\s+/).slice(0, 3).map(Number
 check(pr.includes('preview pixel (1, 1)') && pn.length === 3 && pn.every((u, c) => Math.abs(u - avg[c]) <= 2e-3 * Math.abs(avg[c]) + 1e-5),
   `zoomed out: preview readout "${pr.slice(0, 80)}" = box average ${avg.map((u) => u.toPrecision(4)).join(' ')}`);
 
+// A value beyond half's range (1e6 in the green channel of pixel (5, 5)) is shown as it is.
+await page.goto('file://' + X.brightPage);
+await page.waitForSelector('body[data-ready="1"]', { timeout: 10000 });
+const vb = await view();
+await page.mouse.move(vb.left + vb.x + 5.5 * vb.z, vb.top + vb.y + 5.5 * vb.z);
+const br = await page.textContent('#pixel');
+check(Number((br.split('RGB')[1] || '').trim().split(/\s+/)[1]) === 1e6, `32-bit floats for a chunk beyond half's range: "${br.slice(0, 60)}"`);
+
 // A study with a deleted image and a truncated runs.csv: the page names both.
 await page.goto('file://' + X.gapsPage);
 await page.waitForSelector('body[data-ready="1"]', { timeout: 10000 });

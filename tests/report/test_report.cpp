@@ -202,9 +202,22 @@ TEST(Report, BrowserShowsTheRightPixels) {
   fs::copy(study(), preview, fs::copy_options::recursive);
   const Result rp = sh(report(preview.string() + " --max-preview 8"));
   ASSERT_EQ(rp.code, 0) << rp.output;
+  // A pixel beyond half's range: that series is stored as 32-bit floats.
+  const fs::path bright = study().parent_path() / "bright";
+  fs::remove_all(bright);
+  fs::copy(study(), bright, fs::copy_options::recursive);
   const nlohmann::json m = manifestOf(study() / "index.html");
   const auto& sc = m["scenes"][0];
-  nlohmann::json expect = {{"page", (study() / "index.html").string()},
+  std::string brightExr;
+  for (const auto& run : sc["runs"])
+    if (run["m"] == 0 && run["g"] == 0 && run["s"] == 1 && run["k"] == 0) brightExr = run["exr"];
+  sph::imgcheck::Image bi = sph::imgcheck::readImage((bright / brightExr).string());
+  bi.pixels[size_t(5 * bi.width + 5) * bi.channels + 1] = 1e6f;
+  sph::imgcheck::writeImage((bright / brightExr).string(), bi);
+  const Result rb = sh(report(bright.string()));
+  ASSERT_EQ(rb.code, 0) << rb.output;
+  EXPECT_NE(slurp(bright / "index_data" / "cornell-box" / "cosine_halton_seed0.js").find(",2,\"f\","), std::string::npos);
+  nlohmann::json expect = {{"brightPage", (bright / "index.html").string()},{"page", (study() / "index.html").string()},
                            {"gapsPage", (gappy / "index.html").string()},
                            {"previewPage", (preview / "index.html").string()},
                            {"gapsMustMention", {deleted, "incomplete"}},

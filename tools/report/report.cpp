@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -86,22 +87,26 @@ std::string base64(const std::string& in) {
   return out;
 }
 
-// Half floats, low bytes first then high bytes (the high bytes, sign and exponent, compress well
-// on their own), zlib-deflated: the page inflates them with DecompressionStream("deflate").
-std::string packHalves(const std::vector<float>& v) {
-  std::string raw(v.size() * 2, '\0');
-  for (size_t i = 0; i < v.size(); ++i) {
-    const uint16_t b = Imath::half(v[i]).bits();
-    raw[i] = char(b & 0xff);
-    raw[v.size() + i] = char(b >> 8);
+// Half floats (or 32-bit floats when a value is beyond half's range, 65504), split into byte
+// planes, low bytes first (the high bytes, sign and exponent, compress well on their own), then
+// zlib-deflated: the page inflates them with DecompressionStream("deflate"). Returns {kind, base64}.
+std::pair<char, std::string> packValues(const std::vector<float>& v) {
+  const bool half = std::all_of(v.begin(), v.end(), [](float x) { return std::abs(x) <= 65504.f; });
+  const size_t width = half ? 2 : 4, n = v.size();
+  std::string raw(n * width, '\0');
+  for (size_t i = 0; i < n; ++i) {
+    uint32_t b = 0;
+    if (half) b = Imath::half(v[i]).bits();
+    else std::memcpy(&b, &v[i], 4);
+    for (size_t k = 0; k < width; ++k) raw[k * n + i] = char((b >> (8 * k)) & 0xff);
   }
-  uLongf n = compressBound(uLong(raw.size()));
-  std::string z(n, '\0');
-  if (compress2(reinterpret_cast<Bytef*>(z.data()), &n, reinterpret_cast<const Bytef*>(raw.data()), uLong(raw.size()),
+  uLongf zn = compressBound(uLong(raw.size()));
+  std::string z(zn, '\0');
+  if (compress2(reinterpret_cast<Bytef*>(z.data()), &zn, reinterpret_cast<const Bytef*>(raw.data()), uLong(raw.size()),
                 9) != Z_OK)
     throw std::runtime_error("zlib compress failed");
-  z.resize(n);
-  return base64(z);
+  z.resize(zn);
+  return {half ? 'h' : 'f', base64(z)};
 }
 
 // Box average by `f` (edge blocks average the pixels they have).
@@ -308,7 +313,8 @@ PageResult writeStudyPage(const PageOptions& o) {
   auto writeChunk = [&](const Chunk& c) {
     const fs::path p = tmpData / fs::path(c.file).lexically_relative("index_data");
     fs::create_directories(p.parent_path());
-    writeFile(p, "SPH.chunk(" + json(c.file).dump() + "," + std::to_string(c.count) + ",\"" + packHalves(c.data) +
+    const auto [kind, data] = packValues(c.data);
+    writeFile(p, "SPH.chunk(" + json(c.file).dump() + "," + std::to_string(c.count) + ",\"" + kind + "\",\"" + data +
                      "\");\n");
   };
 

@@ -1,5 +1,5 @@
 // Study page: image viewer with error maps, plots and a sortable table. Plain JS, no network:
-// image data comes from index_data/*.js files that call SPH.chunk(file, count, base64), since a
+// image data comes from index_data/*.js files that call SPH.chunk(file, count, kind, base64), since a
 // file:// page may load scripts but not fetch() files.
 'use strict';
 (() => {
@@ -13,27 +13,31 @@
   const fmt = (v, p = 4) => (v == null || !isFinite(v) ? '—' : Math.abs(v) >= 1e4 || (v !== 0 && Math.abs(v) < 1e-3) ? v.toExponential(p - 1) : (+v.toPrecision(p)).toString());
 
   // ---------------------------------------------------------------- data
-  // Half floats: low bytes then high bytes, zlib-deflated, base64.
+  // Half floats ('h') or 32-bit floats ('f') as byte planes, low bytes first, zlib-deflated, base64.
   const HALF = new Float32Array(65536);
   for (let h = 0; h < 65536; ++h) {
     const e = (h >> 10) & 31, m = h & 1023, s = h & 0x8000 ? -1 : 1;
     HALF[h] = s * (e === 0 ? m * 2 ** -24 : e === 31 ? (m ? NaN : Infinity) : (1 + m / 1024) * 2 ** (e - 15));
   }
-  async function decode(b64, count) {
+  async function decode(kind, b64, count) {
     const bin = atob(b64), z = new Uint8Array(bin.length);
     for (let i = 0; i < bin.length; ++i) z[i] = bin.charCodeAt(i);
     const inflated = new Blob([z]).stream().pipeThrough(new DecompressionStream('deflate'));
     const raw = new Uint8Array(await new Response(inflated).arrayBuffer());
-    const n = raw.length / 2, all = new Float32Array(n);
-    for (let i = 0; i < n; ++i) all[i] = HALF[raw[i] | (raw[n + i] << 8)];
+    const width = kind === 'f' ? 4 : 2, n = raw.length / width, all = new Float32Array(n);
+    if (width === 2) for (let i = 0; i < n; ++i) all[i] = HALF[raw[i] | (raw[n + i] << 8)];
+    else {
+      const bytes = new Uint8Array(all.buffer);  // little-endian, as every browser platform is
+      for (let i = 0; i < n; ++i) for (let k = 0; k < 4; ++k) bytes[i * 4 + k] = raw[k * n + i];
+    }
     const per = n / count;
     return Array.from({ length: count }, (_, i) => all.subarray(i * per, (i + 1) * per));
   }
   const chunks = new Map(), waiting = new Map();
   window.SPH = {
-    chunk(file, count, b64) {
+    chunk(file, count, kind, b64) {
       const w = waiting.get(file);
-      if (w) { waiting.delete(file); decode(b64, count).then(w.resolve, w.reject); }
+      if (w) { waiting.delete(file); decode(kind, b64, count).then(w.resolve, w.reject); }
     },
   };
   function load(file) {
