@@ -23,7 +23,7 @@ if(TARGET sph_renderer AND TARGET CLI11::CLI11)
   add_executable(convergence main.cpp study.cpp ${_id_header})
   target_include_directories(convergence PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
   target_link_libraries(convergence PRIVATE sph_convergence sph_renderer sph_discrepancy sph_samplers sph_datadir
-    CLI11::CLI11 Threads::Threads)
+    sph_report CLI11::CLI11 Threads::Threads)
 elseif(NOT TARGET sph_renderer)
   message(STATUS "convergence: sph_renderer not available, building only the sph_convergence library")
 endif()

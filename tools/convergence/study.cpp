@@ -35,6 +35,7 @@
 #include "image/image.h"
 #include "renderer/render.h"
 #include "discrepancy/discrepancy.h"
+#include "report.h"
 #include "samplers/pointset.h"
 #include "samplers/registry.h"
 #include "store.h"
@@ -651,6 +652,14 @@ p.bias = biasTest(imgs, sc.reference, sc.referenceVariance ? &*sc.referenceVaria
   }
   const std::string reportPath = (fs::path(o.outDir) / "report.md").string();
   writeFileAtomically(reportPath, markdownReport(series, ctx));
+  if (o.html) {
+    report::PageOptions po;
+    po.studyDir = o.outDir;
+    if (!o.cacheDir.empty()) po.referenceDirs = {o.cacheDir};
+    for (size_t i = 0; i < o.references.size(); ++i) po.references[scenes[i].label] = o.references[i];
+    const report::PageResult page = report::writeStudyPage(po);
+    std::fprintf(stderr, "convergence: page %s (%zu gap(s))\n", page.indexPath.c_str(), page.gaps.size());
+  }
   size_t flagged = 0;
   for (const Series& s : series)
     for (const ConfigPoint& p : s.points)
