@@ -8,9 +8,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <charconv>
 #include <mutex>
 
 #include "metrics.h"  // tools/convergence: RMSE and relative MSE, shared with the convergence study
+#include "render_limits.h"
 #include "render.h"
 #include "samplers/discrepancy.h"
 #include "samplers/pointset.h"
@@ -49,12 +51,25 @@ void checkExt(const std::string& path, const char* ext, const char* what) {
 // D(N) of the direction set the sampler deals to one (pixel, depth) at N = spp, on the domain the
 // scene's diffuse lobes sample (the sphere only if some material has a BTDF). The paper's
 // experiment needs a full set; if spp is not one, the smallest full set above it is scored and
-// named (the convergence study does the same).
+// named (the convergence study does the same). Its cost grows as N^2 (about 5 s at the cap on a
+// 2-core machine; 13 h at N = 2^24), and no subsample can estimate it — D(N) of a good set is the
+// small remainder of a sum of N^2 terms that nearly cancel — so above kMaxDiscrepancyN it is not
+// computed, and the line says so.
+constexpr int kMaxDiscrepancyN = 65536;
+int discrepancyN(const sph::render::RenderSettings& st, bool sphere) {
+  return sph::findMethod(st.sampler).smallestFullSet(sphere ? sph::Domain::Sphere : sph::Domain::Hemisphere, st.spp);
+}
 void printDiscrepancy(const sph::render::RenderSettings& st, bool sphere) {
   const sph::Method& m = sph::findMethod(st.sampler);
   const sph::Domain d = sphere ? sph::Domain::Sphere : sph::Domain::Hemisphere;
   const int n = m.smallestFullSet(d, st.spp);
   if (n == 0) throw std::runtime_error("no full point set of " + st.sampler + " near spp = " + std::to_string(st.spp));
+  if (n > kMaxDiscrepancyN) {
+    std::printf("D(N): %s/%s, N = %d, %s: not computed (the diagnostic's cost grows as N^2; its limit is N = %d; "
+                "tools/discrepancy computes larger sets)\n",
+                st.sampler.c_str(), st.rng.c_str(), n, std::string(sph::toString(d)).c_str(), kMaxDiscrepancyN);
+    return;
+  }
   const double dn = sph::discrepancy(sph::generatePoints(m.name(), st.rng, n, st.seed, d));
   char context[128];
   if (sphere)
@@ -65,21 +80,33 @@ void printDiscrepancy(const sph::render::RenderSettings& st, bool sphere) {
               n == st.spp ? "" : " (smallest full set >= spp)", std::string(sph::toString(d)).c_str(), dn, context);
 }
 
+// A 64-bit unsigned decimal; anything else (sign, overflow, trailing text) is an error.
+uint64_t parseSeed(const std::string& s, const char* option) {
+  uint64_t v = 0;
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (s.empty() || ec != std::errc() || end != s.data() + s.size())
+    throw std::runtime_error(std::string(option) + ": expected an integer in [0, 2^64 - 1], got '" + s + "'");
+  return v;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace sph::render;
   CLI::App app{"spheresample path tracer: renders a JSON scene or an OBJ model to a float32 EXR"};
   RenderSettings st;
-  std::string scenePath, out, preview, variancePath, debugPixel, referencePath;
+  std::string scenePath, out, preview, variancePath, debugPixel, referencePath, seedText = "0", maxMemory = "auto";
   int debugSample = -1;
   bool list = false;
   app.add_option("scene", scenePath, "scene file (.json) or model (.obj)");
   app.add_option("--sampler", st.sampler, "direction sampling method for diffuse lobes (see --list)");
   app.add_option("--rng", st.rng, "generator feeding the method (see --list)");
   app.add_option("--spp", st.spp, "samples per pixel")->check(CLI::Range(1, 1 << 24));
-  app.add_option("--seed", st.seed, "seed of every random stream");
-  app.add_option("--threads", st.threads, "worker threads (0 = all)")->check(CLI::Range(0, 4096));
+  app.add_option("--seed", seedText, "seed of every random stream (0 .. 2^64-1)");
+  app.add_option("--threads", st.threads, "worker threads (0 = all)")->check(CLI::Range(0, kMaxThreads));
+  app.add_option("--max-memory", maxMemory,
+                 "refuse a render whose estimated memory exceeds this (bytes, or with K/M/G/T; auto = 3/4 of the "
+                 "machine's memory)");
   app.add_option("--width", st.width, "image width (0 = scene's)")->check(CLI::Range(0, 1 << 15));
   app.add_option("--height", st.height, "image height (0 = scene's)")->check(CLI::Range(0, 1 << 15));
   app.add_option("--max-depth", st.maxDepth, "maximum scattering events (1 = direct light)")->check(CLI::Range(0, 1024));
@@ -115,6 +142,8 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (scenePath.empty()) throw std::runtime_error("no scene given (render SCENE -o out.exr)");
+    st.seed = parseSeed(seedText, "--seed");
+    const uint64_t memoryLimit = parseMemoryLimit(maxMemory, "--max-memory");
     // Fail on bad names / paths before loading or rendering anything.
     sph::findMethod(st.sampler);
     sph::findGenerator(st.rng);
@@ -134,6 +163,17 @@ int main(int argc, char** argv) {
 
     auto scene = loadScene(scenePath);
     for (const auto& w : sceneWarnings(*scene)) std::cerr << "warning: " << w << "\n";
+    // Everything large is estimated before it is allocated.
+    {
+      MemoryEstimate mem;
+      addRenderMemory(mem, *scene, st);
+      const double px = double(st.width > 0 ? st.width : sceneWidth(*scene)) * (st.height > 0 ? st.height : sceneHeight(*scene));
+      if (!referencePath.empty()) mem.add("--reference image, decoded (up to 6 floats per pixel while read)", px * 24.0);
+      if (st.debugX < 0) mem.add("output encoding (one image copy)", px * 12.0);
+      const int n = discrepancyN(st, effectsSummary(*scene).find("T.diffuse") != std::string::npos);
+      if (n <= kMaxDiscrepancyN) mem.add("D(N) diagnostic point set", double(n) * 48.0);
+      mem.check(memoryLimit, "this render");
+    }
     // A reference that cannot be compared is an error before any rendering time is spent.
     Image reference;
     if (!referencePath.empty()) {
@@ -163,6 +203,9 @@ int main(int argc, char** argv) {
       std::fflush(stderr);
     };
     RenderOutput r = render(*scene, st, &gCancel, progress);
+    // From here on (writing, the D(N) diagnostic) Ctrl-C ends the process at once: the outputs are
+    // written atomically, so an interrupted write leaves any old file intact.
+    std::signal(SIGINT, SIG_DFL);
     if (tty) std::fprintf(stderr, "\r%*s\r", 90, "");
 
     if (st.debugX >= 0) {

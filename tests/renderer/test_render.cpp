@@ -5,6 +5,7 @@
 #include <set>
 
 #include "helpers.h"
+#include "renderer/scene.h"
 #include "renderer/vecmath.h"
 #include "samplers/registry.h"
 
@@ -233,12 +234,16 @@ TEST(NonFinite, CountedReportedAndExcluded) {
   const auto d = tempDir();
   writeText(d / "hot.json", R"({
   "camera": {"position": [0, 0.025, 0], "look_at": [0, 0, 1], "up": [0, 1, 0], "fov": 60},
-  "materials": {"floor": {"diffuse": 0.9}, "hot": {"diffuse": 0.9, "emission": 3e38}},
+  "materials": {"floor": {"diffuse": 0.9}, "hot": {"diffuse": 0.9, "emission": 1}},
   "meshes": [
     {"material": "floor", "vertices": [[-5,0,-5],[5,0,-5],[5,0,5],[-5,0,5]], "triangles": [[0,1,2,3]]},
     {"material": "hot", "vertices": [[-5,0.05,-5],[5,0.05,-5],[5,0.05,5],[-5,0.05,5]], "triangles": [[0,1,2,3]]}
   ]})");
   auto s = loadScene((d / "hot.json").string());
+  // The loader refuses emission that overflows float arithmetic, so the guard is reached by
+  // raising it in the loaded scene (the bsdf integrator reads only the material's emission).
+  for (Material& m : const_cast<Scene&>(*s).materials)
+    if (m.emissive()) m.emission = V3(3e38f);
   RenderSettings st = tiny(8, 8, 4);
   st.integrator = "bsdf";
   const RenderOutput r = render(*s, st);

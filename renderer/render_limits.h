@@ -1,0 +1,42 @@
+// Resource limits of a render, checked before anything large is allocated: the thread cap and a
+// memory estimate of the big buffers against a limit (--max-memory). Documented in
+// docs/renderer.md, "Input limits".
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "render.h"
+
+namespace sph::render {
+
+inline constexpr int kMaxThreads = 4096;
+
+// Physical memory, or the cgroup (v2) memory limit of this process if lower; 0 if unknown.
+uint64_t availableMemoryBytes();
+// Default --max-memory: 3/4 of availableMemoryBytes() (16 GiB if that is unknown).
+uint64_t defaultMemoryLimit();
+// "auto" (the default limit), or a byte count with an optional binary suffix K, M, G, T
+// ("512M", "1.5G"). Throws std::invalid_argument naming `option` on anything else.
+uint64_t parseMemoryLimit(const std::string& text, const std::string& option);
+std::string formatBytes(double bytes);  // "1.50 GiB"
+
+struct MemoryEstimate {
+  struct Item {
+    std::string what;
+    double bytes;
+  };
+  std::vector<Item> items;
+  double total() const;
+  void add(std::string what, double bytes) { items.push_back({std::move(what), bytes}); }
+  // Throws std::runtime_error listing the items, the total and the limit if total() > limit.
+  void check(uint64_t limit, const std::string& context) const;
+};
+
+// The buffers render() allocates for these settings on this scene: per-pixel accumulators and the
+// image and variance outputs (76 B per pixel), and the per-thread direction sets of the sampler
+// (spp x max(maxDepth, 1) points of 20 B each per worker, none in stream mode). Mirrors the
+// allocations in integrator.cpp.
+void addRenderMemory(MemoryEstimate& e, const Scene& scene, const RenderSettings& st, const std::string& label = "");
+
+}  // namespace sph::render
