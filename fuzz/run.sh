@@ -45,11 +45,24 @@ for obj in $(find "$root/scenes" -name '*.obj'); do
     { sed 's/^mtllib .*/mtllib m.mtl/' "$obj"; printf '\n#--mtl--\n'; cat "$mtl"; } >"$seed_obj/$base-with-mtl.obj"
   fi
 done
+# Inputs the format's own files never contain: nesting to and far beyond the loader's cap (only
+# the JSON target's larger input limit below admits the deepest), and a lone CR before 'mtllib'.
+python3 - "$seed_json" <<'PY'
+import sys, os
+d = sys.argv[1]
+for depth in (63, 64, 65, 100000):
+    with open(os.path.join(d, "deep-%d.json" % depth), "w") as f:
+        f.write('{"comment":' + "[" * depth + "]" * depth + "}")
+with open(os.path.join(d, "duplicate-key.json"), "w") as f:
+    f.write('{"camera": {"position": [0, 0, 1], "position": [0, 0, 2]}}')
+PY
+printf '# x\rmtllib m.mtl\nv -1 -1 0\nv 1 -1 0\nv 1 1 0\nusemtl m\nf 1 2 3\n\n#--mtl--\nnewmtl m\nKd 5 5 5\n' \
+  >"$seed_obj/cr-mtllib.obj"
 
 status=0
-run_target() {  # NAME CORPUS SEEDS DICT
-  local name="$1" corpus="$2" seeds="$3" dict="$4" log="$work/$1.log"
-  local args=(-max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=16384
+run_target() {  # NAME CORPUS SEEDS DICT MAX_LEN
+  local name="$1" corpus="$2" seeds="$3" dict="$4" max_len="$5" log="$work/$1.log"
+  local args=(-max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len="$max_len"
               -artifact_prefix="$crashes/$name-" -print_final_stats=1 -seed="$fuzz_seed")
   [ "$fuzz_runs" -gt 0 ] && args+=(-runs="$fuzz_runs")
   [ -n "$dict" ] && args+=(-dict="$dict")
@@ -68,6 +81,7 @@ run_target() {  # NAME CORPUS SEEDS DICT
     status=1
   fi
 }
-run_target fuzz_scene_json "$work/corpus-json" "$seed_json" "$root/fuzz/scene.dict"
-run_target fuzz_obj "$work/corpus-obj" "$seed_obj" "$root/fuzz/obj.dict"
+# The JSON target takes inputs up to 256 KiB, so nesting 100000 levels deep (200 KB) is in reach.
+run_target fuzz_scene_json "$work/corpus-json" "$seed_json" "$root/fuzz/scene.dict" 262144
+run_target fuzz_obj "$work/corpus-obj" "$seed_obj" "$root/fuzz/obj.dict" 16384
 exit $status

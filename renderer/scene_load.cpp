@@ -899,7 +899,15 @@ std::shared_ptr<Scene> loadJson(const std::string& path) {
     const int line = 1 + int(std::count(text.begin(), text.begin() + long(at == 0 ? 0 : at - 1), '\n'));
     std::string what = e.what();
     const auto pos = what.find("syntax error");
-    failAt(path, line, "JSON " + (pos == std::string::npos ? what : what.substr(pos)));
+    what = pos == std::string::npos ? what : what.substr(pos);
+    // nlohmann quotes the whole token it was reading (unbounded, raw bytes): shorten it.
+    const std::string mark = "; last read: '";
+    if (const size_t lr = what.find(mark); lr != std::string::npos) {
+      const size_t end = what.rfind('\'');
+      const size_t from = lr + mark.size();
+      what = what.substr(0, lr) + "; last read: " + shown(what.substr(from, end > from ? end - from : 0));
+    }
+    failAt(path, line, "JSON " + what);
   } catch (const json::exception& e) {
     failFile(path, std::string("JSON: ") + e.what());
   }

@@ -2,12 +2,28 @@
 // with D(N), timing, bias tests, a resumable CSV, a Markdown report and plots.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
+#include <charconv>
 #include <cstdio>
 #include <exception>
 #include <sstream>
 
+#include "renderer/render_limits.h"
 #include "samplers/registry.h"
 #include "study.h"
+
+namespace {
+
+// A 64-bit unsigned decimal; anything else (sign, overflow, trailing text) is an error.
+uint64_t parseU64(const std::string& s, const char* option) {
+  uint64_t v = 0;
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (s.empty() || ec != std::errc() || end != s.data() + s.size())
+    throw std::invalid_argument(std::string(option) + ": expected an integer in [0, 2^64 - 1], got '" + s + "'");
+  return v;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   sph::conv::StudyOptions o;
@@ -16,6 +32,7 @@ int main(int argc, char** argv) {
       "rng, spp and seed, next to the sampler's D(N) and the render time. Outputs in --out: runs.csv (one "
       "row per run; an interrupted study resumes from it), summary.csv, report.md, plots/*.png|svg, runs/*.exr."};
   std::string samplers = "all", rngs = "halton,mt19937", spp = "1..1024", baseline = "cosine:mt19937";
+  std::string seedBase = "0", referenceSeed = std::to_string(o.referenceSeed), maxMemory = "auto";
   app.add_option("scenes", o.scenes, "scene files (JSON or OBJ), one table each in the report")->required();
   app.add_option("--samplers", samplers, "all | paper | comma list of methods (" +
                                              sph::joinNames(sph::methodNames()) + ")")
@@ -23,8 +40,10 @@ int main(int argc, char** argv) {
   app.add_option("--rngs", rngs, "all | paper | comma list of generators (" + sph::joinNames(sph::generatorNames()) + ")")
       ->capture_default_str();
   app.add_option("--spp", spp, "spp levels: comma list; A..B = powers of 2, A..BxF = factor F")->capture_default_str();
-  app.add_option("--seeds", o.seeds, "seeds per configuration (>= 2 for the bias test)")->capture_default_str();
-  app.add_option("--seed-base", o.seedBase, "first seed")->capture_default_str();
+  app.add_option("--seeds", o.seeds, "seeds per configuration (>= 2 for the bias test)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1 << 20));
+  app.add_option("--seed-base", seedBase, "first seed")->capture_default_str();
   // One value per flag (repeat the flag per scene), so a vector option never swallows the scenes.
   auto* ref = app.add_option("--reference", o.references,
                              "reference EXR instead of rendering one; repeat once per scene, in scene order")
@@ -36,24 +55,37 @@ int main(int argc, char** argv) {
       ->expected(1)
       ->allow_extra_args(false)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  auto* refSpp = app.add_option("--reference-spp", o.referenceSpp, "spp of the rendered reference")->capture_default_str();
+  auto* refSpp = app.add_option("--reference-spp", o.referenceSpp, "spp of the rendered reference")
+                     ->capture_default_str()
+                     ->check(CLI::Range(1, 1 << 24));
   ref->excludes(refSpp);
   app.add_option("--reference-sampler", o.referenceSampler, "method of the rendered reference")->capture_default_str();
   app.add_option("--reference-rng", o.referenceRng, "generator of the rendered reference")->capture_default_str();
   app.add_option("--reference-integrator", o.referenceIntegrator,
                  "integrator of the rendered reference (default: --integrator); e.g. mis for a bsdf study")
       ->check(CLI::IsMember({"bsdf", "mis"}));
-  app.add_option("--reference-seed", o.referenceSeed, "seed of the rendered reference (not a study seed)")
+  app.add_option("--reference-seed", referenceSeed, "seed of the rendered reference (not a study seed)")
       ->capture_default_str();
   app.add_option("--cache-dir", o.cacheDir, "where rendered references are cached (default OUT/reference)");
   app.add_option("--out", o.outDir, "output directory")->required();
-  app.add_option("--threads", o.threads, "render threads (0 = all)")->capture_default_str();
-  app.add_option("--max-depth", o.maxDepth, "maximum path depth")->capture_default_str();
-  app.add_option("--integrator", o.integrator, "bsdf | mis")->capture_default_str();
-  app.add_option("--effects", o.effects, "auto | all (renderer's integrator variant selection)")->capture_default_str();
-  app.add_option("--width", o.width, "image width override (0 = scene's)")->capture_default_str();
-  app.add_option("--height", o.height, "image height override (0 = scene's)")->capture_default_str();
-  app.add_option("--baseline", baseline, "sampler:rng whose RMSE sets the time-to-RMSE targets")->capture_default_str();
+  app.add_option("--threads", o.threads, "render threads (0 = all)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, sph::render::kMaxThreads));
+  app.add_option("--max-depth", o.maxDepth, "maximum path depth")->capture_default_str()->check(CLI::Range(0, 1024));
+  app.add_option("--integrator", o.integrator, "bsdf | mis")->capture_default_str()->check(CLI::IsMember({"bsdf", "mis"}));
+  app.add_option("--effects", o.effects, "auto | all (renderer's integrator variant selection)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "all"}));
+  app.add_option("--width", o.width, "image width override (0 = scene's)")->capture_default_str()->check(CLI::Range(0, 1 << 15));
+  app.add_option("--height", o.height, "image height override (0 = scene's)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1 << 15));
+  auto* baselineOpt =
+      app.add_option("--baseline", baseline, "sampler:rng whose RMSE sets the time-to-RMSE targets")->capture_default_str();
+  app.add_option("--max-memory", maxMemory,
+                 "refuse a study whose estimated memory exceeds this (bytes, or with K/M/G/T; auto = 3/4 of the "
+                 "machine's memory)")
+      ->capture_default_str();
   app.add_option("--title", o.title, "report title")->capture_default_str();
   app.add_option("--note", o.notes, "extra line for the report (repeatable)")
       ->expected(1)
@@ -96,6 +128,21 @@ int main(int argc, char** argv) {
     if (colon == std::string::npos) throw std::invalid_argument("--baseline: expected sampler:rng, got '" + baseline + "'");
     o.baselineSampler = baseline.substr(0, colon);
     o.baselineRng = baseline.substr(colon + 1);
+    sph::findMethod(o.baselineSampler);  // throw listing the valid names
+    sph::findGenerator(o.baselineRng);
+    const bool studied = std::find(o.samplers.begin(), o.samplers.end(), o.baselineSampler) != o.samplers.end() &&
+                         std::find(o.rngs.begin(), o.rngs.end(), o.baselineRng) != o.rngs.end();
+    if (!studied && baselineOpt->count() > 0)
+      throw std::invalid_argument("--baseline " + baseline +
+                                  " is not one of the studied configurations (add it to --samplers and --rngs)");
+    if (!studied)
+      std::fprintf(stderr, "convergence: warning: the default baseline %s is not studied; the report has no baseline "
+                           "comparison (set --baseline)\n", baseline.c_str());
+    o.seedBase = parseU64(seedBase, "--seed-base");
+    o.referenceSeed = parseU64(referenceSeed, "--reference-seed");
+    if (o.seedBase > UINT64_MAX - uint64_t(o.seeds - 1))
+      throw std::invalid_argument("--seed-base + --seeds overflows 64 bits");
+    o.maxMemory = sph::render::parseMemoryLimit(maxMemory, "--max-memory");
     return sph::conv::runStudy(o);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "convergence: error: %s\n", e.what());

@@ -29,6 +29,7 @@
 #include "image_code_id.h"
 #include "metrics.h"
 #include "renderer/render.h"
+#include "renderer/render_limits.h"
 #include "samplers/discrepancy.h"
 #include "samplers/hash.h"
 #include "samplers/pointset.h"
@@ -401,6 +402,41 @@ std::vector<std::string> parseRngList(const std::string& s) {
   return out;
 }
 
+// Estimated peak memory of the study, refused above --max-memory before anything large exists:
+// every scene's reference and variance (kept for the whole study), plus, for the largest scene,
+// the largest single render (reference or run) and the run images one bias test reads.
+void checkStudyMemory(const StudyOptions& o, const std::vector<SceneCtx>& scenes) {
+  render::MemoryEstimate mem;
+  double worst = -1;
+  render::MemoryEstimate worstScene;
+  for (const SceneCtx& s : scenes) {
+    const double px = double(s.width) * s.height;
+    mem.add(s.label + ": reference + variance images, " + std::to_string(s.width) + "x" + std::to_string(s.height) +
+                " x 24 B",
+            px * 24.0);
+    render::MemoryEstimate peak;
+    render::RenderSettings st = baseSettings(o, s);
+    if (o.references.empty()) {
+      st.sampler = o.referenceSampler, st.rng = o.referenceRng, st.spp = o.referenceSpp;
+      render::addRenderMemory(peak, *s.scene, st, s.label + " reference render");
+    } else {
+      peak.add(s.label + ": supplied reference while decoded (6 floats per pixel)", px * 24.0);
+    }
+    for (const std::string& m : o.samplers)
+      for (const std::string& r : o.rngs) {
+        render::MemoryEstimate run;
+        st.sampler = m, st.rng = r, st.spp = o.spps.back();
+        render::addRenderMemory(run, *s.scene, st, s.label + " run " + m + " x " + r);
+        if (run.total() > peak.total()) peak = run;
+      }
+    peak.add(s.label + ": run images of one bias test, " + std::to_string(o.seeds) + " seeds x 12 B per pixel",
+             px * 12.0 * o.seeds);
+    if (peak.total() > worst) worst = peak.total(), worstScene = peak;
+  }
+  for (const auto& i : worstScene.items) mem.add(i.what, i.bytes);
+  mem.check(o.maxMemory ? o.maxMemory : render::defaultMemoryLimit(), "this study");
+}
+
 int runStudy(const StudyOptions& o) {
   if (o.scenes.empty()) throw std::invalid_argument("no scene given");
   if (o.seeds < 1) throw std::invalid_argument("--seeds must be >= 1");
@@ -445,6 +481,7 @@ int runStudy(const StudyOptions& o) {
       std::fprintf(stderr, "convergence: %s: warning: %s\n", p.c_str(), w.c_str());
     scenes.push_back(std::move(s));
   }
+  checkStudyMemory(o, scenes);
 
   // Plan.
   struct Planned {

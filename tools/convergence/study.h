@@ -33,6 +33,7 @@ struct StudyOptions {
   bool dryRun = false;
   CostKind cost = CostKind::Cpu;      // cost in efficiency / time-to-RMSE
   std::vector<double> targets;        // explicit RMSE targets; empty = from the baseline
+  uint64_t maxMemory = 0;             // refuse a study whose estimated memory exceeds this; 0 = default
 };
 
 // Runs (or resumes) the study; returns the process exit code. Throws std::invalid_argument /
