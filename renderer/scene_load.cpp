@@ -692,13 +692,23 @@ struct ObjPass {
   }
 };
 
+// An istream over a string without copying it (an OBJ may be 1 GiB).
+class StringViewBuf : public std::streambuf {
+ public:
+  explicit StringViewBuf(const std::string& s) {
+    char* p = const_cast<char*>(s.data());  // read-only: the get area is never written
+    setg(p, p, p + s.size());
+  }
+};
+
 // Serves tinyobjloader the material libraries the OBJ pass read and validated (the same bytes).
 class PassMaterialReader : public tinyobj::MaterialReader {
  public:
   explicit PassMaterialReader(ObjPass& pass) : pass_(pass) {}
   bool operator()(const std::string& name, std::vector<tinyobj::material_t>* materials,
                   std::map<std::string, int>* matMap, std::string* warn, std::string* err) override {
-    std::istringstream in(pass_.loadMtl(name, 0));
+    StringViewBuf buf(pass_.loadMtl(name, 0));
+    std::istream in(&buf);
     tinyobj::LoadMtl(matMap, materials, &in, warn, err);
     return true;
   }
@@ -733,7 +743,8 @@ void loadObj(Scene& scene, const std::string& file, const Transform& xf, int ove
   std::vector<tinyobj::material_t> mtls;
   {
     std::string warn, err;
-    std::istringstream in(text);
+    StringViewBuf buf(text);
+    std::istream in(&buf);
     PassMaterialReader reader(pass);
     if (!tinyobj::LoadObj(&attrib, &shapes, &mtls, &warn, &err, &in, &reader, /*triangulate=*/true,
                           /*default_vcols_fallback=*/false))

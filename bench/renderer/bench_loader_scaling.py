@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Loader scaling: time and peak memory of `render --list` (load + validate + BVH build) on
 generated inputs of size N, 2N and 4N, for JSON (a flat array, nested objects, inline triangles)
-and OBJ. Prints the medians and the ratios to size N: linear loaders give about 2 and 4.
+and OBJ. Prints the medians and the ratios to size N of the time above a tiny scene's (process
+start-up, ~0.3 s, is not the loader's): linear loaders give about 2 and 4.
 
 Usage: python3 bench/renderer/bench_loader_scaling.py [--render build/bin/render] [--n 100000] [--repeat 5]
 """
@@ -51,13 +52,18 @@ def run(render, path):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--render", default=os.path.join(os.path.dirname(__file__), "../../build/bin/render"))
-    ap.add_argument("--n", type=int, default=100000)
+    ap.add_argument("--n", type=int, default=300000)
     ap.add_argument("--repeat", type=int, default=5)
     a = ap.parse_args()
     cases = [("json-flat-array", gen_flat, ".json"), ("json-objects", gen_objects, ".json"),
              ("json-inline-mesh", gen_inline, ".json"), ("obj", gen_obj, ".obj")]
     print("uptime:", open("/proc/loadavg").read().split()[:3])
     with tempfile.TemporaryDirectory() as d:
+        tiny = os.path.join(d, "tiny.json")
+        with open(tiny, "w") as f:
+            f.write(scene(""))
+        t0 = statistics.median(run(a.render, tiny)[0] for _ in range(a.repeat))
+        print("tiny scene: median %.3f s (subtracted below)" % t0)
         for name, gen, ext in cases:
             med = []
             for k in (1, 2, 4):
@@ -69,8 +75,8 @@ def main():
                 # Peak RSS of one more run alone, in a fresh process group accounting.
                 rss = subprocess.run(["/usr/bin/time", "-f", "%M", a.render, "--list", p], check=True,
                                      stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True).stderr.split()[-1]
-                med.append(statistics.median(ts))
-                print("%-18s %dN: %9d bytes, median %.3f s, peak RSS %s KB" % (name, k, size, med[-1], rss))
+                med.append(max(statistics.median(ts) - t0, 1e-6))
+                print("%-18s %dN: %9d bytes, median %.3f s above the tiny scene, peak RSS %s KB" % (name, k, size, med[-1], rss))
             print("%-18s time ratios 2N/N = %.2f, 4N/N = %.2f" % (name, med[1] / med[0], med[2] / med[0]))
 
 
