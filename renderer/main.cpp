@@ -177,6 +177,7 @@ int main(int argc, char** argv) {
     // A reference that cannot be compared is an error before any rendering time is spent.
     Image reference;
     if (!referencePath.empty()) {
+      checkRegularFile(referencePath, "--reference");
       reference = readExr(referencePath);
       const int w = st.width > 0 ? st.width : sceneWidth(*scene), h = st.height > 0 ? st.height : sceneHeight(*scene);
       if (reference.width != w || reference.height != h)

@@ -1,7 +1,11 @@
 #include "render_limits.h"
 
+#include <sys/stat.h>
 #include <tbb/task_arena.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <algorithm>
 #include <cmath>
@@ -48,6 +52,16 @@ uint64_t parseMemoryLimit(const std::string& text, const std::string& option) {
   if (end == text.c_str() || mult < 0 || !std::isfinite(v) || v <= 0 || v * mult > 1.8e19)
     throw std::invalid_argument(option + ": expected 'auto' or a positive size such as 4096M or 8G, got '" + text + "'");
   return uint64_t(v * mult);
+}
+
+void checkRegularFile(const std::string& path, const std::string& what) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) throw std::runtime_error(what + " " + path + ": " + std::strerror(errno));
+  if (S_ISREG(st.st_mode)) return;
+  const char* kind = S_ISDIR(st.st_mode) ? "a directory" : S_ISFIFO(st.st_mode) ? "a FIFO"
+                     : S_ISCHR(st.st_mode) ? "a character device" : S_ISBLK(st.st_mode) ? "a block device"
+                     : S_ISSOCK(st.st_mode) ? "a socket" : "a special file";
+  throw std::runtime_error(what + " " + path + ": is " + kind + ", not an image file (only regular files are read)");
 }
 
 std::string formatBytes(double b) {

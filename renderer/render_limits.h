@@ -21,6 +21,11 @@ uint64_t defaultMemoryLimit();
 uint64_t parseMemoryLimit(const std::string& text, const std::string& option);
 std::string formatBytes(double bytes);  // "1.50 GiB"
 
+// Throws std::runtime_error unless `path` is an existing regular file (after symlinks): a
+// directory, FIFO, device or socket given as an input image is refused by what it is, before
+// any reader could block on it or read without end. `what` names the option ("--reference").
+void checkRegularFile(const std::string& path, const std::string& what);
+
 struct MemoryEstimate {
   struct Item {
     std::string what;

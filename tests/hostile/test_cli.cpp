@@ -3,6 +3,7 @@
 // study that would not fit in memory is refused before it allocates; the D(N) diagnostic is
 // capped; Ctrl-C ends every phase promptly.
 #include <signal.h>
+#include <sys/stat.h>
 
 #include <thread>
 
@@ -73,6 +74,19 @@ TEST(RenderMemorySlow, EstimateBoundsTheMeasuredPeak) {
               extra / 1048576, estimated / 1048576);
   EXPECT_LT(extra, 1.1 * estimated) << "measured " << extra << " B extra, estimated " << estimated;
   EXPECT_GT(extra, 0.5 * estimated) << "measured " << extra << " B extra, estimated " << estimated;
+}
+
+// An input image that is not a regular file is refused by what it is (a FIFO would block the
+// image reader forever).
+TEST(RenderOptions, ReferenceMustBeARegularFile) {
+  TempDir d;
+  ASSERT_EQ(::mkfifo((d / "ref.exr").c_str(), 0600), 0);
+  const std::string o = " --width 4 --height 4 --spp 1 -o " + (d / "o.exr").string();
+  expectRefused(render(kCornell + o + " --reference " + (d / "ref.exr").string()),
+                "--reference " + (d / "ref.exr").string() + ": is a FIFO, not an image file");
+  fs::create_directories(d / "dir.exr");
+  expectRefused(render(kCornell + o + " --reference " + (d / "dir.exr").string()), ": is a directory, not an image file");
+  EXPECT_FALSE(fs::exists(d / "o.exr"));
 }
 
 // D(N) at N = spp is O(N^2): above 65536 points it is not computed, and the line says so.
@@ -192,6 +206,8 @@ TEST(ConvergenceOptions, EveryBadValueIsAnError) {
   expectRefused(convergence(study(d) + " --baseline cosine"), "--baseline: expected sampler:rng");
   expectRefused(convergence(study(d) + " --baseline uniform:mt19937"), "--baseline uniform:mt19937 is not one of the studied configurations");
   expectRefused(convergence(study(d) + " --max-memory lots"), "--max-memory: expected 'auto' or a positive size");
+  ASSERT_EQ(::mkfifo((d / "ref.exr").c_str(), 0600), 0);
+  expectRefused(convergence(study(d) + " --reference " + (d / "ref.exr").string()), ": is a FIFO, not an image file");
   // The default baseline outside the study is a warning, not an error.
   const ToolRun r = convergence(kCornell + " --out " + (d / "out").string() + " --samplers uniform --rngs pcg32 --spp 1 --dry-run");
   EXPECT_EQ(r.status, 0) << r.out;

@@ -143,6 +143,9 @@ int main(int argc, char** argv) {
     if (o.seedBase > UINT64_MAX - uint64_t(o.seeds - 1))
       throw std::invalid_argument("--seed-base + --seeds overflows 64 bits");
     o.maxMemory = sph::render::parseMemoryLimit(maxMemory, "--max-memory");
+    for (const std::string& r : o.references) sph::render::checkRegularFile(r, "--reference");
+    for (const std::string& r : o.referenceVariances)
+      if (!r.empty()) sph::render::checkRegularFile(r, "--reference-variance");
     return sph::conv::runStudy(o);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "convergence: error: %s\n", e.what());
