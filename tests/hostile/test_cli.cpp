@@ -214,6 +214,16 @@ TEST(ConvergenceOptions, EveryBadValueIsAnError) {
   EXPECT_TRUE(has(r.out, "warning: the default baseline cosine:mt19937 is not studied")) << r.out;
 }
 
+// The cap itself is safe: a study at 4096 threads runs (70000 crashed inside TBB).
+TEST(ConvergenceOptions, ThreadCapItselfRuns) {
+  TempDir d;
+  const ToolRun r = convergence(kCornell + " --out " + (d / "out").string() +
+                            " --samplers cosine --rngs mt19937 --spp 1 --seeds 2 --reference-spp 8 --width 8 --height 8"
+                            " --no-plots --threads 4096");
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_TRUE(fs::exists(d / "out" / "report.md"));
+}
+
 TEST(ConvergenceMemory, RefusedWithTheFigureAndTheLimit) {
   TempDir d;
   const ToolRun r = convergence(study(d) + " --width 32768 --height 32768 --max-memory 16G");
