@@ -4,8 +4,6 @@
 #include <tbb/task_arena.h>
 #include <unistd.h>
 
-#include <cerrno>
-#include <cstring>
 
 #include <algorithm>
 #include <cmath>
@@ -56,8 +54,7 @@ uint64_t parseMemoryLimit(const std::string& text, const std::string& option) {
 
 void checkRegularFile(const std::string& path, const std::string& what) {
   struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) throw std::runtime_error(what + " " + path + ": " + std::strerror(errno));
-  if (S_ISREG(st.st_mode)) return;
+  if (::stat(path.c_str(), &st) != 0 || S_ISREG(st.st_mode)) return;  // a missing file is the reader's error
   const char* kind = S_ISDIR(st.st_mode) ? "a directory" : S_ISFIFO(st.st_mode) ? "a FIFO"
                      : S_ISCHR(st.st_mode) ? "a character device" : S_ISBLK(st.st_mode) ? "a block device"
                      : S_ISSOCK(st.st_mode) ? "a socket" : "a special file";

@@ -21,9 +21,10 @@ uint64_t defaultMemoryLimit();
 uint64_t parseMemoryLimit(const std::string& text, const std::string& option);
 std::string formatBytes(double bytes);  // "1.50 GiB"
 
-// Throws std::runtime_error unless `path` is an existing regular file (after symlinks): a
+// Throws std::runtime_error if `path` exists (after symlinks) and is not a regular file: a
 // directory, FIFO, device or socket given as an input image is refused by what it is, before
-// any reader could block on it or read without end. `what` names the option ("--reference").
+// any reader could block on it or read without end (a missing file is left to the reader's own
+// error). `what` names the option ("--reference").
 void checkRegularFile(const std::string& path, const std::string& what);
 
 struct MemoryEstimate {
