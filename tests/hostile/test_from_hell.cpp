@@ -123,12 +123,13 @@ TEST(FromHell, HugeCountsOfGeometryLoad) {
   for (int i = 1; i + 1001 <= 200000; i += 7) obj += "f " + std::to_string(i) + " " + std::to_string(i + 1) + " " + std::to_string(i + 1001) + "\n";
   writeBytes(d / "big.obj", obj);
   EXPECT_EQ(loadError(d / "big.obj"), "");
-  std::string v = "[", t = "[", sp = "[";
+  std::ostringstream vs, ts, ss;
   for (int i = 0; i < 20000; ++i) {
-    v += (i ? "," : "") + std::string("[") + std::to_string(i) + ",0,0],[" + std::to_string(i) + ",1,0],[" + std::to_string(i) + ",0,1]";
-    t += (i ? ",[" : "[") + std::to_string(3 * i) + "," + std::to_string(3 * i + 1) + "," + std::to_string(3 * i + 2) + "]";
+    vs << (i ? "," : "") << "[" << i << ",0,0],[" << i << ",1,0],[" << i << ",0,1]";
+    ts << (i ? "," : "") << "[" << 3 * i << "," << 3 * i + 1 << "," << 3 * i + 2 << "]";
   }
-  for (int i = 0; i < 10000; ++i) sp += (i ? "," : "") + std::string("{\"center\": [") + std::to_string(i) + ",5,0], \"radius\": 0.4, \"material\": \"w\"}";
+  for (int i = 0; i < 10000; ++i) ss << (i ? "," : "") << "{\"center\": [" << i << ",5,0], \"radius\": 0.4, \"material\": \"w\"}";
+  const std::string v = "[" + vs.str(), t = "[" + ts.str(), sp = "[" + ss.str();
   writeBytes(d / "s.json", "{\"camera\": {\"position\": [0, 0, 3]}, \"materials\": {\"w\": {\"diffuse\": 0.5}},\n"
                            "\"meshes\": [{\"material\": \"w\", \"vertices\": " + v + "], \"triangles\": " + t + "]}],\n"
                            "\"spheres\": " + sp + "]}");
@@ -154,7 +155,7 @@ TEST(FromHell, RandomBytesAndMutations) {
         const char pool[] = "[]{}\",:0123456789.-eE \r\n\t\\/#vfnu";
         if (rng() % 2) s[at] = pool[rng() % (sizeof pool - 1)];
         else s.erase(at, 1 + rng() % 4);
-        if (s.empty()) s = "x";
+        if (s.empty()) s.push_back('x');
       }
     }
     const fs::path p = d / (i < 100 ? "r.json" : "r.obj");

@@ -264,14 +264,15 @@ TEST(Limits, FileSizeCaps) {
 TEST(Limits, PolygonVertexCap) {
   TempDir d;
   auto polygon = [](int n) {
-    std::string s;
+    std::ostringstream s;
     for (int i = 0; i < n; ++i) {
       const double a = 2 * M_PI * i / n;
-      s += "v " + std::to_string(std::cos(a)) + " " + std::to_string(std::sin(a)) + " 0\n";
+      s << "v " << std::cos(a) << " " << std::sin(a) << " 0\n";
     }
-    s += "f";
-    for (int i = 1; i <= n; ++i) s += " " + std::to_string(i);
-    return s + "\n";
+    s << "f";
+    for (int i = 1; i <= n; ++i) s << " " << i;
+    s << "\n";
+    return s.str();
   };
   writeBytes(d / "ok.obj", polygon(64));
   EXPECT_EQ(loadError(d / "ok.obj"), "");
