@@ -103,7 +103,7 @@ TEST(RenderDiscrepancy, DiagnosticIsCappedAndSaysSo) {
   EXPECT_TRUE(has(r.out, "D(N): cosine/mt19937, N = 1024, hemisphere: 0.")) << r.out;
 }
 
-// The case: 2^24 spp on one pixel used to spend hours in the diagnostic.
+// 2^24 spp on one pixel used to spend hours in the diagnostic.
 TEST(RenderDiscrepancySlow, HugeSppOnOnePixelFinishes) {
   TempDir d;
   const ToolRun r = render(kCornell + " --width 1 --height 1 --spp 16777216 --max-depth 1 -o " + (d / "o.exr").string());
