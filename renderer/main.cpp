@@ -58,11 +58,9 @@ void checkExt(const std::string& path, const char* ext, const char* what) {
 // D(N) of the direction set the sampler deals to one (pixel, depth) at N = spp, on the domain the
 // scene's diffuse lobes sample (the sphere only if some material has a BTDF). The paper's
 // experiment needs a full set; if spp is not one, the smallest full set above it is scored and
-// named (the convergence study does the same). Its cost grows as N^2 (about 5 s at the cap on a
-// 2-core machine; 13 h at N = 2^24), and no subsample can estimate it — D(N) of a good set is the
-// small remainder of a sum of N^2 terms that nearly cancel — so above kMaxDiscrepancyN it is not
-// computed, and the line says so.
-constexpr int kMaxDiscrepancyN = 65536;
+// named (the convergence study does the same). Above kMaxDiagnosticDiscrepancyN (render_limits.h)
+// it is not computed, and the line says so.
+constexpr int kMaxDiscrepancyN = sph::render::kMaxDiagnosticDiscrepancyN;
 int discrepancyN(const sph::render::RenderSettings& st, bool sphere) {
   return sph::findMethod(st.sampler).smallestFullSet(sphere ? sph::Domain::Sphere : sph::Domain::Hemisphere, st.spp);
 }
@@ -81,7 +79,7 @@ void printDiscrepancy(const sph::render::RenderSettings& st, bool sphere) {
   char context[128];
   if (sphere)
     std::snprintf(context, sizeof context, "iid uniform points: %.6f", sph::discrepancyIid(n));
-  else  // facts.md: the limits of hemisphere-only sets under the sphere kernel
+  else  // data/paper/facts.md: the limits of hemisphere-only sets under the sphere kernel
     std::snprintf(context, sizeof context, "hemisphere sets plateau: uniform 0.100322, cosine 0.136089");
   std::printf("D(N): %s/%s, N = %d%s, %s: %.6f (%s)\n", st.sampler.c_str(), st.rng.c_str(), n,
               n == st.spp ? "" : " (smallest full set >= spp)", std::string(sph::toString(d)).c_str(), dn, context);

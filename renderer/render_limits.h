@@ -11,6 +11,10 @@
 namespace sph::render {
 
 inline constexpr int kMaxThreads = 4096;
+// Largest point set whose D(N) a render or a study computes as a diagnostic: the cost grows as N^2
+// (about 5 s at this size on 2 cores) and no subsample can estimate it, since D(N) of a good set is
+// the small remainder of N^2 terms that nearly cancel. Larger sets: tools/discrepancy.
+inline constexpr int kMaxDiagnosticDiscrepancyN = 65536;
 
 // Physical memory, or the cgroup (v2) memory limit of this process if lower; 0 if unknown.
 uint64_t availableMemoryBytes();

@@ -294,7 +294,8 @@ void loadReference(const StudyOptions& o, SceneCtx& s, size_t index) {
   s.referenceVariance = std::move(out.variance);
 }
 
-// D(N') of the method's N'-point set, N' the smallest full set >= n. Cached.
+// D(N') of the method's N'-point set, N' the smallest full set >= n. Cached. NaN (with N' named)
+// above the diagnostic's size limit, as in `render`.
 struct DnCache {
   std::map<std::string, std::pair<double, int>> memo;
   std::pair<double, int> get(const std::string& method, const std::string& rng, int n, uint64_t seed, Domain d) {
@@ -305,7 +306,9 @@ struct DnCache {
     const Method& m = findMethod(method);
     const int full = m.smallestFullSet(d, n);
     std::pair<double, int> r{std::numeric_limits<double>::quiet_NaN(), 0};
-    if (full > 0) {
+    if (full > render::kMaxDiagnosticDiscrepancyN) {
+      r = {std::numeric_limits<double>::quiet_NaN(), full};
+    } else if (full > 0) {
       const std::vector<Vec3> pts = generatePoints(method, rng, full, seed, d);
       r = {discrepancy(pts), full};
     }
