@@ -1,8 +1,12 @@
 // Rendering: determinism, furnace values for every paper method, auto vs all effects, ray offsets
 // at 1e-3 and 1e5 scale, non-finite samples, estimator agreement, EXR round trip.
 // Statistical checks use fixed seeds and a 5-sigma bound (two-sided p < 6e-7 per check).
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <map>
 #include <set>
+#include <sstream>
 
 #include "helpers.h"
 #include "renderer/vecmath.h"
@@ -273,6 +277,7 @@ TEST(Settings, UnknownNamesListValidOnes) {
   EXPECT_THROW(render(*s, st), std::invalid_argument);
 }
 
+
 }  // namespace
 }  // namespace sph::render::test
 
@@ -315,6 +320,58 @@ TEST(Consistency, PixelsConvergeToTheExpectationNotToAStratumAssignment) {
     const RenderOutput b = render(*s, st);
     EXPECT_LT(rmsZ(a, b), 1.3) << c.scene << " " << c.sampler;
   }
+}
+
+
+// FNV-1a over the bit patterns of the floats: equal hashes mean bit-identical images.
+uint64_t floatHash(const std::vector<float>& v) {
+  uint64_t h = 0xcbf29ce484222325ull;
+  const auto* b = reinterpret_cast<const unsigned char*>(v.data());
+  for (size_t i = 0; i < v.size() * sizeof(float); ++i) h = (h ^ b[i]) * 0x100000001b3ull;
+  return h;
+}
+
+// Every bundled scene x {bsdf, mis} x three direction sources (stream mode; set mode with a
+// quasi-random and with a pseudo-random generator), rendered small, against the image and
+// variance hashes and ray counts in image-hashes.txt. A refactoring of the renderer must leave
+// every line unchanged; a deliberate change of the images regenerates the file from the printed
+// lines. Thread count is irrelevant (see BitIdenticalForAnyThreadCount).
+TEST(GoldenImages, EveryBundledSceneMatchesRecordedHashes) {
+  const std::string manifest = std::string(SPH_SOURCE_DIR) + "/tests/renderer/image-hashes.txt";
+  std::ifstream in(manifest);
+  ASSERT_TRUE(in) << manifest;
+  std::map<std::string, std::string> expected;  // "scene integrator sampler rng" -> "image variance rays"
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ls(line);
+    std::string scene, integ, sampler, rng, img, var, rays;
+    ASSERT_TRUE(ls >> scene >> integ >> sampler >> rng >> img >> var >> rays) << manifest << ": " << line;
+    expected[scene + " " + integ + " " + sampler + " " + rng] = img + " " + var + " " + rays;
+  }
+  const std::string root = std::string(SPH_SOURCE_DIR) + "/scenes/";
+  const auto scenes = bundledScenes();
+  ASSERT_GE(scenes.size(), 12u);
+  size_t checked = 0;
+  for (const std::string& path : scenes) {
+    auto s = loadScene(path);
+    const std::string rel = path.substr(root.size());
+    for (const char* integ : {"bsdf", "mis"}) {
+      for (const auto& [sampler, rng] : {std::pair{"cosine", "mt19937"}, {"tri-sep", "halton"}, {"stratified", "pcg32"}}) {
+        RenderSettings st = tiny(20, 12, 5);
+        st.integrator = integ;
+        st.sampler = sampler, st.rng = rng, st.seed = 3;
+        const RenderOutput r = render(*s, st);
+        char got[96];
+        std::snprintf(got, sizeof got, "%016llx %016llx %llu", (unsigned long long)floatHash(r.image.rgb),
+                      (unsigned long long)floatHash(r.variance.rgb), (unsigned long long)r.stats.rays);
+        const std::string key = rel + " " + integ + " " + sampler + " " + rng;
+        const auto it = expected.find(key);
+        EXPECT_TRUE(it != expected.end() && it->second == got) << "line: " << key << " " << got;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_EQ(checked, expected.size()) << manifest << " lists scenes that are not bundled";
 }
 
 }  // namespace
