@@ -7,7 +7,7 @@ if(NOT TARGET CLI11::CLI11)
 endif()
 
 add_library(sph_renderer STATIC
-  scene.cpp scene_load.cpp integrator.cpp image_io.cpp)
+  scene.cpp scene_load.cpp bsdf.cpp render.cpp trace.cpp image_io.cpp)
 target_include_directories(sph_renderer PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sph_renderer PUBLIC sph_samplers embree PkgConfig::OIIO tinyobjloader::tinyobjloader
   TBB::tbb nlohmann_json::nlohmann_json)

@@ -83,10 +83,14 @@ int main(int argc, char** argv) {
   app.add_option("--width", st.width, "image width (0 = scene's)")->check(CLI::Range(0, 1 << 15));
   app.add_option("--height", st.height, "image height (0 = scene's)")->check(CLI::Range(0, 1 << 15));
   app.add_option("--max-depth", st.maxDepth, "maximum scattering events (1 = direct light)")->check(CLI::Range(0, 1024));
+  std::map<std::string, Integrator> integrators;
+  for (Integrator i : {Integrator::Bsdf, Integrator::Mis}) integrators[std::string(toString(i))] = i;
+  std::map<std::string, EffectsMode> effectsModes;
+  for (EffectsMode e : {EffectsMode::Auto, EffectsMode::All}) effectsModes[std::string(toString(e))] = e;
   app.add_option("--integrator", st.integrator, "bsdf (directions only from the sampler) or mis (NEE + MIS)")
-      ->check(CLI::IsMember({"bsdf", "mis"}));
+      ->transform(CLI::CheckedTransformer(integrators));
   app.add_option("--effects", st.effects, "auto (integrator specialised on the scene's effects) or all")
-      ->check(CLI::IsMember({"auto", "all"}));
+      ->transform(CLI::CheckedTransformer(effectsModes));
   app.add_option("-o,--output", out, "output EXR (float32, metadata)");
   app.add_option("--preview", preview, "sRGB PNG preview");
   app.add_option("--variance", variancePath, "EXR of the per-pixel variance of the pixel mean");
@@ -145,7 +149,7 @@ int main(int argc, char** argv) {
                                  std::to_string(h));
       sph::conv::checkFinite({reference.width, reference.height, reference.rgb, referencePath});
     }
-    if (st.integrator == "bsdf" && effectsSummary(*scene).find("point") != std::string::npos)
+    if (st.integrator == Integrator::Bsdf && effectsSummary(*scene).find("point") != std::string::npos)
       std::cerr << "warning: point lights contribute only through next-event estimation (--integrator=mis)\n";
 
     std::signal(SIGINT, onSigint);
@@ -185,7 +189,7 @@ int main(int argc, char** argv) {
     if (!preview.empty()) writePng(preview, r.image);
     const double s = std::max(r.stats.seconds, 1e-9);
     std::printf("render: %dx%d, %d spp, %s/%s, %s, %.3f s, %spaths/s, %srays/s, effects: %s%s\n", r.image.width,
-                r.image.height, st.spp, st.sampler.c_str(), st.rng.c_str(), st.integrator.c_str(), r.stats.seconds,
+                r.image.height, st.spp, st.sampler.c_str(), st.rng.c_str(), std::string(toString(st.integrator)).c_str(), r.stats.seconds,
                 human(double(r.stats.paths) / s).c_str(), human(double(r.stats.rays) / s).c_str(),
                 r.effectsSummary.c_str(), r.stats.partial ? " [PARTIAL: interrupted]" : "");
     if (!referencePath.empty() && !r.stats.partial) {

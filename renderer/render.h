@@ -6,9 +6,22 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace sph::render {
+
+// bsdf: directions only from the BSDF (the sampler under study); mis: next-event estimation
+// combined with BSDF sampling by multiple importance sampling.
+enum class Integrator { Bsdf, Mis };
+// auto: the integrator variant specialised on the scene's effect set; all: the general one.
+enum class EffectsMode { Auto, All };
+// The command-line spellings ("bsdf", "mis"; "auto", "all"). parse*() throws
+// std::invalid_argument naming the valid spellings.
+std::string_view toString(Integrator);
+std::string_view toString(EffectsMode);
+Integrator parseIntegrator(std::string_view);
+EffectsMode parseEffectsMode(std::string_view);
 
 struct RenderSettings {
   std::string sampler = "cosine";  // registry method used for diffuse lobes
@@ -17,8 +30,8 @@ struct RenderSettings {
   uint64_t seed = 0;
   int threads = 0;  // 0 = all
   int maxDepth = 8;  // maximum number of scattering events (1 = direct lighting only)
-  std::string integrator = "mis";  // bsdf | mis
-  std::string effects = "auto";    // auto | all
+  Integrator integrator = Integrator::Mis;
+  EffectsMode effects = EffectsMode::Auto;
   int width = 0, height = 0;       // 0 = scene's
   // Extensions (not in the original contract): restrict rendering to one pixel / one sample and
   // record a per-vertex trace of it (see debugPixel()).
@@ -52,7 +65,7 @@ struct RenderOutput {
   std::string effectsSummary;
   std::map<std::string, std::string> metadata;
   // Extensions: where non-finite samples occurred (first 32), the integrator variant used, and
-  // the trace text of a debug pixel/sample if one was requested.
+  // the trace of a debug pixel/sample if one was requested (one line per trace event).
   std::vector<NonFiniteSample> nonFiniteSamples;
   std::string variant;
   std::string debugTrace;

@@ -82,17 +82,12 @@ void sphereOccluded(const RTCOccludedFunctionNArguments* args) {
 }  // namespace
 
 std::string effectsToString(uint32_t e) {
-  std::string lobes, lights;
+  std::string lobes = lobeNames(e), lights;
   auto add = [](std::string& s, bool on, const char* name) {
     if (!on) return;
     if (!s.empty()) s += "+";
     s += name;
   };
-  add(lobes, e & kDiffuseR, "R.diffuse");
-  add(lobes, e & kDiffuseT, "T.diffuse");
-  add(lobes, e & kGlossyR, "R.glossy");
-  add(lobes, e & kSpecularR, "R.specular");
-  add(lobes, e & kSpecularT, "RT.specular");
   add(lights, e & kAreaLight, "area");
   add(lights, e & kEnvLight, "environment");
   add(lights, e & kPointLight, "point");
@@ -102,26 +97,6 @@ std::string effectsToString(uint32_t e) {
   return "lobes=" + lobes + " lights=" + lights + " btdf=" + (btdf ? "yes" : "no") +
          " spheres=" + ((e & kSpheres) ? "yes" : "no") + " normals=" + ((e & kShadingNormals) ? "yes" : "no") +
          " textures=no";
-}
-
-void Material::finalize() {
-  lobes = 0;
-  if (dielectric) {  // a smooth dielectric is used alone (validated by the loader)
-    lobes = kSpecularT;
-    pDiffuse = pGlossy = pMirror = 0;
-    return;
-  }
-  if (!isBlack(diffuse)) lobes |= kDiffuseR;
-  if (!isBlack(translucent)) lobes |= kDiffuseT;
-  if (!isBlack(glossy)) lobes |= kGlossyR;
-  if (!isBlack(mirror)) lobes |= kSpecularR;
-  const float wd = avg(diffuse) + avg(translucent), wg = avg(glossy), wm = avg(mirror);
-  const float w = wd + wg + wm;
-  if (w > 0) {
-    pDiffuse = wd / w, pGlossy = wg / w, pMirror = wm / w;
-  } else {
-    pDiffuse = pGlossy = pMirror = 0;
-  }
 }
 
 Scene::Scene() {

@@ -1,4 +1,4 @@
-// Internal scene representation: materials as lobe sets, meshes, spheres, lights, camera, the
+// Internal scene representation: materials (bsdf.h), meshes, spheres, lights, camera, the
 // derived effect set and the Embree BVH. Not part of the public API (render.h keeps Scene opaque).
 #pragma once
 #include <embree3/rtcore.h>
@@ -7,43 +7,22 @@
 #include <string>
 #include <vector>
 
+#include "bsdf.h"
 #include "render.h"
 #include "vecmath.h"
 
 namespace sph::render {
 
-// Effect bits. The low five are lobes (reflection/transmission x diffuse/glossy/specular);
-// the integrator is compiled for fixed subsets of these bits (see integrator.cpp).
-enum Effect : uint32_t {
-  kDiffuseR = 1u << 0,   // Lambertian reflection
-  kDiffuseT = 1u << 1,   // diffuse transmission (BTDF over the opposite hemisphere)
-  kGlossyR = 1u << 2,    // GGX microfacet reflection
-  kSpecularR = 1u << 3,  // perfect mirror
-  kSpecularT = 1u << 4,  // smooth dielectric (Fresnel reflection + refraction)
-  kAreaLight = 1u << 5,  // emissive triangles or spheres
-  kEnvLight = 1u << 6,   // constant environment
-  kPointLight = 1u << 7,
-  kSpheres = 1u << 8,    // analytic spheres present (hit-point reprojection)
-  kShadingNormals = 1u << 9,  // interpolated vertex normals on some used mesh (smooth shading)
-  kAllEffects = (1u << 10) - 1,
-};
+// Effect bits: the lobe bits of bsdf.h, then lights and geometry. The integrator is compiled
+// for fixed subsets of these bits (see render.cpp).
+inline constexpr uint32_t kAreaLight = 1u << 5;  // emissive triangles or spheres
+inline constexpr uint32_t kEnvLight = 1u << 6;   // constant environment
+inline constexpr uint32_t kPointLight = 1u << 7;
+inline constexpr uint32_t kSpheres = 1u << 8;    // analytic spheres present (hit-point reprojection)
+inline constexpr uint32_t kShadingNormals = 1u << 9;  // interpolated vertex normals on some used mesh (smooth shading)
+inline constexpr uint32_t kAllEffects = (1u << 10) - 1;
+static_assert((kAreaLight & kLobeBits) == 0);
 std::string effectsToString(uint32_t effects);
-
-struct Material {
-  std::string name;
-  V3 diffuse{0.f}, translucent{0.f}, glossy{0.f}, mirror{0.f}, tint{1.f}, emission{0.f};
-  float alpha = 0;   // GGX roughness (alpha = roughness^2 is NOT applied: alpha is given directly)
-  float ior = 1.5f;  // of the inside (the side the geometric normal points away from)
-  bool dielectric = false;
-  uint32_t lobes = 0;
-  // Lobe selection probabilities for opaque multi-lobe materials (diffuse R+T share one lobe).
-  float pDiffuse = 0, pGlossy = 0, pMirror = 0;
-  // Area pdf of NEE sampling a point of this emitter: pi avg(Le) / total light power (set by
-  // Scene::build; the same for every emissive triangle and sphere of the material).
-  float emitAreaPdf = 0;
-  bool emissive() const { return !isBlack(emission); }
-  void finalize();  // sets lobes and selection probabilities from the colours
-};
 
 struct Mesh {
   std::string name;

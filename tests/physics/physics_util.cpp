@@ -41,7 +41,7 @@ std::string sphereInEnv(const std::string& material, const std::array<double, 3>
 
 RenderSettings settings(int w, int h, int spp, uint64_t seed, const std::string& integrator) {
   RenderSettings s;
-  s.width = w, s.height = h, s.spp = spp, s.seed = seed, s.integrator = integrator;
+  s.width = w, s.height = h, s.spp = spp, s.seed = seed, s.integrator = render::parseIntegrator(integrator);
   s.threads = 2;
   return s;
 }

@@ -108,7 +108,7 @@ TEST(Furnace, EnvironmentValueForEveryPaperMethod) {
     for (const std::string& method : sph::paperMethodNames()) {
       for (const char* integ : {"bsdf", "mis"}) {
         RenderSettings st = tiny(16, 16, 8);
-        st.sampler = method, st.integrator = integ, st.maxDepth = 64, st.rng = "pcg32";
+        st.sampler = method, st.integrator = parseIntegrator(integ), st.maxDepth = 64, st.rng = "pcg32";
         const Mean m = imageMean(render(*s, st));
         // Paths still bouncing at depth 64 are cut: negligible (< 1e-6) for these spheres.
         EXPECT_NEAR(m.value, 1.0, kSigmas * m.sigma + 1e-5) << scene << " " << method << " " << integ;
@@ -146,11 +146,11 @@ TEST(EffectsAutoVsAll, BitIdenticalOnEveryBundledScene) {
     auto s = loadScene(path);
     for (const char* integ : {"mis", "bsdf"}) {
       RenderSettings st = tiny(12, 12, 3);
-      st.integrator = integ;
+      st.integrator = parseIntegrator(integ);
       st.sampler = "quad-sep";
-      st.effects = "auto";
+      st.effects = EffectsMode::Auto;
       const RenderOutput a = render(*s, st);
-      st.effects = "all";
+      st.effects = EffectsMode::All;
       const RenderOutput b = render(*s, st);
       EXPECT_EQ(a.image.rgb, b.image.rgb) << path << " " << integ;
       const Mean ma = imageMean(a), mb = imageMean(b);
@@ -165,7 +165,7 @@ TEST(Estimators, BsdfAndMisAgreeOnCornellBox) {
   RenderSettings st = tiny(16, 16, 64);
   st.seed = 3;
   const Mean mis = imageMean(render(*s, st));
-  st.integrator = "bsdf";
+  st.integrator = Integrator::Bsdf;
   const Mean bsdf = imageMean(render(*s, st));
   EXPECT_NEAR(mis.value, bsdf.value, kSigmas * std::hypot(mis.sigma, bsdf.sigma));
   EXPECT_GT(mis.value, 0.05);
@@ -208,7 +208,7 @@ TEST(RayOffsets, ScaledCornellBoxesMatchTheUnitBoxAtLowNoise) {
   st.rng = "pcg32";
   st.seed = 5;
   for (const char* integ : {"mis"}) {
-    st.integrator = integ;
+    st.integrator = parseIntegrator(integ);
     const Mean mr = imageMean(render(*loadScene(scenePath("cornell-box/cornell-box.json")), st));
     for (const char* scene : {"hard/tiny-scale.json", "hard/huge-scale.json"}) {
       const RenderOutput r = render(*loadScene(scenePath(scene)), st);
@@ -244,7 +244,7 @@ TEST(NonFinite, CountedReportedAndExcluded) {
   ]})");
   auto s = loadScene((d / "hot.json").string());
   RenderSettings st = tiny(8, 8, 4);
-  st.integrator = "bsdf";
+  st.integrator = Integrator::Bsdf;
   const RenderOutput r = render(*s, st);
   EXPECT_GT(r.stats.nonFinite, 0u);
   EXPECT_LT(r.stats.nonFinite, 8u * 8 * 4);
@@ -273,8 +273,10 @@ TEST(Settings, UnknownNamesListValidOnes) {
   }
   st.sampler = "cosine", st.rng = "mt1993";
   EXPECT_THROW(render(*s, st), std::invalid_argument);
-  st.rng = "mt19937", st.integrator = "path";
-  EXPECT_THROW(render(*s, st), std::invalid_argument);
+  EXPECT_THROW(parseIntegrator("path"), std::invalid_argument);
+  EXPECT_THROW(parseEffectsMode("none"), std::invalid_argument);
+  for (Integrator i : {Integrator::Bsdf, Integrator::Mis}) EXPECT_EQ(parseIntegrator(toString(i)), i);
+  for (EffectsMode e : {EffectsMode::Auto, EffectsMode::All}) EXPECT_EQ(parseEffectsMode(toString(e)), e);
 }
 
 
@@ -358,7 +360,7 @@ TEST(GoldenImages, EveryBundledSceneMatchesRecordedHashes) {
     for (const char* integ : {"bsdf", "mis"}) {
       for (const auto& [sampler, rng] : {std::pair{"cosine", "mt19937"}, {"tri-sep", "halton"}, {"stratified", "pcg32"}}) {
         RenderSettings st = tiny(20, 12, 5);
-        st.integrator = integ;
+        st.integrator = parseIntegrator(integ);
         st.sampler = sampler, st.rng = rng, st.seed = 3;
         const RenderOutput r = render(*s, st);
         char got[96];

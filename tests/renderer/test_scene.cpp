@@ -135,7 +135,7 @@ TEST(Effects, VariantCoversSceneAndIsRecorded) {
   const RenderOutput a = render(*s, st);
   EXPECT_EQ(a.variant, "lobes=R.diffuse lights=area btdf=no spheres=no normals=no textures=no");
   EXPECT_EQ(a.metadata.at("effects"), a.effectsSummary);
-  st.effects = "all";
+  st.effects = EffectsMode::All;
   const RenderOutput b = render(*s, st);
   EXPECT_EQ(b.variant.find("lobes=R.diffuse+T.diffuse+R.glossy+R.specular+RT.specular"), 0u) << b.variant;
 }

@@ -155,7 +155,7 @@ std::vector<TracedSample> traceOnce(const render::Scene& scene, const TraceSetti
   st.seed = seed;
   st.threads = 1;
   st.maxDepth = ts.maxDepth;
-  st.integrator = ts.integrator;
+  st.integrator = render::parseIntegrator(ts.integrator);
   st.width = st.height = 1;
   st.debugX = st.debugY = 0;
   const render::RenderOutput out = render::render(scene, st);

@@ -148,8 +148,8 @@ render::RenderSettings baseSettings(const StudyOptions& o, const SceneCtx& s) {
   render::RenderSettings st;
   st.threads = o.threads;
   st.maxDepth = o.maxDepth;
-  st.integrator = o.integrator;
-  st.effects = o.effects;
+  st.integrator = render::parseIntegrator(o.integrator);
+  st.effects = render::parseEffectsMode(o.effects);
   st.width = s.width;
   st.height = s.height;
   return st;
@@ -275,7 +275,7 @@ void loadReference(const StudyOptions& o, SceneCtx& s, size_t index) {
   st.rng = o.referenceRng;
   st.spp = o.referenceSpp;
   st.seed = o.referenceSeed;
-  st.integrator = refIntegrator;
+  st.integrator = render::parseIntegrator(refIntegrator);
   const bool tty = ::isatty(2);
   std::fprintf(stderr, "convergence: %s: rendering the reference (%s x %s, %d spp, %dx%d)%s", s.label.c_str(),
                st.sampler.c_str(), st.rng.c_str(), st.spp, s.width, s.height, tty ? "" : "\n");

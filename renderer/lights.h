@@ -1,0 +1,110 @@
+// Light sampling for next-event estimation: the choice of one light by power (Scene::lights,
+// lightCdf), a point or direction on it, and the solid-angle pdfs the MIS weights need, both for a
+// sampled light and for an emitter that a BSDF-sampled ray hits. F: the effect bits of the
+// integrator variant; the light kinds outside F are compiled out.
+#pragma once
+#include <algorithm>
+#include <cmath>
+
+#include "scene.h"
+#include "vecmath.h"
+
+namespace sph::render {
+
+struct LightSample {
+  size_t index = 0;  // into Scene::lights
+  V3 wi{0.f};        // unit direction from the shading point towards the light
+  V3 Le{0.f};        // radiance arriving along -wi (point lights: intensity / distance^2)
+  V3 q{0.f}, nL{0.f};  // point and normal on the light (area lights)
+  float qScale = 0;  // ray-offset scale of q (see Hit::scale)
+  float dist = INFINITY;  // distance to q (INFINITY: environment)
+  float dist2 = INFINITY;  // its square as computed (the pdfs use it, not dist * dist)
+  float pdf = 0;     // solid-angle density including the light choice (point light: the choice only)
+  bool delta = false;  // point light: no MIS
+};
+
+template <uint32_t F>
+class LightSampler {
+ public:
+  explicit LightSampler(const Scene& s) : s_(s) {}
+
+  bool empty() const { return s_.lights.empty(); }
+
+  // One light chosen with uSel by power, and a point of it from (u1, u2), seen from p.
+  LightSample sample(V3 p, float uSel, float u1, float u2) const {
+    LightSample ls;
+    ls.index = std::min<size_t>(
+        size_t(std::lower_bound(s_.lightCdf.begin(), s_.lightCdf.end(), uSel) - s_.lightCdf.begin()), s_.lights.size() - 1);
+    const LightRef& lr = s_.lights[ls.index];
+    const float pSel = s_.lightSel[ls.index];
+    switch (lr.kind) {
+      case LightRef::Triangle:
+        if constexpr ((F & kAreaLight) != 0) {
+          const Mesh& m = s_.meshes[lr.a];
+          const Mesh::Face& face = m.faces[lr.b];
+          const float su = std::sqrt(u1);  // uniform triangle point (Shirley's square-root map)
+          ls.q = (1.0f - su) * face.p0 + (u2 * su) * face.p1 + ((1.0f - u2) * su) * face.p2;
+          ls.qScale = face.scale;
+          ls.nL = face.n;
+          towards(p, ls);
+          ls.pdf = pSel / face.area * ls.dist2 / std::fabs(dot(ls.nL, ls.wi));
+          ls.Le = s_.materials[m.materials[lr.b]].emission;
+        }
+        break;
+      case LightRef::SphereL:
+        if constexpr ((F & kAreaLight) != 0 && (F & kSpheres) != 0) {
+          const Sphere& sp = s_.spheres[lr.a];
+          ls.nL = uniformSphere(u1, u2);
+          ls.q = sp.center + sp.radius * ls.nL;
+          ls.qScale = sp.offsetScale();
+          towards(p, ls);
+          ls.pdf = pSel / (4 * kPi * sp.radius * sp.radius) * ls.dist2 / std::fabs(dot(ls.nL, ls.wi));
+          ls.Le = s_.materials[sp.material].emission;
+        }
+        break;
+      case LightRef::Point:
+        if constexpr ((F & kPointLight) != 0) {
+          const PointLight& pl = s_.pointLights[lr.a];
+          ls.q = pl.position;
+          towards(p, ls);
+          ls.Le = pl.intensity * (1.0f / ls.dist2);
+          ls.pdf = pSel;
+          ls.delta = true;
+        }
+        break;
+      case LightRef::Env:
+        if constexpr ((F & kEnvLight) != 0) {
+          ls.wi = uniformSphere(u1, u2);
+          ls.Le = s_.envRadiance;
+          ls.pdf = pSel * (1.0f / (4 * kPi));
+        }
+        break;
+    }
+    return ls;
+  }
+
+  // Solid-angle pdf with which NEE would have chosen the environment in any direction.
+  float envPdf() const { return s_.lightSel.back() * (1.0f / (4 * kPi)); }  // env is last
+  // Solid-angle pdf with which NEE would have sampled the emitter point hit at distance t along
+  // the unit direction dir (ng: its geometric normal).
+  static float emitterPdf(const Material& m, V3 ng, V3 dir, float t) {
+    return m.emitAreaPdf * t * t / std::fabs(dot(ng, dir));
+  }
+
+ private:
+  const Scene& s_;
+
+  static V3 uniformSphere(float u1, float u2) {
+    const float z = 1.0f - 2.0f * u1, r = std::sqrt(std::max(0.0f, 1.0f - z * z)), phi = 2 * kPi * u2;
+    return {r * std::cos(phi), r * std::sin(phi), z};
+  }
+  // Sets wi, dist and dist2 from p to ls.q.
+  static void towards(V3 p, LightSample& ls) {
+    const V3 d = ls.q - p;
+    ls.dist2 = dot(d, d);
+    ls.dist = std::sqrt(ls.dist2);
+    ls.wi = d * (1.0f / ls.dist);
+  }
+};
+
+}  // namespace sph::render

@@ -1,0 +1,299 @@
+// The path loop: camera ray, emission found by rays, next-event estimation, BSDF sampling,
+// Russian roulette. Compiled per effect set F and estimator (MIS = next-event estimation with
+// multiple importance sampling; otherwise directions only from the BSDF) and per trace policy.
+//
+// Random numbers: diffuse-lobe directions come from the pixel's direction source
+// (samplers/pixel_sampler.h); every other decision (pixel jitter, lobe choice, glossy
+// directions, light choice and position, dielectric reflect/refract, Russian roulette) uses a
+// counter-based hash of (seed, pixel, sample, depth, dimension), so a path's numbers do not
+// depend on the order the work is done in.
+#pragma once
+#include <cmath>
+#include <cstdint>
+
+#include "bsdf.h"
+#include "lights.h"
+#include "rays.h"
+#include "samplers/hash.h"
+#include "samplers/pixel_sampler.h"
+#include "scene.h"
+#include "trace.h"
+
+namespace sph::render {
+
+// Hash-RNG dimensions within one bounce.
+enum Dim : uint32_t {
+  kDimLobe = 0, kDimGlossyU, kDimGlossyV, kDimLight, kDimLightU, kDimLightV, kDimRR, kDimFresnel,
+  kDimCameraU, kDimCameraV,
+};
+
+// The hashed numbers of one bounce: the bounce key is mixed once per bounce, then each dimension
+// is one more splitmix64 step (two mixes per number were a measurable share of a bounce).
+struct BounceRng {
+  uint64_t key;
+  float get(uint32_t dim) const {
+    return float(mix64(key + uint64_t(dim) * 0x9e3779b97f4a7c15ull) >> 40) * 0x1.0p-24f;  // [0, 1), 24 bits
+  }
+  float operator()(LobeU u) const {
+    switch (u) {
+      case LobeU::Select: return get(kDimLobe);
+      case LobeU::GlossyU: return get(kDimGlossyU);
+      case LobeU::GlossyV: return get(kDimGlossyV);
+      case LobeU::Fresnel: break;
+    }
+    return get(kDimFresnel);
+  }
+};
+struct SampleRng {
+  uint64_t key;  // hash of (seed, pixel, sample)
+  // Sample i of the pixel whose key is hashWords({seed, pixel}): one splitmix64 step per sample.
+  static SampleRng of(uint64_t pixelKey, int i) { return {mix64(pixelKey + uint64_t(i) * 0x9e3779b97f4a7c15ull)}; }
+  BounceRng bounce(int depth) const { return {mix64(key ^ (uint64_t(depth) * 0xd1b54a32d192ed03ull))}; }
+};
+
+// The effect tests of the path loop, each named once. The lobes' and lights' own tests live in
+// Bsdf<F> and LightSampler<F>, the geometry's in RayQuery<F>.
+template <uint32_t F, bool MIS>
+struct PathEffects {
+  static constexpr bool kEnvironment = (F & kEnvLight) != 0;  // missed rays can find emission
+  static constexpr bool kEmissiveSurfaces = (F & kAreaLight) != 0;
+  static constexpr bool kNee = MIS && (F & (kAreaLight | kEnvLight | kPointLight)) != 0;
+  static constexpr bool kSmoothShading = (F & kShadingNormals) != 0;
+  static constexpr bool kTransmissionNee = (F & kDiffuseT) != 0;  // NEE may reach lights behind the surface
+  // Without emitters a ray can hit, the ray after the last scattering event is not traced.
+  static constexpr bool kLastRayFindsLight = kEnvironment || kEmissiveSurfaces;
+};
+
+inline float powerHeuristic(float a, float b) {
+  const float a2 = a * a, b2 = b * b;
+  return a2 / (a2 + b2);
+}
+
+template <uint32_t F, bool MIS>
+class PathTracer {
+  using E = PathEffects<F, MIS>;
+
+ public:
+  PathTracer(const Scene& s, const Method& m, int maxDepth) : s_(s), m_(m), maxDepth_(maxDepth), rays_(s), lights_(s) {
+    const float fov = s.camera.fovDeg * kPi / 180.0f;
+    fwd_ = normalize(s.camera.lookAt - s.camera.position);
+    right_ = normalize(cross(fwd_, s.camera.up));
+    up_ = cross(right_, fwd_);
+    tanHalf_ = std::tan(0.5f * fov);
+  }
+
+  // Radiance of sample i of pixel (x, y) of a w x h image.
+  template <class Tr>
+  V3 sample(PixelSampler& dirs, SampleRng rng, int x, int y, int w, int h, int i, uint64_t& rays, Tr& tr) const {
+    const float aspect = float(w) / float(h);
+    const BounceRng cam = rng.bounce(-1);
+    const float px = (2.0f * (float(x) + cam.get(kDimCameraU)) / float(w) - 1.0f) * tanHalf_ * aspect;
+    const float py = (1.0f - 2.0f * (float(y) + cam.get(kDimCameraV)) / float(h)) * tanHalf_;
+    Path path{s_.camera.position, normalize(fwd_ + px * right_ + py * up_)};
+    for (int depth = 0;; ++depth) {
+      const BounceRng br = rng.bounce(depth);
+      Hit hit;
+      ++rays;
+      if (!rays_.intersect(path.org, path.dir, hit)) {
+        addEnvironment(path, depth, tr);
+        break;
+      }
+      const Material& mat = s_.materials[hit.material];
+      const V3 wo = -path.dir;
+      const bool front = dot(wo, hit.ng) > 0;
+      const V3 nGeo = front ? hit.ng : -hit.ng;  // geometric normal on the side of wo
+      tr.emit([&] {
+        TraceEvent e(TraceEvent::Hit);
+        e.depth = depth, e.name = mat.name, e.p = hit.p, e.t = hit.t, e.front = front, e.beta = path.beta;
+        return e;
+      });
+      addEmission(path, mat, hit, tr);
+      if (depth >= maxDepth_) break;
+
+      HitOrigins origins(hit, nGeo);
+      const Frame frame(shadingNormal(hit, wo, front, nGeo));
+      const V3 woL = frame.toLocal(wo);
+      const Bsdf<F> bsdf(mat, {&m_, front});
+      if constexpr (E::kNee)
+        if (bsdf.hasNonDelta() && !lights_.empty())
+          path.L += path.beta * nee(bsdf, hit, origins, frame, woL, nGeo, br, rays, tr);
+      V3 wi;
+      if (!scatter(path, bsdf, frame, woL, nGeo, DiffuseDraw{&dirs, i, depth}, br, wi, tr)) break;
+      if (isBlack(path.beta)) break;
+      // Russian roulette after three bounces, survival probability from the throughput.
+      if (depth >= 3) {
+        const float q = std::min(maxComp(path.beta), 0.95f);
+        if (br.get(kDimRR) >= q) break;
+        path.beta *= 1.0f / q;
+      }
+      if constexpr (!E::kLastRayFindsLight)
+        if (depth + 1 >= maxDepth_) break;
+      path.org = origins.get(dot(wi, nGeo) > 0);
+      path.dir = wi;
+    }
+    return path.L;
+  }
+
+ private:
+  struct Path {
+    V3 org, dir;
+    V3 beta{1.0f}, L{0.0f};
+    bool specular = true;  // previous bounce was a delta lobe (or the camera)
+    float prevPdf = 0;     // solid-angle pdf of the previous BSDF sample (for MIS)
+  };
+
+  const Scene& s_;
+  const Method& m_;
+  int maxDepth_;
+  RayQuery<F> rays_;
+  LightSampler<F> lights_;
+  V3 fwd_, right_, up_;
+  float tanHalf_;
+
+  V3 shadingNormal(const Hit& hit, V3 wo, bool front, V3 nGeo) const {
+    if constexpr (E::kSmoothShading) {
+      const V3 nSh = front ? hit.ns : -hit.ns;
+      if (dot(wo, nSh) > 1e-6f) return nSh;  // else the shading normal faces away from the viewer
+    }
+    return nGeo;
+  }
+
+  template <class Tr>
+  void addEnvironment(Path& path, int depth, Tr& tr) const {
+    bool added = false;
+    float wgt = 1.0f;
+    if constexpr (E::kEnvironment) {
+      if (s_.hasEnv) {
+        if constexpr (E::kNee)
+          if (!path.specular) wgt = powerHeuristic(path.prevPdf, lights_.envPdf());
+        path.L += wgt * path.beta * s_.envRadiance;
+        added = true;
+      }
+    }
+    tr.emit([&] {
+      TraceEvent e(TraceEvent::Miss);
+      e.depth = depth, e.env = added, e.mis = wgt, e.L = path.L;
+      return e;
+    });
+  }
+
+  template <class Tr>
+  void addEmission(Path& path, const Material& mat, const Hit& hit, Tr& tr) const {
+    if constexpr (E::kEmissiveSurfaces) {
+      if (mat.emissive()) {
+        float wgt = 1.0f;
+        if constexpr (E::kNee)
+          if (!path.specular) wgt = powerHeuristic(path.prevPdf, LightSampler<F>::emitterPdf(mat, hit.ng, path.dir, hit.t));
+        path.L += wgt * path.beta * mat.emission;
+        tr.emit([&] {
+          TraceEvent e(TraceEvent::Emitter);
+          e.mis = wgt, e.L = path.L;
+          return e;
+        });
+      }
+    }
+  }
+
+  // Samples the BSDF: the new direction wi (world) and the path's throughput and MIS state.
+  // False: the path ends (absorbed, or the sampled side disagrees with the geometric normal,
+  // which would let light leak).
+  template <class Tr>
+  bool scatter(Path& path, const Bsdf<F>& bsdf, const Frame& frame, V3 woL, V3 nGeo, DiffuseDraw draw, BounceRng br,
+               V3& wi, Tr& tr) const {
+    LobeSample s;
+    if (!bsdf.sample(woL, draw, br, s)) return false;
+    wi = frame.toWorld(s.wi);
+    const float side = dot(wi, nGeo);
+    if (s.delta ? (s.transmit ? side >= 0 : side <= 0) : ((s.wi.z > 0) != (side > 0) || s.wi.z == 0)) return false;
+    if constexpr (Tr::kOn) traceScatter(s, draw, tr);
+    path.specular = s.delta;
+    if (!s.delta) path.prevPdf = s.pdf;
+    path.beta *= s.weight;
+    return true;
+  }
+
+  template <class Tr>
+  void traceScatter(const LobeSample& s, const DiffuseDraw& draw, Tr& tr) const {
+    if (s.flag & (kDiffuseR | kDiffuseT)) {
+      tr.emit([&] {
+        TraceEvent e(TraceEvent::Direction);
+        const Domain d = s.flag == kDiffuseT ? Domain::Sphere : Domain::Hemisphere;
+        e.stream = draw.sampler->streaming(), e.index = draw.last.index, e.count = draw.sampler->spp();
+        e.sphere = d == Domain::Sphere;
+        e.slot = e.stream ? 0 : draw.sampler->slot(draw.sample, draw.depth, d);
+        e.uv[0] = draw.last.uv.u, e.uv[1] = draw.last.uv.v;
+        e.w[0] = draw.last.w.x, e.w[1] = draw.last.w.y, e.w[2] = draw.last.w.z;
+        return e;
+      });
+    }
+    tr.emit([&] {
+      TraceEvent e(s.delta ? TraceEvent::Delta : TraceEvent::Lobe);
+      e.name = s.flag == kDiffuseR || s.flag == kDiffuseT ? "diffuse" : s.flag == kGlossyR ? "glossy"
+               : s.flag == kSpecularR                     ? "mirror"
+                                                          : "dielectric";
+      e.wi = s.wi, e.pdf = s.pdf, e.weight = s.weight, e.haveH = s.haveH, e.h = s.h;
+      e.fresnel = s.fresnel, e.transmit = s.transmit;
+      return e;
+    });
+  }
+
+  // Next-event estimation: one light chosen by power, MIS-weighted against the BSDF's pdf.
+  template <class Tr>
+  V3 nee(const Bsdf<F>& bsdf, const Hit& hit, HitOrigins& origins, const Frame& frame, V3 woL, V3 nGeo, BounceRng br,
+         uint64_t& rays, Tr& tr) const {
+    const LightSample ls = lights_.sample(hit.p, br.get(kDimLight), br.get(kDimLightU), br.get(kDimLightV));
+    auto fail = [&](TraceEvent::NeeOutcome why) {
+      tr.emit([&] {
+        TraceEvent e(TraceEvent::Nee);
+        e.light = ls.index, e.outcome = why;
+        return e;
+      });
+      return V3(0.0f);
+    };
+    if (!(ls.pdf > 0) || !std::isfinite(ls.pdf)) return fail(TraceEvent::ZeroPdf);
+    const V3 wiL = frame.toLocal(ls.wi);
+    const bool up = dot(ls.wi, nGeo) > 0;
+    if ((wiL.z > 0) != up || wiL.z == 0 || (!E::kTransmissionNee && !up)) return fail(TraceEvent::BelowSurface);
+    float pdfB = 0;
+    // A delta light needs no MIS weight, so no BSDF pdf (the sampler's virtual pdf() among it).
+    const V3 f = ls.delta ? bsdf.template evalPdf<false>(woL, wiL, pdfB) : bsdf.evalPdf(woL, wiL, pdfB);
+    if (isBlack(f)) return fail(TraceEvent::BlackBsdf);
+    ++rays;
+    const V3 o = origins.get(up);
+    // The shadow ray runs between the two offset end points (both ends moved off their surfaces
+    // with the same robust offset), so it neither stops short nor reaches the emitter itself.
+    // A point light is in free space: the ray keeps wi and the distance from the hit point (the
+    // origin's offset is a few ulps), which saves a second normalisation.
+    V3 sdir = ls.wi;
+    float tfar = ls.delta ? ls.dist : INFINITY;
+    if (!ls.delta && !std::isinf(ls.dist)) {
+      const V3 qo = offsetRayOrigin(ls.q, dot(ls.nL, ls.wi) < 0 ? ls.nL : -ls.nL, ls.qScale);
+      const V3 d = qo - o;
+      tfar = length(d);
+      sdir = d * (1.0f / tfar);
+    }
+    if (rays_.occluded(o, sdir, tfar)) {
+      if constexpr (Tr::kOn) {
+        Hit blocker;
+        const bool found = rays_.intersect(o, sdir, blocker);
+        tr.emit([&] {
+          TraceEvent e(TraceEvent::Nee);
+          e.light = ls.index, e.outcome = TraceEvent::Occluded, e.blocked = found, e.tfar = tfar, e.p = o;
+          if (found) e.name = s_.materials[blocker.material].name, e.t = blocker.t;
+          return e;
+        });
+      }
+      return V3(0.0f);
+    }
+    const float wgt = ls.delta ? 1.0f : powerHeuristic(ls.pdf, pdfB);
+    const V3 c = f * ls.Le * (std::fabs(wiL.z) * wgt / ls.pdf);
+    tr.emit([&] {
+      TraceEvent e(TraceEvent::Nee);
+      e.light = ls.index, e.outcome = TraceEvent::Contributes, e.pdf = ls.pdf, e.pdfB = pdfB, e.mis = wgt, e.L = c;
+      return e;
+    });
+    return c;
+  }
+};
+
+}  // namespace sph::render

@@ -1,0 +1,103 @@
+// Ray queries against the scene's Embree BVH and the surface point they return.
+#pragma once
+#include <embree3/rtcore.h>
+
+#include <cmath>
+
+#include "scene.h"
+#include "vecmath.h"
+
+namespace sph::render {
+
+struct Hit {
+  V3 p, ng, ns;  // ng: unit geometric normal (as stored); ns: unit shading normal (same side as ng)
+  float t;
+  float scale;  // magnitude of the data p was computed from: the ray-offset scale (vecmath.h)
+  uint32_t material;
+};
+
+// The offset ray origins of a hit point on either side of its surface, each computed on first use
+// (next-event estimation and the continuation ray usually leave on the same side).
+class HitOrigins {
+ public:
+  HitOrigins(const Hit& h, V3 nGeo) : h_(h), n_(nGeo) {}
+  [[gnu::always_inline]] V3 get(bool up) {
+    if (!have_[up]) o_[up] = offsetRayOrigin(h_.p, up ? n_ : -n_, h_.scale), have_[up] = true;
+    return o_[up];
+  }
+
+ private:
+  const Hit& h_;
+  V3 n_;
+  V3 o_[2];
+  bool have_[2] = {false, false};
+};
+
+// F: the effect bits of the integrator variant (kSpheres, kShadingNormals matter here).
+template <uint32_t F>
+class RayQuery {
+ public:
+  explicit RayQuery(const Scene& s) : s_(s) {}
+
+  bool intersect(V3 o, V3 d, Hit& hit) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    RTCRayHit rh;
+    rh.ray.org_x = o.x, rh.ray.org_y = o.y, rh.ray.org_z = o.z;
+    rh.ray.dir_x = d.x, rh.ray.dir_y = d.y, rh.ray.dir_z = d.z;
+    rh.ray.tnear = 0, rh.ray.tfar = INFINITY, rh.ray.time = 0, rh.ray.mask = ~0u, rh.ray.id = 0, rh.ray.flags = 0;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(s_.rtc, &ctx, &rh);
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
+    hit.t = rh.ray.tfar;
+    if constexpr ((F & kSpheres) != 0) {
+      if (rh.hit.geomID == s_.sphereGeomId) {
+        const Sphere& sp = s_.spheres[rh.hit.primID];
+        // Reproject onto the surface: removes the error of o + t d along the ray.
+        const V3 n = normalize(V3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z));
+        hit.p = sp.center + sp.radius * n;
+        hit.scale = sp.offsetScale();
+        hit.ng = hit.ns = n;
+        hit.material = sp.material;
+        return true;
+      }
+    }
+    const Mesh& m = s_.meshes[rh.hit.geomID];
+    const uint32_t prim = rh.hit.primID;
+    const Mesh::Face& face = m.faces[prim];
+    const float u = rh.hit.u, v = rh.hit.v, w = 1.0f - u - v;
+    // Barycentric point: accurate to a few ulps of the vertices, unlike o + t d.
+    hit.p = w * face.p0 + u * face.p1 + v * face.p2;
+    hit.scale = face.scale;
+    hit.ng = face.n;
+    hit.ns = hit.ng;
+    if ((F & kShadingNormals) && !m.normals.empty()) {
+      const uint32_t i0 = m.indices[3 * prim], i1 = m.indices[3 * prim + 1], i2 = m.indices[3 * prim + 2];
+      const V3 n = w * m.normals[i0] + u * m.normals[i1] + v * m.normals[i2];
+      const float len = length(n);
+      if (len > 0) {
+        hit.ns = n * (1.0f / len);
+        if (dot(hit.ns, hit.ng) < 0) hit.ns = -hit.ns;  // shading normal on the side of ng
+      }
+    }
+    hit.material = m.materials[prim];
+    return true;
+  }
+
+  bool occluded(V3 o, V3 d, float tfar) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    RTCRay r;
+    r.org_x = o.x, r.org_y = o.y, r.org_z = o.z;
+    r.dir_x = d.x, r.dir_y = d.y, r.dir_z = d.z;
+    r.tnear = 0, r.tfar = tfar, r.time = 0, r.mask = ~0u, r.id = 0, r.flags = 0;
+    rtcOccluded1(s_.rtc, &ctx, &r);
+    return r.tfar < 0;
+  }
+
+ private:
+  const Scene& s_;
+};
+
+}  // namespace sph::render

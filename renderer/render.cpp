@@ -1,0 +1,310 @@
+// Rendering: the integrator variant for the scene's effect set, the image in tiles over the
+// worker threads, per-pixel accumulation (mean and variance of the pixel estimate), the debug
+// pixel, and the output metadata.
+// Work per pixel is fixed and no state is shared between pixels, so the image is bit-identical
+// for any thread count and tile schedule.
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+#include <stdexcept>
+#include <time.h>
+#include <tuple>
+
+#include "path_tracer.h"
+#include "samplers/hash.h"
+#include "samplers/pixel_sampler.h"
+#include "samplers/registry.h"
+#include "scene.h"
+#include "trace.h"
+
+namespace sph::render {
+
+std::string_view toString(Integrator i) { return i == Integrator::Bsdf ? "bsdf" : "mis"; }
+std::string_view toString(EffectsMode e) { return e == EffectsMode::All ? "all" : "auto"; }
+Integrator parseIntegrator(std::string_view s) {
+  if (s == "bsdf") return Integrator::Bsdf;
+  if (s == "mis") return Integrator::Mis;
+  throw std::invalid_argument("unknown integrator '" + std::string(s) + "' (valid: bsdf, mis)");
+}
+EffectsMode parseEffectsMode(std::string_view s) {
+  if (s == "auto") return EffectsMode::Auto;
+  if (s == "all") return EffectsMode::All;
+  throw std::invalid_argument("unknown effects mode '" + std::string(s) + "' (valid: auto, all)");
+}
+
+namespace {
+
+// Compiled variants, cheapest first; a scene uses the first whose bits cover its effect set.
+constexpr uint32_t kLights = kAreaLight | kEnvLight | kPointLight;
+constexpr uint32_t kVariants[] = {
+    kDiffuseR | kAreaLight,
+    kDiffuseR | kPointLight,
+    kDiffuseR | kEnvLight,
+    kDiffuseR | kLights,
+    kDiffuseR | kLights | kSpheres | kShadingNormals,
+    kDiffuseR | kGlossyR | kSpecularR | kLights | kSpheres | kShadingNormals,
+    kDiffuseR | kDiffuseT | kLights | kSpheres | kShadingNormals,
+    kDiffuseR | kSpecularT | kLights | kSpheres | kShadingNormals,
+    kAllEffects,
+};
+
+struct Job {
+  const Scene& scene;
+  const RenderSettings& st;
+  const Method& method;
+  const GeneratorInfo& gen;
+  int w, h;
+  RenderOutput& out;
+  std::vector<double>* sum;  // 6 doubles per pixel: sum rgb, sum of squares rgb
+  std::vector<uint32_t>* count;
+  const std::atomic<bool>* cancel;
+  std::function<void(double)> progress;
+
+  // sphereUsed is taken from the scene, not from the compiled variant, so --effects=auto and all
+  // deal the same directions.
+  PixelSampler makeSampler() const {
+    return PixelSampler(method, gen, st.seed, st.spp, st.maxDepth, (scene.effects & kDiffuseT) != 0);
+  }
+};
+
+struct TileStats {
+  uint64_t rays = 0, paths = 0, nonFinite = 0;
+  std::vector<NonFiniteSample> bad;
+};
+
+// Adds one sample's radiance to its pixel; a non-finite one is counted and reported instead.
+inline bool accumulate(double* acc, V3 L) {
+  if (!isFinite(L)) return false;
+  for (int c = 0; c < 3; ++c) acc[c] += L[c], acc[3 + c] += double(L[c]) * L[c];
+  return true;
+}
+
+// One pixel (and optionally one sample), traced.
+template <uint32_t F, bool MIS>
+void renderDebugPixel(Job& job, const PathTracer<F, MIS>& pt) {
+  EventTrace tr;
+  NoTrace quiet;
+  PixelSampler dirs = job.makeSampler();
+  const int x = job.st.debugX, y = job.st.debugY, only = job.st.debugSample;
+  const uint64_t pix = uint64_t(y) * uint64_t(job.w) + uint64_t(x);
+  dirs.startPixel(pix);
+  const uint64_t pixKey = hashWords({job.st.seed, pix});
+  double* acc = job.sum->data() + 6 * pix;
+  RenderStats& stats = job.out.stats;
+  for (int i = 0; i < job.st.spp; ++i) {
+    if (only >= 0 && i != only) {
+      // In stream mode the samples before `only` advance the pixel's stream: run them untraced.
+      uint64_t ignored = 0;
+      if (dirs.streaming() && i < only)
+        (void)pt.sample(dirs, SampleRng::of(pixKey, i), x, y, job.w, job.h, i, ignored, quiet);
+      continue;
+    }
+    tr.emit([&] {
+      TraceEvent e(TraceEvent::SampleBegin);
+      e.x = x, e.y = y, e.sample = i;
+      return e;
+    });
+    const V3 L = pt.sample(dirs, SampleRng::of(pixKey, i), x, y, job.w, job.h, i, stats.rays, tr);
+    tr.emit([&] {
+      TraceEvent e(TraceEvent::SampleEnd);
+      e.L = L, e.finite = isFinite(L);
+      return e;
+    });
+    ++stats.paths;
+    if (accumulate(acc, L)) {
+      ++(*job.count)[pix];
+    } else {
+      ++stats.nonFinite;
+      job.out.nonFiniteSamples.push_back({x, y, i});
+    }
+  }
+  job.out.debugTrace = formatTrace(tr.events);
+}
+
+// The pixels of tile t (kTile x kTile, row-major tiles). False: cancelled.
+constexpr int kTile = 8;  // 8x8: a short tail when the last tiles run (2 cores, 128x128 = 256 tiles)
+template <uint32_t F, bool MIS>
+bool renderTile(Job& job, const PathTracer<F, MIS>& pt, PixelSampler& dirs, int t, std::atomic<bool>& stop,
+                TileStats& ts) {
+  NoTrace quiet;
+  const int tx = (job.w + kTile - 1) / kTile;
+  const int x0 = (t % tx) * kTile, y0 = (t / tx) * kTile;
+  for (int y = y0; y < std::min(y0 + kTile, job.h); ++y)
+    for (int x = x0; x < std::min(x0 + kTile, job.w); ++x) {
+      if (stop.load(std::memory_order_relaxed) || (job.cancel && job.cancel->load(std::memory_order_relaxed))) {
+        stop = true;
+        return false;
+      }
+      const uint64_t pix = uint64_t(y) * uint64_t(job.w) + uint64_t(x);
+      dirs.startPixel(pix);
+      const uint64_t pixKey = hashWords({job.st.seed, pix});
+      double* acc = job.sum->data() + 6 * pix;
+      uint32_t n = 0;
+      for (int i = 0; i < job.st.spp; ++i) {
+        const V3 L = pt.sample(dirs, SampleRng::of(pixKey, i), x, y, job.w, job.h, i, ts.rays, quiet);
+        if (accumulate(acc, L)) {
+          ++n;
+        } else {
+          ++ts.nonFinite;
+          if (ts.bad.size() < 32) ts.bad.push_back({x, y, i});
+        }
+      }
+      ts.paths += uint64_t(job.st.spp);
+      (*job.count)[pix] = n;
+    }
+  return true;
+}
+
+template <uint32_t F, bool MIS>
+void runVariant(Job& job) {
+  const PathTracer<F, MIS> pt(job.scene, job.method, job.st.maxDepth);
+  if (job.st.debugX >= 0) return renderDebugPixel(job, pt);
+  const int nTiles = ((job.w + kTile - 1) / kTile) * ((job.h + kTile - 1) / kTile);
+  std::atomic<bool> stop{false};
+  std::atomic<int> done{0};
+  std::mutex mu;
+  RenderStats& stats = job.out.stats;
+  const int threads = job.st.threads > 0 ? job.st.threads : tbb::this_task_arena::max_concurrency();
+  tbb::task_arena arena(threads);
+  arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<int>(0, nTiles, 1), [&](const tbb::blocked_range<int>& r) {
+      PixelSampler dirs = job.makeSampler();
+      for (int t = r.begin(); t < r.end(); ++t) {
+        TileStats ts;
+        renderTile(job, pt, dirs, t, stop, ts);
+        std::lock_guard<std::mutex> lock(mu);
+        stats.rays += ts.rays, stats.paths += ts.paths, stats.nonFinite += ts.nonFinite;
+        for (const auto& b : ts.bad)
+          if (job.out.nonFiniteSamples.size() < 32) job.out.nonFiniteSamples.push_back(b);
+        const int d = ++done;
+        if (job.progress) job.progress(double(d) / nTiles);
+      }
+    }, tbb::simple_partitioner());
+  });
+  stats.partial = stop.load();
+  // Deterministic order of the reported non-finite samples.
+  std::sort(job.out.nonFiniteSamples.begin(), job.out.nonFiniteSamples.end(), [](const auto& a, const auto& b) {
+    return std::tie(a.y, a.x, a.sample) < std::tie(b.y, b.x, b.sample);
+  });
+}
+
+template <size_t I = 0>
+void dispatch(uint32_t variant, Integrator integrator, Job& job) {
+  if constexpr (I < std::size(kVariants)) {
+    if (variant == kVariants[I]) {
+      if (integrator == Integrator::Mis) runVariant<kVariants[I], true>(job);
+      else runVariant<kVariants[I], false>(job);
+      return;
+    }
+    dispatch<I + 1>(variant, integrator, job);
+  } else {
+    throw std::logic_error("no integrator variant for effect set");
+  }
+}
+
+double processCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+std::string fmtDouble(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+void validate(const RenderSettings& st, int w, int h) {
+  if (st.spp < 1) throw std::invalid_argument("--spp must be >= 1");
+  if (st.maxDepth < 0 || st.maxDepth > 1024) throw std::invalid_argument("--max-depth must be in [0, 1024]");
+  if (st.threads < 0) throw std::invalid_argument("--threads must be >= 0");
+  if (w > 1 << 15 || h > 1 << 15) throw std::invalid_argument("image size too large");
+  if (st.debugX >= 0 && (st.debugX >= w || st.debugY < 0 || st.debugY >= h))
+    throw std::invalid_argument("--debug-pixel outside the " + std::to_string(w) + "x" + std::to_string(h) + " image");
+  if (st.debugSample >= st.spp) throw std::invalid_argument("--debug-sample must be < spp");
+}
+
+// The first compiled variant whose bits cover the scene's effects (all: the general one).
+uint32_t chooseVariant(const Scene& scene, EffectsMode mode) {
+  if (mode == EffectsMode::Auto)
+    for (uint32_t v : kVariants)
+      if ((v & scene.effects) == scene.effects) return v;
+  return kAllEffects;
+}
+
+// Pixel means and the variance of each mean from the per-pixel sums.
+void finishImages(const std::vector<double>& sum, const std::vector<uint32_t>& count, int w, int h, RenderOutput& out) {
+  out.image.width = out.variance.width = w;
+  out.image.height = out.variance.height = h;
+  out.image.rgb.assign(size_t(w) * h * 3, 0.0f);
+  out.variance.rgb.assign(size_t(w) * h * 3, 0.0f);
+  for (size_t p = 0; p < size_t(w) * h; ++p) {
+    const double n = count[p];
+    if (n == 0) continue;
+    for (int c = 0; c < 3; ++c) {
+      const double mean = sum[6 * p + c] / n;
+      out.image.rgb[3 * p + c] = float(mean);
+      if (n > 1) {
+        const double var = std::max(0.0, (sum[6 * p + 3 + c] - n * mean * mean) / (n - 1));
+        out.variance.rgb[3 * p + c] = float(var / n);
+      }
+    }
+  }
+}
+
+void fillMetadata(const Scene& scene, const RenderSettings& st, RenderOutput& out) {
+  auto& md = out.metadata;
+  md["sampler"] = st.sampler;
+  md["rng"] = st.rng;
+  md["spp"] = std::to_string(st.spp);
+  md["seed"] = std::to_string(st.seed);
+  md["maxDepth"] = std::to_string(st.maxDepth);
+  md["integrator"] = toString(st.integrator);
+  md["effects"] = out.effectsSummary;
+  md["effectsMode"] = toString(st.effects);
+  md["variant"] = out.variant;
+  md["renderSeconds"] = fmtDouble(out.stats.seconds);
+  md["renderCpuSeconds"] = fmtDouble(out.stats.cpuSeconds);
+  md["sceneHash"] = scene.hash;
+  md["scene"] = scene.path;
+  md["partial"] = out.stats.partial ? "true" : "false";
+  md["paths"] = std::to_string(out.stats.paths);
+  md["rays"] = std::to_string(out.stats.rays);
+  md["nonFinite"] = std::to_string(out.stats.nonFinite);
+}
+
+}  // namespace
+
+RenderOutput render(const Scene& scene, const RenderSettings& st, const std::atomic<bool>* cancel,
+                    std::function<void(double)> progress) {
+  const Method& method = findMethod(st.sampler);  // throw listing valid names
+  const GeneratorInfo& gen = findGenerator(st.rng);
+  const int w = st.width > 0 ? st.width : scene.width, h = st.height > 0 ? st.height : scene.height;
+  validate(st, w, h);
+  const uint32_t variant = chooseVariant(scene, st.effects);
+
+  RenderOutput out;
+  std::vector<double> sum(size_t(w) * h * 6, 0.0);
+  std::vector<uint32_t> count(size_t(w) * h, 0);
+  Job job{scene, st, method, gen, w, h, out, &sum, &count, cancel, std::move(progress)};
+  const auto t0 = std::chrono::steady_clock::now();
+  const double c0 = processCpuSeconds();
+  dispatch(variant, st.integrator, job);
+  out.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.stats.cpuSeconds = processCpuSeconds() - c0;
+
+  finishImages(sum, count, w, h, out);
+  out.sceneHash = scene.hash;
+  out.effectsSummary = effectsToString(scene.effects);
+  out.variant = effectsToString(variant);
+  fillMetadata(scene, st, out);
+  return out;
+}
+
+}  // namespace sph::render
