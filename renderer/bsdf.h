@@ -75,11 +75,17 @@ struct BsdfContext {
 enum class LobeU { Select, GlossyU, GlossyV, Fresnel };
 
 // The direction source of the diffuse lobes: the per-pixel sampler for (sample, depth).
+// kKeep: keep the last direction drawn (for traces).
+template <bool kKeep = false>
 struct DiffuseDraw {
   PixelSampler* sampler;
   int sample, depth;
-  DirectionSample last{};  // the last direction drawn (for traces)
-  DirectionSample operator()(Domain d) { return last = sampler->direction(sample, depth, d); }
+  DirectionSample last{};
+  [[gnu::always_inline]] DirectionSample operator()(Domain d) {
+    const DirectionSample s = sampler->direction(sample, depth, d);
+    if constexpr (kKeep) last = s;
+    return s;
+  }
 };
 
 struct LobeSample {
@@ -140,7 +146,7 @@ struct Lambert {
   Lambert(const Material& m, const BsdfContext& c) : r(m.diffuse), method(c.method) {}
 
   template <class Draw>
-  bool sample(V3, Draw& draw, LobeSample& s) const {
+  [[gnu::always_inline]] bool sample(V3, Draw& draw, LobeSample& s) const {
     const DirectionSample d = draw(kDomain);
     s.wi = toV3(d.w), s.pdf = float(d.pdf), s.flag = kFlag;
     return true;
@@ -170,7 +176,7 @@ struct DiffuseTransmission {
   DiffuseTransmission(const Material& m, const BsdfContext& c) : r(m.diffuse), t(m.translucent), method(c.method) {}
 
   template <class Draw>
-  bool sample(V3, Draw& draw, LobeSample& s) const {
+  [[gnu::always_inline]] bool sample(V3, Draw& draw, LobeSample& s) const {
     const DirectionSample d = draw(kDomain);
     s.wi = toV3(d.w), s.pdf = float(d.pdf), s.flag = kFlag;
     return true;
@@ -310,7 +316,7 @@ class Bsdf<F, LobeList<L...>> {
   // The domain the diffuse lobe draws its directions from (for NEE's pdf and traces).
   Domain diffuseDomain() const {
     Domain d = Domain::Hemisphere;
-    forEach([&]<size_t I, class X>() {
+    forEach([&]<size_t I, class X>() __attribute__((always_inline)) {
       if constexpr (requires { X::kDomain; })
         if (has<I>()) d = X::kDomain;
     });
@@ -319,10 +325,10 @@ class Bsdf<F, LobeList<L...>> {
 
   // f of the non-delta lobes summed, and (kPdf) the density of sampling wi with this lobe choice.
   template <bool kPdf = true>
-  V3 evalPdf(V3 wo, V3 wi, float& pdf, const LobeSample* own = nullptr) const {
+  [[gnu::always_inline]] V3 evalPdf(V3 wo, V3 wi, float& pdf, const LobeSample* own = nullptr) const {
     V3 f(0.0f);
     pdf = 0;
-    forEach([&]<size_t I, class X>() {
+    forEach([&]<size_t I, class X>() __attribute__((always_inline)) {
       if constexpr (!X::kDelta) {
         if (has<I>()) f += X(m_, c_).template evalPdf<kPdf>(wo, wi, m_.select[I], pdf, own && own->flag == X::kFlag ? own : nullptr);
       }
@@ -334,14 +340,14 @@ class Bsdf<F, LobeList<L...>> {
   // diffuse lobes' directions, `u` the other random numbers. On success the weight (f |cos| / pdf
   // for the non-delta lobes, evaluated over all of them) and pdf are set. False: absorbed.
   template <class Draw, class U>
-  bool sample(V3 wo, Draw& draw, U& u, LobeSample& s) const {
+  [[gnu::always_inline]] bool sample(V3 wo, Draw& draw, U& u, LobeSample& s) const {
     const uint32_t set = m_.lobeSet;
     if (set == 0) return false;
     int chosen = -1;
     if (set & (set - 1)) {  // several lobes: choose by weight; falls back to the last present one
       const float x = u(LobeU::Select);
       float c = 0;
-      forEach([&]<size_t I, class X>() {
+      forEach([&]<size_t I, class X>() __attribute__((always_inline)) {
         if constexpr (!X::kAlone) {
           c += m_.select[I];
           if (chosen < 0 && has<I>() && x < c) chosen = int(I);
@@ -352,7 +358,7 @@ class Bsdf<F, LobeList<L...>> {
       chosen = std::countr_zero(set);
     }
     bool ok = false;
-    forEach([&]<size_t I, class X>() {
+    forEach([&]<size_t I, class X>() __attribute__((always_inline)) {
       if (int(I) != chosen) return;
       const X lobe(m_, c_);
       if constexpr (X::kDelta) {
@@ -361,10 +367,11 @@ class Bsdf<F, LobeList<L...>> {
         if constexpr (requires { X::kDomain; }) ok = lobe.sample(wo, draw, s);
         else ok = lobe.sample(wo, u, s);
         if (ok) {
-          const LobeSample own = s;
-          const V3 f = evalPdf(wo, s.wi, s.pdf, &own);
-          ok = s.pdf > 0;
-          s.weight = f * (std::fabs(s.wi.z) / s.pdf);
+          float pdf;
+          const V3 f = evalPdf(wo, s.wi, pdf, &s);
+          s.pdf = pdf;
+          ok = pdf > 0;
+          s.weight = f * (std::fabs(s.wi.z) / pdf);
         }
       }
     });
@@ -387,20 +394,20 @@ class Bsdf<F, LobeList<L...>> {
   }
   int lastPresent() const {
     int last = -1;
-    forEach([&]<size_t I, class X>() {
+    forEach([&]<size_t I, class X>() __attribute__((always_inline)) {
       if (has<I>()) last = int(I);
     });
     return last;
   }
   // Calls fn.template operator()<I, Lobe>() for every lobe compiled into F, in list order.
   template <class Fn>
-  static void forEach(Fn&& fn) {
-    [&]<size_t... I>(std::index_sequence<I...>) {
+  [[gnu::always_inline]] static void forEach(Fn&& fn) {
+    [&]<size_t... I>(std::index_sequence<I...>) __attribute__((always_inline)) {
       (call<I, L>(fn), ...);
     }(std::index_sequence_for<L...>{});
   }
   template <size_t I, class X, class Fn>
-  static void call(Fn& fn) {
+  [[gnu::always_inline]] static void call(Fn& fn) {
     if constexpr (kCompiled<X>) fn.template operator()<I, X>();
   }
 };

@@ -118,7 +118,7 @@ class PathTracer {
         if (bsdf.hasNonDelta() && !lights_.empty())
           path.L += path.beta * nee(bsdf, hit, origins, frame, woL, nGeo, br, rays, tr);
       V3 wi;
-      if (!scatter(path, bsdf, frame, woL, nGeo, DiffuseDraw{&dirs, i, depth}, br, wi, tr)) break;
+      if (!scatter(path, bsdf, frame, woL, nGeo, DiffuseDraw<Tr::kOn>{&dirs, i, depth}, br, wi, tr)) break;
       if (isBlack(path.beta)) break;
       // Russian roulette after three bounces, survival probability from the throughput.
       if (depth >= 3) {
@@ -197,8 +197,8 @@ class PathTracer {
   // Samples the BSDF: the new direction wi (world) and the path's throughput and MIS state.
   // False: the path ends (absorbed, or the sampled side disagrees with the geometric normal,
   // which would let light leak).
-  template <class Tr>
-  bool scatter(Path& path, const Bsdf<F>& bsdf, const Frame& frame, V3 woL, V3 nGeo, DiffuseDraw draw, BounceRng br,
+  template <class Tr, class Draw>
+  bool scatter(Path& path, const Bsdf<F>& bsdf, const Frame& frame, V3 woL, V3 nGeo, Draw draw, BounceRng br,
                V3& wi, Tr& tr) const {
     LobeSample s;
     if (!bsdf.sample(woL, draw, br, s)) return false;
@@ -213,7 +213,7 @@ class PathTracer {
   }
 
   template <class Tr>
-  void traceScatter(const LobeSample& s, const DiffuseDraw& draw, Tr& tr) const {
+  void traceScatter(const LobeSample& s, const DiffuseDraw<true>& draw, Tr& tr) const {
     if (s.flag & (kDiffuseR | kDiffuseT)) {
       tr.emit([&] {
         TraceEvent e(TraceEvent::Direction);

@@ -78,7 +78,8 @@ class PixelSampler {
   }
 
   // The direction of sample i (0 <= i < spp) at depth d (0 <= d < maxDepth) in `domain`.
-  DirectionSample direction(int i, int d, Domain domain) {
+  // Inlined into the renderer's path loop (its own call was measurable there).
+  [[gnu::always_inline]] DirectionSample direction(int i, int d, Domain domain) {
     DirectionSample s;
     if (stream_) {
       s.uv = pixelGen().next();
@@ -101,32 +102,35 @@ class PixelSampler {
  private:
   int offset(int d, Domain domain) const { return domain == Domain::Sphere ? offS_[d] : offH_[d]; }
 
-  std::span<const Point2> points(int d) {
-    if (!ready_[d]) {
-      std::unique_ptr<Generator> depthGen;  // quasi-random generators: a stream per (pixel, depth)
-      if (gen_.quasiRandom) depthGen = gen_.make(seed_, hashWords({pixel_, uint64_t(d)}));
-      Generator* g = gen_.quasiRandom ? depthGen.get() : &pixelGen();
-      g->fill(std::span<Point2>(pts_.data() + size_t(d) * spp_, size_t(spp_)));
-      const uint64_t offset = hashWords({seed_, pixel_, uint64_t(d), 0x510770ffull});
-      offH_[d] = int(offset % slotsH_);
-      offS_[d] = int(offset % slotsS_);
-      // Fisher-Yates on a hash: one splitmix64 step per swap, reduced to [0, k] by Lemire's
-      // multiply-shift.
-      int* perm = perm_.data() + size_t(d) * spp_;
-      for (int k = 0; k < spp_; ++k) perm[k] = k;
-      for (int k = spp_ - 1; k > 0; --k) {
-        const uint64_t r = mix64(offset + uint64_t(k) * 0x9e3779b97f4a7c15ull) >> 32;
-        std::swap(perm[k], perm[(r * uint64_t(k + 1)) >> 32]);
-      }
-      ready_[d] = 1;
-    }
+  [[gnu::always_inline]] std::span<const Point2> points(int d) {
+    if (!ready_[d]) makeSet(d);
     return {pts_.data() + size_t(d) * spp_, size_t(spp_)};
   }
+  // Once per (pixel, depth): the points, slot offsets and permutation of the set.
+  [[gnu::noinline]] void makeSet(int d) {
+    std::unique_ptr<Generator> depthGen;  // quasi-random generators: a stream per (pixel, depth)
+    if (gen_.quasiRandom) depthGen = gen_.make(seed_, hashWords({pixel_, uint64_t(d)}));
+    Generator* g = gen_.quasiRandom ? depthGen.get() : &pixelGen();
+    g->fill(std::span<Point2>(pts_.data() + size_t(d) * spp_, size_t(spp_)));
+    const uint64_t offset = hashWords({seed_, pixel_, uint64_t(d), 0x510770ffull});
+    offH_[d] = int(offset % slotsH_);
+    offS_[d] = int(offset % slotsS_);
+    // Fisher-Yates on a hash: one splitmix64 step per swap, reduced to [0, k] by Lemire's
+    // multiply-shift.
+    int* perm = perm_.data() + size_t(d) * spp_;
+    for (int k = 0; k < spp_; ++k) perm[k] = k;
+    for (int k = spp_ - 1; k > 0; --k) {
+      const uint64_t r = mix64(offset + uint64_t(k) * 0x9e3779b97f4a7c15ull) >> 32;
+      std::swap(perm[k], perm[(r * uint64_t(k + 1)) >> 32]);
+    }
+    ready_[d] = 1;
+  }
   // The pixel's one stream (pseudo-random generators), made on first use.
-  Generator& pixelGen() {
-    if (!pixelGen_) pixelGen_ = gen_.make(seed_, hashWords({pixel_, 0x9e3779b9ull}));
+  [[gnu::always_inline]] Generator& pixelGen() {
+    if (!pixelGen_) makePixelGen();
     return *pixelGen_;
   }
+  [[gnu::noinline]] void makePixelGen() { pixelGen_ = gen_.make(seed_, hashWords({pixel_, 0x9e3779b9ull})); }
 
   const Method& m_;
   const GeneratorInfo& gen_;
