@@ -153,7 +153,7 @@ struct Lambert {
   }
   V3 eval(V3, V3 wi) const { return wi.z > 0 ? r * kInvPi : V3(0.0f); }
   template <bool kPdf>
-  V3 evalPdf(V3 wo, V3 wi, float pSelect, float& pdf, const LobeSample* own) const {
+  [[gnu::always_inline]] V3 evalPdf(V3 wo, V3 wi, float pSelect, float& pdf, const LobeSample* own) const {
     if constexpr (kPdf) pdf += pSelect * (own ? own->pdf : float(method->pdf(toVec3(wi), kDomain)));
     return eval(wo, wi);
   }
@@ -183,7 +183,7 @@ struct DiffuseTransmission {
   }
   V3 eval(V3, V3 wi) const { return wi.z > 0 ? r * kInvPi : t * kInvPi; }
   template <bool kPdf>
-  V3 evalPdf(V3 wo, V3 wi, float pSelect, float& pdf, const LobeSample* own) const {
+  [[gnu::always_inline]] V3 evalPdf(V3 wo, V3 wi, float pSelect, float& pdf, const LobeSample* own) const {
     if constexpr (kPdf) pdf += pSelect * (own ? own->pdf : float(method->pdf(toVec3(wi), kDomain)));
     return eval(wo, wi);
   }
@@ -222,7 +222,7 @@ struct Ggx {
   // The sampled half vector is used when wi came from this lobe: normalize(wo + wi) cancels when
   // wi is close to -wo (back-scattering at grazing incidence) and gives pdfs up to 49% off there.
   template <bool kPdf>
-  V3 evalPdf(V3 wo, V3 wi, float pSelect, float& pdf, const LobeSample* own) const {
+  [[gnu::always_inline]] V3 evalPdf(V3 wo, V3 wi, float pSelect, float& pdf, const LobeSample* own) const {
     if (!(wi.z > 0 && wo.z > 0)) return V3(0.0f);
     const V3 h = own ? own->h : normalize(wo + wi);
     const float D = ggxD(h.z, a2);

@@ -11,14 +11,15 @@
 
 namespace sph::render {
 
+// The fields other than index, dist, pdf and delta are set only where they apply (pdf = 0: none).
 struct LightSample {
   size_t index = 0;  // into Scene::lights
-  V3 wi{0.f};        // unit direction from the shading point towards the light
-  V3 Le{0.f};        // radiance arriving along -wi (point lights: intensity / distance^2)
-  V3 q{0.f}, nL{0.f};  // point and normal on the light (area lights)
-  float qScale = 0;  // ray-offset scale of q (see Hit::scale)
+  V3 wi;             // unit direction from the shading point towards the light
+  V3 Le;             // radiance arriving along -wi (point lights: intensity / distance^2)
+  V3 q, nL;          // point and normal on the light (area lights)
+  float qScale;      // ray-offset scale of q (see Hit::scale)
   float dist = INFINITY;  // distance to q (INFINITY: environment)
-  float dist2 = INFINITY;  // its square as computed (the pdfs use it, not dist * dist)
+  float dist2;       // its square as computed (the pdfs use it, not dist * dist)
   float pdf = 0;     // solid-angle density including the light choice (point light: the choice only)
   bool delta = false;  // point light: no MIS
 };
@@ -31,7 +32,7 @@ class LightSampler {
   bool empty() const { return s_.lights.empty(); }
 
   // One light chosen with uSel by power, and a point of it from (u1, u2), seen from p.
-  LightSample sample(V3 p, float uSel, float u1, float u2) const {
+  [[gnu::always_inline]] LightSample sample(V3 p, float uSel, float u1, float u2) const {
     LightSample ls;
     ls.index = std::min<size_t>(
         size_t(std::lower_bound(s_.lightCdf.begin(), s_.lightCdf.end(), uSel) - s_.lightCdf.begin()), s_.lights.size() - 1);
