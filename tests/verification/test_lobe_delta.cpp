@@ -4,16 +4,15 @@
 // internal reflection beyond the critical angle — and energy: the mirror returns rho, the
 // dielectric loses nothing (every sample reflects or refracts, R + T = 1).
 //
-// Direction tolerance: the ray origin offset along the normal (at most scene scale * 2^-16) over
-// the enclosure radius, plus 2e-6 for the 6-digit printing of hit points (outgoingTolerance). Weights are printed with 6 digits: 2e-5
-// relative. The reflect fraction is a binomial z-test at alpha = 0.01, Sidak-corrected over the
-// kDielectricCases cases.
+// The lobes (renderer/bsdf.h) are sampled directly. Tolerances are those of float arithmetic:
+// directions 2e-6 per component, weights 1e-6 relative, F 2e-5 relative. The reflect fraction is
+// a binomial z-test at alpha = 0.01, Sidak-corrected over the kDielectricCases cases.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "chi2.h"
-#include "lobe_harness.h"
+#include "lobe_driver.h"
 
 namespace {
 using namespace sph::lobe;
@@ -21,7 +20,7 @@ using namespace sph::lobe;
 const double kAngles[] = {1.0, 0.7, 0.3, 1e-4};
 constexpr double kIor = 1.5;
 const Rgb kTint = {0.95, 0.9, 0.85};
-constexpr double kWeightTol = 2e-5;
+constexpr double kWeightTol = 1e-6, kDirTol = 2e-6;
 
 bool near3(const Vec3& a, const Vec3& b, double tol) {
   return std::fabs(a.x - b.x) <= tol && std::fabs(a.y - b.y) <= tol && std::fabs(a.z - b.z) <= tol;
@@ -37,25 +36,22 @@ TEST(MirrorLobe, ReflectionLawAndWeightRhoAtEveryAngle) {
   for (bool back : {false, true}) {
     for (double cosTheta : kAngles) {
       SCOPED_TRACE("cos(theta) = " + std::to_string(cosTheta) + (back ? ", back face" : ", front face"));
-      LobeSetup setup;
-      setup.material.mirror = {0.9f, 0.8f, 0.7f};
-      setup.cosTheta = cosTheta;
-      setup.back = back;
-      setup.enclosure = true;
-      auto scene = makeScene(setup);
-      const Vec3 wo = viewLocal(*scene, back);
+      sph::render::Material mat;
+      mat.mirror = {0.9f, 0.8f, 0.7f};
+      DrawSettings ds;
+      ds.front = !back;
+      const Vec3 wo = asFloat(incident(cosTheta));
       const Vec3 expected = {-wo.x, -wo.y, wo.z};
-      const auto samples = traceOnce(*scene, TraceSettings{}, 256, 3);
+      const auto samples = drawMany(mat, wo, ds, 256, 256, 3);
       int64_t bad = 0;
       for (const auto& t : samples) {
-        ASSERT_EQ(t.kind, TracedSample::Mirror);
-        ASSERT_TRUE(t.hit1) << "reflected ray did not reach the enclosure";
-        const Vec3 wi = outgoingLocal(*scene, t, back);
-        if (!near3(wi, expected, outgoingTolerance(*scene))) {
+        ASSERT_EQ(t.kind, LobeDraw::Mirror);
+        const Vec3 wi = t.wiLocal;
+        if (!near3(wi, expected, kDirTol)) {
           if (bad++ == 0) ADD_FAILURE() << "reflected " << str(wi) << ", expected " << str(expected);
         }
         // Energy: the weight is rho (no Fresnel, one lobe), so the albedo is rho exactly.
-        for (int c = 0; c < 3; ++c) EXPECT_NEAR(t.beta1[c], rho[c], kWeightTol * rho[c]);
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(t.weight[c], rho[c], kWeightTol * rho[c]);
       }
       EXPECT_EQ(bad, 0);
     }
@@ -74,7 +70,7 @@ constexpr int kNumDielectricCases = int(std::size(kDielectricCases));
 
 // What one dielectric case measured.
 struct DielectricResult {
-  double fresnel = -1;  // the renderer's F (the same for every sample)
+  double fresnel = -1;  // the lobe's F (the same for every sample)
   int64_t reflect = 0, refract = 0, n = 0;
   Vec3 refracted{};  // last refracted direction (local)
   Rgb refractWeight{};  // its weight
@@ -82,25 +78,23 @@ struct DielectricResult {
 
 DielectricResult runDielectric(double cosTheta, bool back, uint64_t seed) {
   DielectricResult res;
-  LobeSetup setup;
-  setup.material.dielectric = true;
-  setup.material.ior = float(kIor);
-  setup.material.tint = {float(kTint[0]), float(kTint[1]), float(kTint[2])};
-  setup.cosTheta = cosTheta;
-  setup.back = back;
-  setup.enclosure = true;
-  auto scene = makeScene(setup);
-  const Vec3 wo = viewLocal(*scene, back);
+  sph::render::Material mat;
+  mat.dielectric = true;
+  mat.ior = float(kIor);
+  mat.tint = {float(kTint[0]), float(kTint[1]), float(kTint[2])};
+  DrawSettings ds;
+  ds.front = !back;
+  const Vec3 wo = asFloat(incident(cosTheta));
   const double eta = back ? kIor : 1 / kIor;  // eta_i / eta_t
   const double sin2T = eta * eta * (1 - wo.z * wo.z);
   const bool tir = sin2T >= 1;
   const double cosT = tir ? 0 : std::sqrt(1 - sin2T);
   const double F = fresnelDielectric(wo.z, eta);
-  const auto samples = traceMany(*scene, TraceSettings{}, 20000, 5000, seed);
+  const auto samples = drawMany(mat, wo, ds, 20000, 5000, seed);
   res.n = int64_t(samples.size());
   int64_t badDir = 0, badWeight = 0, badF = 0;
   for (const auto& t : samples) {
-    if (t.kind != TracedSample::Reflect && t.kind != TracedSample::Refract) {
+    if (t.kind != LobeDraw::Reflect && t.kind != LobeDraw::Refract) {
       ADD_FAILURE() << "a dielectric sample was neither reflected nor refracted (energy lost)";
       continue;
     }
@@ -108,31 +102,27 @@ DielectricResult runDielectric(double cosTheta, bool back, uint64_t seed) {
     if (!(std::fabs(t.fresnel - F) <= 2e-5 * F)) {
       if (badF++ == 0) ADD_FAILURE() << "renderer F = " << t.fresnel << ", Fresnel equations give " << F;
     }
-    if (!t.hit1) {
-      ADD_FAILURE() << "scattered ray did not reach the enclosure";
-      continue;
-    }
-    const Vec3 wi = outgoingLocal(*scene, t, back);
-    if (t.kind == TracedSample::Reflect) {
+    const Vec3 wi = t.wiLocal;
+    if (t.kind == LobeDraw::Reflect) {
       ++res.reflect;
-      if (!near3(wi, Vec3{-wo.x, -wo.y, wo.z}, outgoingTolerance(*scene)) && badDir++ == 0)
+      if (!near3(wi, Vec3{-wo.x, -wo.y, wo.z}, kDirTol) && badDir++ == 0)
         ADD_FAILURE() << "reflected " << str(wi) << " for wo " << str(wo);
       for (int c = 0; c < 3; ++c)
-        if (!(std::fabs(t.beta1[c] - 1) <= kWeightTol) && badWeight++ == 0)
-          ADD_FAILURE() << "reflection weight " << t.beta1[c] << ", expected 1 (sampled with probability F)";
+        if (!(std::fabs(t.weight[c] - 1) <= kWeightTol) && badWeight++ == 0)
+          ADD_FAILURE() << "reflection weight " << t.weight[c] << ", expected 1 (sampled with probability F)";
     } else {
       ++res.refract;
       res.refracted = wi;
-      res.refractWeight = t.beta1;
+      res.refractWeight = t.weight;
       // Snell: tangential component scaled by eta and reversed, normal component -cos(theta_t).
       const Vec3 expected = {-eta * wo.x, -eta * wo.y, -cosT};
-      if (!near3(wi, expected, outgoingTolerance(*scene)) && badDir++ == 0)
+      if (!near3(wi, expected, kDirTol) && badDir++ == 0)
         ADD_FAILURE() << "refracted " << str(wi) << ", Snell's law gives " << str(expected);
       // Radiance scaling on crossing (eta_i/eta_t)^2, times the tint; weight 1/(1-F) * (1-F).
       for (int c = 0; c < 3; ++c) {
         const double w = kTint[c] * eta * eta;
-        if (!(std::fabs(t.beta1[c] - w) <= kWeightTol * w) && badWeight++ == 0)
-          ADD_FAILURE() << "refraction weight " << t.beta1[c] << ", expected tint * eta^2 = " << w;
+        if (!(std::fabs(t.weight[c] - w) <= kWeightTol * w) && badWeight++ == 0)
+          ADD_FAILURE() << "refraction weight " << t.weight[c] << ", expected tint * eta^2 = " << w;
       }
     }
   }

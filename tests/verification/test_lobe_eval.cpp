@@ -1,22 +1,21 @@
-// Evaluation of the non-delta lobes: f(wo, wi) as the renderer evaluates it for next-event
-// estimation towards a point light at direction wi (contribution = f Le |cos_i| / pdf_light,
-// pdf_light = 1 for the only light, Le = I / d^2), compared with the lobe formulas; reciprocity
-// f(wo, wi) = f(wi, wo) by swapping camera and light (the BRDFs and the Lambertian BTDF are
-// symmetric); finiteness of f, pdf and weights at and beyond grazing incidence.
-// Tolerance: 1e-4 relative (float evaluation; the contribution is printed with 9 digits).
+// Evaluation of the non-delta lobes: f(wo, wi) and the pdf as the renderer's Bsdf evaluates them
+// for next-event estimation (renderer/bsdf.h, called directly), compared with the lobe formulas
+// and the sampling densities; reciprocity f(wo, wi) = f(wi, wo) (the BRDFs and the Lambertian
+// BTDF are symmetric); finiteness of f, pdf and weights at and beyond grazing incidence.
+// Tolerance: 1e-4 relative (float evaluation).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <functional>
 
-#include "lobe_harness.h"
+#include "lobe_driver.h"
+#include "samplers/registry.h"
 
 namespace {
 using namespace sph::lobe;
 constexpr double kPi = 3.14159265358979323846;
 const double kCos[] = {1.0, 0.7, 0.3, 1e-4};
 const double kPhi[] = {0.0, 0.5 * kPi, kPi};
-constexpr double kLightDistance = 2, kIntensity = 3;
 
 Vec3 dirLocal(double c, double phi) {
   const double s = std::sqrt(std::max(0.0, 1 - c * c));
@@ -26,26 +25,31 @@ Vec3 dirLocal(double c, double phi) {
 struct Material {
   std::string name;
   sph::render::Material m;
-  // Reference f (one channel, the first) for local wo (upper side) and wi.
+  // Reference f (one channel, the first) and sampling pdf for local wo (upper side) and wi.
   std::function<double(const Vec3&, const Vec3&)> f;
   bool transmits = false;
+  std::function<double(const Vec3&, const Vec3&)> pdf;
 };
 
 std::vector<Material> materials() {
   std::vector<Material> out;
   {
-    Material a{"lambert", {}, [](const Vec3&, const Vec3& wi) { return wi.z > 0 ? 0.8 / kPi : 0.0; }};
+    // The default direction sampler, cosine: pdf = cos / pi (hemisphere), |cos| / (2 pi) (sphere).
+    Material a{"lambert", {}, [](const Vec3&, const Vec3& wi) { return wi.z > 0 ? 0.8 / kPi : 0.0; }, false,
+               [](const Vec3&, const Vec3& wi) { return std::max(0.0, wi.z) / kPi; }};
     a.m.diffuse = {0.8f, 0.6f, 0.3f};
     out.push_back(a);
   }
   {
-    Material a{"reflect+transmit", {}, [](const Vec3&, const Vec3& wi) { return (wi.z > 0 ? 0.3 : 0.6) / kPi; }, true};
+    Material a{"reflect+transmit", {}, [](const Vec3&, const Vec3& wi) { return (wi.z > 0 ? 0.3 : 0.6) / kPi; }, true,
+               [](const Vec3&, const Vec3& wi) { return std::fabs(wi.z) / (2 * kPi); }};
     a.m.diffuse = {0.3f, 0.2f, 0.1f};
     a.m.translucent = {0.6f, 0.5f, 0.4f};
     out.push_back(a);
   }
   for (double alpha : {0.05, 0.3, 1.0}) {
-    Material a{"ggx" + std::to_string(alpha), {}, [alpha](const Vec3& wo, const Vec3& wi) { return 0.9 * ggxF(wo, wi, alpha); }};
+    Material a{"ggx" + std::to_string(alpha), {}, [alpha](const Vec3& wo, const Vec3& wi) { return 0.9 * ggxF(wo, wi, alpha); },
+               false, [alpha](const Vec3& wo, const Vec3& wi) { return ggxPdf(wo, wi, alpha); }};
     a.m.glossy = {0.9f, 0.7f, 0.5f};
     a.m.alpha = float(alpha);
     out.push_back(a);
@@ -53,26 +57,14 @@ std::vector<Material> materials() {
   return out;
 }
 
-// f(wo, wi) (first channel) from the NEE contribution of one render; NaN if NEE did not
-// contribute (e.g. the renderer found f = 0).
-double renderedF(const Material& mat, const Vec3& wo, const Vec3& wi, bool* finite) {
-  LobeSetup s;
-  s.material = mat.m;
-  s.view = wo;
-  const Vec3 q = kLightDistance * wi;  // local = world on the front side
-  s.pointLights.push_back({{float(q.x), float(q.y), float(q.z)}, sph::render::V3(float(kIntensity))});
-  auto scene = makeScene(s);
-  TraceSettings ts;
-  ts.integrator = "mis";
-  const auto samples = traceOnce(*scene, ts, 1, 5);
-  const auto& t = samples[0];
-  *finite = t.finiteL;
-  if (!t.nee) return std::nan("");
-  const auto lp = scene->pointLights[0].position;
-  const Vec3 d = Vec3{lp.x, lp.y, lp.z} - t.p0;
-  const double d2 = dot(d, d), cosI = std::fabs(d.z) / std::sqrt(d2);
-  *finite = *finite && std::isfinite(t.neeContribution[0]);
-  return t.neeContribution[0] * d2 / (kIntensity * cosI * t.neePdfL);
+// f(wo, wi) (first channel) and the Bsdf's pdf as next-event estimation evaluates them.
+Evaluation evaluated(const Material& mat, const Vec3& wo, const Vec3& wi, bool front = true) {
+  DrawSettings ds;
+  ds.front = front;
+  return evaluate(mat.m, wo, wi, ds);
+}
+bool finite(const Evaluation& e) {
+  return std::isfinite(e.f[0]) && std::isfinite(e.f[1]) && std::isfinite(e.f[2]) && std::isfinite(e.pdf);
 }
 
 TEST(LobeEvaluation, FMatchesFormulaAndIsReciprocal) {
@@ -89,42 +81,24 @@ TEST(LobeEvaluation, FMatchesFormulaAndIsReciprocal) {
             Vec3 wi = dirLocal(ci, phi);
             if (below) wi.z = -wi.z;
             const double ref = mat.f(wo, wi);
-            bool finite = true;
-            const double f = renderedF(mat, wo, wi, &finite);
-            EXPECT_TRUE(finite);
+            const Evaluation e = evaluated(mat, wo, wi);
+            const double f = e.f[0];
+            EXPECT_TRUE(finite(e));
             if (ref == 0) {
-              EXPECT_TRUE(std::isnan(f) || f == 0) << f;
+              EXPECT_EQ(f, 0);
               continue;
             }
-            ASSERT_TRUE(std::isfinite(f)) << "no NEE contribution where f = " << ref;
             EXPECT_NEAR(f, ref, 1e-4 * ref);
+            // The MIS weight's pdf is the density the lobe samples with.
+            const double pdfRef = mat.pdf(wo, wi);
+            EXPECT_NEAR(e.pdf, pdfRef, 1e-4 * pdfRef + 1e-7);
             // Reciprocity: swap the viewer and the light. For transmission the viewer moves to
-            // the back side (its local frame flips, so the light is again on the other side).
-            bool finite2 = true;
-            double f2;
-            if (!below) {
-              f2 = renderedF(mat, wi, wo, &finite2);
-            } else {
-              // Viewer at wi (below): in the back side's local frame it is (wi.x, -wi.y, -wi.z);
-              // the light at wo is then below that frame.
-              LobeSetup s;
-              s.material = mat.m;
-              s.back = true;
-              s.view = {wi.x, -wi.y, -wi.z};
-              const Vec3 q = kLightDistance * wo;  // world
-              s.pointLights.push_back({{float(q.x), float(q.y), float(q.z)}, sph::render::V3(float(kIntensity))});
-              auto scene = makeScene(s);
-              TraceSettings ts;
-              ts.integrator = "mis";
-              const auto t = traceOnce(*scene, ts, 1, 5)[0];
-              ASSERT_TRUE(t.nee);
-              const Vec3 d = q - t.p0;
-              const double d2 = dot(d, d);
-              f2 = t.neeContribution[0] * d2 / (kIntensity * (std::fabs(d.z) / std::sqrt(d2)) * t.neePdfL);
-              finite2 = t.finiteL;
-            }
-            EXPECT_TRUE(finite2);
-            EXPECT_NEAR(f2, f, 1e-4 * std::fabs(f)) << "f(wo, wi) != f(wi, wo)";
+            // the back side: its local frame is (x, -y, -z) of the front's, so the light at wo is
+            // below it.
+            const Evaluation back = below ? evaluated(mat, {wi.x, -wi.y, -wi.z}, {wo.x, -wo.y, -wo.z}, false)
+                                          : evaluated(mat, wi, wo);
+            EXPECT_TRUE(finite(back));
+            EXPECT_NEAR(back.f[0], f, 1e-4 * std::fabs(f)) << "f(wo, wi) != f(wi, wo)";
             ++checked;
           }
   }
@@ -138,20 +112,13 @@ TEST(LobeEvaluation, FMatchesFormulaAndIsReciprocal) {
 TEST(LobeEvaluation, FinitePdfFAndWeightsAtExtremeGrazing) {
   for (const auto& mat : materials()) {
     SCOPED_TRACE(mat.name);
-    LobeSetup s;
-    s.material = mat.m;
-    s.cosTheta = 1e-6;
-    s.pointLights.push_back({{float(kLightDistance), 0.f, float(kLightDistance * 1e-6)}, sph::render::V3(1.f)});
-    auto scene = makeScene(s);
-    TraceSettings ts;
-    ts.integrator = "mis";
-    ts.method = "quad-sep";
-    const auto samples = traceMany(*scene, ts, 20000, 2000, 77);
+    DrawSettings ds;
+    ds.method = "quad-sep";
+    const Vec3 wo = asFloat(incident(1e-6));
+    const auto samples = drawMany(mat.m, wo, ds, 20000, 2000, 77);
     int64_t bad = 0, sampled = 0;
     for (const auto& t : samples) {
-      if (!t.finiteL) ++bad;
-      if (t.nee && !std::isfinite(t.neeContribution[0] + t.neeContribution[1] + t.neeContribution[2])) ++bad;
-      if (t.kind == TracedSample::Diffuse || t.kind == TracedSample::Glossy) {
+      if (t.kind == LobeDraw::Diffuse || t.kind == LobeDraw::Glossy) {
         ++sampled;
         if (!(std::isfinite(t.pdf) && t.pdf > 0)) ++bad;
         for (double w : t.weight)
@@ -160,6 +127,11 @@ TEST(LobeEvaluation, FinitePdfFAndWeightsAtExtremeGrazing) {
     }
     EXPECT_EQ(bad, 0);
     EXPECT_GT(sampled, 0);
+    // A light at cos 1e-6 on either side of the viewer's azimuth.
+    for (double phi : {0.0, kPi}) {
+      const Evaluation e = evaluate(mat.m, wo, asFloat(dirLocal(1e-6, phi)), ds);
+      EXPECT_TRUE(finite(e)) << "phi " << phi;
+    }
   }
 }
 

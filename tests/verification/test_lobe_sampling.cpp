@@ -1,5 +1,5 @@
-// Chi-square tests of the renderer's non-delta lobes: the directions the renderer samples at a
-// surface (read from its debug trace) against the pdf the lobe should have, at incident
+// Chi-square tests of the renderer's non-delta lobes: the directions the renderer's Bsdf samples
+// (renderer/bsdf.h, called directly) against the pdf the lobe should have, at incident
 // cos(theta) in {1, 0.7, 0.3, 1e-4}; the pdf the renderer divides by against the same pdf; f
 // recovered from each sample's weight against the lobe's formula; and the directional albedo
 // (the mean weight) against its analytic or quadrature value and against 1.
@@ -16,7 +16,7 @@
 #include <tuple>
 
 #include "chi2.h"
-#include "lobe_harness.h"
+#include "lobe_driver.h"
 #include "samplers/registry.h"
 
 namespace {
@@ -44,7 +44,7 @@ struct MeanSe {
   double mean = 0, se = 0;
 };
 template <class F>
-MeanSe meanSe(const std::vector<TracedSample>& s, F value) {
+MeanSe meanSe(const std::vector<LobeDraw>& s, F value) {
   double sum = 0, sum2 = 0;
   for (const auto& t : s) {
     const double v = value(t);
@@ -64,9 +64,9 @@ class DiffuseLobe : public ::testing::TestWithParam<DiffuseParam> {};
 struct DiffuseCase {
   Rgb rhoR, rhoT;
   sph::Domain domain;
-  std::vector<TracedSample> samples;
+  std::vector<LobeDraw> samples;
 };
-// The traced samples of a case, made once and shared by the case's tests.
+// The samples of a case, made once and shared by the case's tests.
 const DiffuseCase& diffuseCase(const DiffuseParam& p) {
   static std::map<DiffuseParam, DiffuseCase> cache;
   auto it = cache.find(p);
@@ -76,18 +76,16 @@ const DiffuseCase& diffuseCase(const DiffuseParam& p) {
   dc.rhoR = transmit ? Rgb{0.3, 0.2, 0.1} : Rgb{0.8, 0.6, 0.3};
   dc.rhoT = transmit ? Rgb{0.6, 0.5, 0.4} : Rgb{0, 0, 0};
   dc.domain = transmit ? sph::Domain::Sphere : sph::Domain::Hemisphere;
-  LobeSetup setup;
-  setup.material.diffuse = {float(dc.rhoR[0]), float(dc.rhoR[1]), float(dc.rhoR[2])};
-  setup.material.translucent = {float(dc.rhoT[0]), float(dc.rhoT[1]), float(dc.rhoT[2])};
-  setup.cosTheta = cosTheta;
+  sph::render::Material mat;
+  mat.diffuse = {float(dc.rhoR[0]), float(dc.rhoR[1]), float(dc.rhoR[2])};
+  mat.translucent = {float(dc.rhoT[0]), float(dc.rhoT[1]), float(dc.rhoT[2])};
+  DrawSettings ds;
+  ds.method = method;
   // Transmission cases are viewed from the back: the BTDF must not care which side is "inside".
-  setup.back = transmit;
-  auto scene = makeScene(setup);
-  TraceSettings ts;
-  ts.method = method;
+  ds.front = !transmit;
   uint64_t seed = 1000 * uint64_t(cosTheta * 1e4) + (transmit ? 7 : 0);
   for (char ch : method) seed = seed * 31 + uint64_t(ch);
-  dc.samples = traceMany(*scene, ts, kDiffuseSamples, 256, seed);
+  dc.samples = drawMany(mat, asFloat(incident(cosTheta)), ds, kDiffuseSamples, 256, seed);
   return cache.emplace(p, std::move(dc)).first->second;
 }
 
@@ -97,7 +95,7 @@ void checkEverySampleHasFRhoOverPiAndTheMethodPdf(const DiffuseParam& param) {
   const sph::Method& m = sph::findMethod(std::get<0>(param));
   int64_t wrongKind = 0, wrongF = 0, wrongPdf = 0;
   for (const auto& t : dc.samples) {
-    if (t.kind != TracedSample::Diffuse) {
+    if (t.kind != LobeDraw::Diffuse) {
       ++wrongKind;
       continue;
     }
@@ -126,7 +124,7 @@ void checkChiSquareOfDirectionsAgainstMethodPdf(const DiffuseParam& param) {
   const auto r = c2::test(
       [&](int64_t i) {
         const auto& t = dc.samples[size_t(i)];
-        return c2::Sample{t.kind == TracedSample::Diffuse, t.wiLocal};
+        return c2::Sample{t.kind == LobeDraw::Diffuse, t.wiLocal};
       },
       [&](const Vec3& w) { return m.pdf(w, dc.domain); }, o);
   EXPECT_TRUE(r.passed) << r.message;
@@ -138,15 +136,15 @@ void checkAlbedoIsRhoReflectedAndRhoTransmitted(const DiffuseParam& param) {
   const DiffuseCase& dc = diffuseCase(param);
   const double z = zFamily();
   for (int c = 0; c < 3; ++c) {
-    const auto up = meanSe(dc.samples, [&](const TracedSample& t) { return t.wiLocal.z > 0 ? t.weight[c] : 0.0; });
-    const auto down = meanSe(dc.samples, [&](const TracedSample& t) { return t.wiLocal.z < 0 ? t.weight[c] : 0.0; });
+    const auto up = meanSe(dc.samples, [&](const LobeDraw& t) { return t.wiLocal.z > 0 ? t.weight[c] : 0.0; });
+    const auto down = meanSe(dc.samples, [&](const LobeDraw& t) { return t.wiLocal.z < 0 ? t.weight[c] : 0.0; });
     EXPECT_LE(std::fabs(up.mean - dc.rhoR[c]), z * up.se + 1e-5) << "channel " << c << " reflection albedo " << up.mean;
     EXPECT_LE(std::fabs(down.mean - dc.rhoT[c]), z * down.se + 1e-5) << "channel " << c << " transmission albedo " << down.mean;
     EXPECT_LE(up.mean + down.mean, 1 + z * std::hypot(up.se, down.se) + 1e-5);
   }
 }
 
-// One test per case (ctest runs each in its own process, so the samples are traced once).
+// One test per case (ctest runs each in its own process, so the samples are drawn once).
 TEST_P(DiffuseLobe, SamplingPdfFAndAlbedo) {
   {
     SCOPED_TRACE("EverySampleHasFRhoOverPiAndTheMethodPdf");
@@ -175,18 +173,16 @@ INSTANTIATE_TEST_SUITE_P(Lobes, DiffuseLobe,
 // A material with only a BTDF: nothing is reflected, rho_T is transmitted.
 TEST(DiffuseTransmissionOnly, ReflectionIsZeroTransmissionIsRhoT) {
   for (double cosTheta : kAngles) {
-    LobeSetup setup;
-    setup.material.translucent = {0.7f, 0.5f, 0.25f};
-    setup.cosTheta = cosTheta;
-    auto scene = makeScene(setup);
-    TraceSettings ts;
-    ts.method = "quad-sep";
-    const auto samples = traceMany(*scene, ts, 20000, 256, 11);
+    sph::render::Material mat;
+    mat.translucent = {0.7f, 0.5f, 0.25f};
+    DrawSettings ds;
+    ds.method = "quad-sep";
+    const auto samples = drawMany(mat, asFloat(incident(cosTheta)), ds, 20000, 256, 11);
     const double z = zFamily();
     const Rgb rhoT = {0.7, 0.5, 0.25};
     int64_t up = 0;
     for (const auto& t : samples) {
-      ASSERT_EQ(t.kind, TracedSample::Diffuse);
+      ASSERT_EQ(t.kind, LobeDraw::Diffuse);
       if (t.wiLocal.z > 0) {
         ++up;
         for (int c = 0; c < 3; ++c) EXPECT_EQ(t.weight[c], 0.0) << "reflection through a BTDF-only material";
@@ -195,7 +191,7 @@ TEST(DiffuseTransmissionOnly, ReflectionIsZeroTransmissionIsRhoT) {
     // Sphere domain: about half the samples land on the (black) reflection side.
     EXPECT_GT(up, 0);
     for (int c = 0; c < 3; ++c) {
-      const auto a = meanSe(samples, [&](const TracedSample& t) { return t.weight[c]; });
+      const auto a = meanSe(samples, [&](const LobeDraw& t) { return t.weight[c]; });
       EXPECT_LE(std::fabs(a.mean - rhoT[c]), z * a.se + 1e-5) << "cos " << cosTheta << " channel " << c;
     }
   }
@@ -203,7 +199,7 @@ TEST(DiffuseTransmissionOnly, ReflectionIsZeroTransmissionIsRhoT) {
 
 // ------------------------------------------------------------------------------------------
 // GGX reflection: D(h) cos(theta_h) half-vector sampling, directions below the surface are
-// failures (the renderer ends the path). The histogram is taken in a frame whose pole is the
+// failures (the Bsdf returns no sample and the path ends). The histogram is taken in a frame whose pole is the
 // mirror direction, with theta bins fine enough to resolve the lobe (width ~ alpha).
 using GgxParam = std::tuple<double, double>;  // alpha, cos(theta)
 class GgxLobe : public ::testing::TestWithParam<GgxParam> {};
@@ -211,7 +207,7 @@ class GgxLobe : public ::testing::TestWithParam<GgxParam> {};
 struct GgxCase {
   double alpha;
   Vec3 wo;
-  std::vector<TracedSample> samples;
+  std::vector<LobeDraw> samples;
 };
 const Rgb kGlossy = {0.9, 0.7, 0.5};
 const GgxCase& ggxCase(const GgxParam& p) {
@@ -219,15 +215,13 @@ const GgxCase& ggxCase(const GgxParam& p) {
   auto it = cache.find(p);
   if (it != cache.end()) return it->second;
   const auto& [alpha, cosTheta] = p;
-  LobeSetup setup;
-  setup.material.glossy = {float(kGlossy[0]), float(kGlossy[1]), float(kGlossy[2])};
-  setup.material.alpha = float(alpha);
-  setup.cosTheta = cosTheta;
-  auto scene = makeScene(setup);
+  sph::render::Material mat;
+  mat.glossy = {float(kGlossy[0]), float(kGlossy[1]), float(kGlossy[2])};
+  mat.alpha = float(alpha);
   GgxCase gc;
   gc.alpha = alpha;
-  gc.wo = viewLocal(*scene, false);
-  gc.samples = traceMany(*scene, TraceSettings{}, kGgxSamples, 8192, uint64_t(alpha * 1000) * 31 + uint64_t(cosTheta * 1e4));
+  gc.wo = asFloat(incident(cosTheta));
+  gc.samples = drawMany(mat, gc.wo, DrawSettings{}, kGgxSamples, 8192, uint64_t(alpha * 1000) * 31 + uint64_t(cosTheta * 1e4));
   return cache.emplace(p, std::move(gc)).first->second;
 }
 
@@ -239,12 +233,12 @@ void checkEverySampleHasGgxFAndPdf(const GgxParam& param) {
   double worstF = 0, worstPdf = 0;
   Vec3 worstPdfDir{};
   for (const auto& t : gc.samples) {
-    if (t.kind == TracedSample::None) continue;
-    if (t.kind != TracedSample::Glossy) {
+    if (t.kind == LobeDraw::None) continue;
+    if (t.kind != LobeDraw::Glossy) {
       ++wrongKind;
       continue;
     }
-    // The estimator's pdf is that of the sampled half vector h (printed by the trace): wi must be the
+    // The estimator's pdf is that of the sampled half vector h (kept by the sample): wi must be the
     // reflection of wo about h to float precision (|error| <= 1e-6), and the pdf must match the
     // formula at h to 1e-3, plus the float rounding of wo in wo.h (4 * 2^-24 / |wo.h|).
     if (!t.haveH) {
@@ -289,7 +283,7 @@ void checkChiSquareOfDirectionsAgainstGgxPdf(const GgxParam& param) {
   const auto r = c2::test(
       [&](int64_t i) {
         const auto& t = gc.samples[size_t(i)];
-        if (t.kind != TracedSample::Glossy) return c2::Sample{};
+        if (t.kind != LobeDraw::Glossy) return c2::Sample{};
         return c2::Sample{true, rot.apply(t.wiLocal)};
       },
       [&](const Vec3& w) { return ggxPdf(gc.wo, rot.inverse(w), gc.alpha); }, o);
@@ -311,14 +305,14 @@ void checkAlbedoMatchesQuadratureAndIsAtMostOne(const GgxParam& param) {
   EXPECT_LE(albedo, 1 + 1e-6);
   const double z = zFamily();
   for (int c = 0; c < 3; ++c) {
-    const auto a = meanSe(gc.samples, [&](const TracedSample& t) { return t.kind == TracedSample::Glossy ? t.weight[c] : 0.0; });
+    const auto a = meanSe(gc.samples, [&](const LobeDraw& t) { return t.kind == LobeDraw::Glossy ? t.weight[c] : 0.0; });
     EXPECT_LE(std::fabs(a.mean - kGlossy[c] * albedo), z * a.se + 1e-4 * kGlossy[c] * albedo)
         << "channel " << c << ": MC " << a.mean << " +- " << a.se << ", quadrature " << kGlossy[c] * albedo;
     EXPECT_LE(a.mean, 1 + z * a.se);
   }
 }
 
-// One test per case (ctest runs each in its own process, so the samples are traced once).
+// One test per case (ctest runs each in its own process, so the samples are drawn once).
 TEST_P(GgxLobe, SamplingPdfFAndAlbedo) {
   {
     SCOPED_TRACE("EverySampleHasGgxFAndPdf");
