@@ -1,5 +1,5 @@
 // Geometry of the separation methods: spherical triangles and quadrangles obtained by projecting
-// pieces of a cube's faces from its centre (the paper's Fig. 1; facts in shared/paper/facts.md).
+// pieces of a cube's faces from its centre (the paper's Fig. 1).
 //
 // Canonical triangle T = {0 <= y <= x <= z}: the cube face z = 1 cut into eighths; area pi/12.
 // Canonical quadrangle Q = {(1, y, z)/|.| : 0 <= y, z <= 1}: a quarter of face x = 1; area pi/6.

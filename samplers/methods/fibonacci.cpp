@@ -2,7 +2,8 @@
 // slot s of an N-point set sits at z = 1 - 2(s + v)/N (sphere; 1 - (s + v)/N on the hemisphere),
 // phi = 2 pi (frac(s / golden ratio) + u), with one (u, v) per set. With (u, v) uniform and a
 // uniform slot offset every sample is uniform on the domain, so the set is unbiased for rendering;
-// the lattice keeps D(N) ~ 0.255 N^{-3/4} (facts.md).
+// the lattice keeps D(N) ~ 0.255 N^{-3/4} (measured with the discrepancy engine; N^{-3/4} is the
+// optimal order of the spherical-cap discrepancy, Beck 1984).
 #include <algorithm>
 #include <cmath>
 #include <numbers>

@@ -1,4 +1,4 @@
-# Renderer-level statistical and numerical verification (issue 6): furnace scenes, energy per
+# Renderer-level statistical and numerical verification: furnace scenes, energy per
 # material, index-matched glass, unbiasedness of every sampler, numerical hard cases.
 # Tiny images and fixed seeds: the non-slow part runs in well under a minute (Release, 2 cores).
 add_executable(test_physics
