@@ -312,17 +312,6 @@ class Bsdf<F, LobeList<L...>> {
 
   // Has a non-delta lobe: next-event estimation applies.
   bool hasNonDelta() const { return (m_.lobeSet & nonDeltaSet()) != 0; }
-  bool black() const { return m_.lobeSet == 0; }
-  // The domain the diffuse lobe draws its directions from (for NEE's pdf and traces).
-  Domain diffuseDomain() const {
-    Domain d = Domain::Hemisphere;
-    forEach([&]<size_t I, class X>() __attribute__((always_inline)) {
-      if constexpr (requires { X::kDomain; })
-        if (has<I>()) d = X::kDomain;
-    });
-    return d;
-  }
-
   // f of the non-delta lobes summed, and (kPdf) the density of sampling wi with this lobe choice.
   template <bool kPdf = true>
   [[gnu::always_inline]] V3 evalPdf(V3 wo, V3 wi, float& pdf, const LobeSample* own = nullptr) const {
