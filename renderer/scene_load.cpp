@@ -19,6 +19,7 @@
 #include <stdexcept>
 #include <string_view>
 
+#include "common/hash.h"
 #include "samplers/hash.h"
 #include "scene.h"
 
@@ -120,8 +121,7 @@ std::string readText(const std::string& path, const char* what, const char* arti
 
 uint64_t hashBytes(uint64_t h, const std::string& s) {
   // FNV-1a over the bytes, folded through splitmix so the digest mixes well.
-  uint64_t f = 0xcbf29ce484222325ull;
-  for (unsigned char c : s) f = (f ^ c) * 0x100000001b3ull;
+  const uint64_t f = sph::fnv1a64(s);
   return sph::mix64(h ^ f ^ sph::mix64(s.size()));
 }
 

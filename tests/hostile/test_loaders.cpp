@@ -103,7 +103,7 @@ TEST(Emission, TheBoundRendersFinite) {
   auto scene = render::loadScene((d / "s.json").string());
   for (const char* integrator : {"bsdf", "mis"}) {
     render::RenderSettings st;
-    st.width = st.height = 8, st.spp = 8, st.threads = 2, st.integrator = integrator;
+    st.width = st.height = 8, st.spp = 8, st.threads = 2, st.integrator = render::parseIntegrator(integrator);
     const render::RenderOutput r = render::render(*scene, st);
     EXPECT_EQ(r.stats.nonFinite, 0u) << integrator;
     double sum = 0;

@@ -17,6 +17,8 @@
 #include <sstream>
 
 #include "analysis.h"
+#include "common/hash.h"
+#include "common/strings.h"
 #include "image/image.h"
 #include "store.h"
 #include "web_assets.h"
@@ -53,18 +55,6 @@ void writeFile(const fs::path& p, const std::string& text) {
   if (!out) throw std::runtime_error("cannot write '" + p.string() + "'");
 }
 
-// Identity of a rendered reference's cache file, as the study names it.
-uint64_t fnv1a(const void* data, size_t n) {
-  uint64_t h = 0xcbf29ce484222325ull;
-  const auto* p = static_cast<const unsigned char*>(data);
-  for (size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 0x100000001b3ull;
-  return h;
-}
-std::string hex(uint64_t v, int digits) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
-  return std::string(buf).substr(16 - size_t(digits));
-}
 
 std::string base64(const std::string& in) {
   static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -353,7 +343,7 @@ PageResult writeStudyPage(const PageOptions& o) {
         const std::string refKey = k0.sceneHash + "|" + std::to_string(W) + "x" + std::to_string(H) + "|" +
                                    std::to_string(k0.maxDepth) + "|" + k0.integrator + "|" + k0.effects + "|" +
                                    k0.reference.substr(7);
-        const std::string stem = label + "-" + hex(fnv1a(refKey.data(), refKey.size()), 12) + ".exr";
+        const std::string stem = label + "-" + hex64(fnv1a64(refKey), 12) + ".exr";
         for (const fs::path& d : refDirs)
           if (fs::exists(d / stem)) refPath = (d / stem).string();
         if (refPath.empty())
@@ -368,7 +358,7 @@ PageResult writeStudyPage(const PageOptions& o) {
           ref = readLinear(refPath);
           if (ref.w != W || ref.h != H) throw std::runtime_error("reference '" + refPath + "' is " + std::to_string(ref.w) + "x" + std::to_string(ref.h) + ", the runs " + std::to_string(W) + "x" + std::to_string(H));
           if (k0.reference.rfind("file:", 0) == 0 &&
-              k0.reference != "file:" + hex(fnv1a(ref.rgb.data(), ref.rgb.size() * sizeof(float)), 16))
+              k0.reference != "file:" + hex64(fnv1a64Bytes(ref.rgb.data(), ref.rgb.size() * sizeof(float)), 16))
             throw std::runtime_error("reference '" + refPath + "' is not the image the study measured against (" +
                                      k0.reference + ")");
           Chunk c{sd + "/reference.js", downscale(ref, f, pw, ph), 1};
