@@ -37,6 +37,7 @@ find_package(PkgConfig REQUIRED)
 add_subdirectory(samplers)
 if(SPH_BUILD_RENDERER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/renderer/CMakeLists.txt)
   add_subdirectory(renderer)
+  add_subdirectory(mpi)  # distributed runs (MPI if found)
 endif()
 # tools/, tests/ and bench/ pick up every sub-folder that has a CMakeLists.txt.
 add_subdirectory(tools)

@@ -659,6 +659,7 @@ struct Job {
   std::vector<uint32_t>* count;
   const std::atomic<bool>* cancel;
   std::function<void(double)> progress;
+  int row0 = 0, rows = 0;  // rendered rows [row0, row0 + rows); sum/count hold only these
 };
 
 struct TileStats {
@@ -713,7 +714,8 @@ void runVariant(Job& job) {
   }
 
   constexpr int kTile = 8;  // 8x8: a short tail when the last tiles run (2 cores, 128x128 = 256 tiles)
-  const int tx = (w + kTile - 1) / kTile, ty = (h + kTile - 1) / kTile, nTiles = tx * ty;
+  const int row0 = job.row0, rows = job.rows;  // the rows rendered (RenderSettings::rowBegin/rowEnd)
+  const int tx = (w + kTile - 1) / kTile, ty = (rows + kTile - 1) / kTile, nTiles = tx * ty;
   std::atomic<int> done{0};
   const int threads = job.st.threads > 0 ? job.st.threads : tbb::this_task_arena::max_concurrency();
   tbb::task_arena arena(threads);
@@ -722,8 +724,8 @@ void runVariant(Job& job) {
       PixelSets sets = makeSets();
       for (int t = r.begin(); t < r.end(); ++t) {
         TileStats ts;
-        const int x0 = (t % tx) * kTile, y0 = (t / tx) * kTile;
-        for (int y = y0; y < std::min(y0 + kTile, h); ++y)
+        const int x0 = (t % tx) * kTile, y0 = row0 + (t / tx) * kTile;
+        for (int y = y0; y < std::min(y0 + kTile, row0 + rows); ++y)
           for (int x = x0; x < std::min(x0 + kTile, w); ++x) {
             if (stop.load(std::memory_order_relaxed) || (job.cancel && job.cancel->load(std::memory_order_relaxed))) {
               stop = true;
@@ -732,7 +734,8 @@ void runVariant(Job& job) {
             const uint64_t pix = uint64_t(y) * uint64_t(w) + uint64_t(x);
             sets.reset(pix);
             const uint64_t pixKey = hashWords({seed, pix});
-            double* acc = job.sum->data() + 6 * pix;
+            const uint64_t local = pix - uint64_t(row0) * uint64_t(w);  // index in the rendered rows
+            double* acc = job.sum->data() + 6 * local;
             uint32_t n = 0;
             for (int i = 0; i < spp; ++i) {
               const V3 L = pt.template sample<false>(sets, SampleRng::of(pixKey, i), x, y, w, h, i, ts.rays, nullptr);
@@ -745,7 +748,7 @@ void runVariant(Job& job) {
               ++n;
             }
             ts.paths += spp;
-            (*job.count)[pix] = n;
+            (*job.count)[local] = n;
           }
         {
           std::lock_guard<std::mutex> lock(mu);
@@ -810,6 +813,11 @@ RenderOutput render(const Scene& scene, const RenderSettings& st, const std::ato
   if (st.debugX >= 0 && (st.debugX >= w || st.debugY < 0 || st.debugY >= h))
     throw std::invalid_argument("--debug-pixel outside the " + std::to_string(w) + "x" + std::to_string(h) + " image");
   if (st.debugSample >= st.spp) throw std::invalid_argument("--debug-sample must be < spp");
+  const int row0 = st.rowEnd > 0 ? st.rowBegin : 0, rows = st.rowEnd > 0 ? st.rowEnd - st.rowBegin : h;
+  if (st.rowEnd > 0 && (st.rowBegin < 0 || st.rowEnd > h || rows < 1))
+    throw std::invalid_argument("row range [" + std::to_string(st.rowBegin) + ", " + std::to_string(st.rowEnd) +
+                                ") is not inside the " + std::to_string(h) + " rows of the image");
+  if (st.rowEnd > 0 && st.debugX >= 0) throw std::invalid_argument("a row range and --debug-pixel do not combine");
 
   uint32_t variant = kAllEffects;
   if (st.effects == "auto")
@@ -820,9 +828,9 @@ RenderOutput render(const Scene& scene, const RenderSettings& st, const std::ato
       }
 
   RenderOutput out;
-  std::vector<double> sum(size_t(w) * h * 6, 0.0);
-  std::vector<uint32_t> count(size_t(w) * h, 0);
-  Job job{scene, st, method, gen, w, h, out, &sum, &count, cancel, std::move(progress)};
+  std::vector<double> sum(size_t(w) * rows * 6, 0.0);
+  std::vector<uint32_t> count(size_t(w) * rows, 0);
+  Job job{scene, st, method, gen, w, h, out, &sum, &count, cancel, std::move(progress), row0, rows};
   const auto t0 = std::chrono::steady_clock::now();
   const double c0 = processCpuSeconds();
   dispatch(variant, st.integrator == "mis", job);
@@ -830,10 +838,10 @@ RenderOutput render(const Scene& scene, const RenderSettings& st, const std::ato
   out.stats.cpuSeconds = processCpuSeconds() - c0;
 
   out.image.width = out.variance.width = w;
-  out.image.height = out.variance.height = h;
-  out.image.rgb.assign(size_t(w) * h * 3, 0.0f);
-  out.variance.rgb.assign(size_t(w) * h * 3, 0.0f);
-  for (size_t p = 0; p < size_t(w) * h; ++p) {
+  out.image.height = out.variance.height = rows;
+  out.image.rgb.assign(size_t(w) * rows * 3, 0.0f);
+  out.variance.rgb.assign(size_t(w) * rows * 3, 0.0f);
+  for (size_t p = 0; p < size_t(w) * rows; ++p) {
     const double n = count[p];
     if (n == 0) continue;
     for (int c = 0; c < 3; ++c) {

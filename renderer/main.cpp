@@ -10,7 +10,8 @@
 #include <iostream>
 #include <mutex>
 
-#include "metrics.h"  // tools/convergence: RMSE and relative MSE, shared with the convergence study
+#include "metrics.h"
+#include "mpi/render_dist.h"  // distributed runs (one process without mpirun)  // tools/convergence: RMSE and relative MSE, shared with the convergence study
 #include "render.h"
 #include "samplers/discrepancy.h"
 #include "samplers/pointset.h"
@@ -69,6 +70,8 @@ void printDiscrepancy(const sph::render::RenderSettings& st, bool sphere) {
 
 int main(int argc, char** argv) {
   using namespace sph::render;
+  sph::mpi::Session mpiSession(argc, argv);
+  std::string checkpoint;
   CLI::App app{"spheresample path tracer: renders a JSON scene or an OBJ model to a float32 EXR"};
   RenderSettings st;
   std::string scenePath, out, preview, variancePath, debugPixel, referencePath;
@@ -93,6 +96,7 @@ int main(int argc, char** argv) {
   app.add_option("--reference", referencePath, "EXR to compare with: prints RMSE and relative MSE against it");
   app.add_option("--debug-pixel", debugPixel, "X,Y: render only this pixel and print a per-vertex trace");
   app.add_option("--debug-sample", debugSample, "with --debug-pixel: only this sample index");
+  app.add_option("--checkpoint", checkpoint, "file of finished bands: a rerun resumes from it (docs/mpi.md)");
   app.add_flag("--list", list, "list sampler methods, generators and (with SCENE) the scene's effect set");
   try {
     app.parse(argc, argv);
@@ -149,7 +153,8 @@ int main(int argc, char** argv) {
       std::cerr << "warning: point lights contribute only through next-event estimation (--integrator=mis)\n";
 
     std::signal(SIGINT, onSigint);
-    const bool tty = ::isatty(2) && st.debugX < 0;
+    sph::mpi::cancelOnSigterm(&gCancel);
+    const bool tty = ::isatty(2) && st.debugX < 0 && sph::mpi::isRoot();
     const auto t0 = std::chrono::steady_clock::now();
     std::mutex mu;
     auto progress = [&](double f) {
@@ -162,7 +167,8 @@ int main(int argc, char** argv) {
                    "########################################", 40 - bar, "", 100 * f, el, eta);
       std::fflush(stderr);
     };
-    RenderOutput r = render(*scene, st, &gCancel, progress);
+    RenderOutput r = sph::mpi::render(*scene, st, &gCancel, progress, checkpoint);
+    if (!sph::mpi::isRoot()) return r.stats.partial ? 130 : 0;  // rank 0 reports and writes
     if (tty) std::fprintf(stderr, "\r%*s\r", 90, "");
 
     if (st.debugX >= 0) {
@@ -201,7 +207,7 @@ int main(int argc, char** argv) {
     }
     return 0;
   } catch (const std::exception& e) {
-    std::cerr << "render: error: " << e.what() << "\n";
-    return 1;
+    std::cerr << "render: error: " << sph::mpi::who() << e.what() << "\n";
+    return mpiSession.fail(1);
   }
 }

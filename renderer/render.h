@@ -23,6 +23,12 @@ struct RenderSettings {
   // Extensions (not in the original contract): restrict rendering to one pixel / one sample and
   // record a per-vertex trace of it (see debugPixel()).
   int debugX = -1, debugY = -1, debugSample = -1;
+  // Extension (distributed rendering, mpi/): render only the image rows [rowBegin, rowEnd) of the
+  // full width x height image; rowEnd = 0 means all rows. Every pixel keeps its full-image index
+  // (its random streams), so a row's pixels are bit-identical to the same rows of a full render;
+  // RenderOutput.image/variance then hold only those rows (width x (rowEnd - rowBegin)) and the
+  // stats count only their samples. Not combinable with debugX/debugY.
+  int rowBegin = 0, rowEnd = 0;
 };
 
 struct Image {

@@ -1,0 +1,263 @@
+#include "distributed.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <deque>
+#include <mutex>
+#include <thread>
+
+#ifdef SPH_WITH_MPI
+#include <mpi.h>
+#endif
+
+namespace sph::mpi {
+
+namespace {
+
+int g_rank = 0, g_size = 1;
+bool g_active = false;  // MPI initialised by Session
+std::atomic<bool>* g_termFlag = nullptr;
+
+extern "C" void onSigterm(int) {
+  if (g_termFlag) g_termFlag->store(true);
+  std::signal(SIGTERM, SIG_DFL);
+}
+
+bool launchedByMpi() {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK"})
+    if (std::getenv(v)) return true;
+  return false;
+}
+
+// Local part of the farm: take tasks from the shared queue until it is empty or cancelled.
+struct Queue {
+  std::mutex mu;
+  std::deque<int64_t> tasks;
+  bool pop(int64_t& t, const std::atomic<bool>* cancel) {
+    std::lock_guard<std::mutex> lock(mu);
+    if (tasks.empty() || (cancel && cancel->load())) return false;
+    t = tasks.front();
+    tasks.pop_front();
+    return true;
+  }
+};
+
+#ifdef SPH_WITH_MPI
+constexpr int kTagAssign = 11, kTagResult = 12, kTagCollective = 13;
+
+void check(int rc, const char* what) {
+  if (rc != MPI_SUCCESS) {
+    std::fprintf(stderr, "distributed: %s failed (MPI error %d); ending the job\n", what, rc);
+    MPI_Abort(MPI_COMM_WORLD, 1);
+  }
+}
+
+// Open MPI's blocking calls busy-poll a core; a rank that waits (for a slow peer, for the end of
+// the job) must leave the core to the ranks and threads still rendering.
+void waitQuietly(MPI_Request& req) {
+  int done = 0;
+  for (auto pause = std::chrono::microseconds(20);; pause = std::min(pause * 2, std::chrono::microseconds(2000))) {
+    check(MPI_Test(&req, &done, MPI_STATUS_IGNORE), "MPI_Test");
+    if (done) return;
+    std::this_thread::sleep_for(pause);
+  }
+}
+void sendBytes(const std::string& b, int dest, int tag) {
+  MPI_Request req;
+  check(MPI_Isend(b.data(), int(b.size()), MPI_BYTE, dest, tag, MPI_COMM_WORLD, &req), "MPI_Isend");
+  waitQuietly(req);
+}
+void sendTask(int64_t t, int dest) {
+  MPI_Request req;
+  check(MPI_Isend(&t, 1, MPI_INT64_T, dest, kTagAssign, MPI_COMM_WORLD, &req), "MPI_Isend");
+  waitQuietly(req);
+}
+int64_t recvTask() {
+  int64_t t = -1;
+  MPI_Request req;
+  check(MPI_Irecv(&t, 1, MPI_INT64_T, 0, kTagAssign, MPI_COMM_WORLD, &req), "MPI_Irecv");
+  waitQuietly(req);
+  return t;
+}
+// Waits for a message from `src` (or any source) with `tag`, returns its bytes and sender.
+std::string recvBytes(int src, int tag, int* from = nullptr) {
+  MPI_Status st;
+  int flag = 0;
+  for (auto pause = std::chrono::microseconds(20);; pause = std::min(pause * 2, std::chrono::microseconds(1000))) {
+    check(MPI_Iprobe(src, tag, MPI_COMM_WORLD, &flag, &st), "MPI_Iprobe");
+    if (flag) break;
+    std::this_thread::sleep_for(pause);
+  }
+  int n = 0;
+  MPI_Get_count(&st, MPI_BYTE, &n);
+  std::string b(size_t(n), '\0');
+  check(MPI_Recv(b.data(), n, MPI_BYTE, st.MPI_SOURCE, tag, MPI_COMM_WORLD, MPI_STATUS_IGNORE), "MPI_Recv");
+  if (from) *from = st.MPI_SOURCE;
+  return b;
+}
+#endif
+
+}  // namespace
+
+Session::Session(int& argc, char**& argv) {
+  (void)argc, (void)argv;
+#ifdef SPH_WITH_MPI
+  if (!launchedByMpi()) return;
+  int provided = 0;
+  // Rank 0 calls MPI from its farm thread while the main thread renders (never both at once).
+  if (MPI_Init_thread(&argc, &argv, MPI_THREAD_SERIALIZED, &provided) != MPI_SUCCESS) {
+    std::fprintf(stderr, "distributed: MPI_Init_thread failed\n");
+    std::exit(1);
+  }
+  g_active = true;
+  MPI_Comm_rank(MPI_COMM_WORLD, &g_rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &g_size);
+  if (provided < MPI_THREAD_SERIALIZED && g_size > 1) {
+    std::fprintf(stderr, "distributed: this MPI library does not support MPI_THREAD_SERIALIZED\n");
+    MPI_Abort(MPI_COMM_WORLD, 1);
+  }
+#endif
+}
+
+Session::~Session() {
+#ifdef SPH_WITH_MPI
+  if (g_active) MPI_Finalize();
+#endif
+}
+
+int Session::fail(int code) {
+#ifdef SPH_WITH_MPI
+  if (g_active && g_size > 1) {
+    std::fprintf(stderr, "%sfailed; ending all %d ranks (no output is written)\n", who().c_str(), g_size);
+    std::fflush(stderr);
+    MPI_Abort(MPI_COMM_WORLD, code);
+  }
+#endif
+  return code;
+}
+
+int rank() { return g_rank; }
+int size() { return g_size; }
+std::string who() {
+  return g_size > 1 ? "rank " + std::to_string(g_rank) + " of " + std::to_string(g_size) + ": " : "";
+}
+
+void cancelOnSigterm(std::atomic<bool>* flag) {
+  g_termFlag = flag;
+  std::signal(SIGTERM, onSigterm);
+}
+
+size_t farm(const std::vector<int64_t>& order, const std::function<std::string(int64_t)>& run,
+            const std::function<void(int64_t, const std::string&)>& onResult, const std::atomic<bool>* cancel) {
+  std::mutex resultMu;
+  size_t received = 0;
+  auto deliver = [&](int64_t t, const std::string& b) {
+    std::lock_guard<std::mutex> lock(resultMu);
+    onResult(t, b);
+    ++received;
+  };
+#ifdef SPH_WITH_MPI
+  if (g_size > 1 && g_rank != 0) {
+    // Worker: run what arrives until the end marker; every result also asks for the next task.
+    for (int64_t t; (t = recvTask()) >= 0;) {
+      Writer w;
+      w.put(t);
+      const bool skip = cancel && cancel->load();
+      w.put(uint8_t(skip));
+      if (!skip) w.bytes += run(t);
+      sendBytes(w.bytes, 0, kTagResult);
+    }
+    return 0;
+  }
+#endif
+  Queue q;
+  q.tasks.assign(order.begin(), order.end());
+#ifdef SPH_WITH_MPI
+  std::thread server;
+  if (g_size > 1) {
+    server = std::thread([&] {
+      std::vector<int> outstanding(size_t(g_size), 0);
+      int open = g_size - 1;  // workers not yet sent the end marker
+      auto feed = [&](int w) {
+        int64_t t;
+        if (q.pop(t, cancel)) {
+          sendTask(t, w);
+          ++outstanding[size_t(w)];
+        } else if (outstanding[size_t(w)] == 0) {
+          sendTask(-1, w);
+          --open;
+        }
+      };
+      for (int w = 1; w < g_size; ++w)
+        for (int k = 0; k < 2 && (k == 0 || outstanding[size_t(w)] > 0); ++k) feed(w);
+      while (open > 0) {
+        int from = 0;
+        const std::string b = recvBytes(MPI_ANY_SOURCE, kTagResult, &from);
+        Reader r(b);
+        const auto t = r.get<int64_t>();
+        const bool skipped = r.get<uint8_t>() != 0;
+        --outstanding[size_t(from)];
+        if (!skipped) deliver(t, b.substr(sizeof(int64_t) + 1));
+        feed(from);
+      }
+    });
+  }
+#endif
+  for (int64_t t; q.pop(t, cancel);) deliver(t, run(t));
+#ifdef SPH_WITH_MPI
+  if (server.joinable()) server.join();
+#endif
+  return received;
+}
+
+std::string broadcast(const std::string& bytes) {
+#ifdef SPH_WITH_MPI
+  if (g_size > 1) {
+    if (g_rank == 0) {
+      for (int r = 1; r < g_size; ++r) sendBytes(bytes, r, kTagCollective);
+      return bytes;
+    }
+    return recvBytes(0, kTagCollective);
+  }
+#endif
+  return bytes;
+}
+
+std::vector<std::string> gather(const std::string& bytes) {
+  std::vector<std::string> all;
+#ifdef SPH_WITH_MPI
+  if (g_size > 1) {
+    if (g_rank != 0) {
+      sendBytes(bytes, 0, kTagCollective);
+      return {};
+    }
+    all.push_back(bytes);
+    for (int r = 1; r < g_size; ++r) all.push_back(recvBytes(r, kTagCollective));
+    return all;
+  }
+#endif
+  all.push_back(bytes);
+  return all;
+}
+
+double sumInRankOrder(double v) {
+  Writer w;
+  w.put(v);
+  const std::vector<std::string> all = gather(w.bytes);
+  double s = 0;
+  for (const std::string& b : all) s += Reader(b).get<double>();
+  Writer o;
+  o.put(s);
+  return Reader(broadcast(isRoot() ? o.bytes : std::string())).get<double>();
+}
+
+void barrier() {
+  (void)gather(std::string());
+  (void)broadcast(std::string());
+}
+
+}  // namespace sph::mpi

@@ -1,0 +1,265 @@
+#include "render_dist.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <stdexcept>
+#include <tuple>
+
+#include "distributed.h"
+
+namespace sph::mpi {
+
+namespace {
+
+uint64_t fnv1a(const void* data, size_t n, uint64_t h = 0xcbf29ce484222325ull) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 0x100000001b3ull;
+  return h;
+}
+uint64_t fnv1a(const std::string& s) { return fnv1a(s.data(), s.size()); }
+
+// One finished band, as sent to rank 0 and as stored in a checkpoint.
+struct Band {
+  std::vector<float> rgb, var;
+  uint64_t paths = 0, rays = 0, nonFinite = 0;
+  double seconds = 0, cpuSeconds = 0;
+  bool partial = false;
+  std::vector<render::NonFiniteSample> bad;
+  std::map<std::string, std::string> metadata;
+  std::string sceneHash, effectsSummary, variant;
+};
+
+std::string encode(const Band& b) {
+  Writer w;
+  w.putBytes(b.rgb.data(), b.rgb.size() * sizeof(float)).putBytes(b.var.data(), b.var.size() * sizeof(float));
+  w.put(b.paths).put(b.rays).put(b.nonFinite).put(b.seconds).put(b.cpuSeconds).put(uint8_t(b.partial));
+  w.putBytes(b.bad.data(), b.bad.size() * sizeof(render::NonFiniteSample));
+  w.put(uint64_t(b.metadata.size()));
+  for (const auto& [k, v] : b.metadata) w.putString(k).putString(v);
+  w.putString(b.sceneHash).putString(b.effectsSummary).putString(b.variant);
+  return w.bytes;
+}
+Band decode(const std::string& bytes) {
+  Reader r(bytes);
+  Band b;
+  b.rgb = r.getVector<float>();
+  b.var = r.getVector<float>();
+  b.paths = r.get<uint64_t>(), b.rays = r.get<uint64_t>(), b.nonFinite = r.get<uint64_t>();
+  b.seconds = r.get<double>(), b.cpuSeconds = r.get<double>(), b.partial = r.get<uint8_t>() != 0;
+  b.bad = r.getVector<render::NonFiniteSample>();
+  for (auto n = r.get<uint64_t>(); n > 0; --n) {
+    std::string k = r.getString();
+    b.metadata[k] = r.getString();
+  }
+  b.sceneHash = r.getString(), b.effectsSummary = r.getString(), b.variant = r.getString();
+  if (!r.done()) throw std::runtime_error("distributed message: trailing bytes");
+  return b;
+}
+
+// Checkpoint file: a header line naming the settings key, then records
+//   "BAND" | band (int64) | length (uint64) | payload | FNV-1a of the payload (uint64),
+// each written with one write(2) + fsync, so a crash leaves at most one torn record at the end,
+// which loading ignores (that band is rendered again).
+class Checkpoint {
+ public:
+  Checkpoint(std::string path, std::string key) : path_(std::move(path)), key_(std::move(key)) {}
+  std::map<int64_t, Band> load(int nBands) {
+    std::map<int64_t, Band> bands;
+    std::ifstream in(path_, std::ios::binary);
+    if (!in) return bands;  // absent: a fresh render
+    std::string header;
+    std::getline(in, header);
+    const std::string want = "spheresample-checkpoint 1 " + key_;
+    if (header.rfind("spheresample-checkpoint 1 ", 0) != 0)
+      throw std::runtime_error("--checkpoint " + path_ + ": not a render checkpoint (first line '" +
+                               header.substr(0, 60) + "')");
+    if (header != want)
+      throw std::runtime_error("--checkpoint " + path_ + ": made for other settings or another scene (key " +
+                               header.substr(26) + ", this render " + key_ +
+                               "); remove it or give another file to start afresh");
+    good_ = size_t(in.tellg());
+    for (;;) {
+      char tag[4];
+      int64_t band = 0;
+      uint64_t len = 0, sum = 0;
+      if (!in.read(tag, 4) || std::memcmp(tag, "BAND", 4) != 0) break;
+      if (!in.read(reinterpret_cast<char*>(&band), 8) || !in.read(reinterpret_cast<char*>(&len), 8)) break;
+      if (band < 0 || band >= nBands || len > (uint64_t(1) << 34)) break;
+      std::string payload(size_t(len), '\0');
+      if (!in.read(payload.data(), std::streamsize(len)) || !in.read(reinterpret_cast<char*>(&sum), 8)) break;
+      if (sum != fnv1a(payload)) break;
+      bands[band] = decode(payload);
+      good_ = size_t(in.tellg());
+    }
+    return bands;
+  }
+  void open() {
+    fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT, 0644);
+    if (fd_ < 0) throw std::runtime_error("--checkpoint " + path_ + ": cannot open for writing: " + std::strerror(errno));
+    if (good_ == 0) {  // new file
+      const std::string h = "spheresample-checkpoint 1 " + key_ + "\n";
+      writeAll(h);
+    } else if (::ftruncate(fd_, off_t(good_)) != 0 || ::lseek(fd_, off_t(good_), SEEK_SET) < 0) {
+      throw std::runtime_error("--checkpoint " + path_ + ": cannot drop a torn last record");
+    }
+  }
+  void append(int64_t band, const std::string& payload) {
+    std::string rec = "BAND";
+    const uint64_t len = payload.size(), sum = fnv1a(payload);
+    rec.append(reinterpret_cast<const char*>(&band), 8).append(reinterpret_cast<const char*>(&len), 8);
+    rec += payload;
+    rec.append(reinterpret_cast<const char*>(&sum), 8);
+    writeAll(rec);
+  }
+  ~Checkpoint() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+
+ private:
+  void writeAll(const std::string& s) {
+    if (::write(fd_, s.data(), s.size()) != ssize_t(s.size()) || ::fsync(fd_) != 0)
+      throw std::runtime_error("--checkpoint " + path_ + ": write failed: " + std::strerror(errno));
+  }
+  std::string path_, key_;
+  size_t good_ = 0;
+  int fd_ = -1;
+};
+
+std::string fmtDouble(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+}  // namespace
+
+render::RenderOutput render(const render::Scene& scene, const render::RenderSettings& st,
+                            const std::atomic<bool>* cancel, std::function<void(double)> progress,
+                            const std::string& checkpoint) {
+  if (st.debugX >= 0) {  // one traced pixel: no work to share
+    if (!checkpoint.empty()) throw std::runtime_error("--checkpoint and --debug-pixel do not combine");
+    return render::render(scene, st, cancel, std::move(progress));
+  }
+  if (size() == 1 && checkpoint.empty()) return render::render(scene, st, cancel, std::move(progress));
+  if (st.rowEnd > 0) throw std::invalid_argument("distributed render: the row range is chosen by the band split");
+  const int w = st.width > 0 ? st.width : render::sceneWidth(scene);
+  const int h = st.height > 0 ? st.height : render::sceneHeight(scene);
+  const int nBands = (h + kBandRows - 1) / kBandRows;
+  const auto t0 = std::chrono::steady_clock::now();
+
+  // Everything that determines the pixels (threads and ranks do not).
+  std::string key;
+  {
+    std::string k = render::sceneHashOf(scene) + "|" + st.sampler + "|" + st.rng + "|" + std::to_string(st.spp) +
+                    "|" + std::to_string(st.seed) + "|" + std::to_string(st.maxDepth) + "|" + st.integrator + "|" +
+                    st.effects + "|" + std::to_string(w) + "x" + std::to_string(h) + "|bands" +
+                    std::to_string(kBandRows);
+    char buf[20];
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(fnv1a(k)));
+    key = buf;
+  }
+
+  // Rank 0 reads the checkpoint and tells every rank which bands remain (an error ends the job).
+  std::map<int64_t, Band> bands;
+  std::unique_ptr<Checkpoint> ckpt;
+  std::string todoMsg;
+  if (isRoot()) {
+    if (!checkpoint.empty()) {
+      ckpt = std::make_unique<Checkpoint>(checkpoint, key);
+      bands = ckpt->load(nBands);
+      ckpt->open();
+      if (!bands.empty())
+        std::fprintf(stderr, "render: checkpoint %s: %zu of %d bands already done\n", checkpoint.c_str(),
+                     bands.size(), nBands);
+    }
+    Writer wr;
+    for (int64_t b = 0; b < nBands; ++b)
+      if (!bands.count(b)) wr.put(b);
+    todoMsg = wr.bytes;
+  }
+  todoMsg = broadcast(todoMsg);
+  std::vector<int64_t> todo(todoMsg.size() / sizeof(int64_t));
+  std::memcpy(todo.data(), todoMsg.data(), todoMsg.size());
+
+  const size_t restored = bands.size();
+  size_t done = restored;
+  bool anyPartial = false;
+  const size_t received = farm(
+      todo,
+      [&](int64_t b) {
+        render::RenderSettings s = st;
+        s.rowBegin = int(b) * kBandRows;
+        s.rowEnd = std::min(h, s.rowBegin + kBandRows);
+        render::RenderOutput o = render::render(scene, s, cancel);
+        Band band{std::move(o.image.rgb), std::move(o.variance.rgb), o.stats.paths, o.stats.rays, o.stats.nonFinite,
+                  o.stats.seconds, o.stats.cpuSeconds, o.stats.partial, std::move(o.nonFiniteSamples),
+                  std::move(o.metadata), o.sceneHash, o.effectsSummary, o.variant};
+        return encode(band);
+      },
+      [&](int64_t b, const std::string& bytes) {
+        Band band = decode(bytes);
+        if (band.partial) anyPartial = true;
+        else if (ckpt) ckpt->append(b, bytes);
+        bands[b] = std::move(band);
+        ++done;
+        if (progress) progress(double(done) / nBands);
+      },
+      cancel);
+
+  render::RenderOutput out;
+  // On rank 0: complete exactly when every band is there, whole.
+  out.stats.partial = isRoot() ? anyPartial || received + restored < size_t(nBands) : cancel && cancel->load();
+  if (!isRoot()) return out;
+
+  out.image.width = out.variance.width = w;
+  out.image.height = out.variance.height = h;
+  out.image.rgb.assign(size_t(w) * h * 3, 0.0f);
+  out.variance.rgb.assign(size_t(w) * h * 3, 0.0f);
+  const Band* any = nullptr;
+  for (const auto& [b, band] : bands) {
+    const size_t off = size_t(b) * kBandRows * size_t(w) * 3;
+    if (band.rgb.size() != band.var.size() || off + band.rgb.size() > out.image.rgb.size())
+      throw std::runtime_error("distributed render: band " + std::to_string(b) + " has the wrong size");
+    std::copy(band.rgb.begin(), band.rgb.end(), out.image.rgb.begin() + std::ptrdiff_t(off));
+    std::copy(band.var.begin(), band.var.end(), out.variance.rgb.begin() + std::ptrdiff_t(off));
+    out.stats.paths += band.paths, out.stats.rays += band.rays, out.stats.nonFinite += band.nonFinite;
+    out.stats.cpuSeconds += band.cpuSeconds;
+    out.nonFiniteSamples.insert(out.nonFiniteSamples.end(), band.bad.begin(), band.bad.end());
+    any = &band;
+  }
+  // The first 32 in (y, x, sample) order: the same list for any split.
+  std::sort(out.nonFiniteSamples.begin(), out.nonFiniteSamples.end(), [](const auto& a, const auto& b) {
+    return std::tie(a.y, a.x, a.sample) < std::tie(b.y, b.x, b.sample);
+  });
+  if (out.nonFiniteSamples.size() > 32) out.nonFiniteSamples.resize(32);
+  out.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (any) {
+    out.metadata = any->metadata;
+    out.sceneHash = any->sceneHash, out.effectsSummary = any->effectsSummary, out.variant = any->variant;
+  } else {  // cancelled before any band finished: the metadata of an empty render
+    render::RenderSettings s = st;
+    s.rowBegin = 0, s.rowEnd = 1;
+    const std::atomic<bool> stop{true};
+    render::RenderOutput o = render::render(scene, s, &stop);
+    out.metadata = o.metadata;
+    out.sceneHash = o.sceneHash, out.effectsSummary = o.effectsSummary, out.variant = o.variant;
+  }
+  auto& md = out.metadata;
+  md["renderSeconds"] = fmtDouble(out.stats.seconds);
+  md["renderCpuSeconds"] = fmtDouble(out.stats.cpuSeconds);  // summed over the ranks
+  md["partial"] = out.stats.partial ? "true" : "false";
+  md["paths"] = std::to_string(out.stats.paths);
+  md["rays"] = std::to_string(out.stats.rays);
+  md["nonFinite"] = std::to_string(out.stats.nonFinite);
+  if (size() > 1) md["ranks"] = std::to_string(size());
+  return out;
+}
+
+}  // namespace sph::mpi
