@@ -13,4 +13,4 @@ target_link_libraries(sph_renderer PUBLIC sph_samplers embree PkgConfig::OIIO ti
   TBB::tbb nlohmann_json::nlohmann_json)
 
 add_executable(render main.cpp)
-target_link_libraries(render PRIVATE sph_renderer sph_convergence sph_mpi CLI11::CLI11)
+target_link_libraries(render PRIVATE sph_renderer sph_convergence sph_mpi_render CLI11::CLI11)

@@ -150,7 +150,13 @@ DiscrepancyKernel bestDiscrepancyKernel() {
   return DiscrepancyKernel::Scalar;
 }
 
-double discrepancyKernelSum(std::span<const Vec3> points, const DiscrepancyOptions& opt) {
+size_t discrepancyRowTasks(size_t n) {
+  const size_t nb = (n + kDiscTile - 1) / kDiscTile;
+  return (nb + 1) / 2;
+}
+
+std::vector<DiscrepancyPartial> discrepancyRowPartials(std::span<const Vec3> points, size_t begin, size_t end,
+                                                       const DiscrepancyOptions& opt) {
   const DiscrepancyKernel kind = opt.kernel == DiscrepancyKernel::Auto ? bestDiscrepancyKernel() : opt.kernel;
   if (!kernelAvailable(kind))
     throw std::invalid_argument("discrepancy kernel '" + std::string(toString(kind)) +
@@ -164,28 +170,37 @@ double discrepancyKernelSum(std::span<const Vec3> points, const DiscrepancyOptio
   // nb-1-k so that all tasks have about the same number of pairs; each task writes its own slot,
   // and the slots are summed in order, so the result does not depend on scheduling.
   const int nb = (n + kDiscTile - 1) / kDiscTile;
-  const int ntasks = (nb + 1) / 2;
-  std::vector<DiscAcc> acc(ntasks, DiscAcc{0, 0, 0});
+  const size_t ntasks = discrepancyRowTasks(points.size());
+  if (begin > end || end > ntasks)
+    throw std::invalid_argument("discrepancy: row tasks [" + std::to_string(begin) + ", " + std::to_string(end) +
+                                ") outside the " + std::to_string(ntasks) + " tasks");
+  const int t0 = int(begin), count = int(end - begin);
+  std::vector<DiscAcc> acc(size_t(count), DiscAcc{0, 0, 0});
   auto rowBlock = [&](int b, DiscAcc* a) {
     const int i0 = b * kDiscTile, i1 = std::min(n, i0 + kDiscTile);
     for (int j0 = i0; j0 < n; j0 += kDiscTile) tile(p, i0, i1, j0, std::min(n, j0 + kDiscTile), a);
   };
   auto task = [&](int k) {
-    rowBlock(k, &acc[k]);
-    if (nb - 1 - k != k) rowBlock(nb - 1 - k, &acc[k]);
+    rowBlock(k, &acc[size_t(k - t0)]);
+    if (nb - 1 - k != k) rowBlock(nb - 1 - k, &acc[size_t(k - t0)]);
   };
-  if (opt.parallel && ntasks > 1) {
-    tbb::parallel_for(tbb::blocked_range<int>(0, ntasks, 1), [&](const tbb::blocked_range<int>& r) {
+  if (opt.parallel && count > 1) {
+    tbb::parallel_for(tbb::blocked_range<int>(t0, t0 + count, 1), [&](const tbb::blocked_range<int>& r) {
       for (int k = r.begin(); k != r.end(); ++k) task(k);
     });
   } else {
-    for (int k = 0; k < ntasks; ++k) task(k);
+    for (int k = t0; k < t0 + count; ++k) task(k);
   }
+  std::vector<DiscrepancyPartial> out(acc.size());
+  for (size_t i = 0; i < acc.size(); ++i) out[i] = {acc[i].sum, acc[i].comp, acc[i].expSum};
+  return out;
+}
 
+double discrepancyCombine(std::span<const DiscrepancyPartial> tasks, size_t n) {
   // L = sum_{i<j} ln(1 + d_ij/2) = E ln 2 + sum ln m;  S = N + 2 (P - 2L) = N^2 - 4L.
   DD logs;
   int64_t e = 0;
-  for (const DiscAcc& a : acc) {
+  for (const DiscrepancyPartial& a : tasks) {
     logs = add(logs, DD{a.sum, a.comp});
     e += a.expSum;
   }
@@ -194,6 +209,12 @@ double discrepancyKernelSum(std::span<const Vec3> points, const DiscrepancyOptio
   const double nd = static_cast<double>(n);
   const DD total = add(DD{nd * nd, 0}, DD{-4 * lsum.hi, -4 * lsum.lo});  // N^2 exact for N < 9.4e7
   return std::max(0.0, total.hi + total.lo);
+}
+
+double discrepancyKernelSum(std::span<const Vec3> points, const DiscrepancyOptions& opt) {
+  const std::vector<DiscrepancyPartial> acc =
+      discrepancyRowPartials(points, 0, discrepancyRowTasks(points.size()), opt);
+  return discrepancyCombine(acc, points.size());
 }
 
 double discrepancy(std::span<const Vec3> points, const DiscrepancyOptions& opt) {

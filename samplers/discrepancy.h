@@ -50,6 +50,22 @@ struct DiscrepancyOptions {
 // index), or a kernel that is not available.
 double discrepancyKernelSum(std::span<const Vec3> points, const DiscrepancyOptions& opt = {});
 
+// Row-block entry points (distributed evaluation, mpi/). discrepancyKernelSum splits the pair sum
+// into discrepancyRowTasks(N) tasks of about equal size, each summed into its own accumulator, and
+// adds the accumulators in task order. Computing tasks [begin, end) anywhere and combining all
+// tasks' accumulators in task order gives discrepancyKernelSum's value bit for bit.
+struct DiscrepancyPartial {
+  double sum = 0, comp = 0;  // sum of ln(mantissa) as an unevaluated pair
+  long long expSum = 0;      // sum of the binary exponents of the products
+};
+size_t discrepancyRowTasks(size_t n);
+// Same input checks as discrepancyKernelSum; throws std::invalid_argument if begin > end or end
+// exceeds discrepancyRowTasks(N).
+std::vector<DiscrepancyPartial> discrepancyRowPartials(std::span<const Vec3> points, size_t begin, size_t end,
+                                                       const DiscrepancyOptions& opt = {});
+// S from the accumulators of all tasks (in task order) of an n-point set.
+double discrepancyCombine(std::span<const DiscrepancyPartial> tasks, size_t n);
+
 // D(N) = sqrt(S / N^2) / (2 sqrt(pi)).
 double discrepancy(std::span<const Vec3> points, const DiscrepancyOptions& opt = {});
 

@@ -8,5 +8,5 @@ target_link_libraries(sph_disc_readings PUBLIC sph_samplers)
 target_include_directories(sph_disc_readings PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_executable(discrepancy main.cpp)
-target_link_libraries(discrepancy PRIVATE sph_disc_readings CLI11::CLI11)
+target_link_libraries(discrepancy PRIVATE sph_disc_readings sph_mpi CLI11::CLI11)
 target_compile_definitions(discrepancy PRIVATE SPH_SOURCE_DIR="${SPH_SOURCE_DIR}")

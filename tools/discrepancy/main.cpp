@@ -15,6 +15,7 @@
 #include <tuple>
 #include <vector>
 
+#include "mpi/discrepancy_dist.h"
 #include "readings.h"
 #include "samplers/discrepancy.h"
 #include "samplers/pointset.h"
@@ -223,6 +224,7 @@ std::string shellQuote(const std::string& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  sph::mpi::Session mpiSession(argc, argv);  // distributed `eval` under mpirun / srun (docs/mpi.md)
   CLI::App app{"Generalized discrepancy D(N) of point sets on the sphere (Cui & Freeden 1997), and the\n"
                "reproduction of Figure 2 of Penzov et al."};
   app.require_subcommand(1);
@@ -276,6 +278,7 @@ int main(int argc, char** argv) {
                  "write the reproduction report (Markdown: this table vs the paper, then every reading)");
 
   CLI11_PARSE(app, argc, argv);
+  if (!*ev && !sph::mpi::isRoot()) return 0;  // only `eval` is shared out; rank 0 does the rest
 
   try {
     DiscrepancyOptions opt;
@@ -310,7 +313,8 @@ int main(int argc, char** argv) {
         if (!f) throw UserError("cannot open '" + evalFile + "'");
         p = readPoints(f, evalFile);
       }
-      const double d = discrepancy(p, opt);
+      const double d = sph::mpi::discrepancy(p, opt);  // pair sum shared over MPI ranks, if any
+      if (!sph::mpi::isRoot()) return 0;
       std::printf("N %zu\nD %.17g\nD*sqrt(N) %.6f\n", p.size(), d, d * std::sqrt(double(p.size())));
       return 0;
     }
@@ -405,10 +409,10 @@ int main(int argc, char** argv) {
     }
     return 0;
   } catch (const UserError& e) {
-    std::cerr << "discrepancy: error: " << e.what() << '\n';
-    return 2;
+    std::cerr << "discrepancy: error: " << sph::mpi::who() << e.what() << '\n';
+    return mpiSession.fail(2);
   } catch (const std::exception& e) {
-    std::cerr << "discrepancy: error: " << e.what() << '\n';
-    return 1;
+    std::cerr << "discrepancy: error: " << sph::mpi::who() << e.what() << '\n';
+    return mpiSession.fail(1);
   }
 }
