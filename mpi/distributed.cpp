@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <condition_variable>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -20,9 +21,11 @@ namespace {
 
 int g_rank = 0, g_size = 1;
 bool g_active = false;  // MPI initialised by Session
+std::atomic<bool> g_termPending{false};  // SIGTERM seen before a tool named its cancel flag
 std::atomic<bool>* g_termFlag = nullptr;
 
 extern "C" void onSigterm(int) {
+  g_termPending.store(true);
   if (g_termFlag) g_termFlag->store(true);
   std::signal(SIGTERM, SIG_DFL);
 }
@@ -37,11 +40,18 @@ bool launchedByMpi() {
 struct Queue {
   std::mutex mu;
   std::deque<int64_t> tasks;
-  bool pop(int64_t& t, const std::atomic<bool>* cancel) {
+  bool popFront(int64_t& t, const std::atomic<bool>* cancel) {
     std::lock_guard<std::mutex> lock(mu);
     if (tasks.empty() || (cancel && cancel->load())) return false;
     t = tasks.front();
     tasks.pop_front();
+    return true;
+  }
+  bool popBack(int64_t& t, const std::atomic<bool>* cancel) {
+    std::lock_guard<std::mutex> lock(mu);
+    if (tasks.empty() || (cancel && cancel->load())) return false;
+    t = tasks.back();
+    tasks.pop_back();
     return true;
   }
 };
@@ -83,28 +93,38 @@ int64_t recvTask() {
   waitQuietly(req);
   return t;
 }
-// Waits for a message from `src` (or any source) with `tag`, returns its bytes and sender.
-std::string recvBytes(int src, int tag, int* from = nullptr) {
+// Waits for a message from `src` (or any source) with `tag` into `b` (and its sender); false if
+// `stop` was set first.
+bool recvBytesUnless(int src, int tag, const std::atomic<bool>& stop, std::string& b, int* from = nullptr) {
   MPI_Status st;
   int flag = 0;
   for (auto pause = std::chrono::microseconds(20);; pause = std::min(pause * 2, std::chrono::microseconds(1000))) {
     check(MPI_Iprobe(src, tag, MPI_COMM_WORLD, &flag, &st), "MPI_Iprobe");
     if (flag) break;
+    if (stop.load()) return false;
     std::this_thread::sleep_for(pause);
   }
   int n = 0;
   MPI_Get_count(&st, MPI_BYTE, &n);
-  std::string b(size_t(n), '\0');
+  b.assign(size_t(n), '\0');
   check(MPI_Recv(b.data(), n, MPI_BYTE, st.MPI_SOURCE, tag, MPI_COMM_WORLD, MPI_STATUS_IGNORE), "MPI_Recv");
   if (from) *from = st.MPI_SOURCE;
+  return true;
+}
+std::string recvBytes(int src, int tag) {
+  static const std::atomic<bool> never{false};
+  std::string b;
+  recvBytesUnless(src, tag, never, b);
   return b;
 }
 #endif
 
 }  // namespace
 
-Session::Session(int& argc, char**& argv) {
+Session::Session(int& argc, char**& argv, bool cancellable) {
   (void)argc, (void)argv;
+  // From the start, so that a job ended while it loads its inputs still ends cleanly.
+  if (cancellable) std::signal(SIGTERM, onSigterm);
 #ifdef SPH_WITH_MPI
   if (!launchedByMpi()) return;
   int provided = 0;
@@ -149,17 +169,11 @@ std::string who() {
 void cancelOnSigterm(std::atomic<bool>* flag) {
   g_termFlag = flag;
   std::signal(SIGTERM, onSigterm);
+  if (g_termPending.load()) flag->store(true);
 }
 
 size_t farm(const std::vector<int64_t>& order, const std::function<std::string(int64_t)>& run,
             const std::function<void(int64_t, const std::string&)>& onResult, const std::atomic<bool>* cancel) {
-  std::mutex resultMu;
-  size_t received = 0;
-  auto deliver = [&](int64_t t, const std::string& b) {
-    std::lock_guard<std::mutex> lock(resultMu);
-    onResult(t, b);
-    ++received;
-  };
 #ifdef SPH_WITH_MPI
   if (g_size > 1 && g_rank != 0) {
     // Worker: run what arrives until the end marker; every result also asks for the next task.
@@ -176,7 +190,17 @@ size_t farm(const std::vector<int64_t>& order, const std::function<std::string(i
 #endif
   Queue q;
   q.tasks.assign(order.begin(), order.end());
+  size_t received = 0;
 #ifdef SPH_WITH_MPI
+  // Rank 0: a server thread answers the other ranks at once and queues their results; the main
+  // thread runs tasks and hands every result to onResult, so run and onResult never race. Rank 0
+  // takes its tasks from the back of the order (the short end of a longest-first order), so it
+  // gets back to the queued results soon.
+  std::mutex mu;
+  std::condition_variable cv;
+  std::deque<std::pair<int64_t, std::string>> results;
+  bool serverDone = g_size == 1;
+  std::atomic<bool> stopServer{false};
   std::thread server;
   if (g_size > 1) {
     server = std::thread([&] {
@@ -184,7 +208,7 @@ size_t farm(const std::vector<int64_t>& order, const std::function<std::string(i
       int open = g_size - 1;  // workers not yet sent the end marker
       auto feed = [&](int w) {
         int64_t t;
-        if (q.pop(t, cancel)) {
+        if (q.popFront(t, cancel)) {
           sendTask(t, w);
           ++outstanding[size_t(w)];
         } else if (outstanding[size_t(w)] == 0) {
@@ -196,20 +220,64 @@ size_t farm(const std::vector<int64_t>& order, const std::function<std::string(i
         for (int k = 0; k < 2 && (k == 0 || outstanding[size_t(w)] > 0); ++k) feed(w);
       while (open > 0) {
         int from = 0;
-        const std::string b = recvBytes(MPI_ANY_SOURCE, kTagResult, &from);
+        std::string b;
+        if (!recvBytesUnless(MPI_ANY_SOURCE, kTagResult, stopServer, b, &from)) break;
         Reader r(b);
         const auto t = r.get<int64_t>();
         const bool skipped = r.get<uint8_t>() != 0;
         --outstanding[size_t(from)];
-        if (!skipped) deliver(t, b.substr(sizeof(int64_t) + 1));
+        if (!skipped) {
+          std::lock_guard<std::mutex> lock(mu);
+          results.emplace_back(t, b.substr(sizeof(int64_t) + 1));
+        }
+        cv.notify_one();
         feed(from);
       }
+      std::lock_guard<std::mutex> lock(mu);
+      serverDone = true;
+      cv.notify_one();
     });
   }
-#endif
-  for (int64_t t; q.pop(t, cancel);) deliver(t, run(t));
-#ifdef SPH_WITH_MPI
+  auto drain = [&] {
+    std::unique_lock<std::mutex> lock(mu);
+    while (!results.empty()) {
+      auto [t, b] = std::move(results.front());
+      results.pop_front();
+      lock.unlock();
+      onResult(t, b);
+      ++received;
+      lock.lock();
+    }
+  };
+  try {
+    for (int64_t t; drain(), q.popBack(t, cancel);) {
+      const std::string b = run(t);
+      onResult(t, b);
+      ++received;
+    }
+    for (;;) {
+      drain();
+      std::unique_lock<std::mutex> lock(mu);
+      if (serverDone && results.empty()) break;
+      cv.wait(lock, [&] { return serverDone || !results.empty(); });
+    }
+  } catch (...) {
+    // An interrupted or failed task on rank 0: keep what has arrived, stop serving, report.
+    stopServer = true;
+    if (server.joinable()) server.join();
+    try {
+      drain();
+    } catch (...) {
+    }
+    throw;
+  }
   if (server.joinable()) server.join();
+#else
+  for (int64_t t; q.popBack(t, cancel);) {
+    const std::string b = run(t);
+    onResult(t, b);
+    ++received;
+  }
 #endif
   return received;
 }

@@ -15,9 +15,11 @@ namespace sph::mpi {
 // Initialises MPI for the lifetime of main() when the process was started by mpirun / srun
 // (OMPI_COMM_WORLD_SIZE, PMIX_RANK or PMI_RANK in the environment); otherwise, and in a build
 // without MPI, it is a single rank and MPI is never touched.
+// cancellable: the tool calls cancelOnSigterm() later; a SIGTERM that arrives before then is kept
+// for it (otherwise SIGTERM keeps its default action).
 class Session {
  public:
-  Session(int& argc, char**& argv);
+  Session(int& argc, char**& argv, bool cancellable = false);
   ~Session();
   Session(const Session&) = delete;
   Session& operator=(const Session&) = delete;
@@ -38,13 +40,15 @@ void cancelOnSigterm(std::atomic<bool>* flag);
 
 // Collective dynamic task farm over all ranks. Tasks are handed out in `order` (longest first is
 // the caller's choice) one at a time, with one task queued ahead on every rank other than 0, so a
-// rank never waits for its next task. Rank 0 works too (its main thread) while a second thread
-// serves the other ranks. `run(task)` executes on whichever rank got the task and returns its
-// result as bytes; `onResult(task, bytes)` runs on rank 0 only, one call at a time. Once
-// `*cancel` is set on a rank it starts no further task (tasks already running see the flag
-// themselves). Returns, on rank 0, the number of tasks whose results arrived; elsewhere 0.
-// A rank that dies leaves rank 0 waiting for its results until the launcher ends the job, so an
-// incomplete result is never returned as complete.
+// rank never waits for its next task. Rank 0 works too, taking tasks from the back of `order`,
+// while a second thread serves the other ranks. `run(task)` executes on whichever rank got the
+// task and returns its result as bytes; `onResult(task, bytes)` runs on rank 0 only, on its main
+// thread (between its own tasks, so never concurrently with `run`). Once `*cancel` is set on a
+// rank it starts no further task (tasks already running see the flag themselves). An exception
+// from `run` on rank 0 stops the serving, delivers what has arrived and propagates; on another
+// rank it propagates (the caller ends the job). Returns, on rank 0, the number of results
+// delivered; elsewhere 0. A rank that dies leaves rank 0 waiting for its results until the
+// launcher ends the job, so an incomplete result is never returned as complete.
 size_t farm(const std::vector<int64_t>& order, const std::function<std::string(int64_t)>& run,
             const std::function<void(int64_t, const std::string&)>& onResult, const std::atomic<bool>* cancel);
 

@@ -70,7 +70,7 @@ void printDiscrepancy(const sph::render::RenderSettings& st, bool sphere) {
 
 int main(int argc, char** argv) {
   using namespace sph::render;
-  sph::mpi::Session mpiSession(argc, argv);
+  sph::mpi::Session mpiSession(argc, argv, /*cancellable=*/true);
   std::string checkpoint;
   CLI::App app{"spheresample path tracer: renders a JSON scene or an OBJ model to a float32 EXR"};
   RenderSettings st;

@@ -142,7 +142,7 @@ TEST(MpiRender, InterruptWritesAPartialImageAsOneProcessDoes) {
   const pid_t job = spawn(mpirun(2) + tool("render") + " " + scenePath("cornell-box/cornell-box.json") +
                               " --width 64 --height 48 --spp 8192 --threads 1 -o " + out,
                           d, "a");
-  ASSERT_GT(rankRunning(job, 1, 800), 0);
+  ASSERT_GT(rankRunning(job, 1, 1500), 0);
   ::kill(job, SIGINT);  // what Ctrl-C on the terminal sends mpirun
   EXPECT_NE(waitExit(job), 0);
   const std::string err = readText(d / "a.err");
