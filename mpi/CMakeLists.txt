@@ -1,7 +1,8 @@
 # The distributed layer: MPI ranks share renders, studies and discrepancy sums. Built with Open MPI
 # when find_package(MPI) finds it; without MPI the same API runs as one process.
 #   sph_mpi         farm and collectives, distributed discrepancy (needs only sph_samplers)
-#   sph_mpi_render  distributed render with checkpoints, study run distribution (needs the renderer)
+#   sph_mpi_render  distributed render with checkpoints (needs the renderer)
+#   sph_mpi_study   distribution of a convergence study's runs (needs sph_convergence)
 find_package(MPI COMPONENTS C QUIET)
 add_library(sph_mpi STATIC distributed.cpp discrepancy_dist.cpp)
 target_include_directories(sph_mpi PUBLIC ${CMAKE_SOURCE_DIR})
@@ -20,4 +21,7 @@ endif()
 if(TARGET sph_renderer)
   add_library(sph_mpi_render STATIC render_dist.cpp)
   target_link_libraries(sph_mpi_render PUBLIC sph_mpi sph_renderer)
+  # The study's run distribution works on the convergence tool's CSV store (tools/convergence).
+  add_library(sph_mpi_study STATIC study_dist.cpp)
+  target_link_libraries(sph_mpi_study PUBLIC sph_mpi_render sph_convergence)
 endif()

@@ -1,5 +1,6 @@
 #include "distributed.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -158,6 +159,22 @@ int Session::fail(int code) {
   }
 #endif
   return code;
+}
+
+QuietOtherRanks::QuietOtherRanks() {
+  if (g_rank == 0) return;
+  std::fflush(stderr);
+  const int null = ::open("/dev/null", O_WRONLY);
+  if (null < 0) return;
+  saved_ = ::dup(2);
+  ::dup2(null, 2);
+  ::close(null);
+}
+QuietOtherRanks::~QuietOtherRanks() {
+  if (saved_ < 0) return;
+  std::fflush(stderr);
+  ::dup2(saved_, 2);
+  ::close(saved_);
 }
 
 int rank() { return g_rank; }

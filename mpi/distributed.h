@@ -28,6 +28,20 @@ class Session {
   int fail(int code);
 };
 
+// While alive, stderr of ranks other than 0 goes to /dev/null (their progress lines and notes
+// would repeat rank 0's). Scope it inside the tool's try block, so that an error a rank reports
+// after it is shown.
+class QuietOtherRanks {
+ public:
+  QuietOtherRanks();
+  ~QuietOtherRanks();
+  QuietOtherRanks(const QuietOtherRanks&) = delete;
+  QuietOtherRanks& operator=(const QuietOtherRanks&) = delete;
+
+ private:
+  int saved_ = -1;
+};
+
 int rank();
 int size();
 inline bool isRoot() { return rank() == 0; }

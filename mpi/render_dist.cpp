@@ -142,7 +142,7 @@ std::string fmtDouble(double v) {
 
 render::RenderOutput render(const render::Scene& scene, const render::RenderSettings& st,
                             const std::atomic<bool>* cancel, std::function<void(double)> progress,
-                            const std::string& checkpoint) {
+                            const std::string& checkpoint, bool everywhere) {
   if (st.debugX >= 0) {  // one traced pixel: no work to share
     if (!checkpoint.empty()) throw std::runtime_error("--checkpoint and --debug-pixel do not combine");
     return render::render(scene, st, cancel, std::move(progress));
@@ -216,7 +216,19 @@ render::RenderOutput render(const render::Scene& scene, const render::RenderSett
   render::RenderOutput out;
   // On rank 0: complete exactly when every band is there, whole.
   out.stats.partial = isRoot() ? anyPartial || received + restored < size_t(nBands) : cancel && cancel->load();
-  if (!isRoot()) return out;
+  if (!isRoot()) {
+    if (everywhere) {
+      const Band all = decode(broadcast(std::string()));
+      out.image = {w, h, all.rgb};
+      out.variance = {w, h, all.var};
+      out.stats.paths = all.paths, out.stats.rays = all.rays, out.stats.nonFinite = all.nonFinite;
+      out.stats.seconds = all.seconds, out.stats.cpuSeconds = all.cpuSeconds, out.stats.partial = all.partial;
+      out.nonFiniteSamples = all.bad;
+      out.metadata = all.metadata;
+      out.sceneHash = all.sceneHash, out.effectsSummary = all.effectsSummary, out.variant = all.variant;
+    }
+    return out;
+  }
 
   out.image.width = out.variance.width = w;
   out.image.height = out.variance.height = h;
@@ -259,6 +271,10 @@ render::RenderOutput render(const render::Scene& scene, const render::RenderSett
   md["rays"] = std::to_string(out.stats.rays);
   md["nonFinite"] = std::to_string(out.stats.nonFinite);
   if (size() > 1) md["ranks"] = std::to_string(size());
+  if (everywhere)
+    (void)broadcast(encode({out.image.rgb, out.variance.rgb, out.stats.paths, out.stats.rays, out.stats.nonFinite,
+                            out.stats.seconds, out.stats.cpuSeconds, out.stats.partial, out.nonFiniteSamples,
+                            out.metadata, out.sceneHash, out.effectsSummary, out.variant}));
   return out;
 }
 

@@ -19,8 +19,9 @@ inline constexpr int kBandRows = 8;
 // where rank 0 appends every finished band, keyed by a hash of the settings and the scene; a later
 // call with the same file renders only the missing bands. A checkpoint of other settings throws
 // std::runtime_error. With `cancel` set (Ctrl-C, SIGTERM) the result is partial on every rank.
+// everywhere: every rank gets rank 0's complete output (a reference the ranks then all use).
 render::RenderOutput render(const render::Scene& scene, const render::RenderSettings& st,
                             const std::atomic<bool>* cancel, std::function<void(double)> progress,
-                            const std::string& checkpoint);
+                            const std::string& checkpoint, bool everywhere = false);
 
 }  // namespace sph::mpi

@@ -105,6 +105,7 @@ int main(int argc, char** argv) {
   }
 
   try {
+    const sph::mpi::QuietOtherRanks quiet;
     if (list) {
       std::cout << "methods (--sampler):\n";
       for (const sph::Method* m : sph::allMethods()) std::cout << "  " << m->name() << "  " << m->summary() << "\n";

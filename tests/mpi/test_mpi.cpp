@@ -3,6 +3,8 @@
 #include <signal.h>
 
 #include <chrono>
+#include <set>
+#include <vector>
 #include <thread>
 
 #include "helpers.h"
@@ -133,7 +135,7 @@ TEST(MpiRender, KilledRankEndsTheJobWithAClearMessageAndNoOutput) {
   EXPECT_NE(err.find("signal 9"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(out));
   for (const auto& e : fs::directory_iterator(d))  // nor a temporary of it
-    EXPECT_EQ(e.path().filename().string().find("a.exr"), std::string::npos) << e.path();
+    EXPECT_NE(e.path().extension(), ".exr") << e.path();
 }
 
 TEST(MpiRender, InterruptWritesAPartialImageAsOneProcessDoes) {
@@ -152,6 +154,111 @@ TEST(MpiRender, InterruptWritesAPartialImageAsOneProcessDoes) {
   (void)render::readExr(out, &md);
   EXPECT_EQ(md["partial"], "true");
   EXPECT_EQ(md["ranks"], "2");
+}
+
+
+// CSV text without the named columns (the timing columns differ between any two runs).
+std::vector<std::vector<std::string>> csvWithout(const fs::path& p, const std::set<std::string>& drop) {
+  std::vector<std::vector<std::string>> rows;
+  std::ifstream in(p);
+  std::string line;
+  std::vector<bool> keep;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::string cur;
+    bool q = false;
+    for (char c : line) {
+      if (c == '"') q = !q;
+      if (c == ',' && !q) f.push_back(cur), cur.clear();
+      else cur += c;
+    }
+    f.push_back(cur);
+    if (keep.empty())
+      for (const std::string& h : f) keep.push_back(!drop.count(h));
+    std::vector<std::string> k;
+    for (size_t i = 0; i < f.size() && i < keep.size(); ++i)
+      if (keep[i]) k.push_back(f[i]);
+    rows.push_back(k);
+  }
+  return rows;
+}
+
+const std::set<std::string> kRunTiming = {"seconds", "cpu_seconds", "paths_per_s"};
+const std::set<std::string> kSummaryTiming = {"seconds", "paths_per_s", "efficiency", "wall_seconds", "cpu_seconds"};
+
+std::string studyCmd(const fs::path& out, const std::string& spp = "1,4,16", int seeds = 2) {
+  return tool("convergence") + " " + scenePath("cornell-box/cornell-box.json") +
+         " --width 16 --height 12 --max-depth 3 --no-plots --samplers cosine,quad-sep --rngs mt19937,halton --spp " +
+         spp + " --seeds " + std::to_string(seeds) + " --reference-spp 256 --threads 1 --out " + out.string();
+}
+
+void expectSameStudy(const fs::path& a, const fs::path& b) {
+  const auto ra = csvWithout(a / "runs.csv", kRunTiming), rb = csvWithout(b / "runs.csv", kRunTiming);
+  EXPECT_GT(ra.size(), 1u);
+  EXPECT_EQ(ra, rb) << a << " vs " << b;
+  EXPECT_EQ(csvWithout(a / "summary.csv", kSummaryTiming), csvWithout(b / "summary.csv", kSummaryTiming));
+  EXPECT_TRUE(fs::exists(b / "report.md"));
+  size_t images = 0;
+  for (const auto& e : fs::recursive_directory_iterator(a)) {
+    if (e.path().extension() != ".exr") continue;
+    const fs::path rel = fs::relative(e.path(), a);
+    ASSERT_TRUE(fs::exists(b / rel)) << rel;
+    expectSameExr(e.path().string(), (b / rel).string());
+    ++images;
+  }
+  EXPECT_GT(images, 2u);
+}
+
+TEST(MpiStudy, TwoAndThreeRanksGiveTheOneProcessStudy) {
+  const auto d = tempDir();
+  ASSERT_EQ(run(studyCmd(d / "one"), d, "one"), 0) << readText(d / "one.err");
+  ASSERT_EQ(run(mpirun(2) + studyCmd(d / "two"), d, "two"), 0) << readText(d / "two.err");
+  ASSERT_EQ(run(mpirun(3) + studyCmd(d / "three"), d, "three"), 0) << readText(d / "three.err");
+  expectSameStudy(d / "one", d / "two");
+  expectSameStudy(d / "one", d / "three");
+}
+
+size_t lineCount(const fs::path& p) {
+  std::ifstream in(p);
+  size_t n = 0;
+  for (std::string l; std::getline(in, l);) ++n;
+  return n;
+}
+
+TEST(MpiStudy, KilledJobResumesToTheOneProcessStudy) {
+  const auto d = tempDir();
+  const std::string spp = "1..256";
+  ASSERT_EQ(run(studyCmd(d / "one", spp, 3), d, "one"), 0) << readText(d / "one.err");
+  const size_t total = lineCount(d / "one" / "runs.csv");
+  // Kill rank 1 once a few runs are stored.
+  const pid_t job = spawn(mpirun(2) + studyCmd(d / "two", spp, 3), d, "a");
+  const pid_t victim = rankRunning(job, 1, 0);
+  ASSERT_GT(victim, 0);
+  for (int i = 0; i < 4000 && lineCount(d / "two" / "runs.csv") < 6; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ::kill(victim, SIGKILL);
+  EXPECT_NE(waitExit(job), 0);
+  const size_t kept = lineCount(d / "two" / "runs.csv");
+  EXPECT_LT(kept, total) << "the job finished before the kill; the test proves nothing";
+  EXPECT_FALSE(fs::exists(d / "two" / "report.md"));
+  // Resume on another rank count.
+  ASSERT_EQ(run(mpirun(3) + studyCmd(d / "two", spp, 3), d, "b"), 0) << readText(d / "b.err");
+  EXPECT_NE(readText(d / "b.err").find("already in"), std::string::npos);
+  expectSameStudy(d / "one", d / "two");
+}
+
+TEST(MpiDiscrepancy, EvalOnTwoAndThreeRanksEqualsOneProcess) {
+  const auto d = tempDir();
+  const std::string pts = (d / "p.csv").string();
+  ASSERT_EQ(run(tool("discrepancy") + " points --method fibonacci --rng halton --n 5000 -o " + pts, d, "p"), 0);
+  ASSERT_EQ(run(tool("discrepancy") + " eval " + pts, d, "one"), 0);
+  ASSERT_EQ(run(mpirun(2) + tool("discrepancy") + " eval " + pts, d, "two"), 0) << readText(d / "two.err");
+  ASSERT_EQ(run(mpirun(3) + tool("discrepancy") + " eval " + pts, d, "three"), 0) << readText(d / "three.err");
+  const std::string one = readText(d / "one.out");
+  ASSERT_NE(one.find("D 0."), std::string::npos) << one;
+  // All 17 digits: the engine's task accumulators are combined in the same order.
+  EXPECT_EQ(readText(d / "two.out"), one);
+  EXPECT_EQ(readText(d / "three.out"), one);
 }
 
 }  // namespace

@@ -22,7 +22,7 @@ if(TARGET sph_renderer AND TARGET CLI11::CLI11)
     COMMENT "convergence: hashing renderer and sampler sources")
   add_executable(convergence main.cpp study.cpp ${_id_header})
   target_include_directories(convergence PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-  target_link_libraries(convergence PRIVATE sph_convergence sph_renderer sph_samplers CLI11::CLI11 Threads::Threads)
+  target_link_libraries(convergence PRIVATE sph_convergence sph_renderer sph_samplers sph_mpi_study CLI11::CLI11 Threads::Threads)
   # Where the plot script lives, for --plots.
   target_compile_definitions(convergence PRIVATE SPH_SOURCE_DIR="${SPH_SOURCE_DIR}")
 elseif(NOT TARGET sph_renderer)

@@ -6,10 +6,12 @@
 #include <exception>
 #include <sstream>
 
+#include "mpi/distributed.h"
 #include "samplers/registry.h"
 #include "study.h"
 
 int main(int argc, char** argv) {
+  sph::mpi::Session mpiSession(argc, argv, /*cancellable=*/true);  // runs shared over MPI ranks (docs/mpi.md)
   sph::conv::StudyOptions o;
   CLI::App app{
       "Convergence study: RMSE / relative MSE of renders against a high-sample reference for each sampler, "
@@ -96,9 +98,10 @@ int main(int argc, char** argv) {
     if (colon == std::string::npos) throw std::invalid_argument("--baseline: expected sampler:rng, got '" + baseline + "'");
     o.baselineSampler = baseline.substr(0, colon);
     o.baselineRng = baseline.substr(colon + 1);
+    const sph::mpi::QuietOtherRanks quiet;
     return sph::conv::runStudy(o);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "convergence: error: %s\n", e.what());
-    return 2;
+    std::fprintf(stderr, "convergence: error: %s%s\n", sph::mpi::who().c_str(), e.what());
+    return mpiSession.fail(2);
   }
 }

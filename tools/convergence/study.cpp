@@ -28,6 +28,8 @@
 #include "analysis.h"
 #include "image_code_id.h"
 #include "metrics.h"
+#include "mpi/render_dist.h"  // distributed runs (one process without mpirun)
+#include "mpi/study_dist.h"
 #include "renderer/render.h"
 #include "samplers/discrepancy.h"
 #include "samplers/hash.h"
@@ -280,12 +282,12 @@ void loadReference(const StudyOptions& o, SceneCtx& s, size_t index) {
   std::fprintf(stderr, "convergence: %s: rendering the reference (%s x %s, %d spp, %dx%d)%s", s.label.c_str(),
                st.sampler.c_str(), st.rng.c_str(), st.spp, s.width, s.height, tty ? "" : "\n");
   const auto t0 = std::chrono::steady_clock::now();
-  render::RenderOutput out = render::render(*s.scene, st, &g_cancel, [&](double f) {
+  render::RenderOutput out = mpi::render(*s.scene, st, &g_cancel, [&](double f) {
     if (!tty) return;
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::fprintf(stderr, "\r\033[Kconvergence: %s: reference %5.1f%%  ETA %s", s.label.c_str(), 100 * f,
                  fmtDuration(f > 0 ? el / f * (1 - f) : std::nan("")).c_str());
-  });
+  }, "", /*everywhere=*/true);
   if (tty) std::fprintf(stderr, "\r\033[K");
   if (out.stats.partial || g_cancel.load()) throw Interrupted{};
   checkFinite(view(out.image, "rendered reference of " + s.path));
@@ -477,11 +479,12 @@ int runStudy(const StudyOptions& o) {
   if (o.dryRun) {
     double paths = 0;
     for (const Planned& p : planned) paths += double(p.key.spp) * p.key.width * p.key.height;
-    std::printf("%zu runs, %.4g camera paths (plus references)\n", planned.size(), paths);
+    if (mpi::isRoot()) std::printf("%zu runs, %.4g camera paths (plus references)\n", planned.size(), paths);
     return 0;
   }
 
   std::signal(SIGINT, onSigint);
+  mpi::cancelOnSigterm(&g_cancel);
   try {
     for (size_t si = 0; si < scenes.size(); ++si) loadReference(o, scenes[si], si);
   } catch (const Interrupted&) {
@@ -490,7 +493,7 @@ int runStudy(const StudyOptions& o) {
   }
   for (Planned& p : planned) p.key.reference = scenes[p.scene].referenceId;
 
-  CsvStore store((fs::path(o.outDir) / "runs.csv").string());
+  CsvStore store = mpi::openStore((fs::path(o.outDir) / "runs.csv").string());
   if (store.droppedTorn())
     std::fprintf(stderr, "convergence: dropped a torn last line of %s (an interrupted write); that run is redone\n",
                  store.path().c_str());
@@ -510,7 +513,7 @@ int runStudy(const StudyOptions& o) {
   double renderSeconds = 0;
   size_t executed = 0;
   try {
-    executed = runPending(store, plan, [&](const RunKey& k, size_t i, size_t) {
+    executed = mpi::runPending(store, plan, [&](const RunKey& k, size_t i, size_t) {
       const SceneCtx& s = scenes[sceneOfKey[k.str()]];
       std::ostringstream what;
       what << s.label << " " << k.sampler << " x " << k.rng << " spp " << k.spp << " seed " << k.seed;
@@ -554,7 +557,8 @@ int runStudy(const StudyOptions& o) {
       renderSeconds += out.stats.seconds;
       progress.finish(i, workOf(k.spp, s));
       return row;
-    });
+    }, [&](const RunKey& k) { return workOf(k.spp, scenes[sceneOfKey[k.str()]]); },
+       [&](const RunKey& k, size_t i) { progress.finish(i, workOf(k.spp, scenes[sceneOfKey[k.str()]])); });
   } catch (const Interrupted&) {
     progress.end();
     std::fprintf(stderr,
@@ -563,6 +567,7 @@ int runStudy(const StudyOptions& o) {
     return 130;
   }
   progress.end();
+  if (!mpi::isRoot()) return 0;  // rank 0 writes the summary and the report
   std::signal(SIGINT, SIG_DFL);
 
   // Rows of this plan only (the CSV may also hold runs of other settings).
