@@ -22,6 +22,7 @@ namespace {
 
 int g_rank = 0, g_size = 1;
 bool g_active = false;  // MPI initialised by Session
+std::atomic<uint64_t> g_bytes{0};  // message bytes this rank sent or received
 std::atomic<bool> g_termPending{false};  // SIGTERM seen before a tool named its cancel flag
 std::atomic<bool>* g_termFlag = nullptr;
 
@@ -78,16 +79,19 @@ void waitQuietly(MPI_Request& req) {
   }
 }
 void sendBytes(const std::string& b, int dest, int tag) {
+  g_bytes += b.size();
   MPI_Request req;
   check(MPI_Isend(b.data(), int(b.size()), MPI_BYTE, dest, tag, MPI_COMM_WORLD, &req), "MPI_Isend");
   waitQuietly(req);
 }
 void sendTask(int64_t t, int dest) {
+  g_bytes += sizeof t;
   MPI_Request req;
   check(MPI_Isend(&t, 1, MPI_INT64_T, dest, kTagAssign, MPI_COMM_WORLD, &req), "MPI_Isend");
   waitQuietly(req);
 }
 int64_t recvTask() {
+  g_bytes += sizeof(int64_t);
   int64_t t = -1;
   MPI_Request req;
   check(MPI_Irecv(&t, 1, MPI_INT64_T, 0, kTagAssign, MPI_COMM_WORLD, &req), "MPI_Irecv");
@@ -108,6 +112,7 @@ bool recvBytesUnless(int src, int tag, const std::atomic<bool>& stop, std::strin
   int n = 0;
   MPI_Get_count(&st, MPI_BYTE, &n);
   b.assign(size_t(n), '\0');
+  g_bytes += size_t(n);
   check(MPI_Recv(b.data(), n, MPI_BYTE, st.MPI_SOURCE, tag, MPI_COMM_WORLD, MPI_STATUS_IGNORE), "MPI_Recv");
   if (from) *from = st.MPI_SOURCE;
   return true;
@@ -177,6 +182,7 @@ QuietOtherRanks::~QuietOtherRanks() {
   ::close(saved_);
 }
 
+uint64_t bytesExchanged() { return g_bytes.load(); }
 int rank() { return g_rank; }
 int size() { return g_size; }
 std::string who() {

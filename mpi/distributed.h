@@ -43,6 +43,8 @@ class QuietOtherRanks {
 };
 
 int rank();
+// Message bytes this rank has sent and received so far (payloads; MPI's headers not counted).
+uint64_t bytesExchanged();
 int size();
 inline bool isRoot() { return rank() == 0; }
 // "rank 2 of 4: " with several ranks, "" with one (prefix for messages of a single rank).

@@ -189,6 +189,7 @@ render::RenderOutput render(const render::Scene& scene, const render::RenderSett
   std::memcpy(todo.data(), todoMsg.data(), todoMsg.size());
 
   const size_t restored = bands.size();
+  const uint64_t bytes0 = bytesExchanged();
   size_t done = restored;
   bool anyPartial = false;
   const size_t received = farm(
@@ -270,7 +271,12 @@ render::RenderOutput render(const render::Scene& scene, const render::RenderSett
   md["paths"] = std::to_string(out.stats.paths);
   md["rays"] = std::to_string(out.stats.rays);
   md["nonFinite"] = std::to_string(out.stats.nonFinite);
-  if (size() > 1) md["ranks"] = std::to_string(size());
+  if (size() > 1) {
+    md["ranks"] = std::to_string(size());
+    const double moved = double(bytesExchanged() - bytes0);
+    std::fprintf(stderr, "render: %d ranks, %zu bands rendered, %.3f MB exchanged by rank 0 (%.1f bytes per pixel)\n",
+                 size(), size_t(received), moved / 1e6, moved / (double(w) * h));
+  }
   if (everywhere)
     (void)broadcast(encode({out.image.rgb, out.variance.rgb, out.stats.paths, out.stats.rays, out.stats.nonFinite,
                             out.stats.seconds, out.stats.cpuSeconds, out.stats.partial, out.nonFiniteSamples,

@@ -25,6 +25,6 @@ if(SPH_MPI AND MPIEXEC_EXECUTABLE)
   add_dependencies(test_mpi ${_tools})
   # The tests start several processes each: run them one at a time (RUN_SERIAL) so that the
   # oversubscribed ranks of two tests do not compete for the same cores.
-  # Labelled slow as well: the ASan pass skips them (Open MPI's own allocations at MPI_Init read as leaks).
+  # Labelled slow as well: each takes seconds (mpirun start-up, several jobs per test).
   gtest_discover_tests(test_mpi PROPERTIES RUN_SERIAL TRUE LABELS "mpi;slow" DISCOVERY_TIMEOUT 60)
 endif()
