@@ -32,11 +32,6 @@ extern "C" void onSigterm(int) {
   std::signal(SIGTERM, SIG_DFL);
 }
 
-bool launchedByMpi() {
-  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK"})
-    if (std::getenv(v)) return true;
-  return false;
-}
 
 // Local part of the farm: take tasks from the shared queue until it is empty or cancelled.
 struct Queue {
@@ -59,6 +54,12 @@ struct Queue {
 };
 
 #ifdef SPH_WITH_MPI
+bool launchedByMpi() {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK"})
+    if (std::getenv(v)) return true;
+  return false;
+}
+
 constexpr int kTagAssign = 11, kTagResult = 12, kTagCollective = 13;
 
 void check(int rc, const char* what) {

@@ -305,8 +305,10 @@ void loadReference(const StudyOptions& o, SceneCtx& s, size_t index) {
   md["height"] = std::to_string(s.height);
   auto vmd = md;
   vmd["role"] = "variance of the pixel mean of the convergence reference";
-  render::writeExr(varPath, out.variance, vmd);  // variance first: the image's presence marks completion
-  render::writeExr(imgPath, out.image, md);
+  if (mpi::isRoot()) {  // every rank holds the reference; one writes the cache
+    render::writeExr(varPath, out.variance, vmd);  // variance first: the image's presence marks completion
+    render::writeExr(imgPath, out.image, md);
+  }
   s.noiseFloor = noiseFloorOf(out.variance);
   s.reference = std::move(out.image);
   s.referenceVariance = std::move(out.variance);
