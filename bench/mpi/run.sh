@@ -3,7 +3,9 @@
 # process x 2 threads, interleaved, REPS times each. Prints the median render seconds of both
 # (the renderer's own clock, sph:renderSeconds, which excludes process and MPI start-up), their
 # ratio (the overhead of the band split and the messages), the median wall time of the whole
-# command, and the bytes rank 0 exchanged per frame. Run on an otherwise idle machine.
+# command, the CPU seconds of all processes with and without start-up (on a loaded machine the
+# wall figures mostly measure the scheduler; the CPU ratio stays meaningful), and the bytes rank 0
+# exchanged per frame. Run on an otherwise idle machine for the wall-clock ratio.
 #   bench/mpi/run.sh [BUILD_DIR] [SPP] [REPS]
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
@@ -24,7 +26,7 @@ trap 'rm -rf "$tmp"' EXIT
 
 # The render seconds a render prints ("render: WxH, ..., 1.234 s, ..."): the renderer's own clock
 # (on rank 0 for the distributed render: the whole band farm), without process and MPI start-up.
-seconds_of() { grep -o ', [0-9.]* s, ' "$1" | head -1 | tr -dc '0-9.'; }
+seconds_of() { grep -o ', [0-9.]* s, ' "$1" | head -1 | tr -dc '0-9.'; echo; }
 # Runs a command with stdout in $tmp/out, stderr appended to $tmp/err; prints its wall seconds and
 # appends its CPU seconds (user + system of it and its children: all ranks) to the file $CPU.
 wall() {
@@ -49,7 +51,14 @@ for r in $(seq "$reps"); do
   grep -q 'RMSE vs .*: 0 (relative MSE 0)' "$tmp/out" ||
     { echo "run.sh: the 2-rank image differs from the one-process image:" >&2; cat "$tmp/out" >&2; exit 1; }
 done
+# Start-up alone (process, libraries, MPI_Init, mpirun): the same commands with --list.
+: > "$tmp/one.l"; : > "$tmp/two.l"
+for r in $(seq "$reps"); do
+  CPU=$tmp/one.l wall "$render" --list > /dev/null
+  CPU=$tmp/two.l wall "$mpirun" "${mpiflags[@]}" "$render" --list > /dev/null
+done
 one=$(median < "$tmp/one.s"); two=$(median < "$tmp/two.s")
+onel=$(median < "$tmp/one.l"); twol=$(median < "$tmp/two.l")
 onew=$(median < "$tmp/one.w"); twow=$(median < "$tmp/two.w")
 onec=$(median < "$tmp/one.c"); twoc=$(median < "$tmp/two.c")
 bytes=$(grep -o '[0-9.]* MB exchanged by rank 0 ([0-9.]* bytes per pixel)' "$tmp/err" | tail -1)
@@ -59,6 +68,9 @@ printf 'command wall seconds, median: %.3f vs %.3f, ratio %.3f (includes mpirun 
   "$onew" "$twow" "$(echo "$twow / $onew" | bc -l)"
 printf 'command CPU seconds (all ranks), median: %.3f vs %.3f, ratio %.3f (robust to other load)\n' \
   "$onec" "$twoc" "$(echo "$twoc / $onec" | bc -l)"
+printf 'render CPU seconds without start-up (command CPU minus --list CPU): %.3f vs %.3f, ratio %.3f (overhead %+.1f %%)\n' \
+  "$(echo "$onec - $onel" | bc -l)" "$(echo "$twoc - $twol" | bc -l)" \
+  "$(echo "($twoc - $twol) / ($onec - $onel)" | bc -l)" "$(echo "(($twoc - $twol) / ($onec - $onel) - 1) * 100" | bc -l)"
 echo "communication per frame: $bytes"
 echo "images: RMSE 0 against the one-process image in all $reps repetitions"
 echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"
