@@ -240,8 +240,10 @@ size_t farm(const std::vector<int64_t>& order, const std::function<std::string(i
           --open;
         }
       };
-      for (int w = 1; w < g_size; ++w)
-        for (int k = 0; k < 2 && (k == 0 || outstanding[size_t(w)] > 0); ++k) feed(w);
+      // A first task for every rank, then the one queued ahead (few tasks: spread, not queued).
+      for (int round = 0; round < 2; ++round)
+        for (int w = 1; w < g_size; ++w)
+          if (round == 0 || outstanding[size_t(w)] > 0) feed(w);
       while (open > 0) {
         int from = 0;
         std::string b;

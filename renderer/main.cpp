@@ -10,8 +10,8 @@
 #include <iostream>
 #include <mutex>
 
-#include "metrics.h"
-#include "mpi/render_dist.h"  // distributed runs (one process without mpirun)  // tools/convergence: RMSE and relative MSE, shared with the convergence study
+#include "metrics.h"  // tools/convergence: RMSE and relative MSE, shared with the convergence study
+#include "mpi/render_dist.h"  // distributed runs (one process without mpirun)
 #include "render.h"
 #include "samplers/discrepancy.h"
 #include "samplers/pointset.h"
