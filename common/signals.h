@@ -13,7 +13,8 @@ namespace sph {
 
 void installInterruptHandlers();
 // From now on a SIGINT ends the process at once, as a SIGTERM does (temporaries are still removed):
-// for the short final phase of a tool, where there is nothing left to stop gracefully.
+// for the short final phase of a tool, where there is nothing left to stop gracefully. SIGTERM
+// again removes the temporaries and ends the process, even if it was made a cancel request.
 void stopCatchingInterrupts();
 // The flag the first SIGINT sets; pass it to work that can be cancelled.
 std::atomic<bool>& interruptRequested();

@@ -15,6 +15,7 @@
 #include "common/signals.h"
 #include "image/metrics.h"
 #include "render_limits.h"
+#include "mpi/render_dist.h"  // distributed runs (one process without mpirun)
 #include "render.h"
 #include "discrepancy/discrepancy.h"
 #include "samplers/pointset.h"
@@ -98,6 +99,8 @@ uint64_t parseSeed(const std::string& s, const char* option) {
 
 int main(int argc, char** argv) {
   using namespace sph::render;
+  sph::mpi::Session mpiSession(argc, argv, /*cancellable=*/true);
+  std::string checkpoint;
   CLI::App app{"spheresample path tracer: renders a JSON scene or an OBJ model to a float32 EXR"};
   RenderSettings st;
   std::string scenePath, out, preview, variancePath, debugPixel, referencePath, seedText = "0", maxMemory = "auto";
@@ -129,6 +132,7 @@ int main(int argc, char** argv) {
   app.add_option("--reference", referencePath, "EXR to compare with: prints RMSE and relative MSE against it");
   app.add_option("--debug-pixel", debugPixel, "X,Y: render only this pixel and print a per-vertex trace");
   app.add_option("--debug-sample", debugSample, "with --debug-pixel: only this sample index");
+  app.add_option("--checkpoint", checkpoint, "file of finished bands: a rerun resumes from it (docs/mpi.md)");
   app.add_flag("--list", list, "list sampler methods, generators and (with SCENE) the scene's effect set");
   try {
     app.parse(argc, argv);
@@ -137,6 +141,7 @@ int main(int argc, char** argv) {
   }
 
   try {
+    const sph::mpi::QuietOtherRanks quiet;
     if (list) {
       std::cout << "methods (--sampler):\n";
       for (const sph::Method* m : sph::allMethods()) std::cout << "  " << m->name() << "  " << m->summary() << "\n";
@@ -197,7 +202,8 @@ int main(int argc, char** argv) {
       std::cerr << "warning: point lights contribute only through next-event estimation (--integrator=mis)\n";
 
     sph::installInterruptHandlers();  // Ctrl-C stops the render; SIGTERM removes temporary files
-    const bool tty = ::isatty(2) && st.debugX < 0;
+    sph::mpi::cancelOnSigterm(&sph::interruptRequested());  // ... but stops a render like Ctrl-C (mpirun, Slurm)
+    const bool tty = ::isatty(2) && st.debugX < 0 && sph::mpi::isRoot();
     const auto t0 = std::chrono::steady_clock::now();
     std::mutex mu;
     auto progress = [&](double f) {
@@ -210,7 +216,8 @@ int main(int argc, char** argv) {
                    "########################################", 40 - bar, "", 100 * f, el, eta);
       std::fflush(stderr);
     };
-    RenderOutput r = render(*scene, st, &sph::interruptRequested(), progress);
+    RenderOutput r = sph::mpi::render(*scene, st, &sph::interruptRequested(), progress, checkpoint);
+    if (!sph::mpi::isRoot()) return r.stats.partial ? 130 : 0;  // rank 0 reports and writes
     // From here on (writing, the D(N) diagnostic) Ctrl-C ends the process at once, removing the
     // outputs' temporaries: an interrupted write leaves any old file intact.
     sph::stopCatchingInterrupts();
@@ -257,7 +264,7 @@ int main(int argc, char** argv) {
     }
     return 0;
   } catch (const std::exception& e) {
-    std::cerr << "render: error: " << e.what() << "\n";
-    return 1;
+    std::cerr << "render: error: " << sph::mpi::who() << e.what() << "\n";
+    return mpiSession.fail(1);
   }
 }

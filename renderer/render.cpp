@@ -68,6 +68,7 @@ struct Job {
   std::vector<uint32_t>* count;
   const std::atomic<bool>* cancel;
   std::function<void(double)> progress;
+  int row0 = 0, rows = 0;  // rendered rows [row0, row0 + rows) (RenderSettings::rowBegin/rowEnd); sum/count hold only these
 
   // sphereUsed is taken from the scene, not from the compiled variant, so --effects=auto and all
   // deal the same directions.
@@ -137,8 +138,8 @@ bool renderTile(Job& job, const PathTracer<F, MIS>& pt, PixelSampler& dirs, int 
                 TileStats& ts) {
   NoTrace quiet;
   const int tx = (job.w + kTile - 1) / kTile;
-  const int x0 = (t % tx) * kTile, y0 = (t / tx) * kTile;
-  for (int y = y0; y < std::min(y0 + kTile, job.h); ++y)
+  const int x0 = (t % tx) * kTile, y0 = job.row0 + (t / tx) * kTile;
+  for (int y = y0; y < std::min(y0 + kTile, job.row0 + job.rows); ++y)
     for (int x = x0; x < std::min(x0 + kTile, job.w); ++x) {
       if (stop.load(std::memory_order_relaxed) || (job.cancel && job.cancel->load(std::memory_order_relaxed))) {
         stop = true;
@@ -147,7 +148,8 @@ bool renderTile(Job& job, const PathTracer<F, MIS>& pt, PixelSampler& dirs, int 
       const uint64_t pix = uint64_t(y) * uint64_t(job.w) + uint64_t(x);
       dirs.startPixel(pix);
       const uint64_t pixKey = hashWords({job.st.seed, pix});
-      double* acc = job.sum->data() + 6 * pix;
+      const uint64_t local = pix - uint64_t(job.row0) * uint64_t(job.w);  // index in the rendered rows
+      double* acc = job.sum->data() + 6 * local;
       uint32_t n = 0;
       for (int i = 0; i < job.st.spp; ++i) {
         const V3 L = pt.sample(dirs, SampleRng::of(pixKey, i), x, y, job.w, job.h, i, ts.rays, quiet);
@@ -159,7 +161,7 @@ bool renderTile(Job& job, const PathTracer<F, MIS>& pt, PixelSampler& dirs, int 
         }
       }
       ts.paths += uint64_t(job.st.spp);
-      (*job.count)[pix] = n;
+      (*job.count)[local] = n;
     }
   return true;
 }
@@ -168,7 +170,7 @@ template <uint32_t F, bool MIS>
 void runVariant(Job& job) {
   const PathTracer<F, MIS> pt(job.scene, job.method, job.st.maxDepth);
   if (job.st.debugX >= 0) return renderDebugPixel(job, pt);
-  const int nTiles = ((job.w + kTile - 1) / kTile) * ((job.h + kTile - 1) / kTile);
+  const int nTiles = ((job.w + kTile - 1) / kTile) * ((job.rows + kTile - 1) / kTile);
   std::atomic<bool> stop{false};
   std::atomic<int> done{0};
   std::mutex mu;
@@ -279,19 +281,24 @@ RenderOutput render(const Scene& scene, const RenderSettings& st, const std::ato
   const GeneratorInfo& gen = findGenerator(st.rng);
   const int w = st.width > 0 ? st.width : scene.width, h = st.height > 0 ? st.height : scene.height;
   validate(st, w, h);
+  const int row0 = st.rowEnd > 0 ? st.rowBegin : 0, rows = st.rowEnd > 0 ? st.rowEnd - st.rowBegin : h;
+  if (st.rowEnd > 0 && (st.rowBegin < 0 || st.rowEnd > h || rows < 1))
+    throw std::invalid_argument("row range [" + std::to_string(st.rowBegin) + ", " + std::to_string(st.rowEnd) +
+                                ") is not inside the " + std::to_string(h) + " rows of the image");
+  if (st.rowEnd > 0 && st.debugX >= 0) throw std::invalid_argument("a row range and --debug-pixel do not combine");
   const uint32_t variant = chooseVariant(scene, st.effects);
 
   RenderOutput out;
-  std::vector<double> sum(size_t(w) * h * 6, 0.0);
-  std::vector<uint32_t> count(size_t(w) * h, 0);
-  Job job{scene, st, method, gen, w, h, out, &sum, &count, cancel, std::move(progress)};
+  std::vector<double> sum(size_t(w) * rows * 6, 0.0);
+  std::vector<uint32_t> count(size_t(w) * rows, 0);
+  Job job{scene, st, method, gen, w, h, out, &sum, &count, cancel, std::move(progress), row0, rows};
   const auto t0 = std::chrono::steady_clock::now();
   const double c0 = sph::processCpuSeconds();
   dispatch(variant, st.integrator, job);
   out.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   out.stats.cpuSeconds = sph::processCpuSeconds() - c0;
 
-  finishImages(sum, count, w, h, out);
+  finishImages(sum, count, w, rows, out);
   out.sceneHash = scene.hash;
   out.effectsSummary = effectsToString(scene.effects);
   out.variant = effectsToString(variant);

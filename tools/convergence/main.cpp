@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "renderer/render_limits.h"
+#include "mpi/distributed.h"
 #include "samplers/registry.h"
 #include "study.h"
 
@@ -26,6 +27,7 @@ uint64_t parseU64(const std::string& s, const char* option) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  sph::mpi::Session mpiSession(argc, argv, /*cancellable=*/true);  // runs shared over MPI ranks (docs/mpi.md)
   sph::conv::StudyOptions o;
   CLI::App app{
       "Convergence study: RMSE / relative MSE of renders against a high-sample reference for each sampler, "
@@ -147,9 +149,10 @@ int main(int argc, char** argv) {
     for (const std::string& r : o.references) sph::render::checkRegularFile(r, "--reference");
     for (const std::string& r : o.referenceVariances)
       if (!r.empty()) sph::render::checkRegularFile(r, "--reference-variance");
+    const sph::mpi::QuietOtherRanks quiet;
     return sph::conv::runStudy(o);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "convergence: error: %s\n", e.what());
-    return 2;
+    std::fprintf(stderr, "convergence: error: %s%s\n", sph::mpi::who().c_str(), e.what());
+    return mpiSession.fail(2);
   }
 }

@@ -33,6 +33,8 @@
 #include "image_code_id.h"
 #include "metrics.h"
 #include "image/image.h"
+#include "mpi/render_dist.h"  // distributed runs (one process without mpirun)
+#include "mpi/study_dist.h"
 #include "renderer/render.h"
 #include "discrepancy/discrepancy.h"
 #include "report.h"
@@ -258,12 +260,12 @@ void loadReference(const StudyOptions& o, SceneCtx& s, size_t index) {
   std::fprintf(stderr, "convergence: %s: rendering the reference (%s x %s, %d spp, %dx%d)%s", s.label.c_str(),
                st.sampler.c_str(), st.rng.c_str(), st.spp, s.width, s.height, tty ? "" : "\n");
   const auto t0 = std::chrono::steady_clock::now();
-  render::RenderOutput out = render::render(*s.scene, st, &g_cancel, [&](double f) {
+  render::RenderOutput out = mpi::render(*s.scene, st, &g_cancel, [&](double f) {
     if (!tty) return;
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::fprintf(stderr, "\r\033[Kconvergence: %s: reference %5.1f%%  ETA %s", s.label.c_str(), 100 * f,
                  fmtDuration(f > 0 ? el / f * (1 - f) : std::nan("")).c_str());
-  });
+  }, "", /*everywhere=*/true);
   if (tty) std::fprintf(stderr, "\r\033[K");
   if (out.stats.partial || g_cancel.load()) throw Interrupted{};
   out.image.name = "rendered reference of " + s.path;
@@ -282,7 +284,7 @@ void loadReference(const StudyOptions& o, SceneCtx& s, size_t index) {
   md["height"] = std::to_string(s.height);
   auto vmd = md;
   vmd["role"] = "variance of the pixel mean of the convergence reference";
-  {
+  if (mpi::isRoot()) {  // every rank holds the reference; one writes the cache
     // Both or neither; the variance is renamed first, as the image's presence marks completion.
     OutputSet files;
     files.stage(varPath, [&](const std::string& tmp) { image::writeExrFile(tmp, out.variance, vmd); });
@@ -496,11 +498,12 @@ int runStudy(const StudyOptions& o) {
   if (o.dryRun) {
     double paths = 0;
     for (const Planned& p : planned) paths += double(p.key.spp) * p.key.width * p.key.height;
-    std::printf("%zu runs, %.4g camera paths (plus references)\n", planned.size(), paths);
+    if (mpi::isRoot()) std::printf("%zu runs, %.4g camera paths (plus references)\n", planned.size(), paths);
     return 0;
   }
 
   installInterruptHandlers();
+  mpi::cancelOnSigterm(&g_cancel);
   try {
     for (size_t si = 0; si < scenes.size(); ++si) loadReference(o, scenes[si], si);
   } catch (const Interrupted&) {
@@ -509,7 +512,7 @@ int runStudy(const StudyOptions& o) {
   }
   for (Planned& p : planned) p.key.reference = scenes[p.scene].referenceId;
 
-  CsvStore store((fs::path(o.outDir) / "runs.csv").string());
+  CsvStore store = mpi::openStore((fs::path(o.outDir) / "runs.csv").string());
   if (store.droppedTorn())
     std::fprintf(stderr, "convergence: dropped a torn last line of %s (an interrupted write); that run is redone\n",
                  store.path().c_str());
@@ -529,7 +532,7 @@ int runStudy(const StudyOptions& o) {
   double renderSeconds = 0;
   size_t executed = 0;
   try {
-    executed = runPending(store, plan, [&](const RunKey& k, size_t i, size_t) {
+    executed = mpi::runPending(store, plan, [&](const RunKey& k, size_t i, size_t) {
       const SceneCtx& s = scenes[sceneOfKey[k.str()]];
       std::ostringstream what;
       what << s.label << " " << k.sampler << " x " << k.rng << " spp " << k.spp << " seed " << k.seed;
@@ -575,7 +578,8 @@ int runStudy(const StudyOptions& o) {
       renderSeconds += out.stats.seconds;
       progress.finish(i, workOf(k.spp, s));
       return row;
-    });
+    }, [&](const RunKey& k) { return workOf(k.spp, scenes[sceneOfKey[k.str()]]); },
+       [&](const RunKey& k, size_t i) { progress.finish(i, workOf(k.spp, scenes[sceneOfKey[k.str()]])); });
   } catch (const Interrupted&) {
     progress.end();
     std::fprintf(stderr,
@@ -584,6 +588,7 @@ int runStudy(const StudyOptions& o) {
     return 130;
   }
   progress.end();
+  if (!mpi::isRoot()) return 0;  // rank 0 writes the summary and the report
   stopCatchingInterrupts();
 
   // Rows of this plan only (the CSV may also hold runs of other settings).

@@ -8,4 +8,4 @@ target_link_libraries(sph_disc_readings PUBLIC sph_discrepancy)
 target_include_directories(sph_disc_readings PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_executable(discrepancy main.cpp)
-target_link_libraries(discrepancy PRIVATE sph_disc_readings sph_datadir sph_common CLI11::CLI11)
+target_link_libraries(discrepancy PRIVATE sph_disc_readings sph_datadir sph_common sph_mpi CLI11::CLI11)
