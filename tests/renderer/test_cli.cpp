@@ -1,5 +1,6 @@
 // The `render` executable: exit codes, atomic output (a failed run leaves no file and keeps an
 // old one intact), Ctrl-C writes a partial image marked in its metadata.
+#include <fstream>
 #include <signal.h>
 #include <sys/wait.h>
 
@@ -98,7 +99,17 @@ TEST(CliSlow, InterruptWritesPartialImage) {
             static_cast<char*>(nullptr));
     ::_exit(127);
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  // Wait until the render catches SIGINT (its handler is installed just before rendering), so a
+  // loaded machine cannot deliver the signal during start-up; then let it render a little.
+  const auto caught = [pid] {
+    std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+    for (std::string line; std::getline(status, line);)
+      if (line.rfind("SigCgt:", 0) == 0) return ((std::stoull(line.substr(7), nullptr, 16) >> (SIGINT - 1)) & 1) != 0;
+    return false;
+  };
+  for (int i = 0; i < 6000 && !caught(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_TRUE(caught()) << "render never installed its SIGINT handler";
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
   ::kill(pid, SIGINT);
   int st = 0;
   ::waitpid(pid, &st, 0);
