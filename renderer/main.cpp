@@ -118,14 +118,15 @@ int main(int argc, char** argv) {
   app.add_option("--width", st.width, "image width (0 = scene's)")->check(CLI::Range(0, 1 << 15));
   app.add_option("--height", st.height, "image height (0 = scene's)")->check(CLI::Range(0, 1 << 15));
   app.add_option("--max-depth", st.maxDepth, "maximum scattering events (1 = direct light)")->check(CLI::Range(0, 1024));
-  std::map<std::string, Integrator> integrators;
-  for (Integrator i : {Integrator::Bsdf, Integrator::Mis}) integrators[std::string(toString(i))] = i;
-  std::map<std::string, EffectsMode> effectsModes;
-  for (EffectsMode e : {EffectsMode::Auto, EffectsMode::All}) effectsModes[std::string(toString(e))] = e;
-  app.add_option("--integrator", st.integrator, "bsdf (directions only from the sampler) or mis (NEE + MIS)")
-      ->transform(CLI::CheckedTransformer(integrators));
-  app.add_option("--effects", st.effects, "auto (integrator specialised on the scene's effects) or all")
-      ->transform(CLI::CheckedTransformer(effectsModes));
+  // Parsed as text and turned into the enums once (parseIntegrator / parseEffectsMode), so only the
+  // names are accepted, never the enums' numbers.
+  std::string integratorName(toString(st.integrator)), effectsName(toString(st.effects));
+  app.add_option("--integrator", integratorName, "bsdf (directions only from the sampler) or mis (NEE + MIS)")
+      ->check(CLI::IsMember({std::string(toString(Integrator::Bsdf)), std::string(toString(Integrator::Mis))}))
+      ->capture_default_str();
+  app.add_option("--effects", effectsName, "auto (integrator specialised on the scene's effects) or all")
+      ->check(CLI::IsMember({std::string(toString(EffectsMode::Auto)), std::string(toString(EffectsMode::All))}))
+      ->capture_default_str();
   app.add_option("-o,--output", out, "output EXR (float32, metadata)");
   app.add_option("--preview", preview, "sRGB PNG preview");
   app.add_option("--variance", variancePath, "EXR of the per-pixel variance of the pixel mean");
@@ -139,6 +140,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
+  st.integrator = sph::render::parseIntegrator(integratorName);
+  st.effects = sph::render::parseEffectsMode(effectsName);
 
   try {
     const sph::mpi::QuietOtherRanks quiet;
