@@ -35,6 +35,7 @@ find_package(nlohmann_json REQUIRED)
 find_package(PkgConfig REQUIRED)
 
 add_subdirectory(samplers)
+include(discrepancy/worst_case.cmake)
 if(SPH_BUILD_RENDERER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/renderer/CMakeLists.txt)
   add_subdirectory(renderer)
 endif()
