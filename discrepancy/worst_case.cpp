@@ -23,33 +23,55 @@ struct Soa {
   }
 };
 
-// ln(1 + d/2) = 2 atanh(s), s = d/(4 + d) in [0, 1/3] for d in [0, 2]: 18 terms of the odd series
-// reach 1e-18 relative, and the form has no cancellation for small d.
-inline double kernelOfDistance(double d, bool cuiFreeden) {
-  if (!cuiFreeden) return d;
+// K(d) = 1 - 2 ln(1 + d/2) for d = |x - y| in [0, 2], written so the row loop vectorizes:
+// ln(1 + d/2) = 2 atanh(s), s = d/(4 + d) in [0, 1/3]; 18 terms of the odd series reach 1e-18
+// relative and the form has no cancellation for small d. (A range-reduced 12-term variant was
+// slower and, through the rounded ln(4/3), biased by ~5e-17 per pair.)
+[[gnu::always_inline]] inline double cuiFreedenOfDistance(double d) {
   const double s = d / (4 + d), s2 = s * s;
   double p = 1.0 / 35;
-  for (int k = 16; k >= 0; --k) p = p * s2 + 1.0 / (2 * k + 1);
+  p = p * s2 + 1.0 / 33;
+  p = p * s2 + 1.0 / 31;
+  p = p * s2 + 1.0 / 29;
+  p = p * s2 + 1.0 / 27;
+  p = p * s2 + 1.0 / 25;
+  p = p * s2 + 1.0 / 23;
+  p = p * s2 + 1.0 / 21;
+  p = p * s2 + 1.0 / 19;
+  p = p * s2 + 1.0 / 17;
+  p = p * s2 + 1.0 / 15;
+  p = p * s2 + 1.0 / 13;
+  p = p * s2 + 1.0 / 11;
+  p = p * s2 + 1.0 / 9;
+  p = p * s2 + 1.0 / 7;
+  p = p * s2 + 1.0 / 5;
+  p = p * s2 + 1.0 / 3;
+  p = p * s2 + 1.0;
   return 1 - 4 * s * p;
 }
 
 // out[q] = sum_{j > i} w_q[j] k(|x_i - x_j|) for the Q weight vectors.
-template <int Q>
-inline void rowImpl(const Soa& s, const double* const* w, size_t i, bool cf, double* out) {
+template <int Q, bool CF>
+[[gnu::always_inline]] inline void rowImpl(const Soa& s, const double* const* w, size_t i, double* out) {
   const size_t n = s.x.size();
   const double xi = s.x[i], yi = s.y[i], zi = s.z[i];
   const double* X = s.x.data();
   const double* Y = s.y.data();
   const double* Z = s.z.data();
+  const double* W0 = w[0];
+  const double* W1 = Q > 1 ? w[1] : w[0];
+  const double* W2 = Q > 2 ? w[2] : w[0];
+  const double* W3 = Q > 3 ? w[3] : w[0];
   double a0 = 0, a1 = 0, a2 = 0, a3 = 0;
 #pragma omp simd reduction(+ : a0, a1, a2, a3)
   for (size_t j = i + 1; j < n; ++j) {
     const double dx = xi - X[j], dy = yi - Y[j], dz = zi - Z[j];
-    const double k = kernelOfDistance(std::sqrt(dx * dx + dy * dy + dz * dz), cf);
-    a0 += w[0][j] * k;
-    if constexpr (Q > 1) a1 += w[1][j] * k;
-    if constexpr (Q > 2) a2 += w[2][j] * k;
-    if constexpr (Q > 3) a3 += w[3][j] * k;
+    const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const double k = CF ? cuiFreedenOfDistance(d) : d;
+    a0 += W0[j] * k;
+    if constexpr (Q > 1) a1 += W1[j] * k;
+    if constexpr (Q > 2) a2 += W2[j] * k;
+    if constexpr (Q > 3) a3 += W3[j] * k;
   }
   out[0] = a0;
   if constexpr (Q > 1) out[1] = a1;
@@ -57,16 +79,26 @@ inline void rowImpl(const Soa& s, const double* const* w, size_t i, bool cf, dou
   if constexpr (Q > 3) out[3] = a3;
 }
 
-#if defined(__x86_64__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
-__attribute__((target_clones("arch=skylake-avx512", "arch=haswell", "default")))
-#endif
-void rowSums(const Soa& s, const double* const* w, int q, size_t i, bool cf, double* out) {
+template <bool CF>
+[[gnu::always_inline]] inline void rowDispatch(const Soa& s, const double* const* w, int q, size_t i, double* out) {
   switch (q) {
-    case 1: rowImpl<1>(s, w, i, cf, out); break;
-    case 2: rowImpl<2>(s, w, i, cf, out); break;
-    case 3: rowImpl<3>(s, w, i, cf, out); break;
-    default: rowImpl<4>(s, w, i, cf, out); break;
+    case 1: rowImpl<1, CF>(s, w, i, out); break;
+    case 2: rowImpl<2, CF>(s, w, i, out); break;
+    case 3: rowImpl<3, CF>(s, w, i, out); break;
+    default: rowImpl<4, CF>(s, w, i, out); break;
   }
+}
+
+#if defined(__x86_64__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+#define SPH_ROW_CLONES __attribute__((target_clones("arch=skylake-avx512", "arch=haswell", "default")))
+#else
+#define SPH_ROW_CLONES
+#endif
+SPH_ROW_CLONES void rowSums(const Soa& s, const double* const* w, int q, size_t i, bool cf, double* out) {
+  if (cf)
+    rowDispatch<true>(s, w, q, i, out);
+  else
+    rowDispatch<false>(s, w, q, i, out);
 }
 
 // Neumaier-compensated running sum.
@@ -152,11 +184,32 @@ std::vector<double> pairSumsLocal(std::span<const Vec3> pts, std::span<const std
   return result;
 }
 
+std::vector<double> pairSums(std::span<const Vec3> pts, std::span<const std::vector<double>> ws, BaseKernel k) {
+  std::vector<double> out(ws.size(), 0.0);
+  std::vector<std::vector<double>> rest;
+  std::vector<size_t> restIndex;
+  double engineSum = -1;  // sum_{i,j} K, computed at most once
+  for (size_t q = 0; q < ws.size(); ++q) {
+    const auto& w = ws[q];
+    const bool equal = !w.empty() && std::all_of(w.begin(), w.end(), [&](double v) { return v == w[0]; });
+    if (equal && k == BaseKernel::CuiFreeden) {
+      if (engineSum < 0) engineSum = discrepancyKernelSum(pts);
+      out[q] = w[0] * w[0] * engineSum;
+    } else {
+      rest.push_back(w);
+      restIndex.push_back(q);
+    }
+  }
+  if (!rest.empty()) {
+    const auto r = pairSumsLocal(pts, rest, k);
+    for (size_t i = 0; i < r.size(); ++i) out[restIndex[i]] = r[i];
+  }
+  return out;
+}
+
 double pairSum(std::span<const Vec3> pts, std::span<const double> w, BaseKernel k) {
-  const bool equal = !w.empty() && std::all_of(w.begin(), w.end(), [&](double v) { return v == w[0]; });
-  if (equal && k == BaseKernel::CuiFreeden) return w[0] * w[0] * discrepancyKernelSum(pts);
   const std::vector<double> one(w.begin(), w.end());
-  return pairSumsLocal(pts, std::span<const std::vector<double>>(&one, 1), k)[0];
+  return pairSums(pts, std::span<const std::vector<double>>(&one, 1), k)[0];
 }
 
 long double pairSumReference(std::span<const Vec3> pts, std::span<const double> w, BaseKernel k) {

@@ -30,10 +30,11 @@ std::vector<double> equalWeights(size_t n);
 // p(x_i) = 0 (it cannot come from the method; the message names its index).
 std::vector<double> pdfWeights(std::span<const Vec3> pts, Measure mu, const Method& method, Domain domain);
 
-// sum_i sum_j w_i w_j k(x_i.x_j) for a base kernel, in the difference form (sqrt((1-t)/2) =
-// |x_i - x_j|/2). This is the one place that chooses the O(N^2) engine: equal weights with the
-// Cui-Freeden kernel go to the exact D(N) engine (samplers/discrepancy.h); everything else to
-// pairSumsLocal below.
+// sum_i sum_j w_i w_j k(x_i.x_j) for a base kernel and each weight vector of `ws`, in the
+// difference form (sqrt((1-t)/2) = |x_i - x_j|/2). This is the one place that chooses the O(N^2)
+// engine: equal weights with the Cui-Freeden kernel go to the exact D(N) engine
+// (samplers/discrepancy.h); all other vectors share one pass of pairSumsLocal below.
+std::vector<double> pairSums(std::span<const Vec3> pts, std::span<const std::vector<double>> ws, BaseKernel k);
 double pairSum(std::span<const Vec3> pts, std::span<const double> w, BaseKernel k);
 // Several weight vectors in one pass over the pairs (one kernel evaluation per pair); results in
 // the order of `ws`. TBB over rows, vectorized rows (own ln(1 + d/2) = 2 atanh(d/(4 + d)) series,

@@ -1,0 +1,12 @@
+# The quadrature tool: worst-case errors, exact error identities, the quadrature study.
+if(NOT TARGET CLI11::CLI11)
+  message(STATUS "quadrature: CLI11 not found, the quadrature tool is not built")
+  return()
+endif()
+add_library(sph_quadrature STATIC functions.cpp experiments.cpp io.cpp study.cpp)
+target_link_libraries(sph_quadrature PUBLIC sph_worst_case)
+target_include_directories(sph_quadrature PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+add_executable(quadrature main.cpp)
+target_link_libraries(quadrature PRIVATE sph_quadrature CLI11::CLI11)
+target_compile_definitions(quadrature PRIVATE SPH_SOURCE_DIR="${SPH_SOURCE_DIR}")

@@ -1,0 +1,275 @@
+// quadrature: worst-case errors, exact error identities and the quadrature study of sphere and
+// hemisphere point sets (wce, eval, gp, caps, study).
+#include <CLI/CLI.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <numbers>
+#include <random>
+#include <sstream>
+#include <string>
+
+#include "discrepancy/cap.h"
+#include "discrepancy/worst_case.h"
+#include "experiments.h"
+#include "functions.h"
+#include "io.h"
+#include "samplers/registry.h"
+#include "study.h"
+
+namespace fs = std::filesystem;
+using namespace sph;
+using namespace sph::quad;
+using disc::Measure;
+
+namespace {
+
+template <class F>
+auto forOption(const std::string& option, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const std::invalid_argument& e) {
+    throw UserError(option.empty() ? std::string(e.what()) : option + ": " + e.what());
+  }
+}
+
+std::vector<std::string> splitComma(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string f;
+  while (std::getline(ss, f, ','))
+    if (!f.empty()) out.push_back(f);
+  return out;
+}
+
+std::string shellQuote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+// The options every point-file subcommand shares.
+struct RuleArgs {
+  std::string file, measure = "sphere", weights = "equal", domain;
+  void add(CLI::App* c) {
+    c->add_option("points", file, "CSV file of x,y,z unit vectors ('-' = standard input), as `discrepancy points` writes")
+        ->required();
+    c->add_option("--measure", measure, "target measure: sphere | hemisphere | cosine")->capture_default_str();
+    c->add_option("--weights", weights,
+                  "equal (1/N) | pdf:METHOD (rho_mu(x) / (N p(x)), p the method's exact pdf)")
+        ->capture_default_str();
+    c->add_option("--domain", domain, "domain of the pdf for pdf:METHOD: sphere | hemisphere (default: sphere for "
+                                      "--measure sphere, else hemisphere)");
+  }
+};
+
+struct Rule {
+  PointFile pf;
+  Measure mu;
+  std::vector<double> w;
+  std::string label;  // "equal" or "pdf:METHOD"
+};
+
+Rule makeRule(const RuleArgs& a) {
+  Rule r;
+  r.mu = forOption("--measure", [&] { return disc::parseMeasure(a.measure); });
+  if (a.weights != "equal" && a.weights.rfind("pdf:", 0) != 0)
+    throw UserError("--weights: expected equal or pdf:METHOD, got '" + a.weights + "'");
+  const Method* method = nullptr;
+  Domain domain = r.mu == Measure::Sphere ? Domain::Sphere : Domain::Hemisphere;
+  if (a.weights != "equal") {
+    method = &forOption("--weights", [&] { return std::cref(findMethod(a.weights.substr(4))); }).get();
+    if (!a.domain.empty()) domain = forOption("--domain", [&] { return parseDomain(a.domain); });
+    if (r.mu == Measure::Sphere && domain == Domain::Hemisphere)
+      throw UserError("--measure sphere is not covered by --weights " + a.weights +
+                      " on the hemisphere (its pdf is 0 for z < 0)");
+  } else if (!a.domain.empty()) {
+    throw UserError("--domain: only meaningful with --weights pdf:METHOD");
+  }
+  r.pf = readPointFile(a.file);
+  const auto& p = r.pf.points;
+  if (method) {
+    for (size_t i = 0; i < p.size(); ++i) {
+      const double pd = method->pdf(p[i], domain);
+      if (!(pd > 0) || !std::isfinite(pd))
+        throw UserError(r.pf.where(i) + ": --weights " + a.weights + ": the pdf on the " + std::string(toString(domain)) +
+                        " is 0 at this point (z = " + std::to_string(p[i].z) +
+                        "), so it cannot come from the method; the measure is not covered");
+    }
+    r.w = forOption("--weights", [&] { return disc::pdfWeights(p, r.mu, *method, domain); });
+  } else {
+    r.w = disc::equalWeights(p.size());
+    size_t outside = 0;
+    for (const Vec3& x : p) outside += !disc::inSupport(r.mu, x);
+    if (outside)
+      std::cerr << "quadrature: note: " << outside << " of " << p.size() << " points lie outside the support of --measure "
+                << a.measure << " (z < 0); with equal weights they only add error\n";
+  }
+  r.label = a.weights;
+  return r;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Worst-case errors and exact error identities of sphere quadrature rules: the Cui-Freeden worst-case\n"
+               "error (D_sphere, D_hemi, D_cos with equal or pdf weights), the L2 cap discrepancy (Stolarsky), test\n"
+               "integrands with exact integrals, and the quadrature study."};
+  app.require_subcommand(1);
+
+  RuleArgs wa, ea, ga, ca;
+  auto* wce = app.add_subcommand("wce", "worst-case error of the rule for the measure (last on the line); with "
+                                        "--measure sphere --weights equal it is sqrt(4 pi) D(N)");
+  wa.add(wce);
+
+  auto* ev = app.add_subcommand("eval", "estimate, exact integral and error of one test integrand (error last)");
+  ea.add(ev);
+  std::string fnSpec;
+  int rotations = 0;
+  uint64_t evSeed = 1;
+  ev->add_option("--function", fnSpec,
+                 "harmonic:l=L | vmf:kappa=K | clamped-cos | cap:h=H | cos-cap:h=H | cos-ggx:alpha=A, optional :axis=X/Y/Z")
+      ->required();
+  ev->add_option("--rotations", rotations, "if > 0: RMS error over this many random axes instead")->capture_default_str();
+  ev->add_option("--seed", evSeed, "seed of the random axes")->capture_default_str();
+
+  auto* gp = app.add_subcommand("gp", "mean squared error of random functions of the Gaussian process with covariance "
+                                      "1 + K truncated at --degree, against wce_L^2; ratio last");
+  ga.add(gp);
+  int gpM = 2000, gpL = 24;
+  uint64_t gpSeed = 1;
+  bool kernelCheck = false;
+  gp->add_option("--functions", gpM, "number of random functions M")->capture_default_str();
+  gp->add_option("--degree", gpL, "truncation degree L of the process and of the kernel")->capture_default_str();
+  gp->add_option("--seed", gpSeed, "seed")->capture_default_str();
+  gp->add_flag("--kernel-check", kernelCheck, "also compute wce_L^2 by the O(N^2 L) kernel form");
+
+  auto* cp = app.add_subcommand("caps", "mean squared error over random caps against D_cap^2 / 2 (Stolarsky); ratio last");
+  ca.add(cp);
+  int capM = 20000;
+  uint64_t capSeed = 1;
+  cp->add_option("--caps", capM, "number of random caps (uniform centre, uniform height)")->capture_default_str();
+  cp->add_option("--seed", capSeed, "seed")->capture_default_str();
+
+  auto* st = app.add_subcommand("study", "every method x generator x N x domain: discrepancies and errors to a CSV, plots");
+  StudyOptions so;
+  std::string sMethods, sRngs, sDomains = "sphere,hemisphere", sFunctions, csvOut, plotDir;
+  std::string plotScript = std::string(SPH_SOURCE_DIR) + "/tools/plot_quadrature.py";
+  std::string python = "python3";
+  st->add_option("--methods", sMethods, "comma-separated methods (default: all)");
+  st->add_option("--rngs", sRngs, "comma-separated generators (default: all)");
+  st->add_option("--domains", sDomains, "comma-separated domains of the point sets")->capture_default_str();
+  st->add_option("--n-min", so.nMin, "smallest N")->capture_default_str();
+  st->add_option("--n-max", so.nMax, "largest N (N = n-min * 2^k)")->capture_default_str();
+  st->add_option("--rotations", so.rotations, "random axes per test integrand")->capture_default_str();
+  st->add_option("--gp-functions", so.gpFunctions, "GP functions per rule")->capture_default_str();
+  st->add_option("--gp-degree", so.gpDegree, "GP truncation degree")->capture_default_str();
+  st->add_option("--caps", so.caps, "random caps per rule")->capture_default_str();
+  st->add_option("--seed", so.seed, "seed of the point sets and random integrands")->capture_default_str();
+  st->add_option("--functions", sFunctions, "semicolon-separated test integrands (default: " + [] {
+    std::string s;
+    for (const auto& f : defaultFunctions()) s += (s.empty() ? "" : ";") + f;
+    return s;
+  }() + ")");
+  st->add_option("--csv", csvOut, "output CSV")->required();
+  st->add_option("--plot-dir", plotDir, "also draw the plots into this directory with tools/plot_quadrature.py");
+  st->add_option("--plot-script", plotScript, "plot script")->capture_default_str();
+  st->add_option("--python", python, "Python interpreter with matplotlib")->capture_default_str();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 1;
+  }
+
+  try {
+    if (*wce) {
+      const Rule r = makeRule(wa);
+      const auto w = disc::worstCase(r.pf.points, r.w, r.mu);
+      const double c2 = disc::capDiscrepancy2(r.pf.points, r.w, r.mu);
+      std::printf("N %zu measure %s weights %s W %.12g D_cap %.10g D %.10g wce %.10g\n", r.pf.points.size(),
+                  std::string(disc::toString(r.mu)).c_str(), r.label.c_str(), w.terms.weightSum, std::sqrt(c2), w.D, w.wce);
+      return 0;
+    }
+    if (*ev) {
+      const FunctionSpec f = forOption("--function", [&] { return parseFunction(fnSpec); });
+      if (rotations < 0 || rotations > 1000000) throw UserError("--rotations: must be in [0, 1000000]");
+      const Rule r = makeRule(ea);
+      auto estimate = [&](const FunctionSpec& s) {
+        double e = 0;
+        for (size_t i = 0; i < r.pf.points.size(); ++i) e += r.w[i] * evaluate(s, r.pf.points[i]);
+        return e;
+      };
+      if (rotations == 0) {
+        const double est = estimate(f), ex = exactIntegral(f, r.mu);
+        std::printf("function %s measure %s weights %s estimate %.15g exact %.15g error %.6e\n", f.text.c_str(),
+                    std::string(disc::toString(r.mu)).c_str(), r.label.c_str(), est, ex, est - ex);
+      } else {
+        std::mt19937_64 rng(evSeed);
+        double s2 = 0;
+        for (int k = 0; k < rotations; ++k) {
+          FunctionSpec s = f;
+          s.axis = randomAxis(rng);
+          const double e = estimate(s) - exactIntegral(s, r.mu);
+          s2 += e * e;
+        }
+        std::printf("function %s measure %s weights %s rotations %d rms_error %.6e\n", f.text.c_str(),
+                    std::string(disc::toString(r.mu)).c_str(), r.label.c_str(), rotations, std::sqrt(s2 / rotations));
+      }
+      return 0;
+    }
+    if (*gp) {
+      if (gpM < 2 || gpM > 10000000) throw UserError("--functions: must be in [2, 1e7]");
+      if (gpL < 0 || gpL > 200) throw UserError("--degree: must be in [0, 200]");
+      const Rule r = makeRule(ga);
+      const auto e = harmonicErrors(r.pf.points, r.w, r.mu, gpL);
+      const GpResult res = gpExperiment(e, gpL, gpM, gpSeed);
+      const auto full = disc::worstCase(r.pf.points, r.w, r.mu);
+      std::printf("N %zu measure %s weights %s L %d M %d mse %.10g wce_L^2 %.10g", r.pf.points.size(),
+                  std::string(disc::toString(r.mu)).c_str(), r.label.c_str(), gpL, gpM, res.mse, res.wce2);
+      if (kernelCheck) std::printf(" wce_L^2(kernel) %.10g", truncatedWce2Kernel(r.pf.points, r.w, r.mu, gpL));
+      std::printf(" wce^2(untruncated) %.10g se %.4f ratio %.6f\n", full.wce2, res.ratioSe, res.ratio);
+      return 0;
+    }
+    if (*cp) {
+      if (capM < 2 || capM > 10000000) throw UserError("--caps: must be in [2, 1e7]");
+      const Rule r = makeRule(ca);
+      const CapResult res = capExperiment(r.pf.points, r.w, r.mu, capM, capSeed);
+      std::printf("N %zu measure %s weights %s caps %d mse %.10g D_cap^2/2 %.10g se %.4f ratio %.6f\n", r.pf.points.size(),
+                  std::string(disc::toString(r.mu)).c_str(), r.label.c_str(), capM, res.mse, res.dcap2 / 2, res.ratioSe,
+                  res.ratio);
+      return 0;
+    }
+    // study
+    so.methods = splitComma(sMethods);
+    so.rngs = splitComma(sRngs);
+    so.domains = splitComma(sDomains);
+    if (!sFunctions.empty()) {
+      std::stringstream ss(sFunctions);
+      std::string f;
+      while (std::getline(ss, f, ';'))
+        if (!f.empty()) so.functions.push_back(f);
+    }
+    if (!plotDir.empty() && !fs::is_directory(plotDir)) throw UserError("--plot-dir: '" + plotDir + "' is not a directory");
+    const StudyResult res = forOption("", [&] { return runStudy(so); });
+    writeFileAtomically(csvOut, studyCsv(res));
+    std::printf("study: %zu rules over %zu point-set rows in %.2f s, %zu skipped (not full sets); wrote %s\n",
+                res.rows.size(), res.rows.size(), res.seconds, res.skipped.size(), csvOut.c_str());
+    for (const auto& s : res.skipped) std::printf("  skipped %s\n", s.c_str());
+    if (!plotDir.empty()) {
+      const std::string cmd = shellQuote(python) + " " + shellQuote(plotScript) + " --csv " + shellQuote(csvOut) +
+                              " --out " + shellQuote(plotDir);
+      if (std::system(cmd.c_str()) != 0) throw UserError("--plot-dir: the plot script failed (" + cmd + ")");
+    }
+    return 0;
+  } catch (const UserError& e) {
+    std::cerr << "quadrature: error: " << e.what() << '\n';
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "quadrature: error: " << e.what() << '\n';
+    return 1;
+  }
+}

@@ -1,0 +1,218 @@
+#include "study.h"
+
+#include <tbb/parallel_for.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <mutex>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+#include "discrepancy/cap.h"
+#include "discrepancy/worst_case.h"
+#include "experiments.h"
+#include "samplers/discrepancy.h"
+#include "samplers/pointset.h"
+#include "samplers/registry.h"
+
+namespace sph::quad {
+namespace {
+using disc::Measure;
+constexpr double kPi = std::numbers::pi;
+
+struct Condition {
+  Measure mu;
+  bool pdf;
+};
+
+std::vector<Condition> conditionsFor(Domain d) {
+  if (d == Domain::Sphere) return {{Measure::Sphere, false}, {Measure::Sphere, true}};
+  return {{Measure::Sphere, false}, {Measure::Hemisphere, false}, {Measure::Hemisphere, true},
+          {Measure::Cosine, false}, {Measure::Cosine, true}};
+}
+
+struct Job {
+  std::string method, rng;
+  Domain domain;
+  int n;
+};
+
+std::string fmt(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.10g", v);
+  return b;
+}
+}  // namespace
+
+std::vector<std::string> defaultFunctions() {
+  return {"harmonic:l=2", "harmonic:l=6", "vmf:kappa=8", "clamped-cos", "cos-ggx:alpha=0.3", "cap:h=0.5", "cos-cap:h=0.8"};
+}
+
+StudyResult runStudy(const StudyOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  StudyResult res;
+  if (opt.nMin < 1) throw std::invalid_argument("--n-min: must be >= 1");
+  if (opt.nMax < opt.nMin) throw std::invalid_argument("--n-max: must be >= --n-min");
+  if (opt.nMax > 100000) throw std::invalid_argument("--n-max: at most 100000");
+  if (opt.rotations < 1) throw std::invalid_argument("--rotations: must be >= 1");
+  if (opt.gpFunctions < 2) throw std::invalid_argument("--gp-functions: must be >= 2");
+  if (opt.gpDegree < 0 || opt.gpDegree > 100) throw std::invalid_argument("--gp-degree: must be in [0, 100]");
+  if (opt.caps < 2) throw std::invalid_argument("--caps: must be >= 2");
+  const auto methods = opt.methods.empty() ? methodNames() : opt.methods;
+  const auto rngs = opt.rngs.empty() ? generatorNames() : opt.rngs;
+  for (const auto& m : methods) {
+    try {
+      findMethod(m);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("--methods: ") + e.what());
+    }
+  }
+  for (const auto& g : rngs) {
+    try {
+      findGenerator(g);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("--rngs: ") + e.what());
+    }
+  }
+  std::vector<Domain> domains;
+  for (const auto& d : opt.domains.empty() ? std::vector<std::string>{"sphere", "hemisphere"} : opt.domains) {
+    try {
+      domains.push_back(parseDomain(d));
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("--domains: ") + e.what());
+    }
+  }
+  std::vector<FunctionSpec> fns;
+  for (const auto& s : opt.functions.empty() ? defaultFunctions() : opt.functions) {
+    try {
+      fns.push_back(parseFunction(s));
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("--functions: ") + e.what());
+    }
+    res.functions.push_back(columnName(fns.back()));
+  }
+
+  // Random integrands shared by every point set (common random numbers): rotated axes, caps, and
+  // their exact integrals per measure.
+  std::mt19937_64 rng(opt.seed * 0x9e3779b97f4a7c15ULL + 17);
+  std::vector<std::vector<FunctionSpec>> rotated(fns.size());
+  for (size_t f = 0; f < fns.size(); ++f)
+    for (int r = 0; r < opt.rotations; ++r) {
+      FunctionSpec s = fns[f];
+      s.axis = randomAxis(rng);
+      rotated[f].push_back(s);
+    }
+  const auto caps = randomCaps(opt.caps, opt.seed + 1000);
+  std::map<Measure, std::vector<std::vector<double>>> exact;  // [mu][f][r]
+  std::map<Measure, std::vector<double>> capExact;
+  for (Measure mu : {Measure::Sphere, Measure::Hemisphere, Measure::Cosine}) {
+    auto& e = exact[mu];
+    e.assign(fns.size(), std::vector<double>(size_t(opt.rotations)));
+    tbb::parallel_for(size_t(0), fns.size() * size_t(opt.rotations), [&](size_t k) {
+      const size_t f = k / size_t(opt.rotations), r = k % size_t(opt.rotations);
+      e[f][r] = exactIntegral(rotated[f][r], mu);
+    });
+    capExact[mu] = capMeasures(caps, mu);
+  }
+
+  std::vector<Job> jobs;
+  for (Domain d : domains)
+    for (const auto& m : methods)
+      for (const auto& g : rngs)
+        for (long long n = opt.nMin; n <= opt.nMax; n *= 2) jobs.push_back({m, g, d, int(n)});
+  std::vector<std::vector<StudyRow>> out(jobs.size());
+  std::vector<std::string> skip(jobs.size());
+  // Largest sets first, so the short ones fill the gaps at the end.
+  std::vector<size_t> order(jobs.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return jobs[a].n > jobs[b].n; });
+  tbb::parallel_for(size_t(0), order.size(), size_t(1), [&](size_t oi) {
+    const size_t ji = order[oi];
+    const Job& job = jobs[ji];
+    const Method& method = findMethod(job.method);
+    if (!method.fullSet(job.domain, job.n)) {
+      skip[ji] = job.method + "/" + std::string(toString(job.domain)) + "/" + std::to_string(job.n) + ": not a full set (" +
+                 method.validSizes(job.domain) + ")";
+      return;
+    }
+    const std::vector<Vec3> pts = generatePoints(job.method, job.rng, job.n, opt.seed, job.domain);
+    const auto conds = conditionsFor(job.domain);
+    std::vector<std::vector<double>> ws;
+    std::vector<Measure> mus;
+    for (const Condition& c : conds) {
+      ws.push_back(c.pdf ? disc::pdfWeights(pts, c.mu, method, job.domain) : disc::equalWeights(pts.size()));
+      mus.push_back(c.mu);
+    }
+    const auto kSums = disc::pairSums(pts, ws, disc::BaseKernel::CuiFreeden);
+    const auto dSums = disc::pairSums(pts, ws, disc::BaseKernel::Distance);
+    const auto herr = harmonicErrors(pts, ws, mus, opt.gpDegree);
+    // Integrand values at the points: [f][r][i].
+    std::vector<std::vector<std::vector<double>>> vals(fns.size());
+    for (size_t f = 0; f < fns.size(); ++f)
+      for (const FunctionSpec& s : rotated[f]) {
+        std::vector<double> v(pts.size());
+        for (size_t i = 0; i < pts.size(); ++i) v[i] = evaluate(s, pts[i]);
+        vals[f].push_back(std::move(v));
+      }
+    const double dSphere = std::sqrt(kSums[0]) / (2 * std::sqrt(kPi));  // conds[0] is (sphere, equal)
+    for (size_t q = 0; q < conds.size(); ++q) {
+      StudyRow row;
+      row.method = job.method;
+      row.rng = job.rng;
+      row.domain = std::string(toString(job.domain));
+      row.n = job.n;
+      row.measure = std::string(disc::toString(conds[q].mu));
+      row.weights = conds[q].pdf ? "pdf" : "equal";
+      row.dSphere = dSphere;
+      const auto wc = disc::worstCaseFromTerms(disc::kernelTerms(pts, ws[q], conds[q].mu, disc::BaseKernel::CuiFreeden, kSums[q]));
+      row.wce = wc.wce;
+      row.d = wc.D;
+      row.dCap = std::sqrt(disc::capDiscrepancy2FromTerms(disc::kernelTerms(pts, ws[q], conds[q].mu, disc::BaseKernel::Distance, dSums[q])));
+      const GpResult gp = gpExperiment(herr[q], opt.gpDegree, opt.gpFunctions, opt.seed + 2000);
+      row.gpWce = std::sqrt(gp.wce2);
+      row.gpRms = std::sqrt(gp.mse);
+      const auto ce = capErrors(pts, ws[q], caps, capExact[conds[q].mu]);
+      double s2 = 0;
+      for (double e : ce) s2 += e * e;
+      row.capRms = std::sqrt(s2 / double(ce.size()));
+      for (size_t f = 0; f < fns.size(); ++f) {
+        double se = 0;
+        for (int r = 0; r < opt.rotations; ++r) {
+          double est = 0;
+          const auto& v = vals[f][size_t(r)];
+          for (size_t i = 0; i < pts.size(); ++i) est += ws[q][i] * v[i];
+          const double e = est - exact[conds[q].mu][f][size_t(r)];
+          se += e * e;
+        }
+        row.errors.push_back(std::sqrt(se / opt.rotations));
+      }
+      out[ji].push_back(std::move(row));
+    }
+  });
+  for (size_t j = 0; j < jobs.size(); ++j) {
+    for (auto& r : out[j]) res.rows.push_back(std::move(r));
+    if (!skip[j].empty()) res.skipped.push_back(skip[j] + " [" + jobs[j].rng + "]");
+  }
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+std::string studyCsv(const StudyResult& r) {
+  std::ostringstream o;
+  o << "method,rng,domain,N,measure,weights,D_sphere,D,wce,D_cap,gp_wce,gp_rms,cap_rms";
+  for (const auto& f : r.functions) o << ",err_" << f;
+  o << '\n';
+  for (const StudyRow& row : r.rows) {
+    o << row.method << ',' << row.rng << ',' << row.domain << ',' << row.n << ',' << row.measure << ',' << row.weights
+      << ',' << fmt(row.dSphere) << ',' << fmt(row.d) << ',' << fmt(row.wce) << ',' << fmt(row.dCap) << ','
+      << fmt(row.gpWce) << ',' << fmt(row.gpRms) << ',' << fmt(row.capRms);
+    for (double e : row.errors) o << ',' << fmt(e);
+    o << '\n';
+  }
+  return o.str();
+}
+
+}  // namespace sph::quad
