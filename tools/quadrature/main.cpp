@@ -157,7 +157,8 @@ int main(int argc, char** argv) {
   StudyOptions so;
   std::string sMethods, sRngs, sDomains = "sphere,hemisphere", sFunctions, csvOut, plotDir;
   std::string plotScript = std::string(SPH_SOURCE_DIR) + "/tools/plot_quadrature.py";
-  std::string python = "python3";
+  // Debian's interpreter has python3-matplotlib; a python3 earlier on PATH (pyenv, venv) may not.
+  std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
   st->add_option("--methods", sMethods, "comma-separated methods (default: all)");
   st->add_option("--rngs", sRngs, "comma-separated generators (default: all)");
   st->add_option("--domains", sDomains, "comma-separated domains of the point sets")->capture_default_str();
