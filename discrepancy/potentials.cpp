@@ -3,6 +3,9 @@
 #include <boost/math/quadrature/gauss.hpp>
 #include <boost/math/quadrature/tanh_sinh.hpp>
 
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -178,8 +181,14 @@ Potential::Potential(Measure mu, BaseKernel k) : mu_(mu), k_(k) {
     constant_ = v;
     return;
   }
-  for (size_t p = 0; p < panels; ++p)
-    for (int j = 0; j <= kDeg; ++j) values_[p * (kDeg + 1) + j] = direct(chebNode(j, breaks_[p], breaks_[p + 1]));
+  // Isolated: get() holds a lock while building, so this thread must not pick up outer tasks
+  // (which may call get() themselves) while it waits for the nodes.
+  tbb::this_task_arena::isolate([&] {
+    tbb::parallel_for(size_t(0), values_.size(), [&](size_t k) {
+      const size_t p = k / (kDeg + 1);
+      values_[k] = direct(chebNode(int(k % (kDeg + 1)), breaks_[p], breaks_[p + 1]));
+    });
+  });
   // int U dmu: mu's z-density (1 on [0,1] or 2z), Gauss-Legendre per panel of the interpolant.
   double c = 0;
   for (size_t p = 0; p < panels; ++p) {

@@ -89,16 +89,45 @@ template <bool CF>
   }
 }
 
-#if defined(__x86_64__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
-#define SPH_ROW_CLONES __attribute__((target_clones("arch=skylake-avx512", "arch=haswell", "default")))
-#else
-#define SPH_ROW_CLONES
-#endif
-SPH_ROW_CLONES void rowSums(const Soa& s, const double* const* w, int q, size_t i, bool cf, double* out) {
+// One row function per instruction set, picked once at run time (the always-inline row body is
+// compiled into each; target_clones did not reach the inlined template bodies).
+void rowSumsDefault(const Soa& s, const double* const* w, int q, size_t i, bool cf, double* out) {
   if (cf)
     rowDispatch<true>(s, w, q, i, out);
   else
     rowDispatch<false>(s, w, q, i, out);
+}
+#if defined(__x86_64__) && defined(__GNUC__)
+#define SPH_HAVE_X86_ROWS 1
+__attribute__((target("avx2,fma"))) void rowSumsAvx2(const Soa& s, const double* const* w, int q, size_t i, bool cf,
+                                                     double* out) {
+  if (cf)
+    rowDispatch<true>(s, w, q, i, out);
+  else
+    rowDispatch<false>(s, w, q, i, out);
+}
+__attribute__((target("avx512f,avx2,fma"))) void rowSumsAvx512(const Soa& s, const double* const* w, int q, size_t i,
+                                                              bool cf, double* out) {
+  if (cf)
+    rowDispatch<true>(s, w, q, i, out);
+  else
+    rowDispatch<false>(s, w, q, i, out);
+}
+#endif
+
+using RowFn = void (*)(const Soa&, const double* const*, int, size_t, bool, double*);
+RowFn bestRow() {
+#ifdef SPH_HAVE_X86_ROWS
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx512f")) return rowSumsAvx512;
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return rowSumsAvx2;
+#endif
+  return rowSumsDefault;
+}
+
+void rowSums(const Soa& s, const double* const* w, int q, size_t i, bool cf, double* out) {
+  static const RowFn fn = bestRow();
+  fn(s, w, q, i, cf, out);
 }
 
 // Neumaier-compensated running sum.
