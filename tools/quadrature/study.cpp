@@ -8,6 +8,7 @@
 #include <map>
 #include <mutex>
 #include <numbers>
+#include <random>
 #include <sstream>
 #include <stdexcept>
 
@@ -158,6 +159,15 @@ StudyResult runStudy(const StudyOptions& opt) {
         vals[f].push_back(std::move(v));
       }
     const double dSphere = std::sqrt(kSums[0]) / (2 * std::sqrt(kPi));  // conds[0] is (sphere, equal)
+    // The shared caps turned by a random azimuth per set: every measure here is invariant under
+    // rotations about z, so the exact cap measures stay valid while the sets see different caps.
+    std::vector<RandomCap> setCaps(caps.begin(), caps.end());
+    {
+      std::mt19937_64 crng(opt.seed * 7919 + ji);
+      const double phi = std::uniform_real_distribution<double>(0, 2 * kPi)(crng);
+      const double c = std::cos(phi), sn = std::sin(phi);
+      for (RandomCap& cap : setCaps) cap.c = {c * cap.c.x - sn * cap.c.y, sn * cap.c.x + c * cap.c.y, cap.c.z};
+    }
     for (size_t q = 0; q < conds.size(); ++q) {
       StudyRow row;
       row.method = job.method;
@@ -171,10 +181,12 @@ StudyResult runStudy(const StudyOptions& opt) {
       row.wce = wc.wce;
       row.d = wc.D;
       row.dCap = std::sqrt(disc::capDiscrepancy2FromTerms(disc::kernelTerms(pts, ws[q], conds[q].mu, disc::BaseKernel::Distance, dSums[q])));
-      const GpResult gp = gpExperiment(herr[q], opt.gpDegree, opt.gpFunctions, opt.seed + 2000);
+      // Fresh GP functions per rule, so the identity's Monte Carlo noise averages out over the study.
+      const GpResult gp = gpExperiment(herr[q], opt.gpDegree, opt.gpFunctions,
+                                       opt.seed * 1000003 + 2000 + 16 * uint64_t(ji) + uint64_t(q));
       row.gpWce = std::sqrt(gp.wce2);
       row.gpRms = std::sqrt(gp.mse);
-      const auto ce = capErrors(pts, ws[q], caps, capExact[conds[q].mu]);
+      const auto ce = capErrors(pts, ws[q], setCaps, capExact[conds[q].mu]);
       double s2 = 0;
       for (double e : ce) s2 += e * e;
       row.capRms = std::sqrt(s2 / double(ce.size()));
