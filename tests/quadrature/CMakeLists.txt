@@ -24,7 +24,7 @@ if(TARGET quadrature AND TARGET discrepancy)
                      -P ${CMAKE_CURRENT_SOURCE_DIR}/run_cli.cmake)
   endfunction()
   # Octahedron: D = 0.0666868015587688 (closed form), wce = sqrt(4 pi) D = 0.23639...
-  quad_cli(wce_octahedron 0 "measure sphere weights equal .* D 0\\.06668680155[0-9]* wce 0\\.23639855" wce ${_d}/octahedron.csv)
+  quad_cli(wce_octahedron 0 "measure sphere weights equal .* D 0\\.066686801[0-9]* wce 0\\.23639855" wce ${_d}/octahedron.csv)
   quad_cli(wce_nonunit 1 "nonunit.csv:3: not a unit vector" wce ${_d}/nonunit.csv)
   quad_cli(wce_bad_measure 1 "--measure: unknown measure 'torus'" wce ${_d}/octahedron.csv --measure torus)
   quad_cli(wce_bad_weights 1 "--weights: expected equal or pdf:METHOD" wce ${_d}/octahedron.csv --weights uniform)

@@ -106,7 +106,10 @@ StudyResult runStudy(const StudyOptions& opt) {
       s.axis = randomAxis(rng);
       rotated[f].push_back(s);
     }
-  const auto caps = randomCaps(opt.caps, opt.seed + 1000);
+  // A pool of caps 16 times the per-rule count; each point set draws its own caps from it (and
+  // turns them by a random azimuth), so the identity's Monte Carlo noise is nearly independent
+  // across sets while the exact cap measures are computed once.
+  const auto caps = randomCaps(16 * opt.caps, opt.seed + 1000);
   std::map<Measure, std::vector<std::vector<double>>> exact;  // [mu][f][r]
   std::map<Measure, std::vector<double>> capExact;
   for (Measure mu : {Measure::Sphere, Measure::Hemisphere, Measure::Cosine}) {
@@ -161,12 +164,20 @@ StudyResult runStudy(const StudyOptions& opt) {
     const double dSphere = std::sqrt(kSums[0]) / (2 * std::sqrt(kPi));  // conds[0] is (sphere, equal)
     // The shared caps turned by a random azimuth per set: every measure here is invariant under
     // rotations about z, so the exact cap measures stay valid while the sets see different caps.
-    std::vector<RandomCap> setCaps(caps.begin(), caps.end());
+    std::vector<RandomCap> setCaps;
+    std::vector<size_t> setCapIndex;
     {
       std::mt19937_64 crng(opt.seed * 7919 + ji);
       const double phi = std::uniform_real_distribution<double>(0, 2 * kPi)(crng);
+      std::uniform_int_distribution<size_t> pick(0, caps.size() - 1);
       const double c = std::cos(phi), sn = std::sin(phi);
-      for (RandomCap& cap : setCaps) cap.c = {c * cap.c.x - sn * cap.c.y, sn * cap.c.x + c * cap.c.y, cap.c.z};
+      for (int k = 0; k < opt.caps; ++k) {
+        const size_t idx = pick(crng);
+        RandomCap cap = caps[idx];
+        cap.c = {c * cap.c.x - sn * cap.c.y, sn * cap.c.x + c * cap.c.y, cap.c.z};
+        setCaps.push_back(cap);
+        setCapIndex.push_back(idx);
+      }
     }
     for (size_t q = 0; q < conds.size(); ++q) {
       StudyRow row;
@@ -186,7 +197,9 @@ StudyResult runStudy(const StudyOptions& opt) {
                                        opt.seed * 1000003 + 2000 + 16 * uint64_t(ji) + uint64_t(q));
       row.gpWce = std::sqrt(gp.wce2);
       row.gpRms = std::sqrt(gp.mse);
-      const auto ce = capErrors(pts, ws[q], setCaps, capExact[conds[q].mu]);
+      std::vector<double> ex;
+      for (size_t idx : setCapIndex) ex.push_back(capExact[conds[q].mu][idx]);
+      const auto ce = capErrors(pts, ws[q], setCaps, ex);
       double s2 = 0;
       for (double e : ce) s2 += e * e;
       row.capRms = std::sqrt(s2 / double(ce.size()));
