@@ -254,7 +254,12 @@ int main(int argc, char** argv) {
       while (std::getline(ss, f, ';'))
         if (!f.empty()) so.functions.push_back(f);
     }
-    if (!plotDir.empty() && !fs::is_directory(plotDir)) throw UserError("--plot-dir: '" + plotDir + "' is not a directory");
+    if (!plotDir.empty()) {
+      std::error_code ec;
+      if (fs::exists(plotDir) && !fs::is_directory(plotDir)) throw UserError("--plot-dir: '" + plotDir + "' is not a directory");
+      if (!fs::exists(plotDir) && !fs::create_directories(plotDir, ec))
+        throw UserError("--plot-dir: cannot create '" + plotDir + "': " + ec.message());
+    }
     const StudyResult res = forOption("", [&] { return runStudy(so); });
     writeFileAtomically(csvOut, studyCsv(res));
     std::printf("study: %zu rules over %zu point-set rows in %.2f s, %zu skipped (not full sets); wrote %s\n",
