@@ -8,7 +8,8 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "samplers/discrepancy.h"
+#include "discrepancy/discrepancy.h"
+#include "discrepancy/pair_sum.h"
 
 namespace sph::disc {
 namespace {
@@ -214,25 +215,11 @@ std::vector<double> pairSumsLocal(std::span<const Vec3> pts, std::span<const std
 }
 
 std::vector<double> pairSums(std::span<const Vec3> pts, std::span<const std::vector<double>> ws, BaseKernel k) {
+  // The discrepancy engine's pairSum (equal weights: the D(N) product algorithm; otherwise its
+  // SIMD tiles); pairSumsLocal is kept as an independent implementation for the tests.
+  const PairKernel pk = k == BaseKernel::CuiFreeden ? PairKernel::CuiFreeden : PairKernel::Distance;
   std::vector<double> out(ws.size(), 0.0);
-  std::vector<std::vector<double>> rest;
-  std::vector<size_t> restIndex;
-  double engineSum = -1;  // sum_{i,j} K, computed at most once
-  for (size_t q = 0; q < ws.size(); ++q) {
-    const auto& w = ws[q];
-    const bool equal = !w.empty() && std::all_of(w.begin(), w.end(), [&](double v) { return v == w[0]; });
-    if (equal && k == BaseKernel::CuiFreeden) {
-      if (engineSum < 0) engineSum = discrepancyKernelSum(pts);
-      out[q] = w[0] * w[0] * engineSum;
-    } else {
-      rest.push_back(w);
-      restIndex.push_back(q);
-    }
-  }
-  if (!rest.empty()) {
-    const auto r = pairSumsLocal(pts, rest, k);
-    for (size_t i = 0; i < r.size(); ++i) out[restIndex[i]] = r[i];
-  }
+  for (size_t q = 0; q < ws.size(); ++q) out[q] = sph::pairSum(pts, ws[q], pk);
   return out;
 }
 

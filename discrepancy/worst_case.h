@@ -32,12 +32,12 @@ std::vector<double> pdfWeights(std::span<const Vec3> pts, Measure mu, const Meth
 
 // sum_i sum_j w_i w_j k(x_i.x_j) for a base kernel and each weight vector of `ws`, in the
 // difference form (sqrt((1-t)/2) = |x_i - x_j|/2). This is the one place that chooses the O(N^2)
-// engine: equal weights with the Cui-Freeden kernel go to the exact D(N) engine
-// (samplers/discrepancy.h); all other vectors share one pass of pairSumsLocal below.
+// engine: sph::pairSum of the discrepancy engine (discrepancy/pair_sum.h), which sends equal
+// weights with the Cui-Freeden kernel to the exact D(N) product algorithm.
 std::vector<double> pairSums(std::span<const Vec3> pts, std::span<const std::vector<double>> ws, BaseKernel k);
 double pairSum(std::span<const Vec3> pts, std::span<const double> w, BaseKernel k);
-// Several weight vectors in one pass over the pairs (one kernel evaluation per pair); results in
-// the order of `ws`. TBB over rows, vectorized rows (own ln(1 + d/2) = 2 atanh(d/(4 + d)) series,
+// Independent implementation (used by the tests as a second opinion): several weight vectors in one
+// pass over the pairs (one kernel evaluation per pair); results in the order of `ws`. TBB over rows, vectorized rows (own ln(1 + d/2) = 2 atanh(d/(4 + d)) series,
 // ~1 ulp), rows summed in a fixed order so the result does not depend on the thread count.
 std::vector<double> pairSumsLocal(std::span<const Vec3> pts, std::span<const std::vector<double>> ws, BaseKernel k);
 // Long-double reference (log1pl, Neumaier sum over all N^2 terms). For tests.

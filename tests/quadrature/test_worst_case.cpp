@@ -9,7 +9,7 @@
 #include "discrepancy/cap.h"
 #include "discrepancy/worst_case.h"
 #include "experiments.h"
-#include "samplers/discrepancy.h"
+#include "discrepancy/discrepancy.h"
 #include "samplers/pointset.h"
 #include "samplers/registry.h"
 
@@ -33,9 +33,11 @@ TEST(PairSums, LocalMatchesLongDoubleReferenceAndEngine) {
   for (size_t i = 0; i < p.size(); ++i) ws[1][i] = u(rng) / 700, ws[2][i] = -u(rng) / 700;
   for (BaseKernel k : {BaseKernel::CuiFreeden, BaseKernel::Distance}) {
     const auto local = pairSumsLocal(p, ws, k);
+    const auto engine = pairSums(p, ws, k);  // the discrepancy engine's pairSum
     for (size_t q = 0; q < ws.size(); ++q) {
       const long double ref = pairSumReference(p, ws[q], k);
       EXPECT_NEAR(local[q], double(ref), 1e-14 * std::fabs(double(ref)) + 1e-17) << toString(k) << " q=" << q;
+      EXPECT_NEAR(engine[q], double(ref), 1e-12 * std::fabs(double(ref)) + 1e-17) << toString(k) << " q=" << q;
     }
   }
   // Equal weights, Cui-Freeden: the D(N) engine's S / N^2.

@@ -3,7 +3,7 @@
 add_library(sph_convergence STATIC metrics.cpp store.cpp analysis.cpp)
 target_include_directories(sph_convergence PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 find_package(Boost REQUIRED)  # Boost.Math (header-only): Student t and normal quantiles
-target_link_libraries(sph_convergence PUBLIC Boost::boost)
+target_link_libraries(sph_convergence PUBLIC sph_image sph_common Boost::boost)
 
 if(TARGET sph_renderer AND TARGET CLI11::CLI11)
   # Identity of the code that makes the images (see image_code_id.cmake).
@@ -22,9 +22,8 @@ if(TARGET sph_renderer AND TARGET CLI11::CLI11)
     COMMENT "convergence: hashing renderer and sampler sources")
   add_executable(convergence main.cpp study.cpp ${_id_header})
   target_include_directories(convergence PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-  target_link_libraries(convergence PRIVATE sph_convergence sph_renderer sph_samplers CLI11::CLI11 Threads::Threads)
-  # Where the plot script lives, for --plots.
-  target_compile_definitions(convergence PRIVATE SPH_SOURCE_DIR="${SPH_SOURCE_DIR}")
+  target_link_libraries(convergence PRIVATE sph_convergence sph_renderer sph_discrepancy sph_samplers sph_datadir
+    sph_report CLI11::CLI11 Threads::Threads)
 elseif(NOT TARGET sph_renderer)
   message(STATUS "convergence: sph_renderer not available, building only the sph_convergence library")
 endif()

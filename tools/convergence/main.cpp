@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
       ->expected(1)
       ->allow_extra_args(false)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  app.add_option("--python", o.python, "python with matplotlib for the plots (default /usr/bin/python3)");
+  app.add_option("--python", o.python, "python with matplotlib for the plots (default: $SPH_PYTHON, else the one found at configure time, else python3 on PATH)");
   app.add_option("--target-rmse", o.targets,
                  "RMSE values for the time-to-RMSE columns (comma list; default: the baseline's RMSE at 1/16 of "
                  "and at the largest spp)")
@@ -74,6 +74,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   bool noPlots = false;
   app.add_flag("--no-plots", noPlots, "skip the matplotlib plots");
+  app.add_flag("--html", o.html, "also write OUT/index.html: the study as a static page (see `report`)");
   app.add_flag("--dry-run", o.dryRun, "print the number of runs and camera paths, render nothing");
   try {
     app.parse(argc, argv);

@@ -15,7 +15,7 @@
 #include "discrepancy/cap.h"
 #include "discrepancy/worst_case.h"
 #include "experiments.h"
-#include "samplers/discrepancy.h"
+#include "discrepancy/discrepancy.h"
 #include "samplers/pointset.h"
 #include "samplers/registry.h"
 
