@@ -214,12 +214,21 @@ std::vector<double> pairSumsLocal(std::span<const Vec3> pts, std::span<const std
   return result;
 }
 
-std::vector<double> pairSums(std::span<const Vec3> pts, std::span<const std::vector<double>> ws, BaseKernel k) {
+std::vector<double> pairSums(std::span<const Vec3> pts, std::span<const std::vector<double>> ws, BaseKernel k,
+                             PairEngine engine) {
+  if (engine == PairEngine::Local) return pairSumsLocal(pts, ws, k);
   // The discrepancy engine's pairSum (equal weights: the D(N) product algorithm; otherwise its
   // SIMD tiles); pairSumsLocal is kept as an independent implementation for the tests.
   const PairKernel pk = k == BaseKernel::CuiFreeden ? PairKernel::CuiFreeden : PairKernel::Distance;
+  // Rules often share a weight vector (equal weights for several measures, pdf weights of a uniform
+  // method): each distinct vector is summed once.
   std::vector<double> out(ws.size(), 0.0);
-  for (size_t q = 0; q < ws.size(); ++q) out[q] = sph::pairSum(pts, ws[q], pk);
+  for (size_t q = 0; q < ws.size(); ++q) {
+    size_t same = q;
+    for (size_t p = 0; p < q && same == q; ++p)
+      if (ws[p] == ws[q]) same = p;
+    out[q] = same < q ? out[same] : sph::pairSum(pts, ws[q], pk);
+  }
   return out;
 }
 

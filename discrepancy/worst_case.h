@@ -34,7 +34,11 @@ std::vector<double> pdfWeights(std::span<const Vec3> pts, Measure mu, const Meth
 // difference form (sqrt((1-t)/2) = |x_i - x_j|/2). This is the one place that chooses the O(N^2)
 // engine: sph::pairSum of the discrepancy engine (discrepancy/pair_sum.h), which sends equal
 // weights with the Cui-Freeden kernel to the exact D(N) product algorithm.
-std::vector<double> pairSums(std::span<const Vec3> pts, std::span<const std::vector<double>> ws, BaseKernel k);
+// Engine: Discrepancy (default) or Local (pairSumsLocal, one pass for all vectors; ~1.5x less CPU
+// in the study on AVX-512, measured by bench/quadrature/study_time.sh).
+enum class PairEngine { Discrepancy, Local };
+std::vector<double> pairSums(std::span<const Vec3> pts, std::span<const std::vector<double>> ws, BaseKernel k,
+                             PairEngine engine = PairEngine::Discrepancy);
 double pairSum(std::span<const Vec3> pts, std::span<const double> w, BaseKernel k);
 // Independent implementation (used by the tests as a second opinion): several weight vectors in one
 // pass over the pairs (one kernel evaluation per pair); results in the order of `ws`. TBB over rows, vectorized rows (own ln(1 + d/2) = 2 atanh(d/(4 + d)) series,

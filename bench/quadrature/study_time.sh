@@ -11,10 +11,17 @@ out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 echo "cpu: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) cores"
 echo "load before: $(cut -d' ' -f1-3 /proc/loadavg)"
-start=$(date +%s.%N)
-/usr/bin/time -f "cpu_user_s %U cpu_sys_s %S" "$exe" study --csv "$out/study.csv" "$@" 2> "$out/time" | tail -1
-end=$(date +%s.%N)
+# The default pair-sum engine (the D(N) engine's pairSum) and, as the same-run baseline, the
+# library's own one-pass loop; the two CSVs must agree.
+declare -A wall
+for engine in discrepancy local; do
+  start=$(date +%s.%N)
+  /usr/bin/time -f "cpu_user_s %U cpu_sys_s %S" "$exe" study --pair-sums "$engine" --csv "$out/$engine.csv" "$@" \
+    2> "$out/time" | head -1
+  end=$(date +%s.%N)
+  wall[$engine]=$(echo "$end - $start" | bc -l)
+  printf '%s: wall_s %.2f %s (target 60 s: ratio %.3f)\n' "$engine" "${wall[$engine]}" "$(cat "$out/time")" \
+    "$(echo "${wall[$engine]} / 60" | bc -l)"
+done
 echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"
-cat "$out/time"
-wall=$(echo "$end - $start" | bc -l)
-printf 'wall_s %.2f target_s 60 ratio %.3f\n' "$wall" "$(echo "$wall / 60" | bc -l)"
+printf 'wall ratio discrepancy/local %.3f\n' "$(echo "${wall[discrepancy]} / ${wall[local]}" | bc -l)"

@@ -174,6 +174,10 @@ int main(int argc, char** argv) {
     for (const auto& f : defaultFunctions()) s += (s.empty() ? "" : ";") + f;
     return s;
   }() + ")");
+  std::string pairEngine = "discrepancy";
+  st->add_option("--pair-sums", pairEngine, "O(N^2) pair sums: discrepancy (the D(N) engine's pairSum) | local "
+                                            "(one pass for all weight vectors)")
+      ->capture_default_str();
   st->add_option("--csv", csvOut, "output CSV")->required();
   st->add_option("--plot-dir", plotDir, "also draw the plots into this directory with tools/plot_quadrature.py");
   st->add_option("--plot-script", plotScript, "plot script")->capture_default_str();
@@ -245,6 +249,9 @@ int main(int argc, char** argv) {
       return 0;
     }
     // study
+    if (pairEngine != "discrepancy" && pairEngine != "local")
+      throw UserError("--pair-sums: expected discrepancy or local, got '" + pairEngine + "'");
+    so.localPairSums = pairEngine == "local";
     so.methods = splitComma(sMethods);
     so.rngs = splitComma(sRngs);
     so.domains = splitComma(sDomains);
