@@ -25,3 +25,15 @@ for engine in discrepancy local; do
 done
 echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"
 printf 'wall ratio discrepancy/local %.3f\n' "$(echo "${wall[discrepancy]} / ${wall[local]}" | bc -l)"
+/usr/bin/python3 - "$out/discrepancy.csv" "$out/local.csv" <<'PY'
+import csv, sys
+a = list(csv.reader(open(sys.argv[1])))
+b = list(csv.reader(open(sys.argv[2])))
+assert len(a) == len(b), "row counts differ"
+worst = 0.0
+for ra, rb in zip(a[1:], b[1:]):
+    for x, y in zip(ra[6:], rb[6:]):
+        fx, fy = float(x), float(y)
+        worst = max(worst, abs(fx - fy) / max(abs(fx), 1e-300))
+print(f"max relative difference of the two CSVs: {worst:.3g}")
+PY
