@@ -1,5 +1,5 @@
 // Worst-case errors: the pair-sum engines against each other, the paper's D(N), weighted vs equal
-// rules, the spectral vs kernel forms of the truncated error, and the reference values.
+// rules, the spectral vs kernel forms of the truncated error, and reference values of the cosine paradox.
 #include <gtest/gtest.h>
 
 #include <cmath>
