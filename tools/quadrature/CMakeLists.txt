@@ -8,5 +8,4 @@ target_link_libraries(sph_quadrature PUBLIC sph_worst_case)
 target_include_directories(sph_quadrature PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_executable(quadrature main.cpp)
-target_link_libraries(quadrature PRIVATE sph_quadrature CLI11::CLI11)
-target_compile_definitions(quadrature PRIVATE SPH_SOURCE_DIR="${SPH_SOURCE_DIR}")
+target_link_libraries(quadrature PRIVATE sph_quadrature sph_datadir CLI11::CLI11)

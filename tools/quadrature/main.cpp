@@ -18,6 +18,7 @@
 #include "io.h"
 #include "samplers/registry.h"
 #include "study.h"
+#include "datadir.h"
 
 namespace fs = std::filesystem;
 using namespace sph;
@@ -156,9 +157,7 @@ int main(int argc, char** argv) {
   auto* st = app.add_subcommand("study", "every method x generator x N x domain: discrepancies and errors to a CSV, plots");
   StudyOptions so;
   std::string sMethods, sRngs, sDomains = "sphere,hemisphere", sFunctions, csvOut, plotDir;
-  std::string plotScript = std::string(SPH_SOURCE_DIR) + "/tools/plot_quadrature.py";
-  // Debian's interpreter has python3-matplotlib; a python3 earlier on PATH (pyenv, venv) may not.
-  std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  std::string plotScript, python;
   st->add_option("--methods", sMethods, "comma-separated methods (default: all)");
   st->add_option("--rngs", sRngs, "comma-separated generators (default: all)");
   st->add_option("--domains", sDomains, "comma-separated domains of the point sets")->capture_default_str();
@@ -180,8 +179,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   st->add_option("--csv", csvOut, "output CSV")->required();
   st->add_option("--plot-dir", plotDir, "also draw the plots into this directory with tools/plot_quadrature.py");
-  st->add_option("--plot-script", plotScript, "plot script")->capture_default_str();
-  st->add_option("--python", python, "Python interpreter with matplotlib")->capture_default_str();
+  st->add_option("--plot-script", plotScript, "plot script; default: tools/plot_quadrature.py in the data folder");
+  st->add_option("--python", python,
+                 "Python interpreter with matplotlib; default: $SPH_PYTHON, else the one found at configure time, "
+                 "else python3 on PATH");
 
   try {
     app.parse(argc, argv);
@@ -262,6 +263,14 @@ int main(int argc, char** argv) {
         if (!f.empty()) so.functions.push_back(f);
     }
     if (!plotDir.empty()) {
+      if (plotScript.empty()) {
+        try {
+          plotScript = dataFile("tools/plot_quadrature.py").string();
+        } catch (const std::runtime_error& e) {
+          throw UserError(std::string("--plot-script: ") + e.what() + "; or pass the file explicitly");
+        }
+      }
+      if (python.empty()) python = pythonInterpreter();
       std::error_code ec;
       if (fs::exists(plotDir) && !fs::is_directory(plotDir)) throw UserError("--plot-dir: '" + plotDir + "' is not a directory");
       if (!fs::exists(plotDir) && !fs::create_directories(plotDir, ec))
