@@ -66,6 +66,7 @@ find_package(PkgConfig REQUIRED)
 # Libraries from the bottom layer up, then the tools, tests and benchmarks.
 add_subdirectory(samplers)
 add_subdirectory(discrepancy)
+include(discrepancy/worst_case.cmake)
 add_subdirectory(common)
 add_subdirectory(image)
 if(SPH_BUILD_RENDERER)
