@@ -4,6 +4,7 @@
 add_library(sph_samplers STATIC
   cube_cells.cpp
   method.cpp
+  point_file.cpp
   pointset.cpp
   registry.cpp
   trig.cpp

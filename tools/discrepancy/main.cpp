@@ -21,6 +21,7 @@
 #include "mpi/discrepancy_dist.h"
 #include "readings.h"
 #include "discrepancy/discrepancy.h"
+#include "samplers/point_file.h"
 #include "samplers/pointset.h"
 #include "samplers/registry.h"
 
@@ -77,43 +78,6 @@ void writeOutput(const std::string& path, const std::string& text) {
   } catch (const std::runtime_error& e) {
     throw UserError(e.what());
   }
-}
-
-// "x,y,z" per line; blank lines and lines starting with '#' are skipped; an optional header
-// "x,y,z" on the first data line is allowed.
-std::vector<Vec3> readPoints(std::istream& in, const std::string& name) {
-  std::vector<Vec3> pts;
-  std::string line;
-  int lineNo = 0;
-  bool first = true;
-  while (std::getline(in, line)) {
-    ++lineNo;
-    const std::string t = trim(line);
-    if (t.empty() || t[0] == '#') continue;
-    if (first && (t == "x,y,z" || t == "x, y, z")) {
-      first = false;
-      continue;
-    }
-    first = false;
-    const auto f = splitComma(t);
-    Vec3 p;
-    if (f.size() != 3)
-      throw UserError(name + ":" + std::to_string(lineNo) + ": expected 3 comma-separated numbers x,y,z, got " +
-                      std::to_string(f.size()) + " field(s): '" + t + "'");
-    for (int k = 0; k < 3; ++k) {
-      if (!parseDouble(f[k], p[k]))
-        throw UserError(name + ":" + std::to_string(lineNo) + ": field " + std::to_string(k + 1) + " '" + f[k] +
-                        "' is not a number");
-      if (!std::isfinite(p[k]))
-        throw UserError(name + ":" + std::to_string(lineNo) + ": field " + std::to_string(k + 1) + " is not finite");
-    }
-    if (p.x == 0 && p.y == 0 && p.z == 0)
-      throw UserError(name + ":" + std::to_string(lineNo) + ": the zero vector has no direction");
-    pts.push_back(p);
-  }
-  if (in.bad()) throw UserError("error reading " + name);
-  if (pts.empty()) throw UserError(name + ": no points (expected lines x,y,z)");
-  return pts;
 }
 
 // The paper's Figure 2: (method, rng, N) -> D.
@@ -308,14 +272,7 @@ int main(int argc, char** argv) {
     }
 
     if (*ev) {
-      std::vector<Vec3> p;
-      if (evalFile == "-") {
-        p = readPoints(std::cin, "<stdin>");
-      } else {
-        std::ifstream f(evalFile);
-        if (!f) throw UserError("cannot open '" + evalFile + "'");
-        p = readPoints(f, evalFile);
-      }
+      const std::vector<Vec3> p = forOption("", [&] { return readPointFile(evalFile).points; });
       const double d = sph::mpi::discrepancy(p, opt);  // pair sum shared over MPI ranks, if any
       if (!sph::mpi::isRoot()) return 0;
       std::printf("N %zu\nD %.17g\nD*sqrt(N) %.6f\n", p.size(), d, d * std::sqrt(double(p.size())));

@@ -4,7 +4,7 @@ if(NOT TARGET CLI11::CLI11)
   return()
 endif()
 add_library(sph_quadrature STATIC functions.cpp experiments.cpp io.cpp study.cpp)
-target_link_libraries(sph_quadrature PUBLIC sph_worst_case)
+target_link_libraries(sph_quadrature PUBLIC sph_worst_case sph_common)
 target_include_directories(sph_quadrature PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_executable(quadrature main.cpp)

@@ -1,10 +1,10 @@
-// Point files of the quadrature tool: the x,y,z lines `discrepancy points` writes.
+// Point files and output files of the quadrature tool: the x,y,z lines `discrepancy points`
+// writes (samplers/point_file.h), read with the unit-length check the worst-case errors need.
 #pragma once
 #include <stdexcept>
 #include <string>
-#include <vector>
 
-#include "samplers/vec3.h"
+#include "samplers/point_file.h"
 
 namespace sph::quad {
 
@@ -12,18 +12,13 @@ struct UserError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-struct PointFile {
-  std::string name;
-  std::vector<Vec3> points;
-  std::vector<int> lines;  // source line of each point
-  std::string where(size_t i) const { return name + ":" + std::to_string(lines[i]); }
-};
+using sph::PointFile;
 
-// "x,y,z" per line ('#' comments, blank lines and an optional x,y,z header skipped); '-' reads
-// standard input. Every point must be a unit vector to 1e-9: a UserError names the file and line.
+// '-' reads standard input. Every point must be a unit vector to 1e-9: a UserError names the
+// file and line.
 PointFile readPointFile(const std::string& path);
 
-// Writes to path.tmp then renames, so a failed run never leaves a truncated file.
+// All or nothing (common/files.h); a failure is a UserError.
 void writeFileAtomically(const std::string& path, const std::string& text);
 
 }  // namespace sph::quad

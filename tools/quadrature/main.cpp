@@ -15,6 +15,7 @@
 #include "discrepancy/worst_case.h"
 #include "experiments.h"
 #include "functions.h"
+#include "common/strings.h"
 #include "io.h"
 #include "samplers/registry.h"
 #include "study.h"
@@ -36,14 +37,7 @@ auto forOption(const std::string& option, F&& f) -> decltype(f()) {
   }
 }
 
-std::vector<std::string> splitComma(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string f;
-  while (std::getline(ss, f, ','))
-    if (!f.empty()) out.push_back(f);
-  return out;
-}
+std::vector<std::string> splitComma(const std::string& s) { return splitTrimmed(s, ',', EmptyFields::Drop); }
 
 std::string shellQuote(const std::string& s) {
   std::string q = "'";
@@ -89,7 +83,7 @@ Rule makeRule(const RuleArgs& a) {
   } else if (!a.domain.empty()) {
     throw UserError("--domain: only meaningful with --weights pdf:METHOD");
   }
-  r.pf = readPointFile(a.file);
+  r.pf = quad::readPointFile(a.file);
   const auto& p = r.pf.points;
   if (method) {
     for (size_t i = 0; i < p.size(); ++i) {
