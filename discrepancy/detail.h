@@ -53,6 +53,13 @@ struct Soa {
   }
 };
 
+// Long-double unit vectors for the reference sums; the same input checks as normalizedSoa (empty
+// set, non-finite coordinate, zero vector; the message names the index).
+struct SoaLong {
+  std::vector<long double> x, y, z;
+};
+SoaLong normalizedLong(std::span<const Vec3> pts);
+
 // Throws std::invalid_argument for an empty set, more than 50,000,000 points, a non-finite
 // coordinate or a zero vector (the message names the index).
 Soa normalizedSoa(std::span<const Vec3> pts);

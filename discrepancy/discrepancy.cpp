@@ -259,20 +259,29 @@ double discrepancy(std::span<const Vec3> points, const DiscrepancyOptions& opt) 
   return std::sqrt(sum / (nd * nd)) * kDiscrepancyOnePoint;
 }
 
-long double discrepancyReference(std::span<const Vec3> points) {
+namespace detail {
+SoaLong normalizedLong(std::span<const Vec3> points) {
   if (points.empty()) throw std::invalid_argument("discrepancy: the point set is empty");
   const size_t n = points.size();
-  std::vector<long double> x(n), y(n), z(n);
+  SoaLong s{std::vector<long double>(n), std::vector<long double>(n), std::vector<long double>(n)};
   for (size_t i = 0; i < n; ++i) {
     const Vec3 p = points[i];
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
       throw std::invalid_argument("discrepancy: point " + std::to_string(i) + " has a non-finite coordinate");
     const long double len = std::sqrt((long double)p.x * p.x + (long double)p.y * p.y + (long double)p.z * p.z);
     if (!(len > 0)) throw std::invalid_argument("discrepancy: point " + std::to_string(i) + " is the zero vector");
-    x[i] = p.x / len;
-    y[i] = p.y / len;
-    z[i] = p.z / len;
+    s.x[i] = p.x / len;
+    s.y[i] = p.y / len;
+    s.z[i] = p.z / len;
   }
+  return s;
+}
+}  // namespace detail
+
+long double discrepancyReference(std::span<const Vec3> points) {
+  const detail::SoaLong u = detail::normalizedLong(points);
+  const size_t n = points.size();
+  const std::vector<long double>&x = u.x, &y = u.y, &z = u.z;
   // Neumaier summation of all N^2 terms in long double.
   long double s = 0, c = 0;
   for (size_t i = 0; i < n; ++i)

@@ -73,18 +73,11 @@ long double pairSumReference(std::span<const Vec3> points, std::span<const doubl
   if (points.empty()) throw std::invalid_argument("discrepancy: the point set is empty");
   checkWeights(points, weights);
   const size_t n = points.size();
-  std::vector<long double> x(n), y(n), z(n), w(n, 1.0L);
-  for (size_t i = 0; i < n; ++i) {
-    const Vec3 p = points[i];
-    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
-      throw std::invalid_argument("discrepancy: point " + std::to_string(i) + " has a non-finite coordinate");
-    const long double len = std::sqrt((long double)p.x * p.x + (long double)p.y * p.y + (long double)p.z * p.z);
-    if (!(len > 0)) throw std::invalid_argument("discrepancy: point " + std::to_string(i) + " is the zero vector");
-    x[i] = p.x / len;
-    y[i] = p.y / len;
-    z[i] = p.z / len;
+  const detail::SoaLong u = detail::normalizedLong(points);
+  const std::vector<long double>&x = u.x, &y = u.y, &z = u.z;
+  std::vector<long double> w(n, 1.0L);
+  for (size_t i = 0; i < n; ++i)
     if (!weights.empty()) w[i] = weights[i];
-  }
   long double s = 0, c = 0;  // Neumaier
   for (size_t i = 0; i < n; ++i)
     for (size_t j = 0; j < n; ++j) {
