@@ -15,6 +15,7 @@
 #include <tuple>
 #include <vector>
 
+#include "common/cli.h"
 #include "common/files.h"
 #include "common/strings.h"
 #include "datadir.h"
@@ -30,20 +31,6 @@ using namespace sph;
 
 namespace {
 
-struct UserError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
-// f(), with a std::invalid_argument from the library turned into a UserError naming the option
-// ("" for none) that carried the bad value.
-template <class F>
-auto forOption(const std::string& option, F&& f) -> decltype(f()) {
-  try {
-    return f();
-  } catch (const std::invalid_argument& e) {
-    throw UserError(option.empty() ? std::string(e.what()) : option + ": " + e.what());
-  }
-}
 
 // A file of the data folder, with a missing file reported against the option that defaults to it.
 std::string forData(const std::string& option, const std::string& rel) {

@@ -4,13 +4,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "common/cli.h"
 #include "samplers/point_file.h"
 
 namespace sph::quad {
 
-struct UserError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+using sph::UserError;
 
 using sph::PointFile;
 

@@ -28,14 +28,6 @@ using disc::Measure;
 
 namespace {
 
-template <class F>
-auto forOption(const std::string& option, F&& f) -> decltype(f()) {
-  try {
-    return f();
-  } catch (const std::invalid_argument& e) {
-    throw UserError(option.empty() ? std::string(e.what()) : option + ": " + e.what());
-  }
-}
 
 std::vector<std::string> splitComma(const std::string& s) { return splitTrimmed(s, ',', EmptyFields::Drop); }
 
