@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 #include <stdexcept>
 #include <string>
 
@@ -117,6 +118,17 @@ DiscAcc sumPairs(const DiscPoints& p, DiscTileFn tile, bool parallel) {
   return combineTasks(acc);
 }
 
+// |p| in T; throws std::invalid_argument naming point i if p is not finite or is the zero vector.
+template <class T>
+T checkedLength(const Vec3& p, size_t i) {
+  if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+    throw std::invalid_argument("discrepancy: point " + std::to_string(i) + " has a non-finite coordinate");
+  const T len = std::is_same_v<T, double> ? T(std::hypot(p.x, p.y, p.z))
+                                          : std::sqrt(T(p.x) * p.x + T(p.y) * p.y + T(p.z) * p.z);
+  if (!(len > 0)) throw std::invalid_argument("discrepancy: point " + std::to_string(i) + " is the zero vector");
+  return len;
+}
+
 Soa normalizedSoa(std::span<const Vec3> pts) {
   if (pts.empty()) throw std::invalid_argument("discrepancy: the point set is empty");
   if (pts.size() > 50'000'000u)
@@ -127,10 +139,7 @@ Soa normalizedSoa(std::span<const Vec3> pts) {
   s.z.assign(pts.size() + kDiscPad, 0.0);
   for (size_t i = 0; i < pts.size(); ++i) {
     const Vec3 p = pts[i];
-    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
-      throw std::invalid_argument("discrepancy: point " + std::to_string(i) + " has a non-finite coordinate");
-    const double len = std::hypot(p.x, p.y, p.z);
-    if (!(len > 0)) throw std::invalid_argument("discrepancy: point " + std::to_string(i) + " is the zero vector");
+    const double len = checkedLength<double>(p, i);
     s.x[i] = p.x / len;
     s.y[i] = p.y / len;
     s.z[i] = p.z / len;
@@ -266,10 +275,7 @@ SoaLong normalizedLong(std::span<const Vec3> points) {
   SoaLong s{std::vector<long double>(n), std::vector<long double>(n), std::vector<long double>(n)};
   for (size_t i = 0; i < n; ++i) {
     const Vec3 p = points[i];
-    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
-      throw std::invalid_argument("discrepancy: point " + std::to_string(i) + " has a non-finite coordinate");
-    const long double len = std::sqrt((long double)p.x * p.x + (long double)p.y * p.y + (long double)p.z * p.z);
-    if (!(len > 0)) throw std::invalid_argument("discrepancy: point " + std::to_string(i) + " is the zero vector");
+    const long double len = checkedLength<long double>(p, i);
     s.x[i] = p.x / len;
     s.y[i] = p.y / len;
     s.z[i] = p.z / len;
