@@ -116,7 +116,7 @@ class Reader {
     const std::string s = getString();
     if (s.size() % sizeof(T)) throw std::runtime_error("distributed message: bad array length");
     std::vector<T> v(s.size() / sizeof(T));
-    std::memcpy(v.data(), s.data(), s.size());
+    if (!s.empty()) std::memcpy(v.data(), s.data(), s.size());
     return v;
   }
   bool done() const { return pos_ == b_.size(); }

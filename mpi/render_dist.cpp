@@ -180,7 +180,7 @@ render::RenderOutput render(const render::Scene& scene, const render::RenderSett
   }
   todoMsg = broadcast(todoMsg);
   std::vector<int64_t> todo(todoMsg.size() / sizeof(int64_t));
-  std::memcpy(todo.data(), todoMsg.data(), todoMsg.size());
+  if (!todoMsg.empty()) std::memcpy(todo.data(), todoMsg.data(), todoMsg.size());
 
   const size_t restored = bands.size();
   const uint64_t bytes0 = bytesExchanged();

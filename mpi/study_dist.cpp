@@ -78,7 +78,7 @@ size_t runPending(conv::CsvStore& store, const std::vector<conv::RunKey>& plan, 
   }
   msg = broadcast(msg);
   std::vector<int64_t> order(msg.size() / sizeof(int64_t));
-  std::memcpy(order.data(), msg.data(), msg.size());
+  if (!msg.empty()) std::memcpy(order.data(), msg.data(), msg.size());
   for (int64_t i : order)
     if (i < 0 || size_t(i) >= plan.size()) throw std::runtime_error("distributed study: run index out of range");
 

@@ -25,6 +25,7 @@ if(SPH_MPI AND MPIEXEC_EXECUTABLE)
   add_dependencies(test_mpi ${_tools})
   # The tests start several processes each: run them one at a time (RUN_SERIAL) so that the
   # oversubscribed ranks of two tests do not compete for the same cores.
-  # Labelled slow as well: each takes seconds (mpirun start-up, several jobs per test).
-  gtest_discover_tests(test_mpi PROPERTIES RUN_SERIAL TRUE LABELS "mpi;slow" DISCOVERY_TIMEOUT 60)
+  # Labelled slow: each takes seconds (mpirun start-up, several jobs per test), and the sanitizer
+  # run skips them (Open MPI itself is not built with the sanitizers).
+  gtest_discover_tests(test_mpi PROPERTIES RUN_SERIAL TRUE LABELS slow DISCOVERY_TIMEOUT 60)
 endif()
