@@ -1,0 +1,126 @@
+// Path sampler: the random numbers of every dimension of a camera path (pixel jitter, and per
+// bounce: light choice, point on the light, lobe choice, BSDF direction, Russian roulette,
+// dielectric reflect/refract), in the spirit of pbrt-v4's Sampler (Get1D / Get2D / GetPixel2D).
+//
+// Use: one PathSampler per thread (copies are cheap; the object holds the current sample's
+// state). startPixelSample(x, y, i) selects sample i of pixel (x, y); then getPixel2D(),
+// get1D(bounce, dim) and get2D(bounce, dim) return that sample's numbers, in any order and as
+// often as asked: each named dimension of each bounce is a pure function of
+// (kind, seed, image size, spp, pixel, sample index, bounce, dimension), so results do not
+// depend on call order, threads or tiles.
+//
+// Kinds:
+//  * independent: counter-based hashes (splitmix64) of (seed, pixel, sample, bounce, dimension),
+//    every number independent of all others. It reproduces the renderer's historical hash
+//    streams exactly, so images rendered with it are bit-for-bit the images of before.
+//  * sobol-owen: every named dimension of every bounce is its own padded stream — 1-D: the
+//    van der Corput sequence, 2-D: the Sobol' (0,2)-sequence — with the sample index shuffled by
+//    a nested uniform (Owen) scramble of its bits and each coordinate Owen-scrambled, all seeds
+//    hashed from (seed, pixel, bounce, dimension): Burley 2020, "Practical Hash-based Owen
+//    Scrambling", JCGT 9(4), sec. 4-5. The index shuffle maps the first 2^k indices onto an
+//    aligned block of 2^k Sobol' indices, so the first 2^k samples of a pixel form a (0,k,2)-net
+//    in every 2-D pair (one point in each of the 2^k elementary intervals of every shape) and
+//    are stratified in every 1-D dimension; distinct dimensions use independent shuffles, so
+//    they are not correlated with each other.
+//  * zsobol: Ahmed & Wonka 2020, "Screen-Space Blue-Noise Diffusion of Monte Carlo Sampling
+//    Error via Hierarchical Ordering of Pixels" (SIGGRAPH Asia), as in pbrt-v4's ZSobolSampler:
+//    sample i of pixel (x, y) takes global index (Morton(x, y) << ceil(log2 spp)) | i, whose
+//    base-4 digits (a base-2 digit last when log2 spp is odd) are permuted by one of the 24
+//    permutations of {0,1,2,3} chosen by a hash of the higher digits and the dimension; the
+//    result indexes a Sobol' (0,2)-sequence Owen-scrambled per dimension (not per pixel). A
+//    pixel's samples are again an aligned block of Sobol' indices (a (0,k,2)-net when spp = 2^k),
+//    and neighbouring pixels take neighbouring blocks, which spreads their errors as blue noise.
+//
+// Every number is uniform on [0, 1) marginally for every kind, so any estimator that is unbiased
+// with independent uniforms stays unbiased.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "samplers/vec3.h"
+
+namespace sph {
+
+enum class PathSamplerKind : uint8_t { Independent, SobolOwen, ZSobol };
+std::string_view toString(PathSamplerKind k);
+// "independent" | "sobol-owen" | "zsobol"; throws std::invalid_argument listing the valid names.
+PathSamplerKind parsePathSamplerKind(std::string_view s);
+std::vector<std::string> pathSamplerNames();
+
+// The named 1-D and 2-D dimensions of one bounce.
+enum class PathDim1 : uint8_t { LightChoice, LobeChoice, RussianRoulette, Fresnel };
+enum class PathDim2 : uint8_t { LightPoint, BsdfDirection };
+inline constexpr int kPathDims1 = 4, kPathDims2 = 2;
+
+struct Float2 {
+  float u = 0, v = 0;
+};
+
+class PathSampler {
+ public:
+  // Bounces run from 0 to kMaxBounce (the renderer's depth limit is 1024).
+  static constexpr int kMaxBounce = 4095;
+
+  // width, height: the image (zsobol orders its pixels); spp: samples per pixel (zsobol sizes a
+  // pixel's index block from it). Throws std::invalid_argument on sizes outside
+  // 1..32768 (image) and 1..2^30 (spp).
+  PathSampler(PathSamplerKind kind, uint64_t seed, int width, int height, int spp);
+
+  PathSamplerKind kind() const { return kind_; }
+
+  // Selects sample `index` (0 <= index < spp) of pixel (x, y) (0 <= x < width, 0 <= y < height).
+  // Throws std::out_of_range otherwise.
+  void startPixelSample(int x, int y, uint32_t index);
+
+  // Pixel jitter (the camera ray's offset inside the pixel).
+  Float2 getPixel2D();
+  // Dimension `d` of bounce `bounce` (0 = the camera ray's hit), in [0, 1) with 24 bits: exact as
+  // float, never rounds to 1.
+  float get1D(int bounce, PathDim1 d);
+  Float2 get2D(int bounce, PathDim2 d);
+  // The same 2-D point as get2D at double precision (its 24-bit truncation is get2D's value), for
+  // the sphere maps, which work in double.
+  Point2 get2DPrecise(int bounce, PathDim2 d);
+
+ private:
+  struct Bits2 {
+    uint32_t x, y;
+    uint64_t low;  // hash bits below the 32-bit fractions (precise values only)
+  };
+  // Dimension id: 0 for the pixel, then kIdsPerBounce per bounce.
+  static constexpr int kIdsPerBounce = kPathDims1 + kPathDims2;
+  static uint32_t id1(int bounce, PathDim1 d) { return 1 + uint32_t(bounce) * kIdsPerBounce + uint32_t(d); }
+  static uint32_t id2(int bounce, PathDim2 d) {
+    return 1 + uint32_t(bounce) * kIdsPerBounce + kPathDims1 + uint32_t(d);
+  }
+  void checkBounce(int bounce) const;
+
+  // independent: the historical hash of (bounce key, hash dimension).
+  uint64_t bounceKey(int bounce);
+  float hashFloat(int bounce, uint32_t hashDim);
+  uint64_t hashBits(int bounce, uint32_t hashDim);
+
+  // sobol-owen / zsobol: a scrambled Sobol' point of dimension id `id`.
+  uint32_t sample1D(uint32_t id);
+  Bits2 sample2D(uint32_t id);
+  // zsobol: the permuted global index of the current sample for dimension id.
+  uint64_t zIndex(uint32_t id) const;
+
+  PathSamplerKind kind_;
+  uint64_t seed_;
+  int width_, height_, spp_;
+  int log2Spp_ = 0, log2Res_ = 0;  // zsobol
+
+  // Current sample.
+  int x_ = -1, y_ = -1;
+  uint32_t index_ = 0;
+  uint64_t pixelKey_ = 0;   // independent: hashWords({seed, pixel}); sobol-owen: the pixel's scramble key
+  uint64_t sampleKey_ = 0;  // independent
+  int cachedBounce_ = -2;   // independent: the bounce whose key is cached
+  uint64_t cachedBounceKey_ = 0;
+  uint64_t morton_ = 0;     // zsobol: Morton(x, y) << log2Spp | index
+};
+
+}  // namespace sph
