@@ -21,13 +21,28 @@ constexpr uint32_t kHash1[kPathDims1] = {kHashLight, kHashLobe, kHashRR, kHashFr
 constexpr uint32_t kHash2[kPathDims2][2] = {{kHashLightU, kHashLightV}, {kHashBsdfU, kHashBsdfV}};
 
 // Second Sobol' dimension (primitive polynomial x + 1): direction numbers v_0 = 2^31,
-// v_k = v_{k-1} ^ (v_{k-1} >> 1). The first is the van der Corput sequence, reverseBits(i).
-uint32_t sobolDim1(uint32_t index) {
-  uint32_t result = 0, v = 0x80000000u;
-  for (; index; index >>= 1, v ^= v >> 1)
-    if (index & 1) result ^= v;
-  return result;
-}
+// v_k = v_{k-1} ^ (v_{k-1} >> 1); the first is the van der Corput sequence, reverseBits(i). The
+// scrambles work on digit-reversed values, so what is needed is reverseBits(sobolDim1(j)): linear
+// over GF(2) in j, hence four byte tables of reverseBits(v_k).
+struct ReversedSobol1 {
+  uint32_t t[4][256];
+  constexpr ReversedSobol1() : t{} {
+    uint32_t v[32] = {};
+    v[0] = 0x80000000u;
+    for (int k = 1; k < 32; ++k) v[k] = v[k - 1] ^ (v[k - 1] >> 1);
+    for (int b = 0; b < 4; ++b)
+      for (int x = 0; x < 256; ++x) {
+        uint32_t r = 0;
+        for (int m = 0; m < 8; ++m)
+          if (x >> m & 1) r ^= reverseBits(v[8 * b + m]);
+        t[b][x] = r;
+      }
+  }
+  uint32_t operator()(uint32_t j) const {
+    return t[0][j & 0xFF] ^ t[1][(j >> 8) & 0xFF] ^ t[2][(j >> 16) & 0xFF] ^ t[3][j >> 24];
+  }
+};
+constexpr ReversedSobol1 kReversedSobol1;
 
 // 32-bit fraction -> float in [0, 1) with its top 24 bits (exact, never 1).
 inline float toFloat24(uint32_t x) { return float(x >> 8) * 0x1p-24f; }
@@ -101,6 +116,10 @@ void PathSampler::startPixelSample(int x, int y, uint32_t index) {
                             std::to_string(height_) + " image at " + std::to_string(spp_) + " spp");
   if (x != x_ || y != y_) {
     x_ = x, y_ = y;
+    if (++stamp_ == 0) {  // generation counter wrapped: forget every cached dimension
+      for (DimState& st : dims_) st.stamp = 0;
+      stamp_ = 1;
+    }
     const uint64_t pixel = uint64_t(y) * uint64_t(width_) + uint64_t(x);
     // independent: the historical per-pixel key; sobol-owen: a separate key for the scrambles.
     pixelKey_ = kind_ == PathSamplerKind::SobolOwen ? hashWords({seed_, pixel, 0x50b0e11ull}) : hashWords({seed_, pixel});
@@ -108,10 +127,12 @@ void PathSampler::startPixelSample(int x, int y, uint32_t index) {
   index_ = index;
   cachedBounce_ = -2;
   if (kind_ == PathSamplerKind::Independent) sampleKey_ = mix64(pixelKey_ + uint64_t(index) * kGolden);
+  reversedIndex_ = reverseBits(index);
   if (kind_ == PathSamplerKind::ZSobol) morton_ = (morton2(uint32_t(x), uint32_t(y)) << log2Spp_) | index;
 }
 
 void PathSampler::checkBounce(int bounce) const {
+  if (x_ < 0) throw std::logic_error("path sampler: no pixel sample started");
   if (bounce < 0 || bounce > kMaxBounce)
     throw std::out_of_range("path sampler: bounce " + std::to_string(bounce) + " outside 0.." +
                             std::to_string(kMaxBounce));
@@ -135,60 +156,85 @@ float PathSampler::hashFloat(int bounce, uint32_t hashDim) {
 }
 
 // ---- sobol-owen and zsobol ---------------------------------------------------------------------
-// The global Sobol' index of the current sample in dimension `id` (zsobol), digit by digit from
-// the top: each base-4 digit goes through the permutation that a hash of (all higher digits, id)
-// selects, so a digit's permutation is shared by exactly the samples that agree above it. That
-// keeps every aligned block of indices an aligned block: the pixel prefix stays a pixel prefix.
-uint64_t PathSampler::zIndex(uint32_t id) const {
-  const uint64_t dimKey = mix64(seed_ ^ mix64(uint64_t(id) + 0x2d50b01ull));
-  const bool oddBits = (log2Spp_ & 1) != 0;
-  const int digits = log2Res_ + (log2Spp_ + 1) / 2;
+// Owen scrambling of a fraction X is laineKarras on its digit-reversed form X~ (owen.h). The
+// van der Corput value of index j has X~ = j, and the second Sobol' dimension has
+// X~ = kReversedSobol1(j), so a scrambled point of index j is
+//   x = reverseBits(laineKarras(j, sX)),  y = reverseBits(laineKarras(kReversedSobol1(j), sY)).
+// sobol-owen shuffles the sample index first: j = owenScramble(i, sIndex)
+// = reverseBits(laineKarras(reverseBits(i), sIndex)) (Burley 2020, sec. 4: nested uniform
+// scrambling of the index keeps every aligned block of 2^k indices an aligned block, so the first
+// 2^k samples stay a (0,k,2)-net).
+const PathSampler::DimState& PathSampler::dimState(uint32_t id) {
+  if (id >= dims_.size()) dims_.resize(std::max<size_t>(id + 1, 2 * dims_.size()));
+  DimState& st = dims_[id];
+  if (st.stamp == stamp_) return st;
+  st.stamp = stamp_;
+  uint64_t h;
+  if (kind_ == PathSamplerKind::SobolOwen) {
+    h = mix64(pixelKey_ + uint64_t(id) * kGolden);
+  } else {
+    st.permKey = mix64(seed_ ^ mix64(uint64_t(id) + 0x2d50b01ull));
+    const int firstPixelDigit = (log2Spp_ + 1) / 2;
+    st.prefix = zDigits(id, firstPixelDigit, log2Res_ + firstPixelDigit);
+    // Index bits above 32 do not reach a 32-bit fraction of the first two Sobol' dimensions; they
+    // select the scramble instead, so blocks beyond 2^32 do not repeat the first ones. (They are
+    // pixel digits: a pixel's sample digits are its lowest log2 spp <= 30 bits.)
+    h = mix64(seed_ ^ mix64((uint64_t(id) << 32) ^ (st.prefix >> 32) ^ 0x1d5eedull));
+  }
+  const uint64_t h2 = mix64(h);
+  st.sIndex = uint32_t(h >> 32), st.sX = uint32_t(h), st.sY = uint32_t(h2), st.lowKey = h2;
+  return st;
+}
+
+// zsobol: the global index of the current sample for dimension id, digit by digit from the top:
+// each base-4 digit goes through the permutation of {0,1,2,3} that a hash of (all higher digits,
+// the digit's position, the dimension) selects, so a digit's permutation is shared by exactly the
+// samples that agree above it. That keeps every aligned block of indices an aligned block: a
+// pixel's samples stay a block, and the whole image maps onto the first indices one to one.
+// Digits lowDigit..highDigit-1; with log2 spp odd, digit 0 is the base-2 lowest bit.
+uint64_t PathSampler::zDigits(uint32_t id, int lowDigit, int highDigit) const {
+  const uint64_t key = dims_[id].permKey;
+  const int odd = log2Spp_ & 1;
   uint64_t out = 0;
-  for (int i = digits - 1; i >= (oddBits ? 1 : 0); --i) {
-    const int shift = 2 * i - (oddBits ? 1 : 0);
+  for (int i = highDigit - 1; i >= lowDigit; --i) {
+    if (odd && i == 0) {
+      out |= (morton_ & 1) ^ (mix64(((morton_ >> 1) << 6) ^ key ^ 0x3f) & 1);
+      break;
+    }
+    const int shift = 2 * i - odd;
     const uint64_t digit = (morton_ >> shift) & 3;
     const uint64_t higher = morton_ >> (shift + 2);
-    const uint32_t p = uint32_t((mix64(higher ^ dimKey) >> 32) % 24);
+    const uint32_t p = uint32_t((mix64(((higher << 6) | uint64_t(shift)) ^ key) >> 32) % 24);
     out |= uint64_t((kPermutations[p] >> (2 * digit)) & 3) << shift;
   }
-  if (oddBits) out |= (morton_ & 1) ^ (mix64((morton_ >> 1) ^ dimKey ^ 0x0dd) & 1);
   return out;
 }
 
-uint32_t PathSampler::sample1D(uint32_t id) {
-  if (kind_ == PathSamplerKind::SobolOwen) {
-    const uint64_t h = mix64(pixelKey_ + uint64_t(id) * kGolden);
-    const uint32_t i = owenScramble(index_, uint32_t(h));
-    return owenScramble(reverseBits(i), uint32_t(h >> 32));
-  }
-  const uint64_t z = zIndex(id);
-  // Index bits above 32 do not reach a 32-bit fraction of the first two Sobol' dimensions; they
-  // select the scramble instead, so blocks beyond 2^32 do not repeat the first ones.
-  const uint64_t h = mix64(seed_ ^ mix64((uint64_t(id) << 32) ^ (z >> 32) ^ 0x1d5eedull));
-  return owenScramble(reverseBits(uint32_t(z)), uint32_t(h));
+uint32_t PathSampler::sobolIndex(uint32_t id, const DimState& st) const {
+  if (kind_ == PathSamplerKind::SobolOwen) return reverseBits(laineKarras(reversedIndex_, st.sIndex));
+  return uint32_t(st.prefix | zDigits(id, 0, (log2Spp_ + 1) / 2));
 }
 
-PathSampler::Bits2 PathSampler::sample2D(uint32_t id) {
-  uint32_t i;
-  uint64_t h1;
-  if (kind_ == PathSamplerKind::SobolOwen) {
-    h1 = mix64(pixelKey_ + uint64_t(id) * kGolden);
-    i = owenScramble(index_, uint32_t(h1 >> 32));
-  } else {
-    const uint64_t z = zIndex(id);
-    h1 = mix64(seed_ ^ mix64((uint64_t(id) << 32) ^ (z >> 32) ^ 0x2d5eedull));
-    i = uint32_t(z);
-  }
-  const uint64_t h2 = mix64(h1);
-  return {owenScramble(reverseBits(i), uint32_t(h1)), owenScramble(sobolDim1(i), uint32_t(h2)),
-          mix64(h2 ^ i)};
+uint32_t PathSampler::sample1D(uint32_t id) {
+  const DimState& st = dimState(id);
+  return reverseBits(laineKarras(sobolIndex(id, st), st.sX));
+}
+
+void PathSampler::sample2D(uint32_t id, uint32_t& x, uint32_t& y, uint64_t* low) {
+  const DimState& st = dimState(id);
+  const uint32_t j = sobolIndex(id, st);
+  x = reverseBits(laineKarras(j, st.sX));
+  y = reverseBits(laineKarras(kReversedSobol1(j), st.sY));
+  if (low) *low = mix64(st.lowKey ^ j);
 }
 
 // ---- public ------------------------------------------------------------------------------------
 Float2 PathSampler::getPixel2D() {
+  checkBounce(0);
   if (kind_ == PathSamplerKind::Independent) return {hashFloat(-1, kHashCameraU), hashFloat(-1, kHashCameraV)};
-  const Bits2 b = sample2D(0);
-  return {toFloat24(b.x), toFloat24(b.y)};
+  uint32_t x, y;
+  sample2D(0, x, y, nullptr);
+  return {toFloat24(x), toFloat24(y)};
 }
 
 float PathSampler::get1D(int bounce, PathDim1 d) {
@@ -201,16 +247,19 @@ Float2 PathSampler::get2D(int bounce, PathDim2 d) {
   checkBounce(bounce);
   if (kind_ == PathSamplerKind::Independent)
     return {hashFloat(bounce, kHash2[int(d)][0]), hashFloat(bounce, kHash2[int(d)][1])};
-  const Bits2 b = sample2D(id2(bounce, d));
-  return {toFloat24(b.x), toFloat24(b.y)};
+  uint32_t x, y;
+  sample2D(id2(bounce, d), x, y, nullptr);
+  return {toFloat24(x), toFloat24(y)};
 }
 
 Point2 PathSampler::get2DPrecise(int bounce, PathDim2 d) {
   checkBounce(bounce);
   if (kind_ == PathSamplerKind::Independent)
     return {toUnit53(hashBits(bounce, kHash2[int(d)][0])), toUnit53(hashBits(bounce, kHash2[int(d)][1]))};
-  const Bits2 b = sample2D(id2(bounce, d));
-  return {fractionWithLowBits(b.x, b.low), fractionWithLowBits(b.y, b.low >> 21)};
+  uint32_t x, y;
+  uint64_t low;
+  sample2D(id2(bounce, d), x, y, &low);
+  return {fractionWithLowBits(x, low), fractionWithLowBits(y, low >> 21)};
 }
 
 }  // namespace sph

@@ -85,28 +85,37 @@ class PathSampler {
   Point2 get2DPrecise(int bounce, PathDim2 d);
 
  private:
-  struct Bits2 {
-    uint32_t x, y;
-    uint64_t low;  // hash bits below the 32-bit fractions (precise values only)
-  };
   // Dimension id: 0 for the pixel, then kIdsPerBounce per bounce.
   static constexpr int kIdsPerBounce = kPathDims1 + kPathDims2;
   static uint32_t id1(int bounce, PathDim1 d) { return 1 + uint32_t(bounce) * kIdsPerBounce + uint32_t(d); }
   static uint32_t id2(int bounce, PathDim2 d) {
     return 1 + uint32_t(bounce) * kIdsPerBounce + kPathDims1 + uint32_t(d);
   }
-  void checkBounce(int bounce) const;
+  void checkBounce(int bounce) const;  // and that a sample has been started
 
   // independent: the historical hash of (bounce key, hash dimension).
   uint64_t bounceKey(int bounce);
   float hashFloat(int bounce, uint32_t hashDim);
   uint64_t hashBits(int bounce, uint32_t hashDim);
 
-  // sobol-owen / zsobol: a scrambled Sobol' point of dimension id `id`.
+  // sobol-owen / zsobol. What a dimension needs that does not change within a pixel: its scramble
+  // seeds and, for zsobol, the permuted pixel digits of its index. Made on first use in a pixel.
+  struct DimState {
+    uint32_t stamp = 0;      // pixel generation it was made for
+    uint32_t sIndex = 0;     // sobol-owen: the index shuffle
+    uint32_t sX = 0, sY = 0;  // the Owen scrambles of the two coordinates
+    uint64_t lowKey = 0;     // hash key of the bits below 2^-32 (precise values)
+    uint64_t prefix = 0;     // zsobol: permuted digits above the sample digits
+    uint64_t permKey = 0;    // zsobol: key of the digit permutations
+  };
+  const DimState& dimState(uint32_t id);
+  // The dimension's Sobol' index of the current sample, in digit-reversed form for sobol-owen
+  // (see the .cpp); plain for zsobol.
+  uint32_t sobolIndex(uint32_t id, const DimState& st) const;
   uint32_t sample1D(uint32_t id);
-  Bits2 sample2D(uint32_t id);
-  // zsobol: the permuted global index of the current sample for dimension id.
-  uint64_t zIndex(uint32_t id) const;
+  void sample2D(uint32_t id, uint32_t& x, uint32_t& y, uint64_t* low);
+  // zsobol: permuted digits of the current global index from digit `lowDigit` up to `highDigit`.
+  uint64_t zDigits(uint32_t id, int lowDigit, int highDigit) const;
 
   PathSamplerKind kind_;
   uint64_t seed_;
@@ -116,11 +125,14 @@ class PathSampler {
   // Current sample.
   int x_ = -1, y_ = -1;
   uint32_t index_ = 0;
+  uint32_t reversedIndex_ = 0;  // sobol-owen: reverseBits(index)
   uint64_t pixelKey_ = 0;   // independent: hashWords({seed, pixel}); sobol-owen: the pixel's scramble key
   uint64_t sampleKey_ = 0;  // independent
   int cachedBounce_ = -2;   // independent: the bounce whose key is cached
   uint64_t cachedBounceKey_ = 0;
   uint64_t morton_ = 0;     // zsobol: Morton(x, y) << log2Spp | index
+  uint32_t stamp_ = 0;      // pixel generation
+  std::vector<DimState> dims_;
 };
 
 }  // namespace sph
