@@ -6,6 +6,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "rays.h"
+#include "render.h"
+#include "samplers/spherical_light.h"
 #include "scene.h"
 #include "vecmath.h"
 
@@ -26,7 +29,7 @@ struct LightSample {
 template <uint32_t F>
 class LightSampler {
  public:
-  explicit LightSampler(const Scene& s) : s_(s) {}
+  LightSampler(const Scene& s, LightSampling mode) : s_(s), solidAngle_(mode == LightSampling::SolidAngle) {}
 
   bool empty() const { return s_.lights.empty(); }
 
@@ -42,13 +45,25 @@ class LightSampler {
         if constexpr ((F & kAreaLight) != 0) {
           const Mesh& m = s_.meshes[lr.a];
           const Mesh::Face& face = m.faces[lr.b];
+          ls.Le = s_.materials[m.materials[lr.b]].emission;
+          if (solidAngle_) {
+            // Solid angle (or area where that is degenerate), in double on the float geometry;
+            // the hit side (emitterPdf) repeats the decision from the same numbers.
+            const TriangleLightSample t = sampleTriangleLight(toVec3(p), toVec3(face.p0), toVec3(face.p1),
+                                                              toVec3(face.p2), {u1, u2}, sph::LightSampling::Auto);
+            ls.q = {float(t.point.x), float(t.point.y), float(t.point.z)};
+            ls.qScale = face.scale;
+            ls.nL = face.n;
+            towards(p, ls);
+            ls.pdf = float(double(pSel) * t.pdf);
+            break;
+          }
           const float su = std::sqrt(u1);  // uniform triangle point (Shirley's square-root map)
           ls.q = (1.0f - su) * face.p0 + (u2 * su) * face.p1 + ((1.0f - u2) * su) * face.p2;
           ls.qScale = face.scale;
           ls.nL = face.n;
           towards(p, ls);
           ls.pdf = pSel / face.area * ls.dist2 / std::fabs(dot(ls.nL, ls.wi));
-          ls.Le = s_.materials[m.materials[lr.b]].emission;
         }
         break;
       case LightRef::SphereL:
@@ -85,14 +100,21 @@ class LightSampler {
 
   // Solid-angle pdf with which NEE would have chosen the environment in any direction.
   float envPdf() const { return s_.lightSel.back() * (1.0f / (4 * kPi)); }  // env is last
-  // Solid-angle pdf with which NEE would have sampled the emitter point hit at distance t along
-  // the unit direction dir (ng: its geometric normal).
-  static float emitterPdf(const Material& m, V3 ng, V3 dir, float t) {
-    return m.emitAreaPdf * t * t / std::fabs(dot(ng, dir));
+  // Solid-angle pdf with which NEE at the previous vertex prevP would have sampled the emitter
+  // point `hit`, reached at distance hit.t along the unit direction dir.
+  float emitterPdf(const Material& m, const Hit& hit, V3 dir, V3 prevP) const {
+    if (solidAngle_ && hit.face) {
+      const Mesh::Face& f = *hit.face;
+      const double pdf = triangleLightPdf(toVec3(prevP), toVec3(f.p0), toVec3(f.p1), toVec3(f.p2), toVec3(hit.p),
+                                          sph::LightSampling::Auto);
+      return float(double(m.emitAreaPdf) * double(f.area) * pdf);
+    }
+    return m.emitAreaPdf * hit.t * hit.t / std::fabs(dot(hit.ng, dir));
   }
 
  private:
   const Scene& s_;
+  bool solidAngle_;
 
   static V3 uniformSphere(float u1, float u2) {
     const float z = 1.0f - 2.0f * u1, r = std::sqrt(std::max(0.0f, 1.0f - z * z)), phi = 2 * kPi * u2;

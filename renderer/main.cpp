@@ -91,6 +91,23 @@ int main(int argc, char** argv) {
       ->transform(CLI::CheckedTransformer(integrators));
   app.add_option("--effects", st.effects, "auto (integrator specialised on the scene's effects) or all")
       ->transform(CLI::CheckedTransformer(effectsModes));
+  std::map<std::string, sph::PathSamplerKind> pathSamplers;
+  for (const std::string& n : sph::pathSamplerNames()) pathSamplers[n] = sph::parsePathSamplerKind(n);
+  std::map<std::string, LightSampling> lightModes;
+  for (LightSampling l : {LightSampling::Area, LightSampling::SolidAngle}) lightModes[std::string(toString(l))] = l;
+  std::map<std::string, DiffusePoints> diffuseModes;
+  for (DiffusePoints d : {DiffusePoints::Generator, DiffusePoints::PathSampler})
+    diffuseModes[std::string(toString(d))] = d;
+  app.add_option("--path-sampler", st.pathSampler,
+                 "numbers of pixel jitter, light choice/point, lobe choice, Russian roulette: independent "
+                 "(hashes, default), sobol-owen (padded Owen-scrambled Sobol'), zsobol (Morton-ordered pixels)")
+      ->transform(CLI::CheckedTransformer(pathSamplers));
+  app.add_option("--light-sampling", st.lightSampling,
+                 "points on triangle lights: area (default) or solid-angle (spherical triangles; area where degenerate)")
+      ->transform(CLI::CheckedTransformer(lightModes));
+  app.add_option("--diffuse-points", st.diffusePoints,
+                 "(u, v) points of the sampler method: generator (--rng, default) or path-sampler")
+      ->transform(CLI::CheckedTransformer(diffuseModes));
   app.add_option("-o,--output", out, "output EXR (float32, metadata)");
   app.add_option("--preview", preview, "sRGB PNG preview");
   app.add_option("--variance", variancePath, "EXR of the per-pixel variance of the pixel mean");

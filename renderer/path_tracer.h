@@ -4,9 +4,11 @@
 //
 // Random numbers: diffuse-lobe directions come from the pixel's direction source
 // (samplers/pixel_sampler.h); every other decision (pixel jitter, lobe choice, glossy
-// directions, light choice and position, dielectric reflect/refract, Russian roulette) uses a
-// counter-based hash of (seed, pixel, sample, depth, dimension), so a path's numbers do not
-// depend on the order the work is done in.
+// directions, light choice and position, dielectric reflect/refract, Russian roulette) comes
+// from the path sampler (samplers/path_sampler.h: the historical counter-based hashes of
+// (seed, pixel, sample, depth, dimension), or padded Owen-scrambled Sobol'), whose numbers are a
+// pure function of (pixel, sample, depth, dimension), so a path's numbers do not depend on the
+// order the work is done in.
 #pragma once
 #include <cmath>
 #include <cstdint>
@@ -14,41 +16,28 @@
 #include "bsdf.h"
 #include "lights.h"
 #include "rays.h"
-#include "samplers/hash.h"
+#include "samplers/path_sampler.h"
 #include "samplers/pixel_sampler.h"
 #include "scene.h"
 #include "trace.h"
 
 namespace sph::render {
 
-// Hash-RNG dimensions within one bounce.
-enum Dim : uint32_t {
-  kDimLobe = 0, kDimGlossyU, kDimGlossyV, kDimLight, kDimLightU, kDimLightV, kDimRR, kDimFresnel,
-  kDimCameraU, kDimCameraV,
-};
-
-// The hashed numbers of one bounce: the bounce key is mixed once per bounce, then each dimension
-// is one more splitmix64 step (two mixes per number were a measurable share of a bounce).
+// The path sampler's numbers of one bounce (the lobes ask for theirs through operator()).
 struct BounceRng {
-  uint64_t key;
-  float get(uint32_t dim) const {
-    return float(mix64(key + uint64_t(dim) * 0x9e3779b97f4a7c15ull) >> 40) * 0x1.0p-24f;  // [0, 1), 24 bits
-  }
+  PathSampler* ps;
+  int depth;
+  float get(PathDim1 d) const { return ps->get1D(depth, d); }
+  Float2 get(PathDim2 d) const { return ps->get2D(depth, d); }
   float operator()(LobeU u) const {
     switch (u) {
-      case LobeU::Select: return get(kDimLobe);
-      case LobeU::GlossyU: return get(kDimGlossyU);
-      case LobeU::GlossyV: return get(kDimGlossyV);
+      case LobeU::Select: return get(PathDim1::LobeChoice);
+      case LobeU::GlossyU: return get(PathDim2::BsdfDirection).u;
+      case LobeU::GlossyV: return get(PathDim2::BsdfDirection).v;
       case LobeU::Fresnel: break;
     }
-    return get(kDimFresnel);
+    return get(PathDim1::Fresnel);
   }
-};
-struct SampleRng {
-  uint64_t key;  // hash of (seed, pixel, sample)
-  // Sample i of the pixel whose key is hashWords({seed, pixel}): one splitmix64 step per sample.
-  static SampleRng of(uint64_t pixelKey, int i) { return {mix64(pixelKey + uint64_t(i) * 0x9e3779b97f4a7c15ull)}; }
-  BounceRng bounce(int depth) const { return {mix64(key ^ (uint64_t(depth) * 0xd1b54a32d192ed03ull))}; }
 };
 
 // The effect tests of the path loop, each named once. The lobes' and lights' own tests live in
@@ -74,7 +63,8 @@ class PathTracer {
   using E = PathEffects<F, MIS>;
 
  public:
-  PathTracer(const Scene& s, const Method& m, int maxDepth) : s_(s), m_(m), maxDepth_(maxDepth), rays_(s), lights_(s) {
+  PathTracer(const Scene& s, const Method& m, int maxDepth, LightSampling lightSampling)
+      : s_(s), m_(m), maxDepth_(maxDepth), rays_(s), lights_(s, lightSampling) {
     const float fov = s.camera.fovDeg * kPi / 180.0f;
     fwd_ = normalize(s.camera.lookAt - s.camera.position);
     right_ = normalize(cross(fwd_, s.camera.up));
@@ -82,16 +72,17 @@ class PathTracer {
     tanHalf_ = std::tan(0.5f * fov);
   }
 
-  // Radiance of sample i of pixel (x, y) of a w x h image.
+  // Radiance of sample i of pixel (x, y) of a w x h image (ps: made for that image size and spp).
   template <class Tr>
-  V3 sample(PixelSampler& dirs, SampleRng rng, int x, int y, int w, int h, int i, uint64_t& rays, Tr& tr) const {
+  V3 sample(PixelSampler& dirs, PathSampler& ps, int x, int y, int w, int h, int i, uint64_t& rays, Tr& tr) const {
     const float aspect = float(w) / float(h);
-    const BounceRng cam = rng.bounce(-1);
-    const float px = (2.0f * (float(x) + cam.get(kDimCameraU)) / float(w) - 1.0f) * tanHalf_ * aspect;
-    const float py = (1.0f - 2.0f * (float(y) + cam.get(kDimCameraV)) / float(h)) * tanHalf_;
+    ps.startPixelSample(x, y, uint32_t(i));
+    const Float2 jitter = ps.getPixel2D();
+    const float px = (2.0f * (float(x) + jitter.u) / float(w) - 1.0f) * tanHalf_ * aspect;
+    const float py = (1.0f - 2.0f * (float(y) + jitter.v) / float(h)) * tanHalf_;
     Path path{s_.camera.position, normalize(fwd_ + px * right_ + py * up_)};
     for (int depth = 0;; ++depth) {
-      const BounceRng br = rng.bounce(depth);
+      const BounceRng br{&ps, depth};
       Hit hit;
       ++rays;
       if (!rays_.intersect(path.org, path.dir, hit)) {
@@ -123,13 +114,14 @@ class PathTracer {
       // Russian roulette after three bounces, survival probability from the throughput.
       if (depth >= 3) {
         const float q = std::min(maxComp(path.beta), 0.95f);
-        if (br.get(kDimRR) >= q) break;
+        if (br.get(PathDim1::RussianRoulette) >= q) break;
         path.beta *= 1.0f / q;
       }
       if constexpr (!E::kLastRayFindsLight)
         if (depth + 1 >= maxDepth_) break;
       path.org = origins.get(dot(wi, nGeo) > 0);
       path.dir = wi;
+      path.prevP = hit.p;
     }
     return path.L;
   }
@@ -140,6 +132,7 @@ class PathTracer {
     V3 beta{1.0f}, L{0.0f};
     bool specular = true;  // previous bounce was a delta lobe (or the camera)
     float prevPdf = 0;     // solid-angle pdf of the previous BSDF sample (for MIS)
+    V3 prevP{0.f};         // the previous vertex (where NEE ran; for solid-angle light pdfs)
   };
 
   const Scene& s_;
@@ -183,7 +176,7 @@ class PathTracer {
       if (mat.emissive()) {
         float wgt = 1.0f;
         if constexpr (E::kNee)
-          if (!path.specular) wgt = powerHeuristic(path.prevPdf, LightSampler<F>::emitterPdf(mat, hit.ng, path.dir, hit.t));
+          if (!path.specular) wgt = powerHeuristic(path.prevPdf, lights_.emitterPdf(mat, hit, path.dir, path.prevP));
         path.L += wgt * path.beta * mat.emission;
         tr.emit([&] {
           TraceEvent e(TraceEvent::Emitter);
@@ -241,7 +234,8 @@ class PathTracer {
   template <class Tr>
   V3 nee(const Bsdf<F>& bsdf, const Hit& hit, HitOrigins& origins, const Frame& frame, V3 woL, V3 nGeo, BounceRng br,
          uint64_t& rays, Tr& tr) const {
-    const LightSample ls = lights_.sample(hit.p, br.get(kDimLight), br.get(kDimLightU), br.get(kDimLightV));
+    const Float2 lu = br.get(PathDim2::LightPoint);
+    const LightSample ls = lights_.sample(hit.p, br.get(PathDim1::LightChoice), lu.u, lu.v);
     auto fail = [&](TraceEvent::NeeOutcome why) {
       tr.emit([&] {
         TraceEvent e(TraceEvent::Nee);

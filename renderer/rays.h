@@ -14,6 +14,7 @@ struct Hit {
   float t;
   float scale;  // magnitude of the data p was computed from: the ray-offset scale (vecmath.h)
   uint32_t material;
+  const Mesh::Face* face = nullptr;  // the triangle hit (null for spheres): solid-angle light pdfs
 };
 
 // The offset ray origins of a hit point on either side of its surface, each computed on first use
@@ -60,6 +61,7 @@ class RayQuery {
         hit.scale = sp.offsetScale();
         hit.ng = hit.ns = n;
         hit.material = sp.material;
+        hit.face = nullptr;
         return true;
       }
     }
@@ -72,6 +74,7 @@ class RayQuery {
     hit.scale = face.scale;
     hit.ng = face.n;
     hit.ns = hit.ng;
+    hit.face = &face;
     if ((F & kShadingNormals) && !m.normals.empty()) {
       const uint32_t i0 = m.indices[3 * prim], i1 = m.indices[3 * prim + 1], i2 = m.indices[3 * prim + 2];
       const V3 n = w * m.normals[i0] + u * m.normals[i1] + v * m.normals[i2];

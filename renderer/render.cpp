@@ -37,6 +37,18 @@ EffectsMode parseEffectsMode(std::string_view s) {
   if (s == "all") return EffectsMode::All;
   throw std::invalid_argument("unknown effects mode '" + std::string(s) + "' (valid: auto, all)");
 }
+std::string_view toString(LightSampling l) { return l == LightSampling::SolidAngle ? "solid-angle" : "area"; }
+std::string_view toString(DiffusePoints d) { return d == DiffusePoints::PathSampler ? "path-sampler" : "generator"; }
+LightSampling parseLightSampling(std::string_view s) {
+  if (s == "area") return LightSampling::Area;
+  if (s == "solid-angle") return LightSampling::SolidAngle;
+  throw std::invalid_argument("unknown light sampling '" + std::string(s) + "' (valid: area, solid-angle)");
+}
+DiffusePoints parseDiffusePoints(std::string_view s) {
+  if (s == "generator") return DiffusePoints::Generator;
+  if (s == "path-sampler") return DiffusePoints::PathSampler;
+  throw std::invalid_argument("unknown diffuse points '" + std::string(s) + "' (valid: generator, path-sampler)");
+}
 
 namespace {
 
@@ -69,8 +81,11 @@ struct Job {
   // sphereUsed is taken from the scene, not from the compiled variant, so --effects=auto and all
   // deal the same directions.
   PixelSampler makeSampler() const {
-    return PixelSampler(method, gen, st.seed, st.spp, st.maxDepth, (scene.effects & kDiffuseT) != 0);
+    PixelSampler s(method, gen, st.seed, st.spp, st.maxDepth, (scene.effects & kDiffuseT) != 0);
+    if (st.diffusePoints == DiffusePoints::PathSampler) s.usePathSampler(makePathSampler());
+    return s;
   }
+  PathSampler makePathSampler() const { return PathSampler(st.pathSampler, st.seed, w, h, st.spp); }
 };
 
 struct TileStats {
@@ -91,10 +106,10 @@ void renderDebugPixel(Job& job, const PathTracer<F, MIS>& pt) {
   EventTrace tr;
   NoTrace quiet;
   PixelSampler dirs = job.makeSampler();
+  PathSampler ps = job.makePathSampler();
   const int x = job.st.debugX, y = job.st.debugY, only = job.st.debugSample;
   const uint64_t pix = uint64_t(y) * uint64_t(job.w) + uint64_t(x);
   dirs.startPixel(pix);
-  const uint64_t pixKey = hashWords({job.st.seed, pix});
   double* acc = job.sum->data() + 6 * pix;
   RenderStats& stats = job.out.stats;
   for (int i = 0; i < job.st.spp; ++i) {
@@ -102,7 +117,7 @@ void renderDebugPixel(Job& job, const PathTracer<F, MIS>& pt) {
       // In stream mode the samples before `only` advance the pixel's stream: run them untraced.
       uint64_t ignored = 0;
       if (dirs.streaming() && i < only)
-        (void)pt.sample(dirs, SampleRng::of(pixKey, i), x, y, job.w, job.h, i, ignored, quiet);
+        (void)pt.sample(dirs, ps, x, y, job.w, job.h, i, ignored, quiet);
       continue;
     }
     tr.emit([&] {
@@ -110,7 +125,7 @@ void renderDebugPixel(Job& job, const PathTracer<F, MIS>& pt) {
       e.x = x, e.y = y, e.sample = i;
       return e;
     });
-    const V3 L = pt.sample(dirs, SampleRng::of(pixKey, i), x, y, job.w, job.h, i, stats.rays, tr);
+    const V3 L = pt.sample(dirs, ps, x, y, job.w, job.h, i, stats.rays, tr);
     tr.emit([&] {
       TraceEvent e(TraceEvent::SampleEnd);
       e.L = L, e.finite = isFinite(L);
@@ -130,8 +145,8 @@ void renderDebugPixel(Job& job, const PathTracer<F, MIS>& pt) {
 // The pixels of tile t (kTile x kTile, row-major tiles). False: cancelled.
 constexpr int kTile = 8;  // 8x8: a short tail when the last tiles run (2 cores, 128x128 = 256 tiles)
 template <uint32_t F, bool MIS>
-bool renderTile(Job& job, const PathTracer<F, MIS>& pt, PixelSampler& dirs, int t, std::atomic<bool>& stop,
-                TileStats& ts) {
+bool renderTile(Job& job, const PathTracer<F, MIS>& pt, PixelSampler& dirs, PathSampler& ps, int t,
+                std::atomic<bool>& stop, TileStats& ts) {
   NoTrace quiet;
   const int tx = (job.w + kTile - 1) / kTile;
   const int x0 = (t % tx) * kTile, y0 = (t / tx) * kTile;
@@ -143,11 +158,10 @@ bool renderTile(Job& job, const PathTracer<F, MIS>& pt, PixelSampler& dirs, int 
       }
       const uint64_t pix = uint64_t(y) * uint64_t(job.w) + uint64_t(x);
       dirs.startPixel(pix);
-      const uint64_t pixKey = hashWords({job.st.seed, pix});
       double* acc = job.sum->data() + 6 * pix;
       uint32_t n = 0;
       for (int i = 0; i < job.st.spp; ++i) {
-        const V3 L = pt.sample(dirs, SampleRng::of(pixKey, i), x, y, job.w, job.h, i, ts.rays, quiet);
+        const V3 L = pt.sample(dirs, ps, x, y, job.w, job.h, i, ts.rays, quiet);
         if (accumulate(acc, L)) {
           ++n;
         } else {
@@ -163,7 +177,7 @@ bool renderTile(Job& job, const PathTracer<F, MIS>& pt, PixelSampler& dirs, int 
 
 template <uint32_t F, bool MIS>
 void runVariant(Job& job) {
-  const PathTracer<F, MIS> pt(job.scene, job.method, job.st.maxDepth);
+  const PathTracer<F, MIS> pt(job.scene, job.method, job.st.maxDepth, job.st.lightSampling);
   if (job.st.debugX >= 0) return renderDebugPixel(job, pt);
   const int nTiles = ((job.w + kTile - 1) / kTile) * ((job.h + kTile - 1) / kTile);
   std::atomic<bool> stop{false};
@@ -175,9 +189,10 @@ void runVariant(Job& job) {
   arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<int>(0, nTiles, 1), [&](const tbb::blocked_range<int>& r) {
       PixelSampler dirs = job.makeSampler();
+      PathSampler ps = job.makePathSampler();
       for (int t = r.begin(); t < r.end(); ++t) {
         TileStats ts;
-        renderTile(job, pt, dirs, t, stop, ts);
+        renderTile(job, pt, dirs, ps, t, stop, ts);
         std::lock_guard<std::mutex> lock(mu);
         stats.rays += ts.rays, stats.paths += ts.paths, stats.nonFinite += ts.nonFinite;
         for (const auto& b : ts.bad)
@@ -268,6 +283,9 @@ void fillMetadata(const Scene& scene, const RenderSettings& st, RenderOutput& ou
   md["integrator"] = toString(st.integrator);
   md["effects"] = out.effectsSummary;
   md["effectsMode"] = toString(st.effects);
+  md["pathSampler"] = toString(st.pathSampler);
+  md["lightSampling"] = toString(st.lightSampling);
+  md["diffusePoints"] = toString(st.diffusePoints);
   md["variant"] = out.variant;
   md["renderSeconds"] = fmtDouble(out.stats.seconds);
   md["renderCpuSeconds"] = fmtDouble(out.stats.cpuSeconds);

@@ -9,6 +9,8 @@
 #include <string_view>
 #include <vector>
 
+#include "samplers/path_sampler.h"
+
 namespace sph::render {
 
 // bsdf: directions only from the BSDF (the sampler under study); mis: next-event estimation
@@ -22,6 +24,17 @@ std::string_view toString(Integrator);
 std::string_view toString(EffectsMode);
 Integrator parseIntegrator(std::string_view);
 EffectsMode parseEffectsMode(std::string_view);
+// How next-event estimation samples a point on a triangle light: area (uniform in area) or
+// solid-angle (uniform in the solid angle the triangle subtends, Arvo 1995, falling back to area
+// sampling where samplers/spherical_light.h says solid-angle sampling is degenerate).
+enum class LightSampling { Area, SolidAngle };
+// Where the sphere method takes its (u, v) points for diffuse directions: its own generator
+// (--rng), or the path sampler's 2-D point of the bounce.
+enum class DiffusePoints { Generator, PathSampler };
+std::string_view toString(LightSampling);
+std::string_view toString(DiffusePoints);
+LightSampling parseLightSampling(std::string_view);  // "area" | "solid-angle"
+DiffusePoints parseDiffusePoints(std::string_view);  // "generator" | "path-sampler"
 
 struct RenderSettings {
   std::string sampler = "cosine";  // registry method used for diffuse lobes
@@ -33,6 +46,11 @@ struct RenderSettings {
   Integrator integrator = Integrator::Mis;
   EffectsMode effects = EffectsMode::Auto;
   int width = 0, height = 0;       // 0 = scene's
+  // The numbers of the other path dimensions (pixel jitter, light choice and point, lobe choice,
+  // glossy directions, Fresnel choice, Russian roulette); independent = the historical hashes.
+  PathSamplerKind pathSampler = PathSamplerKind::Independent;
+  LightSampling lightSampling = LightSampling::Area;
+  DiffusePoints diffusePoints = DiffusePoints::Generator;
   // Extensions (not in the original contract): restrict rendering to one pixel / one sample and
   // record a per-vertex trace of it (see debugPixel()).
   int debugX = -1, debugY = -1, debugSample = -1;

@@ -69,6 +69,9 @@ class PathSampler {
   PathSampler(PathSamplerKind kind, uint64_t seed, int width, int height, int spp);
 
   PathSamplerKind kind() const { return kind_; }
+  int width() const { return width_; }
+  int height() const { return height_; }
+  int spp() const { return spp_; }
 
   // Selects sample `index` (0 <= index < spp) of pixel (x, y) (0 <= x < width, 0 <= y < height).
   // Throws std::out_of_range otherwise.

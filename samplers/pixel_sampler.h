@@ -21,18 +21,24 @@
 // next point of the pixel's stream as a one-point set. Requests must then come in the order of the
 // samples (a replay of sample s alone first runs samples 0..s-1).
 //
+// Path-sampler points (usePathSampler): the set of depth d holds the path sampler's 2-D points
+// of dimension BsdfDirection at bounce d for the pixel's samples 0..spp-1 instead of generator
+// points; dealing (permutation, slot offset) is unchanged. Never stream mode.
+//
 // The slot offset of each set is reduced modulo the slot counts of both domains once, when the set
 // is made (a 64-bit modulo per request is measurable on the renderer's hot path).
 #pragma once
 #include <algorithm>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
 #include "samplers/generator.h"
 #include "samplers/hash.h"
 #include "samplers/method.h"
+#include "samplers/path_sampler.h"
 
 namespace sph {
 
@@ -65,7 +71,19 @@ class PixelSampler {
         slotsH_(uint64_t(method.slots(Domain::Hemisphere, spp))), slotsS_(uint64_t(method.slots(Domain::Sphere, spp))),
         stream_(!gen.quasiRandom && slotsH_ == 1 && (!sphereUsed || slotsS_ == 1)),
         pts_(stream_ ? 0 : size_t(spp) * std::max(maxDepth, 1)), perm_(pts_.size()),
-        ready_(stream_ ? 0 : std::max(maxDepth, 1)), offH_(ready_.size()), offS_(ready_.size()) {}
+        ready_(stream_ ? 0 : std::max(maxDepth, 1)), offH_(ready_.size()), offS_(ready_.size()),
+        depths_(std::max(maxDepth, 1)) {}
+
+  // Takes the set points from `ps` (made for the image and spp being rendered) from now on.
+  void usePathSampler(const PathSampler& ps) {
+    path_.emplace(ps);
+    stream_ = false;
+    pts_.assign(size_t(spp_) * depths_, Point2{});
+    perm_.assign(pts_.size(), 0);
+    ready_.assign(size_t(depths_), 0);
+    offH_.assign(size_t(depths_), 0);
+    offS_.assign(size_t(depths_), 0);
+  }
 
   const Method& method() const { return m_; }
   bool streaming() const { return stream_; }
@@ -103,10 +121,18 @@ class PixelSampler {
 
   std::span<const Point2> points(int d) {
     if (!ready_[d]) {
-      std::unique_ptr<Generator> depthGen;  // quasi-random generators: a stream per (pixel, depth)
-      if (gen_.quasiRandom) depthGen = gen_.make(seed_, hashWords({pixel_, uint64_t(d)}));
-      Generator* g = gen_.quasiRandom ? depthGen.get() : &pixelGen();
-      g->fill(std::span<Point2>(pts_.data() + size_t(d) * spp_, size_t(spp_)));
+      if (path_) {
+        const int x = int(pixel_ % uint64_t(path_->width())), y = int(pixel_ / uint64_t(path_->width()));
+        for (int j = 0; j < spp_; ++j) {
+          path_->startPixelSample(x, y, uint32_t(j));
+          pts_[size_t(d) * spp_ + size_t(j)] = path_->get2DPrecise(d, PathDim2::BsdfDirection);
+        }
+      } else {
+        std::unique_ptr<Generator> depthGen;  // quasi-random generators: a stream per (pixel, depth)
+        if (gen_.quasiRandom) depthGen = gen_.make(seed_, hashWords({pixel_, uint64_t(d)}));
+        Generator* g = gen_.quasiRandom ? depthGen.get() : &pixelGen();
+        g->fill(std::span<Point2>(pts_.data() + size_t(d) * spp_, size_t(spp_)));
+      }
       const uint64_t offset = hashWords({seed_, pixel_, uint64_t(d), 0x510770ffull});
       offH_[d] = int(offset % slotsH_);
       offS_[d] = int(offset % slotsS_);
@@ -140,6 +166,8 @@ class PixelSampler {
   std::vector<int> perm_;
   std::vector<uint8_t> ready_;
   std::vector<int> offH_, offS_;
+  int depths_;
+  std::optional<PathSampler> path_;
 };
 
 }  // namespace sph
