@@ -12,6 +12,23 @@ double clamp1(double x) { return std::clamp(x, -1.0, 1.0); }
 double norm2(Vec3 a) { return dot(a, a); }
 // 1 - a.b for unit a, b without cancellation: |a - b|^2 / 2.
 double oneMinusDot(Vec3 a, Vec3 b) { return 0.5 * norm2(a - b); }
+// Van Oosterom-Strackee on unit vertex directions, and the pieces of it Arvo's map reuses. One
+// function for the sampler and for the hit-side pdf, so both get the same bits.
+struct UnitTriangle {
+  Vec3 a, b, c;
+  double det = 0, ab = 0, bc = 0, ca = 0, omega = 0;
+};
+UnitTriangle unitTriangle(Vec3 p, Vec3 v0, Vec3 v1, Vec3 v2) {
+  UnitTriangle t;
+  const Vec3 da = v0 - p, db = v1 - p, dc = v2 - p;
+  if (!(norm2(da) > 0 && norm2(db) > 0 && norm2(dc) > 0)) return t;
+  t.a = normalize(da), t.b = normalize(db), t.c = normalize(dc);
+  t.det = std::fabs(dot(t.a, cross(t.b, t.c)));
+  t.ab = dot(t.a, t.b), t.bc = dot(t.b, t.c), t.ca = dot(t.c, t.a);
+  t.omega = 2 * std::atan2(t.det, 1 + t.ab + t.bc + t.ca);
+  return t;
+}
+
 // The unit component of a orthogonal to unit b, computed from a - b so that it stays accurate
 // when a is close to b.
 Vec3 orthogonalPart(Vec3 a, Vec3 b) {
@@ -44,20 +61,18 @@ double rectangleSolidAngle(Vec3 p, Vec3 s, Vec3 ex, Vec3 ey) {
 // ---- spherical triangle (Arvo 1995) ------------------------------------------------------------
 SphericalTriangle::SphericalTriangle(Vec3 p, Vec3 v0, Vec3 v1, Vec3 v2) : p_(p), v0_(v0) {
   n_ = cross(v1 - v0, v2 - v0);
-  const Vec3 da = v0 - p, db = v1 - p, dc = v2 - p;
-  if (!(norm2(da) > 0 && norm2(db) > 0 && norm2(dc) > 0)) return;
-  a_ = normalize(da), b_ = normalize(db), c_ = normalize(dc);
-  // Vertex angles from the plane normals of the edges: with unit A, B, C,
-  // (A x B) x (A x C) = det A and (A x B).(A x C) = B.C - (A.B)(A.C), so each angle is one atan2.
-  const double det = std::fabs(dot(a_, cross(b_, c_)));
-  if (!(det > 0)) return;
-  const double ab = dot(a_, b_), bc = dot(b_, c_), ca = dot(c_, a_);
-  alpha_ = std::atan2(det, bc - ab * ca);
+  const UnitTriangle t = unitTriangle(p, v0, v1, v2);
+  if (!(t.det > 0)) return;
+  a_ = t.a, b_ = t.b, c_ = t.c;
+  // The vertex angle alpha at A from the plane normals of the edges: with unit A, B, C,
+  // (A x B) x (A x C) = det A and (A x B).(A x C) = B.C - (A.B)(A.C), so alpha = atan2 of the two;
+  // its sine and cosine follow without trigonometry.
+  const double x = t.bc - t.ab * t.ca, r = std::hypot(t.det, x);
+  sinAlpha_ = t.det / r, cosAlpha_ = x / r;
   // The area from Van Oosterom-Strackee rather than Girard's alpha + beta + gamma - pi, which
   // cancels for small triangles (1e-10 relative at 1e-3 sr).
-  area_ = 2 * std::atan2(det, 1 + ab + bc + ca);
-  cosAB_ = ab;
-  sinAlpha_ = std::sin(alpha_);
+  area_ = t.omega;
+  cosAB_ = t.ab;
   tC_ = orthogonalPart(c_, a_);
   valid_ = area_ > 0 && std::isfinite(area_) && std::isfinite(tC_.x);
 }
@@ -71,9 +86,11 @@ Vec3 SphericalTriangle::sample(Point2 uv) const {
   // is v (1 - cos A') + u sin A' = 2 sin^2(A'/2) (v + 2 sin(alpha - A'/2) cos(A'/2)), and with
   // u = 2 sin(alpha - A'/2) sin(A'/2): no cancellation when A' is small (near vertex A), where the
   // printed form loses half the digits in sqrt(1 - q^2).
-  const double sub = u * area_, h = 0.5 * sub;
-  const double s = std::sin(sub - alpha_), t = std::cos(sub - alpha_);
-  const double sh = std::sin(h), ch = std::cos(h), sah = std::sin(alpha_ - h);
+  // All angles from sin and cos of A'/2 and of alpha (one sin, one cos).
+  const double h = 0.5 * u * area_, sh = std::sin(h), ch = std::cos(h);
+  const double sSub = 2 * sh * ch, cSub = (ch - sh) * (ch + sh);  // sin A', cos A'
+  const double s = sSub * cosAlpha_ - cSub * sinAlpha_, t = cSub * cosAlpha_ + sSub * sinAlpha_;  // of A' - alpha
+  const double sah = sinAlpha_ * ch - cosAlpha_ * sh;  // sin(alpha - A'/2)
   const double uu = 2 * sah * sh, vv = s + sinAlpha_ * cosAB_;
   const double oneMinusQ =
       std::clamp(2 * sh * sh * (vv + 2 * sah * ch) / ((vv * s + uu * t) * sinAlpha_), 0.0, 2.0);
@@ -162,15 +179,15 @@ Point2 SphericalRectangle::invertPoint(Vec3 q) const {
 }
 
 // ---- triangle lights ---------------------------------------------------------------------------
-// The pdf of both strategies comes from triangleSolidAngle (Van Oosterom-Strackee), the better
-// conditioned of the two solid-angle formulas, on both sides of MIS.
+// The solid angle of both sides of MIS comes from unitTriangle (Van Oosterom-Strackee), the same
+// arithmetic, so the decision and the pdf agree to the bit.
 TriangleLightSample sampleTriangleLight(Vec3 p, Vec3 v0, Vec3 v1, Vec3 v2, Point2 uv, LightSampling mode) {
   TriangleLightSample out;
-  const double omega = triangleSolidAngle(p, v0, v1, v2);
+  const SphericalTriangle st(p, v0, v1, v2);
+  const double omega = st.solidAngle();
   const bool solid = mode == LightSampling::SolidAngle || (mode == LightSampling::Auto && useSolidAngleSampling(omega));
   if (solid) {
-    const SphericalTriangle st(p, v0, v1, v2);
-    if (!st.valid() || !(omega > 0)) return out;
+    if (!st.valid()) return out;
     out.dir = st.sample(uv);
     out.point = st.pointAlong(out.dir);
     out.dist = length(out.point - p);
@@ -193,7 +210,7 @@ TriangleLightSample sampleTriangleLight(Vec3 p, Vec3 v0, Vec3 v1, Vec3 v2, Point
 }
 
 double triangleLightPdf(Vec3 p, Vec3 v0, Vec3 v1, Vec3 v2, Vec3 q, LightSampling mode) {
-  const double omega = triangleSolidAngle(p, v0, v1, v2);
+  const double omega = unitTriangle(p, v0, v1, v2).omega;
   if (mode == LightSampling::SolidAngle || (mode == LightSampling::Auto && useSolidAngleSampling(omega)))
     return omega > 0 ? 1 / omega : 0;
   const Vec3 d = q - p;

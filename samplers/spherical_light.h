@@ -63,7 +63,7 @@ class SphericalTriangle {
   Vec3 p_, v0_, n_;  // plane of the triangle
   Vec3 a_, b_, c_;   // unit vertex directions
   Vec3 tC_;          // unit tangent of arc AC at A: C = cos(b) A + sin(b) tC
-  double alpha_ = 0, area_ = 0, cosAB_ = 0, sinAlpha_ = 0;
+  double area_ = 0, cosAB_ = 0, sinAlpha_ = 0, cosAlpha_ = 0;
   bool valid_ = false;
 };
 
