@@ -5,6 +5,8 @@
 #pragma once
 #include <algorithm>
 #include <cmath>
+#include <unordered_map>
+#include <vector>
 
 #include "rays.h"
 #include "render.h"
@@ -30,7 +32,9 @@ struct LightSample {
 template <uint32_t F>
 class LightSampler {
  public:
-  LightSampler(const Scene& s, LightSampling mode) : s_(s), solidAngle_(mode == LightSampling::SolidAngle) {}
+  LightSampler(const Scene& s, LightSampling mode) : s_(s), solidAngle_(mode == LightSampling::SolidAngle) {
+    if (solidAngle_) findRectangles();
+  }
 
   bool empty() const { return s_.lights.empty(); }
 
@@ -47,6 +51,17 @@ class LightSampler {
           const Mesh& m = s_.meshes[lr.a];
           const Mesh::Face& face = m.faces[lr.b];
           ls.Le = s_.materials[m.materials[lr.b]].emission;
+          if (solidAngle_ && rectOf_[ls.index] >= 0) {
+            // One spherical rectangle over both triangles, chosen with their summed probability.
+            const Rect& r = rects_[size_t(rectOf_[ls.index])];
+            const TriangleLightSample t = sampleRectangleLight(toVec3(p), r.s, r.ex, r.ey, {u1, u2}, sph::LightSampling::Auto);
+            ls.q = {float(t.point.x), float(t.point.y), float(t.point.z)};
+            ls.qScale = r.scale;
+            ls.nL = face.n;
+            towards(p, ls);
+            ls.pdf = float(double(s_.lightSel[r.first] + s_.lightSel[r.first + 1]) * t.pdf);
+            break;
+          }
           if (solidAngle_) {
             // Solid angle (or area where that is degenerate), in double on the float geometry;
             // the hit side (emitterPdf) repeats the decision from the same numbers.
@@ -105,6 +120,11 @@ class LightSampler {
   // point `hit`, reached at distance hit.t along the unit direction dir.
   float emitterPdf(const Material& m, const Hit& hit, V3 dir, V3 prevP) const {
     if (solidAngle_ && hit.face) {
+      if (const auto it = faceRect_.find(hit.face); it != faceRect_.end()) {
+        const Rect& r = rects_[size_t(it->second)];
+        const double pdf = rectangleLightPdf(toVec3(prevP), r.s, r.ex, r.ey, toVec3(hit.p), sph::LightSampling::Auto);
+        return float(double(m.emitAreaPdf) * r.area * pdf);
+      }
       const Mesh::Face& f = *hit.face;
       const double pdf = triangleLightPdf(toVec3(prevP), toVec3(f.p0), toVec3(f.p1), toVec3(f.p2), toVec3(hit.p),
                                           sph::LightSampling::Auto);
@@ -116,6 +136,48 @@ class LightSampler {
  private:
   const Scene& s_;
   bool solidAngle_;
+  // Solid-angle mode: pairs of consecutive emissive triangles of one mesh and material that form a
+  // rectangle (as a quad face is split) are sampled as one spherical rectangle.
+  struct Rect {
+    Vec3 s, ex, ey;  // corner and orthogonal edges
+    double area;
+    float scale;     // ray-offset scale (the larger of the two faces')
+    size_t first;    // index of the first triangle in Scene::lights (the second follows)
+  };
+  std::vector<Rect> rects_;
+  std::vector<int> rectOf_;  // per Scene::lights entry: its rectangle or -1
+  std::unordered_map<const Mesh::Face*, int> faceRect_;
+
+  void findRectangles() {
+    rectOf_.assign(s_.lights.size(), -1);
+    for (size_t i = 0; i + 1 < s_.lights.size(); ++i) {
+      const LightRef &a = s_.lights[i], &b = s_.lights[i + 1];
+      if (a.kind != LightRef::Triangle || b.kind != LightRef::Triangle || a.a != b.a || b.b != a.b + 1) continue;
+      const Mesh& m = s_.meshes[a.a];
+      if (m.materials[a.b] != m.materials[b.b]) continue;
+      const Mesh::Face &f0 = m.faces[a.b], &f1 = m.faces[b.b];
+      const V3 p[3] = {f0.p0, f0.p1, f0.p2}, q[3] = {f1.p0, f1.p1, f1.p2};
+      // The two shared vertices (the diagonal) and the two others, X of f0 and Y of f1.
+      auto same = [](V3 u, V3 v) { return u.x == v.x && u.y == v.y && u.z == v.z; };
+      int shared = 0, x = -1, y = -1;
+      for (int k = 0; k < 3; ++k) {
+        bool inQ = false, inP = false;
+        for (int l = 0; l < 3; ++l) inQ = inQ || same(p[k], q[l]), inP = inP || same(q[k], p[l]);
+        shared += inQ;
+        if (!inQ) x = k;
+        if (!inP) y = k;
+      }
+      if (shared != 2 || x < 0 || y < 0) continue;
+      const Vec3 X = toVec3(p[x]), Y = toVec3(q[y]), S1 = toVec3(p[(x + 1) % 3]), S2 = toVec3(p[(x + 2) % 3]);
+      const Vec3 ex = S1 - X, ey = S2 - X;
+      const double lx = sph::length(ex), ly = sph::length(ey);
+      if (std::fabs(sph::dot(ex, ey)) > 1e-6 * lx * ly || sph::length(Y - (S1 + S2 - X)) > 1e-6 * (lx + ly)) continue;
+      rectOf_[i] = rectOf_[i + 1] = int(rects_.size());
+      faceRect_[&f0] = faceRect_[&f1] = int(rects_.size());
+      rects_.push_back({X, ex, ey, lx * ly, std::max(f0.scale, f1.scale), i});
+      ++i;
+    }
+  }
 
   static V3 uniformSphere(float u1, float u2) {
     const float z = 1.0f - 2.0f * u1, r = std::sqrt(std::max(0.0f, 1.0f - z * z)), phi = 2 * kPi * u2;

@@ -209,6 +209,46 @@ TriangleLightSample sampleTriangleLight(Vec3 p, Vec3 v0, Vec3 v1, Vec3 v2, Point
   return out;
 }
 
+namespace {
+// Area sampling's solid-angle density of the light point q seen from p: d^2 / (area |cos|).
+double areaPdf(Vec3 p, Vec3 q, Vec3 n, double area) {
+  const Vec3 d = q - p;
+  const double d2 = norm2(d);
+  const double cosL = std::fabs(dot(n, d)) / (length(n) * std::sqrt(d2));
+  return cosL > 0 ? d2 / (area * cosL) : 0;
+}
+}  // namespace
+
+TriangleLightSample sampleRectangleLight(Vec3 p, Vec3 s, Vec3 ex, Vec3 ey, Point2 uv, LightSampling mode) {
+  TriangleLightSample out;
+  const SphericalRectangle sr(p, s, ex, ey);
+  const double omega = sr.valid() ? sr.solidAngle() : 0;
+  const bool solid = mode == LightSampling::SolidAngle || (mode == LightSampling::Auto && useSolidAngleSampling(omega));
+  if (solid) {
+    if (!sr.valid()) return out;
+    out.point = sr.samplePoint(uv);
+    out.pdf = 1 / omega;
+    out.bySolidAngle = true;
+  } else {
+    out.point = s + std::clamp(uv.u, 0.0, 1.0) * ex + std::clamp(uv.v, 0.0, 1.0) * ey;
+    const Vec3 n = cross(ex, ey);
+    out.pdf = areaPdf(p, out.point, n, length(n));
+  }
+  out.dist = length(out.point - p);
+  if (!(out.dist > 0)) return TriangleLightSample{};
+  out.dir = (1 / out.dist) * (out.point - p);
+  return out;
+}
+
+double rectangleLightPdf(Vec3 p, Vec3 s, Vec3 ex, Vec3 ey, Vec3 q, LightSampling mode) {
+  const SphericalRectangle sr(p, s, ex, ey);
+  const double omega = sr.valid() ? sr.solidAngle() : 0;
+  if (mode == LightSampling::SolidAngle || (mode == LightSampling::Auto && useSolidAngleSampling(omega)))
+    return omega > 0 ? 1 / omega : 0;
+  const Vec3 n = cross(ex, ey);
+  return areaPdf(p, q, n, length(n));
+}
+
 double triangleLightPdf(Vec3 p, Vec3 v0, Vec3 v1, Vec3 v2, Vec3 q, LightSampling mode) {
   const double omega = unitTriangle(p, v0, v1, v2).omega;
   if (mode == LightSampling::SolidAngle || (mode == LightSampling::Auto && useSolidAngleSampling(omega)))

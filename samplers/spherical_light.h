@@ -107,5 +107,9 @@ TriangleLightSample sampleTriangleLight(Vec3 p, Vec3 v0, Vec3 v1, Vec3 v2, Point
 // The density sampleTriangleLight() has for the direction from p through the light point q
 // (the light-hit side of MIS): the same decision from the same geometry.
 double triangleLightPdf(Vec3 p, Vec3 v0, Vec3 v1, Vec3 v2, Vec3 q, LightSampling mode);
+// The same for the rectangle s + [0,1] ex + [0,1] ey (ex orthogonal to ey): spherical rectangles
+// (Ureña et al. 2013) or a uniform point q = s + u ex + v ey, with the same switch.
+TriangleLightSample sampleRectangleLight(Vec3 p, Vec3 s, Vec3 ex, Vec3 ey, Point2 uv, LightSampling mode);
+double rectangleLightPdf(Vec3 p, Vec3 s, Vec3 ex, Vec3 ey, Vec3 q, LightSampling mode);
 
 }  // namespace sph

@@ -170,39 +170,44 @@ TEST(PathSampling, FurnacesMatchAnalytic) {
               worstWhere.c_str());
 }
 
-// ---- a floor under a triangle light: Lambert's formula ----------------------------------------
-// A Lambertian floor (rho 0.5) and a two-sided triangle light (Le 4) 2 cm above it, no
-// environment. A floor point x has radiance rho / pi * Le * P(x), P the projected solid angle of
-// the triangle from x; camera rays that reach the light see Le. The shading points range from
-// under the light (solid angle near 2 pi: area sampling) over nearby points (solid angle) to far
-// ones (below 1e-3 sr: area sampling again).
-TEST(PathSampling, FloorUnderTriangleLightMatchesLambert) {
-  const std::string scene = writeTempScene("floor-light.json", R"({"image": {"width": 24, "height": 24},
+// ---- a floor under a triangle or rectangle light: Lambert's formula ---------------------------
+// A Lambertian floor (rho 0.5) and a two-sided light (Le 4) 2 cm above it, no environment: a
+// triangle, or a rectangle given as one quad face (split into two triangles, which solid-angle
+// mode samples as one spherical rectangle). A floor point x has radiance rho / pi * Le * P(x), P
+// the projected solid angle of the light from x; camera rays that reach the light see Le. The
+// shading points range from under the light (solid angle near 2 pi: area sampling) over nearby
+// points (solid angle) to far ones (below 1e-3 sr: area sampling again).
+void floorUnderLight(const std::string& name, const std::vector<std::array<double, 3>>& poly) {
+  std::string verts, idx;
+  for (size_t k = 0; k < poly.size(); ++k) {
+    verts += (k ? ", " : "") + jsonVec(poly[k]);
+    idx += (k ? ", " : "") + std::to_string(k);
+  }
+  const std::string scene = writeTempScene(name + ".json", R"({"image": {"width": 24, "height": 24},
  "camera": {"position": [0, 1.2, -3], "look_at": [0, 0, 3], "up": [0, 1, 0], "fov": 50},
  "materials": {"floor": {"diffuse": [0.5, 0.5, 0.5]}, "lamp": {"emission": [4, 4, 4]}},
  "meshes": [{"name": "floor", "material": "floor", "vertices": [[-200, 0, -200], [200, 0, -200], [200, 0, 200], [-200, 0, 200]], "triangles": [[0, 1, 2, 3]]},
-            {"name": "light", "material": "lamp", "vertices": [[-1, 0.02, 1.5], [1.2, 0.02, 1.8], [0.1, 0.02, 3.5]], "triangles": [[0, 1, 2]]}]})");
-  const std::array<double, 3> v0{-1, 0.02, 1.5}, v1{1.2, 0.02, 1.8}, v2{0.1, 0.02, 3.5};
+            {"name": "light", "material": "lamp", "vertices": [)" + verts + R"(], "triangles": [[)" + idx + R"(]]}]})");
   const int W = 24;
   const Camera cam({0, 1.2, -3}, {0, 0, 3}, {0, 1, 0}, 50, W, W);
   auto value = [&](double px, double py) -> std::array<double, 3> {
     const auto d = cam.dir(px, py);
     const std::array<double, 3> o{0, 1.2, -3};
     if (d[1] >= 0) return {0, 0, 0};
-    // The light plane y = 0.02 first: inside the triangle (2-D barycentric test in x, z)?
+    // The light plane y = 0.02 first: inside the convex polygon (same side of every edge in x, z)?
     const double tl = (0.02 - o[1]) / d[1];
     const double lx = o[0] + tl * d[0], lz = o[2] + tl * d[2];
-    auto side = [](double ax, double az, double bx, double bz, double px_, double pz_) {
-      return (bx - ax) * (pz_ - az) - (bz - az) * (px_ - ax);
-    };
-    const double e0 = side(v0[0], v0[2], v1[0], v1[2], lx, lz), e1 = side(v1[0], v1[2], v2[0], v2[2], lx, lz),
-                 e2 = side(v2[0], v2[2], v0[0], v0[2], lx, lz);
-    if ((e0 >= 0 && e1 >= 0 && e2 >= 0) || (e0 <= 0 && e1 <= 0 && e2 <= 0)) return {4, 4, 4};
+    int pos = 0, neg = 0;
+    for (size_t k = 0; k < poly.size(); ++k) {
+      const auto &u = poly[k], &v = poly[(k + 1) % poly.size()];
+      const double e = (v[0] - u[0]) * (lz - u[2]) - (v[2] - u[2]) * (lx - u[0]);
+      pos += e >= 0, neg += e <= 0;
+    }
+    if (pos == int(poly.size()) || neg == int(poly.size())) return {4, 4, 4};
     const double t = -o[1] / d[1];
     const std::array<double, 3> p{o[0] + t * d[0], 0, o[2] + t * d[2]};
     if (std::fabs(p[0]) > 200 || std::fabs(p[2]) > 200) return {0, 0, 0};
-    const double P = projectedSolidAngle(p, {0, 1, 0}, {v0, v1, v2});
-    const double v = 0.5 / M_PI * 4 * P;
+    const double v = 0.5 / M_PI * 4 * projectedSolidAngle(p, {0, 1, 0}, poly);
     return {v, v, v};
   };
   const RefImage ref = footprintImage(W, W, 24, value);
@@ -221,7 +226,7 @@ TEST(PathSampling, FloorUnderTriangleLightMatchesLambert) {
     cf.apply(st);
     st.maxDepth = 2;
     const RenderOutput out = render::render(*sc, st);
-    ASSERT_TRUE(allFinite(out)) << cf.name();
+    ASSERT_TRUE(allFinite(out)) << name << " " << cf.name();
     const RefImage got = toRefWithFloor(out, ref, spp);
     const BlockResult br = compareBlocks(got, ref, 1, 1e-5);
     EXPECT_LT(br.maxAbsZ, zCrit) << cf.name() << ": " << br.describe();
@@ -238,9 +243,17 @@ TEST(PathSampling, FloorUnderTriangleLightMatchesLambert) {
       const double z = sz / std::sqrt(double(n));
       EXPECT_LT(std::fabs(z), zCrit) << cf.name() << ": whole image, channel " << c << " (" << n << " pixels)";
       if (c == 0)
-        std::printf("floor under a triangle light, %s: %s; whole image z = %.3f\n", cf.name().c_str(), br.describe().c_str(), z);
+        std::printf("floor under a %s light, %s: %s; whole image z = %.3f\n", name.c_str(), cf.name().c_str(),
+                    br.describe().c_str(), z);
     }
   }
+}
+
+TEST(PathSampling, FloorUnderTriangleLightMatchesLambert) {
+  floorUnderLight("triangle", {{-1, 0.02, 1.5}, {1.2, 0.02, 1.8}, {0.1, 0.02, 3.5}});
+}
+TEST(PathSampling, FloorUnderRectangleLightMatchesLambert) {
+  floorUnderLight("rectangle", {{-1, 0.02, 1.5}, {1.2, 0.02, 1.5}, {1.2, 0.02, 3.2}, {-1, 0.02, 3.2}});
 }
 
 // ---- determinism -----------------------------------------------------------------------------

@@ -486,4 +486,47 @@ TEST(TriangleLight, IrradianceMatchesLambertsFormulaForEveryStrategy) {
   }
 }
 
+// Rectangle lights: the sample's pdf is the hit side's, in every mode, and the irradiance estimate
+// of every strategy matches Lambert's formula for the four-sided polygon.
+TEST(RectangleLight, SampleAndHitPdfsAgreeAndIrradianceMatchesLambert) {
+  std::vector<std::pair<Rect, Vec3>> cases;
+  for (const Rect& r : rectangles()) {
+    const Vec3 c = r.s + 0.5 * r.ex + 0.5 * r.ey;
+    const Vec3 n = sph::normalize(c - r.p);
+    bool ok = true;
+    for (Vec3 v : {r.s, r.s + r.ex, r.s + r.ex + r.ey, r.s + r.ey}) ok = ok && dot(v - r.p, n) > 0;
+    if (ok) cases.push_back({r, n});
+  }
+  ASSERT_GE(cases.size(), 5u);
+  const double level = sph::chi2::sidak(kAlpha, int(cases.size()) * 3);
+  for (const auto& [r, n] : cases) {
+    const Vec3 poly[4] = {r.s, r.s + r.ex, r.s + r.ex + r.ey, r.s + r.ey};
+    double e = 0;
+    for (int i = 0; i < 4; ++i) {
+      const Vec3 x = sph::normalize(poly[i] - r.p), y = sph::normalize(poly[(i + 1) % 4] - r.p);
+      e += 0.5 * std::atan2(length(cross(x, y)), dot(x, y)) * dot(n, sph::normalize(cross(x, y)));
+    }
+    e = std::fabs(e);
+    for (auto mode : {sph::LightSampling::Area, sph::LightSampling::SolidAngle, sph::LightSampling::Auto}) {
+      sphtest::Rng rng(91);
+      const int N = 100000;
+      double sum = 0, sum2 = 0;
+      for (int i = 0; i < N; ++i) {
+        const auto smp = sph::sampleRectangleLight(r.p, r.s, r.ex, r.ey, rng.point(), mode);
+        ASSERT_GT(smp.pdf, 0) << r.name;
+        if (i < 200) {
+          const double hit = sph::rectangleLightPdf(r.p, r.s, r.ex, r.ey, smp.point, mode);
+          ASSERT_NEAR(hit, smp.pdf, 1e-9 * smp.pdf) << r.name << " mode " << int(mode);
+        }
+        const double f = std::max(0.0, dot(n, smp.dir)) / smp.pdf;
+        sum += f, sum2 += f * f;
+      }
+      const double mean = sum / N, var = std::max(0.0, sum2 / N - mean * mean) / (N - 1);
+      const double z = var > 0 ? (mean - e) / std::sqrt(var) : (std::fabs(mean - e) < 1e-12 * e ? 0 : 1e9);
+      EXPECT_GT(sph::chi2::chiSquareSurvival(1, z * z), level)
+          << r.name << " mode " << int(mode) << ": estimate " << mean << " vs closed form " << e << " (z " << z << ")";
+    }
+  }
+}
+
 }  // namespace
