@@ -2,28 +2,25 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <charconv>
 #include <mutex>
 
-#include "metrics.h"  // tools/convergence: RMSE and relative MSE, shared with the convergence study
+#include "common/files.h"
+#include "common/signals.h"
+#include "image/metrics.h"
+#include "render_limits.h"
 #include "render.h"
-#include "samplers/discrepancy.h"
+#include "discrepancy/discrepancy.h"
 #include "samplers/pointset.h"
 #include "samplers/registry.h"
 
 namespace {
-
-std::atomic<bool> gCancel{false};
-
-extern "C" void onSigint(int) {
-  gCancel.store(true);
-  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the process at once
-}
 
 std::string human(double v) {
   char buf[32];
@@ -34,11 +31,23 @@ std::string human(double v) {
   return buf;
 }
 
-void checkWritable(const std::string& path) {
-  namespace fs = std::filesystem;
-  const fs::path dir = fs::path(path).parent_path().empty() ? fs::path(".") : fs::path(path).parent_path();
-  if (!fs::is_directory(dir)) throw std::runtime_error(path + ": output folder '" + dir.string() + "' does not exist");
-  if (::access(dir.c_str(), W_OK) != 0) throw std::runtime_error(path + ": output folder is not writable");
+// The --reference as an image to compare with a WxH render: its header is checked (an EXR, R, G,
+// B, the size) before any pixel is decoded, so a wrong or huge file costs no memory.
+sph::render::Image loadReference(const std::string& path, int w, int h) {
+  try {
+    const sph::image::ExrHeader hd = sph::image::readExrHeader(path);
+    for (const char* c : {"R", "G", "B"})
+      if (std::find(hd.channels.begin(), hd.channels.end(), c) == hd.channels.end())
+        throw std::runtime_error(path + ": EXR has no channel " + std::string(c) + " (expected R, G, B)");
+    if (hd.width != w || hd.height != h)
+      throw std::runtime_error(path + ": image is " + std::to_string(hd.width) + "x" + std::to_string(hd.height) +
+                               ", the render is " + std::to_string(w) + "x" + std::to_string(h));
+    sph::render::Image ref = sph::image::readExr(path);
+    sph::image::checkFinite(ref);
+    return ref;
+  } catch (const std::exception& e) {
+    throw std::runtime_error(std::string("--reference ") + e.what());
+  }
 }
 
 void checkExt(const std::string& path, const char* ext, const char* what) {
@@ -49,20 +58,40 @@ void checkExt(const std::string& path, const char* ext, const char* what) {
 // D(N) of the direction set the sampler deals to one (pixel, depth) at N = spp, on the domain the
 // scene's diffuse lobes sample (the sphere only if some material has a BTDF). The paper's
 // experiment needs a full set; if spp is not one, the smallest full set above it is scored and
-// named (the convergence study does the same).
+// named (the convergence study does the same). Above kMaxDiagnosticDiscrepancyN (render_limits.h)
+// it is not computed, and the line says so.
+constexpr int kMaxDiscrepancyN = sph::render::kMaxDiagnosticDiscrepancyN;
+int discrepancyN(const sph::render::RenderSettings& st, bool sphere) {
+  return sph::findMethod(st.sampler).smallestFullSet(sphere ? sph::Domain::Sphere : sph::Domain::Hemisphere, st.spp);
+}
 void printDiscrepancy(const sph::render::RenderSettings& st, bool sphere) {
   const sph::Method& m = sph::findMethod(st.sampler);
   const sph::Domain d = sphere ? sph::Domain::Sphere : sph::Domain::Hemisphere;
   const int n = m.smallestFullSet(d, st.spp);
   if (n == 0) throw std::runtime_error("no full point set of " + st.sampler + " near spp = " + std::to_string(st.spp));
+  if (n > kMaxDiscrepancyN) {
+    std::printf("D(N): %s/%s, N = %d, %s: not computed (the diagnostic's cost grows as N^2; its limit is N = %d; "
+                "tools/discrepancy computes larger sets)\n",
+                st.sampler.c_str(), st.rng.c_str(), n, std::string(sph::toString(d)).c_str(), kMaxDiscrepancyN);
+    return;
+  }
   const double dn = sph::discrepancy(sph::generatePoints(m.name(), st.rng, n, st.seed, d));
   char context[128];
   if (sphere)
     std::snprintf(context, sizeof context, "iid uniform points: %.6f", sph::discrepancyIid(n));
-  else  // facts.md: the limits of hemisphere-only sets under the sphere kernel
+  else  // data/paper/facts.md: the limits of hemisphere-only sets under the sphere kernel
     std::snprintf(context, sizeof context, "hemisphere sets plateau: uniform 0.100322, cosine 0.136089");
   std::printf("D(N): %s/%s, N = %d%s, %s: %.6f (%s)\n", st.sampler.c_str(), st.rng.c_str(), n,
               n == st.spp ? "" : " (smallest full set >= spp)", std::string(sph::toString(d)).c_str(), dn, context);
+}
+
+// A 64-bit unsigned decimal; anything else (sign, overflow, trailing text) is an error.
+uint64_t parseSeed(const std::string& s, const char* option) {
+  uint64_t v = 0;
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (s.empty() || ec != std::errc() || end != s.data() + s.size())
+    throw std::runtime_error(std::string(option) + ": expected an integer in [0, 2^64 - 1], got '" + s + "'");
+  return v;
 }
 
 }  // namespace
@@ -71,15 +100,18 @@ int main(int argc, char** argv) {
   using namespace sph::render;
   CLI::App app{"spheresample path tracer: renders a JSON scene or an OBJ model to a float32 EXR"};
   RenderSettings st;
-  std::string scenePath, out, preview, variancePath, debugPixel, referencePath;
+  std::string scenePath, out, preview, variancePath, debugPixel, referencePath, seedText = "0", maxMemory = "auto";
   int debugSample = -1;
   bool list = false;
   app.add_option("scene", scenePath, "scene file (.json) or model (.obj)");
   app.add_option("--sampler", st.sampler, "direction sampling method for diffuse lobes (see --list)");
   app.add_option("--rng", st.rng, "generator feeding the method (see --list)");
   app.add_option("--spp", st.spp, "samples per pixel")->check(CLI::Range(1, 1 << 24));
-  app.add_option("--seed", st.seed, "seed of every random stream");
-  app.add_option("--threads", st.threads, "worker threads (0 = all)")->check(CLI::Range(0, 4096));
+  app.add_option("--seed", seedText, "seed of every random stream (0 .. 2^64-1)");
+  app.add_option("--threads", st.threads, "worker threads (0 = all)")->check(CLI::Range(0, kMaxThreads));
+  app.add_option("--max-memory", maxMemory,
+                 "refuse a render whose estimated memory exceeds this (bytes, or with K/M/G/T; auto = 3/4 of the "
+                 "machine's memory)");
   app.add_option("--width", st.width, "image width (0 = scene's)")->check(CLI::Range(0, 1 << 15));
   app.add_option("--height", st.height, "image height (0 = scene's)")->check(CLI::Range(0, 1 << 15));
   app.add_option("--max-depth", st.maxDepth, "maximum scattering events (1 = direct light)")->check(CLI::Range(0, 1024));
@@ -136,6 +168,8 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (scenePath.empty()) throw std::runtime_error("no scene given (render SCENE -o out.exr)");
+    st.seed = parseSeed(seedText, "--seed");
+    const uint64_t memoryLimit = parseMemoryLimit(maxMemory, "--max-memory");
     // Fail on bad names / paths before loading or rendering anything.
     sph::findMethod(st.sampler);
     sph::findGenerator(st.rng);
@@ -148,28 +182,38 @@ int main(int argc, char** argv) {
     } else {
       if (out.empty()) throw std::runtime_error("no output given (-o out.exr)");
       checkExt(out, ".exr", "output");
-      checkWritable(out);
-      if (!preview.empty()) checkExt(preview, ".png", "--preview"), checkWritable(preview);
-      if (!variancePath.empty()) checkExt(variancePath, ".exr", "--variance"), checkWritable(variancePath);
+      sph::checkOutputPath("-o", out);
+      if (!preview.empty()) checkExt(preview, ".png", "--preview"), sph::checkOutputPath("--preview", preview);
+      if (!variancePath.empty())
+        checkExt(variancePath, ".exr", "--variance"), sph::checkOutputPath("--variance", variancePath);
+      sph::checkNoAliasing({{"scene", scenePath}, {"--reference", referencePath}},
+                           {{"-o", out}, {"--variance", variancePath}, {"--preview", preview}});
     }
 
     auto scene = loadScene(scenePath);
     for (const auto& w : sceneWarnings(*scene)) std::cerr << "warning: " << w << "\n";
+    // Everything large is estimated before it is allocated.
+    {
+      MemoryEstimate mem;
+      addRenderMemory(mem, *scene, st);
+      const double px = double(st.width > 0 ? st.width : sceneWidth(*scene)) * (st.height > 0 ? st.height : sceneHeight(*scene));
+      if (!referencePath.empty()) mem.add("--reference image, decoded (up to 6 floats per pixel while read)", px * 24.0);
+      if (st.debugX < 0) mem.add("output encoding (one image copy)", px * 12.0);
+      const int n = discrepancyN(st, effectsSummary(*scene).find("T.diffuse") != std::string::npos);
+      if (n <= kMaxDiscrepancyN) mem.add("D(N) diagnostic point set", double(n) * 48.0);
+      mem.check(memoryLimit, "this render");
+    }
     // A reference that cannot be compared is an error before any rendering time is spent.
     Image reference;
     if (!referencePath.empty()) {
-      reference = readExr(referencePath);
-      const int w = st.width > 0 ? st.width : sceneWidth(*scene), h = st.height > 0 ? st.height : sceneHeight(*scene);
-      if (reference.width != w || reference.height != h)
-        throw std::runtime_error("--reference " + referencePath + ": image is " + std::to_string(reference.width) + "x" +
-                                 std::to_string(reference.height) + ", the render is " + std::to_string(w) + "x" +
-                                 std::to_string(h));
-      sph::conv::checkFinite({reference.width, reference.height, reference.rgb, referencePath});
+      checkRegularFile(referencePath, "--reference");
+      reference = loadReference(referencePath, st.width > 0 ? st.width : sceneWidth(*scene),
+                                st.height > 0 ? st.height : sceneHeight(*scene));
     }
     if (st.integrator == Integrator::Bsdf && effectsSummary(*scene).find("point") != std::string::npos)
       std::cerr << "warning: point lights contribute only through next-event estimation (--integrator=mis)\n";
 
-    std::signal(SIGINT, onSigint);
+    sph::installInterruptHandlers();  // Ctrl-C stops the render; SIGTERM removes temporary files
     const bool tty = ::isatty(2) && st.debugX < 0;
     const auto t0 = std::chrono::steady_clock::now();
     std::mutex mu;
@@ -183,7 +227,10 @@ int main(int argc, char** argv) {
                    "########################################", 40 - bar, "", 100 * f, el, eta);
       std::fflush(stderr);
     };
-    RenderOutput r = render(*scene, st, &gCancel, progress);
+    RenderOutput r = render(*scene, st, &sph::interruptRequested(), progress);
+    // From here on (writing, the D(N) diagnostic) Ctrl-C ends the process at once, removing the
+    // outputs' temporaries: an interrupted write leaves any old file intact.
+    sph::stopCatchingInterrupts();
     if (tty) std::fprintf(stderr, "\r%*s\r", 90, "");
 
     if (st.debugX >= 0) {
@@ -197,23 +244,28 @@ int main(int argc, char** argv) {
                   << r.nonFiniteSamples[i].sample << ";";
       std::cerr << " reproduce with --debug-pixel X,Y --debug-sample S\n";
     }
-    writeExr(out, r.image, r.metadata);
-    if (!variancePath.empty()) {
-      auto md = r.metadata;
-      md["content"] = "variance of the pixel mean";
-      writeExr(variancePath, r.variance, md);
+    {
+      // All outputs or none: each goes to its temporary file, all are renamed once all are written.
+      sph::OutputSet files;
+      files.stage(out, [&](const std::string& tmp) { sph::image::writeExrFile(tmp, r.image, r.metadata); });
+      if (!variancePath.empty()) {
+        auto md = r.metadata;
+        md["content"] = "variance of the pixel mean";
+        files.stage(variancePath, [&](const std::string& tmp) { sph::image::writeExrFile(tmp, r.variance, md); });
+      }
+      if (!preview.empty())
+        files.stage(preview, [&](const std::string& tmp) { sph::image::writePngFile(tmp, r.image); });
+      files.commit();
     }
-    if (!preview.empty()) writePng(preview, r.image);
     const double s = std::max(r.stats.seconds, 1e-9);
     std::printf("render: %dx%d, %d spp, %s/%s, %s, %.3f s, %spaths/s, %srays/s, effects: %s%s\n", r.image.width,
                 r.image.height, st.spp, st.sampler.c_str(), st.rng.c_str(), std::string(toString(st.integrator)).c_str(), r.stats.seconds,
                 human(double(r.stats.paths) / s).c_str(), human(double(r.stats.rays) / s).c_str(),
                 r.effectsSummary.c_str(), r.stats.partial ? " [PARTIAL: interrupted]" : "");
     if (!referencePath.empty() && !r.stats.partial) {
-      const sph::conv::ImageView a{r.image.width, r.image.height, r.image.rgb, out};
-      const sph::conv::ImageView b{reference.width, reference.height, reference.rgb, referencePath};
-      std::printf("RMSE vs %s: %.6g (relative MSE %.6g)\n", referencePath.c_str(), sph::conv::rmse(a, b),
-                  sph::conv::relMse(a, b));
+      r.image.name = out;
+      std::printf("RMSE vs %s: %.6g (relative MSE %.6g)\n", referencePath.c_str(), sph::image::rmse(r.image, reference),
+                  sph::image::relMse(r.image, reference));
     }
     printDiscrepancy(st, r.effectsSummary.find("T.diffuse") != std::string::npos);  // sphere sampling only at diffuse BTDFs
     if (r.stats.partial) {

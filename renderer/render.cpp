@@ -16,7 +16,10 @@
 #include <time.h>
 #include <tuple>
 
+#include "common/clock.h"
+#include "common/strings.h"
 #include "path_tracer.h"
+#include "render_limits.h"
 #include "samplers/hash.h"
 #include "samplers/pixel_sampler.h"
 #include "samplers/registry.h"
@@ -223,22 +226,11 @@ void dispatch(uint32_t variant, Integrator integrator, Job& job) {
   }
 }
 
-double processCpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-}
-
-std::string fmtDouble(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
-
 void validate(const RenderSettings& st, int w, int h) {
   if (st.spp < 1) throw std::invalid_argument("--spp must be >= 1");
   if (st.maxDepth < 0 || st.maxDepth > 1024) throw std::invalid_argument("--max-depth must be in [0, 1024]");
-  if (st.threads < 0) throw std::invalid_argument("--threads must be >= 0");
+  if (st.threads < 0 || st.threads > kMaxThreads)
+    throw std::invalid_argument("--threads must be in [0, " + std::to_string(kMaxThreads) + "]");
   if (w > 1 << 15 || h > 1 << 15) throw std::invalid_argument("image size too large");
   if (st.debugX >= 0 && (st.debugX >= w || st.debugY < 0 || st.debugY >= h))
     throw std::invalid_argument("--debug-pixel outside the " + std::to_string(w) + "x" + std::to_string(h) + " image");
@@ -287,8 +279,8 @@ void fillMetadata(const Scene& scene, const RenderSettings& st, RenderOutput& ou
   md["lightSampling"] = toString(st.lightSampling);
   md["diffusePoints"] = toString(st.diffusePoints);
   md["variant"] = out.variant;
-  md["renderSeconds"] = fmtDouble(out.stats.seconds);
-  md["renderCpuSeconds"] = fmtDouble(out.stats.cpuSeconds);
+  md["renderSeconds"] = sph::fmtDouble(out.stats.seconds, 6);
+  md["renderCpuSeconds"] = sph::fmtDouble(out.stats.cpuSeconds, 6);
   md["sceneHash"] = scene.hash;
   md["scene"] = scene.path;
   md["partial"] = out.stats.partial ? "true" : "false";
@@ -312,10 +304,10 @@ RenderOutput render(const Scene& scene, const RenderSettings& st, const std::ato
   std::vector<uint32_t> count(size_t(w) * h, 0);
   Job job{scene, st, method, gen, w, h, out, &sum, &count, cancel, std::move(progress)};
   const auto t0 = std::chrono::steady_clock::now();
-  const double c0 = processCpuSeconds();
+  const double c0 = sph::processCpuSeconds();
   dispatch(variant, st.integrator, job);
   out.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  out.stats.cpuSeconds = processCpuSeconds() - c0;
+  out.stats.cpuSeconds = sph::processCpuSeconds() - c0;
 
   finishImages(sum, count, w, h, out);
   out.sceneHash = scene.hash;

@@ -10,7 +10,7 @@ $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq \
   cmake ninja-build g++ pkg-config git \
   libembree-dev embree-tools \
-  libopenimageio-dev openimageio-tools libopenexr-dev \
+  libopenimageio-dev openimageio-tools libopenexr-dev libpng-dev \
   libtinyobjloader-dev libtbb-dev libcli11-dev nlohmann-json3-dev \
   libgtest-dev libbenchmark-dev \
   libsleef-dev libhwy-dev libboost-dev \
@@ -21,5 +21,9 @@ $SUDO apt-get install -y -qq \
 # Node.js + npm drive the page test's headless Chromium; keep a Node.js that is already installed.
 if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
   $SUDO apt-get install -y -qq nodejs npm >/dev/null
+fi
+# The page test drives the system Chromium through playwright-core from npm (no browser download).
+if [ -f "$(dirname "$0")/../tests/report/package-lock.json" ]; then
+  (cd "$(dirname "$0")/../tests/report" && npm ci --no-audit --no-fund --loglevel=error >/dev/null)
 fi
 echo "setup-debian: all packages installed"

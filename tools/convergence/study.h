@@ -26,13 +26,15 @@ struct StudyOptions {
   std::string integrator = "mis", effects = "auto";
   std::string baselineSampler = "cosine", baselineRng = "mt19937";
   bool plots = true;
-  std::string python;                 // "" = /usr/bin/python3 if present, else python3
+  bool html = false;                  // also write the study page index.html (tools/report)
+  std::string python;                 // "" = sph::pythonInterpreter() (tools/datadir)
   std::string title = "Convergence study";
   std::string commandLine;
   std::vector<std::string> notes;     // extra bullet lines for the report
   bool dryRun = false;
   CostKind cost = CostKind::Cpu;      // cost in efficiency / time-to-RMSE
   std::vector<double> targets;        // explicit RMSE targets; empty = from the baseline
+  uint64_t maxMemory = 0;             // refuse a study whose estimated memory exceeds this; 0 = default
 };
 
 // Runs (or resumes) the study; returns the process exit code. Throws std::invalid_argument /
