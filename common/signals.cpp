@@ -47,7 +47,16 @@ void installInterruptHandlers() {
   ::sigaction(SIGTERM, &sa, nullptr);
 }
 
-void stopCatchingInterrupts() { gInterruptEnds.store(true); }
+void stopCatchingInterrupts() {
+  gInterruptEnds.store(true);
+  // A tool may have turned SIGTERM into a cancel request for its long phase (mpi/: mpirun and
+  // Slurm stop jobs with SIGTERM); in the final phase it removes the temporaries again.
+  struct sigaction sa {};
+  sa.sa_handler = onSignal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESTART;
+  ::sigaction(SIGTERM, &sa, nullptr);
+}
 
 int registerTemporary(const std::string& path) {
   if (path.size() >= PATH_MAX) return -1;

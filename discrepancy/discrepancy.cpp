@@ -70,29 +70,39 @@ DiscTileFn scalarTile(TileJob job) {
   return nullptr;
 }
 
-DiscAcc sumPairs(const DiscPoints& p, DiscTileFn tile, bool parallel) {
+size_t pairTaskCount(int n) {
+  const int nb = (n + kDiscTile - 1) / kDiscTile;
+  return size_t((nb + 1) / 2);
+}
+
+std::vector<DiscAcc> sumPairTasks(const DiscPoints& p, DiscTileFn tile, bool parallel, size_t begin, size_t end) {
   // Row block b covers rows [b*T, (b+1)*T) against column blocks >= b. Task k takes blocks k and
   // nb-1-k so that all tasks have about the same number of pairs; each task writes its own slot,
-  // and the slots are summed in order, so the result does not depend on scheduling.
+  // and the slots are summed in order, so the result does not depend on scheduling (or on which
+  // process computed which task: mpi/ hands tasks to ranks).
   const int n = p.n;
   const int nb = (n + kDiscTile - 1) / kDiscTile;
-  const int ntasks = (nb + 1) / 2;
-  std::vector<DiscAcc> acc(static_cast<size_t>(ntasks), DiscAcc{0, 0, 0});
+  const int t0 = int(begin), count = int(end - begin);
+  std::vector<DiscAcc> acc(size_t(count), DiscAcc{0, 0, 0});
   auto rowBlock = [&](int b, DiscAcc* a) {
     const int i0 = b * kDiscTile, i1 = std::min(n, i0 + kDiscTile);
     for (int j0 = i0; j0 < n; j0 += kDiscTile) tile(p, i0, i1, j0, std::min(n, j0 + kDiscTile), a);
   };
   auto task = [&](int k) {
-    rowBlock(k, &acc[size_t(k)]);
-    if (nb - 1 - k != k) rowBlock(nb - 1 - k, &acc[size_t(k)]);
+    rowBlock(k, &acc[size_t(k - t0)]);
+    if (nb - 1 - k != k) rowBlock(nb - 1 - k, &acc[size_t(k - t0)]);
   };
-  if (parallel && ntasks > 1) {
-    tbb::parallel_for(tbb::blocked_range<int>(0, ntasks, 1), [&](const tbb::blocked_range<int>& r) {
+  if (parallel && count > 1) {
+    tbb::parallel_for(tbb::blocked_range<int>(t0, t0 + count, 1), [&](const tbb::blocked_range<int>& r) {
       for (int k = r.begin(); k != r.end(); ++k) task(k);
     });
   } else {
-    for (int k = 0; k < ntasks; ++k) task(k);
+    for (int k = t0; k < t0 + count; ++k) task(k);
   }
+  return acc;
+}
+
+DiscAcc combineTasks(std::span<const DiscAcc> acc) {
   DD sum;
   int64_t e = 0;
   for (const DiscAcc& a : acc) {
@@ -100,6 +110,11 @@ DiscAcc sumPairs(const DiscPoints& p, DiscTileFn tile, bool parallel) {
     e += a.expSum;
   }
   return {sum.hi, sum.lo, e};
+}
+
+DiscAcc sumPairs(const DiscPoints& p, DiscTileFn tile, bool parallel) {
+  const std::vector<DiscAcc> acc = sumPairTasks(p, tile, parallel, 0, pairTaskCount(p.n));
+  return combineTasks(acc);
 }
 
 Soa normalizedSoa(std::span<const Vec3> pts) {
@@ -188,23 +203,54 @@ DiscTileFn tileFor(DiscrepancyKernel k, TileJob job) {
   return simdTile(job, simdTargetOf(k));
 }
 
-DD productLogSum(const Soa& s, const DiscrepancyOptions& opt) {
-  const TileJob job = opt.kernel == DiscrepancyKernel::Log1p ? TileJob::Log1p : TileJob::Product;
-  const DiscAcc a = sumPairs(s.view(), tileFor(opt.kernel, job), opt.parallel);
-  // L = sum_{i<j} ln(1 + d_ij/2) = E ln 2 + sum ln m.
+// L = sum_{i<j} ln(1 + d_ij/2) = E ln 2 + sum ln m, from the combined task accumulators.
+DD logSumOf(const DiscAcc& a) {
   const double ed = static_cast<double>(a.expSum);  // exact: |E| < 2^53
   return add(DD{a.sum, a.comp}, add(mulExact(ed, kLn2), DD{ed * kLn2Lo, 0}));
 }
 
+TileJob productJob(const DiscrepancyOptions& opt) {
+  return opt.kernel == DiscrepancyKernel::Log1p ? TileJob::Log1p : TileJob::Product;
+}
+
+DD productLogSum(const Soa& s, const DiscrepancyOptions& opt) {
+  return logSumOf(sumPairs(s.view(), tileFor(opt.kernel, productJob(opt)), opt.parallel));
+}
+
+// S = N + 2 (P - 2L) = N^2 - 4L, with P = N(N-1)/2 pairs.
+double kernelSumOf(const DD& lsum, size_t n) {
+  const double nd = static_cast<double>(n);
+  const DD total = add(DD{nd * nd, 0}, DD{-4 * lsum.hi, -4 * lsum.lo});  // N^2 exact for N < 9.4e7
+  return std::max(0.0, value(total));
+}
+
 }  // namespace detail
+
+size_t discrepancyRowTasks(size_t n) { return detail::pairTaskCount(int(n)); }
+
+std::vector<DiscrepancyPartial> discrepancyRowPartials(std::span<const Vec3> points, size_t begin, size_t end,
+                                                       const DiscrepancyOptions& opt) {
+  const detail::Soa s = detail::normalizedSoa(points);
+  const size_t ntasks = discrepancyRowTasks(points.size());
+  if (begin > end || end > ntasks)
+    throw std::invalid_argument("discrepancy: row tasks [" + std::to_string(begin) + ", " + std::to_string(end) +
+                                ") outside the " + std::to_string(ntasks) + " tasks");
+  const std::vector<detail::DiscAcc> acc = detail::sumPairTasks(
+      s.view(), detail::tileFor(opt.kernel, detail::productJob(opt)), opt.parallel, begin, end);
+  std::vector<DiscrepancyPartial> out(acc.size());
+  for (size_t i = 0; i < acc.size(); ++i) out[i] = {acc[i].sum, acc[i].comp, acc[i].expSum};
+  return out;
+}
+
+double discrepancyCombine(std::span<const DiscrepancyPartial> tasks, size_t n) {
+  std::vector<detail::DiscAcc> acc(tasks.size());
+  for (size_t i = 0; i < tasks.size(); ++i) acc[i] = {tasks[i].sum, tasks[i].comp, int64_t(tasks[i].expSum)};
+  return detail::kernelSumOf(detail::logSumOf(detail::combineTasks(acc)), n);
+}
 
 double discrepancyKernelSum(std::span<const Vec3> points, const DiscrepancyOptions& opt) {
   const detail::Soa s = detail::normalizedSoa(points);
-  const DD lsum = detail::productLogSum(s, opt);
-  // S = N + 2 (P - 2L) = N^2 - 4L, with P = N(N-1)/2 pairs.
-  const double nd = static_cast<double>(points.size());
-  const DD total = detail::add(DD{nd * nd, 0}, DD{-4 * lsum.hi, -4 * lsum.lo});  // N^2 exact for N < 9.4e7
-  return std::max(0.0, detail::value(total));
+  return detail::kernelSumOf(detail::productLogSum(s, opt), points.size());
 }
 
 double discrepancy(std::span<const Vec3> points, const DiscrepancyOptions& opt) {

@@ -15,6 +15,7 @@
 #include "common/signals.h"
 #include "image/metrics.h"
 #include "render_limits.h"
+#include "mpi/render_dist.h"  // distributed runs (one process without mpirun)
 #include "render.h"
 #include "discrepancy/discrepancy.h"
 #include "samplers/pointset.h"
@@ -98,6 +99,8 @@ uint64_t parseSeed(const std::string& s, const char* option) {
 
 int main(int argc, char** argv) {
   using namespace sph::render;
+  sph::mpi::Session mpiSession(argc, argv, /*cancellable=*/true);
+  std::string checkpoint;
   CLI::App app{"spheresample path tracer: renders a JSON scene or an OBJ model to a float32 EXR"};
   RenderSettings st;
   std::string scenePath, out, preview, variancePath, debugPixel, referencePath, seedText = "0", maxMemory = "auto";
@@ -115,45 +118,52 @@ int main(int argc, char** argv) {
   app.add_option("--width", st.width, "image width (0 = scene's)")->check(CLI::Range(0, 1 << 15));
   app.add_option("--height", st.height, "image height (0 = scene's)")->check(CLI::Range(0, 1 << 15));
   app.add_option("--max-depth", st.maxDepth, "maximum scattering events (1 = direct light)")->check(CLI::Range(0, 1024));
-  std::map<std::string, Integrator> integrators;
-  for (Integrator i : {Integrator::Bsdf, Integrator::Mis}) integrators[std::string(toString(i))] = i;
-  std::map<std::string, EffectsMode> effectsModes;
-  for (EffectsMode e : {EffectsMode::Auto, EffectsMode::All}) effectsModes[std::string(toString(e))] = e;
-  app.add_option("--integrator", st.integrator, "bsdf (directions only from the sampler) or mis (NEE + MIS)")
-      ->transform(CLI::CheckedTransformer(integrators));
-  app.add_option("--effects", st.effects, "auto (integrator specialised on the scene's effects) or all")
-      ->transform(CLI::CheckedTransformer(effectsModes));
-  std::map<std::string, sph::PathSamplerKind> pathSamplers;
-  for (const std::string& n : sph::pathSamplerNames()) pathSamplers[n] = sph::parsePathSamplerKind(n);
-  std::map<std::string, LightSampling> lightModes;
-  for (LightSampling l : {LightSampling::Area, LightSampling::SolidAngle}) lightModes[std::string(toString(l))] = l;
-  std::map<std::string, DiffusePoints> diffuseModes;
-  for (DiffusePoints d : {DiffusePoints::Generator, DiffusePoints::PathSampler})
-    diffuseModes[std::string(toString(d))] = d;
-  app.add_option("--path-sampler", st.pathSampler,
+  // Parsed as text and turned into the enums once (parseIntegrator / parseEffectsMode), so only the
+  // names are accepted, never the enums' numbers.
+  std::string integratorName(toString(st.integrator)), effectsName(toString(st.effects));
+  app.add_option("--integrator", integratorName, "bsdf (directions only from the sampler) or mis (NEE + MIS)")
+      ->check(CLI::IsMember({std::string(toString(Integrator::Bsdf)), std::string(toString(Integrator::Mis))}))
+      ->capture_default_str();
+  app.add_option("--effects", effectsName, "auto (integrator specialised on the scene's effects) or all")
+      ->check(CLI::IsMember({std::string(toString(EffectsMode::Auto)), std::string(toString(EffectsMode::All))}))
+      ->capture_default_str();
+  std::string pathSamplerName(sph::toString(st.pathSampler)), lightName(toString(st.lightSampling)),
+      diffuseName(toString(st.diffusePoints));
+  app.add_option("--path-sampler", pathSamplerName,
                  "numbers of pixel jitter, light choice/point, lobe choice, Russian roulette: independent "
                  "(hashes, default), sobol-owen (padded Owen-scrambled Sobol'), zsobol (Morton-ordered pixels)")
-      ->transform(CLI::CheckedTransformer(pathSamplers));
-  app.add_option("--light-sampling", st.lightSampling,
-                 "points on triangle lights: area (default) or solid-angle (spherical triangles; area where degenerate)")
-      ->transform(CLI::CheckedTransformer(lightModes));
-  app.add_option("--diffuse-points", st.diffusePoints,
+      ->check(CLI::IsMember(sph::pathSamplerNames()))
+      ->capture_default_str();
+  app.add_option("--light-sampling", lightName,
+                 "points on triangle and quad lights: area (default) or solid-angle (spherical triangles and "
+                 "rectangles; area where degenerate)")
+      ->check(CLI::IsMember({std::string(toString(LightSampling::Area)), std::string(toString(LightSampling::SolidAngle))}))
+      ->capture_default_str();
+  app.add_option("--diffuse-points", diffuseName,
                  "(u, v) points of the sampler method: generator (--rng, default) or path-sampler")
-      ->transform(CLI::CheckedTransformer(diffuseModes));
+      ->check(CLI::IsMember({std::string(toString(DiffusePoints::Generator)), std::string(toString(DiffusePoints::PathSampler))}))
+      ->capture_default_str();
   app.add_option("-o,--output", out, "output EXR (float32, metadata)");
   app.add_option("--preview", preview, "sRGB PNG preview");
   app.add_option("--variance", variancePath, "EXR of the per-pixel variance of the pixel mean");
   app.add_option("--reference", referencePath, "EXR to compare with: prints RMSE and relative MSE against it");
   app.add_option("--debug-pixel", debugPixel, "X,Y: render only this pixel and print a per-vertex trace");
   app.add_option("--debug-sample", debugSample, "with --debug-pixel: only this sample index");
+  app.add_option("--checkpoint", checkpoint, "file of finished bands: a rerun resumes from it (docs/mpi.md)");
   app.add_flag("--list", list, "list sampler methods, generators and (with SCENE) the scene's effect set");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
+  st.integrator = sph::render::parseIntegrator(integratorName);
+  st.effects = sph::render::parseEffectsMode(effectsName);
+  st.pathSampler = sph::parsePathSamplerKind(pathSamplerName);
+  st.lightSampling = sph::render::parseLightSampling(lightName);
+  st.diffusePoints = sph::render::parseDiffusePoints(diffuseName);
 
   try {
+    const sph::mpi::QuietOtherRanks quiet;
     if (list) {
       std::cout << "methods (--sampler):\n";
       for (const sph::Method* m : sph::allMethods()) std::cout << "  " << m->name() << "  " << m->summary() << "\n";
@@ -214,7 +224,8 @@ int main(int argc, char** argv) {
       std::cerr << "warning: point lights contribute only through next-event estimation (--integrator=mis)\n";
 
     sph::installInterruptHandlers();  // Ctrl-C stops the render; SIGTERM removes temporary files
-    const bool tty = ::isatty(2) && st.debugX < 0;
+    sph::mpi::cancelOnSigterm(&sph::interruptRequested());  // ... but stops a render like Ctrl-C (mpirun, Slurm)
+    const bool tty = ::isatty(2) && st.debugX < 0 && sph::mpi::isRoot();
     const auto t0 = std::chrono::steady_clock::now();
     std::mutex mu;
     auto progress = [&](double f) {
@@ -227,7 +238,8 @@ int main(int argc, char** argv) {
                    "########################################", 40 - bar, "", 100 * f, el, eta);
       std::fflush(stderr);
     };
-    RenderOutput r = render(*scene, st, &sph::interruptRequested(), progress);
+    RenderOutput r = sph::mpi::render(*scene, st, &sph::interruptRequested(), progress, checkpoint);
+    if (!sph::mpi::isRoot()) return r.stats.partial ? 130 : 0;  // rank 0 reports and writes
     // From here on (writing, the D(N) diagnostic) Ctrl-C ends the process at once, removing the
     // outputs' temporaries: an interrupted write leaves any old file intact.
     sph::stopCatchingInterrupts();
@@ -274,7 +286,7 @@ int main(int argc, char** argv) {
     }
     return 0;
   } catch (const std::exception& e) {
-    std::cerr << "render: error: " << e.what() << "\n";
-    return 1;
+    std::cerr << "render: error: " << sph::mpi::who() << e.what() << "\n";
+    return mpiSession.fail(1);
   }
 }
