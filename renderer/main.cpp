@@ -127,6 +127,22 @@ int main(int argc, char** argv) {
   app.add_option("--effects", effectsName, "auto (integrator specialised on the scene's effects) or all")
       ->check(CLI::IsMember({std::string(toString(EffectsMode::Auto)), std::string(toString(EffectsMode::All))}))
       ->capture_default_str();
+  std::string pathSamplerName(sph::toString(st.pathSampler)), lightName(toString(st.lightSampling)),
+      diffuseName(toString(st.diffusePoints));
+  app.add_option("--path-sampler", pathSamplerName,
+                 "numbers of pixel jitter, light choice/point, lobe choice, Russian roulette: independent "
+                 "(hashes, default), sobol-owen (padded Owen-scrambled Sobol'), zsobol (Morton-ordered pixels)")
+      ->check(CLI::IsMember(sph::pathSamplerNames()))
+      ->capture_default_str();
+  app.add_option("--light-sampling", lightName,
+                 "points on triangle and quad lights: area (default) or solid-angle (spherical triangles and "
+                 "rectangles; area where degenerate)")
+      ->check(CLI::IsMember({std::string(toString(LightSampling::Area)), std::string(toString(LightSampling::SolidAngle))}))
+      ->capture_default_str();
+  app.add_option("--diffuse-points", diffuseName,
+                 "(u, v) points of the sampler method: generator (--rng, default) or path-sampler")
+      ->check(CLI::IsMember({std::string(toString(DiffusePoints::Generator)), std::string(toString(DiffusePoints::PathSampler))}))
+      ->capture_default_str();
   app.add_option("-o,--output", out, "output EXR (float32, metadata)");
   app.add_option("--preview", preview, "sRGB PNG preview");
   app.add_option("--variance", variancePath, "EXR of the per-pixel variance of the pixel mean");
@@ -142,6 +158,9 @@ int main(int argc, char** argv) {
   }
   st.integrator = sph::render::parseIntegrator(integratorName);
   st.effects = sph::render::parseEffectsMode(effectsName);
+  st.pathSampler = sph::parsePathSamplerKind(pathSamplerName);
+  st.lightSampling = sph::render::parseLightSampling(lightName);
+  st.diffusePoints = sph::render::parseDiffusePoints(diffuseName);
 
   try {
     const sph::mpi::QuietOtherRanks quiet;

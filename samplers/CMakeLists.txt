@@ -4,9 +4,11 @@
 add_library(sph_samplers STATIC
   cube_cells.cpp
   method.cpp
+  path_sampler.cpp
   point_file.cpp
   pointset.cpp
   registry.cpp
+  spherical_light.cpp
   trig.cpp
   generators/drand48.cpp
   generators/halton.cpp
