@@ -157,6 +157,7 @@ render::RenderOutput render(const render::Scene& scene, const render::RenderSett
                     "|" + std::to_string(st.seed) + "|" + std::to_string(st.maxDepth) + "|" + std::string(render::toString(st.integrator)) + "|" +
                     std::string(render::toString(st.effects)) + "|" + std::to_string(w) + "x" + std::to_string(h) + "|bands" +
                     std::to_string(kBandRows);
+    if (st.pixelSample != render::PixelSample::Jitter) k += "|" + std::string(render::toString(st.pixelSample));
     key = hex64(fnv1a64(k));
   }
 

@@ -120,12 +120,18 @@ int main(int argc, char** argv) {
   app.add_option("--max-depth", st.maxDepth, "maximum scattering events (1 = direct light)")->check(CLI::Range(0, 1024));
   // Parsed as text and turned into the enums once (parseIntegrator / parseEffectsMode), so only the
   // names are accepted, never the enums' numbers.
-  std::string integratorName(toString(st.integrator)), effectsName(toString(st.effects));
+  std::string integratorName(toString(st.integrator)), effectsName(toString(st.effects)),
+      pixelSampleName(toString(st.pixelSample));
   app.add_option("--integrator", integratorName, "bsdf (directions only from the sampler) or mis (NEE + MIS)")
       ->check(CLI::IsMember({std::string(toString(Integrator::Bsdf)), std::string(toString(Integrator::Mis))}))
       ->capture_default_str();
   app.add_option("--effects", effectsName, "auto (integrator specialised on the scene's effects) or all")
       ->check(CLI::IsMember({std::string(toString(EffectsMode::Auto)), std::string(toString(EffectsMode::All))}))
+      ->capture_default_str();
+  app.add_option("--pixel-sample", pixelSampleName,
+                 "jitter (camera rays through hashed points of the pixel) or center (every sample through the "
+                 "pixel centre: at --max-depth 1 a pixel is one quadrature of its direction set)")
+      ->check(CLI::IsMember({std::string(toString(PixelSample::Jitter)), std::string(toString(PixelSample::Center))}))
       ->capture_default_str();
   app.add_option("-o,--output", out, "output EXR (float32, metadata)");
   app.add_option("--preview", preview, "sRGB PNG preview");
@@ -142,6 +148,7 @@ int main(int argc, char** argv) {
   }
   st.integrator = sph::render::parseIntegrator(integratorName);
   st.effects = sph::render::parseEffectsMode(effectsName);
+  st.pixelSample = sph::render::parsePixelSample(pixelSampleName);
 
   try {
     const sph::mpi::QuietOtherRanks quiet;

@@ -74,7 +74,8 @@ class PathTracer {
   using E = PathEffects<F, MIS>;
 
  public:
-  PathTracer(const Scene& s, const Method& m, int maxDepth) : s_(s), m_(m), maxDepth_(maxDepth), rays_(s), lights_(s) {
+  PathTracer(const Scene& s, const Method& m, int maxDepth, bool pixelCentre = false)
+      : s_(s), m_(m), maxDepth_(maxDepth), centre_(pixelCentre), rays_(s), lights_(s) {
     const float fov = s.camera.fovDeg * kPi / 180.0f;
     fwd_ = normalize(s.camera.lookAt - s.camera.position);
     right_ = normalize(cross(fwd_, s.camera.up));
@@ -87,8 +88,9 @@ class PathTracer {
   V3 sample(PixelSampler& dirs, SampleRng rng, int x, int y, int w, int h, int i, uint64_t& rays, Tr& tr) const {
     const float aspect = float(w) / float(h);
     const BounceRng cam = rng.bounce(-1);
-    const float px = (2.0f * (float(x) + cam.get(kDimCameraU)) / float(w) - 1.0f) * tanHalf_ * aspect;
-    const float py = (1.0f - 2.0f * (float(y) + cam.get(kDimCameraV)) / float(h)) * tanHalf_;
+    const float ju = centre_ ? 0.5f : cam.get(kDimCameraU), jv = centre_ ? 0.5f : cam.get(kDimCameraV);
+    const float px = (2.0f * (float(x) + ju) / float(w) - 1.0f) * tanHalf_ * aspect;
+    const float py = (1.0f - 2.0f * (float(y) + jv) / float(h)) * tanHalf_;
     Path path{s_.camera.position, normalize(fwd_ + px * right_ + py * up_)};
     for (int depth = 0;; ++depth) {
       const BounceRng br = rng.bounce(depth);
@@ -145,6 +147,7 @@ class PathTracer {
   const Scene& s_;
   const Method& m_;
   int maxDepth_;
+  bool centre_;  // every camera ray through the pixel centre (no jitter)
   RayQuery<F> rays_;
   LightSampler<F> lights_;
   V3 fwd_, right_, up_;

@@ -35,6 +35,12 @@ Integrator parseIntegrator(std::string_view s) {
   if (s == "mis") return Integrator::Mis;
   throw std::invalid_argument("unknown integrator '" + std::string(s) + "' (valid: bsdf, mis)");
 }
+std::string_view toString(PixelSample p) { return p == PixelSample::Center ? "center" : "jitter"; }
+PixelSample parsePixelSample(std::string_view s) {
+  if (s == "jitter") return PixelSample::Jitter;
+  if (s == "center") return PixelSample::Center;
+  throw std::invalid_argument("unknown pixel sample '" + std::string(s) + "' (valid: jitter, center)");
+}
 EffectsMode parseEffectsMode(std::string_view s) {
   if (s == "auto") return EffectsMode::Auto;
   if (s == "all") return EffectsMode::All;
@@ -168,7 +174,7 @@ bool renderTile(Job& job, const PathTracer<F, MIS>& pt, PixelSampler& dirs, int 
 
 template <uint32_t F, bool MIS>
 void runVariant(Job& job) {
-  const PathTracer<F, MIS> pt(job.scene, job.method, job.st.maxDepth);
+  const PathTracer<F, MIS> pt(job.scene, job.method, job.st.maxDepth, job.st.pixelSample == PixelSample::Center);
   if (job.st.debugX >= 0) return renderDebugPixel(job, pt);
   const int nTiles = ((job.w + kTile - 1) / kTile) * ((job.rows + kTile - 1) / kTile);
   std::atomic<bool> stop{false};
@@ -262,6 +268,8 @@ void fillMetadata(const Scene& scene, const RenderSettings& st, RenderOutput& ou
   md["integrator"] = toString(st.integrator);
   md["effects"] = out.effectsSummary;
   md["effectsMode"] = toString(st.effects);
+  // Only when not the default, so that jittered renders keep their files byte for byte.
+  if (st.pixelSample != PixelSample::Jitter) md["pixelSample"] = toString(st.pixelSample);
   md["variant"] = out.variant;
   md["renderSeconds"] = sph::fmtDouble(out.stats.seconds, 6);
   md["renderCpuSeconds"] = sph::fmtDouble(out.stats.cpuSeconds, 6);

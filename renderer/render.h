@@ -18,12 +18,17 @@ namespace sph::render {
 enum class Integrator { Bsdf, Mis };
 // auto: the integrator variant specialised on the scene's effect set; all: the general one.
 enum class EffectsMode { Auto, All };
+// jitter: each sample's camera ray through a hashed point of the pixel; center: every sample
+// through the pixel centre, so a pixel at max depth 1 is one quadrature of its direction set.
+enum class PixelSample { Jitter, Center };
 // The command-line spellings ("bsdf", "mis"; "auto", "all"). parse*() throws
 // std::invalid_argument naming the valid spellings.
 std::string_view toString(Integrator);
 std::string_view toString(EffectsMode);
+std::string_view toString(PixelSample);
 Integrator parseIntegrator(std::string_view);
 EffectsMode parseEffectsMode(std::string_view);
+PixelSample parsePixelSample(std::string_view);
 
 struct RenderSettings {
   std::string sampler = "cosine";  // registry method used for diffuse lobes
@@ -34,6 +39,7 @@ struct RenderSettings {
   int maxDepth = 8;  // maximum number of scattering events (1 = direct lighting only)
   Integrator integrator = Integrator::Mis;
   EffectsMode effects = EffectsMode::Auto;
+  PixelSample pixelSample = PixelSample::Jitter;
   int width = 0, height = 0;       // 0 = scene's
   // Extensions (not in the original contract): restrict rendering to one pixel / one sample and
   // record a per-vertex trace of it (see debugPixel()).
