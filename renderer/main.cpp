@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -95,6 +96,34 @@ uint64_t parseSeed(const std::string& s, const char* option) {
   return v;
 }
 
+// The debug pixel's first-bounce directions as the x,y,z lines `quadrature` reads (%.17g, each
+// the method's direction normalised in double), after a comment with the pixel's value. A sample without one (its
+// camera ray missed, or its lobe does not draw from the direction source) makes the set no
+// quadrature of the pixel: an error, not a shorter file.
+void writeDirections(const std::string& path, const sph::render::RenderSettings& st, const sph::render::RenderOutput& r) {
+  const size_t p = 3 * (size_t(st.debugY) * size_t(r.image.width) + size_t(st.debugX));
+  char line[160];
+  std::snprintf(line, sizeof line, "# pixel %d,%d value %.9g %.9g %.9g (%s/%s, %d spp, %s, max depth %d, %s)\n",
+                st.debugX, st.debugY, double(r.image.rgb[p]), double(r.image.rgb[p + 1]), double(r.image.rgb[p + 2]),
+                st.sampler.c_str(), st.rng.c_str(), int(r.debugDirections.size()),
+                std::string(sph::render::toString(st.integrator)).c_str(), st.maxDepth,
+                std::string(sph::render::toString(st.pixelSample)).c_str());
+  std::string text = line;
+  for (size_t i = 0; i < r.debugDirections.size(); ++i) {
+    const auto& w = r.debugDirections[i];
+    if (std::isnan(w[0]))
+      throw std::runtime_error("--dump-directions: sample " + std::to_string(i) + " of pixel " + std::to_string(st.debugX) +
+                               "," + std::to_string(st.debugY) +
+                               " drew no first-bounce direction (camera ray missed, or a lobe that does not use the "
+                               "sampler); no file written");
+    // The methods' directions are unit to float rounding; `quadrature` wants unit to 1e-9.
+    const double n = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+    std::snprintf(line, sizeof line, "%.17g,%.17g,%.17g\n", w[0] / n, w[1] / n, w[2] / n);
+    text += line;
+  }
+  sph::writeFileAtomically(path, text);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -103,7 +132,7 @@ int main(int argc, char** argv) {
   std::string checkpoint;
   CLI::App app{"spheresample path tracer: renders a JSON scene or an OBJ model to a float32 EXR"};
   RenderSettings st;
-  std::string scenePath, out, preview, variancePath, debugPixel, referencePath, seedText = "0", maxMemory = "auto";
+  std::string scenePath, out, preview, variancePath, debugPixel, dumpDirections, referencePath, seedText = "0", maxMemory = "auto";
   int debugSample = -1;
   bool list = false;
   app.add_option("scene", scenePath, "scene file (.json) or model (.obj)");
@@ -139,6 +168,9 @@ int main(int argc, char** argv) {
   app.add_option("--reference", referencePath, "EXR to compare with: prints RMSE and relative MSE against it");
   app.add_option("--debug-pixel", debugPixel, "X,Y: render only this pixel and print a per-vertex trace");
   app.add_option("--debug-sample", debugSample, "with --debug-pixel: only this sample index");
+  app.add_option("--dump-directions", dumpDirections,
+                 "with --debug-pixel: write the pixel's first-bounce directions (shading frame, z = normal) as x,y,z "
+                 "lines, one per sample, for `quadrature`");
   app.add_option("--checkpoint", checkpoint, "file of finished bands: a rerun resumes from it (docs/mpi.md)");
   app.add_flag("--list", list, "list sampler methods, generators and (with SCENE) the scene's effect set");
   try {
@@ -175,6 +207,12 @@ int main(int argc, char** argv) {
       if (std::sscanf(debugPixel.c_str(), "%d,%d", &st.debugX, &st.debugY) != 2 || st.debugX < 0 || st.debugY < 0)
         throw std::runtime_error("--debug-pixel expects X,Y (non-negative integers)");
       st.debugSample = debugSample;
+      if (!dumpDirections.empty()) {
+        sph::checkOutputPath("--dump-directions", dumpDirections);
+        sph::checkNoAliasing({{"scene", scenePath}}, {{"--dump-directions", dumpDirections}});
+      }
+    } else if (!dumpDirections.empty()) {
+      throw std::runtime_error("--dump-directions needs --debug-pixel");
     } else if (debugSample >= 0) {
       throw std::runtime_error("--debug-sample needs --debug-pixel");
     } else {
@@ -234,6 +272,7 @@ int main(int argc, char** argv) {
     if (tty) std::fprintf(stderr, "\r%*s\r", 90, "");
 
     if (st.debugX >= 0) {
+      if (!dumpDirections.empty()) writeDirections(dumpDirections, st, r);
       std::cout << r.debugTrace;
       return r.stats.nonFinite ? 3 : 0;
     }

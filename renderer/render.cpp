@@ -135,6 +135,14 @@ void renderDebugPixel(Job& job, const PathTracer<F, MIS>& pt) {
     }
   }
   job.out.debugTrace = formatTrace(tr.events);
+  int depth = -1;
+  std::array<double, 3> first{};
+  for (const TraceEvent& e : tr.events) {
+    if (e.kind == TraceEvent::SampleBegin) depth = -1, first.fill(std::nan(""));
+    else if (e.kind == TraceEvent::Hit) depth = e.depth;
+    else if (e.kind == TraceEvent::Direction && depth == 0 && std::isnan(first[0])) first = {e.w[0], e.w[1], e.w[2]};
+    else if (e.kind == TraceEvent::SampleEnd) job.out.debugDirections.push_back(first);
+  }
 }
 
 // The pixels of tile t (kTile x kTile, row-major tiles). False: cancelled.

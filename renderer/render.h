@@ -1,5 +1,6 @@
 // Public API of the renderer library `sph_renderer` (the contract other components build on).
 #pragma once
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <functional>
@@ -81,6 +82,10 @@ struct RenderOutput {
   std::vector<NonFiniteSample> nonFiniteSamples;
   std::string variant;
   std::string debugTrace;
+  // With a debug pixel: per traced sample, the direction its first bounce drew from the pixel's
+  // direction source, in the shading frame (z = normal), as the method made it (double); NaN if
+  // the sample drew none there (camera ray missed, or a lobe that does not use the source).
+  std::vector<std::array<double, 3>> debugDirections;
 };
 
 class Scene;  // opaque
