@@ -219,4 +219,31 @@ write("hard/shading-normals.json", {
     "materials": {"grey": {"diffuse": [0.6, 0.6, 0.6]}, "lamp": {"emission": [10, 10, 10]}},
     "meshes": [{"file": "shading-normals.obj", "material": "grey"}, light_quad(0.5, 3, -0.5, 0.5, "lamp")],
     "lights": [{"type": "environment", "radiance": [0.3, 0.3, 0.35]}]})
+
+def hemisphere(sun):
+    """A diffuse plane under a constant environment with an occluding sphere: at depth 1 each plane
+    pixel is one closed-form hemisphere integral (clamped cosine over the visible directions)."""
+    s = 10
+    scene = {"comment": (
+        "The ambient-occlusion scene with a small bright sphere light (centre (1.5,3,1), radius 0.2, emission 50): "
+        "at --max-depth 1 a plane pixel adds 0.8 x 50 x mu_cos of the part of the light's cap the occluder does not cover."
+        if sun else
+        "Ambient occlusion: a diffuse plane y = 0 (albedo 0.8) under a constant environment of radiance 1, with a sphere "
+        "(centre (0,1,0), radius 0.5) above it. At --max-depth 1 a plane pixel at p is 0.8 (1 - mu_cos(cap)): the sphere "
+        "covers the cap of axis (c - p)/|c - p| and height sqrt(1 - r^2/|c - p|^2)."),
+        "image": {"width": 64, "height": 48},
+        "camera": {"position": [0, 2.5, -5], "look_at": [0, 0.3, 0], "up": [0, 1, 0], "fov": 40},
+        "materials": {"plane": {"diffuse": [0.8, 0.8, 0.8]}, "occluder": {"diffuse": [0.5, 0.5, 0.5]}},
+        "meshes": [{"name": "plane", "material": "plane", "vertices": [[-s, 0, -s], [-s, 0, s], [s, 0, s], [s, 0, -s]],
+                    "triangles": [[0, 1, 2, 3]]}],
+        "spheres": [{"center": [0, 1, 0], "radius": 0.5, "material": "occluder"}],
+        "lights": [{"type": "environment", "radiance": [1, 1, 1]}]}
+    if sun:
+        scene["materials"]["sun"] = {"diffuse": [0, 0, 0], "emission": [50, 50, 50]}
+        scene["spheres"].append({"center": [1.5, 3, 1], "radius": 0.2, "material": "sun"})
+    return scene
+
+
+write("hemisphere/hemisphere-ao.json", hemisphere(False))
+write("hemisphere/hemisphere-sun.json", hemisphere(True))
 print("scenes written")
