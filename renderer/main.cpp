@@ -97,28 +97,38 @@ uint64_t parseSeed(const std::string& s, const char* option) {
 }
 
 // The debug pixel's first-bounce directions as the x,y,z lines `quadrature` reads (%.17g, each
-// the method's direction normalised in double), after a comment with the pixel's value. A sample without one (its
-// camera ray missed, or its lobe does not draw from the direction source) makes the set no
-// quadrature of the pixel: an error, not a shorter file.
+// the method's direction normalised in double), after comments with the pixel's value and, when
+// all samples share it (--pixel-sample center), the hit point and shading frame (world, float
+// bits exactly). A sample without a direction (its camera ray missed, or its lobe does not draw
+// from the direction source) makes the set no quadrature of the pixel: an error, not a shorter file.
 void writeDirections(const std::string& path, const sph::render::RenderSettings& st, const sph::render::RenderOutput& r) {
-  const size_t p = 3 * (size_t(st.debugY) * size_t(r.image.width) + size_t(st.debugX));
-  char line[160];
-  std::snprintf(line, sizeof line, "# pixel %d,%d value %.9g %.9g %.9g (%s/%s, %d spp, %s, max depth %d, %s)\n",
-                st.debugX, st.debugY, double(r.image.rgb[p]), double(r.image.rgb[p + 1]), double(r.image.rgb[p + 2]),
-                st.sampler.c_str(), st.rng.c_str(), int(r.debugDirections.size()),
-                std::string(sph::render::toString(st.integrator)).c_str(), st.maxDepth,
-                std::string(sph::render::toString(st.pixelSample)).c_str());
+  const auto& fb = r.debugFirstBounces;
+  const size_t px = 3 * (size_t(st.debugY) * size_t(r.image.width) + size_t(st.debugX));
+  char line[512];
+  std::snprintf(line, sizeof line, "# pixel %d,%d value %.9g %.9g %.9g (%s/%s, %d samples, %s, max depth %d, %s)\n",
+                st.debugX, st.debugY, double(r.image.rgb[px]), double(r.image.rgb[px + 1]), double(r.image.rgb[px + 2]),
+                st.sampler.c_str(), st.rng.c_str(), int(fb.size()), std::string(sph::render::toString(st.integrator)).c_str(),
+                st.maxDepth, std::string(sph::render::toString(st.pixelSample)).c_str());
   std::string text = line;
-  for (size_t i = 0; i < r.debugDirections.size(); ++i) {
-    const auto& w = r.debugDirections[i];
-    if (std::isnan(w[0]))
+  for (size_t i = 0; i < fb.size(); ++i)
+    if (!fb[i].found)
       throw std::runtime_error("--dump-directions: sample " + std::to_string(i) + " of pixel " + std::to_string(st.debugX) +
                                "," + std::to_string(st.debugY) +
                                " drew no first-bounce direction (camera ray missed, or a lobe that does not use the "
                                "sampler); no file written");
+  bool shared = !fb.empty();
+  for (const auto& f : fb) shared = shared && f.p == fb[0].p && f.n == fb[0].n && f.t == fb[0].t && f.b == fb[0].b;
+  if (shared) {
+    const auto& f = fb[0];
+    std::snprintf(line, sizeof line,
+                  "# point %.9g %.9g %.9g frame t %.9g %.9g %.9g b %.9g %.9g %.9g n %.9g %.9g %.9g\n", f.p[0], f.p[1],
+                  f.p[2], f.t[0], f.t[1], f.t[2], f.b[0], f.b[1], f.b[2], f.n[0], f.n[1], f.n[2]);
+    text += line;
+  }
+  for (const auto& f : fb) {
     // The methods' directions are unit to float rounding; `quadrature` wants unit to 1e-9.
-    const double n = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
-    std::snprintf(line, sizeof line, "%.17g,%.17g,%.17g\n", w[0] / n, w[1] / n, w[2] / n);
+    const double n = std::sqrt(f.w[0] * f.w[0] + f.w[1] * f.w[1] + f.w[2] * f.w[2]);
+    std::snprintf(line, sizeof line, "%.17g,%.17g,%.17g\n", f.w[0] / n, f.w[1] / n, f.w[2] / n);
     text += line;
   }
   sph::writeFileAtomically(path, text);

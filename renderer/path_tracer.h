@@ -208,7 +208,7 @@ class PathTracer {
     wi = frame.toWorld(s.wi);
     const float side = dot(wi, nGeo);
     if (s.delta ? (s.transmit ? side >= 0 : side <= 0) : ((s.wi.z > 0) != (side > 0) || s.wi.z == 0)) return false;
-    if constexpr (Tr::kOn) traceScatter(s, draw, tr);
+    if constexpr (Tr::kOn) traceScatter(s, draw, frame, tr);
     path.specular = s.delta;
     if (!s.delta) path.prevPdf = s.pdf;
     path.beta *= s.weight;
@@ -216,7 +216,7 @@ class PathTracer {
   }
 
   template <class Tr>
-  void traceScatter(const LobeSample& s, const DiffuseDraw<true>& draw, Tr& tr) const {
+  void traceScatter(const LobeSample& s, const DiffuseDraw<true>& draw, const Frame& frame, Tr& tr) const {
     if (s.flag & (kDiffuseR | kDiffuseT)) {
       tr.emit([&] {
         TraceEvent e(TraceEvent::Direction);
@@ -226,6 +226,7 @@ class PathTracer {
         e.slot = e.stream ? 0 : draw.sampler->slot(draw.sample, draw.depth, d);
         e.uv[0] = draw.last.uv.u, e.uv[1] = draw.last.uv.v;
         e.w[0] = draw.last.w.x, e.w[1] = draw.last.w.y, e.w[2] = draw.last.w.z;
+        e.frame[0] = frame.t, e.frame[1] = frame.b, e.frame[2] = frame.n;
         return e;
       });
     }

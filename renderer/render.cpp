@@ -136,12 +136,21 @@ void renderDebugPixel(Job& job, const PathTracer<F, MIS>& pt) {
   }
   job.out.debugTrace = formatTrace(tr.events);
   int depth = -1;
-  std::array<double, 3> first{};
+  RenderOutput::FirstBounce first;
+  V3 p(0.f);
+  auto arr = [](V3 v) { return std::array<float, 3>{v.x, v.y, v.z}; };
   for (const TraceEvent& e : tr.events) {
-    if (e.kind == TraceEvent::SampleBegin) depth = -1, first.fill(std::nan(""));
-    else if (e.kind == TraceEvent::Hit) depth = e.depth;
-    else if (e.kind == TraceEvent::Direction && depth == 0 && std::isnan(first[0])) first = {e.w[0], e.w[1], e.w[2]};
-    else if (e.kind == TraceEvent::SampleEnd) job.out.debugDirections.push_back(first);
+    if (e.kind == TraceEvent::SampleBegin) {
+      depth = -1, first = {};
+    } else if (e.kind == TraceEvent::Hit) {
+      depth = e.depth;
+      if (depth == 0) p = e.p;
+    } else if (e.kind == TraceEvent::Direction && depth == 0 && !first.found) {
+      first.found = true, first.w = {e.w[0], e.w[1], e.w[2]}, first.p = arr(p);
+      first.t = arr(e.frame[0]), first.b = arr(e.frame[1]), first.n = arr(e.frame[2]);
+    } else if (e.kind == TraceEvent::SampleEnd) {
+      job.out.debugFirstBounces.push_back(first);
+    }
   }
 }
 

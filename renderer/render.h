@@ -83,9 +83,15 @@ struct RenderOutput {
   std::string variant;
   std::string debugTrace;
   // With a debug pixel: per traced sample, the direction its first bounce drew from the pixel's
-  // direction source, in the shading frame (z = normal), as the method made it (double); NaN if
-  // the sample drew none there (camera ray missed, or a lobe that does not use the source).
-  std::vector<std::array<double, 3>> debugDirections;
+  // direction source, in the shading frame (z = normal), as the method made it (double), with the
+  // hit point and that frame (world); found = false if the sample drew none there (camera ray
+  // missed, or a lobe that does not use the source).
+  struct FirstBounce {
+    bool found = false;
+    std::array<double, 3> w{};
+    std::array<float, 3> p{}, t{}, b{}, n{};
+  };
+  std::vector<FirstBounce> debugFirstBounces;
 };
 
 class Scene;  // opaque

@@ -16,7 +16,7 @@ struct TraceEvent {
     Miss,         // depth; env: the environment was added with weight `mis`, L
     Hit,          // depth, name (material), p, t, front, beta
     Emitter,      // mis, L
-    Direction,    // stream, index, count (spp), domain, slot, uv, w: the pixel sampler's direction
+    Direction,    // stream, index, count (spp), domain, slot, uv, w: the pixel sampler's direction; frame (t, b, n)
     Lobe,         // name (lobe), wi, pdf, weight; haveH, h
     Delta,        // name (lobe); fresnel, transmit (dielectric)
     Nee,          // light, outcome, pdfL, pdfB, mis, L (contribution); name, t, tfar, p (blocker)
@@ -27,6 +27,7 @@ struct TraceEvent {
   int x = 0, y = 0, sample = 0, depth = 0;
   std::string name;
   V3 p{0.f}, beta{0.f}, L{0.f}, wi{0.f}, weight{0.f}, h{0.f};
+  V3 frame[3] = {V3(0.f), V3(0.f), V3(0.f)};  // Direction: the shading frame w is local to (t, b, n)
   double uv[2] = {0, 0}, w[3] = {0, 0, 0};
   float t = 0, tfar = 0, pdf = 0, pdfB = 0, mis = 0, fresnel = -1;
   bool front = true, env = false, stream = false, haveH = false, transmit = false, finite = true, blocked = false;
