@@ -80,7 +80,6 @@ PixelCase runPixel(const std::filesystem::path& dir, const std::string& common, 
   const std::array<double, 3> a{dot(w, d.t), dot(w, d.b), dot(w, d.n)};
   const double h = std::sqrt(1 - kRadius * kRadius / (dist * dist));
   // The cap lies above the horizon (radius 0.5 < height 1), so mu_cos(cap) = a_z (1 - h^2).
-  EXPECT_GE(std::acos(a[2]) + std::acos(h), 0.0);
   EXPECT_LE(std::acos(a[2]) + std::acos(h), M_PI / 2);
   c.closedForm = kRho * kEnv * (1 - a[2] * (1 - h * h));
   // The visible directions: the complementary cap, axis -a and height -h.
@@ -132,6 +131,26 @@ TEST_P(HemisphereRender, PixelIsTheQuadratureOfItsDirectionSet) {
   EXPECT_EQ(checked, 7);
   // The pixels do carry a quadrature error well above the agreement tolerance (the check is not vacuous).
   EXPECT_GT(maxQuadError, 1e3 * kRelTol);
+}
+
+// A sample with no first-bounce direction (here the camera ray misses the scene) makes the set no
+// quadrature of the pixel: an error and no file. The option needs a debug pixel; the pixel-sample
+// policy takes only its two names.
+TEST(HemisphereRenderInput, BadRequestsAreErrors) {
+  const auto dir = tempDir();
+  const std::string scene = scenePath("hemisphere/hemisphere-ao.json"), dirs = (dir / "dirs.csv").string();
+  const std::string exe = std::string(SPH_RENDER_EXE) + " " + scene;
+  auto r = runCommand(exe + " --spp 2 --debug-pixel 32,0 --dump-directions " + dirs + " 2>&1");
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("sample 0 of pixel 32,0 drew no first-bounce direction"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(dirs));
+  r = runCommand(exe + " --dump-directions " + dirs + " -o " + (dir / "x.exr").string() + " 2>&1");
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("--dump-directions needs --debug-pixel"), std::string::npos) << r.out;
+  r = runCommand(exe + " --pixel-sample centre -o " + (dir / "x.exr").string() + " 2>&1");
+  EXPECT_NE(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("--pixel-sample"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.exr"));
 }
 
 INSTANTIATE_TEST_SUITE_P(Methods, HemisphereRender,
