@@ -90,11 +90,12 @@ PixelCase runPixel(const std::filesystem::path& dir, const std::string& common, 
   EXPECT_EQ(q.status, 0) << q.out;
   const size_t at = q.out.find("estimate");
   EXPECT_NE(at, std::string::npos) << q.out;
-  if (at != std::string::npos)
+  if (at != std::string::npos) {
     EXPECT_EQ(std::sscanf(q.out.c_str() + at, "estimate %lf exact %lf error %lf", &c.quad.estimate, &c.quad.exact,
                           &c.quad.error),
               3)
         << q.out;
+  }
   return c;
 }
 
