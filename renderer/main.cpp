@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -95,6 +96,44 @@ uint64_t parseSeed(const std::string& s, const char* option) {
   return v;
 }
 
+// The debug pixel's first-bounce directions as the x,y,z lines `quadrature` reads (%.17g, each
+// the method's direction normalised in double), after comments with the pixel's value and, when
+// all samples share it (--pixel-sample center), the hit point and shading frame (world, float
+// bits exactly). A sample without a direction (its camera ray missed, or its lobe does not draw
+// from the direction source) makes the set no quadrature of the pixel: an error, not a shorter file.
+void writeDirections(const std::string& path, const sph::render::RenderSettings& st, const sph::render::RenderOutput& r) {
+  const auto& fb = r.debugFirstBounces;
+  const size_t px = 3 * (size_t(st.debugY) * size_t(r.image.width) + size_t(st.debugX));
+  char line[512];
+  std::snprintf(line, sizeof line, "# pixel %d,%d value %.9g %.9g %.9g (%s/%s, %d samples, %s, max depth %d, %s)\n",
+                st.debugX, st.debugY, double(r.image.rgb[px]), double(r.image.rgb[px + 1]), double(r.image.rgb[px + 2]),
+                st.sampler.c_str(), st.rng.c_str(), int(fb.size()), std::string(sph::render::toString(st.integrator)).c_str(),
+                st.maxDepth, std::string(sph::render::toString(st.pixelSample)).c_str());
+  std::string text = line;
+  for (size_t i = 0; i < fb.size(); ++i)
+    if (!fb[i].found)
+      throw std::runtime_error("--dump-directions: sample " + std::to_string(i) + " of pixel " + std::to_string(st.debugX) +
+                               "," + std::to_string(st.debugY) +
+                               " drew no first-bounce direction (camera ray missed, or a lobe that does not use the "
+                               "sampler); no file written");
+  bool shared = !fb.empty();
+  for (const auto& f : fb) shared = shared && f.p == fb[0].p && f.n == fb[0].n && f.t == fb[0].t && f.b == fb[0].b;
+  if (shared) {
+    const auto& f = fb[0];
+    std::snprintf(line, sizeof line,
+                  "# point %.9g %.9g %.9g frame t %.9g %.9g %.9g b %.9g %.9g %.9g n %.9g %.9g %.9g\n", f.p[0], f.p[1],
+                  f.p[2], f.t[0], f.t[1], f.t[2], f.b[0], f.b[1], f.b[2], f.n[0], f.n[1], f.n[2]);
+    text += line;
+  }
+  for (const auto& f : fb) {
+    // The methods' directions are unit to float rounding; `quadrature` wants unit to 1e-9.
+    const double n = std::sqrt(f.w[0] * f.w[0] + f.w[1] * f.w[1] + f.w[2] * f.w[2]);
+    std::snprintf(line, sizeof line, "%.17g,%.17g,%.17g\n", f.w[0] / n, f.w[1] / n, f.w[2] / n);
+    text += line;
+  }
+  sph::writeFileAtomically(path, text);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -103,7 +142,7 @@ int main(int argc, char** argv) {
   std::string checkpoint;
   CLI::App app{"spheresample path tracer: renders a JSON scene or an OBJ model to a float32 EXR"};
   RenderSettings st;
-  std::string scenePath, out, preview, variancePath, debugPixel, referencePath, seedText = "0", maxMemory = "auto";
+  std::string scenePath, out, preview, variancePath, debugPixel, dumpDirections, referencePath, seedText = "0", maxMemory = "auto";
   int debugSample = -1;
   bool list = false;
   app.add_option("scene", scenePath, "scene file (.json) or model (.obj)");
@@ -120,7 +159,8 @@ int main(int argc, char** argv) {
   app.add_option("--max-depth", st.maxDepth, "maximum scattering events (1 = direct light)")->check(CLI::Range(0, 1024));
   // Parsed as text and turned into the enums once (parseIntegrator / parseEffectsMode), so only the
   // names are accepted, never the enums' numbers.
-  std::string integratorName(toString(st.integrator)), effectsName(toString(st.effects));
+  std::string integratorName(toString(st.integrator)), effectsName(toString(st.effects)),
+      pixelSampleName(toString(st.pixelSample));
   app.add_option("--integrator", integratorName, "bsdf (directions only from the sampler) or mis (NEE + MIS)")
       ->check(CLI::IsMember({std::string(toString(Integrator::Bsdf)), std::string(toString(Integrator::Mis))}))
       ->capture_default_str();
@@ -143,12 +183,20 @@ int main(int argc, char** argv) {
                  "(u, v) points of the sampler method: generator (--rng, default) or path-sampler")
       ->check(CLI::IsMember({std::string(toString(DiffusePoints::Generator)), std::string(toString(DiffusePoints::PathSampler))}))
       ->capture_default_str();
+  app.add_option("--pixel-sample", pixelSampleName,
+                 "jitter (camera rays through hashed points of the pixel) or center (every sample through the "
+                 "pixel centre: at --max-depth 1 a pixel is one quadrature of its direction set)")
+      ->check(CLI::IsMember({std::string(toString(PixelSample::Jitter)), std::string(toString(PixelSample::Center))}))
+      ->capture_default_str();
   app.add_option("-o,--output", out, "output EXR (float32, metadata)");
   app.add_option("--preview", preview, "sRGB PNG preview");
   app.add_option("--variance", variancePath, "EXR of the per-pixel variance of the pixel mean");
   app.add_option("--reference", referencePath, "EXR to compare with: prints RMSE and relative MSE against it");
   app.add_option("--debug-pixel", debugPixel, "X,Y: render only this pixel and print a per-vertex trace");
   app.add_option("--debug-sample", debugSample, "with --debug-pixel: only this sample index");
+  app.add_option("--dump-directions", dumpDirections,
+                 "with --debug-pixel: write the pixel's first-bounce directions (shading frame, z = normal) as x,y,z "
+                 "lines, one per sample, for `quadrature`");
   app.add_option("--checkpoint", checkpoint, "file of finished bands: a rerun resumes from it (docs/mpi.md)");
   app.add_flag("--list", list, "list sampler methods, generators and (with SCENE) the scene's effect set");
   try {
@@ -161,6 +209,7 @@ int main(int argc, char** argv) {
   st.pathSampler = sph::parsePathSamplerKind(pathSamplerName);
   st.lightSampling = sph::render::parseLightSampling(lightName);
   st.diffusePoints = sph::render::parseDiffusePoints(diffuseName);
+  st.pixelSample = sph::render::parsePixelSample(pixelSampleName);
 
   try {
     const sph::mpi::QuietOtherRanks quiet;
@@ -187,6 +236,12 @@ int main(int argc, char** argv) {
       if (std::sscanf(debugPixel.c_str(), "%d,%d", &st.debugX, &st.debugY) != 2 || st.debugX < 0 || st.debugY < 0)
         throw std::runtime_error("--debug-pixel expects X,Y (non-negative integers)");
       st.debugSample = debugSample;
+      if (!dumpDirections.empty()) {
+        sph::checkOutputPath("--dump-directions", dumpDirections);
+        sph::checkNoAliasing({{"scene", scenePath}}, {{"--dump-directions", dumpDirections}});
+      }
+    } else if (!dumpDirections.empty()) {
+      throw std::runtime_error("--dump-directions needs --debug-pixel");
     } else if (debugSample >= 0) {
       throw std::runtime_error("--debug-sample needs --debug-pixel");
     } else {
@@ -246,6 +301,7 @@ int main(int argc, char** argv) {
     if (tty) std::fprintf(stderr, "\r%*s\r", 90, "");
 
     if (st.debugX >= 0) {
+      if (!dumpDirections.empty()) writeDirections(dumpDirections, st, r);
       std::cout << r.debugTrace;
       return r.stats.nonFinite ? 3 : 0;
     }

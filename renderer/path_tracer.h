@@ -63,8 +63,8 @@ class PathTracer {
   using E = PathEffects<F, MIS>;
 
  public:
-  PathTracer(const Scene& s, const Method& m, int maxDepth, LightSampling lightSampling)
-      : s_(s), m_(m), maxDepth_(maxDepth), rays_(s), lights_(s, lightSampling) {
+  PathTracer(const Scene& s, const Method& m, int maxDepth, LightSampling lightSampling, bool pixelCentre = false)
+      : s_(s), m_(m), maxDepth_(maxDepth), centre_(pixelCentre), rays_(s), lights_(s, lightSampling) {
     const float fov = s.camera.fovDeg * kPi / 180.0f;
     fwd_ = normalize(s.camera.lookAt - s.camera.position);
     right_ = normalize(cross(fwd_, s.camera.up));
@@ -78,8 +78,9 @@ class PathTracer {
     const float aspect = float(w) / float(h);
     ps.startPixelSample(x, y, uint32_t(i));
     const Float2 jitter = ps.getPixel2D();
-    const float px = (2.0f * (float(x) + jitter.u) / float(w) - 1.0f) * tanHalf_ * aspect;
-    const float py = (1.0f - 2.0f * (float(y) + jitter.v) / float(h)) * tanHalf_;
+    const float ju = centre_ ? 0.5f : jitter.u, jv = centre_ ? 0.5f : jitter.v;
+    const float px = (2.0f * (float(x) + ju) / float(w) - 1.0f) * tanHalf_ * aspect;
+    const float py = (1.0f - 2.0f * (float(y) + jv) / float(h)) * tanHalf_;
     Path path{s_.camera.position, normalize(fwd_ + px * right_ + py * up_)};
     for (int depth = 0;; ++depth) {
       const BounceRng br{&ps, depth};
@@ -138,6 +139,7 @@ class PathTracer {
   const Scene& s_;
   const Method& m_;
   int maxDepth_;
+  bool centre_;  // every camera ray through the pixel centre (no jitter)
   RayQuery<F> rays_;
   LightSampler<F> lights_;
   V3 fwd_, right_, up_;
@@ -198,7 +200,7 @@ class PathTracer {
     wi = frame.toWorld(s.wi);
     const float side = dot(wi, nGeo);
     if (s.delta ? (s.transmit ? side >= 0 : side <= 0) : ((s.wi.z > 0) != (side > 0) || s.wi.z == 0)) return false;
-    if constexpr (Tr::kOn) traceScatter(s, draw, tr);
+    if constexpr (Tr::kOn) traceScatter(s, draw, frame, tr);
     path.specular = s.delta;
     if (!s.delta) path.prevPdf = s.pdf;
     path.beta *= s.weight;
@@ -206,7 +208,7 @@ class PathTracer {
   }
 
   template <class Tr>
-  void traceScatter(const LobeSample& s, const DiffuseDraw<true>& draw, Tr& tr) const {
+  void traceScatter(const LobeSample& s, const DiffuseDraw<true>& draw, const Frame& frame, Tr& tr) const {
     if (s.flag & (kDiffuseR | kDiffuseT)) {
       tr.emit([&] {
         TraceEvent e(TraceEvent::Direction);
@@ -216,6 +218,7 @@ class PathTracer {
         e.slot = e.stream ? 0 : draw.sampler->slot(draw.sample, draw.depth, d);
         e.uv[0] = draw.last.uv.u, e.uv[1] = draw.last.uv.v;
         e.w[0] = draw.last.w.x, e.w[1] = draw.last.w.y, e.w[2] = draw.last.w.z;
+        e.frame[0] = frame.t, e.frame[1] = frame.b, e.frame[2] = frame.n;
         return e;
       });
     }

@@ -35,6 +35,12 @@ Integrator parseIntegrator(std::string_view s) {
   if (s == "mis") return Integrator::Mis;
   throw std::invalid_argument("unknown integrator '" + std::string(s) + "' (valid: bsdf, mis)");
 }
+std::string_view toString(PixelSample p) { return p == PixelSample::Center ? "center" : "jitter"; }
+PixelSample parsePixelSample(std::string_view s) {
+  if (s == "jitter") return PixelSample::Jitter;
+  if (s == "center") return PixelSample::Center;
+  throw std::invalid_argument("unknown pixel sample '" + std::string(s) + "' (valid: jitter, center)");
+}
 EffectsMode parseEffectsMode(std::string_view s) {
   if (s == "auto") return EffectsMode::Auto;
   if (s == "all") return EffectsMode::All;
@@ -144,6 +150,23 @@ void renderDebugPixel(Job& job, const PathTracer<F, MIS>& pt) {
     }
   }
   job.out.debugTrace = formatTrace(tr.events);
+  int depth = -1;
+  RenderOutput::FirstBounce first;
+  V3 p(0.f);
+  auto arr = [](V3 v) { return std::array<float, 3>{v.x, v.y, v.z}; };
+  for (const TraceEvent& e : tr.events) {
+    if (e.kind == TraceEvent::SampleBegin) {
+      depth = -1, first = {};
+    } else if (e.kind == TraceEvent::Hit) {
+      depth = e.depth;
+      if (depth == 0) p = e.p;
+    } else if (e.kind == TraceEvent::Direction && depth == 0 && !first.found) {
+      first.found = true, first.w = {e.w[0], e.w[1], e.w[2]}, first.p = arr(p);
+      first.t = arr(e.frame[0]), first.b = arr(e.frame[1]), first.n = arr(e.frame[2]);
+    } else if (e.kind == TraceEvent::SampleEnd) {
+      job.out.debugFirstBounces.push_back(first);
+    }
+  }
 }
 
 // The pixels of tile t (kTile x kTile, row-major tiles). False: cancelled.
@@ -182,7 +205,8 @@ bool renderTile(Job& job, const PathTracer<F, MIS>& pt, PixelSampler& dirs, Path
 
 template <uint32_t F, bool MIS>
 void runVariant(Job& job) {
-  const PathTracer<F, MIS> pt(job.scene, job.method, job.st.maxDepth, job.st.lightSampling);
+  const PathTracer<F, MIS> pt(job.scene, job.method, job.st.maxDepth, job.st.lightSampling,
+                             job.st.pixelSample == PixelSample::Center);
   if (job.st.debugX >= 0) return renderDebugPixel(job, pt);
   const int nTiles = ((job.w + kTile - 1) / kTile) * ((job.rows + kTile - 1) / kTile);
   std::atomic<bool> stop{false};
@@ -280,6 +304,8 @@ void fillMetadata(const Scene& scene, const RenderSettings& st, RenderOutput& ou
   md["pathSampler"] = toString(st.pathSampler);
   md["lightSampling"] = toString(st.lightSampling);
   md["diffusePoints"] = toString(st.diffusePoints);
+  // Only when not the default, so that jittered renders keep their files byte for byte.
+  if (st.pixelSample != PixelSample::Jitter) md["pixelSample"] = toString(st.pixelSample);
   md["variant"] = out.variant;
   md["renderSeconds"] = sph::fmtDouble(out.stats.seconds, 6);
   md["renderCpuSeconds"] = sph::fmtDouble(out.stats.cpuSeconds, 6);

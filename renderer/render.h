@@ -1,5 +1,6 @@
 // Public API of the renderer library `sph_renderer` (the contract other components build on).
 #pragma once
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <functional>
@@ -19,10 +20,14 @@ namespace sph::render {
 enum class Integrator { Bsdf, Mis };
 // auto: the integrator variant specialised on the scene's effect set; all: the general one.
 enum class EffectsMode { Auto, All };
+// jitter: each sample's camera ray through a hashed point of the pixel; center: every sample
+// through the pixel centre, so a pixel at max depth 1 is one quadrature of its direction set.
+enum class PixelSample { Jitter, Center };
 // The command-line spellings ("bsdf", "mis"; "auto", "all"). parse*() throws
 // std::invalid_argument naming the valid spellings.
 std::string_view toString(Integrator);
 std::string_view toString(EffectsMode);
+std::string_view toString(PixelSample);
 Integrator parseIntegrator(std::string_view);
 EffectsMode parseEffectsMode(std::string_view);
 // How next-event estimation samples a point on a triangle light: area (uniform in area) or
@@ -36,6 +41,7 @@ std::string_view toString(LightSampling);
 std::string_view toString(DiffusePoints);
 LightSampling parseLightSampling(std::string_view);  // "area" | "solid-angle"
 DiffusePoints parseDiffusePoints(std::string_view);  // "generator" | "path-sampler"
+PixelSample parsePixelSample(std::string_view);
 
 struct RenderSettings {
   std::string sampler = "cosine";  // registry method used for diffuse lobes
@@ -46,6 +52,7 @@ struct RenderSettings {
   int maxDepth = 8;  // maximum number of scattering events (1 = direct lighting only)
   Integrator integrator = Integrator::Mis;
   EffectsMode effects = EffectsMode::Auto;
+  PixelSample pixelSample = PixelSample::Jitter;
   int width = 0, height = 0;       // 0 = scene's
   // The numbers of the other path dimensions (pixel jitter, light choice and point, lobe choice,
   // glossy directions, Fresnel choice, Russian roulette); independent = the historical hashes.
@@ -92,6 +99,16 @@ struct RenderOutput {
   std::vector<NonFiniteSample> nonFiniteSamples;
   std::string variant;
   std::string debugTrace;
+  // With a debug pixel: per traced sample, the direction its first bounce drew from the pixel's
+  // direction source, in the shading frame (z = normal), as the method made it (double), with the
+  // hit point and that frame (world); found = false if the sample drew none there (camera ray
+  // missed, or a lobe that does not use the source).
+  struct FirstBounce {
+    bool found = false;
+    std::array<double, 3> w{};
+    std::array<float, 3> p{}, t{}, b{}, n{};
+  };
+  std::vector<FirstBounce> debugFirstBounces;
 };
 
 class Scene;  // opaque
