@@ -8,28 +8,13 @@
 #include <vector>
 
 #include "discrepancy/discrepancy.h"
+#include "test_points.h"
 
 namespace sph {
 namespace {
 
-std::vector<Vec3> randomSphere(int n, uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> g;
-  std::vector<Vec3> p(static_cast<size_t>(n));
-  for (Vec3& v : p) v = normalize(Vec3{g(rng), g(rng), g(rng)});
-  return p;
-}
-
-// Spherical Fibonacci points: z_i = 1 - (2i+1)/N, phi_i = 2 pi i / golden ratio.
-std::vector<Vec3> fibonacci(int n) {
-  std::vector<Vec3> p(static_cast<size_t>(n));
-  for (int i = 0; i < n; ++i) {
-    const double z = 1.0 - (2.0 * i + 1.0) / n, r = std::sqrt(std::max(0.0, 1 - z * z));
-    const double phi = 2 * std::numbers::pi * i / std::numbers::phi;
-    p[size_t(i)] = {r * std::cos(phi), r * std::sin(phi), z};
-  }
-  return p;
-}
+using test::fibonacci;
+using test::randomSphere;
 
 std::vector<DiscrepancyKernel> availableKernels() {
   std::vector<DiscrepancyKernel> ks;
