@@ -40,7 +40,12 @@ double tanhSinh(const std::function<double(double)>& f, double a, double b) {
   // One integrator per thread: its abscissa tables are built once and are read-only afterwards.
   thread_local boost::math::quadrature::tanh_sinh<double> ts(12);
   double err = 0, l1 = 0;
-  return ts.integrate(f, a, b, kTol, &err, &l1);
+  // Integrated on [-1, 1] after an affine map: Boost's own mapping of a short interval far from 0
+  // ((a + b) / (b - a) large, as between two nearby kinks) measures the distance to the end
+  // points in ulps of that ratio and breaks the assumption its abscissa search relies on.
+  const double mid = 0.5 * (a + b), half = 0.5 * (b - a);
+  const auto g = [&](double t) { return half * f(std::clamp(mid + half * t, a, b)); };
+  return ts.integrate(g, -1.0, 1.0, kTol, &err, &l1);
 }
 
 // Chebyshev-Lobatto nodes on [-1, 1], increasing.
