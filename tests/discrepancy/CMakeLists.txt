@@ -14,7 +14,7 @@ if(TARGET discrepancy)
   function(disc_cli name rc regex)
     add_test(NAME discrepancy_cli.${name}
              COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:discrepancy> "-DARGS=${ARGN}" -DRC=${rc} "-DREGEX=${regex}"
-                     -P ${CMAKE_CURRENT_SOURCE_DIR}/run_cli.cmake)
+                     -P ${CMAKE_SOURCE_DIR}/tests/common/run_cli.cmake)
   endfunction()
   # Octahedron: S = 6 + 6 (4 (1 - 2 ln(1 + 1/sqrt 2)) + 1 - 2 ln 2), D = 0.0666868015587688 (closed form)
   disc_cli(eval_octahedron 0 "N 6\nD 0\\.066686801558768" eval ${_d}/octahedron.csv)
@@ -37,7 +37,7 @@ if(TARGET discrepancy)
   function(disc_cli_env name env rc regex)
     add_test(NAME discrepancy_cli.${name}
              COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:discrepancy> "-DARGS=${ARGN}" -DRC=${rc} "-DREGEX=${regex}"
-                     "-DENV=${env}" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_cli.cmake)
+                     "-DENV=${env}" -P ${CMAKE_SOURCE_DIR}/tests/common/run_cli.cmake)
   endfunction()
   disc_cli_env(data_dir_checkout "SPH_DATA_DIR=${PROJECT_SOURCE_DIR}" 0 "
  +96 +0\\.[0-9]+ +0\\.142024"

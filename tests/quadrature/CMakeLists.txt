@@ -21,7 +21,7 @@ if(TARGET quadrature AND TARGET discrepancy)
   function(quad_cli name rc regex)
     add_test(NAME quadrature_cli.${name}
              COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:quadrature> "-DARGS=${ARGN}" -DRC=${rc} "-DREGEX=${regex}"
-                     -P ${CMAKE_CURRENT_SOURCE_DIR}/run_cli.cmake)
+                     -P ${CMAKE_SOURCE_DIR}/tests/common/run_cli.cmake)
   endfunction()
   # Octahedron: D = 0.0666868015587688 (closed form), wce = sqrt(4 pi) D = 0.23639...
   quad_cli(wce_octahedron 0 "measure sphere weights equal .* D 0\\.066686801[0-9]* wce 0\\.23639855" wce ${_d}/octahedron.csv)

@@ -8,6 +8,7 @@
 
 #include "discrepancy/cap.h"
 #include "discrepancy/potentials.h"
+#include "gauss_legendre.h"
 
 namespace sph::disc {
 namespace {
@@ -15,27 +16,8 @@ constexpr double kPi = std::numbers::pi;
 
 // Brute force: int g(y) dmu(y) by a Gauss-Legendre product rule in (z, phi), split at z = 0.
 double bruteForce(const std::function<double(Vec3)>& g, Measure mu, int nz = 400, int nphi = 800) {
-  // Gauss-Legendre nodes on [-1, 1] by Newton iteration.
-  std::vector<double> x(nz), w(nz);
-  for (int i = 0; i < nz; ++i) {
-    double t = std::cos(kPi * (i + 0.75) / (nz + 0.5));
-    for (int it = 0; it < 100; ++it) {
-      double p0 = 1, p1 = t;
-      for (int k = 2; k <= nz; ++k) {
-        const double p2 = ((2 * k - 1) * t * p1 - (k - 1) * p0) / k;
-        p0 = p1;
-        p1 = p2;
-      }
-      const double dp = nz * (t * p1 - p0) / (t * t - 1);
-      const double dt = p1 / dp;
-      t -= dt;
-      if (std::fabs(dt) < 1e-16) {
-        x[i] = t;
-        w[i] = 2 / ((1 - t * t) * dp * dp);
-        break;
-      }
-    }
-  }
+  std::vector<double> x, w;
+  test::gaussLegendre(nz, x, w);
   double sum = 0;
   for (int half = 0; half < 2; ++half) {
     if (mu != Measure::Sphere && half == 0) continue;

@@ -12,6 +12,7 @@
 #include "discrepancy/discrepancy.h"
 #include "samplers/pointset.h"
 #include "samplers/registry.h"
+#include "gauss_legendre.h"
 
 namespace sph::disc {
 namespace {
@@ -123,22 +124,8 @@ TEST(Harmonics, OrthonormalOnTheSphere) {
   std::vector<double> gram(nh * nh, 0.0), y(nh);
   // Gauss-Legendre in z (40 nodes) x uniform in phi (40): exact for degree <= 2L.
   const int nz = 40, nphi = 40;
-  std::vector<double> x(nz), w(nz);
-  for (int i = 0; i < nz; ++i) {
-    double t = std::cos(kPi * (i + 0.75) / (nz + 0.5)), dp = 0;
-    for (int it = 0; it < 100; ++it) {
-      double p0 = 1, p1 = t;
-      for (int k = 2; k <= nz; ++k) {
-        const double p2 = ((2 * k - 1) * t * p1 - (k - 1) * p0) / k;
-        p0 = p1;
-        p1 = p2;
-      }
-      dp = nz * (t * p1 - p0) / (t * t - 1);
-      t -= p1 / dp;
-    }
-    x[i] = t;
-    w[i] = 2 / ((1 - t * t) * dp * dp);
-  }
+  std::vector<double> x, w;
+  test::gaussLegendre(nz, x, w);
   for (int i = 0; i < nz; ++i)
     for (int j = 0; j < nphi; ++j) {
       const double phi = 2 * kPi * j / nphi, r = std::sqrt(1 - x[i] * x[i]);

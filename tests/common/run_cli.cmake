@@ -1,4 +1,4 @@
-# Runs the discrepancy CLI with ARGS (a ;-list) and checks its exit code (RC) and that its combined
+# Runs a tool (EXE) with ARGS (a ;-list) and checks its exit code (RC) and that its combined
 # output matches REGEX. Usage: cmake -DEXE=... -DARGS=... -DRC=... -DREGEX=... [-DENV=VAR=value] -P run_cli.cmake
 set(env)
 if(DEFINED ENV)
