@@ -1,4 +1,4 @@
-# sph_common: small helpers every tool shares (atomic output files, signal handling, string
+# sph_common: the small functions every tool shares (atomic output files, signal handling, string
 # splitting, number formatting, hashing, the process CPU clock). Depends on nothing but the C++
 # and POSIX libraries.
 add_library(sph_common STATIC files.cpp signals.cpp strings.cpp clock.cpp)

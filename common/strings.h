@@ -1,4 +1,4 @@
-// String helpers shared by the command-line tools.
+// String functions shared by the command-line tools.
 #pragma once
 #include <cstdint>
 #include <string>

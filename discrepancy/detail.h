@@ -1,4 +1,4 @@
-// Helpers shared by the drivers (discrepancy.cpp, pair_sum.cpp): double-double arithmetic, input
+// Code shared by the drivers (discrepancy.cpp, pair_sum.cpp): double-double arithmetic, input
 // checks and the padded structure-of-arrays copy the kernels read.
 #pragma once
 #include <cmath>

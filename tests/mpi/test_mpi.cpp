@@ -7,7 +7,7 @@
 #include <vector>
 #include <thread>
 
-#include "helpers.h"
+#include "test_support.h"
 
 namespace sph::mpi::test {
 namespace {

@@ -1,4 +1,4 @@
-// Helpers of the renderer-level physics tests: temporary scenes, finiteness checks, the
+// Test support of the renderer-level physics tests: temporary scenes, finiteness checks, the
 // statistics used by every comparison (Šidák-corrected thresholds, block z-tests), and
 // independent re-implementations of the camera model and of the formulas an analytic
 // expectation needs (Fresnel, polygon irradiance, GGX albedo).

@@ -8,7 +8,7 @@
 #include <cstdio>
 #include <thread>
 
-#include "helpers.h"
+#include "test_support.h"
 
 namespace sph::render::test {
 namespace {

@@ -6,7 +6,7 @@
 
 #include <cstdio>
 
-#include "helpers.h"
+#include "test_support.h"
 #include "image/image.h"
 
 namespace sph::render::test {

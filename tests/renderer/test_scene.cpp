@@ -1,5 +1,5 @@
 // Scene loading: errors name file:line; the effect set follows the assigned materials only.
-#include "helpers.h"
+#include "test_support.h"
 
 namespace sph::render::test {
 namespace {

@@ -124,8 +124,8 @@ double fresnelDielectric(double cosI, double eta) {
 
 Rotation::Rotation(const Vec3& axis) {
   z = normalize(axis);
-  const Vec3 helper = std::fabs(z.z) < 0.9 ? Vec3{0, 0, 1} : Vec3{1, 0, 0};
-  x = normalize(cross(helper, z));
+  const Vec3 other = std::fabs(z.z) < 0.9 ? Vec3{0, 0, 1} : Vec3{1, 0, 0};
+  x = normalize(cross(other, z));
   y = cross(z, x);
 }
 

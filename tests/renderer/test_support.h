@@ -1,4 +1,4 @@
-// Shared helpers for the renderer tests.
+// Test support shared by the renderer tests: scenes, temporary folders, commands.
 #pragma once
 #include <gtest/gtest.h>
 

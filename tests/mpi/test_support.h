@@ -1,4 +1,4 @@
-// Shared helpers of the distributed-layer tests.
+// Test support of the distributed-layer tests: scenes, temporary folders, commands.
 #pragma once
 #include <gtest/gtest.h>
 #include <sys/wait.h>
