@@ -62,22 +62,20 @@ void checkExt(const std::string& path, const char* ext, const char* what) {
 // experiment needs a full set; if spp is not one, the smallest full set above it is scored and
 // named (the convergence study does the same). Above kMaxDiagnosticDiscrepancyN (render_limits.h)
 // it is not computed, and the line says so.
-constexpr int kMaxDiscrepancyN = sph::render::kMaxDiagnosticDiscrepancyN;
 int discrepancyN(const sph::render::RenderSettings& st, bool sphere) {
   return sph::findMethod(st.sampler).smallestFullSet(sphere ? sph::Domain::Sphere : sph::Domain::Hemisphere, st.spp);
 }
 void printDiscrepancy(const sph::render::RenderSettings& st, bool sphere) {
-  const sph::Method& m = sph::findMethod(st.sampler);
   const sph::Domain d = sphere ? sph::Domain::Sphere : sph::Domain::Hemisphere;
-  const int n = m.smallestFullSet(d, st.spp);
+  const int n = discrepancyN(st, sphere);
   if (n == 0) throw std::runtime_error("no full point set of " + st.sampler + " near spp = " + std::to_string(st.spp));
-  if (n > kMaxDiscrepancyN) {
+  if (n > sph::render::kMaxDiagnosticDiscrepancyN) {
     std::printf("D(N): %s/%s, N = %d, %s: not computed (the diagnostic's cost grows as N^2; its limit is N = %d; "
                 "tools/discrepancy computes larger sets)\n",
-                st.sampler.c_str(), st.rng.c_str(), n, std::string(sph::toString(d)).c_str(), kMaxDiscrepancyN);
+                st.sampler.c_str(), st.rng.c_str(), n, std::string(sph::toString(d)).c_str(), sph::render::kMaxDiagnosticDiscrepancyN);
     return;
   }
-  const double dn = sph::discrepancy(sph::generatePoints(m.name(), st.rng, n, st.seed, d));
+  const double dn = sph::discrepancy(sph::generatePoints(st.sampler, st.rng, n, st.seed, d));
   char context[128];
   if (sphere)
     std::snprintf(context, sizeof context, "iid uniform points: %.6f", sph::discrepancyIid(n));
@@ -265,7 +263,7 @@ int main(int argc, char** argv) {
       if (!referencePath.empty()) mem.add("--reference image, decoded (up to 6 floats per pixel while read)", px * 24.0);
       if (st.debugX < 0) mem.add("output encoding (one image copy)", px * 12.0);
       const int n = discrepancyN(st, effectsSummary(*scene).find("T.diffuse") != std::string::npos);
-      if (n <= kMaxDiscrepancyN) mem.add("D(N) diagnostic point set", double(n) * 48.0);
+      if (n <= sph::render::kMaxDiagnosticDiscrepancyN) mem.add("D(N) diagnostic point set", double(n) * 48.0);
       mem.check(memoryLimit, "this render");
     }
     // A reference that cannot be compared is an error before any rendering time is spent.
