@@ -10,16 +10,6 @@
 namespace sph {
 namespace {
 
-constexpr uint64_t kGolden = 0x9e3779b97f4a7c15ull;
-
-// The renderer's historical hash dimensions within one bounce (independent kind).
-enum HashDim : uint32_t {
-  kHashLobe = 0, kHashBsdfU, kHashBsdfV, kHashLight, kHashLightU, kHashLightV, kHashRR, kHashFresnel,
-  kHashCameraU, kHashCameraV,
-};
-constexpr uint32_t kHash1[kPathDims1] = {kHashLight, kHashLobe, kHashRR, kHashFresnel};
-constexpr uint32_t kHash2[kPathDims2][2] = {{kHashLightU, kHashLightV}, {kHashBsdfU, kHashBsdfV}};
-
 // Second Sobol' dimension (primitive polynomial x + 1): direction numbers v_0 = 2^31,
 // v_k = v_{k-1} ^ (v_{k-1} >> 1); the first is the van der Corput sequence, reverseBits(i). The
 // scrambles work on digit-reversed values, so what is needed is reverseBits(sobolDim1(j)): linear
@@ -109,50 +99,32 @@ PathSampler::PathSampler(PathSamplerKind kind, uint64_t seed, int width, int hei
   log2Res_ = ceilLog2(uint64_t(std::max(width, height)));
 }
 
-void PathSampler::startPixelSample(int x, int y, uint32_t index) {
-  if (x < 0 || x >= width_ || y < 0 || y >= height_ || index >= uint32_t(spp_))
-    throw std::out_of_range("path sampler: sample " + std::to_string(index) + " of pixel (" + std::to_string(x) +
-                            ", " + std::to_string(y) + ") outside the " + std::to_string(width_) + "x" +
-                            std::to_string(height_) + " image at " + std::to_string(spp_) + " spp");
-  if (x != x_ || y != y_) {
-    x_ = x, y_ = y;
-    if (++stamp_ == 0) {  // generation counter wrapped: forget every cached dimension
-      for (DimState& st : dims_) st.stamp = 0;
-      stamp_ = 1;
-    }
-    const uint64_t pixel = uint64_t(y) * uint64_t(width_) + uint64_t(x);
-    // independent: the historical per-pixel key; sobol-owen: a separate key for the scrambles.
-    pixelKey_ = kind_ == PathSamplerKind::SobolOwen ? hashWords({seed_, pixel, 0x50b0e11ull}) : hashWords({seed_, pixel});
-  }
-  index_ = index;
-  cachedBounce_ = -2;
-  if (kind_ == PathSamplerKind::Independent) sampleKey_ = mix64(pixelKey_ + uint64_t(index) * kGolden);
-  reversedIndex_ = reverseBits(index);
-  if (kind_ == PathSamplerKind::ZSobol) morton_ = (morton2(uint32_t(x), uint32_t(y)) << log2Spp_) | index;
+void PathSampler::throwOutsideImage(int x, int y, uint32_t index) const {
+  throw std::out_of_range("path sampler: sample " + std::to_string(index) + " of pixel (" + std::to_string(x) + ", " +
+                          std::to_string(y) + ") outside the " + std::to_string(width_) + "x" +
+                          std::to_string(height_) + " image at " + std::to_string(spp_) + " spp");
 }
 
-void PathSampler::checkBounce(int bounce) const {
+void PathSampler::startPixel(int x, int y) {
+  x_ = x, y_ = y;
+  if (++stamp_ == 0) {  // generation counter wrapped: forget every cached dimension
+    for (DimState& st : dims_) st.stamp = 0;
+    stamp_ = 1;
+  }
+  const uint64_t pixel = uint64_t(y) * uint64_t(width_) + uint64_t(x);
+  // independent: the historical per-pixel key; sobol-owen: a separate key for the scrambles.
+  pixelKey_ = kind_ == PathSamplerKind::SobolOwen ? hashWords({seed_, pixel, 0x50b0e11ull}) : hashWords({seed_, pixel});
+}
+
+void PathSampler::startSobolSample() {
+  reversedIndex_ = reverseBits(index_);
+  if (kind_ == PathSamplerKind::ZSobol) morton_ = (morton2(uint32_t(x_), uint32_t(y_)) << log2Spp_) | index_;
+}
+
+void PathSampler::throwBadBounce(int bounce) const {
   if (x_ < 0) throw std::logic_error("path sampler: no pixel sample started");
-  if (bounce < 0 || bounce > kMaxBounce)
-    throw std::out_of_range("path sampler: bounce " + std::to_string(bounce) + " outside 0.." +
-                            std::to_string(kMaxBounce));
-}
-
-// ---- independent -------------------------------------------------------------------------------
-// Bounce key mix64(sample key ^ bounce * c) with the camera at bounce -1, then one splitmix64 step
-// per dimension: the streams the renderer has always used (so images stay bit for bit).
-uint64_t PathSampler::bounceKey(int bounce) {
-  if (bounce != cachedBounce_) {
-    cachedBounce_ = bounce;
-    cachedBounceKey_ = mix64(sampleKey_ ^ (uint64_t(int64_t(bounce)) * 0xd1b54a32d192ed03ull));
-  }
-  return cachedBounceKey_;
-}
-uint64_t PathSampler::hashBits(int bounce, uint32_t hashDim) {
-  return mix64(bounceKey(bounce) + uint64_t(hashDim) * kGolden);
-}
-float PathSampler::hashFloat(int bounce, uint32_t hashDim) {
-  return float(hashBits(bounce, hashDim) >> 40) * 0x1.0p-24f;
+  throw std::out_of_range("path sampler: bounce " + std::to_string(bounce) + " outside 0.." +
+                          std::to_string(kMaxBounce));
 }
 
 // ---- sobol-owen and zsobol ---------------------------------------------------------------------
@@ -229,24 +201,15 @@ void PathSampler::sample2D(uint32_t id, uint32_t& x, uint32_t& y, uint64_t* low)
 }
 
 // ---- public ------------------------------------------------------------------------------------
-Float2 PathSampler::getPixel2D() {
-  checkBounce(0);
-  if (kind_ == PathSamplerKind::Independent) return {hashFloat(-1, kHashCameraU), hashFloat(-1, kHashCameraV)};
+Float2 PathSampler::sobolPixel2D() {
   uint32_t x, y;
   sample2D(0, x, y, nullptr);
   return {toFloat24(x), toFloat24(y)};
 }
 
-float PathSampler::get1D(int bounce, PathDim1 d) {
-  checkBounce(bounce);
-  if (kind_ == PathSamplerKind::Independent) return hashFloat(bounce, kHash1[int(d)]);
-  return toFloat24(sample1D(id1(bounce, d)));
-}
+float PathSampler::sobol1D(int bounce, PathDim1 d) { return toFloat24(sample1D(id1(bounce, d))); }
 
-Float2 PathSampler::get2D(int bounce, PathDim2 d) {
-  checkBounce(bounce);
-  if (kind_ == PathSamplerKind::Independent)
-    return {hashFloat(bounce, kHash2[int(d)][0]), hashFloat(bounce, kHash2[int(d)][1])};
+Float2 PathSampler::sobol2D(int bounce, PathDim2 d) {
   uint32_t x, y;
   sample2D(id2(bounce, d), x, y, nullptr);
   return {toFloat24(x), toFloat24(y)};

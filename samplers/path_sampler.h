@@ -39,6 +39,7 @@
 #include <string_view>
 #include <vector>
 
+#include "samplers/hash.h"
 #include "samplers/vec3.h"
 
 namespace sph {
@@ -75,14 +76,35 @@ class PathSampler {
 
   // Selects sample `index` (0 <= index < spp) of pixel (x, y) (0 <= x < width, 0 <= y < height).
   // Throws std::out_of_range otherwise.
-  void startPixelSample(int x, int y, uint32_t index);
+  void startPixelSample(int x, int y, uint32_t index) {
+    if (x < 0 || x >= width_ || y < 0 || y >= height_ || index >= uint32_t(spp_)) [[unlikely]]
+      throwOutsideImage(x, y, index);
+    if (x != x_ || y != y_) startPixel(x, y);
+    index_ = index;
+    cachedBounce_ = -2;
+    if (kind_ == PathSamplerKind::Independent) sampleKey_ = mix64(pixelKey_ + uint64_t(index) * kGolden);
+    else startSobolSample();
+  }
 
   // Pixel jitter (the camera ray's offset inside the pixel).
-  Float2 getPixel2D();
+  [[gnu::always_inline]] Float2 getPixel2D() {
+    checkBounce(0);
+    if (kind_ == PathSamplerKind::Independent) return {hashFloat(-1, kHashCameraU), hashFloat(-1, kHashCameraV)};
+    return sobolPixel2D();
+  }
   // Dimension `d` of bounce `bounce` (0 = the camera ray's hit), in [0, 1) with 24 bits: exact as
   // float, never rounds to 1.
-  float get1D(int bounce, PathDim1 d);
-  Float2 get2D(int bounce, PathDim2 d);
+  [[gnu::always_inline]] float get1D(int bounce, PathDim1 d) {
+    checkBounce(bounce);
+    if (kind_ == PathSamplerKind::Independent) return hashFloat(bounce, kHash1[int(d)]);
+    return sobol1D(bounce, d);
+  }
+  [[gnu::always_inline]] Float2 get2D(int bounce, PathDim2 d) {
+    checkBounce(bounce);
+    if (kind_ == PathSamplerKind::Independent)
+      return {hashFloat(bounce, kHash2[int(d)][0]), hashFloat(bounce, kHash2[int(d)][1])};
+    return sobol2D(bounce, d);
+  }
   // The same 2-D point as get2D at double precision (its 24-bit truncation is get2D's value), for
   // the sphere maps, which work in double.
   Point2 get2DPrecise(int bounce, PathDim2 d);
@@ -94,12 +116,38 @@ class PathSampler {
   static uint32_t id2(int bounce, PathDim2 d) {
     return 1 + uint32_t(bounce) * kIdsPerBounce + kPathDims1 + uint32_t(d);
   }
-  void checkBounce(int bounce) const;  // and that a sample has been started
+  // The independent kind is inline: the path loop asks for several numbers per bounce, and a call
+  // per number costs as much as the hash itself.
+  void checkBounce(int bounce) const {  // and that a sample has been started
+    if (x_ < 0 || uint32_t(bounce) > uint32_t(kMaxBounce)) [[unlikely]] throwBadBounce(bounce);
+  }
+  [[noreturn]] void throwBadBounce(int bounce) const;
+  [[noreturn]] void throwOutsideImage(int x, int y, uint32_t index) const;
+  void startPixel(int x, int y);  // a new pixel: its keys and a fresh dimension generation
+  void startSobolSample();        // sobol-owen / zsobol: the current sample's index forms
+  Float2 sobolPixel2D();
+  float sobol1D(int bounce, PathDim1 d);
+  Float2 sobol2D(int bounce, PathDim2 d);
 
-  // independent: the historical hash of (bounce key, hash dimension).
-  uint64_t bounceKey(int bounce);
-  float hashFloat(int bounce, uint32_t hashDim);
-  uint64_t hashBits(int bounce, uint32_t hashDim);
+  // independent: the historical hash of (bounce key, hash dimension). Bounce key mix64(sample key ^
+  // bounce * c) with the camera at bounce -1, then one splitmix64 step per dimension: the streams
+  // the renderer has always used (so images stay bit for bit).
+  static constexpr uint64_t kGolden = 0x9e3779b97f4a7c15ull;
+  enum HashDim : uint32_t {
+    kHashLobe = 0, kHashBsdfU, kHashBsdfV, kHashLight, kHashLightU, kHashLightV, kHashRR, kHashFresnel,
+    kHashCameraU, kHashCameraV,
+  };
+  static constexpr uint32_t kHash1[kPathDims1] = {kHashLight, kHashLobe, kHashRR, kHashFresnel};
+  static constexpr uint32_t kHash2[kPathDims2][2] = {{kHashLightU, kHashLightV}, {kHashBsdfU, kHashBsdfV}};
+  uint64_t bounceKey(int bounce) {
+    if (bounce != cachedBounce_) {
+      cachedBounce_ = bounce;
+      cachedBounceKey_ = mix64(sampleKey_ ^ (uint64_t(int64_t(bounce)) * 0xd1b54a32d192ed03ull));
+    }
+    return cachedBounceKey_;
+  }
+  uint64_t hashBits(int bounce, uint32_t hashDim) { return mix64(bounceKey(bounce) + uint64_t(hashDim) * kGolden); }
+  float hashFloat(int bounce, uint32_t hashDim) { return float(hashBits(bounce, hashDim) >> 40) * 0x1.0p-24f; }
 
   // sobol-owen / zsobol. What a dimension needs that does not change within a pixel: its scramble
   // seeds and, for zsobol, the permuted pixel digits of its index. Made on first use in a pixel.
