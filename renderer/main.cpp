@@ -262,7 +262,7 @@ int main(int argc, char** argv) {
       const double px = double(st.width > 0 ? st.width : sceneWidth(*scene)) * (st.height > 0 ? st.height : sceneHeight(*scene));
       if (!referencePath.empty()) mem.add("--reference image, decoded (up to 6 floats per pixel while read)", px * 24.0);
       if (st.debugX < 0) mem.add("output encoding (one image copy)", px * 12.0);
-      const int n = discrepancyN(st, effectsSummary(*scene).find("T.diffuse") != std::string::npos);
+      const int n = discrepancyN(st, sceneHasDiffuseTransmission(*scene));
       if (n <= sph::render::kMaxDiagnosticDiscrepancyN) mem.add("D(N) diagnostic point set", double(n) * 48.0);
       mem.check(memoryLimit, "this render");
     }
@@ -273,7 +273,7 @@ int main(int argc, char** argv) {
       reference = loadReference(referencePath, st.width > 0 ? st.width : sceneWidth(*scene),
                                 st.height > 0 ? st.height : sceneHeight(*scene));
     }
-    if (st.integrator == Integrator::Bsdf && effectsSummary(*scene).find("point") != std::string::npos)
+    if (st.integrator == Integrator::Bsdf && sceneHasPointLight(*scene))
       std::cerr << "warning: point lights contribute only through next-event estimation (--integrator=mis)\n";
 
     sph::installInterruptHandlers();  // Ctrl-C stops the render; SIGTERM removes temporary files
@@ -333,7 +333,7 @@ int main(int argc, char** argv) {
       std::printf("RMSE vs %s: %.6g (relative MSE %.6g)\n", referencePath.c_str(), sph::image::rmse(r.image, reference),
                   sph::image::relMse(r.image, reference));
     }
-    printDiscrepancy(st, r.effectsSummary.find("T.diffuse") != std::string::npos);  // sphere sampling only at diffuse BTDFs
+    printDiscrepancy(st, sceneHasDiffuseTransmission(*scene));  // sphere sampling only at diffuse BTDFs
     if (r.stats.partial) {
       std::cerr << "interrupted: partial image written to " << out << " (metadata partial=true)\n";
       return 130;

@@ -241,6 +241,8 @@ void Scene::build() {
 
 std::string effectsSummary(const Scene& s) { return effectsToString(s.effects); }
 int sceneWidth(const Scene& s) { return s.width; }
+bool sceneHasDiffuseTransmission(const Scene& s) { return (s.effects & kDiffuseT) != 0; }
+bool sceneHasPointLight(const Scene& s) { return (s.effects & kPointLight) != 0; }
 int sceneHeight(const Scene& s) { return s.height; }
 std::string sceneHashOf(const Scene& s) { return s.hash; }
 std::vector<std::string> sceneWarnings(const Scene& s) { return s.warnings; }
