@@ -237,7 +237,10 @@ class PathTracer {
   template <class Tr>
   V3 nee(const Bsdf<F>& bsdf, const Hit& hit, HitOrigins& origins, const Frame& frame, V3 woL, V3 nGeo, BounceRng br,
          uint64_t& rays, Tr& tr) const {
-    const Float2 lu = br.get(PathDim2::LightPoint);
+    // Point lights need no point on the light; every dimension is its own stream, so skipping it
+    // leaves all other numbers unchanged.
+    constexpr bool kLightPoint = (F & (kAreaLight | kEnvLight)) != 0;
+    const Float2 lu = kLightPoint ? br.get(PathDim2::LightPoint) : Float2{};
     const LightSample ls = lights_.sample(hit.p, br.get(PathDim1::LightChoice), lu.u, lu.v);
     auto fail = [&](TraceEvent::NeeOutcome why) {
       tr.emit([&] {
