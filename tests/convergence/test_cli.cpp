@@ -13,27 +13,14 @@
 
 #include "image/image.h"
 #include "renderer/render.h"
+#include "tests/common/command.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int code;
-  std::string output;
-};
-
-Result run(const std::string& args) {
-  const std::string cmd = std::string(CONVERGENCE_EXE) + " " + args + " 2>&1";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return {-1, "popen failed"};
-  std::string out;
-  char buf[4096];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  const int st = ::pclose(p);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
+using Result = sph::test::CommandResult;
+Result run(const std::string& args) { return sph::test::runCommand(std::string(CONVERGENCE_EXE) + " " + args + " 2>&1"); }
 
 class ConvergenceCli : public ::testing::Test {
  protected:
@@ -76,9 +63,9 @@ TEST_F(ConvergenceCli, ReferenceOfAnotherSizeIsAClearError) {
   writeRef("small.exr", 5, 7, 0.5f);
   const Result r = run(common() + " --samplers cosine --rngs mt19937 --spp 1 --seeds 2 --reference " +
                        (dir_ / "small.exr").string());
-  EXPECT_EQ(r.code, 2) << r.output;
-  EXPECT_NE(r.output.find("is 5x7 but the study renders"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("8x6"), std::string::npos) << r.output;
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("is 5x7 but the study renders"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("8x6"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(dir_ / "out" / "runs.csv"));  // nothing rendered
 }
 
@@ -86,36 +73,36 @@ TEST_F(ConvergenceCli, NaNInReferenceIsAClearError) {
   writeRef("nan.exr", 8, 6, std::numeric_limits<float>::quiet_NaN());
   const Result r = run(common() + " --samplers cosine --rngs mt19937 --spp 1 --seeds 2 --reference " +
                        (dir_ / "nan.exr").string());
-  EXPECT_EQ(r.code, 2) << r.output;
-  EXPECT_NE(r.output.find("non-finite"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("pixel (2, 1) channel G"), std::string::npos) << r.output;
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("non-finite"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("pixel (2, 1) channel G"), std::string::npos) << r.out;
 }
 
 TEST_F(ConvergenceCli, BadOptionsAreClearErrors) {
   Result r = run(common() + " --samplers no-such-method");
-  EXPECT_NE(r.code, 0);
-  EXPECT_NE(r.output.find("quad-sep"), std::string::npos) << r.output;  // lists the valid names
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("quad-sep"), std::string::npos) << r.out;  // lists the valid names
   r = run(common() + " --spp 0");
-  EXPECT_NE(r.code, 0);
-  EXPECT_NE(r.output.find("--spp"), std::string::npos) << r.output;
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("--spp"), std::string::npos) << r.out;
   r = run(common() + " --reference-seed 1 --seeds 4");
-  EXPECT_NE(r.code, 0);
-  EXPECT_NE(r.output.find("--reference-seed"), std::string::npos) << r.output;
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("--reference-seed"), std::string::npos) << r.out;
   // --reference takes exactly one value, so the scene after it stays a scene.
   r = run("--reference " + (dir_ / "absent.exr").string() + " " + common());
-  EXPECT_EQ(r.code, 2) << r.output;
-  EXPECT_NE(r.output.find("cannot read reference"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("absent.exr"), std::string::npos) << r.output;
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("cannot read reference"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("absent.exr"), std::string::npos) << r.out;
   r = run((dir_ / "missing.json").string() + " --out " + (dir_ / "out").string());
-  EXPECT_NE(r.code, 0);
-  EXPECT_NE(r.output.find("missing.json"), std::string::npos) << r.output;
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("missing.json"), std::string::npos) << r.out;
 }
 
 TEST_F(ConvergenceCli, StudyRunsAndResumesWithoutRepeatingRuns) {
   const std::string args = common() + " --samplers cosine,quad-sep --rngs mt19937,halton --spp 1,4 --seeds 2 "
                                       "--reference-spp 64 --threads 1";
   const Result first = run(args);
-  ASSERT_EQ(first.code, 0) << first.output;
+  ASSERT_EQ(first.status, 0) << first.out;
   const fs::path out = dir_ / "out";
   EXPECT_EQ(lines(out / "runs.csv"), 1u + 2 * 2 * 2 * 2);
   EXPECT_TRUE(fs::exists(out / "report.md"));
@@ -127,18 +114,18 @@ TEST_F(ConvergenceCli, StudyRunsAndResumesWithoutRepeatingRuns) {
   const auto csvTime = fs::last_write_time(out / "runs.csv");
 
   const Result again = run(args);
-  ASSERT_EQ(again.code, 0) << again.output;
-  EXPECT_NE(again.output.find("16 already in"), std::string::npos) << again.output;
-  EXPECT_NE(again.output.find("0 to render"), std::string::npos) << again.output;
-  EXPECT_NE(again.output.find("cached reference"), std::string::npos) << again.output;
+  ASSERT_EQ(again.status, 0) << again.out;
+  EXPECT_NE(again.out.find("16 already in"), std::string::npos) << again.out;
+  EXPECT_NE(again.out.find("0 to render"), std::string::npos) << again.out;
+  EXPECT_NE(again.out.find("cached reference"), std::string::npos) << again.out;
   EXPECT_EQ(lines(out / "runs.csv"), 17u);
   EXPECT_EQ(fs::last_write_time(out / "runs.csv"), csvTime);
 
   // One more seed: only the 8 new runs are rendered.
   const Result wider = run(common() + " --samplers cosine,quad-sep --rngs mt19937,halton --spp 1,4 --seeds 3 "
                                       "--reference-spp 64 --threads 1");
-  ASSERT_EQ(wider.code, 0) << wider.output;
-  EXPECT_NE(wider.output.find("8 to render"), std::string::npos) << wider.output;
+  ASSERT_EQ(wider.status, 0) << wider.out;
+  EXPECT_NE(wider.out.find("8 to render"), std::string::npos) << wider.out;
   EXPECT_EQ(lines(out / "runs.csv"), 25u);
 }
 
@@ -149,8 +136,8 @@ TEST_F(ConvergenceCli, AReferenceWhereTheStudyWritesIsRefused) {
     fs::create_directories(p.parent_path());
     writeRef(fs::relative(p, dir_).string(), 8, 6, 0.5f);
     const Result r = run(common() + " --samplers cosine --rngs mt19937 --spp 1 --seeds 2 --reference " + p.string());
-    EXPECT_EQ(r.code, 2) << r.output;
-    EXPECT_NE(r.output.find("where the study writes"), std::string::npos) << r.output;
+    EXPECT_EQ(r.status, 2) << r.out;
+    EXPECT_NE(r.out.find("where the study writes"), std::string::npos) << r.out;
     EXPECT_FALSE(fs::exists(dir_ / "out" / "runs.csv"));
   }
   // The study's own CSV as a reference variance, spelled through "runs/..".
@@ -159,14 +146,14 @@ TEST_F(ConvergenceCli, AReferenceWhereTheStudyWritesIsRefused) {
   const Result r = run(common() + " --samplers cosine --rngs mt19937 --spp 1 --seeds 2 --reference " +
                        (dir_ / "ok.exr").string() + " --reference-variance " +
                        (dir_ / "out" / "runs" / ".." / "summary.csv").string());
-  EXPECT_EQ(r.code, 2) << r.output;
-  EXPECT_NE(r.output.find("same file"), std::string::npos) << r.output;
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("same file"), std::string::npos) << r.out;
 }
 
 TEST_F(ConvergenceCli, APngReferenceIsRefusedNamingIt) {
   const std::string png = (dir_ / "ref.png").string();
   sph::image::writePng(png, {8, 6, std::vector<float>(8 * 6 * 3, 0.5f), ""});
   const Result r = run(common() + " --samplers cosine --rngs mt19937 --spp 1 --seeds 2 --reference " + png);
-  EXPECT_EQ(r.code, 2) << r.output;
-  EXPECT_NE(r.output.find(png + ": not an OpenEXR file"), std::string::npos) << r.output;
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find(png + ": not an OpenEXR file"), std::string::npos) << r.out;
 }

@@ -13,26 +13,14 @@
 #include <string>
 
 #include "renderer/render.h"
+#include "tests/common/command.h"
 
 namespace sph::mpi::test {
 
 inline std::string scenePath(const std::string& rel) { return std::string(SPH_SOURCE_DIR) + "/scenes/" + rel; }
 
-inline std::filesystem::path tempDir() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  auto d = std::filesystem::temp_directory_path() /
-           ("sph-mpi-" + std::string(info->test_suite_name()) + "-" + info->name() + "-" + std::to_string(::getpid()));
-  std::filesystem::remove_all(d);
-  std::filesystem::create_directories(d);
-  return d;
-}
-
-inline std::string readText(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+inline std::filesystem::path tempDir() { return sph::test::tempDir("sph-mpi-"); }
+using sph::test::readText;
 
 // Runs `cmd` through the shell with stdout/stderr in dir/NAME.out|err; returns the exit status.
 inline int run(const std::string& cmd, const std::filesystem::path& dir, const std::string& name) {

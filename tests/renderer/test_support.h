@@ -12,37 +12,15 @@
 #include <cstdio>
 
 #include "renderer/render.h"
+#include "tests/common/command.h"
 
 namespace sph::render::test {
 
 inline std::string scenePath(const std::string& rel) { return std::string(SPH_SOURCE_DIR) + "/scenes/" + rel; }
 
-// A fresh temporary folder per test.
-inline std::filesystem::path tempDir() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  auto d = std::filesystem::temp_directory_path() /
-           ("sph-render-" + std::string(info->test_suite_name()) + "-" + info->name() + "-" + std::to_string(::getpid()));
-  std::filesystem::remove_all(d);
-  std::filesystem::create_directories(d);
-  return d;
-}
-
-struct CommandResult {
-  int status = -1;  // exit code, -1 if killed by a signal
-  std::string out;  // standard output and error
-};
-// Runs `cmd` through the shell (append " 2>&1" to capture errors too).
-inline CommandResult runCommand(const std::string& cmd) {
-  CommandResult r;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int st = ::pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+inline std::filesystem::path tempDir() { return sph::test::tempDir("sph-render-"); }
+using sph::test::CommandResult;
+using sph::test::runCommand;
 
 inline void writeText(const std::filesystem::path& p, const std::string& text) {
   std::ofstream(p) << text;

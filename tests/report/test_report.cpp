@@ -15,34 +15,17 @@
 #include <sstream>
 
 #include "image/image.h"
+#include "tests/common/command.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int code;
-  std::string output;
-};
-
-Result sh(const std::string& cmd) {
-  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) return {-1, "popen failed"};
-  std::string out;
-  char buf[4096];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  const int st = ::pclose(p);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+using Result = sph::test::CommandResult;
+Result sh(const std::string& cmd) { return sph::test::runCommand(cmd + " 2>&1"); }
 
 nlohmann::json manifestOf(const fs::path& index) {
-  const std::string html = slurp(index);
+  const std::string html = sph::test::readText(index);
   const std::string open = "<script id=\"study\" type=\"application/json\">";
   const size_t a = html.find(open), b = html.find("</script>", a);
   if (a == std::string::npos || b == std::string::npos) return nullptr;
@@ -57,7 +40,7 @@ const fs::path& study() {
     const Result r = sh(std::string(CONVERGENCE_EXE) + " " SPH_SOURCE_DIR "/scenes/cornell-box/cornell-box.json" +
                         " " SPH_SOURCE_DIR "/scenes/glass-sphere/glass-sphere.json --samplers cosine,uniform --rngs halton,mt19937 --spp 1,16 --seeds 2 --reference-spp 256" +
                         " --width 24 --height 18 --threads 2 --no-plots --html --out " + (d / "study").string());
-    if (r.code != 0) ADD_FAILURE() << r.output;
+    if (r.status != 0) ADD_FAILURE() << r.out;
     return d / "study";
   }();
   return dir;
@@ -78,18 +61,18 @@ TEST(Report, NotAStudyIsAnErrorWithExit1) {
   fs::create_directories(d);
   std::ofstream(d / "notes.txt") << "hello\n";
   Result r = sh(report(d.string()));
-  EXPECT_EQ(r.code, 1) << r.output;
-  EXPECT_NE(r.output.find("no runs.csv"), std::string::npos) << r.output;
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("no runs.csv"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(d / "index.html"));
 
   r = sh(report((d / "missing").string()));
-  EXPECT_EQ(r.code, 1) << r.output;
-  EXPECT_NE(r.output.find("not a directory"), std::string::npos) << r.output;
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("not a directory"), std::string::npos) << r.out;
 
   std::ofstream(d / "runs.csv") << "a,b,c\n1,2,3\n";
   r = sh(report(d.string()));
-  EXPECT_EQ(r.code, 1) << r.output;
-  EXPECT_NE(r.output.find("not a convergence runs.csv"), std::string::npos) << r.output;
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("not a convergence runs.csv"), std::string::npos) << r.out;
 }
 
 TEST(Report, ConvergenceHtmlWritesThePage) {
@@ -114,17 +97,17 @@ TEST(Report, LinksTheQuadratureReportWhenPresent) {
   fs::create_directories(d / "quadrature");
   std::ofstream(d / "quadrature" / "report.md") << "# Quadrature\n";
   const Result r = sh(report(d.string()));
-  ASSERT_EQ(r.code, 0) << r.output;
+  ASSERT_EQ(r.status, 0) << r.out;
   const nlohmann::json m = manifestOf(d / "index.html");
   EXPECT_EQ(m["links"].value("quadrature report", ""), "quadrature/report.md") << m["links"].dump();
 }
 
 TEST(Report, UnknownSceneInReferenceOptionIsAnError) {
   const Result r = sh(report(study().string() + " --reference no-such-scene=x.exr"));
-  EXPECT_EQ(r.code, 1) << r.output;
-  EXPECT_NE(r.output.find("the study has no scene 'no-such-scene' (its scenes: cornell-box, glass-sphere)"),
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("the study has no scene 'no-such-scene' (its scenes: cornell-box, glass-sphere)"),
             std::string::npos)
-      << r.output;
+      << r.out;
 }
 
 TEST(Report, RefusesToOverwriteAForeignIndexHtml) {
@@ -133,22 +116,22 @@ TEST(Report, RefusesToOverwriteAForeignIndexHtml) {
   fs::copy(study(), d, fs::copy_options::recursive);
   std::ofstream(d / "index.html") << "<html>someone else's page</html>\n";
   const Result r = sh(report(d.string()));
-  EXPECT_EQ(r.code, 1) << r.output;
-  EXPECT_NE(r.output.find("not written by `report`"), std::string::npos) << r.output;
-  EXPECT_EQ(slurp(d / "index.html"), "<html>someone else's page</html>\n");
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("not written by `report`"), std::string::npos) << r.out;
+  EXPECT_EQ(sph::test::readText(d / "index.html"), "<html>someone else's page</html>\n");
 }
 
 // A copy of the study with one image deleted and runs.csv cut in the middle of a line.
 fs::path gappyStudy(std::string* deleted) {
   const fs::path d = study().parent_path() / "gappy";
   if (fs::exists(d / "index.html")) {
-    *deleted = slurp(d / "deleted.txt");
+    *deleted = sph::test::readText(d / "deleted.txt");
     return d;
   }
   fs::remove_all(d);
   fs::copy(study(), d, fs::copy_options::recursive);
   fs::remove(d / "index.html");
-  std::string csv = slurp(d / "runs.csv");
+  std::string csv = sph::test::readText(d / "runs.csv");
   std::istringstream lines(csv);
   std::string header, first;
   std::getline(lines, header);
@@ -159,7 +142,7 @@ fs::path gappyStudy(std::string* deleted) {
   std::ofstream(d / "runs.csv", std::ios::trunc) << csv;
   std::ofstream(d / "deleted.txt") << *deleted;
   const Result r = sh(report(d.string()));
-  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(r.status, 0) << r.out;
   return d;
 }
 
@@ -201,7 +184,7 @@ TEST(Report, BrowserShowsTheRightPixels) {
   fs::remove_all(preview);
   fs::copy(study(), preview, fs::copy_options::recursive);
   const Result rp = sh(report(preview.string() + " --max-preview 8"));
-  ASSERT_EQ(rp.code, 0) << rp.output;
+  ASSERT_EQ(rp.status, 0) << rp.out;
   // A pixel beyond half's range: that series is stored as 32-bit floats.
   const fs::path bright = study().parent_path() / "bright";
   fs::remove_all(bright);
@@ -216,8 +199,8 @@ TEST(Report, BrowserShowsTheRightPixels) {
   bi.rgb[size_t(5 * bi.width + 5) * 3 + 1] = 1e6f;
   sph::image::writeExr((bright / brightExr).string(), bi, md);
   const Result rb = sh(report(bright.string()));
-  ASSERT_EQ(rb.code, 0) << rb.output;
-  EXPECT_NE(slurp(bright / "index_data" / "cornell-box" / "cosine_halton_seed0.js").find(",2,\"f\","), std::string::npos);
+  ASSERT_EQ(rb.status, 0) << rb.out;
+  EXPECT_NE(sph::test::readText(bright / "index_data" / "cornell-box" / "cosine_halton_seed0.js").find(",2,\"f\","), std::string::npos);
   nlohmann::json expect = {{"brightPage", (bright / "index.html").string()},{"page", (study() / "index.html").string()},
                            {"gapsPage", (gappy / "index.html").string()},
                            {"previewPage", (preview / "index.html").string()},
@@ -225,7 +208,7 @@ TEST(Report, BrowserShowsTheRightPixels) {
                            {"width", sc["width"]},
                            {"height", sc["height"]},
                            {"images", nlohmann::json::object()}};
-  const std::string csv = slurp(study() / "runs.csv");
+  const std::string csv = sph::test::readText(study() / "runs.csv");
   std::istringstream lines(csv);
   std::string line;
   std::getline(lines, line);
@@ -241,6 +224,6 @@ TEST(Report, BrowserShowsTheRightPixels) {
   const fs::path ej = study().parent_path() / "expect.json";
   std::ofstream(ej) << expect.dump();
   const Result r = sh(std::string(NODE_EXE) + " " + (tests / "e2e.mjs").string() + " " + ej.string());
-  EXPECT_EQ(r.code, 0) << r.output;
-  std::printf("%s", r.output.c_str());
+  EXPECT_EQ(r.status, 0) << r.out;
+  std::printf("%s", r.out.c_str());
 }

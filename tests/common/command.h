@@ -1,0 +1,52 @@
+// Test support shared by the command-line tests of every tool: shell commands, temporary folders,
+// whole files.
+#pragma once
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace sph::test {
+
+struct CommandResult {
+  int status = -1;  // exit code, -1 if killed by a signal or not started
+  std::string out;  // standard output (and standard error if the command redirects it)
+};
+
+// Runs `cmd` through the shell (append " 2>&1" to capture errors too).
+inline CommandResult runCommand(const std::string& cmd) {
+  CommandResult r;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (!p) return {-1, "popen failed: " + cmd};
+  char buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  const int st = ::pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+// A fresh temporary folder named after the running test (and the process, so parallel ctest runs
+// of one binary do not collide).
+inline std::filesystem::path tempDir(const std::string& prefix) {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  auto d = std::filesystem::temp_directory_path() / (prefix + std::string(info->test_suite_name()) + "-" +
+                                                     info->name() + "-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+inline std::string readText(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+}  // namespace sph::test
