@@ -44,12 +44,11 @@ inline double value(DD a) { return a.hi + a.lo; }
 inline constexpr double kLn2 = 0x1.62e42fefa39efp-1;
 inline constexpr double kLn2Lo = 2.3190468138462996e-17;
 
-// Validated, renormalized SoA copy with kDiscPad zero values after the n points (and the weights,
-// when given, likewise padded).
+// Validated, renormalized SoA copy with kDiscPad zero values after the n points.
 struct Soa {
-  std::vector<double> x, y, z, w;
+  std::vector<double> x, y, z;
   DiscPoints view() const {
-    return {x.data(), y.data(), z.data(), w.empty() ? nullptr : w.data(), static_cast<int>(x.size()) - kDiscPad};
+    return {x.data(), y.data(), z.data(), static_cast<int>(x.size()) - kDiscPad};
   }
 };
 
@@ -71,5 +70,7 @@ DiscTileFn tileFor(DiscrepancyKernel k, TileJob job);
 // L = sum_{i<j} ln(1 + |P_i - P_j|/2) in double-double, by the product algorithm (or per pair with
 // DiscrepancyKernel::Log1p).
 DD productLogSum(const Soa& s, const DiscrepancyOptions& opt);
+// L = E ln 2 + sum ln m from the product algorithm's accumulator (expSum = 0: a plain ln sum).
+DD logSumOf(const DiscAcc& a);
 
 }  // namespace sph::detail

@@ -44,17 +44,13 @@ void tileScalarProduct(const DiscPoints& p, int i0, int i1, int j0, int j1, Disc
   }
 }
 
-// Portable per-pair kernels.
-template <TileJob kJob>
-void tileScalarPairs(const DiscPoints& p, int i0, int i1, int j0, int j1, DiscAcc* acc) {
+// Portable per-pair kernel (Log1p job).
+void tileScalarLog1p(const DiscPoints& p, int i0, int i1, int j0, int j1, DiscAcc* acc) {
   for (int i = i0; i < i1; ++i) {
     const double xi = p.x[i], yi = p.y[i], zi = p.z[i];
     for (int j = std::max(j0, i + 1); j < j1; ++j) {
       const double dx = xi - p.x[j], dy = yi - p.y[j], dz = zi - p.z[j];
-      const double dist = std::sqrt(dx * dx + dy * dy + dz * dz);
-      double t = kJob == TileJob::WeightedDistance ? dist : std::log1p(0.5 * dist);
-      if constexpr (kJob != TileJob::Log1p) t *= p.w[i] * p.w[j];
-      scalarTwoSum(acc->sum, acc->comp, t);
+      scalarTwoSum(acc->sum, acc->comp, std::log1p(0.5 * std::sqrt(dx * dx + dy * dy + dz * dz)));
     }
   }
 }
@@ -64,9 +60,7 @@ void tileScalarPairs(const DiscPoints& p, int i0, int i1, int j0, int j1, DiscAc
 DiscTileFn scalarTile(TileJob job) {
   switch (job) {
     case TileJob::Product: return &tileScalarProduct;
-    case TileJob::Log1p: return &tileScalarPairs<TileJob::Log1p>;
-    case TileJob::WeightedLog1p: return &tileScalarPairs<TileJob::WeightedLog1p>;
-    case TileJob::WeightedDistance: return &tileScalarPairs<TileJob::WeightedDistance>;
+    case TileJob::Log1p: return &tileScalarLog1p;
   }
   return nullptr;
 }

@@ -9,7 +9,24 @@
 #include <hwy/highway.h>
 #include <hwy/contrib/math/math-inl.h>
 
+#include <cmath>
+#include <stdexcept>
+
 #include "discrepancy/kernels.h"
+
+#ifndef SPH_DISCREPANCY_LOG1P_TABLE
+#define SPH_DISCREPANCY_LOG1P_TABLE
+namespace sph::detail {
+// ln(1 + u), u in [0, 1]: bin k = the top 7 mantissa bits of 1 + u; invc[k] ~ 1/(1 + (k + 1/2)/128)
+// (invc[0] = 1), -ln invc[k] = lnHi[k] + lnLo[k] to ~1e-19 (long double).
+struct Log1pTable {
+  alignas(64) double invc[128];
+  alignas(64) double lnHi[128];
+  alignas(64) double lnLo[128];
+};
+const Log1pTable& log1pTable();
+}  // namespace sph::detail
+#endif
 
 HWY_BEFORE_NAMESPACE();
 namespace sph::detail {
@@ -22,7 +39,8 @@ using DI = hn::RebindToSigned<D>;
 using DU = hn::RebindToUnsigned<D>;
 
 // |P_i - P_j|^2 for the lanes starting at j; (rx, ry, rz) is P_i in every lane.
-HWY_INLINE V Dist2(D d, V rx, V ry, V rz, const DiscPoints& p, int j) {
+template <class P>
+HWY_INLINE V Dist2(D d, V rx, V ry, V rz, const P& p, int j) {
   const V dx = hn::Sub(rx, hn::LoadU(d, p.x + j));
   const V dy = hn::Sub(ry, hn::LoadU(d, p.y + j));
   const V dz = hn::Sub(rz, hn::LoadU(d, p.z + j));
@@ -100,44 +118,168 @@ void TileProduct(const DiscPoints& p, int i0, int i1, int j0, int j1, DiscAcc* a
   Finish(d, s, c, e, acc);
 }
 
-// Per-pair terms f(d) (times w_i w_j when weighted), summed with TwoSum in each lane.
-template <TileJob kJob>
-HWY_INLINE V PairTerm(D d, V d2) {
-  const V dist = hn::Sqrt(d2);
-  if constexpr (kJob == TileJob::WeightedDistance) return dist;
-  return hn::Log1p(d, hn::Mul(hn::Set(d, 0.5), dist));
-}
-
-template <TileJob kJob>
-void TilePairs(const DiscPoints& p, int i0, int i1, int j0, int j1, DiscAcc* acc) {
-  constexpr bool kWeighted = kJob != TileJob::Log1p;
+// ln(1 + d/2) per pair for the Log1p job (Highway's log1p, <= 4 ulp), summed with TwoSum per lane.
+void TileLog1p(const DiscPoints& p, int i0, int i1, int j0, int j1, DiscAcc* acc) {
   const D d;
   const int n = static_cast<int>(hn::Lanes(d));
+  const V half = hn::Set(d, 0.5);
   V s = hn::Zero(d), c = hn::Zero(d);
   for (int i = i0; i < i1; ++i) {
     int j = j0 > i + 1 ? j0 : i + 1;
     if (j >= j1) continue;
     const V rx = hn::Set(d, p.x[i]), ry = hn::Set(d, p.y[i]), rz = hn::Set(d, p.z[i]);
-    const V wi = hn::Set(d, kWeighted ? p.w[i] : 1.0);
-    auto term = [&](int jj) HWY_ATTR {
-      const V t = PairTerm<kJob>(d, Dist2(d, rx, ry, rz, p, jj));
-      if constexpr (kWeighted) return hn::Mul(hn::Mul(wi, hn::LoadU(d, p.w + jj)), t);
-      return t;
-    };
+    auto term = [&](int jj) HWY_ATTR { return hn::Log1p(d, hn::Mul(half, hn::Sqrt(Dist2(d, rx, ry, rz, p, jj)))); };
     for (; j + n <= j1; j += n) TwoSum(s, c, term(j));
     if (j < j1) TwoSum(s, c, hn::IfThenElseZero(hn::FirstN(d, static_cast<size_t>(j1 - j)), term(j)));
   }
   Finish(d, s, c, hn::Zero(DI()), acc);
 }
 
-void TileLog1p(const DiscPoints& p, int i0, int i1, int j0, int j1, DiscAcc* acc) {
-  TilePairs<TileJob::Log1p>(p, i0, i1, j0, j1, acc);
+// ln(1 + u) for u = dist/2 in [0, 1] without a division (the divider already has the square root
+// to do): 1 + u = c (1 + r) with 1/c = invc from a 128-entry table indexed by the top mantissa bits,
+// r = invc u + (invc - 1) in one FMA (invc - 1 is exact), |r| <= 2^-7, and
+// ln(1 + u) = -ln(invc) + log1p(r), log1p(r) by its degree-8 Taylor polynomial (truncation
+// < 1.2e-20 absolute). -ln(invc) is tabulated as hi + lo, so the result is the rounding of a sum
+// whose other errors are far below an ulp: < 1 ulp, measured <= 0.53 ulp against log1pl
+// (tests/discrepancy). u itself is never rounded into 1 + u (that sum only picks the bin).
+HWY_INLINE V Log1pHalf(D d, V dist, const Log1pTable& t) {
+  const DU du;
+  const DI di;
+  const V one = hn::Set(d, 1.0);
+  const V u = hn::Mul(hn::Set(d, 0.5), dist);
+  // u may exceed 1 by a rounding (|P_i - P_j| of renormalized points): keep 1 + u in bin 127.
+  const V y = hn::Min(hn::Add(one, u), hn::Set(d, 0x1.fffffffffffffp0));
+  const auto idx = hn::BitCast(di, hn::And(hn::ShiftRight<45>(hn::BitCast(du, y)), hn::Set(du, 127)));
+  const V invc = hn::GatherIndex(d, t.invc, idx);
+  const V r = hn::MulAdd(invc, u, hn::Sub(invc, one));
+  V q = hn::Set(d, -1.0 / 8);
+  q = hn::MulAdd(q, r, hn::Set(d, 1.0 / 7));
+  q = hn::MulAdd(q, r, hn::Set(d, -1.0 / 6));
+  q = hn::MulAdd(q, r, hn::Set(d, 1.0 / 5));
+  q = hn::MulAdd(q, r, hn::Set(d, -1.0 / 4));
+  q = hn::MulAdd(q, r, hn::Set(d, 1.0 / 3));
+  q = hn::MulAdd(q, r, hn::Set(d, -1.0 / 2));
+  const V tail = hn::MulAdd(hn::Mul(r, r), q, hn::GatherIndex(d, t.lnLo, idx));
+  return hn::Add(hn::GatherIndex(d, t.lnHi, idx), hn::Add(r, tail));
 }
-void TileWeightedLog1p(const DiscPoints& p, int i0, int i1, int j0, int j1, DiscAcc* acc) {
-  TilePairs<TileJob::WeightedLog1p>(p, i0, i1, j0, j1, acc);
+
+// One step of TileMulti over the lanes at jj (kMasked: only the first `m` lanes count).
+template <int kW, bool kCF, bool kDist, bool kUnit, bool kMasked, class M>
+HWY_INLINE void MultiStep(D d, const MultiPoints& p, const Log1pTable& t, int jj, V rx, V ry, V rz, V& prod, V& aU,
+                          V* aL, V* aD, M m) {
+  const V one = hn::Set(d, 1.0);
+  const V dist = hn::Sqrt(Dist2(d, rx, ry, rz, p, jj));
+  if constexpr (kCF && kUnit) {  // exactly TileProduct's factor
+    const V f = hn::MulAdd(hn::Set(d, 0.5), dist, one);
+    prod = hn::Mul(prod, kMasked ? hn::IfThenElse(m, f, one) : f);
+  }
+  if constexpr (kDist && kUnit) aU = hn::Add(aU, kMasked ? hn::IfThenElseZero(m, dist) : dist);
+  if constexpr (kW > 0) {
+    V lg = hn::Zero(d);
+    if constexpr (kCF) lg = Log1pHalf(d, dist, t);
+    for (int q = 0; q < kW; ++q) {
+      V wq = hn::LoadU(d, p.w[q] + jj);
+      if constexpr (kMasked) wq = hn::IfThenElseZero(m, wq);
+      if constexpr (kCF) aL[q] = hn::MulAdd(wq, lg, aL[q]);
+      if constexpr (kDist) aD[q] = hn::MulAdd(wq, dist, aD[q]);
+    }
+  }
 }
-void TileWeightedDistance(const DiscPoints& p, int i0, int i1, int j0, int j1, DiscAcc* acc) {
-  TilePairs<TileJob::WeightedDistance>(p, i0, i1, j0, j1, acc);
+
+// The pairs of a tile for kW weight slots and the chosen kernels (see MultiAcc). A row's terms are
+// summed per lane without compensation (<= kDiscTile / lanes terms of one sign per lane), times
+// w_i, into TwoSum-compensated tile sums. The unit-weight product follows TileProduct's order
+// exactly, so with kCF and kUnit it returns TileProduct's sums bit for bit.
+template <int kW, bool kCF, bool kDist, bool kUnit>
+void TileMulti(const MultiPoints& p, int i0, int i1, int j0, int j1, MultiAcc* acc) {
+  constexpr int kA = kW > 0 ? kW : 1;
+  const D d;
+  const DI di;
+  const DU du;
+  const Log1pTable& t = log1pTable();
+  const int n = static_cast<int>(hn::Lanes(d));
+  const V one = hn::Set(d, 1.0);
+  const auto mantMask = hn::Set(du, 0x000FFFFFFFFFFFFFull);
+  const auto oneBits = hn::Set(du, 0x3FF0000000000000ull);
+  const auto bias = hn::Set(di, 1023);
+  const auto all = hn::FirstN(d, static_cast<size_t>(n));
+  V sP = hn::Zero(d), cP = hn::Zero(d), sU = hn::Zero(d), cU = hn::Zero(d);
+  auto e = hn::Zero(di);
+  V sL[kA], cL[kA], sD[kA], cD[kA];
+  for (int q = 0; q < kA; ++q) sL[q] = cL[q] = sD[q] = cD[q] = hn::Zero(d);
+  for (int i = i0; i < i1; ++i) {
+    int j = j0 > i + 1 ? j0 : i + 1;
+    if (j >= j1) continue;
+    const V rx = hn::Set(d, p.x[i]), ry = hn::Set(d, p.y[i]), rz = hn::Set(d, p.z[i]);
+    V p0 = one, p1 = one, aU = hn::Zero(d);
+    V aL[kA], aD[kA];
+    for (int q = 0; q < kA; ++q) aL[q] = aD[q] = hn::Zero(d);
+    for (; j + 2 * n <= j1; j += 2 * n) {
+      MultiStep<kW, kCF, kDist, kUnit, false>(d, p, t, j, rx, ry, rz, p0, aU, aL, aD, all);
+      MultiStep<kW, kCF, kDist, kUnit, false>(d, p, t, j + n, rx, ry, rz, p1, aU, aL, aD, all);
+    }
+    if (j + n <= j1) {
+      MultiStep<kW, kCF, kDist, kUnit, false>(d, p, t, j, rx, ry, rz, p0, aU, aL, aD, all);
+      j += n;
+    }
+    if (j < j1)
+      MultiStep<kW, kCF, kDist, kUnit, true>(d, p, t, j, rx, ry, rz, p1, aU, aL, aD,
+                                             hn::FirstN(d, static_cast<size_t>(j1 - j)));
+    if constexpr (kCF && kUnit) {
+      const auto bits = hn::BitCast(du, hn::Mul(p0, p1));
+      e = hn::Add(e, hn::Sub(hn::BitCast(di, hn::ShiftRight<52>(bits)), bias));
+      const V m = hn::BitCast(d, hn::Or(hn::And(bits, mantMask), oneBits));
+      TwoSum(sP, cP, hn::Log(d, m));
+    }
+    if constexpr (kDist && kUnit) TwoSum(sU, cU, aU);
+    for (int q = 0; q < kW; ++q) {
+      const V wi = hn::Set(d, p.w[q][i]);
+      if constexpr (kCF) TwoSum(sL[q], cL[q], hn::Mul(wi, aL[q]));
+      if constexpr (kDist) TwoSum(sD[q], cD[q], hn::Mul(wi, aD[q]));
+    }
+  }
+  const auto noExp = hn::Zero(di);
+  if constexpr (kCF && kUnit) Finish(d, sP, cP, e, &acc->product);
+  if constexpr (kDist && kUnit) Finish(d, sU, cU, noExp, &acc->unitDist);
+  for (int q = 0; q < kW; ++q) {
+    if constexpr (kCF) Finish(d, sL[q], cL[q], noExp, &acc->log[q]);
+    if constexpr (kDist) Finish(d, sD[q], cD[q], noExp, &acc->dist[q]);
+  }
+}
+
+template <int kW, bool kCF, bool kDist>
+MultiTileFn PickUnit(bool unit) {
+  return unit ? &TileMulti<kW, kCF, kDist, true> : &TileMulti<kW, kCF, kDist, false>;
+}
+template <int kW>
+MultiTileFn PickKernels(bool cf, bool dist, bool unit) {
+  if (cf && dist) return PickUnit<kW, true, true>(unit);
+  return cf ? PickUnit<kW, true, false>(unit) : PickUnit<kW, false, true>(unit);
+}
+MultiTileFn GetMultiTile(int nw, bool cf, bool dist, bool unit) {
+  if ((!cf && !dist) || (nw == 0 && !unit)) return nullptr;
+  switch (nw) {
+    case 0: return PickKernels<0>(cf, dist, unit);
+    case 1: return PickKernels<1>(cf, dist, unit);
+    case 2: return PickKernels<2>(cf, dist, unit);
+    case 3: return PickKernels<3>(cf, dist, unit);
+    case 4: return PickKernels<4>(cf, dist, unit);
+    default: return nullptr;
+  }
+}
+static_assert(kMultiSlots == 4, "GetMultiTile instantiates 0..4 slots");
+
+void Log1pHalfBatch(const double* dist, double* out, int count) {
+  const D d;
+  const int n = static_cast<int>(hn::Lanes(d));
+  const Log1pTable& t = log1pTable();
+  HWY_ALIGN_MAX double buf[HWY_MAX_BYTES / sizeof(double)] = {};
+  for (int k = 0; k < count; k += n) {
+    const int m = count - k < n ? count - k : n;
+    for (int l = 0; l < n; ++l) buf[l] = l < m ? dist[k + l] : 0.0;
+    hn::Store(Log1pHalf(d, hn::Load(d, buf), t), d, buf);
+    for (int l = 0; l < m; ++l) out[k + l] = buf[l];
+  }
 }
 
 }  // namespace HWY_NAMESPACE
@@ -149,8 +291,22 @@ namespace sph::detail {
 
 HWY_EXPORT(TileProduct);
 HWY_EXPORT(TileLog1p);
-HWY_EXPORT(TileWeightedLog1p);
-HWY_EXPORT(TileWeightedDistance);
+HWY_EXPORT(GetMultiTile);
+HWY_EXPORT(Log1pHalfBatch);
+
+const Log1pTable& log1pTable() {
+  static const Log1pTable table = [] {
+    Log1pTable t{};
+    for (int k = 0; k < 128; ++k) {
+      t.invc[k] = k == 0 ? 1.0 : static_cast<double>(1.0L / (1.0L + (k + 0.5L) / 128.0L));
+      const long double v = -std::log(static_cast<long double>(t.invc[k]));
+      t.lnHi[k] = static_cast<double>(v);
+      t.lnLo[k] = static_cast<double>(v - static_cast<long double>(t.lnHi[k]));
+    }
+    return t;
+  }();
+  return table;
+}
 
 namespace {
 
@@ -161,12 +317,7 @@ void bestProduct(const DiscPoints& p, int i0, int i1, int j0, int j1, DiscAcc* a
 void bestLog1p(const DiscPoints& p, int i0, int i1, int j0, int j1, DiscAcc* acc) {
   HWY_DYNAMIC_DISPATCH(TileLog1p)(p, i0, i1, j0, j1, acc);
 }
-void bestWeightedLog1p(const DiscPoints& p, int i0, int i1, int j0, int j1, DiscAcc* acc) {
-  HWY_DYNAMIC_DISPATCH(TileWeightedLog1p)(p, i0, i1, j0, j1, acc);
-}
-void bestWeightedDistance(const DiscPoints& p, int i0, int i1, int j0, int j1, DiscAcc* acc) {
-  HWY_DYNAMIC_DISPATCH(TileWeightedDistance)(p, i0, i1, j0, j1, acc);
-}
+void bestLog1pHalf(const double* d, double* out, int n) { HWY_DYNAMIC_DISPATCH(Log1pHalfBatch)(d, out, n); }
 
 int64_t targetBit(SimdTarget t) {
   switch (t) {
@@ -180,10 +331,14 @@ int64_t targetBit(SimdTarget t) {
   return usable & -usable;
 }
 
+using MultiGetter = MultiTileFn (*)(int, bool, bool, bool);
+using Log1pBatchFn = void (*)(const double*, double*, int);
 struct Kernels {
-  DiscTileFn product, log1p, weightedLog1p, weightedDistance;
+  DiscTileFn product, log1p;
+  MultiGetter multi;
+  Log1pBatchFn log1pHalf;
 };
-#define SPH_KERNELS(NS) Kernels{&NS::TileProduct, &NS::TileLog1p, &NS::TileWeightedLog1p, &NS::TileWeightedDistance}
+#define SPH_KERNELS(NS) Kernels{&NS::TileProduct, &NS::TileLog1p, &NS::GetMultiTile, &NS::Log1pHalfBatch}
 
 // The kernels of one named target, if it was compiled (HWY_TARGETS lists the compiled ones).
 Kernels namedKernels(SimdTarget t) {
@@ -197,7 +352,7 @@ Kernels namedKernels(SimdTarget t) {
 #if HWY_TARGETS & HWY_AVX3
     case SimdTarget::Avx512: return SPH_KERNELS(N_AVX3);
 #endif
-    case SimdTarget::Best: return Kernels{&bestProduct, &bestLog1p, &bestWeightedLog1p, &bestWeightedDistance};
+    case SimdTarget::Best: return Kernels{&bestProduct, &bestLog1p, nullptr, &bestLog1pHalf};
     default: break;
   }
   return Kernels{nullptr, nullptr, nullptr, nullptr};
@@ -218,10 +373,22 @@ DiscTileFn simdTile(TileJob job, SimdTarget t) {
   switch (job) {
     case TileJob::Product: return k.product;
     case TileJob::Log1p: return k.log1p;
-    case TileJob::WeightedLog1p: return k.weightedLog1p;
-    case TileJob::WeightedDistance: return k.weightedDistance;
   }
   return nullptr;
+}
+
+MultiTileFn simdMultiTile(int nw, bool cf, bool dist, bool unit, SimdTarget t) {
+  // The getter runs on the chosen target and returns that target's tile (HWY_DYNAMIC_DISPATCH
+  // resolves Best once).
+  if (t == SimdTarget::Best) return HWY_DYNAMIC_DISPATCH(GetMultiTile)(nw, cf, dist, unit);
+  const Kernels k = namedKernels(t);
+  return k.multi ? k.multi(nw, cf, dist, unit) : nullptr;
+}
+
+void simdLog1pHalf(const double* d, double* out, int n, SimdTarget t) {
+  const Kernels k = namedKernels(t);
+  if (!k.log1pHalf) throw std::invalid_argument("simdLog1pHalf: SIMD target not compiled in");
+  k.log1pHalf(d, out, n);
 }
 
 }  // namespace sph::detail

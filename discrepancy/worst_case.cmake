@@ -8,5 +8,3 @@ add_library(sph_worst_case STATIC
 target_include_directories(sph_worst_case PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(sph_worst_case PUBLIC sph_discrepancy sph_samplers TBB::tbb Boost::headers)
 set_target_properties(sph_worst_case PROPERTIES POSITION_INDEPENDENT_CODE ON)
-# The pair loop is written to vectorize: O3 and OpenMP SIMD reductions (no OpenMP runtime).
-set_source_files_properties(${CMAKE_CURRENT_LIST_DIR}/worst_case.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fopenmp-simd")

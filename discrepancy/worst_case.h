@@ -32,18 +32,19 @@ std::vector<double> pdfWeights(std::span<const Vec3> pts, Measure mu, const Meth
 
 // sum_i sum_j w_i w_j k(x_i.x_j) for a base kernel and each weight vector of `ws`, in the
 // difference form (sqrt((1-t)/2) = |x_i - x_j|/2). This is the one place that chooses the O(N^2)
-// engine: sph::pairSum of the discrepancy engine (discrepancy/pair_sum.h), which sends equal
-// weights with the Cui-Freeden kernel to the exact D(N) product algorithm.
-// Engine: Discrepancy (default) or Local (pairSumsLocal, one pass for all vectors; ~1.5x less CPU
-// in the study on AVX-512, measured by bench/quadrature/study_time.sh).
-enum class PairEngine { Discrepancy, Local };
-std::vector<double> pairSums(std::span<const Vec3> pts, std::span<const std::vector<double>> ws, BaseKernel k,
-                             PairEngine engine = PairEngine::Discrepancy);
+// engine: sph::pairSums of the discrepancy engine (discrepancy/pair_sum.h), one pass over the pairs
+// for all vectors; equal weights with the Cui-Freeden kernel take the exact D(N) product algorithm.
+std::vector<double> pairSums(std::span<const Vec3> pts, std::span<const std::vector<double>> ws, BaseKernel k);
 double pairSum(std::span<const Vec3> pts, std::span<const double> w, BaseKernel k);
-// Independent implementation (used by the tests as a second opinion): several weight vectors in one
-// pass over the pairs (one kernel evaluation per pair); results in the order of `ws`. TBB over rows, vectorized rows (own ln(1 + d/2) = 2 atanh(d/(4 + d)) series,
-// ~1 ulp), rows summed in a fixed order so the result does not depend on the thread count.
-std::vector<double> pairSumsLocal(std::span<const Vec3> pts, std::span<const std::vector<double>> ws, BaseKernel k);
+// Both base kernels for every vector of `ws`. Fused: one pass over the pairs for everything (each
+// pair's distance and log computed once). Separate: one pass per kernel and distinct vector (the
+// same tiles; the baseline of bench/quadrature/study_time.sh).
+enum class PairPasses { Fused, Separate };
+struct KernelPairSums {
+  std::vector<double> cuiFreeden, distance;  // [q]
+};
+KernelPairSums pairSumsBothKernels(std::span<const Vec3> pts, std::span<const std::vector<double>> ws,
+                                   PairPasses passes = PairPasses::Fused);
 // Long-double reference (log1pl, Neumaier sum over all N^2 terms). For tests.
 long double pairSumReference(std::span<const Vec3> pts, std::span<const double> w, BaseKernel k);
 

@@ -1,4 +1,4 @@
-// Worst-case errors: the pair-sum engines against each other, the paper's D(N), weighted vs equal
+// Worst-case errors: the fused and separate pair-sum passes against the reference, the paper's D(N), weighted vs equal
 // rules, the spectral vs kernel forms of the truncated error, and reference values of the cosine paradox.
 #include <gtest/gtest.h>
 
@@ -26,24 +26,30 @@ std::vector<Vec3> iid(int n, uint64_t seed) {
   return p;
 }
 
-TEST(PairSums, LocalMatchesLongDoubleReferenceAndEngine) {
+TEST(PairSums, FusedAndSeparatePassesMatchLongDoubleReference) {
   const auto p = iid(700, 3);
   std::mt19937_64 rng(4);
   std::uniform_real_distribution<double> u(0.2, 2);
   std::vector<std::vector<double>> ws{equalWeights(p.size()), std::vector<double>(p.size()), std::vector<double>(p.size())};
   for (size_t i = 0; i < p.size(); ++i) ws[1][i] = u(rng) / 700, ws[2][i] = -u(rng) / 700;
+  const auto fused = pairSumsBothKernels(p, ws, PairPasses::Fused);
+  const auto separate = pairSumsBothKernels(p, ws, PairPasses::Separate);
   for (BaseKernel k : {BaseKernel::CuiFreeden, BaseKernel::Distance}) {
-    const auto local = pairSumsLocal(p, ws, k);
-    const auto engine = pairSums(p, ws, k);  // the discrepancy engine's pairSum
+    const auto& f = k == BaseKernel::CuiFreeden ? fused.cuiFreeden : fused.distance;
+    const auto& s = k == BaseKernel::CuiFreeden ? separate.cuiFreeden : separate.distance;
+    const auto one = pairSums(p, ws, k);
     for (size_t q = 0; q < ws.size(); ++q) {
       const long double ref = pairSumReference(p, ws[q], k);
-      EXPECT_NEAR(local[q], double(ref), 1e-14 * std::fabs(double(ref)) + 1e-17) << toString(k) << " q=" << q;
-      EXPECT_NEAR(engine[q], double(ref), 1e-12 * std::fabs(double(ref)) + 1e-17) << toString(k) << " q=" << q;
+      EXPECT_NEAR(f[q], double(ref), 1e-12 * std::fabs(double(ref)) + 1e-17) << toString(k) << " q=" << q;
+      EXPECT_NEAR(s[q], double(ref), 1e-12 * std::fabs(double(ref)) + 1e-17) << toString(k) << " q=" << q;
+      // Each sum has the same tile and task order in every grouping: the same bits.
+      EXPECT_EQ(f[q], s[q]) << toString(k) << " q=" << q;
+      EXPECT_EQ(one[q], f[q]) << toString(k) << " q=" << q;
     }
   }
   // Equal weights, Cui-Freeden: the D(N) engine's S / N^2.
   const double eng = discrepancyKernelSum(p) / (700.0 * 700.0);
-  EXPECT_NEAR(pairSumsLocal(p, std::span(ws.data(), 1), BaseKernel::CuiFreeden)[0], eng, 1e-15);
+  EXPECT_NEAR(fused.cuiFreeden[0], eng, 1e-17);
   EXPECT_NEAR(pairSum(p, ws[0], BaseKernel::CuiFreeden), eng, 1e-17);
 }
 
@@ -51,8 +57,8 @@ TEST(WorstCase, SphereEqualIsSqrtFourPiTimesPaperD) {
   for (const char* m : {"fibonacci", "tri-sep", "cosine"}) {
     const auto p = generatePoints(m, "halton", 768, 0, Domain::Sphere);
     const auto w = equalWeights(p.size());
-    // The local pair sum (not the engine) on this path: an independent computation of D(N).
-    const double pair = pairSumsLocal(p, std::span(&w, 1), BaseKernel::CuiFreeden)[0];
+    // The long-double reference pair sum (not the engine) on this path: an independent computation of D(N).
+    const double pair = double(pairSumReference(p, w, BaseKernel::CuiFreeden));
     const WorstCase wc = worstCaseFromTerms(kernelTerms(p, w, Measure::Sphere, BaseKernel::CuiFreeden, pair));
     EXPECT_NEAR(wc.wce, std::sqrt(4 * kPi) * discrepancy(p), 1e-12) << m;
     EXPECT_NEAR(wc.D, discrepancy(p), 1e-12) << m;

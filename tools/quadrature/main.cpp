@@ -159,9 +159,10 @@ int main(int argc, char** argv) {
     for (const auto& f : defaultFunctions()) s += (s.empty() ? "" : ";") + f;
     return s;
   }() + ")");
-  std::string pairEngine = "discrepancy";
-  st->add_option("--pair-sums", pairEngine, "O(N^2) pair sums: discrepancy (the D(N) engine's pairSum) | local "
-                                            "(one pass for all weight vectors)")
+  std::string pairPasses = "fused";
+  st->add_option("--pair-sums", pairPasses, "O(N^2) pair sums: fused (one pass over the pairs for both kernels and "
+                                            "all weight vectors of a point set) | separate (one pass per kernel and "
+                                            "weight vector; a benchmark baseline)")
       ->capture_default_str();
   st->add_option("--csv", csvOut, "output CSV")->required();
   st->add_option("--plot-dir", plotDir, "also draw the plots into this directory with tools/plot_quadrature.py");
@@ -236,9 +237,9 @@ int main(int argc, char** argv) {
       return 0;
     }
     // study
-    if (pairEngine != "discrepancy" && pairEngine != "local")
-      throw UserError("--pair-sums: expected discrepancy or local, got '" + pairEngine + "'");
-    so.localPairSums = pairEngine == "local";
+    if (pairPasses != "fused" && pairPasses != "separate")
+      throw UserError("--pair-sums: expected fused or separate, got '" + pairPasses + "'");
+    so.separatePairPasses = pairPasses == "separate";
     so.methods = splitComma(sMethods);
     so.rngs = splitComma(sRngs);
     so.domains = splitComma(sDomains);

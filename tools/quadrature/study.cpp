@@ -150,9 +150,10 @@ StudyResult runStudy(const StudyOptions& opt) {
       ws.push_back(c.pdf ? disc::pdfWeights(pts, c.mu, method, job.domain) : disc::equalWeights(pts.size()));
       mus.push_back(c.mu);
     }
-    const auto engine = opt.localPairSums ? disc::PairEngine::Local : disc::PairEngine::Discrepancy;
-    const auto kSums = disc::pairSums(pts, ws, disc::BaseKernel::CuiFreeden, engine);
-    const auto dSums = disc::pairSums(pts, ws, disc::BaseKernel::Distance, engine);
+    const auto sums =
+        disc::pairSumsBothKernels(pts, ws, opt.separatePairPasses ? disc::PairPasses::Separate : disc::PairPasses::Fused);
+    const auto& kSums = sums.cuiFreeden;
+    const auto& dSums = sums.distance;
     const auto herr = harmonicErrors(pts, ws, mus, opt.gpDegree);
     // Integrand values at the points: [f][r][i].
     std::vector<std::vector<std::vector<double>>> vals(fns.size());

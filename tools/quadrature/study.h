@@ -18,7 +18,7 @@ struct StudyOptions {
   int caps = 256;        // random caps per rule
   uint64_t seed = 1;     // generator seed of the point sets and of the random integrands
   std::vector<std::string> functions;  // empty: defaultFunctions()
-  bool localPairSums = false;          // pairSumsLocal instead of the discrepancy engine
+  bool separatePairPasses = false;     // one pair pass per kernel and weight vector (benchmark baseline)
 };
 
 std::vector<std::string> defaultFunctions();
