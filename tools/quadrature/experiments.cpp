@@ -72,16 +72,26 @@ std::vector<std::vector<double>> harmonicErrors(std::span<const Vec3> pts, std::
                                                 std::span<const disc::Measure> mus, int L) {
   const HarmonicBasis basis(L);
   const size_t nh = basis.size(), nq = ws.size();
+  // Rules often share a weight vector (equal weights under several measures): the sums are formed
+  // once per distinct vector.
+  std::vector<size_t> distinct, of(nq);
+  for (size_t q = 0; q < nq; ++q) {
+    size_t v = 0;
+    while (v < distinct.size() && ws[distinct[v]] != ws[q]) ++v;
+    if (v == distinct.size()) distinct.push_back(q);
+    of[q] = v;
+  }
+  const size_t nv = distinct.size();
   // Parallel over point blocks; each block's partial sums are added in block order.
   const size_t block = 256, nb = (pts.size() + block - 1) / block;
-  std::vector<double> partial(nb * nh * nq, 0.0);
+  std::vector<double> partial(nb * nh * nv, 0.0);
   tbb::parallel_for(size_t(0), nb, [&](size_t b) {
     std::vector<double> y(nh);
     for (size_t i = b * block; i < std::min(pts.size(), (b + 1) * block); ++i) {
       basis.eval(pts[i], y.data());
-      for (size_t q = 0; q < nq; ++q) {
-        double* acc = &partial[(b * nq + q) * nh];
-        const double wi = ws[q][i];
+      for (size_t v = 0; v < nv; ++v) {
+        double* acc = &partial[(b * nv + v) * nh];
+        const double wi = ws[distinct[v]][i];
         for (size_t k = 0; k < nh; ++k) acc[k] += wi * y[k];
       }
     }
@@ -89,7 +99,7 @@ std::vector<std::vector<double>> harmonicErrors(std::span<const Vec3> pts, std::
   std::vector<std::vector<double>> e(nq, std::vector<double>(nh, 0.0));
   for (size_t q = 0; q < nq; ++q) {
     for (size_t b = 0; b < nb; ++b)
-      for (size_t k = 0; k < nh; ++k) e[q][k] += partial[(b * nq + q) * nh + k];
+      for (size_t k = 0; k < nh; ++k) e[q][k] += partial[(b * nv + of[q]) * nh + k];
     const auto c = disc::legendreMoments(mus[q], L);
     for (int n = 0; n <= L; ++n) e[q][size_t(n * n + n)] -= std::sqrt((2.0 * n + 1) / (4 * kPi)) * c[size_t(n)];
   }
@@ -187,15 +197,32 @@ std::vector<double> capMeasures(std::span<const RandomCap> caps, disc::Measure m
   return out;
 }
 
-std::vector<double> capErrors(std::span<const Vec3> pts, std::span<const double> w, std::span<const RandomCap> caps,
-                              std::span<const double> exact) {
-  std::vector<double> err(caps.size());
+std::vector<std::vector<double>> capWeightSums(std::span<const Vec3> pts, std::span<const std::vector<double>> ws,
+                                               std::span<const RandomCap> caps) {
+  const size_t nv = ws.size();
+  std::vector<std::vector<double>> sums(nv, std::vector<double>(caps.size(), 0.0));
   tbb::parallel_for(size_t(0), caps.size(), [&](size_t k) {
     const RandomCap c = caps[k];
-    double s = 0;
-    for (size_t i = 0; i < pts.size(); ++i) s += dot(c.c, pts[i]) >= c.t ? w[i] : 0.0;
-    err[k] = s - exact[k];
+    double s[4];
+    for (size_t v0 = 0; v0 < nv; v0 += 4) {  // up to 4 vectors per sweep over the points
+      const size_t m = std::min<size_t>(4, nv - v0);
+      const double* w[4] = {ws[v0].data(), ws[v0 + (m > 1)].data(), ws[v0 + 2 * (m > 2)].data(),
+                            ws[v0 + 3 * (m > 3)].data()};
+      s[0] = s[1] = s[2] = s[3] = 0;
+      for (size_t i = 0; i < pts.size(); ++i)
+        if (dot(c.c, pts[i]) >= c.t)
+          for (size_t v = 0; v < m; ++v) s[v] += w[v][i];
+      for (size_t v = 0; v < m; ++v) sums[v0 + v][k] = s[v];
+    }
   });
+  return sums;
+}
+
+std::vector<double> capErrors(std::span<const Vec3> pts, std::span<const double> w, std::span<const RandomCap> caps,
+                              std::span<const double> exact) {
+  const std::vector<double> one(w.begin(), w.end());
+  std::vector<double> err = capWeightSums(pts, std::span<const std::vector<double>>(&one, 1), caps)[0];
+  for (size_t k = 0; k < err.size(); ++k) err[k] -= exact[k];
   return err;
 }
 

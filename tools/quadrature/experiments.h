@@ -68,6 +68,10 @@ struct RandomCap {
 std::vector<RandomCap> randomCaps(int M, uint64_t seed);
 // mu(C) for each cap (the expensive part against hemisphere/cosine; independent of the points).
 std::vector<double> capMeasures(std::span<const RandomCap> caps, disc::Measure mu);
+// sum_i w_v,i [x_i in C_k] for every weight vector v and cap k (result[v][k]), all vectors in one
+// sweep over the points per cap (sums in point order).
+std::vector<std::vector<double>> capWeightSums(std::span<const Vec3> pts, std::span<const std::vector<double>> ws,
+                                               std::span<const RandomCap> caps);
 // Errors Q(1_C) - mu(C) of the rule for each cap.
 std::vector<double> capErrors(std::span<const Vec3> pts, std::span<const double> w, std::span<const RandomCap> caps,
                               std::span<const double> exact);

@@ -155,14 +155,33 @@ StudyResult runStudy(const StudyOptions& opt) {
     const auto& kSums = sums.cuiFreeden;
     const auto& dSums = sums.distance;
     const auto herr = harmonicErrors(pts, ws, mus, opt.gpDegree);
-    // Integrand values at the points: [f][r][i].
-    std::vector<std::vector<std::vector<double>>> vals(fns.size());
-    for (size_t f = 0; f < fns.size(); ++f)
-      for (const FunctionSpec& s : rotated[f]) {
-        std::vector<double> v(pts.size());
-        for (size_t i = 0; i < pts.size(); ++i) v[i] = evaluate(s, pts[i]);
-        vals[f].push_back(std::move(v));
-      }
+    // The distinct weight vectors (equal weights serve several measures; pdf weights of a method
+    // that samples the measure are equal weights too): estimates and cap sums are formed once each.
+    std::vector<size_t> distinct, vecOf(ws.size());
+    for (size_t q = 0; q < ws.size(); ++q) {
+      size_t v = 0;
+      while (v < distinct.size() && ws[distinct[v]] != ws[q]) ++v;
+      if (v == distinct.size()) distinct.push_back(q);
+      vecOf[q] = v;
+    }
+    std::vector<std::vector<double>> dws;
+    for (size_t q : distinct) dws.push_back(ws[q]);
+    // Estimates sum_i w_i f(x_i) per distinct vector: est[v][f][r] (each sum in point order).
+    std::vector<std::vector<std::vector<double>>> est(
+        dws.size(), std::vector<std::vector<double>>(fns.size(), std::vector<double>(size_t(opt.rotations))));
+    {
+      std::vector<double> v(pts.size());
+      for (size_t f = 0; f < fns.size(); ++f)
+        for (size_t r = 0; r < rotated[f].size(); ++r) {
+          for (size_t i = 0; i < pts.size(); ++i) v[i] = evaluate(rotated[f][r], pts[i]);
+          for (size_t dv = 0; dv < dws.size(); ++dv) {
+            const std::vector<double>& w = dws[dv];
+            double e = 0;
+            for (size_t i = 0; i < pts.size(); ++i) e += w[i] * v[i];
+            est[dv][f][r] = e;
+          }
+        }
+    }
     const double dSphere = std::sqrt(kSums[0]) / (2 * std::sqrt(kPi));  // conds[0] is (sphere, equal)
     // The shared caps turned by a random azimuth per set: every measure here is invariant under
     // rotations about z, so the exact cap measures stay valid while the sets see different caps.
@@ -181,6 +200,7 @@ StudyResult runStudy(const StudyOptions& opt) {
         setCapIndex.push_back(idx);
       }
     }
+    const auto capSums = capWeightSums(pts, dws, setCaps);
     for (size_t q = 0; q < conds.size(); ++q) {
       StudyRow row;
       row.method = job.method;
@@ -199,19 +219,16 @@ StudyResult runStudy(const StudyOptions& opt) {
                                        opt.seed * 1000003 + 2000 + 16 * uint64_t(ji) + uint64_t(q));
       row.gpWce = std::sqrt(gp.wce2);
       row.gpRms = std::sqrt(gp.mse);
-      std::vector<double> ex;
-      for (size_t idx : setCapIndex) ex.push_back(capExact[conds[q].mu][idx]);
-      const auto ce = capErrors(pts, ws[q], setCaps, ex);
       double s2 = 0;
-      for (double e : ce) s2 += e * e;
-      row.capRms = std::sqrt(s2 / double(ce.size()));
+      for (size_t k = 0; k < setCaps.size(); ++k) {
+        const double e = capSums[vecOf[q]][k] - capExact[conds[q].mu][setCapIndex[k]];
+        s2 += e * e;
+      }
+      row.capRms = std::sqrt(s2 / double(setCaps.size()));
       for (size_t f = 0; f < fns.size(); ++f) {
         double se = 0;
         for (int r = 0; r < opt.rotations; ++r) {
-          double est = 0;
-          const auto& v = vals[f][size_t(r)];
-          for (size_t i = 0; i < pts.size(); ++i) est += ws[q][i] * v[i];
-          const double e = est - exact[conds[q].mu][f][size_t(r)];
+          const double e = est[vecOf[q]][f][size_t(r)] - exact[conds[q].mu][f][size_t(r)];
           se += e * e;
         }
         row.errors.push_back(std::sqrt(se / opt.rotations));

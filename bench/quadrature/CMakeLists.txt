@@ -1,0 +1,2 @@
+add_executable(bench_pair_sums bench_pair_sums.cpp)
+target_link_libraries(bench_pair_sums PRIVATE sph_discrepancy benchmark::benchmark)
