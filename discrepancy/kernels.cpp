@@ -140,8 +140,9 @@ void TileLog1p(const DiscPoints& p, int i0, int i1, int j0, int j1, DiscAcc* acc
 // r = invc u + (invc - 1) in one FMA (invc - 1 is exact), |r| <= 2^-7, and
 // ln(1 + u) = -ln(invc) + log1p(r), log1p(r) by its degree-8 Taylor polynomial (truncation
 // < 1.2e-20 absolute). -ln(invc) is tabulated as hi + lo, so the result is the rounding of a sum
-// whose other errors are far below an ulp: < 1 ulp, measured <= 0.53 ulp against log1pl
-// (tests/discrepancy). u itself is never rounded into 1 + u (that sum only picks the bin).
+// whose other errors are far below an ulp: < 1 ulp with FMA (0.73 ulp measured against log1pl,
+// tests/discrepancy; 1.09 ulp on SSE4, where MulAdd rounds twice). u itself is never rounded into
+// 1 + u (that sum only picks the bin).
 HWY_INLINE V Log1pHalf(D d, V dist, const Log1pTable& t) {
   const DU du;
   const DI di;

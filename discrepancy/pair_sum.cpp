@@ -44,7 +44,8 @@ void addTo(DiscAcc& a, double v) {
   a.sum = t;
 }
 
-// Portable multi-sum tile (DiscrepancyKernel::Scalar): std::log1p per pair, TwoSum per term.
+// Portable multi-sum tile (DiscrepancyKernel::Scalar): std::log1p per pair, TwoSum per term; the
+// unit-weight Cui-Freeden sum is left to the scalar product algorithm.
 void scalarMultiTile(const MultiPoints& p, int nw, bool cf, bool dist, bool unit, int i0, int i1, int j0, int j1,
                      MultiAcc* a) {
   for (int i = i0; i < i1; ++i) {
@@ -53,7 +54,6 @@ void scalarMultiTile(const MultiPoints& p, int nw, bool cf, bool dist, bool unit
       const double dx = xi - p.x[j], dy = yi - p.y[j], dz = zi - p.z[j];
       const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
       const double lg = cf ? std::log1p(0.5 * d) : 0.0;
-      if (unit && cf) addTo(a->product, lg);  // expSum stays 0: a plain ln sum
       if (unit && dist) addTo(a->unitDist, d);
       for (int q = 0; q < nw; ++q) {
         const double wij = p.w[q][i] * p.w[q][j];
@@ -188,6 +188,8 @@ std::vector<std::vector<double>> pairSums(std::span<const Vec3> points, std::spa
       for (int q = 0; q < nw; ++q) mp.w[q] = slotW[size_t(g0 + q)].data();
       MultiAcc acc;
       if (opt.kernel == DiscrepancyKernel::Scalar) {
+        // The unit Cui-Freeden sum by the scalar product algorithm (as discrepancy() with this
+        // kernel), the rest per pair.
         acc = sumMulti(int(n), [&](int i0, int i1, int j0, int j1, MultiAcc* a) {
           scalarMultiTile(mp, nw, cf, dist, withUnit, i0, i1, j0, j1, a);
         }, opt.parallel);
@@ -198,7 +200,7 @@ std::vector<std::vector<double>> pairSums(std::span<const Vec3> points, std::spa
                        opt.parallel);
       }
       if (withUnit) {
-        unitLog = detail::logSumOf(acc.product);
+        unitLog = opt.kernel == DiscrepancyKernel::Scalar && cf ? detail::productLogSum(s, opt) : detail::logSumOf(acc.product);
         unitDist = twice(acc.unitDist);
       }
       for (int q = 0; q < nw; ++q) {

@@ -9,7 +9,7 @@
 // (K = 1, d = 0), the off-diagonal pairs are summed once (i < j) and doubled.
 // - CuiFreeden, unit or all-equal weights c: c^2 * discrepancyKernelSum (the product algorithm).
 // - CuiFreeden, general weights: (sum w)^2 - 4 sum_{i<j} w_i w_j ln(1 + d/2), per-pair ln(1 + d/2)
-//   by a table-driven, division-free log1p (< 1 ulp; kernels.cpp).
+//   by a table-driven, division-free log1p (< 1 ulp with FMA; kernels.cpp).
 // - Distance: 2 sum_{i<j} w_i w_j d.
 // A row's terms are summed per SIMD lane, times w_i, into TwoSum-compensated tile sums; tiles and
 // tasks are added in a fixed order, so the result does not depend on the thread count.

@@ -1,8 +1,11 @@
-// pairSum: long-double reference for both kernels, unit / equal / distinct / mixed-sign weights and
-// every SIMD target; closed forms, Stolarsky's bound, weights as multiplicities, bad input.
+// pairSum / pairSums: long-double reference for both kernels, unit / equal / distinct / mixed-sign
+// weights and every SIMD target; several sums in one pass against one at a time; the tiles' log1p in
+// ulps; closed forms, Stolarsky's bound, weights as multiplicities, bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <numbers>
@@ -10,6 +13,7 @@
 #include <tuple>
 #include <vector>
 
+#include "discrepancy/kernels.h"
 #include "discrepancy/pair_sum.h"
 #include "test_points.h"
 
@@ -107,6 +111,89 @@ TEST_P(PairSumPerKernel, IntegerWeightsEqualRepeatedPoints) {
   }
 }
 
+// Several kernels and vectors in one call: 6 distinct vectors (two passes of up to 4 slots), a
+// repeated one, constant ones and unit weights, kernels in either order. Each sum is formed in the
+// same order whatever the grouping, so it equals the single-sum call bit for bit.
+TEST_P(PairSumPerKernel, SeveralSumsInOnePassEqualSingleSums) {
+  const DiscrepancyOptions opt{GetParam(), true};
+  const int n = 1030;
+  const auto pts = randomSphere(n, 31);
+  std::vector<std::vector<double>> ws;
+  for (int q = 0; q < 6; ++q) ws.push_back(distinctWeights(n, 400 + q));
+  ws.push_back(ws[2]);
+  ws.push_back(std::vector<double>(size_t(n), 1.0 / n));
+  ws.push_back(std::vector<double>(size_t(n), 0.75));
+  for (size_t i = 0; i < ws[5].size(); i += 4) ws[5][i] = -ws[5][i];
+  std::vector<std::span<const double>> spans(ws.begin(), ws.end());
+  spans.push_back({});  // unit weights
+  for (const std::vector<PairKernel>& ks : {std::vector<PairKernel>{PairKernel::Distance, PairKernel::CuiFreeden},
+                                            std::vector<PairKernel>{PairKernel::CuiFreeden}}) {
+    const auto all = pairSums(pts, spans, ks, opt);
+    ASSERT_EQ(all.size(), ks.size());
+    for (size_t a = 0; a < ks.size(); ++a) {
+      ASSERT_EQ(all[a].size(), spans.size());
+      for (size_t q = 0; q < spans.size(); ++q)
+        EXPECT_EQ(all[a][q], pairSum(pts, spans[q], ks[a], opt)) << toString(ks[a]) << " q=" << q;
+    }
+  }
+  // Against the reference (sum of |terms| as the scale, since vector 5 has mixed signs).
+  const PairKernel both[] = {PairKernel::CuiFreeden, PairKernel::Distance};
+  const auto all = pairSums(pts, spans, both, opt);
+  for (size_t q : {size_t(0), size_t(5), size_t(7)})
+    for (size_t a = 0; a < 2; ++a) {
+      long double scale = 0;
+      for (double v : ws[q]) scale += std::fabs(v);
+      scale *= scale * (a == 1 ? 2 : 1);
+      EXPECT_LE(std::fabs(all[a][q] - pairSumReference(pts, ws[q], both[a])) / scale, 1e-14L) << a << " q=" << q;
+    }
+  // Serial and parallel runs give the same bits.
+  EXPECT_EQ(all, pairSums(pts, spans, both, {GetParam(), false}));
+}
+
+// The tiles' division-free ln(1 + d/2) on every SIMD target against log1pl, in ulps of the result
+// (< 1 ulp with FMA):
+// random d in [0, 2], the bin edges of its table (1 + d/2 = 1 + k/128), tiny d, and d slightly above
+// 2 (renormalized antipodes).
+TEST(PairSum, TileLog1pIsWithinOneUlp) {
+  std::vector<double> d;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0, 2);
+  for (int k = 0; k < 200000; ++k) d.push_back(u(rng));
+  for (int k = 0; k <= 128; ++k) {
+    double e = 2 * (k / 128.0);
+    for (int s = 0; s < 4; ++s) {
+      d.push_back(e);
+      e = std::nextafter(e, 0.0);
+    }
+    d.push_back(std::nextafter(2 * (k / 128.0), 3.0));
+  }
+  for (double t = 1e-300; t < 1e-2; t *= 1.7) d.push_back(t);
+  d.push_back(2.0);
+  d.push_back(std::nextafter(2.0, 3.0));
+  d.push_back(2.0 + 8e-16);
+  for (auto t : {detail::SimdTarget::Best, detail::SimdTarget::Sse4, detail::SimdTarget::Avx2,
+                 detail::SimdTarget::Avx512}) {
+    if (!detail::simdAvailable(t)) continue;
+    std::vector<double> got(d.size());
+    detail::simdLog1pHalf(d.data(), got.data(), int(d.size()), t);
+    double worst = 0;
+    for (size_t k = 0; k < d.size(); ++k) {
+      const long double ref = std::log1p(0.5L * d[k]);
+      const double r = double(ref);
+      const double ulp = std::nextafter(std::fabs(r), 1e300) - std::fabs(r);
+      worst = std::max(worst, double(std::fabs(got[k] - ref) / ulp));
+    }
+    // Without FMA (SSE4) r = invc u + (invc - 1) and the polynomial round twice per step.
+    const bool fma = std::string(detail::simdTargetName(t)) != "SSE4";
+    EXPECT_LT(worst, fma ? 1.0 : 1.5) << detail::simdTargetName(t);
+    std::vector<double> zero{0.0}, z(1);
+    detail::simdLog1pHalf(zero.data(), z.data(), 1, t);
+    EXPECT_EQ(z[0], 0.0);
+    std::printf("[ info ] tile log1p on %s: max error %.3f ulp over %zu arguments\n", detail::simdTargetName(t), worst,
+                d.size());
+  }
+}
+
 TEST(PairSum, UnitWeightsGiveTheDiscrepancySum) {
   const auto pts = randomSphere(2049, 9);
   const double s = pairSum(pts, {}, PairKernel::CuiFreeden);
@@ -178,6 +265,12 @@ TEST(PairSum, RejectsBadInput) {
     }
   };
   expectMessage(pts, std::vector<double>(9, 1.0), "9 weights for 10 points");
+  {
+    const std::vector<double> good(10, 1.0), shortW(9, 1.0);
+    const std::span<const double> ws[] = {good, shortW};
+    const PairKernel ks[] = {PairKernel::CuiFreeden};
+    EXPECT_THROW(pairSums(pts, ws, ks), std::invalid_argument);
+  }
   std::vector<double> w(10, 1.0);
   w[4] = std::numeric_limits<double>::quiet_NaN();
   expectMessage(pts, w, "weight 4 is not finite");
