@@ -17,12 +17,13 @@
 #ifndef SPH_DISCREPANCY_LOG1P_TABLE
 #define SPH_DISCREPANCY_LOG1P_TABLE
 namespace sph::detail {
-// ln(1 + u), u in [0, 1]: bin k = the top 7 mantissa bits of 1 + u; invc[k] ~ 1/(1 + (k + 1/2)/128)
+// ln(1 + u), u in [0, 1]: bin k = the top 4 mantissa bits of 1 + u; invc[k] ~ 1/(1 + (k + 1/2)/16)
 // (invc[0] = 1), -ln invc[k] = lnHi[k] + lnLo[k] to ~1e-19 (long double).
+inline constexpr int kLog1pBins = 16;
 struct Log1pTable {
-  alignas(64) double invc[128];
-  alignas(64) double lnHi[128];
-  alignas(64) double lnLo[128];
+  alignas(64) double invc[kLog1pBins];
+  alignas(64) double lnHi[kLog1pBins];
+  alignas(64) double lnLo[kLog1pBins];
 };
 const Log1pTable& log1pTable();
 }  // namespace sph::detail
@@ -135,38 +136,75 @@ void TileLog1p(const DiscPoints& p, int i0, int i1, int j0, int j1, DiscAcc* acc
   Finish(d, s, c, hn::Zero(DI()), acc);
 }
 
+// The table of Log1pHalf as the running target reads it: on AVX-512 held in registers (16 entries
+// = two vectors, one two-register permute per lookup), elsewhere gathered from memory.
+#if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX3
+#define SPH_LOG1P_PERMUTE 1
+struct Log1pLookup {
+  V invc[2], hi[2], lo[2];
+  Log1pLookup(D d, const Log1pTable& t)
+      : invc{hn::LoadU(d, t.invc), hn::LoadU(d, t.invc + 8)},
+        hi{hn::LoadU(d, t.lnHi), hn::LoadU(d, t.lnHi + 8)},
+        lo{hn::LoadU(d, t.lnLo), hn::LoadU(d, t.lnLo + 8)} {}
+};
+static_assert(kLog1pBins == 16, "two 8-lane vectors per table");
+HWY_INLINE V Pick(D, const V* two, hn::Vec<DI> idx) {
+  return V{_mm512_permutex2var_pd(two[0].raw, idx.raw, two[1].raw)};
+}
+#else
+#define SPH_LOG1P_PERMUTE 0
+struct Log1pLookup {
+  const double *invc, *hi, *lo;
+  Log1pLookup(D, const Log1pTable& t) : invc(t.invc), hi(t.lnHi), lo(t.lnLo) {}
+};
+HWY_INLINE V Pick(D d, const double* table, hn::Vec<DI> idx) { return hn::GatherIndex(d, table, idx); }
+#endif
+
 // ln(1 + u) for u = dist/2 in [0, 1] without a division (the divider already has the square root
-// to do): 1 + u = c (1 + r) with 1/c = invc from a 128-entry table indexed by the top mantissa bits,
-// r = invc u + (invc - 1) in one FMA (invc - 1 is exact), |r| <= 2^-7, and
-// ln(1 + u) = -ln(invc) + log1p(r), log1p(r) by its degree-8 Taylor polynomial (truncation
-// < 1.2e-20 absolute). -ln(invc) is tabulated as hi + lo, so the result is the rounding of a sum
-// whose other errors are far below an ulp: < 1 ulp with FMA (0.73 ulp measured against log1pl,
-// tests/discrepancy; 1.09 ulp on SSE4, where MulAdd rounds twice). u itself is never rounded into
-// 1 + u (that sum only picks the bin).
-HWY_INLINE V Log1pHalf(D d, V dist, const Log1pTable& t) {
+// to do): 1 + u = c (1 + r) with 1/c = invc from a 16-entry table indexed by the top mantissa bits,
+// r = invc u + (invc - 1) in one FMA (invc - 1 is exact), |r| < 1/16 (bin 0, invc = 1, r = u) or
+// <= 1/34 (the other bins), and ln(1 + u) = -ln(invc) + log1p(r), log1p(r) by its degree-14 Taylor
+// polynomial (truncation < 2^-60 relative in bin 0, < 1e-24 absolute elsewhere). -ln(invc) is
+// tabulated as hi + lo. Error: the final rounding (1/2 ulp) plus r's rounding (about 1/4 ulp of
+// the result at most): 0.751 ulp measured over 2e6 random arguments with FMA (tests/discrepancy
+// checks < 1 ulp; about 1 ulp on SSE4, where MulAdd rounds twice). u itself is never rounded into
+// 1 + u (that sum only picks the bin). Against the 128-entry gather table this was (AVX-512, one
+// thread) 9 % faster for one weighted sum and 4 % slower for the fused two-kernel pass.
+HWY_INLINE V Log1pHalf(D d, V dist, const Log1pLookup& t) {
   const DU du;
   const DI di;
   const V one = hn::Set(d, 1.0);
   const V u = hn::Mul(hn::Set(d, 0.5), dist);
-  // u may exceed 1 by a rounding (|P_i - P_j| of renormalized points): keep 1 + u in bin 127.
+  // u may exceed 1 by a rounding (|P_i - P_j| of renormalized points): keep 1 + u in the last bin.
   const V y = hn::Min(hn::Add(one, u), hn::Set(d, 0x1.fffffffffffffp0));
-  const auto idx = hn::BitCast(di, hn::And(hn::ShiftRight<45>(hn::BitCast(du, y)), hn::Set(du, 127)));
-  const V invc = hn::GatherIndex(d, t.invc, idx);
+  const auto idx = hn::BitCast(di, hn::And(hn::ShiftRight<48>(hn::BitCast(du, y)), hn::Set(du, kLog1pBins - 1)));
+  const V invc = Pick(d, t.invc, idx);
   const V r = hn::MulAdd(invc, u, hn::Sub(invc, one));
-  V q = hn::Set(d, -1.0 / 8);
-  q = hn::MulAdd(q, r, hn::Set(d, 1.0 / 7));
-  q = hn::MulAdd(q, r, hn::Set(d, -1.0 / 6));
-  q = hn::MulAdd(q, r, hn::Set(d, 1.0 / 5));
-  q = hn::MulAdd(q, r, hn::Set(d, -1.0 / 4));
-  q = hn::MulAdd(q, r, hn::Set(d, 1.0 / 3));
-  q = hn::MulAdd(q, r, hn::Set(d, -1.0 / 2));
-  const V tail = hn::MulAdd(hn::Mul(r, r), q, hn::GatherIndex(d, t.lnLo, idx));
-  return hn::Add(hn::GatherIndex(d, t.lnHi, idx), hn::Add(r, tail));
+  V q = hn::Set(d, 1.0 / 14);
+  q = hn::MulAdd(q, r, hn::Set(d, -1.0 / 13));
+  q = hn::MulAdd(q, r, hn::Set(d, 1.0 / 12));
+  q = hn::MulAdd(q, r, hn::Set(d, -1.0 / 11));
+  q = hn::MulAdd(q, r, hn::Set(d, 1.0 / 10));
+  q = hn::MulAdd(q, r, hn::Set(d, -1.0 / 9));
+  q = hn::MulAdd(q, r, hn::Set(d, 1.0 / 8));
+  q = hn::MulAdd(q, r, hn::Set(d, -1.0 / 7));
+  q = hn::MulAdd(q, r, hn::Set(d, 1.0 / 6));
+  q = hn::MulAdd(q, r, hn::Set(d, -1.0 / 5));
+  q = hn::MulAdd(q, r, hn::Set(d, 1.0 / 4));
+  q = hn::MulAdd(q, r, hn::Set(d, -1.0 / 3));
+  q = hn::MulAdd(q, r, hn::Set(d, 1.0 / 2));
+  // log1p(r) = r - r^2 q(r), q = 1/2 - r/3 + ...; hi + r exactly as s + e (Fast2Sum: |hi| >= |r|
+  // or hi = 0), so only r's own rounding and the last addition reach the result.
+  const V tail = hn::NegMulAdd(hn::Mul(r, r), q, Pick(d, t.lo, idx));
+  const V hi = Pick(d, t.hi, idx);
+  const V sum = hn::Add(hi, r);
+  const V err = hn::Sub(r, hn::Sub(sum, hi));
+  return hn::Add(sum, hn::Add(err, tail));
 }
 
 // One step of TileMulti over the lanes at jj (kMasked: only the first `m` lanes count).
 template <int kW, bool kCF, bool kDist, bool kUnit, bool kMasked, class M>
-HWY_INLINE void MultiStep(D d, const MultiPoints& p, const Log1pTable& t, int jj, V rx, V ry, V rz, V& prod, V& aU,
+HWY_INLINE void MultiStep(D d, const MultiPoints& p, const Log1pLookup& t, int jj, V rx, V ry, V rz, V& prod, V& aU,
                           V* aL, V* aD, M m) {
   const V one = hn::Set(d, 1.0);
   const V dist = hn::Sqrt(Dist2(d, rx, ry, rz, p, jj));
@@ -197,7 +235,7 @@ void TileMulti(const MultiPoints& p, int i0, int i1, int j0, int j1, MultiAcc* a
   const D d;
   const DI di;
   const DU du;
-  const Log1pTable& t = log1pTable();
+  const Log1pLookup t(d, log1pTable());
   const int n = static_cast<int>(hn::Lanes(d));
   const V one = hn::Set(d, 1.0);
   const auto mantMask = hn::Set(du, 0x000FFFFFFFFFFFFFull);
@@ -273,7 +311,7 @@ static_assert(kMultiSlots == 4, "GetMultiTile instantiates 0..4 slots");
 void Log1pHalfBatch(const double* dist, double* out, int count) {
   const D d;
   const int n = static_cast<int>(hn::Lanes(d));
-  const Log1pTable& t = log1pTable();
+  const Log1pLookup t(d, log1pTable());
   HWY_ALIGN_MAX double buf[HWY_MAX_BYTES / sizeof(double)] = {};
   for (int k = 0; k < count; k += n) {
     const int m = count - k < n ? count - k : n;
@@ -298,8 +336,8 @@ HWY_EXPORT(Log1pHalfBatch);
 const Log1pTable& log1pTable() {
   static const Log1pTable table = [] {
     Log1pTable t{};
-    for (int k = 0; k < 128; ++k) {
-      t.invc[k] = k == 0 ? 1.0 : static_cast<double>(1.0L / (1.0L + (k + 0.5L) / 128.0L));
+    for (int k = 0; k < kLog1pBins; ++k) {
+      t.invc[k] = k == 0 ? 1.0 : static_cast<double>(1.0L / (1.0L + (k + 0.5L) / kLog1pBins));
       const long double v = -std::log(static_cast<long double>(t.invc[k]));
       t.lnHi[k] = static_cast<double>(v);
       t.lnLo[k] = static_cast<double>(v - static_cast<long double>(t.lnHi[k]));
