@@ -17,11 +17,12 @@
 #ifndef SPH_DISCREPANCY_LOG1P_TABLE
 #define SPH_DISCREPANCY_LOG1P_TABLE
 namespace sph::detail {
-// ln(1 + u), u in [0, 1]: bin k = the top 4 mantissa bits of 1 + u; invc[k] ~ 1/(1 + (k + 1/2)/16)
-// (invc[0] = 1), -ln invc[k] = lnHi[k] + lnLo[k] to ~1e-19 (long double).
+// ln(1 + u), u in [0, 1]: bin k = the top 4 mantissa bits of 1 + u; invc ~ 1/(1 + (k + 1/2)/16)
+// (invc = 1 in bin 0), -ln invc = lnHi[k] + lnLo[k] to ~1e-19 (long double).
 inline constexpr int kLog1pBins = 16;
 struct Log1pTable {
-  alignas(64) double invc[kLog1pBins];
+  alignas(64) double halfInvc[kLog1pBins];  // invc / 2 (exact)
+  alignas(64) double invcM1[kLog1pBins];    // invc - 1 (exact)
   alignas(64) double lnHi[kLog1pBins];
   alignas(64) double lnLo[kLog1pBins];
 };
@@ -141,9 +142,10 @@ void TileLog1p(const DiscPoints& p, int i0, int i1, int j0, int j1, DiscAcc* acc
 #if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX3
 #define SPH_LOG1P_PERMUTE 1
 struct Log1pLookup {
-  V invc[2], hi[2], lo[2];
+  V halfInvc[2], invcM1[2], hi[2], lo[2];
   Log1pLookup(D d, const Log1pTable& t)
-      : invc{hn::LoadU(d, t.invc), hn::LoadU(d, t.invc + 8)},
+      : halfInvc{hn::LoadU(d, t.halfInvc), hn::LoadU(d, t.halfInvc + 8)},
+        invcM1{hn::LoadU(d, t.invcM1), hn::LoadU(d, t.invcM1 + 8)},
         hi{hn::LoadU(d, t.lnHi), hn::LoadU(d, t.lnHi + 8)},
         lo{hn::LoadU(d, t.lnLo), hn::LoadU(d, t.lnLo + 8)} {}
 };
@@ -154,48 +156,42 @@ HWY_INLINE V Pick(D, const V* two, hn::Vec<DI> idx) {
 #else
 #define SPH_LOG1P_PERMUTE 0
 struct Log1pLookup {
-  const double *invc, *hi, *lo;
-  Log1pLookup(D, const Log1pTable& t) : invc(t.invc), hi(t.lnHi), lo(t.lnLo) {}
+  const double *halfInvc, *invcM1, *hi, *lo;
+  Log1pLookup(D, const Log1pTable& t) : halfInvc(t.halfInvc), invcM1(t.invcM1), hi(t.lnHi), lo(t.lnLo) {}
 };
 HWY_INLINE V Pick(D d, const double* table, hn::Vec<DI> idx) { return hn::GatherIndex(d, table, idx); }
 #endif
 
 // ln(1 + u) for u = dist/2 in [0, 1] without a division (the divider already has the square root
-// to do): 1 + u = c (1 + r) with 1/c = invc from a 16-entry table indexed by the top mantissa bits,
-// r = invc u + (invc - 1) in one FMA (invc - 1 is exact), |r| < 1/16 (bin 0, invc = 1, r = u) or
-// <= 1/34 (the other bins), and ln(1 + u) = -ln(invc) + log1p(r), log1p(r) by its degree-14 Taylor
-// polynomial (truncation < 2^-60 relative in bin 0, < 1e-24 absolute elsewhere). -ln(invc) is
-// tabulated as hi + lo. Error: the final rounding (1/2 ulp) plus r's rounding (about 1/4 ulp of
-// the result at most): 0.751 ulp measured over 2e6 random arguments with FMA (tests/discrepancy
-// checks < 1 ulp; about 1 ulp on SSE4, where MulAdd rounds twice). u itself is never rounded into
-// 1 + u (that sum only picks the bin). Against the 128-entry gather table this was (AVX-512, one
-// thread) 9 % faster for one weighted sum and 4 % slower for the fused two-kernel pass.
-HWY_INLINE V Log1pHalf(D d, V dist, const Log1pLookup& t) {
+// to do): 1 + u = c (1 + r) with 1/c = invc from a 16-entry table indexed by the top mantissa bits
+// of y = 1 + u (the caller's rounded fma(dist, 1/2, 1); it only picks the bin),
+// r = (invc/2) dist + (invc - 1) in one FMA, |r| < 1/16 (bin 0, invc = 1, r = u) or < 1/35 (the
+// other bins), and ln(1 + u) = -ln(invc) + log1p(r), log1p(r) = r + r^2 g(r) with g a degree-9
+// Chebyshev fit (mpmath chebyfit on [-0.029, 0.0626], relative error of log1p(r) < 7e-19).
+// -ln(invc) is tabulated as hi + lo and hi + r is formed exactly (Fast2Sum: |hi| >= |r| or hi = 0).
+// Error: the final rounding (1/2 ulp) plus r's rounding (about 1/4 ulp of the result at most):
+// 0.75 ulp measured over 2e6 random arguments with FMA (tests/discrepancy checks < 1 ulp; about
+// 1 ulp on SSE4, where MulAdd rounds twice). On AVX-512 the table lives in registers, so no
+// gathers: 20 % less time per pair than a 128-entry gather table with a degree-8 Taylor polynomial
+// for one weighted sum, 12 % less for the fused two-kernel pass (bench_pair_sums, one thread).
+HWY_INLINE V Log1pHalf(D d, V dist, V y, const Log1pLookup& t) {
   const DU du;
   const DI di;
-  const V one = hn::Set(d, 1.0);
-  const V u = hn::Mul(hn::Set(d, 0.5), dist);
-  // u may exceed 1 by a rounding (|P_i - P_j| of renormalized points): keep 1 + u in the last bin.
-  const V y = hn::Min(hn::Add(one, u), hn::Set(d, 0x1.fffffffffffffp0));
-  const auto idx = hn::BitCast(di, hn::And(hn::ShiftRight<48>(hn::BitCast(du, y)), hn::Set(du, kLog1pBins - 1)));
-  const V invc = Pick(d, t.invc, idx);
-  const V r = hn::MulAdd(invc, u, hn::Sub(invc, one));
-  V q = hn::Set(d, 1.0 / 14);
-  q = hn::MulAdd(q, r, hn::Set(d, -1.0 / 13));
-  q = hn::MulAdd(q, r, hn::Set(d, 1.0 / 12));
-  q = hn::MulAdd(q, r, hn::Set(d, -1.0 / 11));
-  q = hn::MulAdd(q, r, hn::Set(d, 1.0 / 10));
-  q = hn::MulAdd(q, r, hn::Set(d, -1.0 / 9));
-  q = hn::MulAdd(q, r, hn::Set(d, 1.0 / 8));
-  q = hn::MulAdd(q, r, hn::Set(d, -1.0 / 7));
-  q = hn::MulAdd(q, r, hn::Set(d, 1.0 / 6));
-  q = hn::MulAdd(q, r, hn::Set(d, -1.0 / 5));
-  q = hn::MulAdd(q, r, hn::Set(d, 1.0 / 4));
-  q = hn::MulAdd(q, r, hn::Set(d, -1.0 / 3));
-  q = hn::MulAdd(q, r, hn::Set(d, 1.0 / 2));
-  // log1p(r) = r - r^2 q(r), q = 1/2 - r/3 + ...; hi + r exactly as s + e (Fast2Sum: |hi| >= |r|
-  // or hi = 0), so only r's own rounding and the last addition reach the result.
-  const V tail = hn::NegMulAdd(hn::Mul(r, r), q, Pick(d, t.lo, idx));
+  // u may exceed 1 by a rounding (|P_i - P_j| of renormalized points): keep y in the last bin.
+  const V yb = hn::Min(y, hn::Set(d, 0x1.fffffffffffffp0));
+  const auto idx = hn::BitCast(di, hn::And(hn::ShiftRight<48>(hn::BitCast(du, yb)), hn::Set(du, kLog1pBins - 1)));
+  const V r = hn::MulAdd(Pick(d, t.halfInvc, idx), dist, Pick(d, t.invcM1, idx));
+  V g = hn::Set(d, 0.0783683078021888);
+  g = hn::MulAdd(g, r, hn::Set(d, -0.0994747926032207));
+  g = hn::MulAdd(g, r, hn::Set(d, 0.11112186094007856));
+  g = hn::MulAdd(g, r, hn::Set(d, -0.12500108792243406));
+  g = hn::MulAdd(g, r, hn::Set(d, 0.14285714835588761));
+  g = hn::MulAdd(g, r, hn::Set(d, -0.16666666601427743));
+  g = hn::MulAdd(g, r, hn::Set(d, 0.1999999999943427));
+  g = hn::MulAdd(g, r, hn::Set(d, -0.2500000000001324));
+  g = hn::MulAdd(g, r, hn::Set(d, 0.3333333333333341));
+  g = hn::MulAdd(g, r, hn::Set(d, -0.5));
+  const V tail = hn::MulAdd(hn::Mul(r, r), g, Pick(d, t.lo, idx));
   const V hi = Pick(d, t.hi, idx);
   const V sum = hn::Add(hi, r);
   const V err = hn::Sub(r, hn::Sub(sum, hi));
@@ -208,14 +204,12 @@ HWY_INLINE void MultiStep(D d, const MultiPoints& p, const Log1pLookup& t, int j
                           V* aL, V* aD, M m) {
   const V one = hn::Set(d, 1.0);
   const V dist = hn::Sqrt(Dist2(d, rx, ry, rz, p, jj));
-  if constexpr (kCF && kUnit) {  // exactly TileProduct's factor
-    const V f = hn::MulAdd(hn::Set(d, 0.5), dist, one);
-    prod = hn::Mul(prod, kMasked ? hn::IfThenElse(m, f, one) : f);
-  }
+  const V f = hn::MulAdd(hn::Set(d, 0.5), dist, one);  // 1 + d/2: TileProduct's factor
+  if constexpr (kCF && kUnit) prod = hn::Mul(prod, kMasked ? hn::IfThenElse(m, f, one) : f);
   if constexpr (kDist && kUnit) aU = hn::Add(aU, kMasked ? hn::IfThenElseZero(m, dist) : dist);
   if constexpr (kW > 0) {
     V lg = hn::Zero(d);
-    if constexpr (kCF) lg = Log1pHalf(d, dist, t);
+    if constexpr (kCF) lg = Log1pHalf(d, dist, f, t);
     for (int q = 0; q < kW; ++q) {
       V wq = hn::LoadU(d, p.w[q] + jj);
       if constexpr (kMasked) wq = hn::IfThenElseZero(m, wq);
@@ -316,7 +310,8 @@ void Log1pHalfBatch(const double* dist, double* out, int count) {
   for (int k = 0; k < count; k += n) {
     const int m = count - k < n ? count - k : n;
     for (int l = 0; l < n; ++l) buf[l] = l < m ? dist[k + l] : 0.0;
-    hn::Store(Log1pHalf(d, hn::Load(d, buf), t), d, buf);
+    const V dist = hn::Load(d, buf);
+    hn::Store(Log1pHalf(d, dist, hn::MulAdd(hn::Set(d, 0.5), dist, hn::Set(d, 1.0)), t), d, buf);
     for (int l = 0; l < m; ++l) out[k + l] = buf[l];
   }
 }
@@ -337,8 +332,10 @@ const Log1pTable& log1pTable() {
   static const Log1pTable table = [] {
     Log1pTable t{};
     for (int k = 0; k < kLog1pBins; ++k) {
-      t.invc[k] = k == 0 ? 1.0 : static_cast<double>(1.0L / (1.0L + (k + 0.5L) / kLog1pBins));
-      const long double v = -std::log(static_cast<long double>(t.invc[k]));
+      const double invc = k == 0 ? 1.0 : static_cast<double>(1.0L / (1.0L + (k + 0.5L) / kLog1pBins));
+      t.halfInvc[k] = 0.5 * invc;
+      t.invcM1[k] = invc - 1;  // exact: invc in [1/2, 1]
+      const long double v = -std::log(static_cast<long double>(invc));
       t.lnHi[k] = static_cast<double>(v);
       t.lnLo[k] = static_cast<double>(v - static_cast<long double>(t.lnHi[k]));
     }

@@ -76,7 +76,7 @@ using MultiTileFn = void (*)(const MultiPoints& p, int i0, int i1, int j0, int j
 // compiled in (or nothing is asked for).
 MultiTileFn simdMultiTile(int nw, bool cf, bool dist, bool unit, SimdTarget t);
 
-// ln(1 + d/2) for d in [0, 2] as the SIMD tiles compute it (table of 16 reciprocals, degree-14
+// ln(1 + d/2) for d in [0, 2] as the SIMD tiles compute it (table of 16 reciprocals, degree-11
 // polynomial, no division; < 1 ulp with FMA, see kernels.cpp), for tests: out[k] for d[k], k < n.
 void simdLog1pHalf(const double* d, double* out, int n, SimdTarget t);
 
