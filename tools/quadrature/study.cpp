@@ -2,6 +2,7 @@
 
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -174,11 +175,15 @@ StudyResult runStudy(const StudyOptions& opt) {
       for (size_t f = 0; f < fns.size(); ++f)
         for (size_t r = 0; r < rotated[f].size(); ++r) {
           for (size_t i = 0; i < pts.size(); ++i) v[i] = evaluate(rotated[f][r], pts[i]);
-          for (size_t dv = 0; dv < dws.size(); ++dv) {
-            const std::vector<double>& w = dws[dv];
-            double e = 0;
-            for (size_t i = 0; i < pts.size(); ++i) e += w[i] * v[i];
-            est[dv][f][r] = e;
+          // The distinct vectors' running sums side by side (each in point order): independent
+          // additions instead of one sum waiting on the previous addition.
+          for (size_t v0 = 0; v0 < dws.size(); v0 += 3) {
+            const size_t m = std::min<size_t>(3, dws.size() - v0);
+            const double* w[3] = {dws[v0].data(), dws[v0 + (m > 1)].data(), dws[v0 + 2 * (m > 2)].data()};
+            double e[3] = {};
+            for (size_t i = 0; i < pts.size(); ++i)
+              for (size_t l = 0; l < 3; ++l) e[l] += w[l][i] * v[i];
+            for (size_t l = 0; l < m; ++l) est[v0 + l][f][r] = e[l];
           }
         }
     }
