@@ -140,7 +140,6 @@ void TileLog1p(const DiscPoints& p, int i0, int i1, int j0, int j1, DiscAcc* acc
 // The table of Log1pHalf as the running target reads it: on AVX-512 held in registers (16 entries
 // = two vectors, one two-register permute per lookup), elsewhere gathered from memory.
 #if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX3
-#define SPH_LOG1P_PERMUTE 1
 struct Log1pLookup {
   V halfInvc[2], invcM1[2], hi[2], lo[2];
   Log1pLookup(D d, const Log1pTable& t)
@@ -154,7 +153,6 @@ HWY_INLINE V Pick(D, const V* two, hn::Vec<DI> idx) {
   return V{_mm512_permutex2var_pd(two[0].raw, idx.raw, two[1].raw)};
 }
 #else
-#define SPH_LOG1P_PERMUTE 0
 struct Log1pLookup {
   const double *halfInvc, *invcM1, *hi, *lo;
   Log1pLookup(D, const Log1pTable& t) : halfInvc(t.halfInvc), invcM1(t.invcM1), hi(t.lnHi), lo(t.lnLo) {}
@@ -220,7 +218,7 @@ HWY_INLINE void MultiStep(D d, const MultiPoints& p, const Log1pLookup& t, int j
 }
 
 // The pairs of a tile for kW weight slots and the chosen kernels (see MultiAcc). A row's terms are
-// summed per lane without compensation (<= kDiscTile / lanes terms of one sign per lane), times
+// summed per lane without compensation (at most kDiscTile / lanes terms per lane), times
 // w_i, into TwoSum-compensated tile sums. The unit-weight product follows TileProduct's order
 // exactly, so with kCF and kUnit it returns TileProduct's sums bit for bit.
 template <int kW, bool kCF, bool kDist, bool kUnit>
