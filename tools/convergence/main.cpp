@@ -10,6 +10,7 @@
 
 #include "renderer/render_limits.h"
 #include "mpi/distributed.h"
+#include "samplers/path_sampler.h"
 #include "samplers/registry.h"
 #include "study.h"
 
@@ -82,6 +83,18 @@ int main(int argc, char** argv) {
   app.add_option("--height", o.height, "image height override (0 = scene's)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1 << 15));
+  app.add_option("--path-sampler", o.pathSampler,
+                 "numbers of pixel jitter, light choice/point, lobe choice, Russian roulette of the study renders: " +
+                     sph::joinNames(sph::pathSamplerNames()) + " (render's --path-sampler)")
+      ->capture_default_str()
+      ->check(CLI::IsMember(sph::pathSamplerNames()));
+  app.add_option("--light-sampling", o.lightSampling, "area | solid-angle (render's --light-sampling)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"area", "solid-angle"}));
+  app.add_option("--diffuse-points", o.diffusePoints,
+                 "generator | path-sampler: where the sampler method takes its points (render's --diffuse-points)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"generator", "path-sampler"}));
   auto* baselineOpt =
       app.add_option("--baseline", baseline, "sampler:rng whose RMSE sets the time-to-RMSE targets")->capture_default_str();
   app.add_option("--max-memory", maxMemory,

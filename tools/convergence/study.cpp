@@ -96,12 +96,24 @@ struct SceneCtx {
   double noiseFloor = -1;
 };
 
+// The code field of the run keys: the renderer + sampler code id, and the path settings where they
+// are not the defaults (so a study with the defaults keeps its historical keys and resumes).
+std::string runCodeId(const StudyOptions& o) {
+  std::string id = SPH_IMAGE_CODE_ID;
+  if (o.pathSampler != "independent" || o.lightSampling != "area" || o.diffusePoints != "generator")
+    id += "+" + o.pathSampler + "+" + o.lightSampling + "+" + o.diffusePoints;
+  return id;
+}
+
 render::RenderSettings baseSettings(const StudyOptions& o, const SceneCtx& s) {
   render::RenderSettings st;
   st.threads = o.threads;
   st.maxDepth = o.maxDepth;
   st.integrator = render::parseIntegrator(o.integrator);
   st.effects = render::parseEffectsMode(o.effects);
+  st.pathSampler = parsePathSamplerKind(o.pathSampler);
+  st.lightSampling = render::parseLightSampling(o.lightSampling);
+  st.diffusePoints = render::parseDiffusePoints(o.diffusePoints);
   st.width = s.width;
   st.height = s.height;
   return st;
@@ -251,6 +263,10 @@ void loadReference(const StudyOptions& o, SceneCtx& s, size_t index) {
                  s.label.c_str(), imgPath.c_str());
   }
   render::RenderSettings st = base;
+  // Independent samples, so that the reference's variance image estimates its pixels' variance.
+  st.pathSampler = PathSamplerKind::Independent;
+  st.lightSampling = render::LightSampling::Area;
+  st.diffusePoints = render::DiffusePoints::Generator;
   st.sampler = o.referenceSampler;
   st.rng = o.referenceRng;
   st.spp = o.referenceSpp;
@@ -401,6 +417,7 @@ void checkStudyMemory(const StudyOptions& o, const std::vector<SceneCtx>& scenes
     render::RenderSettings st = baseSettings(o, s);
     if (o.references.empty()) {
       st.sampler = o.referenceSampler, st.rng = o.referenceRng, st.spp = o.referenceSpp;
+      st.pathSampler = PathSamplerKind::Independent, st.diffusePoints = render::DiffusePoints::Generator;
       render::addRenderMemory(peak, *s.scene, st, s.label + " reference render");
     } else {
       peak.add(s.label + ": supplied reference while decoded (6 floats per pixel)", px * 24.0);
@@ -473,6 +490,7 @@ int runStudy(const StudyOptions& o) {
     size_t scene;
   };
   std::vector<Planned> planned;
+  const std::string codeId = runCodeId(o);
   // Seeds outermost: the 4 runs of a configuration are spread over the whole study, so slow
   // phases of a shared machine average out across samplers, and an interrupted study already has
   // every configuration at its first seeds.
@@ -492,7 +510,7 @@ int runStudy(const StudyOptions& o) {
             key.maxDepth = o.maxDepth;
             key.integrator = o.integrator;
             key.effects = o.effects;
-            key.code = SPH_IMAGE_CODE_ID;
+            key.code = codeId;
             planned.push_back({key, si});
           }
   if (o.dryRun) {
@@ -675,6 +693,9 @@ p.bias = biasTest(imgs, sc.reference, sc.referenceVariance ? &*sc.referenceVaria
                       " (other processes share the CPU, so the seconds include their interference)");
   ctx.notes.push_back(std::string("renderer + sampler code id (hash of renderer/ and samplers/ sources, part of "
                                    "every run key): `") + SPH_IMAGE_CODE_ID + "`");
+  ctx.notes.push_back("path sampler `" + o.pathSampler + "`, light sampling `" + o.lightSampling +
+                      "`, diffuse points `" + o.diffusePoints + "` (render's --path-sampler, --light-sampling, "
+                      "--diffuse-points; the reference: independent, area)");
   for (const std::string& n : o.notes) ctx.notes.push_back(n);
   for (const SceneCtx& sc : scenes) {
     ctx.scenes.push_back({sc.label, sc.hash, sc.effects, sc.referenceDescription, sc.noiseFloor});

@@ -24,6 +24,10 @@ struct StudyOptions {
   std::string outDir, cacheDir;       // cacheDir "" = outDir/reference
   int threads = 0, maxDepth = 8, width = 0, height = 0;
   std::string integrator = "mis", effects = "auto";
+  // The study renders' path sampler, light sampling and source of the sphere method's points
+  // (render's --path-sampler, --light-sampling, --diffuse-points). Other than the defaults, they
+  // are part of every run key; the reference is always the independent sampler with area lights.
+  std::string pathSampler = "independent", lightSampling = "area", diffusePoints = "generator";
   std::string baselineSampler = "cosine", baselineRng = "mt19937";
   bool plots = true;
   bool html = false;                  // also write the study page index.html (tools/report)
