@@ -140,12 +140,18 @@ int main(int argc, char** argv) {
   std::string checkpoint;
   CLI::App app{"spheresample path tracer: renders a JSON scene or an OBJ model to a float32 EXR"};
   RenderSettings st;
+  // The command line's defaults: the stratified sobol-owen path sampler for every path dimension
+  // but the diffuse direction, and the fastest generator (pcg32, not one of the paper's) for that
+  // (docs/renderer.md, "Defaults of render"). RenderSettings keeps the historical independent
+  // hashes and mt19937, which the library's callers and the golden images name.
+  st.pathSampler = sph::PathSamplerKind::SobolOwen;
+  st.rng = "pcg32";
   std::string scenePath, out, preview, variancePath, debugPixel, dumpDirections, referencePath, seedText = "0", maxMemory = "auto";
   int debugSample = -1;
   bool list = false;
   app.add_option("scene", scenePath, "scene file (.json) or model (.obj)");
-  app.add_option("--sampler", st.sampler, "direction sampling method for diffuse lobes (see --list)");
-  app.add_option("--rng", st.rng, "generator feeding the method (see --list)");
+  app.add_option("--sampler", st.sampler, "direction sampling method for diffuse lobes (see --list)")->capture_default_str();
+  app.add_option("--rng", st.rng, "generator feeding the method (see --list)")->capture_default_str();
   app.add_option("--spp", st.spp, "samples per pixel")->check(CLI::Range(1, 1 << 24));
   app.add_option("--seed", seedText, "seed of every random stream (0 .. 2^64-1)");
   app.add_option("--threads", st.threads, "worker threads (0 = all)")->check(CLI::Range(0, kMaxThreads));
@@ -169,7 +175,8 @@ int main(int argc, char** argv) {
       diffuseName(toString(st.diffusePoints));
   app.add_option("--path-sampler", pathSamplerName,
                  "numbers of pixel jitter, light choice/point, lobe choice, Russian roulette: independent "
-                 "(hashes, default), sobol-owen (padded Owen-scrambled Sobol'), zsobol (Morton-ordered pixels)")
+                 "(the historical hashes), sobol-owen (padded Owen-scrambled Sobol', default), zsobol (Morton-ordered "
+                 "pixels)")
       ->check(CLI::IsMember(sph::pathSamplerNames()))
       ->capture_default_str();
   app.add_option("--light-sampling", lightName,

@@ -69,7 +69,7 @@ TEST(RenderMemorySlow, EstimateBoundsTheMeasuredPeak) {
   ASSERT_EQ(small.status, 0) << small.out;
   ASSERT_EQ(large.status, 0) << large.out;
   const double extra = double(large.maxRssKb - small.maxRssKb) * 1024;
-  const double estimated = (1024.0 * 1024 - 64) * (76 + 12);  // cosine x mt19937: stream mode, no sets
+  const double estimated = (1024.0 * 1024 - 64) * (76 + 12);  // cosine x pcg32 (the defaults): stream mode, no sets
   std::printf("peak memory of a 1024x1024 render over an 8x8 one: measured %.1f MiB, estimated %.1f MiB\n",
               extra / 1048576, estimated / 1048576);
   EXPECT_LT(extra, 1.1 * estimated) << "measured " << extra << " B extra, estimated " << estimated;
@@ -95,12 +95,12 @@ TEST(RenderDiscrepancy, DiagnosticIsCappedAndSaysSo) {
   const std::string o = " --width 1 --height 1 --max-depth 1 -o " + (d / "o.exr").string();
   ToolRun r = render(kCornell + " --spp 131072" + o);
   ASSERT_EQ(r.status, 0) << r.out;
-  EXPECT_TRUE(has(r.out, "D(N): cosine/mt19937, N = 131072, hemisphere: not computed (the diagnostic's cost grows as "
+  EXPECT_TRUE(has(r.out, "D(N): cosine/pcg32, N = 131072, hemisphere: not computed (the diagnostic's cost grows as "
                          "N^2; its limit is N = 65536"))
       << r.out;
   r = render(kCornell + " --spp 1024" + o);
   ASSERT_EQ(r.status, 0) << r.out;
-  EXPECT_TRUE(has(r.out, "D(N): cosine/mt19937, N = 1024, hemisphere: 0.")) << r.out;
+  EXPECT_TRUE(has(r.out, "D(N): cosine/pcg32, N = 1024, hemisphere: 0.")) << r.out;
 }
 
 // 2^24 spp on one pixel used to spend hours in the diagnostic.

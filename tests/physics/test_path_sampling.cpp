@@ -47,10 +47,10 @@ std::vector<Config> newConfigs() {
   cs.push_back({"quad-sep", "halton", K::SobolOwen, LightSampling::SolidAngle, DiffusePoints::PathSampler});
   cs.push_back({"tri-sep-ea", "sobol-owen", K::ZSobol, LightSampling::SolidAngle, DiffusePoints::Generator});
   cs.push_back({"stratified", "pcg32", K::SobolOwen, LightSampling::Area, DiffusePoints::PathSampler});
-  // render's command-line defaults (sobol-owen path sampler, cosine fed by its own sobol-owen
-  // points), the same with pcg32 points, and the README's main job (quad-sep x halton) under them.
-  cs.push_back({"cosine", "sobol-owen", K::SobolOwen, LightSampling::Area, DiffusePoints::Generator});
+  // render's command-line defaults (sobol-owen path sampler, cosine x pcg32), the same with
+  // sobol-owen points, and the README's main job (quad-sep x halton) under the default path sampler.
   cs.push_back({"cosine", "pcg32", K::SobolOwen, LightSampling::Area, DiffusePoints::Generator});
+  cs.push_back({"cosine", "sobol-owen", K::SobolOwen, LightSampling::Area, DiffusePoints::Generator});
   cs.push_back({"quad-sep", "halton", K::SobolOwen, LightSampling::Area, DiffusePoints::Generator});
   return cs;
 }

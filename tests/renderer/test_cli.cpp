@@ -142,15 +142,57 @@ TEST(Cli, ReferenceComparisonAndDiscrepancyLine) {
   r = run(cb + " --spp 4 --width 8 --height 8 -o " + (d / "q.exr").string() + " --reference " + o);
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("RMSE vs " + o + ": 0 "), std::string::npos) << r.out;  // same seed, same image
-  EXPECT_NE(r.out.find("D(N): cosine/mt19937, N = 4, hemisphere:"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("D(N): cosine/pcg32, N = 4, hemisphere:"), std::string::npos) << r.out;
   r = run(cb + " --spp 4 --sampler=quad-sep --width 8 --height 8 -o " + (d / "s.exr").string());
-  EXPECT_NE(r.out.find("D(N): quad-sep/mt19937, N = 12 (smallest full set >= spp), hemisphere:"), std::string::npos)
+  EXPECT_NE(r.out.find("D(N): quad-sep/pcg32, N = 12 (smallest full set >= spp), hemisphere:"), std::string::npos)
       << r.out;
   // Wrong size: an error naming both sizes, no output.
   r = run(cb + " --spp 1 --width 16 --height 8 -o " + (d / "t.exr").string() + " --reference " + o);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.out.find("image is 8x8, the render is 16x8"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(d / "t.exr"));
+}
+
+}  // namespace
+}  // namespace sph::render::test
+
+namespace sph::render::test {
+namespace {
+
+uint64_t fnv1aOfFloats(const std::vector<float>& v) {
+  uint64_t h = 0xcbf29ce484222325ull;
+  const auto* b = reinterpret_cast<const unsigned char*>(v.data());
+  for (size_t i = 0; i < v.size() * sizeof(float); ++i) h = (h ^ b[i]) * 0x100000001b3ull;
+  return h;
+}
+
+// The command line's defaults are the stratified sobol-owen path sampler and pcg32; naming the
+// historical settings gives the historical image bit for bit (the golden hash of the library's
+// defaults in image-hashes.txt, Cornell box, mis, cosine x mt19937, 20x12, 5 spp, seed 3).
+TEST(Cli, DefaultsAreSobolOwenPcg32AndIndependentKeepsTheHistoricalImage) {
+  const auto d = tempDir();
+  const std::string cb = scenePath("cornell-box/cornell-box.json");
+  const std::string args = " --width 20 --height 12 --spp 5 --seed 3 --threads 2";
+  ASSERT_EQ(run(cb + args + " -o " + (d / "default.exr").string()).status, 0);
+  std::map<std::string, std::string> md;
+  const Image def = readExr((d / "default.exr").string(), &md);
+  EXPECT_EQ(md["pathSampler"], "sobol-owen");
+  EXPECT_EQ(md["rng"], "pcg32");
+  EXPECT_EQ(md["sampler"], "cosine");
+  EXPECT_EQ(md["lightSampling"], "area");
+  EXPECT_EQ(md["diffusePoints"], "generator");
+  const CliRun r = run(cb + args + " --path-sampler independent --rng mt19937 -o " + (d / "old.exr").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  const Image old = readExr((d / "old.exr").string());
+  std::ifstream in(std::string(SPH_SOURCE_DIR) + "/tests/renderer/image-hashes.txt");
+  std::string expected;
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("cornell-box/cornell-box.json mis cosine mt19937 ", 0) == 0) expected = line.substr(48, 16);
+  ASSERT_EQ(expected.size(), 16u);
+  char got[17];
+  std::snprintf(got, sizeof got, "%016llx", (unsigned long long)fnv1aOfFloats(old.rgb));
+  EXPECT_EQ(got, expected);
+  EXPECT_NE(fnv1aOfFloats(def.rgb), fnv1aOfFloats(old.rgb));
 }
 
 }  // namespace

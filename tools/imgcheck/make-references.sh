@@ -2,6 +2,8 @@
 # Regenerates the image references of the regression tests, tests/references/NAME.exr and
 # NAME-variance.exr, with the settings in tests/references/manifest.txt (the ctest reads the same file).
 # Usage: bash tools/imgcheck/make-references.sh [BIN_DIR (default build/bin)] [NAME ...]
+# The references are independent samples (--path-sampler independent, which render's default is not),
+# so that their variance images estimate the variance of the pixel mean.
 # Only regenerate after a deliberate change of the expected image (scene, material model); a failing
 # regression test is a finding to investigate first, not a reason to run this.
 set -euo pipefail
@@ -33,7 +35,7 @@ for line in "${scenes[@]}"; do
   if [ ${#want[@]} -gt 0 ] && [[ ! " ${want[*]} " =~ " $name " ]]; then continue; fi
   echo "== $name: $file ${width}x${height}, $sampler/${key[ref-rng]}, ${key[ref-spp]} spp, seed ${key[ref-seed]}"
   "$bin/render" "$file" --width "$width" --height "$height" \
-    --sampler "$sampler" --rng "${key[ref-rng]}" --spp "${key[ref-spp]}" --seed "${key[ref-seed]}" \
+    --sampler "$sampler" --rng "${key[ref-rng]}" --path-sampler independent --spp "${key[ref-spp]}" --seed "${key[ref-seed]}" \
     --integrator "${key[integrator]}" --max-depth "${key[max-depth]}" \
     -o "tests/references/$name.exr" --variance "tests/references/$name-variance.exr"
 done
