@@ -142,6 +142,35 @@ TEST_F(ConvergenceCli, StudyRunsAndResumesWithoutRepeatingRuns) {
   EXPECT_EQ(lines(out / "runs.csv"), 25u);
 }
 
+// The path settings of the study renders are part of the run keys: another --path-sampler renders
+// its own runs (the reference, always independent, is reused), and the report names the settings.
+TEST_F(ConvergenceCli, PathSamplerIsPartOfTheRunKeys) {
+  const std::string args = common() + " --samplers cosine --rngs mt19937 --spp 1,4 --seeds 2 --reference-spp 64 --threads 1";
+  const Result indep = run(args);
+  ASSERT_EQ(indep.code, 0) << indep.output;
+  const Result sobol = run(args + " --path-sampler sobol-owen");
+  ASSERT_EQ(sobol.code, 0) << sobol.output;
+  EXPECT_NE(sobol.output.find("4 runs planned, 0 already in"), std::string::npos) << sobol.output;
+  EXPECT_NE(sobol.output.find("cached reference"), std::string::npos) << sobol.output;
+  const fs::path out = dir_ / "out";
+  EXPECT_EQ(lines(out / "runs.csv"), 9u);
+  std::ifstream csv(out / "runs.csv");
+  std::stringstream cs;
+  cs << csv.rdbuf();
+  EXPECT_NE(cs.str().find("+sobol-owen+area+generator,"), std::string::npos) << cs.str();
+  std::ifstream rep(out / "report.md");
+  std::stringstream rs;
+  rs << rep.rdbuf();
+  EXPECT_NE(rs.str().find("path sampler `sobol-owen`, light sampling `area`, diffuse points `generator`"),
+            std::string::npos);
+  const Result again = run(args + " --path-sampler sobol-owen");
+  ASSERT_EQ(again.code, 0) << again.output;
+  EXPECT_NE(again.output.find("0 to render"), std::string::npos) << again.output;
+  const Result bad = run(args + " --path-sampler hashed");
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.output.find("--path-sampler"), std::string::npos) << bad.output;
+}
+
 // The study never overwrites what it reads: a supplied reference or variance where it writes its
 // own files is refused before anything is rendered.
 TEST_F(ConvergenceCli, AReferenceWhereTheStudyWritesIsRefused) {
