@@ -23,7 +23,7 @@ Usage: bench/renderer/bench_cycles.py [--build build] [--scene scenes/cornell-bo
           [--spp 64,256] [--reps 3] [--ref-spp 16384] [--max-depth 64] [--threads 2] [--out build/bench-cycles]
           [--configs "sobol-owen area cosine pcg32;..."] [--patterns SOBOL] [--reference cycles|ours|both]
 """
-import argparse, json, math, os, re, shutil, statistics, struct, subprocess, sys, time, zlib
+import argparse, hashlib, json, math, os, re, shutil, statistics, struct, subprocess, sys, time, zlib
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
@@ -165,6 +165,27 @@ def light_mask(scene_path, w, h, margin):
     return mask
 
 
+def scene_hash(scene_path):
+    """12 hex digits of SHA-256 over the scene JSON, its OBJ files and their MTL files."""
+    h = hashlib.sha256()
+    with open(scene_path, "rb") as f:
+        h.update(f.read())
+    with open(scene_path) as f:
+        sc = json.load(f)
+    base = os.path.dirname(os.path.abspath(scene_path))
+    for m in sc.get("meshes", []):
+        obj = os.path.join(base, m["file"])
+        with open(obj, "rb") as f:
+            data = f.read()
+        h.update(data)
+        for line in data.decode(errors="replace").splitlines():
+            t = line.split()
+            if t and t[0] == "mtllib":
+                with open(os.path.join(os.path.dirname(obj), " ".join(t[1:])), "rb") as mf:
+                    h.update(mf.read())
+    return h.hexdigest()[:12]
+
+
 def errors(img, ref, mask):
     """(RMSE over all pixels and channels, RMSE over the masked-in pixels)."""
     s_all = s_away = 0.0
@@ -262,8 +283,8 @@ def main():
     ver = subprocess.run([a.blender, "--version"], capture_output=True, text=True).stdout.splitlines()[0]
     print(f"{os.path.relpath(scene, ROOT)}, max depth {a.max_depth}, {a.threads} threads, {ver}; load average {loadavg()}")
 
-    # References (cached: the file name holds every setting).
-    tag = f"d{a.max_depth}-{a.ref_spp}"
+    # References (cached: the file name holds every setting and a hash of the scene's files).
+    tag = f"{scene_hash(scene)}-d{a.max_depth}-{a.ref_spp}"
     cy_ref = os.path.join(a.out, f"ref-cycles-{patterns[0]}-{tag}.exr")
     rc = tuple(a.ref_config.split())
     our_ref = os.path.join(a.out, f"ref-ours-{'-'.join(rc)}-{tag}.exr")
