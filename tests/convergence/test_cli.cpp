@@ -134,11 +134,11 @@ TEST_F(ConvergenceCli, StudyRunsAndResumesWithoutRepeatingRuns) {
 TEST_F(ConvergenceCli, PathSamplerIsPartOfTheRunKeys) {
   const std::string args = common() + " --samplers cosine --rngs mt19937 --spp 1,4 --seeds 2 --reference-spp 64 --threads 1";
   const Result indep = run(args);
-  ASSERT_EQ(indep.code, 0) << indep.output;
+  ASSERT_EQ(indep.status, 0) << indep.out;
   const Result sobol = run(args + " --path-sampler sobol-owen");
-  ASSERT_EQ(sobol.code, 0) << sobol.output;
-  EXPECT_NE(sobol.output.find("4 runs planned, 0 already in"), std::string::npos) << sobol.output;
-  EXPECT_NE(sobol.output.find("cached reference"), std::string::npos) << sobol.output;
+  ASSERT_EQ(sobol.status, 0) << sobol.out;
+  EXPECT_NE(sobol.out.find("4 runs planned, 0 already in"), std::string::npos) << sobol.out;
+  EXPECT_NE(sobol.out.find("cached reference"), std::string::npos) << sobol.out;
   const fs::path out = dir_ / "out";
   EXPECT_EQ(lines(out / "runs.csv"), 9u);
   std::ifstream csv(out / "runs.csv");
@@ -151,11 +151,11 @@ TEST_F(ConvergenceCli, PathSamplerIsPartOfTheRunKeys) {
   EXPECT_NE(rs.str().find("path sampler `sobol-owen`, light sampling `area`, diffuse points `generator`"),
             std::string::npos);
   const Result again = run(args + " --path-sampler sobol-owen");
-  ASSERT_EQ(again.code, 0) << again.output;
-  EXPECT_NE(again.output.find("0 to render"), std::string::npos) << again.output;
+  ASSERT_EQ(again.status, 0) << again.out;
+  EXPECT_NE(again.out.find("0 to render"), std::string::npos) << again.out;
   const Result bad = run(args + " --path-sampler hashed");
-  EXPECT_NE(bad.code, 0);
-  EXPECT_NE(bad.output.find("--path-sampler"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.out.find("--path-sampler"), std::string::npos) << bad.out;
 }
 
 // The study never overwrites what it reads: a supplied reference or variance where it writes its
