@@ -6,7 +6,8 @@ runs interleaved so that load changes on a shared machine hit both sides).
    (cornell_box.obj + the point light and camera of cornell_box.ecs, loaded by both), same
    resolution, samples per pixel and maximum path length (Embree's --max-path-length counts
    scattering events like our --max-depth: 1 = direct light), so the same number of paths
-   (W x H x spp), cosine sampler, pcg32, mis; both use every core. Three figures:
+   (W x H x spp), cosine sampler, pcg32, the independent path sampler (the figures stay comparable
+   with their history), mis; both use every core. Three figures:
    a. render phase, wall clock: our render() time (sph:renderSeconds) vs Embree's own frame time
       (`--benchmark 1 1 --legacy`: one warm-up frame, then one timed frame of spp samples/pixel);
    b. whole process, CPU seconds (user + sys of the child, all threads): start-up, scene load, BVH,
@@ -130,7 +131,7 @@ def main():
     else:
         ecs = os.path.join(models, "cornell_box.ecs")
         ours_exr = os.path.join(tmp, "ours.exr")
-        ours_cmd = [render, os.path.join(HERE, "embree-cornell-pointlight.json"), "--sampler=cosine", "--rng=pcg32",
+        ours_cmd = [render, os.path.join(HERE, "embree-cornell-pointlight.json"), "--sampler=cosine", "--rng=pcg32", "--path-sampler=independent",
                     f"--spp={a.spp}", f"--width={a.size}", f"--height={a.size}", f"--max-depth={a.depth}",
                     "--integrator=mis", "-o", ours_exr]
         emb_common = [pt, "-c", ecs, "--size", str(a.size), str(a.size), "--spp", str(a.spp),
@@ -172,7 +173,7 @@ def main():
                 for _ in range(a.reps):
                     for mode in ("auto", "all"):
                         exr = os.path.join(tmp, "fx.exr")
-                        run([render, os.path.join(ROOT, "scenes", scene), f"--effects={mode}", f"--rng={rng}",
+                        run([render, os.path.join(ROOT, "scenes", scene), f"--effects={mode}", f"--rng={rng}", "--path-sampler=independent",
                              f"--spp={a.effects_spp}", f"--width={a.size}", f"--height={a.size}", f"--max-depth={a.depth}",
                              f"--threads={a.effects_threads}", "-o", exr])
                         md = exr_strings(exr)
