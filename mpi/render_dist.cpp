@@ -158,6 +158,7 @@ render::RenderOutput render(const render::Scene& scene, const render::RenderSett
                     std::string(render::toString(st.effects)) + "|" + std::to_string(w) + "x" + std::to_string(h) + "|bands" +
                     std::to_string(kBandRows);
     if (st.pixelSample != render::PixelSample::Jitter) k += "|" + std::string(render::toString(st.pixelSample));
+    if (st.pathSeed) k += "|pathseed" + std::to_string(*st.pathSeed);
     key = hex64(fnv1a64(k));
   }
 

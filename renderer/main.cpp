@@ -140,7 +140,7 @@ int main(int argc, char** argv) {
   std::string checkpoint;
   CLI::App app{"spheresample path tracer: renders a JSON scene or an OBJ model to a float32 EXR"};
   RenderSettings st;
-  std::string scenePath, out, preview, variancePath, debugPixel, dumpDirections, referencePath, seedText = "0", maxMemory = "auto";
+  std::string scenePath, out, preview, variancePath, debugPixel, dumpDirections, referencePath, seedText = "0", pathSeedText, maxMemory = "auto";
   int debugSample = -1;
   bool list = false;
   app.add_option("scene", scenePath, "scene file (.json) or model (.obj)");
@@ -148,6 +148,9 @@ int main(int argc, char** argv) {
   app.add_option("--rng", st.rng, "generator feeding the method (see --list)");
   app.add_option("--spp", st.spp, "samples per pixel")->check(CLI::Range(1, 1 << 24));
   app.add_option("--seed", seedText, "seed of every random stream (0 .. 2^64-1)");
+  app.add_option("--path-seed", pathSeedText,
+                 "seed of the path sampler's numbers alone (pixel jitter, light choice/point, lobe choice, Russian "
+                 "roulette); --seed then seeds only the diffuse direction sets (default: --seed for both)");
   app.add_option("--threads", st.threads, "worker threads (0 = all)")->check(CLI::Range(0, kMaxThreads));
   app.add_option("--max-memory", maxMemory,
                  "refuse a render whose estimated memory exceeds this (bytes, or with K/M/G/T; auto = 3/4 of the "
@@ -226,6 +229,7 @@ int main(int argc, char** argv) {
     }
     if (scenePath.empty()) throw std::runtime_error("no scene given (render SCENE -o out.exr)");
     st.seed = parseSeed(seedText, "--seed");
+    if (!pathSeedText.empty()) st.pathSeed = parseSeed(pathSeedText, "--path-seed");
     const uint64_t memoryLimit = parseMemoryLimit(maxMemory, "--max-memory");
     // Fail on bad names / paths before loading or rendering anything.
     sph::findMethod(st.sampler);

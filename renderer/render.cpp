@@ -92,10 +92,11 @@ struct Job {
   // deal the same directions.
   PixelSampler makeSampler() const {
     PixelSampler s(method, gen, st.seed, st.spp, st.maxDepth, (scene.effects & kDiffuseT) != 0);
-    if (st.diffusePoints == DiffusePoints::PathSampler) s.usePathSampler(makePathSampler());
+    // The direction sets' points stay on `seed` when they come from the path sampler.
+    if (st.diffusePoints == DiffusePoints::PathSampler) s.usePathSampler(PathSampler(st.pathSampler, st.seed, w, h, st.spp));
     return s;
   }
-  PathSampler makePathSampler() const { return PathSampler(st.pathSampler, st.seed, w, h, st.spp); }
+  PathSampler makePathSampler() const { return PathSampler(st.pathSampler, st.pathSeed.value_or(st.seed), w, h, st.spp); }
 };
 
 struct TileStats {
@@ -297,6 +298,7 @@ void fillMetadata(const Scene& scene, const RenderSettings& st, RenderOutput& ou
   md["rng"] = st.rng;
   md["spp"] = std::to_string(st.spp);
   md["seed"] = std::to_string(st.seed);
+  if (st.pathSeed) md["pathSeed"] = std::to_string(*st.pathSeed);  // only when set: older files stay byte for byte
   md["maxDepth"] = std::to_string(st.maxDepth);
   md["integrator"] = toString(st.integrator);
   md["effects"] = out.effectsSummary;

@@ -6,6 +6,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -48,6 +49,10 @@ struct RenderSettings {
   std::string rng = "mt19937";     // registry generator feeding the method
   int spp = 16;
   uint64_t seed = 0;
+  // Extension: the seed of the path sampler's numbers alone (every dimension but the diffuse
+  // direction sets, which keep `seed`), so the two kinds of randomness can be varied apart;
+  // unset = `seed`, the historical streams.
+  std::optional<uint64_t> pathSeed;
   int threads = 0;  // 0 = all
   int maxDepth = 8;  // maximum number of scattering events (1 = direct lighting only)
   Integrator integrator = Integrator::Mis;
