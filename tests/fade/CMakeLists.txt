@@ -19,7 +19,7 @@ function(fade_cli name exe rc regex)
 endfunction()
 set(_fade $<TARGET_FILE:fade>)
 set(_out ${CMAKE_CURRENT_BINARY_DIR}/cli-out)
-fade_cli(smoke ${_fade} 0 "fade: 8 rows, 2 step summaries, .* wrote .*fade.csv, fade-steps.csv, fade.md"
+fade_cli(smoke ${_fade} 0 "fade: 8 rows, 2 step summaries, .* wrote .*fade.csv, fade-steps.csv, fade-summary.md"
          --out ${_out} --scenes hemisphere-sun --depths 2 --integrators mis --methods cosine,uniform --n 96
          --width 8 --height 6 --ref-spp 256 --threads 2)
 fade_cli(bad_scene ${_fade} 1 "--scenes: unknown scene 'teapot' \\(valid: cornell-box, hemisphere-ao, hemisphere-sun\\)"

@@ -220,14 +220,19 @@ SamplerRow measure(const render::Scene& scene, const Options& o, const Step& st,
   });
   ImageErrors acc(A, B);
   std::vector<double> x(imgs.size());
+  std::array<double, 2> half{};
+  const size_t split = size_t(A / 2) * B;  // renders of the first half of the direction seeds
   for (size_t i = 0; i < ref.value.size(); ++i) {
     for (size_t j = 0; j < imgs.size(); ++j) x[j] = imgs[j].rgb[i];
     acc.add(x, ref.value[i], ref.var[i]);
+    for (size_t j = 0; j < imgs.size(); ++j) half[j < split] += sq(x[j] - ref.value[i]) / double(j < split ? split : imgs.size() - split);
+    half[0] -= ref.var[i], half[1] -= ref.var[i];
   }
   SamplerRow row;
   row.step = st, row.method = method, row.rng = rng, row.n = n;
   row.mse = acc.mse(), row.variance = acc.variance(), row.sphere = acc.sphere(), row.other = acc.other();
   row.bias2 = acc.bias2(), row.refVar = acc.referenceVariance();
+  row.halfMse = {half[1] / double(ref.value.size()), half[0] / double(ref.value.size())};
   for (double c : cpu) row.cpuSeconds += c;
   return row;
 }
@@ -235,8 +240,13 @@ SamplerRow measure(const render::Scene& scene, const Options& o, const Step& st,
 StepSummary summarize(const Step& st, int n, const std::vector<const SamplerRow*>& rows, const Reference& ref) {
   StepSummary s;
   s.step = st, s.n = n, s.samplers = int(rows.size());
-  std::vector<double> mse, sphere, share;
-  for (const SamplerRow* r : rows) mse.push_back(r->mse), sphere.push_back(r->sphere), share.push_back(r->otherShare());
+  std::vector<double> mse, sphere, share, h0, h1;
+  for (const SamplerRow* r : rows) {
+    mse.push_back(r->mse), sphere.push_back(r->sphere), share.push_back(r->otherShare());
+    h0.push_back(r->halfMse[0]), h1.push_back(r->halfMse[1]);
+    s.cpuSeconds += r->cpuSeconds;
+  }
+  s.rhoSplit = spearman(h0, h1);
   for (int i = 0; i < kDiscrepancies; ++i) {
     std::vector<double> d;
     for (const SamplerRow* r : rows) d.push_back(r->d[i]);
@@ -250,6 +260,8 @@ StepSummary summarize(const Step& st, int n, const std::vector<const SamplerRow*
     s.shareMin = share.front(), s.shareMax = share.back();
   }
   const double minMse = mse.empty() ? 0 : *std::min_element(mse.begin(), mse.end());
+  const double maxMse = mse.empty() ? 0 : *std::max_element(mse.begin(), mse.end());
+  s.mseSpread = minMse > 0 ? maxMse / minMse : std::numeric_limits<double>::quiet_NaN();
   s.refVarToMinMse = rows.empty() || minMse <= 0 ? std::numeric_limits<double>::quiet_NaN() : rows[0]->refVar / minMse;
   s.exactPixels = ref.exactPixels;
   s.pixels = int(ref.value.size() / 3);
@@ -377,11 +389,12 @@ Results run(const Options& o, const std::function<void(const std::string&)>& log
 std::string rowsCsv(const Results& r) {
   std::string s =
       "scene,depth,integrator,pixel_sample,method,rng,n,mse,variance,sphere,other,other_share,bias2,ref_var,"
-      "D_sphere,D_hemi,D_cos,D_cap,render_cpu_s\n";
+      "mse_half1,mse_half2,D_sphere,D_hemi,D_cos,D_cap,render_cpu_s\n";
   for (const SamplerRow& x : r.rows) {
     s += x.step.scene + "," + std::to_string(x.step.depth) + "," + std::string(render::toString(x.step.integrator)) + "," +
          std::string(render::toString(x.step.pixelSample)) + "," + x.method + "," + x.rng + "," + std::to_string(x.n);
-    for (double v : {x.mse, x.variance, x.sphere, x.other, x.otherShare(), x.bias2, x.refVar}) s += "," + num(v);
+    for (double v : {x.mse, x.variance, x.sphere, x.other, x.otherShare(), x.bias2, x.refVar, x.halfMse[0], x.halfMse[1]})
+      s += "," + num(v);
     for (double v : x.d) s += "," + num(v);
     s += "," + num(x.cpuSeconds) + "\n";
   }
@@ -392,14 +405,16 @@ std::string stepsCsv(const Results& r) {
   std::string s = "scene,depth,integrator,pixel_sample,n,samplers";
   for (const char* d : kDiscrepancyNames) s += std::string(",rho_mse_") + d;
   for (const char* d : kDiscrepancyNames) s += std::string(",rho_sphere_") + d;
-  s += ",other_share_median,other_share_min,other_share_max,ref_var_to_min_mse,exact_pixels,pixels,exact_check_z2\n";
+  s += ",rho_split,mse_spread,other_share_median,other_share_min,other_share_max,ref_var_to_min_mse,exact_pixels,pixels,"
+       "exact_check_z2,render_cpu_s\n";
   for (const StepSummary& x : r.steps) {
     s += x.step.scene + "," + std::to_string(x.step.depth) + "," + std::string(render::toString(x.step.integrator)) + "," +
          std::string(render::toString(x.step.pixelSample)) + "," + std::to_string(x.n) + "," + std::to_string(x.samplers);
     for (double v : x.rhoMse) s += "," + num(v);
     for (double v : x.rhoSphere) s += "," + num(v);
-    for (double v : {x.shareMedian, x.shareMin, x.shareMax, x.refVarToMinMse}) s += "," + num(v);
-    s += "," + std::to_string(x.exactPixels) + "," + std::to_string(x.pixels) + "," + num(x.exactCheckZ2) + "\n";
+    for (double v : {x.rhoSplit, x.mseSpread, x.shareMedian, x.shareMin, x.shareMax, x.refVarToMinMse}) s += "," + num(v);
+    s += "," + std::to_string(x.exactPixels) + "," + std::to_string(x.pixels) + "," + num(x.exactCheckZ2) + "," +
+         num(x.cpuSeconds) + "\n";
   }
   return s;
 }
@@ -422,15 +437,17 @@ std::string markdown(const Results& r, const Options& o) {
                 r.wallSeconds);
   s += b;
   s += "Spearman rank correlation over the samplers of the image MSE with each discrepancy (MSE), and of the "
-       "part of the MSE the direction sets control (sphere part) with D_cos; other share: the fraction of the "
+       "part of the MSE the direction sets control (sphere part) with D_cos and D_cap; split halves: Spearman of "
+       "the MSEs from the two halves of the direction seeds (how reproducible the ranking is); other share: the fraction of the "
        "variance from the other dimensions, median [min, max] over the samplers.\n\n";
-  s += "| step | N | MSE: D_sphere | D_hemi | D_cos | D_cap | sphere part: D_cos | D_cap | other share |\n";
-  s += "|---|---|---|---|---|---|---|---|---|\n";
+  s += "| step | N | MSE: D_sphere | D_hemi | D_cos | D_cap | sphere part: D_cos | D_cap | split halves | MSE max/min | other share |\n";
+  s += "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& x : r.steps) {
-    std::snprintf(b, sizeof b, "| %s | %d | %s | %s | %s | %s | %s | %s | %.3f [%.3f, %.3f] |\n", x.step.label().c_str(),
-                  x.n, fixed(x.rhoMse[0], 2).c_str(), fixed(x.rhoMse[1], 2).c_str(), fixed(x.rhoMse[2], 2).c_str(),
-                  fixed(x.rhoMse[3], 2).c_str(), fixed(x.rhoSphere[2], 2).c_str(), fixed(x.rhoSphere[3], 2).c_str(),
-                  x.shareMedian, x.shareMin, x.shareMax);
+    std::snprintf(b, sizeof b, "| %s | %d | %s | %s | %s | %s | %s | %s | %s | %.2f | %.3f [%.3f, %.3f] |\n",
+                  x.step.label().c_str(), x.n, fixed(x.rhoMse[0], 2).c_str(), fixed(x.rhoMse[1], 2).c_str(),
+                  fixed(x.rhoMse[2], 2).c_str(), fixed(x.rhoMse[3], 2).c_str(), fixed(x.rhoSphere[2], 2).c_str(),
+                  fixed(x.rhoSphere[3], 2).c_str(), fixed(x.rhoSplit, 2).c_str(), x.mseSpread, x.shareMedian, x.shareMin,
+                  x.shareMax);
     s += b;
   }
   s += "\nReference checks: reference variance / smallest sampler MSE per step (the reference's variance is "

@@ -44,7 +44,7 @@ struct Options {
   int width = 32, height = 24;
   int dirSeeds = 4, pathSeeds = 2;  // the grid A x B
   int refSpp = 8192;                // per reference half
-  int dumpPixels = 4;               // pixels whose direction sets give the discrepancies
+  int dumpPixels = 8;               // pixels whose direction sets give the discrepancies
   int threads = 0;                  // 0 = all
   std::string cacheDir;             // reference images are kept here (empty: not kept)
 };
@@ -69,6 +69,9 @@ struct SamplerRow {
   std::string method, rng;
   int n = 0;
   double mse = 0, variance = 0, sphere = 0, other = 0, bias2 = 0, refVar = 0;
+  // The MSE from the first and from the second half of the direction seeds alone (independent
+  // renders): how reproducible the samplers' ranking is.
+  std::array<double, 2> halfMse{};
   std::array<double, kDiscrepancies> d{};
   double cpuSeconds = 0;  // the grid's renders
   double otherShare() const { return variance > 0 ? other / variance : 0; }
@@ -79,6 +82,10 @@ struct StepSummary {
   int n = 0, samplers = 0;
   std::array<double, kDiscrepancies> rhoMse{};     // Spearman(mse, D) over the samplers
   std::array<double, kDiscrepancies> rhoSphere{};  // Spearman(sphere part, D)
+  // Spearman of the two halves' MSEs: the ranking's own reproducibility, a ceiling for rhoMse.
+  double rhoSplit = 0;
+  double mseSpread = 0;  // largest / smallest sampler MSE
+  double cpuSeconds = 0;  // the samplers' renders
   double shareMedian = 0, shareMin = 0, shareMax = 0;  // other / variance over the samplers
   double refVarToMinMse = 0;  // reference variance / the smallest sampler mse
   int exactPixels = 0, pixels = 0;

@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
   CLI::App app{"fade study: does a discrepancy of the per-pixel direction sets still rank samplers by image error "
                "as renders go from one hemisphere quadrature per pixel to full path tracing, and how much of the "
                "error do the direction sets control?"};
-  app.add_option("--out", out, "output folder: fade.csv (one row per step and sampler), fade-steps.csv, fade.md")
+  app.add_option("--out", out, "output folder: fade.csv (one row per step and sampler), fade-steps.csv, fade-summary.md")
       ->required();
   app.add_option("--scenes", o.scenes, "bundled scenes: hemisphere-ao, hemisphere-sun, cornell-box")
       ->delimiter(',')->capture_default_str();
@@ -102,8 +102,8 @@ int main(int argc, char** argv) {
     const fs::path dir(out);
     writeFileAtomically((dir / "fade.csv").string(), fade::rowsCsv(res));
     writeFileAtomically((dir / "fade-steps.csv").string(), fade::stepsCsv(res));
-    writeFileAtomically((dir / "fade.md").string(), fade::markdown(res, o));
-    std::printf("fade: %zu rows, %zu step summaries, %.1f s CPU, %.1f s wall; wrote %s/fade.csv, fade-steps.csv, fade.md\n",
+    writeFileAtomically((dir / "fade-summary.md").string(), fade::markdown(res, o));
+    std::printf("fade: %zu rows, %zu step summaries, %.1f s CPU, %.1f s wall; wrote %s/fade.csv, fade-steps.csv, fade-summary.md\n",
                 res.rows.size(), res.steps.size(), res.cpuSeconds, res.wallSeconds, out.c_str());
     if (!plotDir.empty()) {
       const std::string cmd = shellQuote(python) + " " + shellQuote(plotScript) + " --csv " +
