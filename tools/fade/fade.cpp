@@ -11,6 +11,7 @@
 #include <limits>
 #include <map>
 #include <stdexcept>
+#include <string_view>
 #include <tuple>
 
 #include "common/clock.h"
@@ -386,35 +387,59 @@ Results run(const Options& o, const std::function<void(const std::string&)>& log
   return res;
 }
 
+namespace {
+
+// CSV fields, each appended after a comma (the first of a line without).
+struct CsvLine {
+  std::string& s;
+  bool first = true;
+  CsvLine& operator<<(std::string_view field) {
+    if (!first) s.push_back(',');
+    s.append(field);
+    first = false;
+    return *this;
+  }
+  CsvLine& operator<<(double v) { return *this << std::string_view(num(v)); }
+  CsvLine& operator<<(int v) { return *this << std::string_view(std::to_string(v)); }
+  ~CsvLine() { s.push_back('\n'); }
+};
+
+void stepFields(CsvLine& l, const Step& st) {
+  l << st.scene << st.depth << render::toString(st.integrator) << render::toString(st.pixelSample);
+}
+
+}  // namespace
+
 std::string rowsCsv(const Results& r) {
   std::string s =
       "scene,depth,integrator,pixel_sample,method,rng,n,mse,variance,sphere,other,other_share,bias2,ref_var,"
       "mse_half1,mse_half2,D_sphere,D_hemi,D_cos,D_cap,render_cpu_s\n";
   for (const SamplerRow& x : r.rows) {
-    s += x.step.scene + "," + std::to_string(x.step.depth) + "," + std::string(render::toString(x.step.integrator)) + "," +
-         std::string(render::toString(x.step.pixelSample)) + "," + x.method + "," + x.rng + "," + std::to_string(x.n);
+    CsvLine l{s};
+    stepFields(l, x.step);
+    l << x.method << x.rng << x.n;
     for (double v : {x.mse, x.variance, x.sphere, x.other, x.otherShare(), x.bias2, x.refVar, x.halfMse[0], x.halfMse[1]})
-      s += "," + num(v);
-    for (double v : x.d) s += "," + num(v);
-    s += "," + num(x.cpuSeconds) + "\n";
+      l << v;
+    for (double v : x.d) l << v;
+    l << x.cpuSeconds;
   }
   return s;
 }
 
 std::string stepsCsv(const Results& r) {
   std::string s = "scene,depth,integrator,pixel_sample,n,samplers";
-  for (const char* d : kDiscrepancyNames) s += std::string(",rho_mse_") + d;
-  for (const char* d : kDiscrepancyNames) s += std::string(",rho_sphere_") + d;
+  for (const char* d : kDiscrepancyNames) s.append(",rho_mse_").append(d);
+  for (const char* d : kDiscrepancyNames) s.append(",rho_sphere_").append(d);
   s += ",rho_split,mse_spread,other_share_median,other_share_min,other_share_max,ref_var_to_min_mse,exact_pixels,pixels,"
        "exact_check_z2,render_cpu_s\n";
   for (const StepSummary& x : r.steps) {
-    s += x.step.scene + "," + std::to_string(x.step.depth) + "," + std::string(render::toString(x.step.integrator)) + "," +
-         std::string(render::toString(x.step.pixelSample)) + "," + std::to_string(x.n) + "," + std::to_string(x.samplers);
-    for (double v : x.rhoMse) s += "," + num(v);
-    for (double v : x.rhoSphere) s += "," + num(v);
-    for (double v : {x.rhoSplit, x.mseSpread, x.shareMedian, x.shareMin, x.shareMax, x.refVarToMinMse}) s += "," + num(v);
-    s += "," + std::to_string(x.exactPixels) + "," + std::to_string(x.pixels) + "," + num(x.exactCheckZ2) + "," +
-         num(x.cpuSeconds) + "\n";
+    CsvLine l{s};
+    stepFields(l, x.step);
+    l << x.n << x.samplers;
+    for (double v : x.rhoMse) l << v;
+    for (double v : x.rhoSphere) l << v;
+    for (double v : {x.rhoSplit, x.mseSpread, x.shareMedian, x.shareMin, x.shareMax, x.refVarToMinMse}) l << v;
+    l << x.exactPixels << x.pixels << x.exactCheckZ2 << x.cpuSeconds;
   }
   return s;
 }
