@@ -75,5 +75,26 @@ TEST(PathSeed, ChangesOnlyThePathSamplersStream) {
   EXPECT_EQ(samePointC, 24);  // ... and the jitter does not
 }
 
+// With --diffuse-points path-sampler the sets' points come from the path sampler, and still
+// from --seed: another path seed keeps them.
+TEST(PathSeed, PathSamplerPointsOfTheSetsStayOnTheSeed) {
+  const auto sc = loadScene(scene("hemisphere/hemisphere-ao.json"));
+  RenderSettings a = small("quad-sep", "halton", 1, Integrator::Bsdf, PixelSample::Jitter);
+  a.diffusePoints = DiffusePoints::PathSampler, a.pathSampler = PathSamplerKind::SobolOwen;
+  a.pathSeed = 100, a.debugX = 8, a.debugY = 11;
+  RenderSettings b = a, c = a;
+  b.pathSeed = 101;
+  c.seed = 8;
+  const RenderOutput da = render(*sc, a), db = render(*sc, b), dc = render(*sc, c);
+  ASSERT_EQ(da.debugFirstBounces.size(), 24u);
+  int sameC = 0;
+  for (size_t i = 0; i < 24; ++i) {
+    EXPECT_EQ(da.debugFirstBounces[i].w, db.debugFirstBounces[i].w) << "sample " << i;
+    EXPECT_NE(da.debugFirstBounces[i].p, db.debugFirstBounces[i].p) << "sample " << i;
+    sameC += da.debugFirstBounces[i].w == dc.debugFirstBounces[i].w;
+  }
+  EXPECT_EQ(sameC, 0);
+}
+
 }  // namespace
 }  // namespace sph::render
