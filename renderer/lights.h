@@ -51,9 +51,10 @@ class LightSampler {
           const Mesh& m = s_.meshes[lr.a];
           const Mesh::Face& face = m.faces[lr.b];
           ls.Le = s_.materials[m.materials[lr.b]].emission;
-          if (solidAngle_ && rectOf_[ls.index] >= 0) {
+          const int rect = solidAngle_ ? rectOf_[ls.index] : -1;
+          if (rect >= 0 && rects_[size_t(rect)].bound.near(p)) {
             // One spherical rectangle over both triangles, chosen with their summed probability.
-            const Rect& r = rects_[size_t(rectOf_[ls.index])];
+            const Rect& r = rects_[size_t(rect)];
             const TriangleLightSample t = sampleRectangleLight(toVec3(p), r.s, r.ex, r.ey, {u1, u2}, sph::LightSampling::Auto);
             ls.q = {float(t.point.x), float(t.point.y), float(t.point.z)};
             ls.qScale = r.scale;
@@ -62,7 +63,7 @@ class LightSampler {
             ls.pdf = float(double(s_.lightSel[r.first] + s_.lightSel[r.first + 1]) * t.pdf);
             break;
           }
-          if (solidAngle_) {
+          if (solidAngle_ && rect < 0 && Bound::of(face).near(p)) {
             // Solid angle (or area where that is degenerate), in double on the float geometry;
             // the hit side (emitterPdf) repeats the decision from the same numbers.
             const TriangleLightSample t = sampleTriangleLight(toVec3(p), toVec3(face.p0), toVec3(face.p1),
@@ -122,10 +123,12 @@ class LightSampler {
     if (solidAngle_ && hit.face) {
       if (const auto it = faceRect_.find(hit.face); it != faceRect_.end()) {
         const Rect& r = rects_[size_t(it->second)];
+        if (!r.bound.near(prevP)) return m.emitAreaPdf * hit.t * hit.t / std::fabs(dot(hit.ng, dir));
         const double pdf = rectangleLightPdf(toVec3(prevP), r.s, r.ex, r.ey, toVec3(hit.p), sph::LightSampling::Auto);
         return float(double(m.emitAreaPdf) * r.area * pdf);
       }
       const Mesh::Face& f = *hit.face;
+      if (!Bound::of(f).near(prevP)) return m.emitAreaPdf * hit.t * hit.t / std::fabs(dot(hit.ng, dir));
       const double pdf = triangleLightPdf(toVec3(prevP), toVec3(f.p0), toVec3(f.p1), toVec3(f.p2), toVec3(hit.p),
                                           sph::LightSampling::Auto);
       return float(double(m.emitAreaPdf) * double(f.area) * pdf);
@@ -136,6 +139,27 @@ class LightSampler {
  private:
   const Scene& s_;
   bool solidAngle_;
+  // Solid-angle mode samples a light by solid angle only from shading points near it. Building the
+  // spherical polygon costs four atan2 (rectangle) per estimate, and it pays only where the area
+  // pdf's d^2 / cos varies strongly over the light. Beyond kFarRadii radii of the light's bounding
+  // sphere the largest d^2 over the light is below ((k + 1) / (k - 1))^2 = 9 times the smallest,
+  // and area sampling is used. The choice is a function of the shading point and the light only,
+  // computed in float from the same numbers on both sides (sample and emitterPdf), so the MIS
+  // weights stay consistent and the estimator unbiased.
+  static constexpr float kFarRadii = 2.0f;
+  struct Bound {
+    V3 c;           // centre of a bounding sphere
+    float farR2;    // (kFarRadii * its radius)^2
+    bool near(V3 p) const {
+      const V3 d = p - c;
+      return dot(d, d) < farR2;
+    }
+    static Bound of(const Mesh::Face& f) {
+      const V3 c = (f.p0 + f.p1 + f.p2) * (1.0f / 3.0f);
+      const float r2 = std::max({dot(f.p0 - c, f.p0 - c), dot(f.p1 - c, f.p1 - c), dot(f.p2 - c, f.p2 - c)});
+      return {c, kFarRadii * kFarRadii * r2};
+    }
+  };
   // Solid-angle mode: pairs of consecutive emissive triangles of one mesh and material that form a
   // rectangle (as a quad face is split) are sampled as one spherical rectangle.
   struct Rect {
@@ -143,6 +167,7 @@ class LightSampler {
     double area;
     float scale;     // ray-offset scale (the larger of the two faces')
     size_t first;    // index of the first triangle in Scene::lights (the second follows)
+    Bound bound;     // centre and half diagonal
   };
   std::vector<Rect> rects_;
   std::vector<int> rectOf_;  // per Scene::lights entry: its rectangle or -1
@@ -174,7 +199,9 @@ class LightSampler {
       if (std::fabs(sph::dot(ex, ey)) > 1e-6 * lx * ly || sph::length(Y - (S1 + S2 - X)) > 1e-6 * (lx + ly)) continue;
       rectOf_[i] = rectOf_[i + 1] = int(rects_.size());
       faceRect_[&f0] = faceRect_[&f1] = int(rects_.size());
-      rects_.push_back({X, ex, ey, lx * ly, std::max(f0.scale, f1.scale), i});
+      const V3 centre = 0.5f * (q[y] + p[x]), half = 0.5f * (q[y] - p[x]);
+      rects_.push_back({X, ex, ey, lx * ly, std::max(f0.scale, f1.scale), i,
+                        Bound{centre, kFarRadii * kFarRadii * dot(half, half)}});
       ++i;
     }
   }

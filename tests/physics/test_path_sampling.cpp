@@ -176,7 +176,7 @@ TEST(PathSampling, FurnacesMatchAnalytic) {
 }
 
 // ---- a floor under a triangle or rectangle light: Lambert's formula ---------------------------
-// A Lambertian floor (rho 0.5) and a two-sided light (Le 4) 2 cm above it, no environment: a
+// A Lambertian floor (rho 0.5) and a two-sided light (Le 4) above it (at the height of poly), no environment: a
 // triangle, or a rectangle given as one quad face (split into two triangles, which solid-angle
 // mode samples as one spherical rectangle). A floor point x has radiance rho / pi * Le * P(x), P
 // the projected solid angle of the light from x; camera rays that reach the light see Le. The
@@ -199,8 +199,8 @@ void floorUnderLight(const std::string& name, const std::vector<std::array<doubl
     const auto d = cam.dir(px, py);
     const std::array<double, 3> o{0, 1.2, -3};
     if (d[1] >= 0) return {0, 0, 0};
-    // The light plane y = 0.02 first: inside the convex polygon (same side of every edge in x, z)?
-    const double tl = (0.02 - o[1]) / d[1];
+    // The light plane first: inside the convex polygon (same side of every edge in x, z)?
+    const double tl = (poly[0][1] - o[1]) / d[1];
     const double lx = o[0] + tl * d[0], lz = o[2] + tl * d[2];
     int pos = 0, neg = 0;
     for (size_t k = 0; k < poly.size(); ++k) {
@@ -259,6 +259,15 @@ TEST(PathSampling, FloorUnderTriangleLightMatchesLambert) {
 }
 TEST(PathSampling, FloorUnderRectangleLightMatchesLambert) {
   floorUnderLight("rectangle", {{-1, 0.02, 1.5}, {1.2, 0.02, 1.5}, {1.2, 0.02, 3.2}, {-1, 0.02, 3.2}});
+}
+// Lights 1.0 above the floor, about 1.5 bounding radii: the floor under them is near (solid-angle
+// sampling), and the switch to area sampling at 2 radii runs through well-lit floor, where MIS
+// weights that disagree between the two sides would show as a bias.
+TEST(PathSampling, FloorUnderRaisedRectangleLightMatchesLambert) {
+  floorUnderLight("raised-rectangle", {{-0.5, 1, 2}, {0.6, 1, 2}, {0.6, 1, 2.8}, {-0.5, 1, 2.8}});
+}
+TEST(PathSampling, FloorUnderRaisedTriangleLightMatchesLambert) {
+  floorUnderLight("raised-triangle", {{-0.5, 1, 2}, {0.7, 1, 2.1}, {0.1, 1, 2.9}});
 }
 
 // ---- determinism -----------------------------------------------------------------------------
