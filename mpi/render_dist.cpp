@@ -159,6 +159,11 @@ render::RenderOutput render(const render::Scene& scene, const render::RenderSett
                     std::to_string(kBandRows);
     if (st.pixelSample != render::PixelSample::Jitter) k += "|" + std::string(render::toString(st.pixelSample));
     if (st.pathSeed) k += "|pathseed" + std::to_string(*st.pathSeed);
+    // The path-sampling choices, named only when they differ from the library's defaults so that
+    // the keys of earlier checkpoints stay valid.
+    if (st.pathSampler != sph::PathSamplerKind::Independent) k += "|" + std::string(sph::toString(st.pathSampler));
+    if (st.lightSampling != render::LightSampling::Area) k += "|" + std::string(render::toString(st.lightSampling));
+    if (st.diffusePoints != render::DiffusePoints::Generator) k += "|" + std::string(render::toString(st.diffusePoints));
     key = hex64(fnv1a64(k));
   }
 

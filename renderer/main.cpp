@@ -141,11 +141,13 @@ int main(int argc, char** argv) {
   CLI::App app{"spheresample path tracer: renders a JSON scene or an OBJ model to a float32 EXR"};
   RenderSettings st;
   // The command line's defaults: the stratified sobol-owen path sampler for every path dimension
-  // but the diffuse direction, and the fastest generator (pcg32, not one of the paper's) for that
-  // (docs/renderer.md, "Defaults of render"). RenderSettings keeps the historical independent
-  // hashes and mt19937, which the library's callers and the golden images name.
+  // but the diffuse direction, the fastest generator (pcg32, not one of the paper's) for that, and
+  // solid-angle sampling of triangle and quad lights near them (docs/renderer.md, "Defaults of
+  // render"). RenderSettings keeps the historical independent hashes, mt19937 and area sampling,
+  // which the library's callers and the golden images name.
   st.pathSampler = sph::PathSamplerKind::SobolOwen;
   st.rng = "pcg32";
+  st.lightSampling = LightSampling::SolidAngle;
   std::string scenePath, out, preview, variancePath, debugPixel, dumpDirections, referencePath, seedText = "0", pathSeedText, maxMemory = "auto";
   int debugSample = -1;
   bool list = false;
@@ -183,8 +185,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember(sph::pathSamplerNames()))
       ->capture_default_str();
   app.add_option("--light-sampling", lightName,
-                 "points on triangle and quad lights: area (default) or solid-angle (spherical triangles and "
-                 "rectangles; area where degenerate)")
+                 "points on triangle and quad lights: area or solid-angle (spherical triangles and rectangles "
+                 "within 2 bounding radii of the light; area farther out and where degenerate)")
       ->check(CLI::IsMember({std::string(toString(LightSampling::Area)), std::string(toString(LightSampling::SolidAngle))}))
       ->capture_default_str();
   app.add_option("--diffuse-points", diffuseName,

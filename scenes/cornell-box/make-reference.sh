@@ -8,6 +8,6 @@ set -euo pipefail
 # Runs from the repository root so the image's sph:scene metadata is the repo-relative path.
 cd "$(dirname "$0")/../.."
 bin="$(cd "${1:-build/bin}" && pwd)"
-"$bin/render" scenes/cornell-box/cornell-box.json --sampler=cosine --rng=pcg32 --path-sampler=independent --spp 4096 --seed 4099 \
+"$bin/render" scenes/cornell-box/cornell-box.json --sampler=cosine --rng=pcg32 --path-sampler=independent --light-sampling=area --spp 4096 --seed 4099 \
   -o scenes/cornell-box/reference.exr --variance scenes/cornell-box/reference-variance.exr \
   --preview scenes/cornell-box/reference.png

@@ -99,6 +99,13 @@ TEST(Checkpoint, OtherSettingsAreAnError) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("other settings or another scene"), std::string::npos) << e.what();
   }
+  // Every path-sampling choice is part of the key: each of these alone would mix bands of two images.
+  render::RenderSettings ps = small(4), ls = small(4), dp = small(4);
+  ps.pathSampler = PathSamplerKind::SobolOwen;
+  ls.lightSampling = render::LightSampling::SolidAngle;
+  dp.diffusePoints = render::DiffusePoints::PathSampler;
+  for (const render::RenderSettings& other : {ps, ls, dp})
+    EXPECT_THROW(mpi::render(*scene, other, nullptr, {}, ck), std::runtime_error);
   { std::ofstream(dir / "junk") << "not a checkpoint\n"; }
   EXPECT_THROW(mpi::render(*scene, small(4), nullptr, {}, (dir / "junk").string()), std::runtime_error);
 }

@@ -47,11 +47,13 @@ std::vector<Config> newConfigs() {
   cs.push_back({"quad-sep", "halton", K::SobolOwen, LightSampling::SolidAngle, DiffusePoints::PathSampler});
   cs.push_back({"tri-sep-ea", "sobol-owen", K::ZSobol, LightSampling::SolidAngle, DiffusePoints::Generator});
   cs.push_back({"stratified", "pcg32", K::SobolOwen, LightSampling::Area, DiffusePoints::PathSampler});
-  // render's command-line defaults (sobol-owen path sampler, cosine x pcg32), the same with
-  // sobol-owen points, and the README's main job (quad-sep x halton) under the default path sampler.
+  // render's command-line defaults (sobol-owen path sampler, cosine x pcg32, solid-angle lights),
+  // the same with area lights and with sobol-owen points, and the README's main job (quad-sep x
+  // halton) under the default path and light sampling.
+  cs.push_back({"cosine", "pcg32", K::SobolOwen, LightSampling::SolidAngle, DiffusePoints::Generator});
   cs.push_back({"cosine", "pcg32", K::SobolOwen, LightSampling::Area, DiffusePoints::Generator});
   cs.push_back({"cosine", "sobol-owen", K::SobolOwen, LightSampling::Area, DiffusePoints::Generator});
-  cs.push_back({"quad-sep", "halton", K::SobolOwen, LightSampling::Area, DiffusePoints::Generator});
+  cs.push_back({"quad-sep", "halton", K::SobolOwen, LightSampling::SolidAngle, DiffusePoints::Generator});
   return cs;
 }
 

@@ -166,10 +166,11 @@ uint64_t fnv1aOfFloats(const std::vector<float>& v) {
   return h;
 }
 
-// The command line's defaults are the stratified sobol-owen path sampler and pcg32; naming the
+// The command line's defaults are the stratified sobol-owen path sampler, pcg32 and solid-angle
+// light sampling; naming the
 // historical settings gives the historical image bit for bit (the golden hash of the library's
 // defaults in image-hashes.txt, Cornell box, mis, cosine x mt19937, 20x12, 5 spp, seed 3).
-TEST(Cli, DefaultsAreSobolOwenPcg32AndIndependentKeepsTheHistoricalImage) {
+TEST(Cli, DefaultsAreSobolOwenPcg32SolidAngleAndIndependentKeepsTheHistoricalImage) {
   const auto d = tempDir();
   const std::string cb = scenePath("cornell-box/cornell-box.json");
   const std::string args = " --width 20 --height 12 --spp 5 --seed 3 --threads 2";
@@ -179,9 +180,9 @@ TEST(Cli, DefaultsAreSobolOwenPcg32AndIndependentKeepsTheHistoricalImage) {
   EXPECT_EQ(md["pathSampler"], "sobol-owen");
   EXPECT_EQ(md["rng"], "pcg32");
   EXPECT_EQ(md["sampler"], "cosine");
-  EXPECT_EQ(md["lightSampling"], "area");
+  EXPECT_EQ(md["lightSampling"], "solid-angle");
   EXPECT_EQ(md["diffusePoints"], "generator");
-  const CliRun r = run(cb + args + " --path-sampler independent --rng mt19937 -o " + (d / "old.exr").string());
+  const CliRun r = run(cb + args + " --path-sampler independent --rng mt19937 --light-sampling area -o " + (d / "old.exr").string());
   ASSERT_EQ(r.status, 0) << r.out;
   const Image old = readExr((d / "old.exr").string());
   std::ifstream in(std::string(SPH_SOURCE_DIR) + "/tests/renderer/image-hashes.txt");

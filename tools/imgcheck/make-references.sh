@@ -35,7 +35,7 @@ for line in "${scenes[@]}"; do
   if [ ${#want[@]} -gt 0 ] && [[ ! " ${want[*]} " =~ " $name " ]]; then continue; fi
   echo "== $name: $file ${width}x${height}, $sampler/${key[ref-rng]}, ${key[ref-spp]} spp, seed ${key[ref-seed]}"
   "$bin/render" "$file" --width "$width" --height "$height" \
-    --sampler "$sampler" --rng "${key[ref-rng]}" --path-sampler independent --spp "${key[ref-spp]}" --seed "${key[ref-seed]}" \
+    --sampler "$sampler" --rng "${key[ref-rng]}" --path-sampler independent --light-sampling area --spp "${key[ref-spp]}" --seed "${key[ref-seed]}" \
     --integrator "${key[integrator]}" --max-depth "${key[max-depth]}" \
     -o "tests/references/$name.exr" --variance "tests/references/$name-variance.exr"
 done
