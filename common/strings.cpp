@@ -38,4 +38,10 @@ std::string hex64(uint64_t v, int digits) {
   return std::string(buf).substr(16 - size_t(std::clamp(digits, 1, 16)));
 }
 
+std::string shellQuote(std::string_view s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
 }  // namespace sph

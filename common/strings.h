@@ -20,5 +20,7 @@ std::string fmtDouble(double v, int significantDigits = 17);
 
 // The last `digits` (1..16) lower-case hex digits of v, zero-padded.
 std::string hex64(uint64_t v, int digits = 16);
+// s in single quotes for /bin/sh (each ' written as '\''), for commands run through system().
+std::string shellQuote(std::string_view s);
 
 }  // namespace sph

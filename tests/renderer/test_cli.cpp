@@ -159,13 +159,6 @@ TEST(Cli, ReferenceComparisonAndDiscrepancyLine) {
 namespace sph::render::test {
 namespace {
 
-uint64_t fnv1aOfFloats(const std::vector<float>& v) {
-  uint64_t h = 0xcbf29ce484222325ull;
-  const auto* b = reinterpret_cast<const unsigned char*>(v.data());
-  for (size_t i = 0; i < v.size() * sizeof(float); ++i) h = (h ^ b[i]) * 0x100000001b3ull;
-  return h;
-}
-
 // The command line's defaults are the stratified sobol-owen path sampler, pcg32 and solid-angle
 // light sampling; naming the
 // historical settings gives the historical image bit for bit (the golden hash of the library's
@@ -191,9 +184,9 @@ TEST(Cli, DefaultsAreSobolOwenPcg32SolidAngleAndIndependentKeepsTheHistoricalIma
     if (line.rfind("cornell-box/cornell-box.json mis cosine mt19937 ", 0) == 0) expected = line.substr(48, 16);
   ASSERT_EQ(expected.size(), 16u);
   char got[17];
-  std::snprintf(got, sizeof got, "%016llx", (unsigned long long)fnv1aOfFloats(old.rgb));
+  std::snprintf(got, sizeof got, "%016llx", (unsigned long long)floatHash(old.rgb));
   EXPECT_EQ(got, expected);
-  EXPECT_NE(fnv1aOfFloats(def.rgb), fnv1aOfFloats(old.rgb));
+  EXPECT_NE(floatHash(def.rgb), floatHash(old.rgb));
 }
 
 }  // namespace

@@ -330,14 +330,6 @@ TEST(Consistency, PixelsConvergeToTheExpectationNotToAStratumAssignment) {
 }
 
 
-// FNV-1a over the bit patterns of the floats: equal hashes mean bit-identical images.
-uint64_t floatHash(const std::vector<float>& v) {
-  uint64_t h = 0xcbf29ce484222325ull;
-  const auto* b = reinterpret_cast<const unsigned char*>(v.data());
-  for (size_t i = 0; i < v.size() * sizeof(float); ++i) h = (h ^ b[i]) * 0x100000001b3ull;
-  return h;
-}
-
 // Every bundled scene x {bsdf, mis} x three direction sources (stream mode; set mode with a
 // quasi-random and with a pseudo-random generator), rendered small, against the image and
 // variance hashes and ray counts in image-hashes.txt. A refactoring of the renderer must leave

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -21,6 +22,14 @@ inline std::string scenePath(const std::string& rel) { return std::string(SPH_SO
 inline std::filesystem::path tempDir() { return sph::test::tempDir("sph-render-"); }
 using sph::test::CommandResult;
 using sph::test::runCommand;
+
+// FNV-1a over the bit patterns of the floats: equal hashes mean bit-identical images.
+inline uint64_t floatHash(const std::vector<float>& v) {
+  uint64_t h = 0xcbf29ce484222325ull;
+  const auto* b = reinterpret_cast<const unsigned char*>(v.data());
+  for (size_t i = 0; i < v.size() * sizeof(float); ++i) h = (h ^ b[i]) * 0x100000001b3ull;
+  return h;
+}
 
 inline void writeText(const std::filesystem::path& p, const std::string& text) {
   std::ofstream(p) << text;

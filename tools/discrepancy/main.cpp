@@ -168,12 +168,6 @@ std::string csvOf(const std::vector<Cell>& cells) {
   return o.str();
 }
 
-std::string shellQuote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {

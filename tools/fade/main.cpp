@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "common/strings.h"
 #include "common/files.h"
 #include "datadir.h"
 #include "fade.h"
@@ -13,12 +14,6 @@
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string shellQuote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
 
 }  // namespace
 

@@ -31,12 +31,6 @@ namespace {
 
 std::vector<std::string> splitComma(const std::string& s) { return splitTrimmed(s, ',', EmptyFields::Drop); }
 
-std::string shellQuote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
 // The options every point-file subcommand shares.
 struct RuleArgs {
   std::string file, measure = "sphere", weights = "equal", domain;
