@@ -10,30 +10,6 @@
 namespace sph {
 namespace {
 
-// Second Sobol' dimension (primitive polynomial x + 1): direction numbers v_0 = 2^31,
-// v_k = v_{k-1} ^ (v_{k-1} >> 1); the first is the van der Corput sequence, reverseBits(i). The
-// scrambles work on digit-reversed values, so what is needed is reverseBits(sobolDim1(j)): linear
-// over GF(2) in j, hence four byte tables of reverseBits(v_k).
-struct ReversedSobol1 {
-  uint32_t t[4][256];
-  constexpr ReversedSobol1() : t{} {
-    uint32_t v[32] = {};
-    v[0] = 0x80000000u;
-    for (int k = 1; k < 32; ++k) v[k] = v[k - 1] ^ (v[k - 1] >> 1);
-    for (int b = 0; b < 4; ++b)
-      for (int x = 0; x < 256; ++x) {
-        uint32_t r = 0;
-        for (int m = 0; m < 8; ++m)
-          if (x >> m & 1) r ^= reverseBits(v[8 * b + m]);
-        t[b][x] = r;
-      }
-  }
-  uint32_t operator()(uint32_t j) const {
-    return t[0][j & 0xFF] ^ t[1][(j >> 8) & 0xFF] ^ t[2][(j >> 16) & 0xFF] ^ t[3][j >> 24];
-  }
-};
-constexpr ReversedSobol1 kReversedSobol1;
-
 // 32-bit fraction -> float in [0, 1) with its top 24 bits (exact, never 1).
 inline float toFloat24(uint32_t x) { return float(x >> 8) * 0x1p-24f; }
 
@@ -130,8 +106,8 @@ void PathSampler::throwBadBounce(int bounce) const {
 // ---- sobol-owen and zsobol ---------------------------------------------------------------------
 // Owen scrambling of a fraction X is laineKarras on its digit-reversed form X~ (owen.h). The
 // van der Corput value of index j has X~ = j, and the second Sobol' dimension has
-// X~ = kReversedSobol1(j), so a scrambled point of index j is
-//   x = reverseBits(laineKarras(j, sX)),  y = reverseBits(laineKarras(kReversedSobol1(j), sY)).
+// X~ = kReversedSobolDim1(j), so a scrambled point of index j is
+//   x = reverseBits(laineKarras(j, sX)),  y = reverseBits(laineKarras(kReversedSobolDim1(j), sY)).
 // sobol-owen shuffles the sample index first: j = owenScramble(i, sIndex)
 // = reverseBits(laineKarras(reverseBits(i), sIndex)) (Burley 2020, sec. 4: nested uniform
 // scrambling of the index keeps every aligned block of 2^k indices an aligned block, so the first
@@ -196,7 +172,7 @@ void PathSampler::sample2D(uint32_t id, uint32_t& x, uint32_t& y, uint64_t* low)
   const DimState& st = dimState(id);
   const uint32_t j = sobolIndex(id, st);
   x = reverseBits(laineKarras(j, st.sX));
-  y = reverseBits(laineKarras(kReversedSobol1(j), st.sY));
+  y = reverseBits(laineKarras(kReversedSobolDim1(j), st.sY));
   if (low) *low = mix64(st.lowKey ^ j);
 }
 

@@ -9,14 +9,6 @@
 namespace sph {
 namespace {
 
-// Second Sobol dimension: direction numbers v_k = v_{k-1} ^ (v_{k-1} >> 1), v_0 = 2^31.
-uint32_t sobolDim1(uint32_t index) {
-  uint32_t result = 0, v = 0x80000000u;
-  for (; index; index >>= 1, v ^= v >> 1)
-    if (index & 1) result ^= v;
-  return result;
-}
-
 class SobolOwen final : public GeneratorImpl<SobolOwen> {
  public:
   SobolOwen(uint64_t seed, uint64_t stream) {
@@ -25,8 +17,10 @@ class SobolOwen final : public GeneratorImpl<SobolOwen> {
   }
   Point2 next() override {
     const uint32_t i = index_++;
-    const uint32_t x = owenScramble(reverseBits(i), seed0_);
-    const uint32_t y = owenScramble(sobolDim1(i), seed1_);
+    // owenScramble(v) = reverseBits(laineKarras(reverseBits(v))): the van der Corput value
+    // reverseBits(i) needs no reversal at all, the second dimension comes reversed from its table.
+    const uint32_t x = reverseBits(laineKarras(i, seed0_));
+    const uint32_t y = reverseBits(laineKarras(kReversedSobolDim1(i), seed1_));
     const uint64_t low = mix64((uint64_t(seed0_) << 32) ^ i);
     return {fractionWithLowBits(x, low), fractionWithLowBits(y, low >> 21)};
   }
