@@ -1,5 +1,8 @@
 #include "datadir.h"
 
+#include "common/cli.h"
+#include "common/strings.h"
+
 #include <cstdlib>
 #include <stdexcept>
 #include <system_error>
@@ -42,6 +45,13 @@ std::string pythonInterpreter() {
   const std::string configured = SPH_CONFIGURED_PYTHON;
   if (!configured.empty() && fs::exists(configured, ec)) return configured;
   return "python3";
+}
+
+void runPlotScript(const std::string& option, const std::string& python, const std::string& script,
+                   const std::vector<std::string>& args) {
+  std::string cmd = shellQuote(python) + " " + shellQuote(script);
+  for (const std::string& a : args) cmd += " " + shellQuote(a);
+  if (std::system(cmd.c_str()) != 0) throw UserError(option + ": the plot script failed (" + cmd + ")");
 }
 
 }  // namespace sph

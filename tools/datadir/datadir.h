@@ -4,6 +4,7 @@
 #pragma once
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace sph {
 
@@ -17,5 +18,10 @@ std::filesystem::path dataFile(const std::string& rel);
 // $SPH_PYTHON if set and non-empty, else the interpreter found when the project was configured
 // (if it still exists), else "python3" from PATH.
 std::string pythonInterpreter();
+
+// Runs `python script args...` through the shell, every word quoted; a failure is a UserError
+// "OPTION: the plot script failed (COMMAND)", `option` being the one that asked for the plot.
+void runPlotScript(const std::string& option, const std::string& python, const std::string& script,
+                   const std::vector<std::string>& args);
 
 }  // namespace sph

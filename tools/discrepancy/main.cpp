@@ -297,11 +297,13 @@ int main(int argc, char** argv) {
       if (python.empty()) python = pythonInterpreter();
       const std::string tmpCsv = plotOut + ".data.csv";
       writeOutput(tmpCsv, csvOf(cells));
-      const std::string cmd = shellQuote(python) + " " + shellQuote(plotScript) + " --csv " + shellQuote(tmpCsv) + " --out " +
-                              shellQuote(plotOut);
-      const int rc = std::system(cmd.c_str());
+      try {
+        runPlotScript("--plot", python, plotScript, {"--csv", tmpCsv, "--out", plotOut});
+      } catch (...) {
+        fs::remove(tmpCsv);
+        throw;
+      }
       fs::remove(tmpCsv);
-      if (rc != 0) throw UserError("--plot: the plot script failed (" + cmd + ")");
     }
     if (!reportOut.empty()) {
       std::ostringstream r;

@@ -2,11 +2,9 @@
 // --plot-dir, the plots (tools/plot_fade.py).
 #include <CLI/CLI.hpp>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 
-#include "common/strings.h"
 #include "common/files.h"
 #include "datadir.h"
 #include "fade.h"
@@ -101,10 +99,8 @@ int main(int argc, char** argv) {
     std::printf("fade: %zu rows, %zu step summaries, %.1f s CPU, %.1f s wall; wrote %s/fade.csv, fade-steps.csv, fade-summary.md\n",
                 res.rows.size(), res.steps.size(), res.cpuSeconds, res.wallSeconds, out.c_str());
     if (!plotDir.empty()) {
-      const std::string cmd = shellQuote(python) + " " + shellQuote(plotScript) + " --csv " +
-                              shellQuote((dir / "fade.csv").string()) + " --steps " +
-                              shellQuote((dir / "fade-steps.csv").string()) + " --out " + shellQuote(plotDir);
-      if (std::system(cmd.c_str()) != 0) throw std::runtime_error("--plot-dir: the plot script failed (" + cmd + ")");
+      runPlotScript("--plot-dir", python, plotScript,
+                    {"--csv", (dir / "fade.csv").string(), "--steps", (dir / "fade-steps.csv").string(), "--out", plotDir});
     }
     return 0;
   } catch (const std::exception& e) {

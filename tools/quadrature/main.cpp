@@ -263,9 +263,7 @@ int main(int argc, char** argv) {
                 res.rows.size(), res.rows.size(), res.seconds, res.skipped.size(), csvOut.c_str());
     for (const auto& s : res.skipped) std::printf("  skipped %s\n", s.c_str());
     if (!plotDir.empty()) {
-      const std::string cmd = shellQuote(python) + " " + shellQuote(plotScript) + " --csv " + shellQuote(csvOut) +
-                              " --out " + shellQuote(plotDir);
-      if (std::system(cmd.c_str()) != 0) throw UserError("--plot-dir: the plot script failed (" + cmd + ")");
+      runPlotScript("--plot-dir", python, plotScript, {"--csv", csvOut, "--out", plotDir});
     }
     return 0;
   } catch (const UserError& e) {
