@@ -7,19 +7,15 @@
 
 #include "discrepancy/discrepancy.h"
 #include "discrepancy/pair_sum.h"
+#include "tests/discrepancy/test_points.h"
 #include "samplers/pointset.h"
 #include "samplers/registry.h"
 
 namespace {
 using namespace sph;
 
-std::vector<Vec3> randomSphere(int n) {
-  std::mt19937_64 rng(42);
-  std::normal_distribution<double> g;
-  std::vector<Vec3> p(static_cast<size_t>(n));
-  for (Vec3& v : p) v = normalize(Vec3{g(rng), g(rng), g(rng)});
-  return p;
-}
+// The engine tests' iid points, seed 42.
+std::vector<Vec3> randomSphere(int n) { return test::randomSphere(n, 42); }
 
 void setRate(benchmark::State& st, int n) {
   st.counters["pair_terms_per_s"] =

@@ -10,17 +10,13 @@
 
 #include "discrepancy/discrepancy.h"
 #include "discrepancy/pair_sum.h"
+#include "tests/discrepancy/test_points.h"
 
 namespace {
 using namespace sph;
 
-std::vector<Vec3> randomSphere(int n) {
-  std::mt19937_64 rng(42);
-  std::normal_distribution<double> g;
-  std::vector<Vec3> p(static_cast<size_t>(n));
-  for (Vec3& v : p) v = normalize(Vec3{g(rng), g(rng), g(rng)});
-  return p;
-}
+// The engine tests' iid points, seed 42.
+std::vector<Vec3> randomSphere(int n) { return test::randomSphere(n, 42); }
 
 void setPerPair(benchmark::State& st, int n) {
   st.counters["ns_per_pair"] = benchmark::Counter(0.5 * double(n) * double(n - 1) * 1e-9,
