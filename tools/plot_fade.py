@@ -56,6 +56,13 @@ def grid(scenes, cols):
     return fig, axes
 
 
+def step_rows(steps, scene, integrator, pixel_sample, n):
+    """The step summaries of one panel and N, by max depth."""
+    return {int(r["depth"]): r for r in steps
+            if r["scene"] == scene and r["integrator"] == integrator and r["pixel_sample"] == pixel_sample
+            and int(r["n"]) == n}
+
+
 def style(n, ns):
     return "-" if n == ns[-1] else ("--" if len(ns) == 2 or n == ns[0] else ":")
 
@@ -69,8 +76,7 @@ def plot_spearman(steps, out):
             ax = axes[i][j]
             ax.axhline(0, color="k", lw=0.6)
             for n in ns:
-                rows = {int(r["depth"]): r for r in steps
-                        if r["scene"] == sc and r["integrator"] == integ and r["pixel_sample"] == ps and int(r["n"]) == n}
+                rows = step_rows(steps, sc, integ, ps, n)
                 for d in DISC:
                     ys = [num(rows[k][f"rho_mse_{d}"]) if k in rows else math.nan for k in depths]
                     ax.plot(xs, ys, style(n, ns), color=COLOURS[d], marker="o", ms=3,
@@ -103,8 +109,7 @@ def plot_share(steps, out):
         for j, (integ, ps) in enumerate(cols):
             ax = axes[i][j]
             for k, n in enumerate(ns):
-                rows = {int(r["depth"]): r for r in steps
-                        if r["scene"] == sc and r["integrator"] == integ and r["pixel_sample"] == ps and int(r["n"]) == n}
+                rows = step_rows(steps, sc, integ, ps, n)
                 off = (k - (len(ns) - 1) / 2) * 0.08
                 med = [num(rows[d]["other_share_median"]) if d in rows else math.nan for d in depths]
                 lo = [num(rows[d]["other_share_min"]) if d in rows else math.nan for d in depths]
