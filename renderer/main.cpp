@@ -9,9 +9,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
-#include <charconv>
 #include <mutex>
 
+#include "common/cli.h"
 #include "common/files.h"
 #include "common/signals.h"
 #include "image/metrics.h"
@@ -83,15 +83,6 @@ void printDiscrepancy(const sph::render::RenderSettings& st, bool sphere) {
     std::snprintf(context, sizeof context, "hemisphere sets plateau: uniform 0.100322, cosine 0.136089");
   std::printf("D(N): %s/%s, N = %d%s, %s: %.6f (%s)\n", st.sampler.c_str(), st.rng.c_str(), n,
               n == st.spp ? "" : " (smallest full set >= spp)", std::string(sph::toString(d)).c_str(), dn, context);
-}
-
-// A 64-bit unsigned decimal; anything else (sign, overflow, trailing text) is an error.
-uint64_t parseSeed(const std::string& s, const char* option) {
-  uint64_t v = 0;
-  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (s.empty() || ec != std::errc() || end != s.data() + s.size())
-    throw std::runtime_error(std::string(option) + ": expected an integer in [0, 2^64 - 1], got '" + s + "'");
-  return v;
 }
 
 // The debug pixel's first-bounce directions as the x,y,z lines `quadrature` reads (%.17g, each
@@ -237,8 +228,8 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (scenePath.empty()) throw std::runtime_error("no scene given (render SCENE -o out.exr)");
-    st.seed = parseSeed(seedText, "--seed");
-    if (!pathSeedText.empty()) st.pathSeed = parseSeed(pathSeedText, "--path-seed");
+    st.seed = sph::parseU64(seedText, "--seed");
+    if (!pathSeedText.empty()) st.pathSeed = sph::parseU64(pathSeedText, "--path-seed");
     const uint64_t memoryLimit = parseMemoryLimit(maxMemory, "--max-memory");
     // Fail on bad names / paths before loading or rendering anything.
     sph::findMethod(st.sampler);

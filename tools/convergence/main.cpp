@@ -3,29 +3,16 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
-#include <charconv>
 #include <cstdio>
 #include <exception>
 #include <sstream>
 
+#include "common/cli.h"
 #include "renderer/render_limits.h"
 #include "mpi/distributed.h"
 #include "samplers/path_sampler.h"
 #include "samplers/registry.h"
 #include "study.h"
-
-namespace {
-
-// A 64-bit unsigned decimal; anything else (sign, overflow, trailing text) is an error.
-uint64_t parseU64(const std::string& s, const char* option) {
-  uint64_t v = 0;
-  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (s.empty() || ec != std::errc() || end != s.data() + s.size())
-    throw std::invalid_argument(std::string(option) + ": expected an integer in [0, 2^64 - 1], got '" + s + "'");
-  return v;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   sph::mpi::Session mpiSession(argc, argv, /*cancellable=*/true);  // runs shared over MPI ranks (docs/mpi.md)
@@ -154,8 +141,8 @@ int main(int argc, char** argv) {
     if (!studied)
       std::fprintf(stderr, "convergence: warning: the default baseline %s is not studied; the report has no baseline "
                            "comparison (set --baseline)\n", baseline.c_str());
-    o.seedBase = parseU64(seedBase, "--seed-base");
-    o.referenceSeed = parseU64(referenceSeed, "--reference-seed");
+    o.seedBase = sph::parseU64(seedBase, "--seed-base");
+    o.referenceSeed = sph::parseU64(referenceSeed, "--reference-seed");
     if (o.seedBase > UINT64_MAX - uint64_t(o.seeds - 1))
       throw std::invalid_argument("--seed-base + --seeds overflows 64 bits");
     o.maxMemory = sph::render::parseMemoryLimit(maxMemory, "--max-memory");
