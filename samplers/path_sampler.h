@@ -87,19 +87,19 @@ class PathSampler {
   }
 
   // Pixel jitter (the camera ray's offset inside the pixel).
-  [[gnu::always_inline]] Float2 getPixel2D() {
+  Float2 getPixel2D() {
     checkBounce(0);
     if (kind_ == PathSamplerKind::Independent) return {hashFloat(-1, kHashCameraU), hashFloat(-1, kHashCameraV)};
     return sobolPixel2D();
   }
   // Dimension `d` of bounce `bounce` (0 = the camera ray's hit), in [0, 1) with 24 bits: exact as
   // float, never rounds to 1.
-  [[gnu::always_inline]] float get1D(int bounce, PathDim1 d) {
+  float get1D(int bounce, PathDim1 d) {
     checkBounce(bounce);
     if (kind_ == PathSamplerKind::Independent) return hashFloat(bounce, kHash1[int(d)]);
     return sobol1D(bounce, d);
   }
-  [[gnu::always_inline]] Float2 get2D(int bounce, PathDim2 d) {
+  Float2 get2D(int bounce, PathDim2 d) {
     checkBounce(bounce);
     if (kind_ == PathSamplerKind::Independent)
       return {hashFloat(bounce, kHash2[int(d)][0]), hashFloat(bounce, kHash2[int(d)][1])};
