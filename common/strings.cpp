@@ -1,6 +1,7 @@
 #include "common/strings.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cstdio>
 
 namespace sph {
@@ -24,6 +25,13 @@ std::vector<std::string> splitTrimmed(std::string_view s, char sep, EmptyFields 
     start = end + 1;
   }
   return out;
+}
+
+bool parseDouble(std::string_view s, double& v) {
+  if (s.empty()) return false;
+  const char* b = s.data() + (s[0] == '+' ? 1 : 0);
+  const auto [p, ec] = std::from_chars(b, s.data() + s.size(), v);
+  return ec == std::errc() && p == s.data() + s.size();
 }
 
 std::string fmtDouble(double v, int significantDigits) {

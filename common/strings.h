@@ -15,6 +15,10 @@ enum class EmptyFields { Keep, Drop };
 // trailing separator one empty last field (so a caller can report it); Drop leaves empty ones out.
 std::vector<std::string> splitTrimmed(std::string_view s, char sep, EmptyFields empty);
 
+// The whole of s as a decimal double (std::from_chars, an optional leading '+'); false for empty
+// text, trailing characters or a value out of range.
+bool parseDouble(std::string_view s, double& v);
+
 // printf "%.*g": 17 significant digits (the default) round-trip every double.
 std::string fmtDouble(double v, int significantDigits = 17);
 

@@ -24,5 +24,5 @@ add_library(sph_samplers STATIC
 target_include_directories(sph_samplers PUBLIC ${CMAKE_SOURCE_DIR})
 # SLEEF: sincospi for the maps' azimuths (trig.cpp).
 pkg_check_modules(SPH_SLEEF REQUIRED IMPORTED_TARGET sleef)
-target_link_libraries(sph_samplers PUBLIC Threads::Threads PRIVATE PkgConfig::SPH_SLEEF)
+target_link_libraries(sph_samplers PUBLIC Threads::Threads PRIVATE sph_common PkgConfig::SPH_SLEEF)
 set_target_properties(sph_samplers PROPERTIES POSITION_INDEPENDENT_CODE ON)

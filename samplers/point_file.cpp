@@ -1,6 +1,7 @@
 #include "point_file.h"
 
-#include <charconv>
+#include "common/strings.h"
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -16,13 +17,6 @@ std::string_view trim(std::string_view s) {
   const auto b = s.find_first_not_of(" \t\r");
   if (b == std::string_view::npos) return {};
   return s.substr(b, s.find_last_not_of(" \t\r") - b + 1);
-}
-
-bool parseDouble(std::string_view s, double& v) {
-  if (s.empty()) return false;
-  const char* b = s.data() + (s[0] == '+' ? 1 : 0);
-  const auto [p, ec] = std::from_chars(b, s.data() + s.size(), v);
-  return ec == std::errc() && p == s.data() + s.size();
 }
 
 }  // namespace

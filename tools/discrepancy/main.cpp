@@ -2,7 +2,6 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
-#include <charconv>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -41,22 +40,9 @@ std::string forData(const std::string& option, const std::string& rel) {
   }
 }
 
-std::string trim(std::string_view s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string_view::npos) return {};
-  const auto e = s.find_last_not_of(" \t\r");
-  return std::string(s.substr(b, e - b + 1));
-}
 
 // Empty fields are kept, so "a,,b" is reported as a bad field rather than read as "a,b".
 std::vector<std::string> splitComma(const std::string& s) { return sph::splitTrimmed(s, ',', sph::EmptyFields::Keep); }
-
-bool parseDouble(const std::string& s, double& v) {
-  if (s.empty()) return false;
-  const char* b = s.data() + (s[0] == '+' ? 1 : 0);
-  auto [p, ec] = std::from_chars(b, s.data() + s.size(), v);
-  return ec == std::errc() && p == s.data() + s.size();
-}
 
 // Complete or absent (common/files.h); a path that cannot be written is the user's error.
 void writeOutput(const std::string& path, const std::string& text) {
@@ -78,7 +64,7 @@ std::map<PaperKey, double> readPaper(const std::string& path) {
   bool header = false;
   while (std::getline(f, line)) {
     ++lineNo;
-    const std::string t = trim(line);
+    const std::string t = sph::trimBlanks(line);
     if (t.empty() || t[0] == '#') continue;
     if (!header) {
       if (t != "method,rng,N,D") throw UserError(path + ":" + std::to_string(lineNo) + ": expected header method,rng,N,D");
@@ -87,7 +73,7 @@ std::map<PaperKey, double> readPaper(const std::string& path) {
     }
     const auto c = splitComma(t);
     double n = 0, d = 0;
-    if (c.size() != 4 || !parseDouble(c[2], n) || !parseDouble(c[3], d) || n < 1 || n != std::floor(n) || !(d >= 0))
+    if (c.size() != 4 || !sph::parseDouble(c[2], n) || !sph::parseDouble(c[3], d) || n < 1 || n != std::floor(n) || !(d >= 0))
       throw UserError(path + ":" + std::to_string(lineNo) + ": expected method,rng,N,D with integer N >= 1 and D >= 0");
     m[{c[0], c[1], int(n)}] = d;
   }

@@ -1,6 +1,7 @@
 #include "functions.h"
 
-#include <charconv>
+#include "common/strings.h"
+
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -42,9 +43,7 @@ std::vector<std::string> split(std::string_view s, char c) {
 
 double number(const std::string& spec, const std::string& key, const std::string& v) {
   double x = 0;
-  const char* b = v.data() + (!v.empty() && v[0] == '+');
-  auto [p, ec] = std::from_chars(b, v.data() + v.size(), x);
-  if (v.empty() || ec != std::errc() || p != v.data() + v.size() || !std::isfinite(x))
+  if (!parseDouble(v, x) || !std::isfinite(x))
     throw std::invalid_argument("function '" + spec + "': " + key + "='" + v + "' is not a number");
   return x;
 }
