@@ -19,6 +19,11 @@ if(SPH_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 add_compile_options(-Wall -Wextra)
+# CI builds with warnings as errors (GCC and Clang); a plain build only prints them.
+option(SPH_WERROR "Treat compiler warnings as errors" OFF)
+if(SPH_WERROR)
+  add_compile_options(-Werror)
+endif()
 # errno is never read: without this, every sqrt carries a branch to the library call that sets it.
 add_compile_options(-fno-math-errno)
 # Debug builds keep assert(): their __FILE__ strings name sources relative to the project, so no

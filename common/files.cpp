@@ -47,13 +47,16 @@ void writeAll(int fd, const std::string& bytes, const std::string& what) {
 
 std::string temporaryPathFor(const std::string& path) {
   const fs::path p(path);
-  const std::string name = "." + p.stem().string() + ".tmp" + std::to_string(::getpid()) + p.extension().string();
+  std::string name = ".";
+  name.append(p.stem().string()).append(".tmp").append(std::to_string(::getpid())).append(p.extension().string());
   return (p.parent_path() / name).string();
 }
 
 int removeStaleTemporaries(const std::string& path) {
   const fs::path p(path);
-  const std::string head = "." + p.stem().string() + ".tmp", tail = p.extension().string();
+  std::string head = ".";
+  head.append(p.stem().string()).append(".tmp");
+  const std::string tail = p.extension().string();
   int removed = 0;
   std::error_code ec;
   for (fs::directory_iterator it(folderOf(p), ec), end; !ec && it != end; it.increment(ec)) {

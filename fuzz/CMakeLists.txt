@@ -16,7 +16,7 @@ endforeach()
 foreach(_t fuzz_scene_json fuzz_obj)
   add_executable(${_t} ${_t}.cpp)
   target_link_libraries(${_t} PRIVATE sph_renderer)
-  target_include_directories(${_t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(${_t} PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(${_t} PRIVATE SPH_SOURCE_DIR="${SPH_SOURCE_DIR}")
   target_compile_options(${_t} PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
                          -fno-omit-frame-pointer)

@@ -4,8 +4,8 @@
 // no m.mtl exists, which exercises the missing-library error.
 #include <exception>
 
-#include "fuzz_common.h"
-#include "render.h"
+#include "fuzz/fuzz_common.h"
+#include "renderer/render.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const auto& dir = sph::fuzz::workDir();

@@ -4,8 +4,8 @@
 // crash, sanitizer report or leak is a finding.
 #include <exception>
 
-#include "fuzz_common.h"
-#include "render.h"
+#include "fuzz/fuzz_common.h"
+#include "renderer/render.h"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   const auto& dir = sph::fuzz::workDir();

@@ -2,7 +2,6 @@
 # when find_package(MPI) finds it; without MPI the same API runs as one process.
 #   sph_mpi         farm and collectives, distributed discrepancy (needs only sph_discrepancy)
 #   sph_mpi_render  distributed render with checkpoints (needs the renderer)
-#   sph_mpi_study   distribution of a convergence study's runs (needs sph_convergence)
 find_package(MPI COMPONENTS C QUIET)
 add_library(sph_mpi STATIC distributed.cpp discrepancy_dist.cpp)
 target_include_directories(sph_mpi PUBLIC ${CMAKE_SOURCE_DIR})
@@ -21,7 +20,4 @@ endif()
 if(TARGET sph_renderer)
   add_library(sph_mpi_render STATIC render_dist.cpp)
   target_link_libraries(sph_mpi_render PUBLIC sph_mpi sph_renderer)
-  # The study's run distribution works on the convergence tool's CSV store (tools/convergence).
-  add_library(sph_mpi_study STATIC study_dist.cpp)
-  target_link_libraries(sph_mpi_study PUBLIC sph_mpi_render sph_convergence)
 endif()

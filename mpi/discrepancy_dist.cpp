@@ -1,9 +1,9 @@
-#include "discrepancy_dist.h"
+#include "mpi/discrepancy_dist.h"
 
 #include <cmath>
 #include <cstring>
 
-#include "distributed.h"
+#include "mpi/distributed.h"
 
 namespace sph::mpi {
 

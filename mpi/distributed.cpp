@@ -1,4 +1,4 @@
-#include "distributed.h"
+#include "mpi/distributed.h"
 
 #include <fcntl.h>
 #include <unistd.h>

@@ -1,4 +1,4 @@
-#include "render_dist.h"
+#include "mpi/render_dist.h"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -14,7 +14,7 @@
 
 #include "common/hash.h"
 #include "common/strings.h"
-#include "distributed.h"
+#include "mpi/distributed.h"
 
 namespace sph::mpi {
 
@@ -221,8 +221,8 @@ render::RenderOutput render(const render::Scene& scene, const render::RenderSett
   if (!isRoot()) {
     if (everywhere) {
       const Band all = decode(broadcast(std::string()));
-      out.image = {w, h, all.rgb};
-      out.variance = {w, h, all.var};
+      out.image = {w, h, all.rgb, {}};
+      out.variance = {w, h, all.var, {}};
       out.stats.paths = all.paths, out.stats.rays = all.rays, out.stats.nonFinite = all.nonFinite;
       out.stats.seconds = all.seconds, out.stats.cpuSeconds = all.cpuSeconds, out.stats.partial = all.partial;
       out.nonFiniteSamples = all.bad;

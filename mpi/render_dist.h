@@ -5,7 +5,7 @@
 #include <functional>
 #include <string>
 
-#include "distributed.h"
+#include "mpi/distributed.h"
 #include "renderer/render.h"
 
 namespace sph::mpi {

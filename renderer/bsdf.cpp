@@ -1,5 +1,5 @@
 // Material -> lobes: which lobes a material has and the probabilities of choosing them.
-#include "bsdf.h"
+#include "renderer/bsdf.h"
 
 namespace sph::render {
 
@@ -32,7 +32,7 @@ void finalizeImpl(Material& m, LobeList<L...>) {
 template <class... L>
 std::string namesImpl(uint32_t bits, LobeList<L...>) {
   std::string out;
-  ((bits & L::kFlag ? (void)(out += (out.empty() ? "" : "+") + std::string(L::kName)) : void()), ...);
+  ((bits & L::kFlag ? (void)(out.append(out.empty() ? "" : "+").append(L::kName)) : void()), ...);
   return out;
 }
 

@@ -28,7 +28,7 @@
 
 #include "samplers/method.h"
 #include "samplers/pixel_sampler.h"
-#include "vecmath.h"
+#include "renderer/vecmath.h"
 
 namespace sph::render {
 

@@ -8,11 +8,11 @@
 #include <unordered_map>
 #include <vector>
 
-#include "rays.h"
-#include "render.h"
+#include "renderer/rays.h"
+#include "renderer/render.h"
 #include "samplers/spherical_light.h"
-#include "scene.h"
-#include "vecmath.h"
+#include "renderer/scene.h"
+#include "renderer/vecmath.h"
 
 namespace sph::render {
 

@@ -13,13 +13,13 @@
 #include <cmath>
 #include <cstdint>
 
-#include "bsdf.h"
-#include "lights.h"
-#include "rays.h"
+#include "renderer/bsdf.h"
+#include "renderer/lights.h"
+#include "renderer/rays.h"
 #include "samplers/path_sampler.h"
 #include "samplers/pixel_sampler.h"
-#include "scene.h"
-#include "trace.h"
+#include "renderer/scene.h"
+#include "renderer/trace.h"
 
 namespace sph::render {
 

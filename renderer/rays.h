@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "scene.h"
-#include "vecmath.h"
+#include "renderer/scene.h"
+#include "renderer/vecmath.h"
 
 namespace sph::render {
 

@@ -18,13 +18,13 @@
 
 #include "common/clock.h"
 #include "common/strings.h"
-#include "path_tracer.h"
-#include "render_limits.h"
+#include "renderer/path_tracer.h"
+#include "renderer/render_limits.h"
 #include "samplers/hash.h"
 #include "samplers/pixel_sampler.h"
 #include "samplers/registry.h"
-#include "scene.h"
-#include "trace.h"
+#include "renderer/scene.h"
+#include "renderer/trace.h"
 
 namespace sph::render {
 

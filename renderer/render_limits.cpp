@@ -1,4 +1,4 @@
-#include "render_limits.h"
+#include "renderer/render_limits.h"
 
 #include <sys/stat.h>
 #include <tbb/task_arena.h>
@@ -12,7 +12,7 @@
 #include <stdexcept>
 
 #include "samplers/registry.h"
-#include "scene.h"
+#include "renderer/scene.h"
 
 namespace sph::render {
 

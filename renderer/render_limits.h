@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "render.h"
+#include "renderer/render.h"
 
 namespace sph::render {
 

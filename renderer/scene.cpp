@@ -1,6 +1,6 @@
 // Scene finalisation: effect-set derivation, light distribution and the Embree BVH
 // (triangle meshes + one user geometry for analytic spheres).
-#include "scene.h"
+#include "renderer/scene.h"
 
 #include <cmath>
 #include <stdexcept>

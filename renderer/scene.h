@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "bsdf.h"
-#include "render.h"
-#include "vecmath.h"
+#include "renderer/bsdf.h"
+#include "renderer/render.h"
+#include "renderer/vecmath.h"
 
 namespace sph::render {
 

@@ -21,7 +21,7 @@
 
 #include "common/hash.h"
 #include "samplers/hash.h"
-#include "scene.h"
+#include "renderer/scene.h"
 
 namespace sph::render {
 

@@ -1,5 +1,5 @@
 // Text form of the debug trace: one line per event, indented by level (sample, vertex, event).
-#include "trace.h"
+#include "renderer/trace.h"
 
 #include <cstdarg>
 #include <cstdio>

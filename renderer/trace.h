@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "vecmath.h"
+#include "renderer/vecmath.h"
 
 namespace sph::render {
 

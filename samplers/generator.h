@@ -7,7 +7,7 @@
 #include <span>
 #include <string_view>
 
-#include "vec3.h"
+#include "samplers/vec3.h"
 
 namespace sph {
 

@@ -23,7 +23,7 @@
 #include <string>
 #include <string_view>
 
-#include "vec3.h"
+#include "samplers/vec3.h"
 
 namespace sph {
 

@@ -1,4 +1,4 @@
-#include "point_file.h"
+#include "samplers/point_file.h"
 
 #include "common/strings.h"
 

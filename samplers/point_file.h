@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "vec3.h"
+#include "samplers/vec3.h"
 
 namespace sph {
 

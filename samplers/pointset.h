@@ -4,8 +4,8 @@
 #include <string_view>
 #include <vector>
 
-#include "method.h"
-#include "generator.h"
+#include "samplers/method.h"
+#include "samplers/generator.h"
 
 namespace sph {
 

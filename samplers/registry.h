@@ -6,8 +6,8 @@
 #include <string_view>
 #include <vector>
 
-#include "generator.h"
-#include "method.h"
+#include "samplers/generator.h"
+#include "samplers/method.h"
 
 namespace sph {
 

@@ -1,5 +1,6 @@
 # Test suites; each folder is one suite (a new suite adds its line here).
 add_subdirectory(common)
+add_subdirectory(layout)
 add_subdirectory(image)
 add_subdirectory(samplers)
 add_subdirectory(discrepancy)

@@ -13,7 +13,7 @@ $SUDO apt-get install -y -qq \
   libopenimageio-dev openimageio-tools libopenexr-dev libpng-dev \
   libtinyobjloader-dev libtbb-dev libcli11-dev nlohmann-json3-dev \
   libgtest-dev libbenchmark-dev \
-  libsleef-dev libhwy-dev libboost-dev \
+  libsleef-dev libhwy-dev libboost-dev libpugixml-dev zlib1g-dev \
   libopenmpi-dev openmpi-bin \
   chromium \
   python3 python3-matplotlib python3-numpy \

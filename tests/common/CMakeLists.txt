@@ -3,7 +3,7 @@ include(GoogleTest)
 find_package(Boost 1.74 REQUIRED COMPONENTS headers)
 add_library(sph_testcommon STATIC chi2.cpp)
 # Only samplers/vec3.h (header only) is needed, so this library does not link sph_samplers.
-target_include_directories(sph_testcommon PUBLIC ${SPH_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(sph_testcommon PUBLIC ${SPH_SOURCE_DIR})
 target_link_libraries(sph_testcommon PUBLIC Boost::headers)
 
 add_executable(test_chi2 test_chi2.cpp)

@@ -1,4 +1,4 @@
-#include "chi2.h"
+#include "tests/common/chi2.h"
 
 #include <algorithm>
 #include <array>

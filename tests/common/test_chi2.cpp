@@ -1,7 +1,7 @@
 // Self-tests of the chi-square framework: the distribution tail against tabulated values, the
 // cubature against closed forms (smooth, singular and discontinuous pdfs), and the test itself
 // against samplers that are right, slightly wrong, or wrong in the bookkeeping.
-#include "chi2.h"
+#include "tests/common/chi2.h"
 
 #include <cmath>
 #include <random>

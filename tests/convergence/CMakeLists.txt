@@ -3,7 +3,7 @@
 pkg_check_modules(OIIO IMPORTED_TARGET OpenImageIO)
 
 add_executable(test_convergence test_metrics.cpp test_store.cpp test_analysis.cpp)
-target_link_libraries(test_convergence PRIVATE sph_convergence GTest::gtest_main)
+target_link_libraries(test_convergence PRIVATE sph_study GTest::gtest_main)
 if(OIIO_FOUND)
   # Cross-check of RMSE against OpenImageIO's ImageBufAlgo::compare.
   target_link_libraries(test_convergence PRIVATE PkgConfig::OIIO)

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "analysis.h"
+#include "tools/study/analysis.h"
 
 using namespace sph::conv;
 

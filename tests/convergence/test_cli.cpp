@@ -42,7 +42,7 @@ class ConvergenceCli : public ::testing::Test {
     return scene() + " --width 8 --height 6 --max-depth 3 --no-plots --out " + (dir_ / "out").string();
   }
   void writeRef(const std::string& name, int w, int h, float fill) {
-    sph::render::Image im{w, h, std::vector<float>(size_t(w) * h * 3, 0.5f)};
+    sph::render::Image im{w, h, std::vector<float>(size_t(w) * h * 3, 0.5f), {}};
     im.rgb[3 * (1 * w + 2) + 1] = fill;
     sph::render::writeExr((dir_ / name).string(), im, {});
   }

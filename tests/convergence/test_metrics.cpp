@@ -5,7 +5,7 @@
 #include <numbers>
 #include <random>
 
-#include "metrics.h"
+#include "tools/study/metrics.h"
 
 #ifdef SPH_HAVE_OIIO
 #include <OpenImageIO/imagebuf.h>

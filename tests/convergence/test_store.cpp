@@ -8,7 +8,7 @@
 #include <set>
 #include <sstream>
 
-#include "store.h"
+#include "tools/study/store.h"
 
 namespace fs = std::filesystem;
 using namespace sph::conv;

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "discrepancy/discrepancy.h"
-#include "test_points.h"
+#include "tests/discrepancy/test_points.h"
 
 namespace sph {
 namespace {

@@ -15,7 +15,7 @@
 
 #include "discrepancy/kernels.h"
 #include "discrepancy/pair_sum.h"
-#include "test_points.h"
+#include "tests/discrepancy/test_points.h"
 
 namespace sph {
 namespace {

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <string>
 
-#include "fade.h"
+#include "tools/fade/fade.h"
 
 namespace sph::fade {
 namespace {

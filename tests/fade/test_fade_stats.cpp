@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "stats.h"
+#include "tools/fade/stats.h"
 
 namespace sph::fade {
 namespace {

@@ -1,7 +1,7 @@
 # A render that is one hemisphere integral per pixel, checked against the quadrature tool.
 add_executable(test_hemisphere test_hemisphere.cpp)
 target_link_libraries(test_hemisphere PRIVATE sph_renderer GTest::gtest GTest::gtest_main)
-target_include_directories(test_hemisphere PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_include_directories(test_hemisphere PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(test_hemisphere PRIVATE
   SPH_SOURCE_DIR="${SPH_SOURCE_DIR}" SPH_RENDER_EXE="$<TARGET_FILE:render>"
   SPH_QUADRATURE_EXE="$<TARGET_FILE:quadrature>")

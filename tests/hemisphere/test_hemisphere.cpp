@@ -12,7 +12,7 @@
 #include <string>
 
 #include "image/image.h"
-#include "renderer/test_support.h"
+#include "tests/renderer/test_support.h"
 
 namespace {
 

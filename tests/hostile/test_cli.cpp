@@ -7,7 +7,7 @@
 
 #include <thread>
 
-#include "hostile.h"
+#include "tests/hostile/hostile.h"
 
 namespace sph::hostile {
 namespace {

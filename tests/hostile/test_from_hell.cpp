@@ -4,7 +4,7 @@
 // check that the loaders' memory grows linearly with the input.
 #include <random>
 
-#include "hostile.h"
+#include "tests/hostile/hostile.h"
 
 namespace sph::hostile {
 namespace {

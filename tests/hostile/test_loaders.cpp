@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "hostile.h"
+#include "tests/hostile/hostile.h"
 
 namespace sph::hostile {
 namespace {

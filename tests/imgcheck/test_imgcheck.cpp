@@ -11,7 +11,7 @@
 
 #include <gtest/gtest.h>
 
-#include "imgcheck.h"
+#include "tools/imgcheck/imgcheck.h"
 
 namespace fs = std::filesystem;
 using sph::imgcheck::Image;

@@ -3,7 +3,7 @@
 #include <atomic>
 #include <cstring>
 
-#include "test_support.h"
+#include "tests/mpi/test_support.h"
 #include "mpi/render_dist.h"
 
 namespace sph::mpi::test {

@@ -7,7 +7,7 @@
 #include <vector>
 #include <thread>
 
-#include "test_support.h"
+#include "tests/mpi/test_support.h"
 
 namespace sph::mpi::test {
 namespace {

@@ -1,4 +1,4 @@
-#include "physics_util.h"
+#include "tests/physics/physics_util.h"
 
 #include <unistd.h>
 

@@ -18,7 +18,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "physics_util.h"
+#include "tests/physics/physics_util.h"
 #include "samplers/registry.h"
 
 namespace sph::phys {
@@ -89,7 +89,7 @@ TEST(Energy, DielectricFurnaceIsTheEnvironment) {
       st.maxDepth = 64;
       const RenderOutput out = render::render(*scene, st);
       ASSERT_TRUE(allFinite(out));
-      RefImage ref{kW, kW, std::vector<double>(3 * kW * kW, 1.0), std::vector<double>(3 * kW * kW, 0.0)};
+      RefImage ref{kW, kW, std::vector<double>(3 * kW * kW, 1.0), std::vector<double>(3 * kW * kW, 0.0), {}};
       // 3 iors x 2 estimators x 16 blocks x 3 channels.
       const double zCrit = normalTwoSided(sidak(kAlphaFamily, 3 * 2 * 16 * 3));
       const BlockResult br = compareBlocks(toRef(out), ref, 4, 1e-5);

@@ -17,7 +17,7 @@
 #include <cstdio>
 #include <sstream>
 
-#include "physics_util.h"
+#include "tests/physics/physics_util.h"
 #include "samplers/registry.h"
 
 namespace sph::phys {

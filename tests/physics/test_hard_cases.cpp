@@ -15,7 +15,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "physics_util.h"
+#include "tests/physics/physics_util.h"
 #include "samplers/registry.h"
 
 namespace sph::phys {
@@ -385,7 +385,9 @@ TEST(HardCases, DegenerateTrianglesSkippedImageUnchanged) {
     double s[3] = {0, 0, 0}, v[3] = {0, 0, 0};
     for (size_t p = 0; p < 256; ++p)
       for (int c = 0; c < 3; ++c) {
-        if (std::string(integ) == "bsdf") ASSERT_NEAR(a.image.rgb[3 * p + c], rho[c], 1e-6);
+        if (std::string(integ) == "bsdf") {
+          ASSERT_NEAR(a.image.rgb[3 * p + c], rho[c], 1e-6);
+        }
         s[c] += a.image.rgb[3 * p + c], v[c] += a.variance.rgb[3 * p + c];
       }
     const double zCrit = normalTwoSided(sidak(kAlphaFamily, 6));

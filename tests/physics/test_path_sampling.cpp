@@ -11,7 +11,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "physics_util.h"
+#include "tests/physics/physics_util.h"
 
 namespace sph::phys {
 namespace {

@@ -15,7 +15,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "physics_util.h"
+#include "tests/physics/physics_util.h"
 #include "samplers/registry.h"
 
 namespace sph::phys {

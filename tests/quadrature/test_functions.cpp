@@ -4,7 +4,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "functions.h"
+#include "tools/quadrature/functions.h"
 
 namespace sph::quad {
 namespace {

@@ -10,7 +10,7 @@
 
 #include "discrepancy/cap.h"
 #include "discrepancy/worst_case.h"
-#include "experiments.h"
+#include "tools/quadrature/experiments.h"
 #include "samplers/pointset.h"
 #include "samplers/registry.h"
 

@@ -8,7 +8,7 @@
 
 #include "discrepancy/cap.h"
 #include "discrepancy/potentials.h"
-#include "gauss_legendre.h"
+#include "tests/quadrature/gauss_legendre.h"
 
 namespace sph::disc {
 namespace {

@@ -8,11 +8,11 @@
 
 #include "discrepancy/cap.h"
 #include "discrepancy/worst_case.h"
-#include "experiments.h"
+#include "tools/quadrature/experiments.h"
 #include "discrepancy/discrepancy.h"
 #include "samplers/pointset.h"
 #include "samplers/registry.h"
-#include "gauss_legendre.h"
+#include "tests/quadrature/gauss_legendre.h"
 
 namespace sph::disc {
 namespace {

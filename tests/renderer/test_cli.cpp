@@ -8,7 +8,7 @@
 #include <cstdio>
 #include <thread>
 
-#include "test_support.h"
+#include "tests/renderer/test_support.h"
 
 namespace sph::render::test {
 namespace {
@@ -83,7 +83,7 @@ TEST(Cli, FailedRunLeavesOldOutputIntact) {
   EXPECT_NE(r.out.find("bad.obj:3:"), std::string::npos) << r.out;
   EXPECT_EQ(slurp(o), before);
   // Library level: a write that fails (folder vanished) throws and creates nothing.
-  Image img{2, 2, std::vector<float>(12, 0.5f)};
+  Image img{2, 2, std::vector<float>(12, 0.5f), {}};
   EXPECT_THROW(writeExr((d / "gone" / "x.exr").string(), img, {}), std::runtime_error);
   EXPECT_FALSE(fs::exists(d / "gone"));
 }

@@ -6,7 +6,7 @@
 
 #include <cstdio>
 
-#include "test_support.h"
+#include "tests/renderer/test_support.h"
 #include "image/image.h"
 
 namespace sph::render::test {

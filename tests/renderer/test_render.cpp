@@ -8,7 +8,7 @@
 #include <set>
 #include <sstream>
 
-#include "test_support.h"
+#include "tests/renderer/test_support.h"
 #include "renderer/scene.h"
 #include "renderer/vecmath.h"
 #include "samplers/registry.h"

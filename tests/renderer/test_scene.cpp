@@ -1,5 +1,5 @@
 // Scene loading: errors name file:line; the effect set follows the assigned materials only.
-#include "test_support.h"
+#include "tests/renderer/test_support.h"
 
 namespace sph::render::test {
 namespace {

@@ -13,8 +13,8 @@
 
 #include <gtest/gtest.h>
 
-#include "chi2.h"
-#include "params.h"
+#include "tests/common/chi2.h"
+#include "tests/samplers/params.h"
 
 using sph::Domain;
 using sph::Method;

@@ -6,8 +6,8 @@
 
 #include <gtest/gtest.h>
 
-#include "chi2.h"
-#include "params.h"
+#include "tests/common/chi2.h"
+#include "tests/samplers/params.h"
 #include "samplers/registry.h"
 
 using sph::GeneratorInfo;

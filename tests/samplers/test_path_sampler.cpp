@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "chi2.h"
+#include "tests/common/chi2.h"
 #include "samplers/hash.h"
 #include "samplers/path_sampler.h"
 

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "chi2.h"
-#include "params.h"
+#include "tests/common/chi2.h"
+#include "tests/samplers/params.h"
 #include "samplers/cube_cells.h"
 #include "samplers/spherical_light.h"
 

@@ -1,4 +1,4 @@
-#include "lobe_driver.h"
+#include "tests/verification/lobe_driver.h"
 
 #include <boost/math/special_functions/erf.hpp>
 #include <cmath>

@@ -11,8 +11,8 @@
 
 #include <cmath>
 
-#include "chi2.h"
-#include "lobe_driver.h"
+#include "tests/common/chi2.h"
+#include "tests/verification/lobe_driver.h"
 
 namespace {
 using namespace sph::lobe;

@@ -8,7 +8,7 @@
 #include <cmath>
 #include <functional>
 
-#include "lobe_driver.h"
+#include "tests/verification/lobe_driver.h"
 #include "samplers/registry.h"
 
 namespace {

@@ -15,8 +15,8 @@
 #include <map>
 #include <tuple>
 
-#include "chi2.h"
-#include "lobe_driver.h"
+#include "tests/common/chi2.h"
+#include "tests/verification/lobe_driver.h"
 #include "samplers/registry.h"
 
 namespace {

@@ -1,9 +1,5 @@
-# Convergence study: error metrics, CSV store and report (sph_convergence, no renderer needed) and
-# the `convergence` tool (needs sph_renderer).
-add_library(sph_convergence STATIC metrics.cpp store.cpp analysis.cpp)
-target_include_directories(sph_convergence PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-find_package(Boost REQUIRED)  # Boost.Math (header-only): Student t and normal quantiles
-target_link_libraries(sph_convergence PUBLIC sph_image sph_common Boost::boost)
+# The `convergence` tool (needs sph_renderer): runs a study, stores it with sph_study
+# (tools/study), distributes its runs over MPI ranks (study_dist) and writes its page (tools/report).
 
 if(TARGET sph_renderer AND TARGET CLI11::CLI11)
   # Identity of the code that makes the images (see image_code_id.cmake).
@@ -20,10 +16,10 @@ if(TARGET sph_renderer AND TARGET CLI11::CLI11)
     COMMAND ${CMAKE_COMMAND} -E touch ${CMAKE_CURRENT_BINARY_DIR}/image_code_id.stamp
     DEPENDS ${_image_sources} ${CMAKE_CURRENT_SOURCE_DIR}/image_code_id.cmake
     COMMENT "convergence: hashing renderer and sampler sources")
-  add_executable(convergence main.cpp study.cpp ${_id_header})
+  add_executable(convergence main.cpp study.cpp study_dist.cpp ${_id_header})
   target_include_directories(convergence PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-  target_link_libraries(convergence PRIVATE sph_convergence sph_renderer sph_discrepancy sph_samplers sph_datadir
-    sph_report sph_mpi_study CLI11::CLI11 Threads::Threads)
+  target_link_libraries(convergence PRIVATE sph_study sph_mpi_render sph_renderer sph_discrepancy sph_samplers sph_datadir
+    sph_report CLI11::CLI11 Threads::Threads)
 elseif(NOT TARGET sph_renderer)
-  message(STATUS "convergence: sph_renderer not available, building only the sph_convergence library")
+  message(STATUS "convergence: sph_renderer not available, the tool is not built")
 endif()

@@ -12,7 +12,7 @@
 #include "mpi/distributed.h"
 #include "samplers/path_sampler.h"
 #include "samplers/registry.h"
-#include "study.h"
+#include "tools/convergence/study.h"
 
 int main(int argc, char** argv) {
   sph::mpi::Session mpiSession(argc, argv, /*cancellable=*/true);  // runs shared over MPI ranks (docs/mpi.md)

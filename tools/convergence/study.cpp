@@ -1,4 +1,4 @@
-#include "study.h"
+#include "tools/convergence/study.h"
 
 #include <fcntl.h>
 #include <sys/wait.h>
@@ -23,25 +23,25 @@
 #include <stdexcept>
 #include <thread>
 
-#include "analysis.h"
+#include "tools/study/analysis.h"
 #include "common/clock.h"
 #include "common/files.h"
 #include "common/hash.h"
 #include "common/signals.h"
 #include "common/strings.h"
-#include "datadir.h"
+#include "tools/datadir/datadir.h"
 #include "image_code_id.h"
-#include "metrics.h"
+#include "tools/study/metrics.h"
 #include "image/image.h"
 #include "mpi/render_dist.h"  // distributed runs (one process without mpirun)
-#include "mpi/study_dist.h"
+#include "tools/convergence/study_dist.h"
 #include "renderer/render.h"
 #include "discrepancy/discrepancy.h"
-#include "report.h"
+#include "tools/report/report.h"
 #include "renderer/render_limits.h"
 #include "samplers/pointset.h"
 #include "samplers/registry.h"
-#include "store.h"
+#include "tools/study/store.h"
 
 namespace sph::conv {
 namespace fs = std::filesystem;

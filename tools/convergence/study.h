@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "analysis.h"
+#include "tools/study/analysis.h"
 
 namespace sph::conv {
 

@@ -1,4 +1,4 @@
-#include "datadir.h"
+#include "tools/datadir/datadir.h"
 
 #include "common/cli.h"
 #include "common/strings.h"
@@ -50,7 +50,7 @@ std::string pythonInterpreter() {
 void runPlotScript(const std::string& option, const std::string& python, const std::string& script,
                    const std::vector<std::string>& args) {
   std::string cmd = shellQuote(python) + " " + shellQuote(script);
-  for (const std::string& a : args) cmd += " " + shellQuote(a);
+  for (const std::string& a : args) cmd.append(" ").append(shellQuote(a));
   if (std::system(cmd.c_str()) != 0) throw UserError(option + ": the plot script failed (" + cmd + ")");
 }
 

@@ -1,5 +1,5 @@
 // Readings of the paper's point-set constructions (hypotheses, see readings.h).
-#include "readings.h"
+#include "tools/discrepancy/readings.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "fade.h"
+#include "tools/fade/fade.h"
 
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -17,12 +17,12 @@
 #include "common/clock.h"
 #include "common/files.h"
 #include "common/strings.h"
-#include "datadir.h"
+#include "tools/datadir/datadir.h"
 #include "discrepancy/cap.h"
 #include "discrepancy/worst_case.h"
 #include "image/image.h"
 #include "samplers/registry.h"
-#include "stats.h"
+#include "tools/fade/stats.h"
 
 namespace sph::fade {
 

@@ -6,8 +6,8 @@
 #include <iostream>
 
 #include "common/files.h"
-#include "datadir.h"
-#include "fade.h"
+#include "tools/datadir/datadir.h"
+#include "tools/fade/fade.h"
 
 namespace {
 

@@ -1,4 +1,4 @@
-#include "stats.h"
+#include "tools/fade/stats.h"
 
 #include <algorithm>
 #include <cmath>

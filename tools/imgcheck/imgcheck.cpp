@@ -1,4 +1,4 @@
-#include "imgcheck.h"
+#include "tools/imgcheck/imgcheck.h"
 
 #include <algorithm>
 #include <cmath>

@@ -6,7 +6,7 @@
 #include <exception>
 
 #include "common/files.h"
-#include "imgcheck.h"
+#include "tools/imgcheck/imgcheck.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"Per-pixel z-test of a render against a reference with a variance image"};

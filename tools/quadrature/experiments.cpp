@@ -1,4 +1,4 @@
-#include "experiments.h"
+#include "tools/quadrature/experiments.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>

@@ -1,4 +1,4 @@
-#include "functions.h"
+#include "tools/quadrature/functions.h"
 
 #include "common/strings.h"
 

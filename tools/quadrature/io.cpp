@@ -1,4 +1,4 @@
-#include "io.h"
+#include "tools/quadrature/io.h"
 
 #include "common/files.h"
 

@@ -13,13 +13,13 @@
 
 #include "discrepancy/cap.h"
 #include "discrepancy/worst_case.h"
-#include "experiments.h"
-#include "functions.h"
+#include "tools/quadrature/experiments.h"
+#include "tools/quadrature/functions.h"
 #include "common/strings.h"
-#include "io.h"
+#include "tools/quadrature/io.h"
 #include "samplers/registry.h"
-#include "study.h"
-#include "datadir.h"
+#include "tools/quadrature/study.h"
+#include "tools/datadir/datadir.h"
 
 namespace fs = std::filesystem;
 using namespace sph;

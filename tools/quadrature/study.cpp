@@ -1,4 +1,4 @@
-#include "study.h"
+#include "tools/quadrature/study.h"
 
 #include <tbb/parallel_for.h>
 
@@ -15,7 +15,7 @@
 
 #include "discrepancy/cap.h"
 #include "discrepancy/worst_case.h"
-#include "experiments.h"
+#include "tools/quadrature/experiments.h"
 #include "discrepancy/discrepancy.h"
 #include "samplers/pointset.h"
 #include "samplers/registry.h"

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "functions.h"
+#include "tools/quadrature/functions.h"
 
 namespace sph::quad {
 

@@ -10,8 +10,8 @@ add_custom_command(OUTPUT ${_assets}
   DEPENDS ${_web} ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake
   COMMENT "report: embedding the page's HTML, CSS and JS")
 add_library(sph_report STATIC report.cpp ${_assets})
-target_include_directories(sph_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(sph_report PUBLIC sph_convergence sph_image sph_common ZLIB::ZLIB PkgConfig::IMATH
+target_include_directories(sph_report PUBLIC ${PROJECT_SOURCE_DIR} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(sph_report PUBLIC sph_study sph_image sph_common ZLIB::ZLIB PkgConfig::IMATH
   nlohmann_json::nlohmann_json)
 if(TARGET CLI11::CLI11)
   add_executable(report main.cpp)

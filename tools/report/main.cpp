@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <exception>
 
-#include "report.h"
+#include "tools/report/report.h"
 
 int main(int argc, char** argv) {
   sph::report::PageOptions o;

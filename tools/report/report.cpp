@@ -1,4 +1,4 @@
-#include "report.h"
+#include "tools/report/report.h"
 
 #include <unistd.h>
 #include <zlib.h>
@@ -16,11 +16,11 @@
 #include <set>
 #include <sstream>
 
-#include "analysis.h"
+#include "tools/study/analysis.h"
 #include "common/hash.h"
 #include "common/strings.h"
 #include "image/image.h"
-#include "store.h"
+#include "tools/study/store.h"
 #include "web_assets.h"
 
 namespace sph::report {

@@ -15,9 +15,9 @@
 #include "common/files.h"
 #include "common/signals.h"
 #include "image/metrics.h"
-#include "render_limits.h"
+#include "renderer/render_limits.h"
 #include "mpi/render_dist.h"  // distributed runs (one process without mpirun)
-#include "render.h"
+#include "renderer/render.h"
 #include "discrepancy/discrepancy.h"
 #include "samplers/pointset.h"
 #include "samplers/registry.h"

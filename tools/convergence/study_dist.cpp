@@ -1,5 +1,5 @@
 #include "common/files.h"
-#include "study_dist.h"
+#include "tools/convergence/study_dist.h"
 
 #include <fcntl.h>
 #include <unistd.h>

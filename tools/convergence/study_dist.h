@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "distributed.h"
-#include "store.h"  // tools/convergence
+#include "mpi/distributed.h"
+#include "tools/study/store.h"  // tools/convergence
 
 namespace sph::mpi {
 

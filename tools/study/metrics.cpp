@@ -1,4 +1,4 @@
-#include "metrics.h"
+#include "tools/study/metrics.h"
 
 #include <algorithm>
 #include <boost/math/distributions/chi_squared.hpp>

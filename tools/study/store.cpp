@@ -1,4 +1,4 @@
-#include "store.h"
+#include "tools/study/store.h"
 
 
 #include <cerrno>

@@ -1,4 +1,4 @@
-#include "analysis.h"
+#include "tools/study/analysis.h"
 
 #include <algorithm>
 #include <cmath>

@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "metrics.h"
-#include "store.h"
+#include "tools/study/metrics.h"
+#include "tools/study/store.h"
 
 namespace sph::conv {
 
