@@ -4,6 +4,7 @@
 // one the running CPU supports, so the library still runs on CPUs without AVX2 or AVX-512.
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "discrepancy/kernels.cpp"
+#include <algorithm>
 #include <hwy/foreach_target.h>  // must come before highway.h
 
 #include <hwy/highway.h>
@@ -223,7 +224,7 @@ HWY_INLINE void MultiStep(D d, const MultiPoints& p, const Log1pLookup& t, int j
 // exactly, so with kCF and kUnit it returns TileProduct's sums bit for bit.
 template <int kW, bool kCF, bool kDist, bool kUnit>
 void TileMulti(const MultiPoints& p, int i0, int i1, int j0, int j1, MultiAcc* acc) {
-  constexpr int kA = kW > 0 ? kW : 1;
+  constexpr int kA = std::max(kW, 1);
   const D d;
   const DI di;
   const DU du;

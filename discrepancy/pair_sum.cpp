@@ -185,7 +185,7 @@ std::vector<std::vector<double>> pairSums(std::span<const Vec3> points, std::spa
       const int nw = std::min(kMultiSlots, nslots - g0);
       const bool withUnit = unit && g0 == 0;
       MultiPoints mp{s.x.data(), s.y.data(), s.z.data(), {}, int(n)};
-      for (int q = 0; q < nw; ++q) mp.w[q] = slotW[size_t(g0 + q)].data();
+      for (int q = 0; q < nw; ++q) mp.w[q] = slotW[(size_t(g0) + size_t(q))].data();
       MultiAcc acc;
       if (opt.kernel == DiscrepancyKernel::Scalar) {
         // The unit Cui-Freeden sum by the scalar product algorithm (as discrepancy() with this
@@ -204,8 +204,8 @@ std::vector<std::vector<double>> pairSums(std::span<const Vec3> points, std::spa
         unitDist = twice(acc.unitDist);
       }
       for (int q = 0; q < nw; ++q) {
-        slotLog[size_t(g0 + q)] = DD{acc.log[q].sum, acc.log[q].comp};
-        slotDist[size_t(g0 + q)] = twice(acc.dist[q]);
+        slotLog[(size_t(g0) + size_t(q))] = DD{acc.log[q].sum, acc.log[q].comp};
+        slotDist[(size_t(g0) + size_t(q))] = twice(acc.dist[q]);
       }
     }
   }

@@ -37,7 +37,7 @@ void checkOpenable(const std::string& path) {
 
 ExrHeader headerOf(const Imf::Header& h, const std::string& path) {
   ExrHeader out;
-  const Imath::Box2i dw = h.dataWindow();
+  const Imath::Box2i& dw = h.dataWindow();
   const long long w = (long long)dw.max.x - dw.min.x + 1, hh = (long long)dw.max.y - dw.min.y + 1;
   if (w <= 0 || hh <= 0 || w > kMaxSide || hh > kMaxSide || w * hh > kMaxPixels)
     throw std::runtime_error(path + ": EXR data window of " + std::to_string(w) + "x" + std::to_string(hh) +

@@ -76,7 +76,7 @@ class RayQuery {
     hit.ns = hit.ng;
     hit.face = &face;
     if ((F & kShadingNormals) && !m.normals.empty()) {
-      const uint32_t i0 = m.indices[3 * prim], i1 = m.indices[3 * prim + 1], i2 = m.indices[3 * prim + 2];
+      const uint32_t i0 = m.indices[size_t(3) * prim], i1 = m.indices[size_t(3) * prim + 1], i2 = m.indices[size_t(3) * prim + 2];
       const V3 n = w * m.normals[i0] + u * m.normals[i1] + v * m.normals[i2];
       const float len = length(n);
       if (len > 0) {

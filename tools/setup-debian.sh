@@ -17,7 +17,7 @@ $SUDO apt-get install -y -qq \
   libopenmpi-dev openmpi-bin \
   chromium \
   python3 python3-matplotlib python3-numpy \
-  clang libclang-rt-14-dev >/dev/null
+  clang clang-tidy libclang-rt-14-dev >/dev/null
 # Node.js + npm drive the page test's headless Chromium; keep a Node.js that is already installed.
 if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
   $SUDO apt-get install -y -qq nodejs npm >/dev/null
