@@ -5,8 +5,11 @@ if(NOT TARGET CLI11::CLI11)
   find_package(CLI11 REQUIRED)
 endif()
 
+# The scene readers (readers/readers.def): every .cpp of the folder, so a new format is its file
+# plus its line in readers.def.
+file(GLOB _sph_readers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/readers/*.cpp)
 add_library(sph_renderer STATIC
-  scene.cpp scene_load.cpp bsdf.cpp render.cpp trace.cpp render_limits.cpp)
+  scene.cpp scene_load.cpp bsdf.cpp render.cpp trace.cpp render_limits.cpp ${_sph_readers})
 target_include_directories(sph_renderer PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(sph_renderer PUBLIC sph_samplers sph_image sph_common embree tinyobjloader::tinyobjloader
   TBB::tbb nlohmann_json::nlohmann_json)

@@ -42,6 +42,17 @@ TEST(SceneParse, MissingFile) {
   expectError("/nonexistent/scene.json", "/nonexistent/scene.json:0:", "no such file");
 }
 
+// The reader is chosen by the extension (renderer/readers/readers.def); an unknown one is refused
+// with the list of the known ones, whatever the file holds.
+TEST(SceneParse, UnknownExtensionListsTheKnownReaders) {
+  const auto d = tempDir();
+  writeText(d / "s.pbrt", "Shape \"sphere\"\n");
+  expectError((d / "s.pbrt").string(), (d / "s.pbrt").string() + ":0:",
+              "unknown scene type '.pbrt' (known: .json (JSON scene), .obj/.OBJ (OBJ model))");
+  writeText(d / "noext", "{}\n");
+  expectError((d / "noext").string(), (d / "noext").string() + ":0:", "unknown scene type '' (known: .json");
+}
+
 TEST(SceneParse, MissingObjNamesSceneLine) {
   const auto d = tempDir();
   writeText(d / "s.json", std::string("{\n") + kCamera + ",\n\"meshes\": [\n  {\"file\": \"missing.obj\"}\n]\n}\n");

@@ -1,0 +1,489 @@
+// JSON scene files (nlohmann-json), with errors that name file:line: nlohmann-json keeps no
+// positions, so a walk of the text finds them (LineMap).
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+#include "renderer/readers/material_rules.h"
+#include "renderer/readers/obj.h"
+#include "renderer/readers/readers.h"
+#include "renderer/readers/text_input.h"
+
+namespace sph::render::readers {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr int kMaxJsonDepth = 64;  // the format itself needs 5 levels
+
+// Before nlohmann-json sees the text: nesting depth (capped, so no recursion anywhere can run
+// deep) and numbers a double cannot hold (nlohmann reports those without a position).
+void prescanJson(const std::string& file, const std::string& t) {
+  int depth = 0, line = 1;
+  for (size_t i = 0; i < t.size(); ++i) {
+    const char c = t[i];
+    if (c == '\n') {
+      ++line;
+    } else if (c == '"') {
+      for (++i; i < t.size() && t[i] != '"'; ++i) {
+        if (t[i] == '\\') ++i;
+        else if (t[i] == '\n') ++line;
+      }
+    } else if (c == '{' || c == '[') {
+      if (++depth > kMaxJsonDepth)
+        failAt(file, line, "JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels (the limit)");
+    } else if (c == '}' || c == ']') {
+      --depth;
+    } else if (c == '-' || (c >= '0' && c <= '9')) {
+      size_t j = i;
+      while (j < t.size() && std::strchr("+-.eE0123456789", t[j]) && t[j] != '\0') ++j;
+      const std::string tok = t.substr(i, j - i);
+      if (std::isinf(std::strtod(tok.c_str(), nullptr)))
+        failAt(file, line, "number " + shown(tok) + " is too large for a double");
+      i = j - 1;
+    }
+  }
+}
+
+// Positions of JSON values: nlohmann-json keeps none, so this walks the (already validated) text
+// iteratively — memory is the current path, never the document — and reports where the value at
+// a JSON pointer ("/materials/white/diffuse", keys unescaped) starts (for a member: its key's
+// line). A pointer that does not exist reports its deepest existing ancestor. The constructor's
+// walk also finds duplicate keys (nlohmann-json would silently keep the last).
+class LineMap {
+ public:
+  LineMap(std::string file, const std::string& text) : file_(std::move(file)), t_(text) {
+    walk(true, [](const std::string&, int) { return false; });
+  }
+  int line(const std::string& ptr) const {
+    int best = 1;
+    walk(false, [&](const std::string& p, int ln) {
+      if (p == ptr) {
+        best = ln;
+        return true;
+      }
+      if (ptr.size() > p.size() && ptr.compare(0, p.size(), p) == 0 && ptr[p.size()] == '/') best = ln;
+      return false;
+    });
+    return best;
+  }
+
+ private:
+  std::string file_;
+  const std::string& t_;
+
+  // JSON string at t_[i] (the opening quote), decoded; i ends after the closing quote.
+  std::string str(size_t& i) const {
+    std::string out;
+    auto hex4 = [&](size_t at) {
+      unsigned v = 0;
+      for (size_t k = at; k < at + 4 && k < t_.size(); ++k) {
+        const char h = t_[k];
+        v = v * 16 + unsigned(h <= '9' ? h - '0' : (h | 0x20) - 'a' + 10);
+      }
+      return v;
+    };
+    auto utf8 = [&](unsigned cp) {
+      if (cp < 0x80) {
+        out += char(cp);
+      } else if (cp < 0x800) {
+        out += char(0xc0 | (cp >> 6)), out += char(0x80 | (cp & 0x3f));
+      } else if (cp < 0x10000) {
+        out += char(0xe0 | (cp >> 12)), out += char(0x80 | ((cp >> 6) & 0x3f)), out += char(0x80 | (cp & 0x3f));
+      } else {
+        out += char(0xf0 | (cp >> 18)), out += char(0x80 | ((cp >> 12) & 0x3f));
+        out += char(0x80 | ((cp >> 6) & 0x3f)), out += char(0x80 | (cp & 0x3f));
+      }
+    };
+    ++i;
+    while (i < t_.size() && t_[i] != '"') {
+      if (t_[i] != '\\') {
+        out += t_[i++];
+        continue;
+      }
+      const char e = i + 1 < t_.size() ? t_[i + 1] : '\\';
+      i += 2;
+      if (e == 'u') {
+        unsigned cp = hex4(i);
+        i += 4;
+        if (cp >= 0xd800 && cp < 0xdc00 && i + 6 <= t_.size() && t_[i] == '\\' && t_[i + 1] == 'u') {
+          cp = 0x10000 + ((cp - 0xd800) << 10) + (hex4(i + 2) - 0xdc00);
+          i += 6;
+        }
+        utf8(cp);
+      } else {
+        out += e == 'n' ? '\n' : e == 't' ? '\t' : e == 'r' ? '\r' : e == 'b' ? '\b' : e == 'f' ? '\f' : e;
+      }
+    }
+    ++i;
+    return out;
+  }
+
+  // Calls visit(pointer, line) for every value in document order; stops when it returns true.
+  template <class Visit>
+  void walk(bool checkDuplicates, Visit visit) const {
+    struct Frame {
+      bool object;
+      size_t ptrLen;
+      long index = 0;
+      std::map<std::string, int> keys;  // key -> line (duplicate check only)
+    };
+    std::vector<Frame> stack;
+    std::string ptr;
+    size_t i = 0;
+    int line = 1;
+    auto ws = [&] {
+      while (i < t_.size() && std::isspace(static_cast<unsigned char>(t_[i]))) {
+        if (t_[i] == '\n') ++line;
+        ++i;
+      }
+    };
+    ws();
+    if (visit(ptr, line)) return;
+    bool needValue = true;
+    while (true) {
+      if (needValue) {
+        ws();
+        if (i >= t_.size()) return;
+        const char c = t_[i];
+        if (c == '{' || c == '[') {
+          stack.push_back({c == '{', ptr.size(), 0, {}});
+          ++i;
+        } else if (c == '"') {
+          (void)str(i);
+        } else {
+          while (i < t_.size() && !std::strchr(",}] \t\r\n", t_[i])) ++i;
+        }
+        needValue = false;
+      }
+      if (stack.empty()) return;
+      Frame& f = stack.back();
+      ws();
+      if (i >= t_.size()) return;
+      const char c = t_[i];
+      if (c == ',') {
+        ++i;
+        continue;
+      }
+      if (c == '}' || c == ']') {
+        ++i;
+        ptr.resize(f.ptrLen);
+        stack.pop_back();
+        continue;
+      }
+      ptr.resize(f.ptrLen);
+      int at = line;
+      if (f.object) {
+        const std::string key = str(i);
+        ws();
+        ++i;  // ':'
+        if (checkDuplicates) {
+          auto [it, fresh] = f.keys.emplace(key, at);
+          if (!fresh)
+            failAt(file_, at, "duplicate key " + shown(key) + " (first at line " + std::to_string(it->second) + ")");
+        }
+        ptr += '/';
+        ptr += key;
+      } else {
+        ws();
+        at = line;
+        ptr += '/';
+        ptr += std::to_string(f.index++);
+      }
+      if (visit(ptr, at)) return;
+      needValue = true;
+    }
+  }
+};
+
+// "/materials/white/diffuse/0" -> "'materials/white/diffuse/0'": the key a message names.
+std::string keyOf(const std::string& ptr) { return shown(ptr.empty() ? std::string("(root)") : ptr.substr(1)); }
+
+class JsonCtx {
+ public:
+  JsonCtx(std::string file, const LineMap& lines) : file_(std::move(file)), lines_(lines) {}
+  [[noreturn]] void fail(const std::string& ptr, const std::string& msg) const {
+    failAt(file_, lines_.line(ptr), msg);
+  }
+  void allowKeys(const json& j, const std::string& ptr, std::initializer_list<const char*> keys,
+                 const char* what) const {
+    if (!j.is_object()) fail(ptr, std::string(what) + " must be an object");
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      bool ok = false;
+      for (const char* k : keys) ok |= it.key() == k;
+      if (!ok) {
+        std::string valid;
+        for (const char* k : keys) valid += std::string(valid.empty() ? "" : ", ") + k;
+        fail(ptr + "/" + it.key(), "unknown " + std::string(what) + " parameter " + shown(it.key()) + " (valid: " + valid + ")");
+      }
+    }
+  }
+  float num(const json& j, const std::string& ptr, float lo = -INFINITY, float hi = INFINITY) const {
+    if (!j.is_number()) fail(ptr, keyOf(ptr) + ": expected a number");
+    const double v = j.get<double>();
+    if (!std::isfinite(v) || !std::isfinite(float(v)))
+      fail(ptr, keyOf(ptr) + ": " + fmtNum(v) + " is not finite as a 32-bit float (the renderer's type)");
+    if (float(v) < lo || float(v) > hi)
+      fail(ptr, keyOf(ptr) + ": " + fmtNum(v) + " is out of range [" + fmtNum(lo) + ", " + fmtNum(hi) + "]");
+    return float(v);
+  }
+  int integer(const json& j, const std::string& ptr, int lo, int hi) const {
+    if (!j.is_number_integer()) fail(ptr, keyOf(ptr) + ": expected an integer");
+    if (j.is_number_unsigned() && j.get<uint64_t>() > uint64_t(INT64_MAX))
+      fail(ptr, keyOf(ptr) + ": out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    const auto v = j.get<int64_t>();
+    if (v < lo || v > hi)
+      fail(ptr, keyOf(ptr) + ": " + std::to_string(v) + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return int(v);
+  }
+  V3 vec(const json& j, const std::string& ptr, float lo = -INFINITY, float hi = INFINITY) const {
+    if (j.is_number()) {  // a single number means a grey colour / uniform vector
+      const float v = num(j, ptr, lo, hi);
+      return V3(v);
+    }
+    if (!j.is_array() || j.size() != 3) fail(ptr, keyOf(ptr) + ": expected an array of 3 numbers");
+    return {num(j[0], ptr + "/0", lo, hi), num(j[1], ptr + "/1", lo, hi), num(j[2], ptr + "/2", lo, hi)};
+  }
+  std::string string(const json& j, const std::string& ptr) const {
+    if (!j.is_string()) fail(ptr, keyOf(ptr) + ": expected a string");
+    return j.get<std::string>();
+  }
+  const std::string& file() const { return file_; }
+
+ private:
+  std::string file_;
+  const LineMap& lines_;
+};
+
+// ---------------------------------------------------------------- JSON
+
+Material parseMaterial(const JsonCtx& c, const json& j, const std::string& ptr, const std::string& name) {
+  c.allowKeys(j, ptr,
+              {"diffuse", "translucent", "glossy", "roughness", "mirror", "ior", "tint", "emission"},
+              "material");
+  Material m;
+  m.name = name;
+  if (j.contains("diffuse")) m.diffuse = c.vec(j["diffuse"], ptr + "/diffuse", 0, 1);
+  if (j.contains("translucent")) m.translucent = c.vec(j["translucent"], ptr + "/translucent", 0, 1);
+  if (j.contains("glossy")) m.glossy = c.vec(j["glossy"], ptr + "/glossy", 0, 1);
+  if (j.contains("roughness")) m.alpha = c.num(j["roughness"], ptr + "/roughness", 1e-3f, 1.0f);
+  else if (j.contains("glossy")) c.fail(ptr + "/glossy", "a glossy lobe needs 'roughness' (GGX alpha in [0.001, 1])");
+  if (j.contains("mirror")) m.mirror = c.vec(j["mirror"], ptr + "/mirror", 0, 1);
+  if (j.contains("emission")) m.emission = c.vec(j["emission"], ptr + "/emission", 0, kMaxEmitted);
+  if (j.contains("ior")) {
+    m.dielectric = true;
+    m.ior = c.num(j["ior"], ptr + "/ior", 1.0f / 4, 4);
+    if (j.contains("diffuse") || j.contains("translucent") || j.contains("glossy") || j.contains("mirror"))
+      c.fail(ptr + "/ior", "a smooth dielectric ('ior') cannot be combined with diffuse/translucent/glossy/mirror lobes");
+  }
+  if (j.contains("tint")) {
+    if (!m.dielectric) c.fail(ptr + "/tint", "'tint' applies only to a dielectric (set 'ior')");
+    m.tint = c.vec(j["tint"], ptr + "/tint", 0, 1);
+  }
+  m.finalize();
+  checkMaterial(m, [&](Field f, const std::string& msg) {
+    const char* key = f == Field::Diffuse ? "/diffuse" : f == Field::Translucent ? "/translucent"
+                      : f == Field::Glossy ? "/glossy" : f == Field::Roughness ? "/roughness" : f == Field::Mirror ? "/mirror"
+                      : f == Field::Ior ? "/ior" : f == Field::Tint ? "/tint" : f == Field::Emission ? "/emission" : "";
+    c.fail(ptr + key, (*key ? keyOf(ptr + key) + ": " : "material " + shown(name) + " ") + msg);
+  });
+  m.finalize();
+  return m;
+}
+
+void parseCamera(const JsonCtx& c, const json& j, const std::string& ptr, Camera& cam) {
+  c.allowKeys(j, ptr, {"position", "look_at", "up", "fov"}, "camera");
+  if (j.contains("position")) cam.position = c.vec(j["position"], ptr + "/position");
+  if (j.contains("look_at")) cam.lookAt = c.vec(j["look_at"], ptr + "/look_at");
+  if (j.contains("up")) cam.up = c.vec(j["up"], ptr + "/up");
+  if (j.contains("fov")) cam.fovDeg = c.num(j["fov"], ptr + "/fov", 0.01f, 179);
+  const V3 f = cam.lookAt - cam.position;
+  if (!(length(f) > 0)) c.fail(ptr, "camera position equals look_at");
+  if (!(length(cross(f, cam.up)) > 1e-6f * length(f) * length(cam.up))) c.fail(ptr + "/up", "camera up is parallel to the view direction");
+}
+
+// The parsed document; syntax errors name the line and quote at most 40 bytes of the token.
+json parseDocument(const std::string& path, const std::string& text) {
+  prescanJson(path, text);
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error& e) {
+    // Byte offset -> line.
+    const size_t at = std::min<size_t>(e.byte, text.size());
+    const int line = 1 + int(std::count(text.begin(), text.begin() + long(at == 0 ? 0 : at - 1), '\n'));
+    std::string what = e.what();
+    const auto pos = what.find("syntax error");
+    what = pos == std::string::npos ? what : what.substr(pos);
+    // nlohmann quotes the whole token it was reading (unbounded, raw bytes): shorten it.
+    const std::string mark = "; last read: '";
+    if (const size_t lr = what.find(mark); lr != std::string::npos) {
+      const size_t end = what.rfind('\'');
+      const size_t from = lr + mark.size();
+      what = what.substr(0, lr) + "; last read: " + shown(what.substr(from, end > from ? end - from : 0));
+    }
+    failAt(path, line, "JSON " + what);
+  } catch (const json::exception& e) {
+    failFile(path, std::string("JSON: ") + e.what());
+  }
+}
+
+// The scene's parts after the camera: materials, then what refers to them by name.
+class SceneParser {
+ public:
+  SceneParser(const JsonCtx& c, Scene& s, uint64_t& hash) : c_(c), s_(s), hash_(hash) {}
+
+  void materials(const json& mats) {
+    if (!mats.is_object()) c_.fail("/materials", "'materials' must be an object of name -> material");
+    for (auto it = mats.begin(); it != mats.end(); ++it) {
+      matIds_[it.key()] = int(s_.materials.size());
+      s_.materials.push_back(parseMaterial(c_, it.value(), "/materials/" + it.key(), it.key()));
+    }
+  }
+
+  void meshes(const json& meshes, const fs::path& dir) {
+    if (!meshes.is_array()) c_.fail("/meshes", "'meshes' must be an array");
+    for (size_t i = 0; i < meshes.size(); ++i) mesh(meshes[i], "/meshes/" + std::to_string(i), i, dir);
+  }
+
+  void spheres(const json& sp) {
+    if (!sp.is_array()) c_.fail("/spheres", "'spheres' must be an array");
+    for (size_t i = 0; i < sp.size(); ++i) {
+      const std::string ptr = "/spheres/" + std::to_string(i);
+      c_.allowKeys(sp[i], ptr, {"center", "radius", "material"}, "sphere");
+      Sphere sph;
+      if (!sp[i].contains("center") || !sp[i].contains("radius") || !sp[i].contains("material"))
+        c_.fail(ptr, "a sphere needs 'center', 'radius' and 'material'");
+      sph.center = c_.vec(sp[i]["center"], ptr + "/center");
+      sph.radius = c_.num(sp[i]["radius"], ptr + "/radius", 1e-30f);
+      sph.material = uint32_t(matRef(sp[i]["material"], ptr + "/material"));
+      s_.spheres.push_back(sph);
+    }
+  }
+
+  void lights(const json& ls) {
+    if (!ls.is_array()) c_.fail("/lights", "'lights' must be an array");
+    for (size_t i = 0; i < ls.size(); ++i) {
+      const std::string ptr = "/lights/" + std::to_string(i);
+      const json& l = ls[i];
+      if (!l.is_object() || !l.contains("type")) c_.fail(ptr, "a light needs a 'type' (point | environment)");
+      const std::string type = c_.string(l["type"], ptr + "/type");
+      if (type == "point") {
+        c_.allowKeys(l, ptr, {"type", "position", "intensity"}, "point light");
+        if (!l.contains("position") || !l.contains("intensity")) c_.fail(ptr, "a point light needs 'position' and 'intensity'");
+        s_.pointLights.push_back({c_.vec(l["position"], ptr + "/position"), c_.vec(l["intensity"], ptr + "/intensity", 0, kMaxEmitted)});
+      } else if (type == "environment") {
+        c_.allowKeys(l, ptr, {"type", "radiance"}, "environment light");
+        if (!l.contains("radiance")) c_.fail(ptr, "an environment light needs 'radiance'");
+        if (s_.hasEnv) c_.fail(ptr, "only one environment light is supported");
+        s_.hasEnv = true;
+        s_.envRadiance = c_.vec(l["radiance"], ptr + "/radiance", 0, kMaxEmitted);
+      } else {
+        c_.fail(ptr + "/type", "unknown light type " + shown(type) + " (valid: point, environment; area lights are emissive materials)");
+      }
+    }
+  }
+
+ private:
+  const JsonCtx& c_;
+  Scene& s_;
+  uint64_t& hash_;
+  std::map<std::string, int> matIds_;
+
+  int matRef(const json& j, const std::string& ptr) const {
+    const std::string name = c_.string(j, ptr);
+    auto it = matIds_.find(name);
+    if (it == matIds_.end()) c_.fail(ptr, "unknown material " + shown(name));
+    return it->second;
+  }
+
+  void mesh(const json& m, const std::string& ptr, size_t i, const fs::path& dir) {
+    c_.allowKeys(m, ptr, {"file", "material", "overrides", "scale", "translate", "vertices", "triangles", "name"}, "mesh");
+    ObjOptions opt;
+    if (m.contains("scale")) opt.xf.scale = c_.num(m["scale"], ptr + "/scale", 1e-30f);
+    if (m.contains("translate")) opt.xf.translate = c_.vec(m["translate"], ptr + "/translate");
+    opt.overrideAll = m.contains("material") ? matRef(m["material"], ptr + "/material") : -1;
+    if (m.contains("overrides")) {
+      const json& o = m["overrides"];
+      if (!o.is_object()) c_.fail(ptr + "/overrides", "'overrides' must map MTL material names to scene materials");
+      for (auto it = o.begin(); it != o.end(); ++it) opt.overrides[it.key()] = matRef(it.value(), ptr + "/overrides/" + it.key());
+    }
+    if (m.contains("file")) {
+      if (m.contains("vertices") || m.contains("triangles")) c_.fail(ptr, "a mesh has either 'file' or inline 'vertices'/'triangles'");
+      const std::string f = c_.string(m["file"], ptr + "/file");
+      const fs::path fp = fs::path(f).is_absolute() ? fs::path(f) : dir / f;
+      opt.failRead = [&](const std::string& why) { c_.fail(ptr + "/file", "mesh file: " + why); };
+      opt.failOverride = [&](const std::string& name) {
+        c_.fail(ptr + "/overrides/" + name, "override for material " + shown(name) + " which " + fp.string() + " does not define");
+      };
+      loadObj(s_, fp.string(), opt, hash_);
+      if (m.contains("name")) s_.meshes.back().name = c_.string(m["name"], ptr + "/name");
+    } else {
+      inlineMesh(m, ptr, i, opt);
+    }
+  }
+
+  void inlineMesh(const json& m, const std::string& ptr, size_t i, const ObjOptions& opt) {
+    if (!m.contains("vertices") || !m.contains("triangles")) c_.fail(ptr, "a mesh needs 'file', or 'vertices' and 'triangles'");
+    const int all = opt.overrideAll;
+    if (all < 0) c_.fail(ptr, "an inline mesh needs a 'material'");
+    if (!opt.overrides.empty()) c_.fail(ptr + "/overrides", "'overrides' applies only to OBJ files");
+    Mesh mesh;
+    mesh.name = m.contains("name") ? c_.string(m["name"], ptr + "/name") : "mesh" + std::to_string(i);
+    const json& vs = m["vertices"];
+    if (!vs.is_array()) c_.fail(ptr + "/vertices", "'vertices' must be an array of [x,y,z]");
+    for (size_t k = 0; k < vs.size(); ++k) mesh.positions.push_back(opt.xf.apply(c_.vec(vs[k], ptr + "/vertices/" + std::to_string(k))));
+    const json& ts = m["triangles"];
+    if (!ts.is_array()) c_.fail(ptr + "/triangles", "'triangles' must be an array of [a,b,c] or [a,b,c,d] (quad)");
+    for (size_t k = 0; k < ts.size(); ++k) {
+      const std::string tp = ptr + "/triangles/" + std::to_string(k);
+      if (!ts[k].is_array() || (ts[k].size() != 3 && ts[k].size() != 4)) c_.fail(tp, "expected 3 or 4 vertex indices");
+      uint32_t id[4];
+      for (size_t q = 0; q < ts[k].size(); ++q)
+        id[q] = uint32_t(c_.integer(ts[k][q], tp + "/" + std::to_string(q), 0, int(mesh.positions.size()) - 1));
+      for (uint32_t q : {id[0], id[1], id[2]}) mesh.indices.push_back(q);
+      mesh.materials.push_back(uint32_t(all));
+      if (ts[k].size() == 4) {
+        for (uint32_t q : {id[0], id[2], id[3]}) mesh.indices.push_back(q);
+        mesh.materials.push_back(uint32_t(all));
+      }
+    }
+    s_.meshes.push_back(std::move(mesh));
+  }
+};
+
+}  // namespace
+
+std::shared_ptr<Scene> readJsonScene(const std::string& path) {
+  auto scene = std::make_shared<Scene>();
+  Scene& s = *scene;
+  s.path = path;
+  const std::string text = readText(path, "scene file", "a", kMaxJsonBytes);
+  uint64_t hash = hashBytes(0, text);
+  const json root = parseDocument(path, text);
+  const LineMap lines(path, text);
+  const JsonCtx c(path, lines);
+  c.allowKeys(root, "", {"image", "camera", "materials", "meshes", "spheres", "lights", "comment"}, "scene");
+  if (root.contains("image")) {
+    const json& im = root["image"];
+    c.allowKeys(im, "/image", {"width", "height"}, "image");
+    if (im.contains("width")) s.width = c.integer(im["width"], "/image/width", 1, 1 << 15);
+    if (im.contains("height")) s.height = c.integer(im["height"], "/image/height", 1, 1 << 15);
+  }
+  if (!root.contains("camera")) c.fail("", "scene needs a 'camera'");
+  parseCamera(c, root["camera"], "/camera", s.camera);
+  SceneParser parts(c, s, hash);
+  if (root.contains("materials")) parts.materials(root["materials"]);
+  if (root.contains("meshes")) parts.meshes(root["meshes"], fs::path(path).parent_path());
+  if (root.contains("spheres")) parts.spheres(root["spheres"]);
+  if (root.contains("lights")) parts.lights(root["lights"]);
+  s.hash = hashHex(hash);
+  return scene;
+}
+
+}  // namespace sph::render::readers
