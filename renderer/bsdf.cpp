@@ -1,45 +1,104 @@
-// Material -> lobes: which lobes a material has and the probabilities of choosing them.
+// Material -> lobes: parameter defaults, which lobes a material has and the probabilities of
+// choosing them; the lobe list at run time.
 #include "renderer/bsdf.h"
+
+#include <array>
 
 namespace sph::render {
 
 namespace {
 
+template <class L>
+constexpr uint32_t replacedBit() {
+  if constexpr (requires { typename L::Replaces; }) return kLobeBit<typename L::Replaces>;
+  else return 0;
+}
+
+template <class... L>
+constexpr auto makeInfos(LobeList<L...>) {
+  return std::array<LobeInfo, sizeof...(L)>{LobeInfo{L::kName, L::kTraceName, L::kDescription, L::kDelta, L::kAlone,
+                                                     L::kDirectionSource, L::kConservesEnergy, L::kDomain,
+                                                     kLobeBit<L>, replacedBit<L>(), std::span<const int>(L::kMtlIllum)}...};
+}
+const auto kInfos = makeInfos(BsdfLobes{});
+
+// Presence of each lobe: requested and made a lobe by its parameters; a lobe used alone excludes
+// the others (the readers refuse such combinations); a lobe that replaces another removes it.
 template <class... L>
 void finalizeImpl(Material& m, LobeList<L...>) {
   m.lobes = 0, m.lobeSet = 0;
   for (float& p : m.select) p = 0;
+  uint32_t wanted = 0;
+  [&]<size_t... I>(std::index_sequence<I...>) {
+    ((wanted |= ((m.requested >> I) & 1u) && lobePresent<L>(std::get<I>(m.params)) ? 1u << I : 0u), ...);
+  }(std::index_sequence_for<L...>{});
+  uint32_t alone = 0, replaced = 0;
+  ((alone |= (wanted & kLobeBit<L>) && L::kAlone ? kLobeBit<L> : 0u), ...);
+  ((replaced |= (wanted & kLobeBit<L>) ? replacedBit<L>() : 0u), ...);
+  m.lobeSet = alone ? alone : wanted & ~replaced;
+  // The bit of a replaced lobe is reported: the replacing lobe includes its effect.
+  m.lobes = m.lobeSet | (alone ? 0u : wanted & replaced);
   float w[sizeof...(L)] = {};
   float total = 0;
-  size_t i = 0;
-  bool alone = false;
-  (([&] {
-     if (L::present(m)) {
-       if (L::kAlone) alone = true;
-       m.lobes |= L::flags(m);
-       m.lobeSet |= 1u << i;
-       w[i] = L::kAlone ? 0.0f : L::selectWeight(m);
-       total += w[i];
-     }
-     ++i;
-   }()),
-   ...);
-  // A lobe that is used alone (validated by the loader) leaves nothing to choose.
+  [&]<size_t... I>(std::index_sequence<I...>) {
+    (([&] {
+       if ((m.lobeSet >> I) & 1u) {
+         w[I] = L::kAlone ? 0.0f : lobeSelectWeight<L>(std::get<I>(m.params));
+         total += w[I];
+       }
+     }()),
+     ...);
+  }(std::index_sequence_for<L...>{});
+  // A lobe that is used alone leaves nothing to choose.
   if (alone || !(total > 0)) return;
   for (size_t k = 0; k < sizeof...(L); ++k) m.select[k] = w[k] / total;
 }
 
-template <class... L>
-std::string namesImpl(uint32_t bits, LobeList<L...>) {
-  std::string out;
-  ((bits & L::kFlag ? (void)(out.append(out.empty() ? "" : "+").append(L::kName)) : void()), ...);
-  return out;
+template <class T>
+bool setParam(Material& m, std::string_view key, T value) {
+  bool found = false;
+  forEachParam(m, [&](const ParamInfo& info, Param<V3>* colour, Param<float>* scalar) {
+    if (key != info.key) return;
+    if constexpr (std::is_same_v<T, V3>) {
+      if (!colour) return;
+      colour->value = value;
+    } else {
+      if (!scalar) return;
+      scalar->value = value;
+    }
+    found = true;
+    if (info.role == ParamRole::Presence) m.requested |= 1u << info.lobe;
+  });
+  return found;
 }
 
 }  // namespace
 
+Material::Material() {
+  forEachParam(*this, [](const ParamInfo& info, Param<V3>* colour, Param<float>* scalar) {
+    if (colour) colour->value = V3(info.def);
+    if (scalar) scalar->value = info.def;
+  });
+}
+
+bool Material::set(std::string_view key, V3 value) { return setParam(*this, key, value); }
+bool Material::set(std::string_view key, float value) { return setParam(*this, key, value); }
+
 void Material::finalize() { finalizeImpl(*this, BsdfLobes{}); }
 
-std::string lobeNames(uint32_t bits) { return namesImpl(bits, BsdfLobes{}); }
+std::span<const LobeInfo> lobeInfos() { return kInfos; }
+
+std::string lobeNames(uint32_t bits) {
+  std::string out;
+  for (const LobeInfo& l : kInfos)
+    if (bits & l.bit) out.append(out.empty() ? "" : "+").append(l.name);
+  return out;
+}
+
+const char* lobeTraceName(uint32_t flag) {
+  for (const LobeInfo& l : kInfos)
+    if (flag == l.bit) return l.traceName;
+  return "none";
+}
 
 }  // namespace sph::render

@@ -48,7 +48,7 @@ struct PathEffects {
   static constexpr bool kEmissiveSurfaces = (F & kAreaLight) != 0;
   static constexpr bool kNee = MIS && (F & (kAreaLight | kEnvLight | kPointLight)) != 0;
   static constexpr bool kSmoothShading = (F & kShadingNormals) != 0;
-  static constexpr bool kTransmissionNee = (F & kDiffuseT) != 0;  // NEE may reach lights behind the surface
+  static constexpr bool kTransmissionNee = (F & kNonDeltaTransmissionBits) != 0;  // NEE may reach lights behind the surface
   // Without emitters a ray can hit, the ray after the last scattering event is not traced.
   static constexpr bool kLastRayFindsLight = kEnvironment || kEmissiveSurfaces;
 };
@@ -105,7 +105,7 @@ class PathTracer {
       HitOrigins origins(hit, nGeo);
       const Frame frame(shadingNormal(hit, wo, front, nGeo));
       const V3 woL = frame.toLocal(wo);
-      const Bsdf<F> bsdf(mat, {&m_, front});
+      const Bsdf<F> bsdf(mat, {&m_, front, {hit.u, hit.v, front}});
       if constexpr (E::kNee)
         if (bsdf.hasNonDelta() && !lights_.empty())
           path.L += path.beta * nee(bsdf, hit, origins, frame, woL, nGeo, br, rays, tr);
@@ -209,10 +209,10 @@ class PathTracer {
 
   template <class Tr>
   void traceScatter(const LobeSample& s, const DiffuseDraw<true>& draw, const Frame& frame, Tr& tr) const {
-    if (s.flag & (kDiffuseR | kDiffuseT)) {
+    if (s.flag & kDirectionSourceBits) {
       tr.emit([&] {
         TraceEvent e(TraceEvent::Direction);
-        const Domain d = s.flag == kDiffuseT ? Domain::Sphere : Domain::Hemisphere;
+        const Domain d = (s.flag & kSphereDirectionBits) ? Domain::Sphere : Domain::Hemisphere;
         e.stream = draw.sampler->streaming(), e.index = draw.last.index, e.count = draw.sampler->spp();
         e.sphere = d == Domain::Sphere;
         e.slot = e.stream ? 0 : draw.sampler->slot(draw.sample, draw.depth, d);
@@ -224,9 +224,7 @@ class PathTracer {
     }
     tr.emit([&] {
       TraceEvent e(s.delta ? TraceEvent::Delta : TraceEvent::Lobe);
-      e.name = s.flag == kDiffuseR || s.flag == kDiffuseT ? "diffuse" : s.flag == kGlossyR ? "glossy"
-               : s.flag == kSpecularR                     ? "mirror"
-                                                          : "dielectric";
+      e.name = lobeTraceName(s.flag);
       e.wi = s.wi, e.pdf = s.pdf, e.weight = s.weight, e.haveH = s.haveH, e.h = s.h;
       e.fresnel = s.fresnel, e.transmit = s.transmit;
       return e;

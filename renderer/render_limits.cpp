@@ -95,7 +95,7 @@ void addRenderMemory(MemoryEstimate& e, const Scene& scene, const RenderSettings
   e.add(pre + "per-pixel accumulators and image + variance outputs, " + dims + " x 76 B", (w * h) * 76.0);
   const Method& m = findMethod(st.sampler);
   const GeneratorInfo& g = findGenerator(st.rng);
-  const bool sphere = (scene.effects & kDiffuseT) != 0;
+  const bool sphere = (scene.effects & kSphereDirectionBits) != 0;
   const bool stream = !g.quasiRandom && m.slots(Domain::Hemisphere, st.spp) == 1 &&
                       (!sphere || m.slots(Domain::Sphere, st.spp) == 1);
   if (!stream) {

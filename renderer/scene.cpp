@@ -93,7 +93,7 @@ std::string effectsToString(uint32_t e) {
   add(lights, e & kPointLight, "point");
   if (lobes.empty()) lobes = "none";
   if (lights.empty()) lights = "none";
-  const bool btdf = e & (kDiffuseT | kSpecularT);
+  const bool btdf = e & kTransmissionBits;
   return "lobes=" + lobes + " lights=" + lights + " btdf=" + (btdf ? "yes" : "no") +
          " spheres=" + ((e & kSpheres) ? "yes" : "no") + " normals=" + ((e & kShadingNormals) ? "yes" : "no") +
          " textures=no";
@@ -113,6 +113,7 @@ Scene::~Scene() {
 void Scene::build() {
   // Degenerate triangles (zero or non-finite area) are dropped with one warning per mesh.
   bool any = false;
+  size_t degenerate = 0;
   boundsMin = V3(INFINITY), boundsMax = V3(-INFINITY);
   std::vector<bool> used(materials.size(), false);
   for (Mesh& m : meshes) {
@@ -133,6 +134,7 @@ void Scene::build() {
       for (V3 p : {a, b, c}) boundsMin = vmin(boundsMin, p), boundsMax = vmax(boundsMax, p);
       any = true;
     }
+    degenerate += dropped;
     if (dropped)
       warnings.push_back("mesh '" + m.name + "': skipped " + std::to_string(dropped) + " degenerate triangle(s)");
     m.indices = std::move(idx);
@@ -152,7 +154,11 @@ void Scene::build() {
     boundsMax = vmax(boundsMax, s.center + V3(s.radius));
     any = true;
   }
-  if (!any) throw std::runtime_error(path + ": scene has no geometry");
+  if (!any)
+    throw std::runtime_error(path + ": scene has no geometry" +
+                             (degenerate ? " (its " + std::to_string(degenerate) +
+                                               " triangle(s) are all degenerate: zero or non-finite area, skipped)"
+                                         : std::string()));
   sceneScale = std::max(maxComp(vmax(-boundsMin, boundsMax)), 1e-30f);
   sceneRadius = 0.5f * length(boundsMax - boundsMin);
 
@@ -241,7 +247,7 @@ void Scene::build() {
 
 std::string effectsSummary(const Scene& s) { return effectsToString(s.effects); }
 int sceneWidth(const Scene& s) { return s.width; }
-bool sceneHasDiffuseTransmission(const Scene& s) { return (s.effects & kDiffuseT) != 0; }
+bool sceneHasDiffuseTransmission(const Scene& s) { return (s.effects & kSphereDirectionBits) != 0; }
 bool sceneHasPointLight(const Scene& s) { return (s.effects & kPointLight) != 0; }
 int sceneHeight(const Scene& s) { return s.height; }
 std::string sceneHashOf(const Scene& s) { return s.hash; }

@@ -13,14 +13,14 @@
 
 namespace sph::render {
 
-// Effect bits: the lobe bits of bsdf.h, then lights and geometry. The integrator is compiled
-// for fixed subsets of these bits (see render.cpp).
-inline constexpr uint32_t kAreaLight = 1u << 5;  // emissive triangles or spheres
-inline constexpr uint32_t kEnvLight = 1u << 6;   // constant environment
-inline constexpr uint32_t kPointLight = 1u << 7;
-inline constexpr uint32_t kSpheres = 1u << 8;    // analytic spheres present (hit-point reprojection)
-inline constexpr uint32_t kShadingNormals = 1u << 9;  // interpolated vertex normals on some used mesh (smooth shading)
-inline constexpr uint32_t kAllEffects = (1u << 10) - 1;
+// Effect bits: the lobe bits (one per entry of the lobe list, renderer/lobes/lobes.h), then
+// lights and geometry. The integrator is compiled for fixed subsets of these bits (see render.cpp).
+inline constexpr uint32_t kAreaLight = 1u << BsdfLobes::kCount;  // emissive triangles or spheres
+inline constexpr uint32_t kEnvLight = kAreaLight << 1;           // constant environment
+inline constexpr uint32_t kPointLight = kAreaLight << 2;
+inline constexpr uint32_t kSpheres = kAreaLight << 3;  // analytic spheres present (hit-point reprojection)
+inline constexpr uint32_t kShadingNormals = kAreaLight << 4;  // interpolated vertex normals on some used mesh (smooth shading)
+inline constexpr uint32_t kAllEffects = (kAreaLight << 5) - 1;
 static_assert((kAreaLight & kLobeBits) == 0);
 std::string effectsToString(uint32_t effects);
 

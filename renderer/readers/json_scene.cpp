@@ -213,6 +213,9 @@ class JsonCtx {
   }
   void allowKeys(const json& j, const std::string& ptr, std::initializer_list<const char*> keys,
                  const char* what) const {
+    allowKeys(j, ptr, std::vector<const char*>(keys), what);
+  }
+  void allowKeys(const json& j, const std::string& ptr, const std::vector<const char*>& keys, const char* what) const {
     if (!j.is_object()) fail(ptr, std::string(what) + " must be an object");
     for (auto it = j.begin(); it != j.end(); ++it) {
       bool ok = false;
@@ -263,37 +266,37 @@ class JsonCtx {
 
 // ---------------------------------------------------------------- JSON
 
+// The material keys: the parameter keys of the lobe tables (renderer/lobes/), then "emission".
+const std::vector<const char*>& materialKeys() {
+  static const std::vector<const char*> keys = [] {
+    std::vector<const char*> out;
+    for (const ParamKey& k : paramKeys()) out.push_back(k.key);
+    out.push_back("emission");
+    return out;
+  }();
+  return keys;
+}
+
 Material parseMaterial(const JsonCtx& c, const json& j, const std::string& ptr, const std::string& name) {
-  c.allowKeys(j, ptr,
-              {"diffuse", "translucent", "glossy", "roughness", "mirror", "ior", "tint", "emission"},
-              "material");
+  c.allowKeys(j, ptr, materialKeys(), "material");
   Material m;
   m.name = name;
-  if (j.contains("diffuse")) m.diffuse = c.vec(j["diffuse"], ptr + "/diffuse", 0, 1);
-  if (j.contains("translucent")) m.translucent = c.vec(j["translucent"], ptr + "/translucent", 0, 1);
-  if (j.contains("glossy")) m.glossy = c.vec(j["glossy"], ptr + "/glossy", 0, 1);
-  if (j.contains("roughness")) m.alpha = c.num(j["roughness"], ptr + "/roughness", 1e-3f, 1.0f);
-  else if (j.contains("glossy")) c.fail(ptr + "/glossy", "a glossy lobe needs 'roughness' (GGX alpha in [0.001, 1])");
-  if (j.contains("mirror")) m.mirror = c.vec(j["mirror"], ptr + "/mirror", 0, 1);
+  for (const ParamKey& k : paramKeys()) {
+    if (!j.contains(k.key)) continue;
+    const std::string kp = ptr + "/" + k.key;
+    if (k.colour) m.set(k.key, c.vec(j[k.key], kp, k.lo, k.hi));
+    else m.set(k.key, c.num(j[k.key], kp, k.lo, k.hi));
+  }
   if (j.contains("emission")) m.emission = c.vec(j["emission"], ptr + "/emission", 0, kMaxEmitted);
-  if (j.contains("ior")) {
-    m.dielectric = true;
-    m.ior = c.num(j["ior"], ptr + "/ior", 1.0f / 4, 4);
-    if (j.contains("diffuse") || j.contains("translucent") || j.contains("glossy") || j.contains("mirror"))
-      c.fail(ptr + "/ior", "a smooth dielectric ('ior') cannot be combined with diffuse/translucent/glossy/mirror lobes");
-  }
-  if (j.contains("tint")) {
-    if (!m.dielectric) c.fail(ptr + "/tint", "'tint' applies only to a dielectric (set 'ior')");
-    m.tint = c.vec(j["tint"], ptr + "/tint", 0, 1);
-  }
-  m.finalize();
-  checkMaterial(m, [&](Field f, const std::string& msg) {
-    const char* key = f == Field::Diffuse ? "/diffuse" : f == Field::Translucent ? "/translucent"
-                      : f == Field::Glossy ? "/glossy" : f == Field::Roughness ? "/roughness" : f == Field::Mirror ? "/mirror"
-                      : f == Field::Ior ? "/ior" : f == Field::Tint ? "/tint" : f == Field::Emission ? "/emission" : "";
-    c.fail(ptr + key, (*key ? keyOf(ptr + key) + ": " : "material " + shown(name) + " ") + msg);
+  const FieldFail fail = [&](std::string_view key, const std::string& msg) {
+    const std::string kp = key.empty() ? ptr : ptr + "/" + std::string(key);
+    c.fail(kp, (key.empty() ? "material " + shown(name) + " " : keyOf(kp) + ": ") + msg);
+  };
+  checkRequests(m, [&](std::string_view key) { return j.contains(std::string(key)); }, [&](std::string_view key, const std::string& msg) {
+    c.fail(ptr + "/" + std::string(key), msg);
   });
   m.finalize();
+  checkMaterial(m, fail);
   return m;
 }
 

@@ -2,31 +2,114 @@
 #include "renderer/readers/material_rules.h"
 
 #include <cmath>
+#include <set>
 
 #include "renderer/readers/text_input.h"
 
 namespace sph::render::readers {
 
+namespace {
+const Material& defaults() {
+  static const Material m;
+  return m;
+}
+// Built by appending: GCC 12 warns (-Wrestrict, a false positive) on "[" + std::string + ...
+std::string range(float lo, float hi) {
+  std::string r(1, '[');
+  r.append(fmtNum(lo)).append(", ").append(fmtNum(hi)).append("]");
+  return r;
+}
+}  // namespace
+
+std::string energyKeys() {
+  std::string out;
+  std::set<std::string_view> seen;
+  forEachParam(defaults(), [&](const ParamInfo& info, const Param<V3>*, const Param<float>*) {
+    if (info.energy && seen.insert(info.key).second) out.append(out.empty() ? "" : "+").append(info.key);
+  });
+  return out;
+}
+
+const std::vector<ParamKey>& paramKeys() {
+  static const std::vector<ParamKey> keys = [] {
+    std::vector<ParamKey> out;
+    std::set<std::string_view> seen;
+    forEachParam(defaults(), [&](const ParamInfo& i, const Param<V3>*, const Param<float>*) {
+      if (seen.insert(i.key).second) out.push_back({i.key, i.what, i.colour, i.lo, i.hi});
+    });
+    return out;
+  }();
+  return keys;
+}
+
+namespace {
+
+// The first presence key of lobe `lobe` ("" if it has none).
+const char* presenceKey(size_t lobe) {
+  const char* key = "";
+  forEachParam(defaults(), [&](const ParamInfo& i, const Param<V3>*, const Param<float>*) {
+    if (i.lobe == lobe && i.role == ParamRole::Presence && !*key) key = i.key;
+  });
+  return key;
+}
+
+}  // namespace
+
+void checkRequests(const Material& m, const std::function<bool(std::string_view)>& given, const FieldFail& fail) {
+  const auto lobes = lobeInfos();
+  for (size_t i = 0; i < lobes.size(); ++i) {
+    if (!lobes[i].alone || !((m.requested >> i) & 1u) || (m.requested & ~(1u << i)) == 0) continue;
+    std::string others;
+    for (size_t k = 0; k < lobes.size(); ++k)
+      if (k != i && *presenceKey(k)) others.append(others.empty() ? "" : "/").append(presenceKey(k));
+    fail(presenceKey(i), std::string(lobes[i].description) + " ('" + presenceKey(i) + "') cannot be combined with " +
+                             others + " lobes");
+  }
+  // Keys that request a lobe somewhere are never out of place.
+  std::set<std::string_view> presence;
+  forEachParam(m, [&](const ParamInfo& info, const Param<V3>*, const Param<float>*) {
+    if (info.role == ParamRole::Presence) presence.insert(info.key);
+  });
+  forEachParam(m, [&](const ParamInfo& info, const Param<V3>*, const Param<float>*) {
+    const bool requested = (m.requested >> info.lobe) & 1u;
+    if (!requested || info.role != ParamRole::Required || given(info.key)) return;
+    std::string msg(lobes[info.lobe].description);
+    msg.append(" needs '").append(info.key).append("' (").append(info.what).append(" in ").append(range(info.lo, info.hi)).append(")");
+    fail(presenceKey(info.lobe), msg);
+  });
+  std::set<std::string_view> placed;  // keys of requested lobes
+  forEachParam(m, [&](const ParamInfo& info, const Param<V3>*, const Param<float>*) {
+    if ((m.requested >> info.lobe) & 1u) placed.insert(info.key);
+  });
+  forEachParam(m, [&](const ParamInfo& info, const Param<V3>*, const Param<float>*) {
+    if (!given(info.key) || presence.count(info.key) || placed.count(info.key)) return;
+    std::string msg(1, '\'');
+    msg.append(info.key).append("' applies only to ").append(lobes[info.lobe].description).append(" (set '");
+    msg.append(presenceKey(info.lobe)).append("')");
+    fail(info.key, msg);
+  });
+}
+
 void checkMaterial(const Material& m, const FieldFail& fail) {
-  auto range = [&](Field f, V3 v, float lo, float hi, const char* what) {
-    for (int c = 0; c < 3; ++c)
-      if (!std::isfinite(v[c]) || v[c] < lo || v[c] > hi)
-        fail(f, std::string(what) + " component " + fmtNum(v[c]) + " is out of range [" + fmtNum(lo) + ", " + fmtNum(hi) + "]");
-  };
-  range(Field::Diffuse, m.diffuse, 0, 1, "diffuse");
-  range(Field::Translucent, m.translucent, 0, 1, "translucent");
-  range(Field::Glossy, m.glossy, 0, 1, "glossy");
-  range(Field::Mirror, m.mirror, 0, 1, "mirror");
-  range(Field::Tint, m.tint, 0, 1, "tint");
-  range(Field::Emission, m.emission, 0, kMaxEmitted, "emission");
-  if (!isBlack(m.glossy) && !(m.alpha >= 1e-3f && m.alpha <= 1.0f))
-    fail(Field::Roughness, "GGX roughness " + fmtNum(m.alpha) + " is out of range [0.001, 1]");
-  if (m.dielectric && !(m.ior >= 0.25f && m.ior <= 4.0f))
-    fail(Field::Ior, "index of refraction " + fmtNum(m.ior) + " is out of range [0.25, 4]");
-  const V3 total = m.diffuse + m.translucent + m.glossy + m.mirror;
+  V3 total(0.f);
+  forEachParam(m, [&](const ParamInfo& info, const Param<V3>* colour, const Param<float>* scalar) {
+    const bool present = (m.lobeSet >> info.lobe) & 1u;
+    if (colour) {
+      const V3 v = colour->value;
+      for (int c = 0; c < 3; ++c)
+        if (!std::isfinite(v[c]) || v[c] < info.lo || v[c] > info.hi)
+          fail(info.key, std::string(info.what) + " component " + fmtNum(v[c]) + " is out of range " + range(info.lo, info.hi));
+      if (present && info.energy) total += v;
+    } else if (present && !(scalar->value >= info.lo && scalar->value <= info.hi)) {
+      fail(info.key, std::string(info.what) + " " + fmtNum(scalar->value) + " is out of range " + range(info.lo, info.hi));
+    }
+  });
+  for (int c = 0; c < 3; ++c)
+    if (!std::isfinite(m.emission[c]) || m.emission[c] < 0 || m.emission[c] > kMaxEmitted)
+      fail("emission", "emission component " + fmtNum(m.emission[c]) + " is out of range " + range(0, kMaxEmitted));
   if (maxComp(total) > 1.0f + 1e-6f)
-    fail(Field::Whole, "reflects/transmits more than it receives (diffuse+translucent+glossy+mirror = " +
-                           fmtNum(maxComp(total)) + " > 1 in a channel)");
+    fail("", "reflects/transmits more than it receives (" + energyKeys() + " = " + fmtNum(maxComp(total)) +
+                 " > 1 in a channel)");
 }
 
 }  // namespace sph::render::readers

@@ -10,6 +10,43 @@
 
 namespace sph::render::readers {
 
+namespace {
+
+// The MTL illumination models some lobe of the list means.
+std::set<int> supportedIllum() {
+  std::set<int> out;
+  for (const LobeInfo& l : lobeInfos()) out.insert(l.mtlIllum.begin(), l.mtlIllum.end());
+  return out;
+}
+
+// The values of one statement as the MTL format defines them, refused with the key the user
+// wrote (tinyobjloader would take any number: illum 99 as diffuse, Tr 2 as dissolve -1).
+void checkMtlValues(const std::string& file, int line, const std::string& material, const std::string& key,
+                    const std::vector<double>& v) {
+  const std::string who = "material " + shown(material) + ": ";
+  const bool colour = key == "Ka" || key == "Kd" || key == "Ks" || key == "Ke" || key == "Tf";
+  if (colour && v.size() != 1 && v.size() != 3)
+    failAt(file, line, who + "'" + key + "' takes 1 number (grey) or 3 (r g b), got " + std::to_string(v.size()));
+  if (!colour && key != "Tf" && v.size() != 1 && (key == "Ns" || key == "Ni" || key == "d" || key == "Tr" || key == "illum"))
+    failAt(file, line, who + "'" + key + "' takes 1 number, got " + std::to_string(v.size()));
+  if (key == "illum") {
+    static const std::set<int> supported = supportedIllum();
+    if (v[0] != std::floor(v[0]) || !supported.count(int(v[0]))) {
+      std::string list;
+      for (int i : supported) list += (list.empty() ? "" : ", ") + std::to_string(i);
+      failAt(file, line, who + "illum " + fmtNum(v[0]) + " is not a supported illumination model (supported: " + list + ")");
+    }
+  } else if (key == "Ns" && v[0] < 0) {
+    failAt(file, line, who + "Ns: specular exponent " + fmtNum(v[0]) + " is negative");
+  } else if (key == "d" && !(v[0] >= 0 && v[0] <= 1)) {
+    failAt(file, line, who + "dissolve " + fmtNum(v[0]) + " is out of range [0, 1]");
+  } else if (key == "Tr" && !(v[0] >= 0 && v[0] <= 1)) {
+    failAt(file, line, who + "Tr: transparency " + fmtNum(v[0]) + " is out of range [0, 1]");
+  }
+}
+
+}  // namespace
+
 // Validates one MTL text; adds its material names (as tinyobjloader spells them) to `sources`.
 void validateMtl(const std::string& file, const std::string& text, std::vector<std::string>& warnings,
                  std::map<std::string, MtlSource>& sources) {
@@ -18,6 +55,7 @@ void validateMtl(const std::string& file, const std::string& text, std::vector<s
   Warnings warn(warnings, file);
   bool warnedTex = false;
   MtlSource* current = nullptr;
+  std::string currentName;
   std::set<std::string> own;
   forEachStatement(text, [&](const Statement& s) {
     const std::string key(s.key);
@@ -29,6 +67,7 @@ void validateMtl(const std::string& file, const std::string& text, std::vector<s
       if (!own.insert(name).second || sources.count(name))
         failAt(file, s.line, "material " + shown(name) + " is defined twice");
       current = &sources[name];
+      currentName = name;
       current->file = file;
       current->newmtlLine = s.line;
       return;
@@ -44,6 +83,7 @@ void validateMtl(const std::string& file, const std::string& text, std::vector<s
     }
     if (numeric.count(key) || ignoredNumeric.count(key)) {
       int n = 0;
+      std::vector<double> values;
       for (std::string_view w : words(s.rest)) {
         const std::string tok(w);
         if (key == "Tf" && (tok == "spectral" || tok == "xyz")) failAt(file, s.line, "unsupported Tf form " + shown(tok));
@@ -52,9 +92,12 @@ void validateMtl(const std::string& file, const std::string& text, std::vector<s
         if (end == tok.c_str() || *end != '\0') failAt(file, s.line, "malformed number " + shown(tok) + " for '" + key + "'");
         if (!std::isfinite(v) || !std::isfinite(float(v)))
           failAt(file, s.line, "value " + shown(tok) + " for '" + key + "' is not finite as a 32-bit float (the renderer's type)");
+        values.push_back(v);
         ++n;
       }
       if (n == 0) failAt(file, s.line, "material parameter '" + key + "' has no value");
+      checkMtlValues(file, s.line, currentName, key, values);
+      current->keyCounts[key] = n;
       if (ignoredNumeric.count(key)) warn.add(s.line, "PBR parameter '" + key + "' ignored");
       return;
     }
@@ -62,50 +105,66 @@ void validateMtl(const std::string& file, const std::string& text, std::vector<s
   });
 }
 
-// MTL -> lobes. illum: 0/1 diffuse; 2 diffuse + glossy (Ks, Ns); 3/5 diffuse + mirror (Ks);
-// 4/6/7, or d < 1 (Tr > 0): smooth dielectric with index Ni.
-// Ns -> GGX alpha = sqrt(2 / (Ns + 2)) (Walter et al. 2007, Blinn-Phong exponent to roughness).
-Material fromMtl(const tinyobj::material_t& m) {
+namespace {
+
+// The value of an MTL colour statement; one number is a grey (the format repeats r into g, b).
+V3 mtlColour(const tinyobj::material_t& m, std::string_view key, const MtlSource* src) {
+  const float* c = key == "Kd" ? m.diffuse : key == "Ks" ? m.specular : key == "Ke" ? m.emission
+                   : key == "Tf" ? m.transmittance : m.ambient;
+  if (src) {
+    auto it = src->keyCounts.find(std::string(key));
+    if (it != src->keyCounts.end() && it->second == 1) return V3(c[0]);
+  }
+  return {c[0], c[1], c[2]};
+}
+
+float mtlScalar(const tinyobj::material_t& m, std::string_view key) {
+  return key == "Ns" ? m.shininess : key == "Ni" ? m.ior : 0.0f;
+}
+
+bool given(const MtlSource* src, std::string_view key) { return src && src->keyLines.count(std::string(key)); }
+
+}  // namespace
+
+// MTL -> lobes: the illumination model selects the lobes whose kMtlIllum lists it (d < 1 or
+// Tr > 0: a transparent model, 4); their parameters come from their tables' MTL keys (a key not
+// given: the table's default; a required one: the MTL format's default as tinyobjloader reads
+// it). Ke is the emission.
+Material fromMtl(const tinyobj::material_t& m, const MtlSource* src) {
   Material mat;
   mat.name = m.name;
-  mat.diffuse = {m.diffuse[0], m.diffuse[1], m.diffuse[2]};
-  mat.emission = {m.emission[0], m.emission[1], m.emission[2]};
-  const V3 ks{m.specular[0], m.specular[1], m.specular[2]};
-  const int illum = m.illum;
-  const bool glass = illum == 4 || illum == 6 || illum == 7 || m.dissolve < 1.0f;
-  if (glass) {
-    mat.dielectric = true;
-    mat.ior = m.ior > 0 ? m.ior : 1.5f;
-    const V3 tf{m.transmittance[0], m.transmittance[1], m.transmittance[2]};
-    mat.tint = isBlack(tf) ? V3(1.f) : tf;
-    mat.diffuse = V3(0.f);
-  } else if (illum == 3 || illum == 5) {
-    mat.mirror = ks;
-  } else if (illum == 2 && !isBlack(ks)) {
-    mat.glossy = ks;
-    mat.alpha = std::sqrt(2.0f / (std::max(m.shininess, 0.0f) + 2.0f));
-  }
+  mat.emission = mtlColour(m, "Ke", src);
+  const int illum = m.dissolve < 1.0f ? 4 : m.illum;
+  const auto lobes = lobeInfos();
+  for (size_t i = 0; i < lobes.size(); ++i)
+    for (int model : lobes[i].mtlIllum)
+      if (model == illum) mat.requested |= 1u << i;
+  forEachParam(mat, [&](const ParamInfo& info, Param<V3>* colour, Param<float>* scalar) {
+    if (!info.mtlKey || !((mat.requested >> info.lobe) & 1u)) return;
+    if (!given(src, info.mtlKey) && info.role != ParamRole::Required) return;
+    if (colour) colour->value = mtlColour(m, info.mtlKey, src);
+    if (scalar) {
+      const float v = mtlScalar(m, info.mtlKey);
+      scalar->value = info.fromMtl ? info.fromMtl(v) : v;
+    }
+  });
   mat.finalize();
   return mat;
 }
 
 // The material rules on an MTL material, reported at the line that set the value.
 void checkMtlMaterial(const Material& mat, const tinyobj::material_t& m, const MtlSource& src) {
-  checkMaterial(mat, [&](Field f, const std::string& msg) {
-    const char* key = f == Field::Diffuse ? "Kd" : f == Field::Glossy || f == Field::Mirror ? "Ks"
-                      : f == Field::Emission ? "Ke" : f == Field::Tint ? "Tf" : f == Field::Ior ? "Ni"
-                      : f == Field::Roughness ? "Ns" : "";
+  checkMaterial(mat, [&](std::string_view sceneKey, const std::string& msg) {
+    std::string key = sceneKey == "emission" ? "Ke" : "";
+    forEachParam(mat, [&](const ParamInfo& info, const Param<V3>*, const Param<float>*) {
+      if (key.empty() && info.mtlKey && sceneKey == info.key && ((mat.requested >> info.lobe) & 1u)) key = info.mtlKey;
+    });
     auto it = src.keyLines.find(key);
     const int line = it != src.keyLines.end() ? it->second : src.newmtlLine;
     std::string extra;
-    if (f == Field::Roughness) extra = " (from Ns " + fmtNum(m.shininess) + "; Ns must be <= 1999998)";
-    failAt(src.file, line, "material " + shown(m.name) + ": " + (*key ? std::string(key) + ": " : "") + msg + extra);
+    if (key == "Ns") extra = " (from Ns " + fmtNum(m.shininess) + "; Ns must be <= 1999998)";
+    failAt(src.file, line, "material " + shown(m.name) + ": " + (key.empty() ? "" : key + ": ") + msg + extra);
   });
-  if (m.dissolve < 0 || m.dissolve > 1) {
-    auto it = src.keyLines.find(src.keyLines.count("d") ? "d" : "Tr");
-    failAt(src.file, it != src.keyLines.end() ? it->second : src.newmtlLine,
-           "material " + shown(m.name) + ": dissolve " + fmtNum(m.dissolve) + " is out of range [0, 1]");
-  }
 }
 
 }  // namespace sph::render::readers

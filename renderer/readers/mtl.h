@@ -15,15 +15,16 @@ namespace sph::render::readers {
 struct MtlSource {
   std::string file;
   int newmtlLine = 0;
-  std::map<std::string, int> keyLines;
+  std::map<std::string, int> keyLines;   // statement -> its line
+  std::map<std::string, int> keyCounts;  // numeric statement -> how many numbers it gave
 };
 
 // Validates one MTL text; adds its material names (as tinyobjloader spells them) to `sources`.
 void validateMtl(const std::string& file, const std::string& text, std::vector<std::string>& warnings,
                  std::map<std::string, MtlSource>& sources);
 
-// MTL -> lobes (see mtl.cpp for the mapping).
-Material fromMtl(const tinyobj::material_t& m);
+// MTL -> lobes (see mtl.cpp for the mapping); src: where its values were given (null: unknown).
+Material fromMtl(const tinyobj::material_t& m, const MtlSource* src);
 
 // The material rules on an MTL material, reported at the line that set the value.
 void checkMtlMaterial(const Material& mat, const tinyobj::material_t& m, const MtlSource& src);

@@ -216,9 +216,10 @@ std::vector<int> mapMaterials(Scene& scene, const std::string& file, const ObjOp
       matMap[i] = it->second;
       usedOverrides.insert(it->first);
     } else {
-      Material m = fromMtl(p.mtls[i]);
       auto src = pass.sources.find(p.mtls[i].name);
-      if (src != pass.sources.end()) checkMtlMaterial(m, p.mtls[i], src->second);
+      const MtlSource* where = src != pass.sources.end() ? &src->second : nullptr;
+      Material m = fromMtl(p.mtls[i], where);
+      if (where) checkMtlMaterial(m, p.mtls[i], *where);
       m.name = fs::path(file).filename().string() + ":" + m.name;
       matMap[i] = int(scene.materials.size());
       scene.materials.push_back(m);
@@ -237,7 +238,7 @@ Mesh buildMesh(Scene& scene, const std::string& file, const ObjOptions& opt, con
     if (defaultMat < 0) {
       Material m;
       m.name = "default";
-      m.diffuse = V3(0.8f);
+      m.set("diffuse", V3(0.8f));
       m.finalize();
       defaultMat = int(scene.materials.size());
       scene.materials.push_back(m);

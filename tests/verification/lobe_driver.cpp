@@ -33,13 +33,10 @@ render::Material finalized(const render::Material& m) {
 }
 
 LobeDraw::Kind kindOf(const render::LobeSample& s) {
-  switch (s.flag) {
-    case render::kDiffuseR:
-    case render::kDiffuseT: return LobeDraw::Diffuse;
-    case render::kGlossyR: return LobeDraw::Glossy;
-    case render::kSpecularR: return LobeDraw::Mirror;
-    default: return s.transmit ? LobeDraw::Refract : LobeDraw::Reflect;
-  }
+  if (s.flag & render::kDirectionSourceBits) return LobeDraw::Diffuse;
+  if (s.flag == render::kGlossyR) return LobeDraw::Glossy;
+  if (s.flag == render::kSpecularR) return LobeDraw::Mirror;
+  return s.transmit ? LobeDraw::Refract : LobeDraw::Reflect;
 }
 }  // namespace
 
@@ -56,7 +53,7 @@ std::vector<LobeDraw> drawMany(const render::Material& material, const Vec3& wo,
   out.reserve(size_t(total));
   for (int64_t k = 0; out.size() < size_t(total); ++k) {
     const uint64_t seed = seedBase + uint64_t(k);
-    PixelSampler dirs(method, findGenerator(ds.rng), seed, chunk, 1, (m.lobes & render::kDiffuseT) != 0);
+    PixelSampler dirs(method, findGenerator(ds.rng), seed, chunk, 1, (m.lobes & render::kSphereDirectionBits) != 0);
     dirs.startPixel(0);
     for (int i = 0; i < chunk && out.size() < size_t(total); ++i) {
       render::DiffuseDraw<> draw{&dirs, i, 0};

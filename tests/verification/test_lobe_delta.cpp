@@ -37,7 +37,7 @@ TEST(MirrorLobe, ReflectionLawAndWeightRhoAtEveryAngle) {
     for (double cosTheta : kAngles) {
       SCOPED_TRACE("cos(theta) = " + std::to_string(cosTheta) + (back ? ", back face" : ", front face"));
       sph::render::Material mat;
-      mat.mirror = {0.9f, 0.8f, 0.7f};
+      mat.set("mirror", sph::render::V3{0.9f, 0.8f, 0.7f});
       DrawSettings ds;
       ds.front = !back;
       const Vec3 wo = asFloat(incident(cosTheta));
@@ -79,9 +79,8 @@ struct DielectricResult {
 DielectricResult runDielectric(double cosTheta, bool back, uint64_t seed) {
   DielectricResult res;
   sph::render::Material mat;
-  mat.dielectric = true;
-  mat.ior = float(kIor);
-  mat.tint = {float(kTint[0]), float(kTint[1]), float(kTint[2])};
+  mat.set("ior", float(kIor));
+  mat.set("tint", sph::render::V3{float(kTint[0]), float(kTint[1]), float(kTint[2])});
   DrawSettings ds;
   ds.front = !back;
   const Vec3 wo = asFloat(incident(cosTheta));

@@ -37,21 +37,21 @@ std::vector<Material> materials() {
     // The default direction sampler, cosine: pdf = cos / pi (hemisphere), |cos| / (2 pi) (sphere).
     Material a{"lambert", {}, [](const Vec3&, const Vec3& wi) { return wi.z > 0 ? 0.8 / kPi : 0.0; }, false,
                [](const Vec3&, const Vec3& wi) { return std::max(0.0, wi.z) / kPi; }};
-    a.m.diffuse = {0.8f, 0.6f, 0.3f};
+    a.m.set("diffuse", sph::render::V3{0.8f, 0.6f, 0.3f});
     out.push_back(a);
   }
   {
     Material a{"reflect+transmit", {}, [](const Vec3&, const Vec3& wi) { return (wi.z > 0 ? 0.3 : 0.6) / kPi; }, true,
                [](const Vec3&, const Vec3& wi) { return std::fabs(wi.z) / (2 * kPi); }};
-    a.m.diffuse = {0.3f, 0.2f, 0.1f};
-    a.m.translucent = {0.6f, 0.5f, 0.4f};
+    a.m.set("diffuse", sph::render::V3{0.3f, 0.2f, 0.1f});
+    a.m.set("translucent", sph::render::V3{0.6f, 0.5f, 0.4f});
     out.push_back(a);
   }
   for (double alpha : {0.05, 0.3, 1.0}) {
     Material a{"ggx" + std::to_string(alpha), {}, [alpha](const Vec3& wo, const Vec3& wi) { return 0.9 * ggxF(wo, wi, alpha); },
                false, [alpha](const Vec3& wo, const Vec3& wi) { return ggxPdf(wo, wi, alpha); }};
-    a.m.glossy = {0.9f, 0.7f, 0.5f};
-    a.m.alpha = float(alpha);
+    a.m.set("glossy", sph::render::V3{0.9f, 0.7f, 0.5f});
+    a.m.set("roughness", float(alpha));
     out.push_back(a);
   }
   return out;

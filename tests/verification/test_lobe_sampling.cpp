@@ -77,8 +77,8 @@ const DiffuseCase& diffuseCase(const DiffuseParam& p) {
   dc.rhoT = transmit ? Rgb{0.6, 0.5, 0.4} : Rgb{0, 0, 0};
   dc.domain = transmit ? sph::Domain::Sphere : sph::Domain::Hemisphere;
   sph::render::Material mat;
-  mat.diffuse = {float(dc.rhoR[0]), float(dc.rhoR[1]), float(dc.rhoR[2])};
-  mat.translucent = {float(dc.rhoT[0]), float(dc.rhoT[1]), float(dc.rhoT[2])};
+  mat.set("diffuse", sph::render::V3{float(dc.rhoR[0]), float(dc.rhoR[1]), float(dc.rhoR[2])});
+  mat.set("translucent", sph::render::V3{float(dc.rhoT[0]), float(dc.rhoT[1]), float(dc.rhoT[2])});
   DrawSettings ds;
   ds.method = method;
   // Transmission cases are viewed from the back: the BTDF must not care which side is "inside".
@@ -174,7 +174,7 @@ INSTANTIATE_TEST_SUITE_P(Lobes, DiffuseLobe,
 TEST(DiffuseTransmissionOnly, ReflectionIsZeroTransmissionIsRhoT) {
   for (double cosTheta : kAngles) {
     sph::render::Material mat;
-    mat.translucent = {0.7f, 0.5f, 0.25f};
+    mat.set("translucent", sph::render::V3{0.7f, 0.5f, 0.25f});
     DrawSettings ds;
     ds.method = "quad-sep";
     const auto samples = drawMany(mat, asFloat(incident(cosTheta)), ds, 20000, 256, 11);
@@ -216,8 +216,8 @@ const GgxCase& ggxCase(const GgxParam& p) {
   if (it != cache.end()) return it->second;
   const auto& [alpha, cosTheta] = p;
   sph::render::Material mat;
-  mat.glossy = {float(kGlossy[0]), float(kGlossy[1]), float(kGlossy[2])};
-  mat.alpha = float(alpha);
+  mat.set("glossy", sph::render::V3{float(kGlossy[0]), float(kGlossy[1]), float(kGlossy[2])});
+  mat.set("roughness", float(alpha));
   GgxCase gc;
   gc.alpha = alpha;
   gc.wo = asFloat(incident(cosTheta));
