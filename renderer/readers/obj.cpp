@@ -4,6 +4,7 @@
 #include <tiny_obj_loader.h>
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -49,6 +50,49 @@ struct ObjPass {
     return mtlTexts.emplace(name, std::move(text)).first->second;
   }
 
+  long faces = 0;  // face statements
+
+  // One face statement: corners v, v/vt, v//vn or v/vt/vn with indices in range (negative:
+  // relative to the end), 3 to kMaxFaceVertices corners, no vertex twice in a polygon.
+  void face(const Statement& s, const std::array<long, 3>& counts) {
+    std::vector<long> vertices;
+    for (std::string_view w : words(s.rest)) {
+      const std::string tok(w);
+      std::vector<std::string> parts(1);
+      for (char c : tok) {
+        if (c == '/') parts.emplace_back();
+        else parts.back() += c;
+      }
+      // tinyobjloader reads "1/" or "1/2/3/4" its own way (or fails with its own message).
+      const bool shapeOk = parts.size() <= 3 && (parts.size() < 2 || !parts.back().empty()) &&
+                           (parts.size() != 2 || !parts[1].empty());
+      if (parts[0].empty()) failAt(file, s.line, "face corner " + shown(tok) + " has no vertex index");
+      if (!shapeOk) failAt(file, s.line, "malformed face corner " + shown(tok) + " (expected v, v/vt, v//vn or v/vt/vn)");
+      for (size_t k = 0; k < parts.size(); ++k) {
+        if (parts[k].empty()) continue;
+        char* end = nullptr;
+        errno = 0;
+        const long idx = std::strtol(parts[k].c_str(), &end, 10);
+        if (*end != '\0' || idx == 0 || errno == ERANGE) failAt(file, s.line, "malformed face index " + shown(tok));
+        const long resolved = idx < 0 ? counts[k] + idx + 1 : idx;
+        if (resolved < 1 || resolved > counts[k])
+          failAt(file, s.line, "face index " + shown(tok) + " out of range (" + std::to_string(counts[k]) + " defined so far)");
+        if (k == 0) vertices.push_back(resolved);
+      }
+      if (vertices.size() > kMaxFaceVertices)
+        failAt(file, s.line, "face has more than " + std::to_string(kMaxFaceVertices) + " vertices (the limit)");
+    }
+    if (vertices.size() < 3) failAt(file, s.line, "face needs at least 3 vertices, got " + std::to_string(vertices.size()));
+    // A polygon that revisits a vertex triangulates to nothing (or to overlapping triangles).
+    if (vertices.size() > 3)
+      for (size_t i = 0; i < vertices.size(); ++i)
+        for (size_t k = i + 1; k < vertices.size(); ++k)
+          if (vertices[i] == vertices[k])
+            failAt(file, s.line, "polygon of " + std::to_string(vertices.size()) + " vertices uses vertex " +
+                                     std::to_string(vertices[i]) + " twice (split it into triangles)");
+    ++faces;
+  }
+
   void run(const std::string& text) {
     long nv = 0, nvn = 0, nvt = 0;
     std::set<std::string, std::less<>> unknown;
@@ -70,33 +114,7 @@ struct ObjPass {
         if (n < need) failAt(file, s.line, "'" + std::string(key) + "' needs " + std::to_string(need) + " numbers, got " + std::to_string(n));
         (key == "v" ? nv : key == "vn" ? nvn : nvt)++;
       } else if (key == "f") {
-        size_t n = 0;
-        for (std::string_view w : words(s.rest)) {
-          const std::string tok(w);
-          long idx[3] = {0, 0, 0};
-          const long counts[3] = {nv, nvt, nvn};
-          size_t pos = 0;
-          for (int k = 0; k < 3 && pos <= tok.size(); ++k) {
-            const size_t slash = tok.find('/', pos);
-            const std::string part = tok.substr(pos, slash == std::string::npos ? std::string::npos : slash - pos);
-            if (!part.empty()) {
-              char* end = nullptr;
-              errno = 0;
-              idx[k] = std::strtol(part.c_str(), &end, 10);
-              if (*end != '\0' || idx[k] == 0 || errno == ERANGE) failAt(file, s.line, "malformed face index " + shown(tok));
-              const long resolved = idx[k] < 0 ? counts[k] + idx[k] + 1 : idx[k];
-              if (resolved < 1 || resolved > counts[k])
-                failAt(file, s.line, "face index " + shown(tok) + " out of range (" + std::to_string(counts[k]) + " defined so far)");
-            } else if (k == 0) {
-              failAt(file, s.line, "face corner " + shown(tok) + " has no vertex index");
-            }
-            if (slash == std::string::npos) break;
-            pos = slash + 1;
-          }
-          if (++n > kMaxFaceVertices)
-            failAt(file, s.line, "face has more than " + std::to_string(kMaxFaceVertices) + " vertices (the limit)");
-        }
-        if (n < 3) failAt(file, s.line, "face needs at least 3 vertices, got " + std::to_string(n));
+        face(s, {nv, nvt, nvn});
       } else if (key.substr(0, 6) == "usemtl") {
         // tinyobjloader takes the first word after "usemtl" (even without a blank after it).
         std::string_view after = s.text.substr(6);
@@ -302,10 +320,12 @@ void loadObj(Scene& scene, const std::string& file, const ObjOptions& opt, uint6
     }
   }();
   hash = hashBytes(hash, text);
-  ObjPass pass{file, fs::path(file).parent_path(), scene.warnings, hash, {}, {}};
+  ObjPass pass{file, fs::path(file).parent_path(), scene.warnings, hash, {}, {}, 0};
   const ParsedObj parsed = parseObj(file, text, pass);
   const std::vector<int> matMap = mapMaterials(scene, file, opt, parsed, pass);
   Mesh mesh = buildMesh(scene, file, opt, parsed, matMap);
+  if (mesh.indices.empty() && pass.faces > 0)
+    failFile(file, "OBJ has " + std::to_string(pass.faces) + " face(s), but their triangulation gave no triangles");
   if (mesh.indices.empty()) failFile(file, "OBJ has no faces");
   scene.meshes.push_back(std::move(mesh));
 }

@@ -164,6 +164,77 @@ TEST(MtlRanges, SameRulesAsJson) {
   EXPECT_EQ(loadError(d / "a.obj"), "");
 }
 
+// Values tinyobjloader would take and "fix" silently are refused at their line, with the key the
+// user wrote: a negative or zero Ni used 1.5, Ns -3 rendered, illum 99 was diffuse, and Tr 2 was
+// reported as "dissolve -1", a value the file never held.
+TEST(MtlRanges, RefusedWithTheKeyTheUserWrote) {
+  TempDir d;
+  writeBytes(d / "a.obj", triangleObj());
+  struct Case {
+    const char* mtl;
+    const char* error;
+  };
+  const Case cases[] = {
+      {"newmtl m\nillum 4\nNi -2\n", "e.mtl:3: material 'm': Ni: index of refraction -2 is out of range [0.25, 4]"},
+      {"newmtl m\nillum 4\nNi 0\n", "e.mtl:3: material 'm': Ni: index of refraction 0 is out of range [0.25, 4]"},
+      {"newmtl m\nKs 0.5 0.5 0.5\nNs -3\nillum 2\n", "e.mtl:3: material 'm': Ns: specular exponent -3 is negative"},
+      {"newmtl m\nillum 99\n", "e.mtl:2: material 'm': illum 99 is not a supported illumination model (supported: 0, 1, 2, 3, 4, 5, 6, 7)"},
+      {"newmtl m\nillum 2.5\n", "e.mtl:2: material 'm': illum 2.5 is not a supported illumination model"},
+      {"newmtl m\nTr 2\n", "e.mtl:2: material 'm': Tr: transparency 2 is out of range [0, 1]"},
+      {"newmtl m\nTr -0.5\n", "e.mtl:2: material 'm': Tr: transparency -0.5 is out of range [0, 1]"},
+      {"newmtl m\nKd 0.5 0.5\n", "e.mtl:2: material 'm': 'Kd' takes 1 number (grey) or 3 (r g b), got 2"},
+  };
+  for (const Case& c : cases) {
+    writeBytes(d / "e.mtl", c.mtl);
+    const std::string e = loadError(d / "a.obj");
+    EXPECT_TRUE(has(e, c.error)) << c.mtl << "-> " << e;
+  }
+  // Ni on a material that is not transparent is not used, so any value loads; Tr 0.25 is glass.
+  writeBytes(d / "e.mtl", "newmtl m\nKd 0.5 0.5 0.5\nNi 0\n");
+  EXPECT_EQ(loadError(d / "a.obj"), "");
+  writeBytes(d / "e.mtl", "newmtl m\nTr 0.25\nNi 1.33\n");
+  EXPECT_EQ(loadError(d / "a.obj"), "");
+}
+
+// Face corners tinyobjloader reads differently from the validator are refused at their line: it
+// failed on "1/" with its own message, and a polygon that revisits a vertex triangulated to nothing
+// ("OBJ has no faces").
+TEST(ObjFaces, CornersAndPolygonsTheTwoParsersAgreeOn) {
+  TempDir d;
+  const std::string verts = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\n";
+  struct Case {
+    const char* face;
+    const char* error;
+  };
+  const Case cases[] = {
+      {"f 1/ 2/ 3/\n", "a.obj:5: malformed face corner '1/' (expected v, v/vt, v//vn or v/vt/vn)"},
+      {"f 1// 2// 3//\n", "a.obj:5: malformed face corner '1//'"},
+      {"f 1/1/1/1 2 3\n", "a.obj:5: malformed face corner '1/1/1/1'"},
+      {"f /1 2 3\n", "a.obj:5: face corner '/1' has no vertex index"},
+      {"f 1 2 3 1 2 3\n", "a.obj:5: polygon of 6 vertices uses vertex 1 twice (split it into triangles)"},
+      {"f 1 2 4 -3\n", "a.obj:5: polygon of 4 vertices uses vertex 2 twice"},
+  };
+  for (const Case& c : cases) {
+    writeBytes(d / "a.obj", verts + c.face);
+    const std::string e = loadError(d / "a.obj");
+    EXPECT_TRUE(has(e, c.error)) << c.face << "-> " << e;
+  }
+  // The forms the validator accepts load.
+  for (const char* ok : {"f 1 2 3\n", "f 1/1 2/1 3/1\n", "f 1//1 2//1 3//1\n", "f 1/1/1 2/1/1 3/1/1\n", "f 1 2 4 3\n"}) {
+    writeBytes(d / "a.obj", verts + "vt 0 0\nvn 0 0 1\n" + ok);
+    EXPECT_EQ(loadError(d / "a.obj"), "") << ok;
+  }
+}
+
+// A file whose triangles are all degenerate says so, not only "no geometry".
+TEST(ObjFaces, OnlyDegenerateTrianglesSaySo) {
+  TempDir d;
+  writeBytes(d / "a.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n");
+  const std::string e = loadError(d / "a.obj");
+  EXPECT_TRUE(has(e, "a.obj: scene has no geometry (its 1 triangle(s) are all degenerate: zero or non-finite area, skipped)"))
+      << e;
+}
+
 TEST(ObjMaterials, UndefinedUsemtlIsAnError) {
   TempDir d;
   writeBytes(d / "e.mtl", "newmtl m\nKd 0.5 0.5 0.5\n");

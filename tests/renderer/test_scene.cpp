@@ -1,4 +1,5 @@
 // Scene loading: errors name file:line; the effect set follows the assigned materials only.
+#include "renderer/scene.h"
 #include "tests/renderer/test_support.h"
 
 namespace sph::render::test {
@@ -82,6 +83,37 @@ TEST(SceneParse, LoneCarriageReturnEndsAnObjLine) {
   expectError((d / "cr.obj").string(), (d / "cr.obj").string() + ":2:", "out of range");
   writeText(d / "ok.obj", "v 0 0 0\rv 1 0 0\r\nv 0 1 0\rf 1 2 3\r");
   EXPECT_NO_THROW(loadScene((d / "ok.obj").string()));
+}
+
+// The MTL format repeats a single number into g and b: "Kd 0.5" is a grey, "Ke 5" a white light
+// (tinyobjloader reads (0.5, 0, 0) and a red light).
+TEST(SceneParse, MtlSingleNumberIsAGrey) {
+  const auto d = tempDir();
+  writeText(d / "m.mtl", "newmtl a\nKd 0.5\nKe 5\nnewmtl g\nillum 4\n");
+  writeText(d / "m.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nusemtl a\nf 1 2 3\nusemtl g\nf 2 4 3\n");
+  auto s = loadScene((d / "m.obj").string());
+  ASSERT_EQ(s->materials.size(), 2u);
+  const Material& a = s->materials[0];
+  const V3 kd = a.paramsOf<Lambert>().reflectance.value;
+  EXPECT_EQ(kd.x, 0.5f);
+  EXPECT_EQ(kd.y, 0.5f);
+  EXPECT_EQ(kd.z, 0.5f);
+  EXPECT_EQ(a.emission.x, 5.0f);
+  EXPECT_EQ(a.emission.y, 5.0f);
+  EXPECT_EQ(a.emission.z, 5.0f);
+  // A transparent model without Ni has the table's default index, 1.5 (not tinyobjloader's 1).
+  const Material& g = s->materials[1];
+  EXPECT_EQ(g.lobeSet, kSpecularT);
+  EXPECT_EQ(g.paramsOf<SmoothDielectric>().ior.value, 1.5f);
+}
+
+// A missing mesh file is reported at the line of the scene file that names it (not at line 0),
+// also when the key and its value are on different lines.
+TEST(SceneParse, MissingObjOnALaterLineNamesThatLine) {
+  const auto d = tempDir();
+  writeText(d / "m.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  writeText(d / "s.json", std::string("{\n") + kCamera + ",\n\"meshes\": [\n  {\"file\": \"m.obj\"},\n  {\"file\":\n    \"model.obj\"}\n]\n}\n");
+  expectError((d / "s.json").string(), (d / "s.json").string() + ":5:", "mesh file: " + (d / "model.obj").string() + ": cannot open OBJ file");
 }
 
 TEST(SceneParse, UnknownMtlParameterNamesMtlLine) {
