@@ -14,7 +14,8 @@
 //   kDomain                         where wi may lie: Hemisphere (reflection) or Sphere (both sides)
 //   kDirectionSource                its directions come from the pixel's direction source (the
 //                                   paper's sampler methods), not from hashed numbers
-//   kConservesEnergy                a white lobe reflects/transmits all energy (tested: albedo 1)
+//   kConservesEnergy                a white lobe's albedo, its mean sample weight seen from outside,
+//                                   is 1 (tested); false for lossy lobes and for radiance scaling
 //   kMtlIllum[]                     the MTL illumination models that mean this lobe
 //   L(const Params&, const BsdfContext&)
 //   bool sample(V3 wo, Draw& draw, LobeSample& s) const

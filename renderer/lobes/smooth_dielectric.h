@@ -19,7 +19,9 @@ struct SmoothDielectric {
   static constexpr const char* kName = "RT.specular";  // in effect summaries
   static constexpr const char* kTraceName = "dielectric";
   static constexpr const char* kDescription = "a smooth dielectric";
-  static constexpr bool kDelta = true, kAlone = true, kDirectionSource = false, kConservesEnergy = true;
+  // Energy is conserved, but the weights carry radiance: refraction scales it by (etaI/etaT)^2, so
+  // the mean weight seen from outside is below 1 (test_lobe_delta.cpp checks the weights exactly).
+  static constexpr bool kDelta = true, kAlone = true, kDirectionSource = false, kConservesEnergy = false;
   static constexpr Domain kDomain = Domain::Sphere;
   static constexpr int kMtlIllum[] = {4, 6, 7};
 
