@@ -42,6 +42,21 @@ const std::vector<ParamKey>& paramKeys() {
   return keys;
 }
 
+std::string parameterTable() {
+  std::string out = "| key | lobe | type | range | default | role | MTL | meaning |\n|---|---|---|---|---|---|---|---|\n";
+  const auto lobes = lobeInfos();
+  forEachParam(defaults(), [&](const ParamInfo& i, const Param<V3>*, const Param<float>*) {
+    const char* role = i.role == ParamRole::Presence ? "gives the lobe" : i.role == ParamRole::Required ? "required" : "optional";
+    std::string row = "| `";
+    row.append(i.key).append("` | ").append(lobes[i.lobe].name).append(" | ").append(i.colour ? "colour" : "number");
+    row.append(" | ").append(range(i.lo, i.hi)).append(" | ").append(i.role == ParamRole::Required ? "-" : fmtNum(i.def));
+    row.append(" | ").append(role).append(" | ");
+    row.append(i.mtlKey ? std::string("`") + i.mtlKey + "`" : std::string("-")).append(" | ").append(i.doc).append(" |\n");
+    out += row;
+  });
+  return out;
+}
+
 namespace {
 
 // The first presence key of lobe `lobe` ("" if it has none).

@@ -44,4 +44,8 @@ struct ParamKey {
 };
 const std::vector<ParamKey>& paramKeys();
 
+// The material parameters of every lobe as a Markdown table (docs/renderer.md holds it; a test
+// compares the two, so the docs follow the lobe list).
+std::string parameterTable();
+
 }  // namespace sph::render::readers

@@ -1,4 +1,8 @@
 // Scene loading: errors name file:line; the effect set follows the assigned materials only.
+#include <fstream>
+#include <sstream>
+
+#include "renderer/readers/material_rules.h"
 #include "renderer/scene.h"
 #include "tests/renderer/test_support.h"
 
@@ -18,6 +22,17 @@ void expectError(const std::string& path, const std::string& prefix, const std::
 }
 
 const char* kCamera = R"("camera": {"position": [0, 0, -3], "look_at": [0, 0, 0], "up": [0, 1, 0], "fov": 40})";
+
+// docs/renderer.md's table of material parameters is the lobe list's (renderer/lobes/): a lobe
+// added to the list, or a parameter changed in its table, fails here until the docs show it.
+TEST(SceneDocs, MaterialParameterTableFollowsTheLobeList) {
+  std::ifstream in(std::string(SPH_SOURCE_DIR) + "/docs/renderer.md");
+  ASSERT_TRUE(in);
+  std::stringstream doc;
+  doc << in.rdbuf();
+  const std::string table = readers::parameterTable();
+  EXPECT_NE(doc.str().find(table), std::string::npos) << "docs/renderer.md should hold this table:\n" << table;
+}
 
 TEST(SceneParse, MalformedJsonNamesLine) {
   const auto d = tempDir();
@@ -130,6 +145,28 @@ TEST(SceneParse, DegenerateTrianglesSkippedWithWarning) {
   const auto w = sceneWarnings(*s);
   ASSERT_EQ(w.size(), 1u);
   EXPECT_NE(w[0].find("skipped 1 degenerate"), std::string::npos) << w[0];
+}
+
+// The lobe rules of the JSON reader come from the lobe tables: a lobe used alone, a required
+// parameter, and a parameter given without its lobe (roughness without glossy used to load).
+TEST(SceneParse, LobeRequestRulesNameTheKey) {
+  const auto d = tempDir();
+  struct Case {
+    const char* material;
+    int line;
+    const char* error;
+  };
+  const Case cases[] = {
+      {"{\"ior\": 1.5,\n \"diffuse\": 0.5}", 3, "a smooth dielectric ('ior') cannot be combined with diffuse/translucent/glossy/mirror lobes"},
+      {"{\"glossy\": 0.5}", 3, "a glossy lobe needs 'roughness' (GGX roughness in [0.001, 1])"},
+      {"{\"diffuse\": 0.5,\n \"roughness\": 0.3}", 4, "'roughness' applies only to a glossy lobe (set 'glossy')"},
+      {"{\"diffuse\": 0.5,\n \"tint\": 0.3}", 4, "'tint' applies only to a smooth dielectric (set 'ior')"},
+  };
+  for (const Case& c : cases) {
+    writeText(d / "s.json", std::string("{\n") + kCamera + ",\n\"materials\": {\"m\": " + c.material + "},\n"
+                            "\"spheres\": [{\"center\": [0,0,0], \"radius\": 1, \"material\": \"m\"}]\n}\n");
+    expectError((d / "s.json").string(), (d / "s.json").string() + ":" + std::to_string(c.line) + ":", c.error);
+  }
 }
 
 TEST(SceneParse, EnergyGainingMaterialRejected) {
