@@ -1,4 +1,9 @@
 // Scene loading: errors name file:line; the effect set follows the assigned materials only.
+#include <fstream>
+#include <sstream>
+
+#include "renderer/readers/material_rules.h"
+#include "renderer/scene.h"
 #include "tests/renderer/test_support.h"
 
 namespace sph::render::test {
@@ -17,6 +22,17 @@ void expectError(const std::string& path, const std::string& prefix, const std::
 }
 
 const char* kCamera = R"("camera": {"position": [0, 0, -3], "look_at": [0, 0, 0], "up": [0, 1, 0], "fov": 40})";
+
+// docs/renderer.md's table of material parameters is the lobe list's (renderer/lobes/): a lobe
+// added to the list, or a parameter changed in its table, fails here until the docs show it.
+TEST(SceneDocs, MaterialParameterTableFollowsTheLobeList) {
+  std::ifstream in(std::string(SPH_SOURCE_DIR) + "/docs/renderer.md");
+  ASSERT_TRUE(in);
+  std::stringstream doc;
+  doc << in.rdbuf();
+  const std::string table = readers::parameterTable();
+  EXPECT_NE(doc.str().find(table), std::string::npos) << "docs/renderer.md should hold this table:\n" << table;
+}
 
 TEST(SceneParse, MalformedJsonNamesLine) {
   const auto d = tempDir();
@@ -40,6 +56,17 @@ TEST(SceneParse, UnknownMaterialReferenceNamesLine) {
 
 TEST(SceneParse, MissingFile) {
   expectError("/nonexistent/scene.json", "/nonexistent/scene.json:0:", "no such file");
+}
+
+// The reader is chosen by the extension (renderer/readers/readers.def); an unknown one is refused
+// with the list of the known ones, whatever the file holds.
+TEST(SceneParse, UnknownExtensionListsTheKnownReaders) {
+  const auto d = tempDir();
+  writeText(d / "s.pbrt", "Shape \"sphere\"\n");
+  expectError((d / "s.pbrt").string(), (d / "s.pbrt").string() + ":0:",
+              "unknown scene type '.pbrt' (known: .json (JSON scene), .obj/.OBJ (OBJ model))");
+  writeText(d / "noext", "{}\n");
+  expectError((d / "noext").string(), (d / "noext").string() + ":0:", "unknown scene type '' (known: .json");
 }
 
 TEST(SceneParse, MissingObjNamesSceneLine) {
@@ -73,6 +100,37 @@ TEST(SceneParse, LoneCarriageReturnEndsAnObjLine) {
   EXPECT_NO_THROW(loadScene((d / "ok.obj").string()));
 }
 
+// The MTL format repeats a single number into g and b: "Kd 0.5" is a grey, "Ke 5" a white light
+// (tinyobjloader reads (0.5, 0, 0) and a red light).
+TEST(SceneParse, MtlSingleNumberIsAGrey) {
+  const auto d = tempDir();
+  writeText(d / "m.mtl", "newmtl a\nKd 0.5\nKe 5\nnewmtl g\nillum 4\n");
+  writeText(d / "m.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nusemtl a\nf 1 2 3\nusemtl g\nf 2 4 3\n");
+  auto s = loadScene((d / "m.obj").string());
+  ASSERT_EQ(s->materials.size(), 2u);
+  const Material& a = s->materials[0];
+  const V3 kd = a.paramsOf<Lambert>().reflectance.value;
+  EXPECT_EQ(kd.x, 0.5f);
+  EXPECT_EQ(kd.y, 0.5f);
+  EXPECT_EQ(kd.z, 0.5f);
+  EXPECT_EQ(a.emission.x, 5.0f);
+  EXPECT_EQ(a.emission.y, 5.0f);
+  EXPECT_EQ(a.emission.z, 5.0f);
+  // A transparent model without Ni has the table's default index, 1.5 (not tinyobjloader's 1).
+  const Material& g = s->materials[1];
+  EXPECT_EQ(g.lobeSet, kSpecularT);
+  EXPECT_EQ(g.paramsOf<SmoothDielectric>().ior.value, 1.5f);
+}
+
+// A missing mesh file is reported at the line of the scene file that names it (not at line 0),
+// also when the key and its value are on different lines.
+TEST(SceneParse, MissingObjOnALaterLineNamesThatLine) {
+  const auto d = tempDir();
+  writeText(d / "m.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  writeText(d / "s.json", std::string("{\n") + kCamera + ",\n\"meshes\": [\n  {\"file\": \"m.obj\"},\n  {\"file\":\n    \"model.obj\"}\n]\n}\n");
+  expectError((d / "s.json").string(), (d / "s.json").string() + ":5:", "mesh file: " + (d / "model.obj").string() + ": cannot open OBJ file");
+}
+
 TEST(SceneParse, UnknownMtlParameterNamesMtlLine) {
   const auto d = tempDir();
   writeText(d / "m.mtl", "newmtl a\nKd 0.5 0.5 0.5\nKx 1\n");
@@ -87,6 +145,28 @@ TEST(SceneParse, DegenerateTrianglesSkippedWithWarning) {
   const auto w = sceneWarnings(*s);
   ASSERT_EQ(w.size(), 1u);
   EXPECT_NE(w[0].find("skipped 1 degenerate"), std::string::npos) << w[0];
+}
+
+// The lobe rules of the JSON reader come from the lobe tables: a lobe used alone, a required
+// parameter, and a parameter given without its lobe (roughness without glossy used to load).
+TEST(SceneParse, LobeRequestRulesNameTheKey) {
+  const auto d = tempDir();
+  struct Case {
+    const char* material;
+    int line;
+    const char* error;
+  };
+  const Case cases[] = {
+      {"{\"ior\": 1.5,\n \"diffuse\": 0.5}", 3, "a smooth dielectric ('ior') cannot be combined with diffuse/translucent/glossy/mirror lobes"},
+      {"{\"glossy\": 0.5}", 3, "a glossy lobe needs 'roughness' (GGX roughness in [0.001, 1])"},
+      {"{\"diffuse\": 0.5,\n \"roughness\": 0.3}", 4, "'roughness' applies only to a glossy lobe (set 'glossy')"},
+      {"{\"diffuse\": 0.5,\n \"tint\": 0.3}", 4, "'tint' applies only to a smooth dielectric (set 'ior')"},
+  };
+  for (const Case& c : cases) {
+    writeText(d / "s.json", std::string("{\n") + kCamera + ",\n\"materials\": {\"m\": " + c.material + "},\n"
+                            "\"spheres\": [{\"center\": [0,0,0], \"radius\": 1, \"material\": \"m\"}]\n}\n");
+    expectError((d / "s.json").string(), (d / "s.json").string() + ":" + std::to_string(c.line) + ":", c.error);
+  }
 }
 
 TEST(SceneParse, EnergyGainingMaterialRejected) {
