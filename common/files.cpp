@@ -26,6 +26,13 @@ fs::path resolved(const std::string& p) {
   std::error_code ec;
   fs::path a = fs::absolute(p, ec);
   if (ec) return fs::path(p).lexically_normal();
+  // A symlink at the end is followed even when its target does not exist yet: a writer that opens
+  // the path (a checkpoint, an appended log) creates the file at the target.
+  for (int hop = 0; hop < 40 && fs::is_symlink(a, ec); ++hop) {
+    const fs::path t = fs::read_symlink(a, ec);
+    if (ec) break;
+    a = t.is_absolute() ? t : a.parent_path() / t;
+  }
   fs::path c = fs::weakly_canonical(a, ec);
   return ec ? a.lexically_normal() : c;
 }

@@ -46,6 +46,23 @@ std::string hex64(uint64_t v, int digits) {
   return std::string(buf).substr(16 - size_t(std::clamp(digits, 1, 16)));
 }
 
+std::string quotedForMessage(std::string_view s, size_t maxBytes) {
+  std::string r = "'";
+  const size_t n = std::min(s.size(), maxBytes);
+  for (size_t i = 0; i < n; ++i) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    if (c >= 0x20 && c < 0x7f) {
+      r += char(c);
+    } else {
+      char b[8];
+      std::snprintf(b, sizeof b, "\\x%02x", c);
+      r += b;
+    }
+  }
+  if (s.size() > n) r += "...";
+  return r + "'";
+}
+
 std::string shellQuote(std::string_view s) {
   std::string q = "'";
   for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);

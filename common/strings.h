@@ -24,6 +24,9 @@ std::string fmtDouble(double v, int significantDigits = 17);
 
 // The last `digits` (1..16) lower-case hex digits of v, zero-padded.
 std::string hex64(uint64_t v, int digits = 16);
+// Text of a file quoted for a message: at most `maxBytes` bytes, in single quotes, bytes outside
+// printable ASCII as \xNN (no message carries control characters or a megabyte of a binary file).
+std::string quotedForMessage(std::string_view s, size_t maxBytes = 40);
 // s in single quotes for /bin/sh (each ' written as '\''), for commands run through system().
 std::string shellQuote(std::string_view s);
 

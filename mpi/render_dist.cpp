@@ -74,8 +74,8 @@ class Checkpoint {
     std::getline(in, header);
     const std::string want = "spheresample-checkpoint 1 " + key_;
     if (header.rfind("spheresample-checkpoint 1 ", 0) != 0)
-      throw std::runtime_error("--checkpoint " + path_ + ": not a render checkpoint (first line '" +
-                               header.substr(0, 60) + "')");
+      throw std::runtime_error("--checkpoint " + path_ + ": not a render checkpoint (first line " +
+                               quotedForMessage(header, 60) + ")");
     if (header != want)
       throw std::runtime_error("--checkpoint " + path_ + ": made for other settings or another scene (key " +
                                header.substr(26) + ", this render " + key_ +
@@ -190,6 +190,8 @@ render::RenderOutput render(const render::Scene& scene, const render::RenderSett
   if (!todoMsg.empty()) std::memcpy(todo.data(), todoMsg.data(), todoMsg.size());
 
   const size_t restored = bands.size();
+  uint64_t resumedPaths = 0, resumedRays = 0;
+  for (const auto& kv : bands) resumedPaths += kv.second.paths, resumedRays += kv.second.rays;
   const uint64_t bytes0 = bytesExchanged();
   size_t done = restored;
   bool anyPartial = false;
@@ -254,6 +256,7 @@ render::RenderOutput render(const render::Scene& scene, const render::RenderSett
   });
   if (out.nonFiniteSamples.size() > 32) out.nonFiniteSamples.resize(32);
   out.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.stats.resumedPaths = resumedPaths, out.stats.resumedRays = resumedRays;
   if (any) {
     out.metadata = any->metadata;
     out.sceneHash = any->sceneHash, out.effectsSummary = any->effectsSummary, out.variant = any->variant;

@@ -53,8 +53,15 @@ struct PathEffects {
   static constexpr bool kLastRayFindsLight = kEnvironment || kEmissiveSurfaces;
 };
 
+// a^2 / (a^2 + b^2). The solid-angle pdf of a tiny emitter (a sphere of radius 1e-10 seen from
+// 1) exceeds 1.8e19, whose square overflows float (inf / inf = NaN): such weights are computed in
+// double. Below that the float form is kept, so every image rendered before stays bit for bit.
 inline float powerHeuristic(float a, float b) {
   const float a2 = a * a, b2 = b * b;
+  if (!std::isfinite(a2 + b2)) {
+    const double da = a, db = b;
+    return float(da * da / (da * da + db * db));
+  }
   return a2 / (a2 + b2);
 }
 

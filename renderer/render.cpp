@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <mutex>
+#include <new>
 #include <stdexcept>
 #include <time.h>
 #include <tuple>
@@ -273,11 +274,8 @@ uint32_t chooseVariant(const Scene& scene, EffectsMode mode) {
 }
 
 // Pixel means and the variance of each mean from the per-pixel sums.
+// (The images were allocated, zeroed, with the accumulators: see allocateFilm.)
 void finishImages(const std::vector<double>& sum, const std::vector<uint32_t>& count, int w, int h, RenderOutput& out) {
-  out.image.width = out.variance.width = w;
-  out.image.height = out.variance.height = h;
-  out.image.rgb.assign(size_t(w) * h * 3, 0.0f);
-  out.variance.rgb.assign(size_t(w) * h * 3, 0.0f);
   for (size_t p = 0; p < size_t(w) * h; ++p) {
     const double n = count[p];
     if (n == 0) continue;
@@ -319,6 +317,25 @@ void fillMetadata(const Scene& scene, const RenderSettings& st, RenderOutput& ou
   md["nonFinite"] = std::to_string(out.stats.nonFinite);
 }
 
+// The accumulators and the image and variance outputs, all allocated before any sample is traced, so
+// a film the system cannot give fails at once, naming itself, rather than after the render.
+void allocateFilm(int w, int rows, std::vector<double>& sum, std::vector<uint32_t>& count, RenderOutput& out) {
+  const size_t px = size_t(w) * size_t(rows);
+  try {
+    sum.assign(px * 6, 0.0);
+    count.assign(px, 0);
+    out.image = {w, rows, std::vector<float>(px * 3, 0.0f), {}};
+    out.variance = {w, rows, std::vector<float>(px * 3, 0.0f), {}};
+  } catch (const std::bad_alloc&) {
+    char what[160];
+    std::snprintf(what, sizeof what, "%dx%d x 76 B = %.2f GiB", w, rows, double(px) * 76 / (1u << 30));
+    throw std::runtime_error(std::string("cannot allocate the film (per-pixel accumulators and image + variance "
+                                         "outputs, ") + what +
+                             "): the system refused the memory (physical memory, swap or a ulimit); --max-memory "
+                             "admitted it, so it is set above what this process may use");
+  }
+}
+
 }  // namespace
 
 RenderOutput render(const Scene& scene, const RenderSettings& st, const std::atomic<bool>* cancel,
@@ -335,8 +352,9 @@ RenderOutput render(const Scene& scene, const RenderSettings& st, const std::ato
   const uint32_t variant = chooseVariant(scene, st.effects);
 
   RenderOutput out;
-  std::vector<double> sum(size_t(w) * rows * 6, 0.0);
-  std::vector<uint32_t> count(size_t(w) * rows, 0);
+  std::vector<double> sum;
+  std::vector<uint32_t> count;
+  allocateFilm(w, rows, sum, count, out);
   Job job{scene, st, method, gen, w, h, out, &sum, &count, cancel, std::move(progress), row0, rows};
   const auto t0 = std::chrono::steady_clock::now();
   const double c0 = sph::processCpuSeconds();

@@ -84,6 +84,9 @@ struct RenderStats {
   // load on a shared machine (benchmarks use it next to the wall-clock seconds).
   double cpuSeconds = 0;
   uint64_t paths = 0, rays = 0, nonFinite = 0;
+  // Of paths and rays, those of bands restored from a checkpoint (mpi/): not traced in `seconds`,
+  // so a rate is (paths - resumedPaths) / seconds.
+  uint64_t resumedPaths = 0, resumedRays = 0;
   bool partial = false;
 };
 
@@ -135,6 +138,8 @@ bool sceneHasPointLight(const Scene&);
 int sceneHeight(const Scene&);
 std::string sceneHashOf(const Scene&);
 std::vector<std::string> sceneWarnings(const Scene&);
+// Every file the scene was read from (scene file, meshes, material libraries, ...), as opened.
+const std::vector<std::string>& sceneInputs(const Scene&);
 
 // Float32 RGB EXR with string metadata (stored as "sph:<key>" header attributes) and the sRGB
 // 8-bit PNG preview, both written atomically: see image/image.h.

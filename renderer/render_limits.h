@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "common/memory.h"
 #include "renderer/render.h"
 
 namespace sph::render {
@@ -16,32 +17,19 @@ inline constexpr int kMaxThreads = 4096;
 // the small remainder of N^2 terms that nearly cancel. Larger sets: tools/discrepancy.
 inline constexpr int kMaxDiagnosticDiscrepancyN = 65536;
 
-// Physical memory, or the cgroup (v2) memory limit of this process if lower; 0 if unknown.
-uint64_t availableMemoryBytes();
-// Default --max-memory: 3/4 of availableMemoryBytes() (16 GiB if that is unknown).
-uint64_t defaultMemoryLimit();
-// "auto" (the default limit), or a byte count with an optional binary suffix K, M, G, T
-// ("512M", "1.5G"). Throws std::invalid_argument naming `option` on anything else.
-uint64_t parseMemoryLimit(const std::string& text, const std::string& option);
-std::string formatBytes(double bytes);  // "1.50 GiB"
+// The memory limit (--max-memory) and the estimate checked against it live in common/memory.h,
+// shared with the tools that decode images; named here for the renderer's callers.
+using sph::availableMemoryBytes;
+using sph::defaultMemoryLimit;
+using sph::formatBytes;
+using sph::MemoryEstimate;
+using sph::parseMemoryLimit;
 
 // Throws std::runtime_error if `path` exists (after symlinks) and is not a regular file: a
 // directory, FIFO, device or socket given as an input image is refused by what it is, before
 // any reader could block on it or read without end (a missing file is left to the reader's own
 // error). `what` names the option ("--reference").
 void checkRegularFile(const std::string& path, const std::string& what);
-
-struct MemoryEstimate {
-  struct Item {
-    std::string what;
-    double bytes;
-  };
-  std::vector<Item> items;
-  double total() const;
-  void add(std::string what, double bytes) { items.push_back({std::move(what), bytes}); }
-  // Throws std::runtime_error listing the items, the total and the limit if total() > limit.
-  void check(uint64_t limit, const std::string& context) const;
-};
 
 // The buffers render() allocates for these settings on this scene: per-pixel accumulators and the
 // image and variance outputs (76 B per pixel), and the per-thread direction sets of the sampler

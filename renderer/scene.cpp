@@ -2,6 +2,7 @@
 // (triangle meshes + one user geometry for analytic spheres).
 #include "renderer/scene.h"
 
+#include <cstdio>
 #include <cmath>
 #include <stdexcept>
 
@@ -110,6 +111,28 @@ Scene::~Scene() {
   if (device) rtcReleaseDevice(device);
 }
 
+// An emissive sphere must be large enough for the float arithmetic of its shadow rays: a shadow ray
+// to a point on it ends within a few float ulps of the distance (about 2^-17 of the scene's scale)
+// and the sphere's near side is 2r closer than its far side, so below 2^-12 of the scene's scale
+// next-event estimation cannot tell the sides apart and counts the whole sphere (twice its light;
+// a 1e-10 sphere at height 1 also gave NaN samples). Such a light is refused rather than rendered
+// wrong.
+void Scene::checkEmitterSizes() const {
+  const float minRadius = sceneScale * (1.0f / 4096.0f);
+  for (size_t i = 0; i < spheres.size(); ++i) {
+    const Sphere& sp = spheres[i];
+    if (!materials[sp.material].emissive() || sp.radius >= minRadius) continue;
+    char msg[320];
+    std::snprintf(msg, sizeof msg,
+                  ": sphere %zu (centre %g %g %g) emits with radius %g, below 2^-12 of the scene's scale %g (%g): "
+                  "shadow rays cannot resolve it in float, so its light would be wrong; make it larger (or "
+                  "use a point light)",
+                  i, double(sp.center.x), double(sp.center.y), double(sp.center.z), double(sp.radius), double(sceneScale),
+                  double(minRadius));
+    throw std::runtime_error(path + msg);
+  }
+}
+
 void Scene::build() {
   // Degenerate triangles (zero or non-finite area) are dropped with one warning per mesh.
   bool any = false;
@@ -154,6 +177,7 @@ void Scene::build() {
   }
   if (!any) throw std::runtime_error(path + ": scene has no geometry");
   sceneScale = std::max(maxComp(vmax(-boundsMin, boundsMax)), 1e-30f);
+  checkEmitterSizes();
   sceneRadius = 0.5f * length(boundsMax - boundsMin);
 
   // Effect set: lobes of materials actually assigned to geometry, plus the light types present.
@@ -246,5 +270,6 @@ bool sceneHasPointLight(const Scene& s) { return (s.effects & kPointLight) != 0;
 int sceneHeight(const Scene& s) { return s.height; }
 std::string sceneHashOf(const Scene& s) { return s.hash; }
 std::vector<std::string> sceneWarnings(const Scene& s) { return s.warnings; }
+const std::vector<std::string>& sceneInputs(const Scene& s) { return s.inputs; }
 
 }  // namespace sph::render

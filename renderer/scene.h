@@ -72,6 +72,9 @@ class Scene {
   Scene& operator=(const Scene&) = delete;
 
   std::string path;
+  // Every file the loader read to build the scene (the scene file, each mesh, each material
+  // library; each reader adds what it opens), so a tool can refuse an output that is one of them.
+  std::vector<std::string> inputs;
   int width = 128, height = 128;
   Camera camera;
   std::vector<Material> materials;
@@ -98,6 +101,9 @@ class Scene {
   // After meshes/spheres/lights are filled: validates, drops degenerate triangles, derives the
   // effect set and light distribution, builds the BVH.
   void build();
+
+ private:
+  void checkEmitterSizes() const;  // see scene.cpp
 };
 
 }  // namespace sph::render

@@ -738,6 +738,8 @@ void loadObj(Scene& scene, const std::string& file, const Transform& xf, int ove
   hash = hashBytes(hash, text);
   ObjPass pass{file, fs::path(file).parent_path(), scene.warnings, hash, {}, {}};
   pass.run(text);
+  scene.inputs.push_back(file);
+  for (const auto& lib : pass.mtlTexts) scene.inputs.push_back((pass.dir / lib.first).string());
   tinyobj::attrib_t attrib;
   std::vector<tinyobj::shape_t> shapes;
   std::vector<tinyobj::material_t> mtls;
@@ -899,6 +901,7 @@ std::shared_ptr<Scene> loadJson(const std::string& path) {
   Scene& s = *scene;
   s.path = path;
   const std::string text = readText(path, "scene file", "a", kMaxJsonBytes);
+  s.inputs.push_back(path);
   uint64_t hash = hashBytes(0, text);
   prescanJson(path, text);
   json root;

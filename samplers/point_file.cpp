@@ -50,12 +50,12 @@ PointFile readPointFile(std::istream& in, const std::string& name, double unitTo
     Vec3 p;
     for (int k = 0; k < 3; ++k) {
       if (!parseDouble(fields[size_t(k)], p[k]))
-        throw std::invalid_argument(at + "field " + std::to_string(k + 1) + " '" + std::string(fields[size_t(k)]) +
-                                    "' is not a number");
+        throw std::invalid_argument(at + "field " + std::to_string(k + 1) + " " + quotedForMessage(fields[size_t(k)]) +
+                                    " is not a number");
       if (!std::isfinite(p[k])) throw std::invalid_argument(at + "field " + std::to_string(k + 1) + " is not finite");
     }
     if (p.x == 0 && p.y == 0 && p.z == 0) throw std::invalid_argument(at + "the zero vector has no direction");
-    if (unitTolerance >= 0 && std::fabs(length(p) - 1) > unitTolerance) {
+    if (!(std::fabs(length(p) - 1) <= unitTolerance)) {  // also catches a length that overflows
       char b[96];
       std::snprintf(b, sizeof b, "not a unit vector (|x| = %.12g; points must have length 1 within %g)", length(p),
                     unitTolerance);

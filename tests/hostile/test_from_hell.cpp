@@ -4,6 +4,7 @@
 // check that the loaders' memory grows linearly with the input.
 #include <random>
 
+#include "renderer/path_tracer.h"
 #include "tests/hostile/hostile.h"
 
 namespace sph::hostile {
@@ -199,6 +200,64 @@ TEST(FromHellSlow, LoaderMemoryIsLinearInInputSize) {
   const long o1 = listRssKb(d / "o1.obj") - base, o4 = listRssKb(d / "o4.obj") - base;
   EXPECT_GT(o1, 0);
   EXPECT_LT(double(o4), 6.0 * double(o1)) << "OBJ: " << o1 << " KB extra for 1x, " << o4 << " KB for 4x";
+}
+
+// Emissive spheres too small for the float arithmetic of shadow rays: a sphere of radius 1e-10 at
+// height 1 with Le = 1e12 (both within the loader's ranges) gave 1705 of 3072 NaN samples (its
+// pdf near 1e20 overflowed the float MIS weight) and, where finite, twice its light (a shadow ray
+// cannot tell its near side from its far side). Such an emitter is refused, naming it; the
+// smallest one accepted renders finite samples and the light of a larger sphere of equal power.
+std::string emitterScene(const char* radius, const char* emission) {
+  // The camera under the emitter, looking down at the plane it lights (it never sees the emitter).
+  return std::string("{\"camera\":{\"position\":[0,0,0.5],\"look_at\":[0,0,0],\"up\":[0,1,0],\"fov\":90},") +
+         "\"image\":{\"width\":32,\"height\":32},\"materials\":{\"w\":{\"diffuse\":0.5},\"e\":{\"emission\":" +
+         emission + "}},\"meshes\":[{\"material\":\"w\",\"vertices\":[[-2,-2,0],[2,-2,0],[2,2,0],[-2,2,0]]," +
+         "\"triangles\":[[0,1,2],[0,2,3]]}],\"spheres\":[{\"center\":[0,0,1],\"radius\":" + radius +
+         ",\"material\":\"e\"}]}\n";
+}
+
+TEST(FromHell, EmitterBelowTheFloatResolutionIsRefused) {
+  TempDir d;
+  writeBytes(d / "tiny.json", emitterScene("1e-10", "1e12"));
+  const std::string e = loadError(d / "tiny.json");
+  EXPECT_TRUE(has(e, "sphere 0 (centre 0 0 1) emits with radius 1e-10, below 2^-12 of the scene's scale 2")) << e;
+  const ToolRun r = render((d / "tiny.json").string() + " --spp 1 -o " + (d / "o.exr").string());
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_FALSE(fs::exists(d / "o.exr"));
+}
+
+TEST(FromHell, SmallestAcceptedEmitterRendersItsLight) {
+  TempDir d;
+  // Scene scale 2: the limit is 2 / 4096 = 4.9e-4. Radius 1e-3 with Le 1e12 and radius 1e-2 with
+  // Le 1e10 emit the same power; with the same seed they draw the same points (in the sphere's own
+  // coordinates), so their images differ only by the O(r / d) of the emitter's extent.
+  writeBytes(d / "small.json", emitterScene("1e-3", "1e12"));
+  writeBytes(d / "larger.json", emitterScene("1e-2", "1e10"));
+  render::RenderSettings st;
+  st.spp = 3;
+  const auto small = render::render(*render::loadScene((d / "small.json").string()), st);
+  const auto larger = render::render(*render::loadScene((d / "larger.json").string()), st);
+  EXPECT_EQ(small.stats.nonFinite, 0u);
+  EXPECT_EQ(larger.stats.nonFinite, 0u);
+  double num = 0, den = 0;
+  for (size_t i = 0; i < small.image.rgb.size(); ++i) {
+    const double a = small.image.rgb[i], b = larger.image.rgb[i];
+    num += (a - b) * (a - b), den += b * b;
+  }
+  ASSERT_GT(den, 0);
+  EXPECT_LT(std::sqrt(num / den), 0.05) << "relative RMS difference of two emitters of equal power";
+}
+
+// The power heuristic of a pdf whose square overflows float (an emitter's solid-angle pdf above
+// 1.8e19): the limit, not inf / inf; below that, bit for bit the float form (the images of before).
+TEST(FromHell, PowerHeuristicOfHugePdfs) {
+  EXPECT_EQ(render::powerHeuristic(1e20f, 1.0f), 1.0f);
+  EXPECT_LT(render::powerHeuristic(1.0f, 1e20f), 1e-30f);
+  EXPECT_FLOAT_EQ(render::powerHeuristic(3e19f, 3e19f), 0.5f);
+  for (float a : {1e-3f, 0.3f, 1.0f, 7.5f, 1e6f, 1e19f}) {
+    const float a2 = a * a, b2 = 0.7f * 0.7f;
+    EXPECT_EQ(render::powerHeuristic(a, 0.7f), a2 / (a2 + b2)) << a;
+  }
 }
 
 }  // namespace

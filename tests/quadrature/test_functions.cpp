@@ -57,6 +57,12 @@ TEST(Functions, KnownClosedForms) {
   for (double a : {0.1, 0.3, 1.0})
     EXPECT_NEAR(exactIntegral(parseFunction("cos-ggx:alpha=" + std::to_string(a)), Measure::Hemisphere) * 2 * kPi, 1.0, 1e-12)
         << a;
+  // Down to the narrowest accepted lobe, on the sphere measure too (1/(4 pi) for the normal axis).
+  for (const char* a : {"0.01", "0.001"}) {
+    const FunctionSpec g = parseFunction(std::string("cos-ggx:alpha=") + a);
+    EXPECT_NEAR(exactIntegral(g, Measure::Hemisphere) * 2 * kPi, 1.0, 1e-10) << a;
+    EXPECT_NEAR(exactIntegral(g, Measure::Sphere) * 4 * kPi, 1.0, 1e-10) << a;
+  }
   // Cap about the pole against the hemisphere: (1 - h) for h >= 0.
   EXPECT_NEAR(exactIntegral(parseFunction("cap:h=0.3"), Measure::Hemisphere), 0.7, 1e-14);
 }
@@ -78,6 +84,9 @@ TEST(Functions, BadSpecsNameTheProblem) {
   EXPECT_NE(msg("clamped-cos:h=1").find("unknown parameter 'h'"), std::string::npos);
   EXPECT_NE(msg("cap:h=0:axis=0/0/0").find("zero vector"), std::string::npos);
   EXPECT_NE(msg("cap:h=0:axis=1/2").find("X/Y/Z"), std::string::npos);
+  // Narrower than the exact integral resolves: refused, not a wrong value or a Boost error.
+  for (const char* s : {"cos-ggx:alpha=1e-4", "cos-ggx:alpha=1e-8", "cos-ggx:alpha=1e-9", "cos-ggx:alpha=0"})
+    EXPECT_NE(msg(s).find("alpha must be in [0.001, 1]"), std::string::npos) << s << ": " << msg(s);
 }
 
 }  // namespace

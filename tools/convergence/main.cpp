@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "common/cli.h"
+#include "common/cli_app.h"
 #include "renderer/render_limits.h"
 #include "mpi/distributed.h"
 #include "samplers/path_sampler.h"
@@ -110,11 +111,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no-plots", noPlots, "skip the matplotlib plots");
   app.add_flag("--html", o.html, "also write OUT/index.html: the study as a static page (see `report`)");
   app.add_flag("--dry-run", o.dryRun, "print the number of runs and camera paths, render nothing");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  if (const auto status = sph::parseCommandLine(app, argc, argv, 2)) return *status;
   o.plots = !noPlots;
   o.cost = cost == "wall" ? sph::conv::CostKind::Wall : sph::conv::CostKind::Cpu;
   std::ostringstream cmd;

@@ -166,11 +166,11 @@ class Progress {
 double workOf(int spp, const SceneCtx& s) { return double(spp + 1) * s.width * s.height; }
 
 // The study writes runs.csv, summary.csv, report.md and invocations.log in --out and images below
-// --out/runs and the reference cache: no input (scene, supplied reference or variance) may be one
-// of them, or the study would overwrite what it reads.
-void checkInputsSurvive(const StudyOptions& o) {
+// --out/runs and the reference cache: no input (every file of every scene as its loader lists it,
+// supplied reference or variance) may be one of them, or the study would overwrite what it reads.
+void checkInputsSurvive(const StudyOptions& o, const std::vector<std::string>& sceneFiles) {
   std::vector<PathParam> inputs;
-  for (const std::string& p : o.scenes) inputs.push_back({"scene", p});
+  for (const std::string& p : sceneFiles) inputs.push_back({"scene file", p});
   for (const std::string& p : o.references) inputs.push_back({"--reference", p});
   for (const std::string& p : o.referenceVariances) inputs.push_back({"--reference-variance", p});
   std::vector<PathParam> outputs;
@@ -456,10 +456,9 @@ int runStudy(const StudyOptions& o) {
                    "reference noise will dominate the high-spp errors\n",
                    o.referenceSpp, o.spps.back());
   }
-  checkInputsSurvive(o);
+  checkInputsSurvive(o, o.scenes);  // before the scenes are loaded: the common mistake fails at once
   const auto wall0 = std::chrono::steady_clock::now();
   const std::string load0 = loadAverage();
-  fs::create_directories(o.outDir);
 
   // Scenes.
   std::vector<SceneCtx> scenes;
@@ -482,6 +481,10 @@ int runStudy(const StudyOptions& o) {
       std::fprintf(stderr, "convergence: %s: warning: %s\n", p.c_str(), w.c_str());
     scenes.push_back(std::move(s));
   }
+  std::vector<std::string> sceneFiles;
+  for (const SceneCtx& s : scenes)
+    for (const std::string& f : render::sceneInputs(*s.scene)) sceneFiles.push_back(f);
+  checkInputsSurvive(o, sceneFiles);
   checkStudyMemory(o, scenes);
 
   // Plan.
@@ -517,8 +520,9 @@ int runStudy(const StudyOptions& o) {
     double paths = 0;
     for (const Planned& p : planned) paths += double(p.key.spp) * p.key.width * p.key.height;
     if (mpi::isRoot()) std::printf("%zu runs, %.4g camera paths (plus references)\n", planned.size(), paths);
-    return 0;
+    return 0;  // a dry run writes nothing, not even the output folder
   }
+  fs::create_directories(o.outDir);
 
   installInterruptHandlers();
   mpi::cancelOnSigterm(&g_cancel);

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "common/cli.h"
+#include "common/cli_app.h"
 #include "common/files.h"
 #include "common/strings.h"
 #include "tools/datadir/datadir.h"
@@ -154,6 +155,25 @@ std::string csvOf(const std::vector<Cell>& cells) {
   return o.str();
 }
 
+// The table's inputs (the paper's CSV, the plot script, the findings the report quotes) against
+// its outputs (--csv, --report, --plot with the SVG and the data file written beside it): no output
+// may be an input or another output (common/files.h).
+void checkTableFiles(const std::string& paperCsv, const std::string& plotScript, const std::string& csvOut,
+                     const std::string& plotOut, const std::string& reportOut) {
+  std::vector<PathParam> inputs{{"--paper-csv", paperCsv}, {"--plot-script", plotScript}};
+  if (!reportOut.empty()) inputs.push_back({"--report (its findings)", forData("--report", "tools/discrepancy/findings.md")});
+  std::vector<PathParam> outputs{{"--csv", csvOut}, {"--report", reportOut}, {"--plot", plotOut}};
+  if (!plotOut.empty()) {
+    outputs.push_back({"--plot (its SVG)", fs::path(plotOut).replace_extension(".svg").string()});
+    outputs.push_back({"--plot (its data file)", plotOut + ".data.csv"});
+  }
+  try {
+    checkNoAliasing(inputs, outputs);
+  } catch (const std::runtime_error& e) {
+    throw UserError(e.what());
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -163,6 +183,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   std::string kernelName = "auto";
   app.add_option("--kernel", kernelName, "engine kernel: auto, scalar, sse4, avx2, avx512, log1p")->capture_default_str();
+  app.fallthrough();  // --kernel also after the subcommand (`discrepancy eval P.csv --kernel scalar`)
 
   // points
   auto* pts = app.add_subcommand("points", "write one point set as x,y,z lines (full double precision)");
@@ -172,7 +193,7 @@ int main(int argc, char** argv) {
   pts->add_option("--method", method, "sampling method (see `samplers list`)")->required();
   pts->add_option("--rng", rng, "generator")->required();
   pts->add_option("--n", n, "number of points N")->required();
-  pts->add_option("--seed", seed, "seed (0 = the generator's default seeding)")->capture_default_str();
+  addSeedOption(pts, "--seed", seed, "seed (0 = the generator's default seeding; 0 .. 2^64-1)");
   pts->add_option("--domain", domainName, "sphere | hemisphere")->capture_default_str();
   pts->add_option("--fill", fillName, "independent | symmetric (the paper's copies of one sub-domain)")
       ->capture_default_str();
@@ -196,7 +217,7 @@ int main(int argc, char** argv) {
   tb->add_option("--rngs", rngsArg, "comma-separated generators (default: the paper's four)");
   tb->add_option("--n-min", nMin, "smallest N")->capture_default_str();
   tb->add_option("--n-max", nMax, "largest N")->capture_default_str();
-  tb->add_option("--seed", tSeed, "seed of every generator stream")->capture_default_str();
+  addSeedOption(tb, "--seed", tSeed, "seed of every generator stream (0 .. 2^64-1)");
   tb->add_option("--domain", tDomain, "sphere | hemisphere")->capture_default_str();
   tb->add_option("--fill", tFill, "independent | symmetric")->capture_default_str();
   tb->add_flag("--compare-paper", compare, "show the paper's Figure-2 value and our/paper ratio beside each cell");
@@ -211,7 +232,7 @@ int main(int argc, char** argv) {
   tb->add_option("--report", reportOut,
                  "write the reproduction report (Markdown: this table vs the paper, then every reading)");
 
-  CLI11_PARSE(app, argc, argv);
+  if (const auto status = parseCommandLine(app, argc, argv, 2)) return *status;
   if (!*ev && !sph::mpi::isRoot()) return 0;  // only `eval` is shared out; rank 0 does the rest
 
   try {
@@ -239,6 +260,10 @@ int main(int argc, char** argv) {
     }
 
     if (*ev) {
+      // Every rank reads the file itself (a shared filesystem); standard input reaches rank 0 only.
+      if (evalFile == "-" && sph::mpi::size() > 1)
+        throw UserError("eval: standard input ('-') cannot be read by the " + std::to_string(sph::mpi::size()) +
+                        " MPI ranks (mpirun gives it to rank 0 only); write the points to a file every rank sees");
       const std::vector<Vec3> p = forOption("", [&] { return readPointFile(evalFile).points; });
       const double d = sph::mpi::discrepancy(p, opt);  // pair sum shared over MPI ranks, if any
       if (!sph::mpi::isRoot()) return 0;
@@ -262,6 +287,8 @@ int main(int argc, char** argv) {
       if (paperCsv.empty()) paperCsv = forData("--paper-csv", "data/paper/figure2-discrepancy.csv");
       paper = readPaper(paperCsv);
     }
+    if (!plotOut.empty() && plotScript.empty()) plotScript = forData("--plot-script", "tools/plot_discrepancy.py");
+    checkTableFiles(paperCsv, plotScript, csvOut, plotOut, reportOut);
     const auto ns = sizes(nMin, nMax);
     std::vector<Cell> cells;
     const auto t0 = std::chrono::steady_clock::now();
@@ -279,7 +306,6 @@ int main(int argc, char** argv) {
     std::cout << layout(cells, methods, rngs, ns, compare, false);
     if (!csvOut.empty()) writeOutput(csvOut, csvOf(cells));
     if (!plotOut.empty()) {
-      if (plotScript.empty()) plotScript = forData("--plot-script", "tools/plot_discrepancy.py");
       if (python.empty()) python = pythonInterpreter();
       const std::string tmpCsv = plotOut + ".data.csv";
       writeOutput(tmpCsv, csvOf(cells));

@@ -5,8 +5,40 @@
 #include <cstdio>
 #include <exception>
 
+#include "common/cli_app.h"
 #include "common/files.h"
+#include "common/memory.h"
 #include "tools/imgcheck/imgcheck.h"
+
+namespace {
+
+// Every input's header before any pixel is decoded: all of the test image's size, and their
+// decoding within the memory limit, so a small file declaring a huge image costs nothing.
+void checkHeaders(const std::vector<sph::PathParam>& inputs, uint64_t memoryLimit) {
+  sph::MemoryEstimate mem;
+  int w = 0, h = 0;
+  for (const sph::PathParam& in : inputs) {
+    if (in.path.empty()) continue;
+    const sph::image::ExrHeader hd = [&] {
+      try {
+        return sph::image::readExrHeader(in.path);
+      } catch (const std::exception& e) {
+        throw std::runtime_error(in.param + ": " + e.what());
+      }
+    }();
+    if (w == 0) w = hd.width, h = hd.height;
+    if (hd.width != w || hd.height != h)
+      throw std::runtime_error("size mismatch: " + in.param + " " + in.path + " is " + std::to_string(hd.width) + "x" +
+                               std::to_string(hd.height) + ", the test image is " + std::to_string(w) + "x" +
+                               std::to_string(h));
+    // 12 B per pixel decoded, up to 24 B more while read (any pixel type converted to float).
+    mem.add(in.param + " " + in.path + ", decoded", double(hd.width) * hd.height * 36.0);
+  }
+  mem.add("per-pixel |z| and the heat map", double(w) * h * 16.0);
+  mem.check(memoryLimit, "this check");
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"Per-pixel z-test of a render against a reference with a variance image"};
@@ -21,20 +53,21 @@ int main(int argc, char** argv) {
   app.add_option("--test-variance-floor", o.testVarianceFloor,
                  "use at least K x the reference variance as the test variance (K = reference spp / test spp)");
   app.add_option("--heatmap", heat, "write a heat map of failing pixels (.png, or .exr)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : 2;
-  }
+  std::string maxMemory = "auto";
+  app.add_option("--max-memory", maxMemory,
+                 "refuse images whose decoding needs more (bytes, or with K/M/G/T; auto = 3/4 of the machine's memory)")
+      ->capture_default_str();
+  if (const auto status = sph::parseCommandLine(app, argc, argv, 2)) return *status;
   try {
     using namespace sph::imgcheck;
+    const std::vector<sph::PathParam> inputs{
+        {"test image", test}, {"--reference", ref}, {"--variance", refVar}, {"--test-variance", testVar}};
     if (!heat.empty()) {
       checkHeatmapPath(heat);
       sph::checkOutputPath("--heatmap", heat);
-      sph::checkNoAliasing({{"test image", test}, {"--reference", ref}, {"--variance", refVar}, {"--test-variance", testVar}},
-                           {{"--heatmap", heat}});
+      sph::checkNoAliasing(inputs, {{"--heatmap", heat}});
     }
+    checkHeaders(inputs, sph::parseMemoryLimit(maxMemory, "--max-memory"));
     const Image t = sph::image::readExr(test), r = sph::image::readExr(ref), rv = sph::image::readExr(refVar);
     Image tv;
     if (!testVar.empty()) tv = sph::image::readExr(testVar);

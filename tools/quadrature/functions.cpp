@@ -94,7 +94,13 @@ FunctionSpec parseFunction(std::string_view specView) {
       if (x < -1 || x > 1) throw std::invalid_argument("function '" + spec + "': h must be in [-1, 1]");
       f.h = x;
     } else {
-      if (!(x > 0) || x > 1) throw std::invalid_argument("function '" + spec + "': alpha must be in (0, 1]");
+      // The lobe's width in t = cos(angle to the axis) is about alpha^2, so below alpha = 1e-3 it
+      // nears the rounding of t near 1 and the exact integral's quadrature loses digits (1e-8
+      // relative at 1e-4, 5e-5 at 1e-6, a wrong value or a failed integration below); at 1e-3 it
+      // still matches the normalization to 1e-11.
+      if (!(x >= 1e-3) || x > 1)
+        throw std::invalid_argument("function '" + spec + "': alpha must be in [0.001, 1] (narrower lobes are beyond "
+                                    "the exact integral's double precision)");
       f.alpha = x;
     }
     have = true;

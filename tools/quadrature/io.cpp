@@ -6,7 +6,7 @@ namespace sph::quad {
 
 PointFile readPointFile(const std::string& path) {
   try {
-    return sph::readPointFile(path, 1e-9);
+    return sph::readPointFile(path);
   } catch (const std::invalid_argument& e) {
     throw UserError(e.what());
   }

@@ -13,8 +13,8 @@ using sph::UserError;
 
 using sph::PointFile;
 
-// '-' reads standard input. Every point must be a unit vector to 1e-9: a UserError names the
-// file and line.
+// '-' reads standard input. Every point must be a unit vector (samplers/point_file.h, the rule of
+// every reader): a UserError names the file and line.
 PointFile readPointFile(const std::string& path);
 
 // All or nothing (common/files.h); a failure is a UserError.

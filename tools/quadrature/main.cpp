@@ -16,6 +16,8 @@
 #include "tools/quadrature/experiments.h"
 #include "tools/quadrature/functions.h"
 #include "common/strings.h"
+#include "common/cli_app.h"
+#include "common/files.h"
 #include "tools/quadrature/io.h"
 #include "samplers/registry.h"
 #include "tools/quadrature/study.h"
@@ -114,7 +116,7 @@ int main(int argc, char** argv) {
                  "harmonic:l=L | vmf:kappa=K | clamped-cos | cap:h=H | cos-cap:h=H | cos-ggx:alpha=A, optional :axis=X/Y/Z")
       ->required();
   ev->add_option("--rotations", rotations, "if > 0: RMS error over this many random axes instead")->capture_default_str();
-  ev->add_option("--seed", evSeed, "seed of the random axes")->capture_default_str();
+  addSeedOption(ev, "--seed", evSeed, "seed of the random axes (0 .. 2^64-1)");
 
   auto* gp = app.add_subcommand("gp", "mean squared error of random functions of the Gaussian process with covariance "
                                       "1 + K truncated at --degree, against wce_L^2; ratio last");
@@ -124,7 +126,7 @@ int main(int argc, char** argv) {
   bool kernelCheck = false;
   gp->add_option("--functions", gpM, "number of random functions M")->capture_default_str();
   gp->add_option("--degree", gpL, "truncation degree L of the process and of the kernel")->capture_default_str();
-  gp->add_option("--seed", gpSeed, "seed")->capture_default_str();
+  addSeedOption(gp, "--seed", gpSeed, "seed (0 .. 2^64-1)");
   gp->add_flag("--kernel-check", kernelCheck, "also compute wce_L^2 by the O(N^2 L) kernel form");
 
   auto* cp = app.add_subcommand("caps", "mean squared error over random caps against D_cap^2 / 2 (Stolarsky); ratio last");
@@ -132,7 +134,7 @@ int main(int argc, char** argv) {
   int capM = 20000;
   uint64_t capSeed = 1;
   cp->add_option("--caps", capM, "number of random caps (uniform centre, uniform height)")->capture_default_str();
-  cp->add_option("--seed", capSeed, "seed")->capture_default_str();
+  addSeedOption(cp, "--seed", capSeed, "seed (0 .. 2^64-1)");
 
   auto* st = app.add_subcommand("study", "every method x generator x N x domain: discrepancies and errors to a CSV, plots");
   StudyOptions so;
@@ -147,7 +149,7 @@ int main(int argc, char** argv) {
   st->add_option("--gp-functions", so.gpFunctions, "GP functions per rule")->capture_default_str();
   st->add_option("--gp-degree", so.gpDegree, "GP truncation degree")->capture_default_str();
   st->add_option("--caps", so.caps, "random caps per rule")->capture_default_str();
-  st->add_option("--seed", so.seed, "seed of the point sets and random integrands")->capture_default_str();
+  addSeedOption(st, "--seed", so.seed, "seed of the point sets and random integrands (0 .. 2^64-1)");
   st->add_option("--functions", sFunctions, "semicolon-separated test integrands (default: " + [] {
     std::string s;
     for (const auto& f : defaultFunctions()) s += (s.empty() ? "" : ";") + f;
@@ -165,12 +167,7 @@ int main(int argc, char** argv) {
                  "Python interpreter with matplotlib; default: $SPH_PYTHON, else the one found at configure time, "
                  "else python3 on PATH");
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : 1;
-  }
+  if (const auto status = parseCommandLine(app, argc, argv, 1)) return *status;
 
   try {
     if (*wce) {
@@ -257,8 +254,13 @@ int main(int argc, char** argv) {
       if (!fs::exists(plotDir) && !fs::create_directories(plotDir, ec))
         throw UserError("--plot-dir: cannot create '" + plotDir + "': " + ec.message());
     }
+    try {  // the study reads no file but the plot script
+      checkNoAliasing({{"--plot-script", plotScript}}, {{"--csv", csvOut}});
+    } catch (const std::runtime_error& e) {
+      throw UserError(e.what());
+    }
     const StudyResult res = forOption("", [&] { return runStudy(so); });
-    writeFileAtomically(csvOut, studyCsv(res));
+    quad::writeFileAtomically(csvOut, studyCsv(res));
     std::printf("study: %zu rules over %zu point-set rows in %.2f s, %zu skipped (not full sets); wrote %s\n",
                 res.rows.size(), res.rows.size(), res.seconds, res.skipped.size(), csvOut.c_str());
     for (const auto& s : res.skipped) std::printf("  skipped %s\n", s.c_str());

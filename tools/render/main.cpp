@@ -10,8 +10,11 @@
 #include <filesystem>
 #include <iostream>
 #include <mutex>
+#include <new>
+#include <tuple>
 
 #include "common/cli.h"
+#include "common/cli_app.h"
 #include "common/files.h"
 #include "common/signals.h"
 #include "image/metrics.h"
@@ -123,6 +126,17 @@ void writeDirections(const std::string& path, const sph::render::RenderSettings&
   sph::writeFileAtomically(path, text);
 }
 
+// The files this render reads (every file of the scene, as the loader lists them, and the
+// reference) against the files it writes: none may be one of the other (common/files.h). Checked
+// once with the scene file alone before loading (fast), and again with the loader's full list.
+void checkFiles(const std::vector<std::string>& sceneFiles, const std::string& reference,
+                const std::vector<sph::PathParam>& outputs) {
+  std::vector<sph::PathParam> inputs;
+  for (const std::string& f : sceneFiles) inputs.push_back({"scene file", f});
+  inputs.push_back({"--reference", reference});
+  sph::checkNoAliasing(inputs, outputs);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -145,18 +159,19 @@ int main(int argc, char** argv) {
   app.add_option("scene", scenePath, "scene file (.json) or model (.obj)");
   app.add_option("--sampler", st.sampler, "direction sampling method for diffuse lobes (see --list)")->capture_default_str();
   app.add_option("--rng", st.rng, "generator feeding the method (see --list)")->capture_default_str();
-  app.add_option("--spp", st.spp, "samples per pixel")->check(CLI::Range(1, 1 << 24));
-  app.add_option("--seed", seedText, "seed of every random stream (0 .. 2^64-1)");
+  app.add_option("--spp", st.spp, "samples per pixel")->check(CLI::Range(1, 1 << 24))->capture_default_str();
+  app.add_option("--seed", seedText, "seed of every random stream (0 .. 2^64-1)")->capture_default_str();
   app.add_option("--path-seed", pathSeedText,
                  "seed of the path sampler's numbers alone (pixel jitter, light choice/point, lobe choice, Russian "
                  "roulette); --seed then seeds only the diffuse direction sets (default: --seed for both)");
-  app.add_option("--threads", st.threads, "worker threads (0 = all)")->check(CLI::Range(0, kMaxThreads));
+  app.add_option("--threads", st.threads, "worker threads (0 = all)")->check(CLI::Range(0, kMaxThreads))->capture_default_str();
   app.add_option("--max-memory", maxMemory,
                  "refuse a render whose estimated memory exceeds this (bytes, or with K/M/G/T; auto = 3/4 of the "
-                 "machine's memory)");
+                 "machine's memory)")
+      ->capture_default_str();
   app.add_option("--width", st.width, "image width (0 = scene's)")->check(CLI::Range(0, 1 << 15));
   app.add_option("--height", st.height, "image height (0 = scene's)")->check(CLI::Range(0, 1 << 15));
-  app.add_option("--max-depth", st.maxDepth, "maximum scattering events (1 = direct light)")->check(CLI::Range(0, 1024));
+  app.add_option("--max-depth", st.maxDepth, "maximum scattering events (1 = direct light)")->check(CLI::Range(0, 1024))->capture_default_str();
   // Parsed as text and turned into the enums once (parseIntegrator / parseEffectsMode), so only the
   // names are accepted, never the enums' numbers.
   std::string integratorName(toString(st.integrator)), effectsName(toString(st.effects)),
@@ -194,17 +209,13 @@ int main(int argc, char** argv) {
   app.add_option("--variance", variancePath, "EXR of the per-pixel variance of the pixel mean");
   app.add_option("--reference", referencePath, "EXR to compare with: prints RMSE and relative MSE against it");
   app.add_option("--debug-pixel", debugPixel, "X,Y: render only this pixel and print a per-vertex trace");
-  app.add_option("--debug-sample", debugSample, "with --debug-pixel: only this sample index");
+  app.add_option("--debug-sample", debugSample, "with --debug-pixel: only this sample index")->check(CLI::Range(0, (1 << 24) - 1));
   app.add_option("--dump-directions", dumpDirections,
                  "with --debug-pixel: write the pixel's first-bounce directions (shading frame, z = normal) as x,y,z "
                  "lines, one per sample, for `quadrature`");
   app.add_option("--checkpoint", checkpoint, "file of finished bands: a rerun resumes from it (docs/mpi.md)");
   app.add_flag("--list", list, "list sampler methods, generators and (with SCENE) the scene's effect set");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  if (const auto status = sph::parseCommandLine(app, argc, argv, 1)) return *status;
   st.integrator = sph::render::parseIntegrator(integratorName);
   st.effects = sph::render::parseEffectsMode(effectsName);
   st.pathSampler = sph::parsePathSamplerKind(pathSamplerName);
@@ -235,13 +246,9 @@ int main(int argc, char** argv) {
     sph::findMethod(st.sampler);
     sph::findGenerator(st.rng);
     if (!debugPixel.empty()) {
-      if (std::sscanf(debugPixel.c_str(), "%d,%d", &st.debugX, &st.debugY) != 2 || st.debugX < 0 || st.debugY < 0)
-        throw std::runtime_error("--debug-pixel expects X,Y (non-negative integers)");
+      std::tie(st.debugX, st.debugY) = sph::parsePixel(debugPixel, "--debug-pixel");
       st.debugSample = debugSample;
-      if (!dumpDirections.empty()) {
-        sph::checkOutputPath("--dump-directions", dumpDirections);
-        sph::checkNoAliasing({{"scene", scenePath}}, {{"--dump-directions", dumpDirections}});
-      }
+      if (!dumpDirections.empty()) sph::checkOutputPath("--dump-directions", dumpDirections);
     } else if (!dumpDirections.empty()) {
       throw std::runtime_error("--dump-directions needs --debug-pixel");
     } else if (debugSample >= 0) {
@@ -253,11 +260,16 @@ int main(int argc, char** argv) {
       if (!preview.empty()) checkExt(preview, ".png", "--preview"), sph::checkOutputPath("--preview", preview);
       if (!variancePath.empty())
         checkExt(variancePath, ".exr", "--variance"), sph::checkOutputPath("--variance", variancePath);
-      sph::checkNoAliasing({{"scene", scenePath}, {"--reference", referencePath}},
-                           {{"-o", out}, {"--variance", variancePath}, {"--preview", preview}});
     }
+    const std::vector<sph::PathParam> outputs{{"-o", out},
+                                              {"--variance", variancePath},
+                                              {"--preview", preview},
+                                              {"--dump-directions", dumpDirections},
+                                              {"--checkpoint", checkpoint}};  // read and rewritten
+    checkFiles({scenePath}, referencePath, outputs);
 
     auto scene = loadScene(scenePath);
+    checkFiles(sceneInputs(*scene), referencePath, outputs);
     for (const auto& w : sceneWarnings(*scene)) std::cerr << "warning: " << w << "\n";
     // Everything large is estimated before it is allocated.
     {
@@ -327,10 +339,14 @@ int main(int argc, char** argv) {
         files.stage(preview, [&](const std::string& tmp) { sph::image::writePngFile(tmp, r.image); });
       files.commit();
     }
+    // Rates of the paths traced in this run (bands resumed from a checkpoint took no time here).
     const double s = std::max(r.stats.seconds, 1e-9);
-    std::printf("render: %dx%d, %d spp, %s/%s, %s, %.3f s, %spaths/s, %srays/s, effects: %s%s\n", r.image.width,
+    const double paths = double(r.stats.paths - r.stats.resumedPaths), rays = double(r.stats.rays - r.stats.resumedRays);
+    const std::string resumed =
+        r.stats.resumedPaths ? ", " + std::to_string(r.stats.resumedPaths) + " of the paths from the checkpoint" : "";
+    std::printf("render: %dx%d, %d spp, %s/%s, %s, %.3f s, %spaths/s, %srays/s%s, effects: %s%s\n", r.image.width,
                 r.image.height, st.spp, st.sampler.c_str(), st.rng.c_str(), std::string(toString(st.integrator)).c_str(), r.stats.seconds,
-                human(double(r.stats.paths) / s).c_str(), human(double(r.stats.rays) / s).c_str(),
+                human(paths / s).c_str(), human(rays / s).c_str(), resumed.c_str(),
                 r.effectsSummary.c_str(), r.stats.partial ? " [PARTIAL: interrupted]" : "");
     if (!referencePath.empty() && !r.stats.partial) {
       r.image.name = out;
@@ -343,6 +359,12 @@ int main(int argc, char** argv) {
       return 130;
     }
     return 0;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "render: error: " << sph::mpi::who()
+              << "out of memory: the system refused an allocation that --max-memory admitted (physical memory, "
+                 "swap or a ulimit is lower); lower --max-memory to be told before rendering, or render a smaller "
+                 "image\n";
+    return mpiSession.fail(1);
   } catch (const std::exception& e) {
     std::cerr << "render: error: " << sph::mpi::who() << e.what() << "\n";
     return mpiSession.fail(1);

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <exception>
 
+#include "common/cli_app.h"
 #include "tools/report/report.h"
 
 int main(int argc, char** argv) {
@@ -29,11 +30,7 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(8, 16384));
   app.add_option("--quadrature", o.quadrature, "link to the quadrature report (default: found next to the study)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  if (const auto status = sph::parseCommandLine(app, argc, argv, 1)) return *status;
   try {
     for (const std::string& r : refs) {
       const size_t eq = r.find('=');

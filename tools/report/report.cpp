@@ -17,9 +17,11 @@
 #include <sstream>
 
 #include "tools/study/analysis.h"
+#include "common/files.h"
 #include "common/hash.h"
 #include "common/strings.h"
 #include "image/image.h"
+#include "image/metrics.h"
 #include "tools/study/store.h"
 #include "web_assets.h"
 
@@ -37,8 +39,20 @@ struct Linear {
   int w = 0, h = 0;
   std::vector<float> rgb;
 };
-Linear readLinear(const std::string& path) {
+// The header is checked before any pixel is decoded (a small file may declare a huge image); a
+// NaN or Inf pixel makes the image unusable for the error maps and the colour scale. Throws
+// std::runtime_error with the reason.
+Linear readLinear(const std::string& path, int w, int h) {
+  const image::ExrHeader hd = image::readExrHeader(path);
+  if (hd.width != w || hd.height != h)
+    throw std::runtime_error(path + " is " + std::to_string(hd.width) + "x" + std::to_string(hd.height) + ", not " +
+                             std::to_string(w) + "x" + std::to_string(h));
   image::Image im = image::readExr(path);
+  try {
+    image::checkFinite(im);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(e.what());
+  }
   return Linear{im.width, im.height, std::move(im.rgb)};
 }
 
@@ -355,8 +369,7 @@ PageResult writeStudyPage(const PageOptions& o) {
       }
       if (!refPath.empty()) {
         try {
-          ref = readLinear(refPath);
-          if (ref.w != W || ref.h != H) throw std::runtime_error("reference '" + refPath + "' is " + std::to_string(ref.w) + "x" + std::to_string(ref.h) + ", the runs " + std::to_string(W) + "x" + std::to_string(H));
+          ref = readLinear(refPath, W, H);
           if (k0.reference.rfind("file:", 0) == 0 &&
               k0.reference != "file:" + hex64(fnv1a64Bytes(ref.rgb.data(), ref.rgb.size() * sizeof(float)), 16))
             throw std::runtime_error("reference '" + refPath + "' is not the image the study measured against (" +
@@ -398,12 +411,15 @@ PageResult writeStudyPage(const PageOptions& o) {
                          {"cpu", r.cpuSeconds},   {"wall", r.seconds},      {"exr", r.image}};
               Linear im;
               std::string why;
+              // runs.csv names images inside the study folder; a path that leaves it (absolute, "..", a
+              // symlink out) is not the study's and is not read.
               if (r.image.empty()) why = "the study kept no image of this run";
+              else if (fs::path(r.image).is_absolute() || !insideFolder((dir / r.image).string(), dir.string()))
+                why = "image path " + quotedForMessage(r.image, 80) + " lies outside the study folder; not read";
               else if (!fs::exists(dir / r.image)) why = "image file " + r.image + " is missing";
               else {
                 try {
-                  im = readLinear((dir / r.image).string());
-                  if (im.w != W || im.h != H) why = r.image + " is " + std::to_string(im.w) + "x" + std::to_string(im.h) + ", not " + std::to_string(W) + "x" + std::to_string(H);
+                  im = readLinear((dir / r.image).string(), W, H);
                 } catch (const std::runtime_error& e) {
                   why = e.what();
                 }
