@@ -82,8 +82,9 @@ struct ToolRun {
   double seconds = 0;
 };
 
-// Runs argv[0] with the arguments (no shell), stdout and stderr to one capture.
-inline ToolRun runArgs(const std::vector<std::string>& argv) {
+// Runs argv[0] with the arguments (no shell), stdout and stderr to one capture; with
+// addressSpaceBytes > 0 under that limit of virtual memory (as `ulimit -v`).
+inline ToolRun runArgs(const std::vector<std::string>& argv, uint64_t addressSpaceBytes = 0) {
   const auto t0 = std::chrono::steady_clock::now();
   ToolRun r;
   const std::string outFile = (fs::temp_directory_path() / ("sph-hostile-out-" + std::to_string(::getpid()))).string();
@@ -91,6 +92,10 @@ inline ToolRun runArgs(const std::vector<std::string>& argv) {
   if (pid == 0) {
     const int fd = ::open(outFile.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
     ::dup2(fd, 1), ::dup2(fd, 2);
+    if (addressSpaceBytes > 0) {
+      const rlimit lim{rlim_t(addressSpaceBytes), rlim_t(addressSpaceBytes)};
+      ::setrlimit(RLIMIT_AS, &lim);
+    }
     std::vector<char*> a;
     for (const std::string& s : argv) a.push_back(const_cast<char*>(s.c_str()));
     a.push_back(nullptr);

@@ -261,5 +261,18 @@ TEST(MpiDiscrepancy, EvalOnTwoAndThreeRanksEqualsOneProcess) {
   EXPECT_EQ(readText(d / "three.out"), one);
 }
 
+// Standard input reaches rank 0 only, and every rank reads the point file itself: under MPI '-' is
+// refused with a message that says so (rank 1 used to report "<stdin>: no points").
+TEST(MpiDiscrepancy, StandardInputIsRefusedUnderMpi) {
+  const auto d = tempDir();
+  const std::string pts = (d / "p.csv").string();
+  ASSERT_EQ(run(tool("discrepancy") + " points --method fibonacci --rng halton --n 500 -o " + pts, d, "p"), 0);
+  ASSERT_EQ(run(tool("discrepancy") + " eval - < " + pts, d, "one"), 0) << readText(d / "one.err");
+  EXPECT_NE(run(mpirun(2) + tool("discrepancy") + " eval - < " + pts, d, "two"), 0);
+  const std::string err = readText(d / "two.err");
+  EXPECT_NE(err.find("standard input ('-') cannot be read by the 2 MPI ranks"), std::string::npos) << err;
+  EXPECT_EQ(err.find("no points"), std::string::npos) << err;
+}
+
 }  // namespace
 }  // namespace sph::mpi::test

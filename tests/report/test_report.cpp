@@ -8,6 +8,7 @@
 
 #include <Imath/half.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -159,6 +160,41 @@ TEST(Report, MissingImagesAndTruncatedCsvAreNamed) {
   for (const auto& run : m["scenes"][0]["runs"]) missing += run.contains("missing");
   EXPECT_EQ(missing, 1u);
   EXPECT_EQ(m["scenes"][0]["runs"].size() + m["scenes"][1]["runs"].size(), 31u);
+}
+
+// A run image with a NaN pixel is a gap naming it (not a page with a hole in its colour scale), and
+// runs.csv rows naming images outside the study folder (an absolute path, "../") are gaps, never read.
+TEST(Report, NonFiniteAndOutsideImagesAreGaps) {
+  const fs::path d = study().parent_path() / "hostile";
+  fs::remove_all(d);
+  fs::copy(study(), d, fs::copy_options::recursive);
+  fs::remove(d / "index.html");
+  std::istringstream lines(sph::test::readText(d / "runs.csv"));
+  std::vector<std::string> rows;
+  for (std::string l; std::getline(lines, l);) rows.push_back(l);
+  ASSERT_GT(rows.size(), 4u);
+  auto imageOf = [](const std::string& row) { return row.substr(row.rfind(',') + 1); };
+  auto withImage = [](const std::string& row, const std::string& img) { return row.substr(0, row.rfind(',') + 1) + img; };
+  // Row 1: a NaN pixel in its image.
+  sph::image::Metadata md;
+  sph::image::Image im = sph::image::readExr((d / imageOf(rows[1])).string(), &md);
+  im.rgb[4] = std::nanf("");
+  sph::image::writeExr((d / imageOf(rows[1])).string(), im, md);
+  // Rows 2 and 3: the same images, named by an absolute path and by one that leaves the folder.
+  fs::copy_file(d / imageOf(rows[3]), d.parent_path() / "outside.exr", fs::copy_options::overwrite_existing);
+  rows[2] = withImage(rows[2], (study() / imageOf(rows[2])).string());
+  rows[3] = withImage(rows[3], "../outside.exr");
+  std::ofstream csv(d / "runs.csv", std::ios::trunc);
+  for (const std::string& r : rows) csv << r << "\n";
+  csv.close();
+  const Result r = sh(report(d.string()));
+  ASSERT_EQ(r.status, 0) << r.out;
+  const std::string gaps = manifestOf(d / "index.html")["gaps"].dump();
+  EXPECT_NE(gaps.find("non-finite value(s); first at pixel (1, 0) channel G"), std::string::npos) << gaps;
+  EXPECT_NE(gaps.find("lies outside the study folder; not read"), std::string::npos) << gaps;
+  EXPECT_NE(gaps.find("../outside.exr"), std::string::npos) << gaps;
+  EXPECT_NE(gaps.find(study().string()), std::string::npos) << gaps;
+  EXPECT_NE(gaps.find("3 run image(s) unavailable"), std::string::npos) << gaps;
 }
 
 // Linear values as the page stores them (half floats), for the browser test's expected pixels.
