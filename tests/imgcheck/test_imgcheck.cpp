@@ -98,6 +98,32 @@ TEST_F(ImgcheckTool, TestVarianceIsAdded) {
   EXPECT_EQ(run(t + " --reference " + rf + " --variance " + rv + " --test-variance " + rv).code, 0);
 }
 
+// The default floor is the reference estimator's variance at the test's spp, from the renders'
+// sph:spp (4096 / 64 = 64): a test whose own variance is underestimated (here 0) but whose noise is
+// that of a 64-spp render passes without being told K, as a correct low-spp render must.
+TEST_F(ImgcheckTool, DefaultVarianceFloorComesFromTheImagesSpp) {
+  const float refVar = 1e-4f;  // variance of the 4096-spp reference's mean
+  Image ref = gradient(64, 64), test = ref;
+  std::mt19937_64 rng(5);
+  std::normal_distribution<float> n(0, std::sqrt(64 * refVar));
+  for (float& v : test.rgb) v += n(rng);
+  const std::string rf = (dir / "ref.exr").string(), t = (dir / "t.exr").string(), rv = put("var.exr", constant(64, 64, refVar));
+  sph::image::writeExr(rf, ref, {{"spp", "4096"}});
+  sph::image::writeExr(t, test, {{"spp", "64"}});
+  ToolRun r = run(t + " --reference " + rf + " --variance " + rv);
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("test variance floor 64 x the reference variance (reference 4096 spp / test 64 spp)"),
+            std::string::npos) << r.out;
+  // Told no floor, the same images fail; without sph:spp there is none.
+  EXPECT_EQ(run(t + " --reference " + rf + " --variance " + rv + " --test-variance-floor 0").code, 1);
+  sph::image::writeExr(t, test, {});
+  r = run(t + " --reference " + rf + " --variance " + rv);
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("test variance floor 0 x the reference variance (none: an image without sph:spp)"),
+            std::string::npos) << r.out;
+  EXPECT_EQ(run(t + " --reference " + rf + " --variance " + rv + " --test-variance-floor x").code, 2);
+}
+
 TEST_F(ImgcheckTool, OffsetByManySigmaFailsAndWritesAHeatMap) {
   Image ref = gradient(32, 32), test = ref;
   // 8 sigma brighter in the left half.

@@ -8,13 +8,15 @@
 #include "common/cli_app.h"
 #include "common/files.h"
 #include "common/memory.h"
+#include "common/strings.h"
 #include "tools/imgcheck/imgcheck.h"
 
 namespace {
 
 // Every input's header before any pixel is decoded: all of the test image's size, and their
 // decoding within the memory limit, so a small file declaring a huge image costs nothing.
-void checkHeaders(const std::vector<sph::PathParam>& inputs, uint64_t memoryLimit) {
+std::vector<sph::image::ExrHeader> checkHeaders(const std::vector<sph::PathParam>& inputs, uint64_t memoryLimit) {
+  std::vector<sph::image::ExrHeader> headers;
   sph::MemoryEstimate mem;
   int w = 0, h = 0;
   for (const sph::PathParam& in : inputs) {
@@ -33,9 +35,29 @@ void checkHeaders(const std::vector<sph::PathParam>& inputs, uint64_t memoryLimi
                                std::to_string(h));
     // 12 B per pixel decoded, up to 24 B more while read (any pixel type converted to float).
     mem.add(in.param + " " + in.path + ", decoded", double(hd.width) * hd.height * 36.0);
+    headers.push_back(hd);
   }
   mem.add("per-pixel |z| and the heat map", double(w) * h * 16.0);
   mem.check(memoryLimit, "this check");
+  return headers;
+}
+
+// --test-variance-floor auto: K = reference spp / test spp from the renders' sph:spp, the
+// reference estimator's variance at the test's spp (imgcheck.h), when both images say their spp
+// and the test has fewer; else no floor. Returns K and says where it came from.
+double autoVarianceFloor(const sph::image::ExrHeader& test, const sph::image::ExrHeader& ref, std::string& why) {
+  const auto t = test.metadata.find("spp"), r = ref.metadata.find("spp");
+  if (t == test.metadata.end() || r == ref.metadata.end()) {
+    why = "none: an image without sph:spp";
+    return 0;
+  }
+  double ts = 0, rs = 0;
+  if (!sph::parseDouble(t->second, ts) || !sph::parseDouble(r->second, rs) || !(ts >= 1) || !(rs >= ts)) {
+    why = "none: sph:spp " + t->second + " (test), " + r->second + " (reference)";
+    return 0;
+  }
+  why = "reference " + r->second + " spp / test " + t->second + " spp";
+  return rs / ts;
 }
 
 }  // namespace
@@ -50,8 +72,11 @@ int main(int argc, char** argv) {
   app.add_option("--test-variance", testVar, "variance of the test image's pixel means (EXR)");
   app.add_option("--alpha", o.alpha, "per-pixel significance (default 0.01)");
   app.add_option("--min-pass", o.minPass, "fraction of pixels that must pass (default 0.99)");
-  app.add_option("--test-variance-floor", o.testVarianceFloor,
-                 "use at least K x the reference variance as the test variance (K = reference spp / test spp)");
+  std::string floorText = "auto";
+  app.add_option("--test-variance-floor", floorText,
+                 "use at least K x the reference variance as the test variance: a number K, or auto = reference spp / "
+                 "test spp from the images' sph:spp (0 without it)")
+      ->capture_default_str();
   app.add_option("--heatmap", heat, "write a heat map of failing pixels (.png, or .exr)");
   std::string maxMemory = "auto";
   app.add_option("--max-memory", maxMemory,
@@ -67,7 +92,14 @@ int main(int argc, char** argv) {
       sph::checkOutputPath("--heatmap", heat);
       sph::checkNoAliasing(inputs, {{"--heatmap", heat}});
     }
-    checkHeaders(inputs, sph::parseMemoryLimit(maxMemory, "--max-memory"));
+    const auto headers = checkHeaders(inputs, sph::parseMemoryLimit(maxMemory, "--max-memory"));
+    if (floorText == "auto") {
+      std::string why;
+      o.testVarianceFloor = autoVarianceFloor(headers[0], headers[1], why);
+      std::printf("imgcheck: test variance floor %g x the reference variance (%s)\n", o.testVarianceFloor, why.c_str());
+    } else if (!sph::parseDouble(floorText, o.testVarianceFloor)) {
+      throw std::runtime_error("--test-variance-floor: expected auto or a number >= 0, got '" + floorText + "'");
+    }
     const Image t = sph::image::readExr(test), r = sph::image::readExr(ref), rv = sph::image::readExr(refVar);
     Image tv;
     if (!testVar.empty()) tv = sph::image::readExr(testVar);
