@@ -132,8 +132,9 @@ TEST_F(ConvergenceCli, StudyRunsAndResumesWithoutRepeatingRuns) {
 // The path settings of the study renders are part of the run keys: another --path-sampler renders
 // its own runs (the reference, always independent, is reused), and the report names the settings.
 TEST_F(ConvergenceCli, PathSamplerIsPartOfTheRunKeys) {
-  const std::string args = common() + " --samplers cosine --rngs mt19937 --spp 1,4 --seeds 2 --reference-spp 64 --threads 1";
-  const Result indep = run(args);
+  const std::string args =
+      common() + " --samplers cosine --rngs mt19937 --spp 1,4 --seeds 2 --reference-spp 64 --threads 1 --light-sampling area";
+  const Result indep = run(args + " --path-sampler independent");
   ASSERT_EQ(indep.status, 0) << indep.out;
   const Result sobol = run(args + " --path-sampler sobol-owen");
   ASSERT_EQ(sobol.status, 0) << sobol.out;

@@ -208,10 +208,14 @@ TEST(ConvergenceOptions, EveryBadValueIsAnError) {
   expectRefused(convergence(study(d) + " --max-memory lots"), "--max-memory: expected 'auto' or a positive size");
   ASSERT_EQ(::mkfifo((d / "ref.exr").c_str(), 0600), 0);
   expectRefused(convergence(study(d) + " --reference " + (d / "ref.exr").string()), ": is a FIFO, not an image file");
-  // The default baseline outside the study is a warning, not an error.
-  const ToolRun r = convergence(kCornell + " --out " + (d / "out").string() + " --samplers uniform --rngs pcg32 --spp 1 --dry-run");
-  EXPECT_EQ(r.status, 0) << r.out;
-  EXPECT_TRUE(has(r.out, "warning: the default baseline cosine:mt19937 is not studied")) << r.out;
+  // The default baseline is always a studied configuration (cosine with the first generator, or
+  // the first sampler): no study starts with a warning about its own defaults.
+  for (const char* samplers : {"uniform", "cosine,uniform"}) {
+    const ToolRun r =
+        convergence(kCornell + " --out " + (d / "out").string() + " --samplers " + samplers + " --rngs pcg32 --spp 1 --dry-run");
+    EXPECT_EQ(r.status, 0) << r.out;
+    EXPECT_FALSE(has(r.out, "warning")) << r.out;
+  }
 }
 
 // The cap itself is safe: a study at 4096 threads runs (70000 crashed inside TBB).

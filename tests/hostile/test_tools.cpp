@@ -188,6 +188,23 @@ TEST(RenderCheckpoint, ResumedRateCountsOnlyTracedPaths) {
 }
 
 #ifdef SPH_CONVERGENCE_EXE
+// render and convergence declare their shared render options once (tools/render_options): the
+// same names, checks and defaults in both --help texts.
+TEST(ToolConventions, RenderAndConvergenceShareTheirRenderDefaults) {
+  const std::string r = render("--help").out, c = convergence("--help").out;
+  auto line = [](const std::string& help, const std::string& opt) {
+    const size_t at = help.find("  " + opt + " ");
+    return at == std::string::npos ? std::string("(absent)") : help.substr(at, help.find('\n', at) - at);
+  };
+  for (const char* opt : {"--threads", "--width", "--height", "--max-depth", "--integrator", "--effects", "--path-sampler",
+                          "--light-sampling", "--diffuse-points"}) {
+    EXPECT_NE(line(r, opt), "(absent)") << opt;
+    EXPECT_EQ(line(r, opt), line(c, opt)) << opt;
+  }
+  EXPECT_TRUE(has(c, "--path-sampler TEXT:{independent,sobol-owen,zsobol}=sobol-owen")) << c;
+  EXPECT_TRUE(has(c, "--light-sampling TEXT:{area,solid-angle}=solid-angle")) << c;
+}
+
 TEST(ConvergenceOptions, DryRunWritesNothing) {
   TempDir d;
   const ToolRun r = convergence(kCornell + " --samplers cosine --rngs halton --spp 1..4 --dry-run --out " +

@@ -18,7 +18,7 @@ if(TARGET sph_renderer AND TARGET CLI11::CLI11)
     COMMENT "convergence: hashing renderer and sampler sources")
   add_executable(convergence main.cpp study.cpp study_dist.cpp ${_id_header})
   target_include_directories(convergence PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-  target_link_libraries(convergence PRIVATE sph_study sph_mpi_render sph_renderer sph_discrepancy sph_samplers sph_datadir
+  target_link_libraries(convergence PRIVATE sph_render_options sph_study sph_mpi_render sph_renderer sph_discrepancy sph_samplers sph_datadir
     sph_report CLI11::CLI11 Threads::Threads)
 elseif(NOT TARGET sph_renderer)
   message(STATUS "convergence: sph_renderer not available, the tool is not built")

@@ -14,6 +14,7 @@
 #include "samplers/path_sampler.h"
 #include "samplers/registry.h"
 #include "tools/convergence/study.h"
+#include "tools/render_options/render_options.h"
 
 int main(int argc, char** argv) {
   sph::mpi::Session mpiSession(argc, argv, /*cancellable=*/true);  // runs shared over MPI ranks (docs/mpi.md)
@@ -22,7 +23,7 @@ int main(int argc, char** argv) {
       "Convergence study: RMSE / relative MSE of renders against a high-sample reference for each sampler, "
       "rng, spp and seed, next to the sampler's D(N) and the render time. Outputs in --out: runs.csv (one "
       "row per run; an interrupted study resumes from it), summary.csv, report.md, plots/*.png|svg, runs/*.exr."};
-  std::string samplers = "all", rngs = "halton,mt19937", spp = "1..1024", baseline = "cosine:mt19937";
+  std::string samplers = "all", rngs = "halton,mt19937", spp = "1..1024", baseline;
   std::string seedBase = "0", referenceSeed = std::to_string(o.referenceSeed), maxMemory = "auto";
   app.add_option("scenes", o.scenes, "scene files (JSON or OBJ), one table each in the report")->required();
   app.add_option("--samplers", samplers, "all | paper | comma list of methods (" +
@@ -59,32 +60,13 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--cache-dir", o.cacheDir, "where rendered references are cached (default OUT/reference)");
   app.add_option("--out", o.outDir, "output directory")->required();
-  app.add_option("--threads", o.threads, "render threads (0 = all)")
-      ->capture_default_str()
-      ->check(CLI::Range(0, sph::render::kMaxThreads));
-  app.add_option("--max-depth", o.maxDepth, "maximum path depth")->capture_default_str()->check(CLI::Range(0, 1024));
-  app.add_option("--integrator", o.integrator, "bsdf | mis")->capture_default_str()->check(CLI::IsMember({"bsdf", "mis"}));
-  app.add_option("--effects", o.effects, "auto | all (renderer's integrator variant selection)")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"auto", "all"}));
-  app.add_option("--width", o.width, "image width override (0 = scene's)")->capture_default_str()->check(CLI::Range(0, 1 << 15));
-  app.add_option("--height", o.height, "image height override (0 = scene's)")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 1 << 15));
-  app.add_option("--path-sampler", o.pathSampler,
-                 "numbers of pixel jitter, light choice/point, lobe choice, Russian roulette of the study renders: " +
-                     sph::joinNames(sph::pathSamplerNames()) + " (render's --path-sampler)")
-      ->capture_default_str()
-      ->check(CLI::IsMember(sph::pathSamplerNames()));
-  app.add_option("--light-sampling", o.lightSampling, "area | solid-angle (render's --light-sampling)")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"area", "solid-angle"}));
-  app.add_option("--diffuse-points", o.diffusePoints,
-                 "generator | path-sampler: where the sampler method takes its points (render's --diffuse-points)")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"generator", "path-sampler"}));
-  auto* baselineOpt =
-      app.add_option("--baseline", baseline, "sampler:rng whose RMSE sets the time-to-RMSE targets")->capture_default_str();
+  // --threads, --width, --height, --max-depth, --integrator, --effects, --path-sampler,
+  // --light-sampling, --diffuse-points: declared once with `render`, with its defaults, so a
+  // study renders as `render` does (tools/render_options).
+  sph::cli::RenderOptions renderOptions(app, sph::cli::RenderOptions::Scope::Study);
+  app.add_option("--baseline", baseline,
+                     "sampler:rng whose RMSE sets the time-to-RMSE targets (default: cosine with the first of --rngs, "
+                     "if cosine is studied, else the first studied sampler and generator)");
   app.add_option("--max-memory", maxMemory,
                  "refuse a study whose estimated memory exceeds this (bytes, or with K/M/G/T; auto = 3/4 of the "
                  "machine's memory)")
@@ -112,6 +94,13 @@ int main(int argc, char** argv) {
   app.add_flag("--html", o.html, "also write OUT/index.html: the study as a static page (see `report`)");
   app.add_flag("--dry-run", o.dryRun, "print the number of runs and camera paths, render nothing");
   if (const auto status = sph::parseCommandLine(app, argc, argv, 2)) return *status;
+  {
+    const sph::render::RenderSettings rs = renderOptions.settings();
+    o.threads = rs.threads, o.maxDepth = rs.maxDepth, o.width = rs.width, o.height = rs.height;
+    o.integrator = toString(rs.integrator), o.effects = toString(rs.effects);
+    o.pathSampler = sph::toString(rs.pathSampler), o.lightSampling = toString(rs.lightSampling);
+    o.diffusePoints = toString(rs.diffusePoints);
+  }
   o.plots = !noPlots;
   o.cost = cost == "wall" ? sph::conv::CostKind::Wall : sph::conv::CostKind::Cpu;
   std::ostringstream cmd;
@@ -124,6 +113,10 @@ int main(int argc, char** argv) {
     o.samplers = sph::conv::parseSamplerList(samplers);
     o.rngs = sph::conv::parseRngList(rngs);
     o.spps = sph::conv::parseSppList(spp);
+    if (baseline.empty()) {  // a studied configuration, so the report always has a baseline
+      const bool cosine = std::find(o.samplers.begin(), o.samplers.end(), "cosine") != o.samplers.end();
+      baseline = (cosine ? std::string("cosine") : o.samplers.front()) + ":" + o.rngs.front();
+    }
     const size_t colon = baseline.find(':');
     if (colon == std::string::npos) throw std::invalid_argument("--baseline: expected sampler:rng, got '" + baseline + "'");
     o.baselineSampler = baseline.substr(0, colon);
@@ -132,12 +125,9 @@ int main(int argc, char** argv) {
     sph::findGenerator(o.baselineRng);
     const bool studied = std::find(o.samplers.begin(), o.samplers.end(), o.baselineSampler) != o.samplers.end() &&
                          std::find(o.rngs.begin(), o.rngs.end(), o.baselineRng) != o.rngs.end();
-    if (!studied && baselineOpt->count() > 0)
+    if (!studied)
       throw std::invalid_argument("--baseline " + baseline +
                                   " is not one of the studied configurations (add it to --samplers and --rngs)");
-    if (!studied)
-      std::fprintf(stderr, "convergence: warning: the default baseline %s is not studied; the report has no baseline "
-                           "comparison (set --baseline)\n", baseline.c_str());
     o.seedBase = sph::parseU64(seedBase, "--seed-base");
     o.referenceSeed = sph::parseU64(referenceSeed, "--reference-seed");
     if (o.seedBase > UINT64_MAX - uint64_t(o.seeds - 1))

@@ -24,6 +24,7 @@
 #include "discrepancy/discrepancy.h"
 #include "samplers/pointset.h"
 #include "samplers/registry.h"
+#include "tools/render_options/render_options.h"
 
 namespace {
 
@@ -144,65 +145,21 @@ int main(int argc, char** argv) {
   sph::mpi::Session mpiSession(argc, argv, /*cancellable=*/true);
   std::string checkpoint;
   CLI::App app{"spheresample path tracer: renders a JSON scene or an OBJ model to a float32 EXR"};
-  RenderSettings st;
-  // The command line's defaults: the stratified sobol-owen path sampler for every path dimension
-  // but the diffuse direction, the fastest generator (pcg32, not one of the paper's) for that, and
-  // solid-angle sampling of triangle and quad lights near them (docs/renderer.md, "Defaults of
-  // render"). RenderSettings keeps the historical independent hashes, mt19937 and area sampling,
-  // which the library's callers and the golden images name.
-  st.pathSampler = sph::PathSamplerKind::SobolOwen;
-  st.rng = "pcg32";
-  st.lightSampling = LightSampling::SolidAngle;
+  // --sampler, --rng, --spp, --threads, --width, --height, --max-depth, --integrator, --effects,
+  // --path-sampler, --light-sampling, --diffuse-points, --pixel-sample: declared once with
+  // convergence, with the command line's defaults (tools/render_options).
+  sph::cli::RenderOptions renderOptions(app, sph::cli::RenderOptions::Scope::Render);
   std::string scenePath, out, preview, variancePath, debugPixel, dumpDirections, referencePath, seedText = "0", pathSeedText, maxMemory = "auto";
   int debugSample = -1;
   bool list = false;
   app.add_option("scene", scenePath, "scene file (.json) or model (.obj)");
-  app.add_option("--sampler", st.sampler, "direction sampling method for diffuse lobes (see --list)")->capture_default_str();
-  app.add_option("--rng", st.rng, "generator feeding the method (see --list)")->capture_default_str();
-  app.add_option("--spp", st.spp, "samples per pixel")->check(CLI::Range(1, 1 << 24))->capture_default_str();
   app.add_option("--seed", seedText, "seed of every random stream (0 .. 2^64-1)")->capture_default_str();
   app.add_option("--path-seed", pathSeedText,
                  "seed of the path sampler's numbers alone (pixel jitter, light choice/point, lobe choice, Russian "
                  "roulette); --seed then seeds only the diffuse direction sets (default: --seed for both)");
-  app.add_option("--threads", st.threads, "worker threads (0 = all)")->check(CLI::Range(0, kMaxThreads))->capture_default_str();
   app.add_option("--max-memory", maxMemory,
                  "refuse a render whose estimated memory exceeds this (bytes, or with K/M/G/T; auto = 3/4 of the "
                  "machine's memory)")
-      ->capture_default_str();
-  app.add_option("--width", st.width, "image width (0 = scene's)")->check(CLI::Range(0, 1 << 15));
-  app.add_option("--height", st.height, "image height (0 = scene's)")->check(CLI::Range(0, 1 << 15));
-  app.add_option("--max-depth", st.maxDepth, "maximum scattering events (1 = direct light)")->check(CLI::Range(0, 1024))->capture_default_str();
-  // Parsed as text and turned into the enums once (parseIntegrator / parseEffectsMode), so only the
-  // names are accepted, never the enums' numbers.
-  std::string integratorName(toString(st.integrator)), effectsName(toString(st.effects)),
-      pixelSampleName(toString(st.pixelSample));
-  app.add_option("--integrator", integratorName, "bsdf (directions only from the sampler) or mis (NEE + MIS)")
-      ->check(CLI::IsMember({std::string(toString(Integrator::Bsdf)), std::string(toString(Integrator::Mis))}))
-      ->capture_default_str();
-  app.add_option("--effects", effectsName, "auto (integrator specialised on the scene's effects) or all")
-      ->check(CLI::IsMember({std::string(toString(EffectsMode::Auto)), std::string(toString(EffectsMode::All))}))
-      ->capture_default_str();
-  std::string pathSamplerName(sph::toString(st.pathSampler)), lightName(toString(st.lightSampling)),
-      diffuseName(toString(st.diffusePoints));
-  app.add_option("--path-sampler", pathSamplerName,
-                 "numbers of pixel jitter, light choice/point, lobe choice, Russian roulette: independent "
-                 "(the historical hashes), sobol-owen (padded Owen-scrambled Sobol', default), zsobol (Morton-ordered "
-                 "pixels)")
-      ->check(CLI::IsMember(sph::pathSamplerNames()))
-      ->capture_default_str();
-  app.add_option("--light-sampling", lightName,
-                 "points on triangle and quad lights: area or solid-angle (spherical triangles and rectangles "
-                 "within 2 bounding radii of the light; area farther out and where degenerate)")
-      ->check(CLI::IsMember({std::string(toString(LightSampling::Area)), std::string(toString(LightSampling::SolidAngle))}))
-      ->capture_default_str();
-  app.add_option("--diffuse-points", diffuseName,
-                 "(u, v) points of the sampler method: generator (--rng, default) or path-sampler")
-      ->check(CLI::IsMember({std::string(toString(DiffusePoints::Generator)), std::string(toString(DiffusePoints::PathSampler))}))
-      ->capture_default_str();
-  app.add_option("--pixel-sample", pixelSampleName,
-                 "jitter (camera rays through hashed points of the pixel) or center (every sample through the "
-                 "pixel centre: at --max-depth 1 a pixel is one quadrature of its direction set)")
-      ->check(CLI::IsMember({std::string(toString(PixelSample::Jitter)), std::string(toString(PixelSample::Center))}))
       ->capture_default_str();
   app.add_option("-o,--output", out, "output EXR (float32, metadata)");
   app.add_option("--preview", preview, "sRGB PNG preview");
@@ -216,12 +173,7 @@ int main(int argc, char** argv) {
   app.add_option("--checkpoint", checkpoint, "file of finished bands: a rerun resumes from it (docs/mpi.md)");
   app.add_flag("--list", list, "list sampler methods, generators and (with SCENE) the scene's effect set");
   if (const auto status = sph::parseCommandLine(app, argc, argv, 1)) return *status;
-  st.integrator = sph::render::parseIntegrator(integratorName);
-  st.effects = sph::render::parseEffectsMode(effectsName);
-  st.pathSampler = sph::parsePathSamplerKind(pathSamplerName);
-  st.lightSampling = sph::render::parseLightSampling(lightName);
-  st.diffusePoints = sph::render::parseDiffusePoints(diffuseName);
-  st.pixelSample = sph::render::parsePixelSample(pixelSampleName);
+  RenderSettings st = renderOptions.settings();
 
   try {
     const sph::mpi::QuietOtherRanks quiet;
