@@ -1,10 +1,13 @@
 // One-process parts of the distributed layer: the renderer's row-range extension, the band split
 // and checkpoints.
+#include <algorithm>
 #include <atomic>
 #include <cstring>
 
 #include "tests/mpi/test_support.h"
+#include "mpi/discrepancy_dist.h"
 #include "mpi/render_dist.h"
+#include "samplers/pointset.h"
 
 namespace sph::mpi::test {
 namespace {
@@ -108,6 +111,19 @@ TEST(Checkpoint, OtherSettingsAreAnError) {
     EXPECT_THROW(mpi::render(*scene, other, nullptr, {}, ck), std::runtime_error);
   { std::ofstream(dir / "junk") << "not a checkpoint\n"; }
   EXPECT_THROW(mpi::render(*scene, small(4), nullptr, {}, (dir / "junk").string()), std::runtime_error);
+}
+
+// With a progress callback one process sums the engine's row tasks in chunks: the same D bit for
+// bit as the engine in one call, and the fractions rise to exactly 1.
+TEST(Discrepancy, ProgressChunksGiveTheEngineValueBitForBit) {
+  const std::vector<Vec3> p = generatePoints("fibonacci", "halton", 30000, 0, Domain::Sphere);
+  std::vector<double> seen;
+  const double chunked = mpi::discrepancy(p, {}, [&](double f) { seen.push_back(f); });
+  const double whole = sph::discrepancy(p);
+  EXPECT_EQ(std::memcmp(&chunked, &whole, sizeof(double)), 0) << chunked << " vs " << whole;
+  ASSERT_GE(seen.size(), 10u);
+  EXPECT_TRUE(std::is_sorted(seen.begin(), seen.end()));
+  EXPECT_EQ(seen.back(), 1.0);
 }
 
 }  // namespace

@@ -1,4 +1,6 @@
 // discrepancy: generalized discrepancy D(N) of point sets (points, eval, table, readings).
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -7,7 +9,9 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <functional>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -155,6 +159,26 @@ std::string csvOf(const std::vector<Cell>& cells) {
   return o.str();
 }
 
+// Progress of a long pair sum on stderr (rank 0): a live line on a terminal, else a line per 10 %,
+// with the elapsed time and an estimate of the rest. Sets below 20000 points (under a second) stay
+// quiet.
+std::function<void(double)> pairProgress(size_t n) {
+  if (n < 20000 || !sph::mpi::isRoot()) return {};
+  const bool tty = ::isatty(2);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::fprintf(stderr, "discrepancy: %zu points, %.3g pairs\n", n, double(n) * double(n - 1) / 2);
+  auto next = std::make_shared<int>(10);
+  return [=](double f) {
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const int pct = int(100 * f);
+    if (!tty && pct < *next && f < 1) return;
+    *next = pct / 10 * 10 + 10;
+    std::fprintf(stderr, "%sdiscrepancy: %3d%% of the pair sum, %.1f s elapsed, about %.1f s left%s", tty ? "\r" : "", pct,
+                 el, f > 0 ? el * (1 - f) / f : 0.0, tty && f < 1 ? "" : "\n");
+    std::fflush(stderr);
+  };
+}
+
 // The table's inputs (the paper's CSV, the plot script, the findings the report quotes) against
 // its outputs (--csv, --report, --plot with the SVG and the data file written beside it): no output
 // may be an input or another output (common/files.h).
@@ -265,7 +289,7 @@ int main(int argc, char** argv) {
         throw UserError("eval: standard input ('-') cannot be read by the " + std::to_string(sph::mpi::size()) +
                         " MPI ranks (mpirun gives it to rank 0 only); write the points to a file every rank sees");
       const std::vector<Vec3> p = forOption("", [&] { return readPointFile(evalFile).points; });
-      const double d = sph::mpi::discrepancy(p, opt);  // pair sum shared over MPI ranks, if any
+      const double d = sph::mpi::discrepancy(p, opt, pairProgress(p.size()));  // shared over MPI ranks, if any
       if (!sph::mpi::isRoot()) return 0;
       std::printf("N %zu\nD %.17g\nD*sqrt(N) %.6f\n", p.size(), d, d * std::sqrt(double(p.size())));
       return 0;

@@ -2,6 +2,7 @@
 // hemisphere point sets (wce, eval, gp, caps, study).
 #include <CLI/CLI.hpp>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -264,8 +265,12 @@ int main(int argc, char** argv) {
     std::printf("study: %zu rules over %zu point-set rows in %.2f s, %zu skipped (not full sets); wrote %s\n",
                 res.rows.size(), res.rows.size(), res.seconds, res.skipped.size(), csvOut.c_str());
     for (const auto& s : res.skipped) std::printf("  skipped %s\n", s.c_str());
-    if (!plotDir.empty()) {
+    if (!plotDir.empty()) {  // about a minute for the full study: say so before, and the time after
+      std::fprintf(stderr, "quadrature: drawing the plots into %s with %s ...\n", plotDir.c_str(), plotScript.c_str());
+      const auto t0 = std::chrono::steady_clock::now();
       runPlotScript("--plot-dir", python, plotScript, {"--csv", csvOut, "--out", plotDir});
+      std::fprintf(stderr, "quadrature: plots written in %.1f s\n",
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     }
     return 0;
   } catch (const UserError& e) {
