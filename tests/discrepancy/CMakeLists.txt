@@ -32,6 +32,9 @@ if(TARGET discrepancy)
   disc_cli(table_bad_paper 2 "bad_paper.csv:3: expected method,rng,N,D" table --compare-paper --paper-csv ${_d}/bad_paper.csv --n-max 96)
   disc_cli(table_compare 0 "cosine.*\n +96 +0\\.[0-9]+ +0\\.142024" table --methods cosine --rngs lfg --n-max 96 --compare-paper)
   disc_cli(help_table 0 "--compare-paper" table --help)
+  # Beside a method whose column the library does not reproduce, the reading that does.
+  disc_cli(table_compare_reading 0 "note: the paper's column is the reading 'systematic: indexed arrays, n1 <= n2' .*its D / paper is 0\\.9[89][0-9] \\.\\.\\. 1\\.00[0-9]"
+           table --methods systematic --rngs halton --n-max 384 --compare-paper)
   # The data folder: SPH_DATA_DIR overrides the one beside the executable (a checkout works as one);
   # a folder without the table is reported against the option that defaults to it.
   function(disc_cli_env name env rc regex)

@@ -109,9 +109,33 @@ std::vector<int> sizes(int nMin, int nMax) {
   return ns;
 }
 
+// For the methods whose column the library does not reproduce (ours/paper far from 1), the line
+// that says which reading of the paper does, with that reading's D / paper range over the same
+// cells (tools/discrepancy/findings.md has the argument).
+std::map<std::string, std::string> readingNotes(const std::vector<Cell>& cells, uint64_t seed,
+                                                const DiscrepancyOptions& opt) {
+  std::map<std::string, std::string> notes;
+  std::map<std::string, std::pair<double, double>> range;  // method -> min, max of reading / paper
+  for (const Cell& c : cells) {
+    const auto rr = readings::reproducingReading(c.method);
+    if (!rr || c.paper <= 0) continue;
+    const double ratio = discrepancy(rr->reading->make(c.rng, c.n, seed), opt) / c.paper;
+    auto [it, fresh] = range.try_emplace(c.method, ratio, ratio);
+    if (!fresh) it->second = {std::min(it->second.first, ratio), std::max(it->second.second, ratio)};
+  }
+  for (const auto& [m, r] : range) {
+    const auto rr = readings::reproducingReading(m);
+    notes[m] = "the paper's column is the reading '" + rr->reading->id + "' (" + rr->what +
+               "): its D / paper is " + fmt("%.3f", r.first) + " ... " + fmt("%.3f", r.second) +
+               " over these cells; " + rr->why + " (tools/discrepancy/findings.md)";
+  }
+  return notes;
+}
+
 // One block per method: rows N, columns generators (the paper's Figure-2 layout).
 std::string layout(const std::vector<Cell>& cells, const std::vector<std::string>& methods,
-                   const std::vector<std::string>& rngs, const std::vector<int>& ns, bool compare, bool markdown) {
+                   const std::vector<std::string>& rngs, const std::vector<int>& ns, bool compare, bool markdown,
+                   const std::map<std::string, std::string>& notes = {}) {
   std::ostringstream o;
   auto find = [&](const std::string& m, const std::string& r, int n) -> const Cell* {
     for (const Cell& c : cells)
@@ -146,6 +170,8 @@ std::string layout(const std::vector<Cell>& cells, const std::vector<std::string
       }
       o << '\n';
     }
+    if (const auto it = notes.find(m); compare && it != notes.end())
+      o << (markdown ? "\n" : "  ") << (markdown ? "Note: " : "note: ") << it->second << '\n';
   }
   return o.str();
 }
@@ -327,7 +353,8 @@ int main(int argc, char** argv) {
     std::cout << "D(N), " << toString(d) << ", fill " << toString(fill) << ", seed " << tSeed << ", kernel "
               << kernelDescription(opt.kernel) << ", "
               << cells.size() << " point sets in " << fmt("%.2f", secs) << " s\n";
-    std::cout << layout(cells, methods, rngs, ns, compare, false);
+    const auto notes = compare || !reportOut.empty() ? readingNotes(cells, tSeed, opt) : std::map<std::string, std::string>{};
+    std::cout << layout(cells, methods, rngs, ns, compare, false, notes);
     if (!csvOut.empty()) writeOutput(csvOut, csvOf(cells));
     if (!plotOut.empty()) {
       if (python.empty()) python = pythonInterpreter();
@@ -350,7 +377,7 @@ int main(int argc, char** argv) {
            "Seed " << tSeed << " (each generator's default seeding), N = " << nMin << " ... " << nMax << ".\n\n"
         << "## 1. The library's methods (" << toString(d) << ", fill " << toString(fill)
         << ") beside the paper\n\nEach cell: our D / the paper's D / ratio.\n"
-        << layout(cells, methods, rngs, ns, true, true);
+        << layout(cells, methods, rngs, ns, true, true, notes);
       r << "\n## 2. Readings of the paper\n\nEach reading is a hypothesis about how the authors built their "
            "point sets (tools/discrepancy/readings.cpp). Columns: generator; each cell our D / paper D / ratio. "
            "\"max |diff|\" is the largest absolute difference from the paper over the column's eight N.\n";

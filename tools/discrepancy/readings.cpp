@@ -200,4 +200,24 @@ const std::vector<Reading>& allReadings() {
   return r;
 }
 
+std::optional<ReproducingReading> reproducingReading(std::string_view paperMethod) {
+  std::string id, what, why;
+  if (paperMethod == "cosine") {
+    id = "cosine: hemisphere only";
+    what = "cosine-weighted points on the upper hemisphere only, scored with the sphere kernel";
+    why = "the library mirrors half the points to z < 0, as the paper's text says; its numbers do not";
+  } else if (paperMethod == "systematic" || paperMethod == "stratified") {
+    id = std::string(paperMethod) + ": indexed arrays, n1 <= n2";
+    what = "the N points take the two 1-D arrays of the paper's loops (n1 <= n2 azimuths and polar angles) indexed "
+           "by the point index, 0 past their ends";
+    why = "the library's grid covers the sphere; the paper's values rise towards the one-point 0.2821, as sets "
+          "collapsing onto the pole do (within 1.5 %, not 1e-3)";
+  } else {
+    return std::nullopt;
+  }
+  for (const Reading& r : allReadings())
+    if (r.id == id) return ReproducingReading{&r, what, why};
+  return std::nullopt;
+}
+
 }  // namespace sph::readings

@@ -5,6 +5,7 @@
 #pragma once
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -23,5 +24,16 @@ struct Reading {
 
 // All readings, grouped by paper method in Figure-2 order.
 const std::vector<Reading>& allReadings();
+
+// The reading tools/discrepancy/findings.md finds to reproduce the paper's column of a Figure-2
+// method whose library version is far from it (cosine: hemisphere-only points under the sphere
+// kernel; systematic, stratified: the indexed arrays), with why the library differs; nullptr for
+// the other methods.
+struct ReproducingReading {
+  const Reading* reading;
+  std::string what;  // the reading in one sentence
+  std::string why;   // why the library's method gives other values
+};
+std::optional<ReproducingReading> reproducingReading(std::string_view paperMethod);
 
 }  // namespace sph::readings
