@@ -19,9 +19,19 @@ from collections import defaultdict
 import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.ticker as mticker  # noqa: E402
 import numpy as np  # noqa: E402
 
 DISC = [("D_sphere", "D_sphere (paper)"), ("D", "D_mu (this rule)"), ("D_cap", "D_cap (this rule)")]
+
+
+def log_ticks(ax):
+    """Log axes with a few short labels (1, 2, 5 per decade, two significant digits) and no minor
+    labels: a range inside one decade otherwise gets one long label per minor tick, overlapping."""
+    for axis in (ax.xaxis, ax.yaxis):
+        axis.set_major_locator(mticker.LogLocator(base=10, subs=(1.0, 2.0, 5.0), numticks=6))
+        axis.set_major_formatter(mticker.FuncFormatter(lambda v, _: f"{v:.2g}"))
+        axis.set_minor_formatter(mticker.NullFormatter())
 
 
 def ranks(x):
@@ -138,12 +148,13 @@ def main():
                 ax.loglog(ns, ys, marker="o", ms=2.5, lw=1, color=cmap(mi % 20), label=f"{m} ({s:+.2f})")
             ax.set_title(col, fontsize=9)
             ax.set_xlabel("N", fontsize=8)
+            log_ticks(ax)
             ax.tick_params(labelsize=7)
             ax.legend(fontsize=5, ncol=1, loc="lower left")
         for pi in range(len(panels), nrows * ncols):
             axes[pi // ncols][pi % ncols].axis("off")
         fig.suptitle(f"{name}: error vs N (legend: log-log slope)", fontsize=11)
-        fig.tight_layout()
+        fig.tight_layout(rect=(0, 0, 1, 1 - 0.5 / fig.get_figheight()))  # room for the suptitle
         fig.savefig(os.path.join(a.out, f"error_vs_n_{name}.png"), dpi=110)
         plt.close(fig)
         for m in methods:
@@ -168,9 +179,10 @@ def main():
                     ax.plot([lo, hi], [lo / math.sqrt(2), hi / math.sqrt(2)], "r-", lw=1, label="identity D_cap/sqrt2")
                     ax.legend(fontsize=6)
                 ax.set_title(f"{fam} vs {dcol}: rho={spearman(x, y):+.2f}", fontsize=8)
+                log_ticks(ax)
                 ax.tick_params(labelsize=6)
         fig.suptitle(f"{name}: error vs discrepancy (colour: log2 N)", fontsize=11)
-        fig.tight_layout()
+        fig.tight_layout(rect=(0, 0, 1, 1 - 0.5 / fig.get_figheight()))  # room for the suptitle
         fig.savefig(os.path.join(a.out, f"scatter_{name}.png"), dpi=100)
         plt.close(fig)
 
