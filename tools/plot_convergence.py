@@ -8,7 +8,10 @@ One figure per scene, PNG and SVG, four panels:
       what accuracy costs in time;
   (c) efficiency 1/(MSE * seconds) vs spp: higher is better;
   (d) RMSE vs D(N'), the discrepancy of the sampler's direction set at N' >= spp.
-Colour = method, line style and marker = generator. Uses Debian's python3-matplotlib/numpy only.
+Colour = method, line style and marker = generator. With more than 8 series (26 in the full study)
+only a highlighted subset is coloured and in the legend: the 3 lowest and the 2 highest RMSE at the
+largest spp and cosine with each generator (the study's baseline family); the others are thin grey
+lines for context (every slope is in report.md). Uses Debian's python3-matplotlib/numpy only.
 
 Usage: plot_convergence.py --summary OUT/summary.csv --out OUT/plots [--scene NAME] [--dpi 110]
 """
@@ -56,6 +59,19 @@ def finite_pos(xs, ys):
     return [(x, y) for x, y in zip(xs, ys) if x > 0 and y > 0 and math.isfinite(x) and math.isfinite(y)]
 
 
+MAX_COLOURED = 8
+
+
+def highlighted(series):
+    """The series drawn in colour: all of them up to MAX_COLOURED, else the best 3 and worst 2 by
+    RMSE at each series' largest spp, and cosine with every generator."""
+    keys = list(series)
+    if len(keys) <= MAX_COLOURED:
+        return set(keys)
+    last = sorted(keys, key=lambda k: series[k][-1]["rmse"])
+    return set(last[:3]) | set(last[-2:]) | {k for k in keys if k[0] == "cosine"}
+
+
 def plot_scene(name, series, outdir, dpi, cost_label):
     methods = list(OrderedDict.fromkeys(k[0] for k in series))
     rngs = list(OrderedDict.fromkeys(k[1] for k in series))
@@ -66,16 +82,24 @@ def plot_scene(name, series, outdir, dpi, cost_label):
     fig, axes = plt.subplots(2, 2, figsize=(13, 10.5))
     (a, b), (c, d) = axes
     handles, labels = [], []
+    shown = highlighted(series)
+    grey = None
     for (m, r), pts in series.items():
         ls, mk = style[r]
-        kw = dict(color=colour[m], linestyle=ls, marker=mk, markersize=3.5, linewidth=1.2)
+        if (m, r) in shown:
+            kw = dict(color=colour[m], linestyle=ls, marker=mk, markersize=3.5, linewidth=1.4, zorder=3)
+        else:
+            kw = dict(color="0.72", linestyle=ls, linewidth=0.7, zorder=1)
         spp = [p["spp"] for p in pts]
         rmse = [p["rmse"] for p in pts]
         slope = pts[0]["slope"]
         lab = f"{m} × {r}  ({slope:+.2f})" if math.isfinite(slope) else f"{m} × {r}"
         (h,) = a.plot(spp, rmse, **kw)
-        handles.append(h)
-        labels.append(lab)
+        if (m, r) in shown:
+            handles.append(h)
+            labels.append(lab)
+        elif grey is None:
+            grey = h
         b.plot([p["seconds"] for p in pts], rmse, **kw)
         xy = finite_pos(spp, [p["efficiency"] for p in pts])
         if xy:
@@ -110,6 +134,9 @@ def plot_scene(name, series, outdir, dpi, cost_label):
             axis.set_minor_locator(ticker.LogLocator(base=10, subs=np.arange(1, 10)))
             axis.set_minor_formatter(ticker.NullFormatter())
     fig.suptitle(f"Convergence: {name}", fontsize=13)
+    if grey is not None:
+        handles.append(grey)
+        labels.append(f"the other {len(series) - len(shown)} sampler × rng (grey; slopes in report.md)")
     ncol = 4 if len(labels) > 12 else 3
     fig.legend(handles, labels, loc="lower center", ncol=ncol, fontsize=7.5, frameon=False,
                title="sampler × rng  (fitted log-log slope of RMSE vs spp)", title_fontsize=8)
