@@ -33,6 +33,8 @@ NOT_RUN = [
     ("python3 bench/", "a benchmark (docs/benchmarks.md), minutes of exclusive machine"),
     ("bash bench/", "a benchmark (docs/benchmarks.md), minutes of exclusive machine"),
     ("build/bin/bench_", "a benchmark (docs/benchmarks.md)"),
+    ("mpirun -np 4 build/bin/convergence", "the default study (26 samplers x 11 spp x 4 seeds) over 4 ranks takes hours; "
+                                           "studies under MPI are tests/mpi (MpiStudy)"),
 ]
 # Examples that take minutes (full studies, 16384-spp references, 20 min of fade): the slow test.
 SLOW = [
@@ -42,7 +44,6 @@ SLOW = [
     "build/bin/fade --out out/fade --plot-dir",
     "build/bin/report build/convergence",
     "mpirun -np 4 build/bin/render",
-    "mpirun -np 4 build/bin/convergence",
     "--samplers all --rngs halton --spp 4,16,64",
     "build/bin/report out/panel",
     "--sampler uniform --path-sampler independent --light-sampling area --spp 1024",
