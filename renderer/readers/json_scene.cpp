@@ -467,6 +467,7 @@ std::shared_ptr<Scene> readJsonScene(const std::string& path) {
   Scene& s = *scene;
   s.path = path;
   const std::string text = readText(path, "scene file", "a", kMaxJsonBytes);
+  s.inputs.push_back(path);
   uint64_t hash = hashBytes(0, text);
   const json root = parseDocument(path, text);
   const LineMap lines(path, text);

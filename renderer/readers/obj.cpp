@@ -322,6 +322,8 @@ void loadObj(Scene& scene, const std::string& file, const ObjOptions& opt, uint6
   hash = hashBytes(hash, text);
   ObjPass pass{file, fs::path(file).parent_path(), scene.warnings, hash, {}, {}, 0};
   const ParsedObj parsed = parseObj(file, text, pass);
+  scene.inputs.push_back(file);
+  for (const auto& lib : pass.mtlTexts) scene.inputs.push_back((pass.dir / lib.first).string());
   const std::vector<int> matMap = mapMaterials(scene, file, opt, parsed, pass);
   Mesh mesh = buildMesh(scene, file, opt, parsed, matMap);
   if (mesh.indices.empty() && pass.faces > 0)
