@@ -1,6 +1,8 @@
 # The README's examples, run as a new user would in a fresh folder (check_examples.py): each must
-# exit 0 and print the lines the README shows. The examples that take minutes (full studies,
-# 16384-spp references) run in the test labelled slow.
+# exit 0 and print the lines the README shows. The examples that take minutes to hours (full studies,
+# 16384-spp references) run in Readme.ExamplesSlow, registered only with -DSPH_TEST_README_SLOW=ON
+# (it does not fit the time of one CI run on two cores).
+option(SPH_TEST_README_SLOW "Also run the README's long examples (full studies; hours on 2 cores)" OFF)
 find_package(Python3 COMPONENTS Interpreter QUIET)
 if(NOT Python3_Interpreter_FOUND OR NOT TARGET render OR NOT TARGET convergence OR NOT TARGET discrepancy
    OR NOT TARGET quadrature OR NOT TARGET imgcheck OR NOT TARGET report OR NOT TARGET fade)
@@ -11,7 +13,11 @@ set(_mpi "")
 if(TARGET sph_mpi_render AND MPIEXEC_EXECUTABLE)
   set(_mpi --mpiexec ${MPIEXEC_EXECUTABLE})
 endif()
-foreach(_mode fast slow)
+set(_modes fast)
+if(SPH_TEST_README_SLOW)
+  list(APPEND _modes slow)
+endif()
+foreach(_mode IN LISTS _modes)
   set(_name Readme.Examples)
   if(_mode STREQUAL "slow")
     set(_name Readme.ExamplesSlow)
@@ -19,8 +25,9 @@ foreach(_mode fast slow)
   add_test(NAME ${_name}
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_examples.py --readme ${SPH_SOURCE_DIR}/README.md
       --bin $<TARGET_FILE_DIR:render> --source ${SPH_SOURCE_DIR} --mode ${_mode} ${_mpi})
-  set_tests_properties(${_name} PROPERTIES PROCESSORS 2 TIMEOUT 900)
+  # Label readme: the ASan+UBSan run skips it (the same commands, ten times slower, test nothing new).
+  set_tests_properties(${_name} PROPERTIES PROCESSORS 2 TIMEOUT 900 LABELS readme)
   if(_mode STREQUAL "slow")
-    set_tests_properties(${_name} PROPERTIES LABELS slow TIMEOUT 7200)
+    set_tests_properties(${_name} PROPERTIES LABELS "readme;slow" TIMEOUT 7200)
   endif()
 endforeach()
