@@ -1,10 +1,12 @@
 // Light sampling for next-event estimation: the choice of one light by power (Scene::lights,
-// lightCdf), a point or direction on it, and the solid-angle pdfs the MIS weights need, both for a
+// lightCdf), a point or direction on it (emissive triangles and spheres, point, spot and distant
+// lights, the environment), and the solid-angle pdfs the MIS weights need, both for a
 // sampled light and for an emitter that a BSDF-sampled ray hits. F: the effect bits of the
 // integrator variant; the light kinds outside F are compiled out.
 #pragma once
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <unordered_map>
 #include <vector>
 
@@ -34,6 +36,9 @@ class LightSampler {
  public:
   LightSampler(const Scene& s, LightSampling mode) : s_(s), solidAngle_(mode == LightSampling::SolidAngle) {
     if (solidAngle_) findRectangles();
+    sphereLight_.assign(s.spheres.size(), 0);
+    for (size_t i = 0; i < s.lights.size(); ++i)
+      if (s.lights[i].kind == LightRef::SphereL) sphereLight_[s.lights[i].a] = uint32_t(i);
   }
 
   bool empty() const { return s_.lights.empty(); }
@@ -86,12 +91,21 @@ class LightSampler {
       case LightRef::SphereL:
         if constexpr ((F & kAreaLight) != 0 && (F & kSpheres) != 0) {
           const Sphere& sp = s_.spheres[lr.a];
+          ls.Le = s_.materials[sp.material].emission;
+          ls.qScale = sp.offsetScale();
+          if (solidAngle_) {
+            if (const SphereCone c = SphereCone::of(sp, p); c.valid) {
+              ls.nL = c.sampleNormal(u1, u2);
+              ls.q = sp.center + sp.radius * ls.nL;
+              towards(p, ls);
+              ls.pdf = float(double(pSel) * c.pdf());
+              break;
+            }
+          }
           ls.nL = uniformSphere(u1, u2);
           ls.q = sp.center + sp.radius * ls.nL;
-          ls.qScale = sp.offsetScale();
           towards(p, ls);
           ls.pdf = pSel / (4 * kPi * sp.radius * sp.radius) * ls.dist2 / std::fabs(dot(ls.nL, ls.wi));
-          ls.Le = s_.materials[sp.material].emission;
         }
         break;
       case LightRef::Point:
@@ -100,6 +114,26 @@ class LightSampler {
           ls.q = pl.position;
           towards(p, ls);
           ls.Le = pl.intensity * (1.0f / ls.dist2);
+          ls.pdf = pSel;
+          ls.delta = true;
+        }
+        break;
+      case LightRef::Spot:
+        if constexpr ((F & kSpotLight) != 0) {
+          const SpotLight& sl = s_.spotLights[lr.a];
+          ls.q = sl.position;
+          towards(p, ls);
+          const float falloff = sl.falloff(-ls.wi);
+          ls.Le = sl.intensity * (falloff / ls.dist2);
+          ls.pdf = falloff > 0 ? pSel : 0.0f;  // outside the cone: nothing to trace
+          ls.delta = true;
+        }
+        break;
+      case LightRef::Distant:
+        if constexpr ((F & kDistantLight) != 0) {
+          const DistantLight& dl = s_.distantLights[lr.a];
+          ls.wi = dl.toLight;
+          ls.Le = dl.radiance;
           ls.pdf = pSel;
           ls.delta = true;
         }
@@ -120,6 +154,12 @@ class LightSampler {
   // Solid-angle pdf with which NEE at the previous vertex prevP would have sampled the emitter
   // point `hit`, reached at distance hit.t along the unit direction dir.
   float emitterPdf(const Material& m, const Hit& hit, V3 dir, V3 prevP) const {
+    if constexpr ((F & kSpheres) != 0) {
+      if (solidAngle_ && hit.sphere) {
+        if (const SphereCone c = SphereCone::of(*hit.sphere, prevP); c.valid)
+          return float(double(s_.lightSel[sphereLight_[size_t(hit.sphere - s_.spheres.data())]]) * c.pdf());
+      }
+    }
     if (solidAngle_ && hit.face) {
       if (const auto it = faceRect_.find(hit.face); it != faceRect_.end()) {
         const Rect& r = rects_[size_t(it->second)];
@@ -172,6 +212,53 @@ class LightSampler {
   std::vector<Rect> rects_;
   std::vector<int> rectOf_;  // per Scene::lights entry: its rectangle or -1
   std::unordered_map<const Mesh::Face*, int> faceRect_;
+  std::vector<uint32_t> sphereLight_;  // per sphere: its Scene::lights entry (emissive ones)
+
+  // The cone of directions from a point outside a sphere that reach it, sampled as pbrt-v4's
+  // Sphere::Sample(ctx, u) (shapes.h: uniform in the cone's solid angle, a Taylor expansion of
+  // 1 - cos theta_max below sin^2 theta_max = sin^2(1.5 deg)). In double: the cone of a sphere
+  // 1e5 radii away is still resolved. Inside the sphere, on it (a shading point of the emitter
+  // itself, where the cone's nearest points collapse onto p) or for a degenerate cone, valid =
+  // false and the point is sampled by area instead; both sides (sample and emitterPdf) decide
+  // from the same numbers.
+  struct SphereCone {
+    bool valid = false;
+    Vec3 axis, t, b;  // unit: p -> centre, and two vectors completing the frame
+    double sinThetaMax = 0, sin2ThetaMax = 0, cosThetaMax = 1, oneMinusCosThetaMax = 0;
+    static SphereCone of(const Sphere& sp, V3 p) {
+      SphereCone c;
+      const Vec3 d = toVec3(sp.center) - toVec3(p);
+      const double dc2 = sph::dot(d, d), r = sp.radius;
+      if (!(dc2 > r * r * (1 + kOnSurface)) || !std::isfinite(dc2)) return c;
+      c.sin2ThetaMax = r * r / dc2;
+      c.sinThetaMax = std::sqrt(c.sin2ThetaMax);
+      c.cosThetaMax = std::sqrt(std::max(0.0, 1 - c.sin2ThetaMax));
+      c.oneMinusCosThetaMax = c.sin2ThetaMax < kSmallSin2 ? c.sin2ThetaMax / 2 : 1 - c.cosThetaMax;
+      if (!(c.oneMinusCosThetaMax > 0)) return c;
+      c.axis = (1 / std::sqrt(dc2)) * d;
+      // Duff et al. 2017's orthonormal basis, in double.
+      const double sign = std::copysign(1.0, c.axis.z), a = -1 / (sign + c.axis.z), bb = c.axis.x * c.axis.y * a;
+      c.t = {1 + sign * c.axis.x * c.axis.x * a, sign * bb, -sign * c.axis.x};
+      c.b = {bb, sign + c.axis.y * c.axis.y * a, -c.axis.y};
+      c.valid = true;
+      return c;
+    }
+    double pdf() const { return 1 / (2 * std::numbers::pi * oneMinusCosThetaMax); }
+    // The unit normal of the sphere point seen along a direction uniform in the cone.
+    V3 sampleNormal(float u1, float u2) const {
+      double cosTheta = (cosThetaMax - 1) * u1 + 1, sin2Theta = 1 - cosTheta * cosTheta;
+      if (sin2ThetaMax < kSmallSin2) sin2Theta = sin2ThetaMax * u1, cosTheta = std::sqrt(1 - sin2Theta);
+      // The angle at the centre between -axis and the point hit by the direction at theta.
+      const double cosAlpha =
+          sin2Theta / sinThetaMax + cosTheta * std::sqrt(std::max(0.0, 1 - sin2Theta / sin2ThetaMax));
+      const double sinAlpha = std::sqrt(std::max(0.0, 1 - cosAlpha * cosAlpha)), phi = 2 * std::numbers::pi * double(u2);
+      const double x = sinAlpha * std::cos(phi), y = sinAlpha * std::sin(phi);
+      const Vec3 n = -(x * t + y * b + cosAlpha * axis);
+      return {float(n.x), float(n.y), float(n.z)};
+    }
+    static constexpr double kSmallSin2 = 0.00068523;  // sin^2(1.5 degrees), pbrt-v4's threshold
+    static constexpr double kOnSurface = 1e-4;  // relative d^2 - r^2 below which p counts as on the sphere
+  };
 
   void findRectangles() {
     rectOf_.assign(s_.lights.size(), -1);

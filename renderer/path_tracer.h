@@ -46,7 +46,7 @@ template <uint32_t F, bool MIS>
 struct PathEffects {
   static constexpr bool kEnvironment = (F & kEnvLight) != 0;  // missed rays can find emission
   static constexpr bool kEmissiveSurfaces = (F & kAreaLight) != 0;
-  static constexpr bool kNee = MIS && (F & (kAreaLight | kEnvLight | kPointLight)) != 0;
+  static constexpr bool kNee = MIS && (F & (kAreaLight | kEnvLight | kPointLight | kSpotLight | kDistantLight)) != 0;
   static constexpr bool kSmoothShading = (F & kShadingNormals) != 0;
   static constexpr bool kTransmissionNee = (F & kDiffuseT) != 0;  // NEE may reach lights behind the surface
   // Without emitters a ray can hit, the ray after the last scattering event is not traced.

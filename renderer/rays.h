@@ -15,6 +15,7 @@ struct Hit {
   float scale;  // magnitude of the data p was computed from: the ray-offset scale (vecmath.h)
   uint32_t material;
   const Mesh::Face* face = nullptr;  // the triangle hit (null for spheres): solid-angle light pdfs
+  const Sphere* sphere = nullptr;    // the sphere hit (null for triangles): its cone pdf
 };
 
 // The offset ray origins of a hit point on either side of its surface, each computed on first use
@@ -62,6 +63,7 @@ class RayQuery {
         hit.ng = hit.ns = n;
         hit.material = sp.material;
         hit.face = nullptr;
+        hit.sphere = &sp;
         return true;
       }
     }
@@ -75,6 +77,7 @@ class RayQuery {
     hit.ng = face.n;
     hit.ns = hit.ng;
     hit.face = &face;
+    hit.sphere = nullptr;
     if ((F & kShadingNormals) && !m.normals.empty()) {
       const uint32_t i0 = m.indices[3 * prim], i1 = m.indices[3 * prim + 1], i2 = m.indices[3 * prim + 2];
       const V3 n = w * m.normals[i0] + u * m.normals[i1] + v * m.normals[i2];

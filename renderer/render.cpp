@@ -72,6 +72,8 @@ constexpr uint32_t kVariants[] = {
     kDiffuseR | kGlossyR | kSpecularR | kLights | kSpheres | kShadingNormals,
     kDiffuseR | kDiffuseT | kLights | kSpheres | kShadingNormals,
     kDiffuseR | kSpecularT | kLights | kSpheres | kShadingNormals,
+    // Spot and distant lights only in their own variant, so the scenes without them pay nothing.
+    kDiffuseR | kLights | kSpotLight | kDistantLight | kSpheres | kShadingNormals,
     kAllEffects,
 };
 

@@ -129,7 +129,8 @@ RenderOutput render(const Scene&, const RenderSettings&, const std::atomic<bool>
 // Scene facts for `--list` and tests.
 std::string effectsSummary(const Scene&);  // e.g. "lobes=R.diffuse lights=area btdf=no"
 int sceneWidth(const Scene&);
-// Whether the scene has a diffuse BTDF (its sphere sets are on the whole sphere) / a point light.
+// Whether the scene has a diffuse BTDF (its sphere sets are on the whole sphere) / a delta light
+// (point, spot or distant: seen only by next-event estimation).
 bool sceneHasDiffuseTransmission(const Scene&);
 bool sceneHasPointLight(const Scene&);
 int sceneHeight(const Scene&);

@@ -91,12 +91,31 @@ std::string effectsToString(uint32_t e) {
   add(lights, e & kAreaLight, "area");
   add(lights, e & kEnvLight, "environment");
   add(lights, e & kPointLight, "point");
+  add(lights, e & kSpotLight, "spot");
+  add(lights, e & kDistantLight, "distant");
   if (lobes.empty()) lobes = "none";
   if (lights.empty()) lights = "none";
   const bool btdf = e & (kDiffuseT | kSpecularT);
   return "lobes=" + lobes + " lights=" + lights + " btdf=" + (btdf ? "yes" : "no") +
          " spheres=" + ((e & kSpheres) ? "yes" : "no") + " normals=" + ((e & kShadingNormals) ? "yes" : "no") +
          " textures=no";
+}
+
+SpotLight makeSpotLight(V3 from, V3 to, V3 intensity, float coneAngleDeg, float coneDeltaDeg) {
+  const double toRad = double(kPi) / 180;
+  SpotLight l;
+  l.position = from;
+  l.axis = normalize(to - from);
+  l.intensity = intensity;
+  l.cosFalloffEnd = float(std::cos(toRad * coneAngleDeg));
+  l.cosFalloffStart = float(std::cos(toRad * (double(coneAngleDeg) - coneDeltaDeg)));
+  return l;
+}
+
+DistantLight makeDistantLight(V3 from, V3 to, V3 radiance) { return {normalize(from - to), radiance}; }
+
+double SpotLight::power() const {
+  return 2 * double(kPi) * avg(intensity) * ((1.0 - cosFalloffStart) + (double(cosFalloffStart) - cosFalloffEnd) / 2);
 }
 
 Scene::Scene() {
@@ -185,6 +204,15 @@ void Scene::build() {
     lights.push_back({LightRef::Point, i, 0, 4 * double(kPi) * avg(pointLights[i].intensity)});
     effects |= kPointLight;
   }
+  for (uint32_t i = 0; i < spotLights.size(); ++i) {
+    lights.push_back({LightRef::Spot, i, 0, spotLights[i].power()});
+    effects |= kSpotLight;
+  }
+  // pbrt-v4's DistantLight::Phi: the radiance through the disc of the scene's bounding sphere.
+  for (uint32_t i = 0; i < distantLights.size(); ++i) {
+    lights.push_back({LightRef::Distant, i, 0, double(kPi) * avg(distantLights[i].radiance) * double(sceneRadius) * sceneRadius});
+    effects |= kDistantLight;
+  }
   if (hasEnv && !isBlack(envRadiance)) {
     lights.push_back({LightRef::Env, 0, 0, double(kPi) * avg(envRadiance) * 4 * kPi * double(sceneRadius) * sceneRadius});
     effects |= kEnvLight;
@@ -242,7 +270,7 @@ void Scene::build() {
 std::string effectsSummary(const Scene& s) { return effectsToString(s.effects); }
 int sceneWidth(const Scene& s) { return s.width; }
 bool sceneHasDiffuseTransmission(const Scene& s) { return (s.effects & kDiffuseT) != 0; }
-bool sceneHasPointLight(const Scene& s) { return (s.effects & kPointLight) != 0; }
+bool sceneHasPointLight(const Scene& s) { return (s.effects & (kPointLight | kSpotLight | kDistantLight)) != 0; }
 int sceneHeight(const Scene& s) { return s.height; }
 std::string sceneHashOf(const Scene& s) { return s.hash; }
 std::vector<std::string> sceneWarnings(const Scene& s) { return s.warnings; }

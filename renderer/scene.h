@@ -3,6 +3,7 @@
 #pragma once
 #include <embree3/rtcore.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -20,7 +21,9 @@ inline constexpr uint32_t kEnvLight = 1u << 6;   // constant environment
 inline constexpr uint32_t kPointLight = 1u << 7;
 inline constexpr uint32_t kSpheres = 1u << 8;    // analytic spheres present (hit-point reprojection)
 inline constexpr uint32_t kShadingNormals = 1u << 9;  // interpolated vertex normals on some used mesh (smooth shading)
-inline constexpr uint32_t kAllEffects = (1u << 10) - 1;
+inline constexpr uint32_t kSpotLight = 1u << 10;
+inline constexpr uint32_t kDistantLight = 1u << 11;
+inline constexpr uint32_t kAllEffects = (1u << 12) - 1;
 static_assert((kAreaLight & kLobeBits) == 0);
 std::string effectsToString(uint32_t effects);
 
@@ -52,10 +55,41 @@ struct PointLight {
   V3 position, intensity;
 };
 
+// pbrt-v4's "spot" light (lights.h SpotLight): intensity I along the axis, scaled by
+// smoothstep(cosFalloffEnd, cosFalloffStart, cos theta) of the angle theta to the axis, i.e. full
+// inside coneangle - conedelta and zero outside coneangle.
+struct SpotLight {
+  V3 position;
+  V3 axis;  // unit direction the light points in (from -> to)
+  V3 intensity;
+  float cosFalloffStart = 0, cosFalloffEnd = 0;  // cos(coneangle - conedelta), cos(coneangle)
+  // The smoothstep of pbrt-v4's SpotLight::I for the unit direction w leaving the light.
+  float falloff(V3 w) const {
+    const float c = dot(w, axis);
+    if (cosFalloffStart == cosFalloffEnd) return c < cosFalloffEnd ? 0.0f : 1.0f;
+    const float t = std::clamp((c - cosFalloffEnd) / (cosFalloffStart - cosFalloffEnd), 0.0f, 1.0f);
+    return t * t * (3 - 2 * t);
+  }
+  // pbrt-v4's SpotLight::Phi: 2 pi I ((1 - cosStart) + (cosStart - cosEnd) / 2).
+  double power() const;
+};
+
+// pbrt-v4's "distant" light: radiance L arriving from the single direction `toLight` (the
+// irradiance on a surface facing it is L).
+struct DistantLight {
+  V3 toLight;  // unit direction towards the light (from - to in pbrt-v4's parameters)
+  V3 radiance;
+};
+
+// The lights from pbrt-v4's parameters: positions from -> to (distinct), angles in degrees with
+// 0 < coneAngle <= 180 and 0 <= coneDelta <= coneAngle (the reader checks them).
+SpotLight makeSpotLight(V3 from, V3 to, V3 intensity, float coneAngleDeg, float coneDeltaDeg);
+DistantLight makeDistantLight(V3 from, V3 to, V3 radiance);
+
 // One entry of the light-selection distribution.
 struct LightRef {
-  enum Kind : uint8_t { Triangle, SphereL, Point, Env } kind;
-  uint32_t a = 0, b = 0;  // mesh/prim, sphere index, point-light index
+  enum Kind : uint8_t { Triangle, SphereL, Point, Spot, Distant, Env } kind;
+  uint32_t a = 0, b = 0;  // mesh/prim, sphere index, point/spot/distant-light index
   double weight = 0;  // double: emitters near FLT_MAX must not overflow the distribution
 };
 
@@ -78,9 +112,11 @@ class Scene {
   std::vector<Mesh> meshes;
   std::vector<Sphere> spheres;
   std::vector<PointLight> pointLights;
+  std::vector<SpotLight> spotLights;
+  std::vector<DistantLight> distantLights;
   bool hasEnv = false;
   V3 envRadiance{0.f};
-  std::vector<LightRef> lights;
+  std::vector<LightRef> lights;  // emissive triangles, spheres, point, spot, distant lights, environment last
   std::vector<float> lightCdf;  // inclusive prefix sums / total
   std::vector<float> lightSel;  // selection probability of each light, float(weight / total)
   double lightTotal = 0;

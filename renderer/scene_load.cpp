@@ -1024,12 +1024,31 @@ std::shared_ptr<Scene> loadJson(const std::string& path) {
     for (size_t i = 0; i < ls.size(); ++i) {
       const std::string ptr = "/lights/" + std::to_string(i);
       const json& l = ls[i];
-      if (!l.is_object() || !l.contains("type")) c.fail(ptr, "a light needs a 'type' (point | environment)");
+      if (!l.is_object() || !l.contains("type")) c.fail(ptr, "a light needs a 'type' (point | spot | distant | environment)");
       const std::string type = c.string(l["type"], ptr + "/type");
       if (type == "point") {
         c.allowKeys(l, ptr, {"type", "position", "intensity"}, "point light");
         if (!l.contains("position") || !l.contains("intensity")) c.fail(ptr, "a point light needs 'position' and 'intensity'");
         s.pointLights.push_back({c.vec(l["position"], ptr + "/position"), c.vec(l["intensity"], ptr + "/intensity", 0, kMaxEmitted)});
+      } else if (type == "spot" || type == "distant") {
+        const bool spot = type == "spot";
+        if (spot) c.allowKeys(l, ptr, {"type", "from", "to", "intensity", "coneangle", "conedelta"}, "spot light");
+        else c.allowKeys(l, ptr, {"type", "from", "to", "radiance"}, "distant light");
+        const char* power = spot ? "intensity" : "radiance";
+        if (!l.contains("from") || !l.contains("to") || !l.contains(power))
+          c.fail(ptr, "a " + type + " light needs 'from', 'to' and '" + power + "'");
+        const V3 from = c.vec(l["from"], ptr + "/from"), to = c.vec(l["to"], ptr + "/to");
+        if (!(length(to - from) > 0) || !std::isfinite(length(to - from)))
+          c.fail(ptr + "/to", "'to' must differ from 'from' (they give the light's direction)");
+        const V3 e = c.vec(l[power], ptr + "/" + power, 0, kMaxEmitted);
+        if (!spot) {
+          s.distantLights.push_back(makeDistantLight(from, to, e));
+          continue;
+        }
+        // pbrt-v4's defaults: a 30 degree cone whose last 5 degrees fade out.
+        const float angle = l.contains("coneangle") ? c.num(l["coneangle"], ptr + "/coneangle", 1e-3f, 180) : 30;
+        const float delta = l.contains("conedelta") ? c.num(l["conedelta"], ptr + "/conedelta", 0, angle) : std::min(5.0f, angle);
+        s.spotLights.push_back(makeSpotLight(from, to, e, angle, delta));
       } else if (type == "environment") {
         c.allowKeys(l, ptr, {"type", "radiance"}, "environment light");
         if (!l.contains("radiance")) c.fail(ptr, "an environment light needs 'radiance'");
@@ -1037,7 +1056,7 @@ std::shared_ptr<Scene> loadJson(const std::string& path) {
         s.hasEnv = true;
         s.envRadiance = c.vec(l["radiance"], ptr + "/radiance", 0, kMaxEmitted);
       } else {
-        c.fail(ptr + "/type", "unknown light type " + shown(type) + " (valid: point, environment; area lights are emissive materials)");
+        c.fail(ptr + "/type", "unknown light type " + shown(type) + " (valid: point, spot, distant, environment; area lights are emissive materials)");
       }
     }
   }

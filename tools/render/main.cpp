@@ -278,7 +278,7 @@ int main(int argc, char** argv) {
                                 st.height > 0 ? st.height : sceneHeight(*scene));
     }
     if (st.integrator == Integrator::Bsdf && sceneHasPointLight(*scene))
-      std::cerr << "warning: point lights contribute only through next-event estimation (--integrator=mis)\n";
+      std::cerr << "warning: point, spot and distant lights contribute only through next-event estimation (--integrator=mis)\n";
 
     sph::installInterruptHandlers();  // Ctrl-C stops the render; SIGTERM removes temporary files
     sph::mpi::cancelOnSigterm(&sph::interruptRequested());  // ... but stops a render like Ctrl-C (mpirun, Slurm)
