@@ -164,6 +164,7 @@ render::RenderOutput render(const render::Scene& scene, const render::RenderSett
     if (st.pathSampler != sph::PathSamplerKind::Independent) k += "|" + std::string(sph::toString(st.pathSampler));
     if (st.lightSampling != render::LightSampling::Area) k += "|" + std::string(render::toString(st.lightSampling));
     if (st.diffusePoints != render::DiffusePoints::Generator) k += "|" + std::string(render::toString(st.diffusePoints));
+    if (st.lightSelection != render::LightSelection::Power) k += "|" + std::string(render::toString(st.lightSelection));
     key = hex64(fnv1a64(k));
   }
 

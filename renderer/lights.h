@@ -7,9 +7,11 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <unordered_map>
 #include <vector>
 
+#include "renderer/light_bvh.h"
 #include "renderer/rays.h"
 #include "renderer/render.h"
 #include "samplers/spherical_light.h"
@@ -34,22 +36,29 @@ struct LightSample {
 template <uint32_t F>
 class LightSampler {
  public:
-  LightSampler(const Scene& s, LightSampling mode) : s_(s), solidAngle_(mode == LightSampling::SolidAngle) {
+  LightSampler(const Scene& s, LightSampling mode, LightSelection sel = LightSelection::Power)
+      : s_(s), solidAngle_(mode == LightSampling::SolidAngle), sel_(sel) {
     if (solidAngle_) findRectangles();
     sphereLight_.assign(s.spheres.size(), 0);
-    for (size_t i = 0; i < s.lights.size(); ++i)
-      if (s.lights[i].kind == LightRef::SphereL) sphereLight_[s.lights[i].a] = uint32_t(i);
+    for (size_t i = 0; i < s.lights.size(); ++i) {
+      const LightRef& l = s.lights[i];
+      if (l.kind == LightRef::SphereL) sphereLight_[l.a] = uint32_t(i);
+      if (l.kind == LightRef::Triangle && sel != LightSelection::Power) faceLight_[&s.meshes[l.a].faces[l.b]] = uint32_t(i);
+    }
+    if (sel == LightSelection::Bvh) bvh_.emplace(s);
   }
 
   bool empty() const { return s_.lights.empty(); }
 
-  // One light chosen with uSel by power, and a point of it from (u1, u2), seen from p.
-  [[gnu::always_inline]] LightSample sample(V3 p, float uSel, float u1, float u2) const {
+  // One light chosen with uSel (by power, uniformly, or by the light BVH from p with shading
+  // normal n), and a point of it from (u1, u2), seen from p. pdf = 0: no light was chosen.
+  [[gnu::always_inline]] LightSample sample(V3 p, V3 n, float uSel, float u1, float u2) const {
     LightSample ls;
-    ls.index = std::min<size_t>(
-        size_t(std::lower_bound(s_.lightCdf.begin(), s_.lightCdf.end(), uSel) - s_.lightCdf.begin()), s_.lights.size() - 1);
+    const Pick pick = choose(p, n, uSel);
+    ls.index = pick.index;
+    if (!(pick.pmf > 0)) return ls;
     const LightRef& lr = s_.lights[ls.index];
-    const float pSel = s_.lightSel[ls.index];
+    const float pSel = pick.pmf;
     switch (lr.kind) {
       case LightRef::Triangle:
         if constexpr ((F & kAreaLight) != 0) {
@@ -65,7 +74,9 @@ class LightSampler {
             ls.qScale = r.scale;
             ls.nL = face.n;
             towards(p, ls);
-            ls.pdf = float(double(s_.lightSel[r.first] + s_.lightSel[r.first + 1]) * t.pdf);
+            const float pRect = ls.index == r.first ? pSel + selectionPmf(r.first + 1, p, n)
+                                                    : selectionPmf(r.first, p, n) + pSel;
+            ls.pdf = float(double(pRect) * t.pdf);
             break;
           }
           if (solidAngle_ && rect < 0 && Bound::of(face).near(p)) {
@@ -149,36 +160,88 @@ class LightSampler {
     return ls;
   }
 
-  // Solid-angle pdf with which NEE would have chosen the environment in any direction.
-  float envPdf() const { return s_.lightSel.back() * (1.0f / (4 * kPi)); }  // env is last
-  // Solid-angle pdf with which NEE at the previous vertex prevP would have sampled the emitter
-  // point `hit`, reached at distance hit.t along the unit direction dir.
-  float emitterPdf(const Material& m, const Hit& hit, V3 dir, V3 prevP) const {
+  // Solid-angle pdf with which NEE at prevP (shading normal prevN) would have chosen the
+  // environment in any direction.
+  float envPdf(V3 prevP, V3 prevN) const {
+    return selectionPmf(s_.lights.size() - 1, prevP, prevN) * (1.0f / (4 * kPi));  // env is last
+  }
+  // Solid-angle pdf with which NEE at the previous vertex prevP (shading normal prevN) would have
+  // sampled the emitter point `hit`, reached at distance hit.t along the unit direction dir.
+  float emitterPdf(const Material& m, const Hit& hit, V3 dir, V3 prevP, V3 prevN) const {
+    // The area density perArea as a solid-angle one (in the historical order of operations).
+    const auto toSolidAngle = [&](float perArea) { return perArea * hit.t * hit.t / std::fabs(dot(hit.ng, dir)); };
     if constexpr ((F & kSpheres) != 0) {
-      if (solidAngle_ && hit.sphere) {
-        if (const SphereCone c = SphereCone::of(*hit.sphere, prevP); c.valid)
-          return float(double(s_.lightSel[sphereLight_[size_t(hit.sphere - s_.spheres.data())]]) * c.pdf());
+      if (hit.sphere) {
+        const size_t light = sphereLight_[size_t(hit.sphere - s_.spheres.data())];
+        if (solidAngle_)
+          if (const SphereCone c = SphereCone::of(*hit.sphere, prevP); c.valid)
+            return float(double(selectionPmf(light, prevP, prevN)) * c.pdf());
+        if (sel_ != LightSelection::Power)
+          return toSolidAngle(selectionPmf(light, prevP, prevN) / (4 * kPi * hit.sphere->radius * hit.sphere->radius));
       }
     }
+    // Power selection: the material's selection probability per unit area (the same for every
+    // emitter of the material); otherwise the light's own, from prevP.
+    const auto perArea = [&](const Mesh::Face& f) {
+      if (sel_ == LightSelection::Power) return m.emitAreaPdf;
+      return selectionPmf(faceLight_.at(&f), prevP, prevN) / f.area;
+    };
     if (solidAngle_ && hit.face) {
       if (const auto it = faceRect_.find(hit.face); it != faceRect_.end()) {
         const Rect& r = rects_[size_t(it->second)];
-        if (!r.bound.near(prevP)) return m.emitAreaPdf * hit.t * hit.t / std::fabs(dot(hit.ng, dir));
+        if (!r.bound.near(prevP)) return toSolidAngle(perArea(*hit.face));
         const double pdf = rectangleLightPdf(toVec3(prevP), r.s, r.ex, r.ey, toVec3(hit.p), sph::LightSampling::Auto);
-        return float(double(m.emitAreaPdf) * r.area * pdf);
+        if (sel_ == LightSelection::Power) return float(double(m.emitAreaPdf) * r.area * pdf);
+        return float(double(selectionPmf(r.first, prevP, prevN) + selectionPmf(r.first + 1, prevP, prevN)) * pdf);
       }
       const Mesh::Face& f = *hit.face;
-      if (!Bound::of(f).near(prevP)) return m.emitAreaPdf * hit.t * hit.t / std::fabs(dot(hit.ng, dir));
+      if (!Bound::of(f).near(prevP)) return toSolidAngle(perArea(f));
       const double pdf = triangleLightPdf(toVec3(prevP), toVec3(f.p0), toVec3(f.p1), toVec3(f.p2), toVec3(hit.p),
                                           sph::LightSampling::Auto);
-      return float(double(m.emitAreaPdf) * double(f.area) * pdf);
+      if (sel_ == LightSelection::Power) return float(double(m.emitAreaPdf) * double(f.area) * pdf);
+      return float(double(selectionPmf(faceLight_.at(&f), prevP, prevN)) * pdf);
     }
-    return m.emitAreaPdf * hit.t * hit.t / std::fabs(dot(hit.ng, dir));
+    if (sel_ == LightSelection::Power || !hit.face) return toSolidAngle(m.emitAreaPdf);
+    return toSolidAngle(perArea(*hit.face));
+  }
+
+  // The probability with which sample(p, n, .) chooses Scene::lights[i].
+  float selectionPmf(size_t i, V3 p, V3 n) const {
+    switch (sel_) {
+      case LightSelection::Power: return s_.lightSel[i];
+      case LightSelection::Uniform: return 1.0f / float(s_.lights.size());
+      case LightSelection::Bvh: return bvh_->pmf(uint32_t(i), p, n);
+    }
+    return 0;
   }
 
  private:
   const Scene& s_;
   bool solidAngle_;
+  LightSelection sel_;
+  std::optional<LightBvh> bvh_;  // with LightSelection::Bvh
+  std::unordered_map<const Mesh::Face*, uint32_t> faceLight_;  // emissive face -> Scene::lights (not with power)
+
+  struct Pick {
+    size_t index;
+    float pmf;
+  };
+  [[gnu::always_inline]] Pick choose(V3 p, V3 n, float u) const {
+    const size_t count = s_.lights.size();
+    switch (sel_) {
+      case LightSelection::Power: {
+        const size_t i = std::min<size_t>(
+            size_t(std::lower_bound(s_.lightCdf.begin(), s_.lightCdf.end(), u) - s_.lightCdf.begin()), count - 1);
+        return {i, s_.lightSel[i]};
+      }
+      case LightSelection::Uniform: return {std::min(size_t(u * float(count)), count - 1), 1.0f / float(count)};
+      case LightSelection::Bvh: {
+        const LightBvh::Choice c = bvh_->sample(p, n, u);
+        return {c.light, c.pmf};
+      }
+    }
+    return {0, 0};
+  }
   // Solid-angle mode samples a light by solid angle only from shading points near it. Building the
   // spherical polygon costs four atan2 (rectangle) per estimate, and it pays only where the area
   // pdf's d^2 / cos varies strongly over the light. Beyond kFarRadii radii of the light's bounding

@@ -63,8 +63,9 @@ class PathTracer {
   using E = PathEffects<F, MIS>;
 
  public:
-  PathTracer(const Scene& s, const Method& m, int maxDepth, LightSampling lightSampling, bool pixelCentre = false)
-      : s_(s), m_(m), maxDepth_(maxDepth), centre_(pixelCentre), rays_(s), lights_(s, lightSampling) {
+  PathTracer(const Scene& s, const Method& m, int maxDepth, LightSampling lightSampling, LightSelection lightSelection,
+             bool pixelCentre = false)
+      : s_(s), m_(m), maxDepth_(maxDepth), centre_(pixelCentre), rays_(s), lights_(s, lightSampling, lightSelection) {
     const float fov = s.camera.fovDeg * kPi / 180.0f;
     fwd_ = normalize(s.camera.lookAt - s.camera.position);
     right_ = normalize(cross(fwd_, s.camera.up));
@@ -123,6 +124,7 @@ class PathTracer {
       path.org = origins.get(dot(wi, nGeo) > 0);
       path.dir = wi;
       path.prevP = hit.p;
+      path.prevN = frame.n;
     }
     return path.L;
   }
@@ -134,6 +136,7 @@ class PathTracer {
     bool specular = true;  // previous bounce was a delta lobe (or the camera)
     float prevPdf = 0;     // solid-angle pdf of the previous BSDF sample (for MIS)
     V3 prevP{0.f};         // the previous vertex (where NEE ran; for solid-angle light pdfs)
+    V3 prevN{0.f};         // its shading normal (the light BVH's importance depends on it)
   };
 
   const Scene& s_;
@@ -160,7 +163,7 @@ class PathTracer {
     if constexpr (E::kEnvironment) {
       if (s_.hasEnv) {
         if constexpr (E::kNee)
-          if (!path.specular) wgt = powerHeuristic(path.prevPdf, lights_.envPdf());
+          if (!path.specular) wgt = powerHeuristic(path.prevPdf, lights_.envPdf(path.prevP, path.prevN));
         path.L += wgt * path.beta * s_.envRadiance;
         added = true;
       }
@@ -178,7 +181,7 @@ class PathTracer {
       if (mat.emissive()) {
         float wgt = 1.0f;
         if constexpr (E::kNee)
-          if (!path.specular) wgt = powerHeuristic(path.prevPdf, lights_.emitterPdf(mat, hit, path.dir, path.prevP));
+          if (!path.specular) wgt = powerHeuristic(path.prevPdf, lights_.emitterPdf(mat, hit, path.dir, path.prevP, path.prevN));
         path.L += wgt * path.beta * mat.emission;
         tr.emit([&] {
           TraceEvent e(TraceEvent::Emitter);
@@ -233,7 +236,8 @@ class PathTracer {
     });
   }
 
-  // Next-event estimation: one light chosen by power, MIS-weighted against the BSDF's pdf.
+  // Next-event estimation: one light (chosen by power, uniformly or by the light BVH),
+  // MIS-weighted against the BSDF's pdf.
   template <class Tr>
   V3 nee(const Bsdf<F>& bsdf, const Hit& hit, HitOrigins& origins, const Frame& frame, V3 woL, V3 nGeo, BounceRng br,
          uint64_t& rays, Tr& tr) const {
@@ -241,7 +245,7 @@ class PathTracer {
     // leaves all other numbers unchanged.
     constexpr bool kLightPoint = (F & (kAreaLight | kEnvLight)) != 0;
     const Float2 lu = kLightPoint ? br.get(PathDim2::LightPoint) : Float2{};
-    const LightSample ls = lights_.sample(hit.p, br.get(PathDim1::LightChoice), lu.u, lu.v);
+    const LightSample ls = lights_.sample(hit.p, frame.n, br.get(PathDim1::LightChoice), lu.u, lu.v);
     auto fail = [&](TraceEvent::NeeOutcome why) {
       tr.emit([&] {
         TraceEvent e(TraceEvent::Nee);

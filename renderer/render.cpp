@@ -47,6 +47,15 @@ EffectsMode parseEffectsMode(std::string_view s) {
   throw std::invalid_argument("unknown effects mode '" + std::string(s) + "' (valid: auto, all)");
 }
 std::string_view toString(LightSampling l) { return l == LightSampling::SolidAngle ? "solid-angle" : "area"; }
+std::string_view toString(LightSelection l) {
+  return l == LightSelection::Power ? "power" : l == LightSelection::Uniform ? "uniform" : "bvh";
+}
+LightSelection parseLightSelection(std::string_view s) {
+  if (s == "power") return LightSelection::Power;
+  if (s == "uniform") return LightSelection::Uniform;
+  if (s == "bvh") return LightSelection::Bvh;
+  throw std::invalid_argument("unknown light selection '" + std::string(s) + "' (valid: power, uniform, bvh)");
+}
 std::string_view toString(DiffusePoints d) { return d == DiffusePoints::PathSampler ? "path-sampler" : "generator"; }
 LightSampling parseLightSampling(std::string_view s) {
   if (s == "area") return LightSampling::Area;
@@ -208,7 +217,7 @@ bool renderTile(Job& job, const PathTracer<F, MIS>& pt, PixelSampler& dirs, Path
 
 template <uint32_t F, bool MIS>
 void runVariant(Job& job) {
-  const PathTracer<F, MIS> pt(job.scene, job.method, job.st.maxDepth, job.st.lightSampling,
+  const PathTracer<F, MIS> pt(job.scene, job.method, job.st.maxDepth, job.st.lightSampling, job.st.lightSelection,
                              job.st.pixelSample == PixelSample::Center);
   if (job.st.debugX >= 0) return renderDebugPixel(job, pt);
   const int nTiles = ((job.w + kTile - 1) / kTile) * ((job.rows + kTile - 1) / kTile);
@@ -308,6 +317,8 @@ void fillMetadata(const Scene& scene, const RenderSettings& st, RenderOutput& ou
   md["pathSampler"] = toString(st.pathSampler);
   md["lightSampling"] = toString(st.lightSampling);
   md["diffusePoints"] = toString(st.diffusePoints);
+  // Only when not the default, so that files rendered by power selection stay byte for byte.
+  if (st.lightSelection != LightSelection::Power) md["lightSelection"] = toString(st.lightSelection);
   // Only when not the default, so that jittered renders keep their files byte for byte.
   if (st.pixelSample != PixelSample::Jitter) md["pixelSample"] = toString(st.pixelSample);
   md["variant"] = out.variant;

@@ -35,6 +35,13 @@ EffectsMode parseEffectsMode(std::string_view);
 // solid-angle (uniform in the solid angle the triangle subtends, Arvo 1995, falling back to area
 // sampling where samplers/spherical_light.h says solid-angle sampling is degenerate).
 enum class LightSampling { Area, SolidAngle };
+// How next-event estimation chooses the light: power (in proportion to each light's power, one
+// distribution for every shading point), uniform (every light alike), or bvh (a light BVH
+// traversed by the importance of its nodes from the shading point, after Conty Estevez & Kulla
+// 2018 as pbrt-v4's BVHLightSampler; renderer/light_bvh.h).
+enum class LightSelection { Power, Uniform, Bvh };
+std::string_view toString(LightSelection);
+LightSelection parseLightSelection(std::string_view);  // "power" | "uniform" | "bvh"
 // Where the sphere method takes its (u, v) points for diffuse directions: its own generator
 // (--rng), or the path sampler's 2-D point of the bounce.
 enum class DiffusePoints { Generator, PathSampler };
@@ -63,6 +70,7 @@ struct RenderSettings {
   // glossy directions, Fresnel choice, Russian roulette); independent = the historical hashes.
   PathSamplerKind pathSampler = PathSamplerKind::Independent;
   LightSampling lightSampling = LightSampling::Area;
+  LightSelection lightSelection = LightSelection::Power;
   DiffusePoints diffusePoints = DiffusePoints::Generator;
   // Extensions (not in the original contract): restrict rendering to one pixel / one sample and
   // record a per-vertex trace of it (see debugPixel()).

@@ -2,13 +2,14 @@
 // one kind of light, direct lighting only (max depth 1), against the closed-form radiance averaged
 // over each pixel footprint.
 //
-// Floor y = 0 with albedo rho, seen straight down from (0, 5, 0) (60 degree field of view: the
+// Floor y = 0 (|x|, |z| <= 6) with albedo rho, seen straight down from (0, 5, 0) (60 degree field of view: the
 // floor |x|, |z| < 2.9). Reflected radiance at a floor point x:
 //   spot (position S, intensity I, pbrt-v4's smoothstep falloff s):  rho / pi * I s(w) cos / d^2,
 //   distant (radiance L towards the unit direction l):              rho / pi * L max(0, l_y),
 //   sphere (centre C, radius r, radiance Le, wholly above the floor): rho Le r^2 C_y / d^3
 // (a uniformly bright sphere above the tangent plane gives the irradiance pi Le sin^2(alpha)
-// cos(beta), sin(alpha) = r / d, cos(beta) = C_y / d). The emitters are outside the field of view.
+// cos(beta), sin(alpha) = r / d, cos(beta) = C_y / d). The emitters are outside the field of
+// view, placed so that no object shadows a light anywhere in it.
 //
 // Statistic: per 4 x 4 block and channel z = (render - reference) / sqrt(var), the render's
 // variance floored by the footprint variance (physics_util.h); threshold the two-sided normal
@@ -35,8 +36,8 @@ constexpr double kRho = 0.5;
 std::string floorScene(const std::string& extra, const std::string& lights) {
   return R"({"image": {"width": 32, "height": 32},
  "camera": {"position": [0, 5, 0], "look_at": [0, 0, 0], "up": [0, 0, 1], "fov": 60},
- "materials": {"floor": {"diffuse": 0.5}, "hot": {"emission": [40, 20, 10]}, "glow": {"emission": [3, 2, 1]}},
- "meshes": [{"name": "floor", "material": "floor", "vertices": [[-50, 0, -50], [50, 0, -50], [50, 0, 50], [-50, 0, 50]],
+ "materials": {"floor": {"diffuse": 0.5}, "hot": {"emission": [400, 200, 100]}, "glow": {"emission": [3, 2, 1]}},
+ "meshes": [{"name": "floor", "material": "floor", "vertices": [[-6, 0, -6], [6, 0, -6], [6, 0, 6], [-6, 0, 6]],
              "triangles": [[0, 1, 2, 3]]}])" +
          extra + R"(,
  "lights": [)" + lights + "]}";
@@ -123,7 +124,7 @@ TEST(Lights, SphereLightConeAndAreaSamplingMatchClosedForm) {
     double r;
     D3 Le;
   };
-  const std::vector<Ball> balls = {{{3.6, 0.7, 0.5}, 0.6, {3, 2, 1}}, {{-3.5, 1.2, -0.5}, 0.02, {40, 20, 10}}};
+  const std::vector<Ball> balls = {{{3.6, 0.7, 0.5}, 0.6, {3, 2, 1}}, {{-3.5, 1.2, -0.5}, 0.02, {400, 200, 100}}};
   const std::string json = floorScene(R"(,
  "spheres": [{"center": [3.6, 0.7, 0.5], "radius": 0.6, "material": "glow"},
              {"center": [-3.5, 1.2, -0.5], "radius": 0.02, "material": "hot"}])",
@@ -139,6 +140,63 @@ TEST(Lights, SphereLightConeAndAreaSamplingMatchClosedForm) {
   });
   for (auto sampling : {render::LightSampling::SolidAngle, render::LightSampling::Area})
     expectMatches("spheres", json, ref, sampling, 13, 64, 2 * kBlockTests);
+}
+
+// Every light kind at once: a quad light (two triangles; one spherical rectangle under solid-angle
+// sampling), the two spheres above, a spot, a point and a distant light, chosen by power,
+// uniformly and by the light BVH, with area and solid-angle light sampling. The quad is wholly
+// above the floor, so its share is rho / pi Le times its projected solid angle. The occluders
+// (spheres, quad) lie at |x| >= 3 and the delta lights are seen from the floor in view along
+// directions that stay in |x| < 2.9: no shadows.
+TEST(Lights, EveryLightKindUnderEverySelectionMatchesClosedForm) {
+  const std::string json = floorScene(R"(,
+ "spheres": [{"center": [3.6, 0.7, 0.5], "radius": 0.6, "material": "glow"},
+             {"center": [-3.5, 1.2, -0.5], "radius": 0.02, "material": "hot"}])",
+                                      R"({"type": "spot", "from": [0.4, 2, -0.3], "to": [-0.2, 0, 0.3], "intensity": [6, 4, 2],
+       "coneangle": 30, "conedelta": 10},
+     {"type": "point", "position": [-1, 1.5, 2], "intensity": [2, 2, 2]},
+     {"type": "distant", "from": [0, 2, -1], "to": [0, 0, 0], "radiance": [0.2, 0.3, 0.4]})");
+  std::string withQuad = json;
+  withQuad.insert(withQuad.find("]}],") + 2, R"(,
+  {"name": "quad", "material": "glow", "vertices": [[-3.8, 1.2, 1.4], [-3.2, 1.2, 1.4], [-3.2, 1.2, 2], [-3.8, 1.2, 2]],
+   "triangles": [[0, 1, 2, 3]]})");
+  const D3 S{0.4, 2, -0.3}, P{-1, 1.5, 2};
+  D3 axis{-0.6, -2, 0.6};
+  const double al = std::sqrt(0.36 + 4 + 0.36);
+  for (double& a : axis) a /= al;
+  const double cosEnd = std::cos(30 * M_PI / 180), cosStart = std::cos(20 * M_PI / 180), cosL = 2 / std::sqrt(5.0);
+  const RefImage ref = reference([&](const D3& x) {
+    D3 v;
+    const D3 ws{x[0] - S[0], x[1] - S[1], x[2] - S[2]}, wp{x[0] - P[0], x[1] - P[1], x[2] - P[2]};
+    const double ds2 = ws[0] * ws[0] + ws[1] * ws[1] + ws[2] * ws[2], ds = std::sqrt(ds2);
+    const double spot = smoothstep(cosEnd, cosStart, (ws[0] * axis[0] + ws[1] * axis[1] + ws[2] * axis[2]) / ds) * S[1] / ds / ds2;
+    const double dp2 = wp[0] * wp[0] + wp[1] * wp[1] + wp[2] * wp[2], point = P[1] / std::sqrt(dp2) / dp2;
+    const double quad = projectedSolidAngle(x, {0, 1, 0}, {{-3.8, 1.2, 1.4}, {-3.2, 1.2, 1.4}, {-3.2, 1.2, 2}, {-3.8, 1.2, 2}});
+    const D3 I{6, 4, 2}, L{0.2, 0.3, 0.4}, glow{3, 2, 1}, hot{400, 200, 100};
+    const double g = 0.6 * 0.6 * 0.7, h = 0.02 * 0.02 * 1.2;
+    const D3 cg{3.6 - x[0], 0.7, 0.5 - x[2]}, ch{-3.5 - x[0], 1.2, -0.5 - x[2]};
+    const double dg = std::sqrt(cg[0] * cg[0] + cg[1] * cg[1] + cg[2] * cg[2]), dh = std::sqrt(ch[0] * ch[0] + ch[1] * ch[1] + ch[2] * ch[2]);
+    for (int c = 0; c < 3; ++c)
+      v[c] = kRho / M_PI * (I[c] * spot + 2 * point + L[c] * cosL + glow[c] * quad) +
+             kRho * (glow[c] * g / (dg * dg * dg) + hot[c] * h / (dh * dh * dh));
+    return v;
+  });
+  // 256 spp: under power selection the tiny sphere is chosen with probability 0.03, and fewer
+  // choices per block would leave its share too far from normal for the z-test.
+  uint64_t seed = 30;
+  for (const char* sel : {"power", "uniform", "bvh"})
+    for (auto sampling : {render::LightSampling::Area, render::LightSampling::SolidAngle}) {
+      auto scene = render::loadScene(writeTempScene("all-lights.json", withQuad));
+      RenderSettings st = settings(kW, kW, 256, seed++, "mis");
+      st.sampler = "cosine", st.rng = "pcg32", st.maxDepth = 1, st.lightSampling = sampling;
+      st.lightSelection = render::parseLightSelection(sel);
+      const RenderOutput out = render::render(*scene, st);
+      ASSERT_TRUE(allFinite(out)) << sel;
+      const BlockResult br = compareBlocks(toRefWithFloor(out, ref, st.spp), ref, 4, 1e-5);
+      EXPECT_LT(br.maxAbsZ, normalTwoSided(sidak(kAlphaFamily, 6 * kBlockTests)))
+          << sel << " " << render::toString(sampling) << ": " << br.describe();
+      std::printf("all lights, %s, %s: %s\n", sel, std::string(render::toString(sampling)).c_str(), br.describe().c_str());
+    }
 }
 
 // From inside an emissive sphere the cone is undefined and the point is sampled by area: the

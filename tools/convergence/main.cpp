@@ -78,6 +78,9 @@ int main(int argc, char** argv) {
   app.add_option("--light-sampling", o.lightSampling, "area | solid-angle (render's --light-sampling)")
       ->capture_default_str()
       ->check(CLI::IsMember({"area", "solid-angle"}));
+  app.add_option("--light-selection", o.lightSelection, "power | uniform | bvh (render's --light-selection)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"power", "uniform", "bvh"}));
   app.add_option("--diffuse-points", o.diffusePoints,
                  "generator | path-sampler: where the sampler method takes its points (render's --diffuse-points)")
       ->capture_default_str()

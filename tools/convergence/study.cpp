@@ -102,6 +102,7 @@ std::string runCodeId(const StudyOptions& o) {
   std::string id = SPH_IMAGE_CODE_ID;
   if (o.pathSampler != "independent" || o.lightSampling != "area" || o.diffusePoints != "generator")
     id += "+" + o.pathSampler + "+" + o.lightSampling + "+" + o.diffusePoints;
+  if (o.lightSelection != "power") id += "+" + o.lightSelection;
   return id;
 }
 
@@ -114,6 +115,7 @@ render::RenderSettings baseSettings(const StudyOptions& o, const SceneCtx& s) {
   st.pathSampler = parsePathSamplerKind(o.pathSampler);
   st.lightSampling = render::parseLightSampling(o.lightSampling);
   st.diffusePoints = render::parseDiffusePoints(o.diffusePoints);
+  st.lightSelection = render::parseLightSelection(o.lightSelection);
   st.width = s.width;
   st.height = s.height;
   return st;
@@ -267,6 +269,7 @@ void loadReference(const StudyOptions& o, SceneCtx& s, size_t index) {
   st.pathSampler = PathSamplerKind::Independent;
   st.lightSampling = render::LightSampling::Area;
   st.diffusePoints = render::DiffusePoints::Generator;
+  st.lightSelection = render::LightSelection::Power;
   st.sampler = o.referenceSampler;
   st.rng = o.referenceRng;
   st.spp = o.referenceSpp;
@@ -694,8 +697,9 @@ p.bias = biasTest(imgs, sc.reference, sc.referenceVariance ? &*sc.referenceVaria
   ctx.notes.push_back(std::string("renderer + sampler code id (hash of renderer/ and samplers/ sources, part of "
                                    "every run key): `") + SPH_IMAGE_CODE_ID + "`");
   ctx.notes.push_back("path sampler `" + o.pathSampler + "`, light sampling `" + o.lightSampling +
-                      "`, diffuse points `" + o.diffusePoints + "` (render's --path-sampler, --light-sampling, "
-                      "--diffuse-points; the reference: independent, area)");
+                      "`, diffuse points `" + o.diffusePoints + "`, light selection `" + o.lightSelection +
+                      "` (render's --path-sampler, --light-sampling, --diffuse-points, --light-selection; the "
+                      "reference: independent, area, power)");
   for (const std::string& n : o.notes) ctx.notes.push_back(n);
   for (const SceneCtx& sc : scenes) {
     ctx.scenes.push_back({sc.label, sc.hash, sc.effects, sc.referenceDescription, sc.noiseFloor});

@@ -28,6 +28,7 @@ struct StudyOptions {
   // (render's --path-sampler, --light-sampling, --diffuse-points). Other than the defaults, they
   // are part of every run key; the reference is always the independent sampler with area lights.
   std::string pathSampler = "independent", lightSampling = "area", diffusePoints = "generator";
+  std::string lightSelection = "power";  // render's --light-selection: power | uniform | bvh
   std::string baselineSampler = "cosine", baselineRng = "mt19937";
   bool plots = true;
   bool html = false;                  // also write the study page index.html (tools/report)

@@ -168,7 +168,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({std::string(toString(EffectsMode::Auto)), std::string(toString(EffectsMode::All))}))
       ->capture_default_str();
   std::string pathSamplerName(sph::toString(st.pathSampler)), lightName(toString(st.lightSampling)),
-      diffuseName(toString(st.diffusePoints));
+      diffuseName(toString(st.diffusePoints)), selectionName(toString(st.lightSelection));
   app.add_option("--path-sampler", pathSamplerName,
                  "numbers of pixel jitter, light choice/point, lobe choice, Russian roulette: independent "
                  "(the historical hashes), sobol-owen (padded Owen-scrambled Sobol', default), zsobol (Morton-ordered "
@@ -179,6 +179,12 @@ int main(int argc, char** argv) {
                  "points on triangle and quad lights: area or solid-angle (spherical triangles and rectangles "
                  "within 2 bounding radii of the light; area farther out and where degenerate)")
       ->check(CLI::IsMember({std::string(toString(LightSampling::Area)), std::string(toString(LightSampling::SolidAngle))}))
+      ->capture_default_str();
+  app.add_option("--light-selection", selectionName,
+                 "how next-event estimation chooses the light: power (one distribution by power), uniform, or bvh "
+                 "(a light BVH by importance from the shading point)")
+      ->check(CLI::IsMember({std::string(toString(LightSelection::Power)), std::string(toString(LightSelection::Uniform)),
+                             std::string(toString(LightSelection::Bvh))}))
       ->capture_default_str();
   app.add_option("--diffuse-points", diffuseName,
                  "(u, v) points of the sampler method: generator (--rng, default) or path-sampler")
@@ -210,6 +216,7 @@ int main(int argc, char** argv) {
   st.pathSampler = sph::parsePathSamplerKind(pathSamplerName);
   st.lightSampling = sph::render::parseLightSampling(lightName);
   st.diffusePoints = sph::render::parseDiffusePoints(diffuseName);
+  st.lightSelection = sph::render::parseLightSelection(selectionName);
   st.pixelSample = sph::render::parsePixelSample(pixelSampleName);
 
   try {
