@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <stdexcept>
 
 namespace sph::render {
 
@@ -29,6 +30,8 @@ float angleBetween(V3 a, V3 b) {
 // The smallest cone holding the cones (a, cos theta_a) and (b, cos theta_b) (pbrt-v4's Union of
 // DirectionCone); cos = -1: every direction.
 std::pair<V3, float> uniteCones(V3 a, float cosA, V3 b, float cosB) {
+  if (cosA == -1) return {a, cosA};  // every direction already (the general case returns it too)
+  if (cosB == -1) return {b, cosB};
   const float thetaA = safeAcos(cosA), thetaB = safeAcos(cosB), thetaD = angleBetween(a, b);
   if (std::min(thetaD + thetaB, kPi) <= thetaA) return {a, cosA};
   if (std::min(thetaD + thetaA, kPi) <= thetaB) return {b, cosB};
@@ -70,34 +73,59 @@ LightBounds pointBounds(V3 p, V3 w, float phi, float cosO, float cosE, bool twoS
   return {p, p, w, phi, cosO, cosE, twoSided};
 }
 
-}  // namespace
 
-float LightBounds::importance(V3 p, V3 n) const {
-  const V3 pc = centre(*this), d = p - pc;
-  const float dc2 = dot(d, d);
+// pbrt-v4's LightBounds::Importance on the precomputed terms of a node. The sines of theta_b and
+// theta_w come from r^2 / d^2 and cos theta_w directly (the same values as pbrt-v4's, one square
+// root fewer), and a cone of every direction (cos theta_o = -1: spheres, point lights and every
+// node above one) skips the angle to w, whose theta' is 0 then.
+float importanceOf(V3 pc, V3 w, float radius, float phi, float cosThetaO, float sinThetaO, float cosThetaE,
+                   bool twoSided, V3 p, V3 n) {
+  const V3 d = p - pc;
+  const float dc2 = dot(d, d), r2 = radius * radius;
   if (!(dc2 > 0)) return 0;  // p at a point light's position: no finite estimate
-  const float d2 = std::max(dc2, length(hi - lo) / 2);
+  const float d2 = std::max(dc2, radius);  // pbrt-v4 clamps d^2 by half the diagonal's length
   const V3 wi = d * (1.0f / std::sqrt(dc2));
-  float cosThetaW = dot(w, wi);
-  if (twoSided) cosThetaW = std::fabs(cosThetaW);
-  const float sinThetaW = safeSqrt(1 - sqr(cosThetaW));
   // The cone of directions from p that the bounding sphere of the box subtends.
-  const float r2 = dot(hi - pc, hi - pc);
-  const float cosThetaB = dc2 < r2 ? -1.0f : safeSqrt(1 - r2 / dc2);
-  const float sinThetaB = safeSqrt(1 - sqr(cosThetaB));
-  // theta' = max(0, theta_w - theta_o - theta_b): the smallest angle between the direction to p
-  // and an emission normal inside the bounds.
-  const float sinThetaO = safeSqrt(1 - sqr(cosTheta_o));
-  const float cosThetaX = cosSubClamped(sinThetaW, cosThetaW, sinThetaO, cosTheta_o);
-  const float sinThetaX = sinSubClamped(sinThetaW, cosThetaW, sinThetaO, cosTheta_o);
-  const float cosThetaP = cosSubClamped(sinThetaX, cosThetaX, sinThetaB, cosThetaB);
-  if (cosThetaP <= cosTheta_e) return 0;
+  const bool inside = dc2 < r2;
+  const float sinThetaB = inside ? 0.0f : std::sqrt(r2 / dc2), cosThetaB = inside ? -1.0f : safeSqrt(1 - r2 / dc2);
+  float cosThetaP = 1;
+  if (cosThetaO > -1) {
+    float cosThetaW = dot(w, wi);
+    if (twoSided) cosThetaW = std::fabs(cosThetaW);
+    const float sinThetaW = safeSqrt(1 - sqr(cosThetaW));
+    // theta' = max(0, theta_w - theta_o - theta_b): the smallest angle between the direction to p
+    // and an emission normal inside the bounds.
+    const float cosThetaX = cosSubClamped(sinThetaW, cosThetaW, sinThetaO, cosThetaO);
+    const float sinThetaX = sinSubClamped(sinThetaW, cosThetaW, sinThetaO, cosThetaO);
+    cosThetaP = cosSubClamped(sinThetaX, cosThetaX, sinThetaB, cosThetaB);
+  }
+  if (cosThetaP <= cosThetaE) return 0;
   float imp = phi * cosThetaP / d2;
   // The surface's cosine, at its largest over the bounds.
   const float cosThetaI = std::fabs(dot(wi, n));
   const float sinThetaI = safeSqrt(1 - sqr(cosThetaI));
   imp *= cosSubClamped(sinThetaI, cosThetaI, sinThetaB, cosThetaB);
   return imp > 0 ? imp : 0.0f;
+}
+
+}  // namespace
+
+float LightBounds::importance(V3 p, V3 n) const {
+  return importanceOf(centre(*this), w, length(hi - lo) / 2, phi, cosTheta_o, safeSqrt(1 - sqr(cosTheta_o)), cosTheta_e,
+                      twoSided, p, n);
+}
+
+float LightBvh::Node::importance(V3 p, V3 n) const {
+  return importanceOf(centre, w, radius, phi, cosTheta_o, sinTheta_o, cosTheta_e, twoSided, p, n);
+}
+
+LightBvh::Node LightBvh::nodeOf(const LightBounds& b) {
+  Node nd;
+  nd.centre = centre(b), nd.w = b.w;
+  nd.radius = length(b.hi - b.lo) / 2;
+  nd.phi = b.phi, nd.cosTheta_o = b.cosTheta_o, nd.sinTheta_o = safeSqrt(1 - sqr(b.cosTheta_o));
+  nd.cosTheta_e = b.cosTheta_e, nd.twoSided = b.twoSided;
+  return nd;
 }
 
 LightBounds unite(const LightBounds& a, const LightBounds& b) {
@@ -142,6 +170,7 @@ LightBounds boundsOf(const Scene& s, const LightRef& l) {
 }
 
 LightBvh::LightBvh(const Scene& s) {
+  static_assert(sizeof(Node) == 48);
   leafOf_.assign(s.lights.size(), -2);
   std::vector<Entry> bounded;
   for (uint32_t i = 0; i < s.lights.size(); ++i) {
@@ -154,35 +183,39 @@ LightBvh::LightBvh(const Scene& s) {
     const LightBounds b = boundsOf(s, l);
     if (b.phi > 0) bounded.push_back({i, b});
   }
+  if (bounded.size() >= (size_t(1) << 29)) throw std::runtime_error("light BVH: more than 2^29 lights");
   if (!bounded.empty()) {
     nodes_.reserve(2 * bounded.size() - 1);
+    nodes_.emplace_back(), parent_.push_back(0);
     build(bounded, 0, bounded.size(), 0, 0);
   }
   const size_t choices = infinite_.size() + (nodes_.empty() ? 0 : 1);
   pInfinite_ = choices > 0 ? float(infinite_.size()) / float(choices) : 0.0f;
 }
 
-uint32_t LightBvh::build(std::vector<Entry>& lights, size_t begin, size_t end, uint32_t parent, int depth) {
-  const uint32_t index = uint32_t(nodes_.size());
-  nodes_.push_back({});
+LightBounds LightBvh::build(std::vector<Entry>& lights, size_t begin, size_t end, uint32_t index, int depth) {
   if (end - begin == 1) {
-    nodes_[index] = {lights[begin].second, lights[begin].first, parent, true};
+    nodes_[index] = nodeOf(lights[begin].second);
+    nodes_[index].leaf = 1, nodes_[index].childOrLight = lights[begin].first;
     leafOf_[lights[begin].first] = int32_t(index);
-    return index;
+    return lights[begin].second;
   }
   size_t mid = depth < kMaxDepth ? split(lights, begin, end) : end;
   if (mid == begin || mid >= end) mid = (begin + end) / 2;
-  build(lights, begin, mid, index, depth + 1);  // the first child: index + 1
-  const uint32_t second = build(lights, mid, end, index, depth + 1);
-  nodes_[index] = {unite(nodes_[index + 1].b, nodes_[second].b), second, parent, false};
-  return index;
+  const uint32_t first = uint32_t(nodes_.size());
+  nodes_.resize(first + 2), parent_.resize(first + 2, index);
+  const LightBounds b0 = build(lights, begin, mid, first, depth + 1);
+  const LightBounds b = unite(b0, build(lights, mid, end, first + 1, depth + 1));
+  nodes_[index] = nodeOf(b);
+  nodes_[index].childOrLight = first;
+  return b;
 }
 
 size_t LightBvh::split(std::vector<Entry>& lights, size_t begin, size_t end) const {
   constexpr int kBuckets = 12;
-  LightBounds all, centroids;
+  LightBounds all, centroids;  // boxes only: the cost needs the node's box, not its cone
   for (size_t i = begin; i < end; ++i) {
-    all = unite(all, lights[i].second);
+    all.lo = vmin(all.lo, lights[i].second.lo), all.hi = vmax(all.hi, lights[i].second.hi);
     const V3 c = centre(lights[i].second);
     centroids.lo = vmin(centroids.lo, c), centroids.hi = vmax(centroids.hi, c);
   }
@@ -199,11 +232,14 @@ size_t LightBvh::split(std::vector<Entry>& lights, size_t begin, size_t end) con
       LightBounds& b = bucket[size_t(bucketOf(lights[i].second, dim))];
       b = unite(b, lights[i].second);
     }
-    // Cost of the split after bucket i; a side with no light is not a split.
+    // Cost of the split after bucket i; a side with no light is not a split. The buckets' unions
+    // from the left and from the right (pbrt-v4 unites each side anew for every i).
+    std::array<LightBounds, kBuckets> below{}, above{};
+    for (int i = 0; i < kBuckets; ++i) below[size_t(i)] = unite(i ? below[size_t(i - 1)] : LightBounds{}, bucket[size_t(i)]);
+    for (int i = kBuckets - 1; i >= 0; --i)
+      above[size_t(i)] = unite(bucket[size_t(i)], i + 1 < kBuckets ? above[size_t(i + 1)] : LightBounds{});
     for (int i = 0; i < kBuckets - 1; ++i) {
-      LightBounds b0, b1;
-      for (int j = 0; j <= i; ++j) b0 = unite(b0, bucket[size_t(j)]);
-      for (int j = i + 1; j < kBuckets; ++j) b1 = unite(b1, bucket[size_t(j)]);
+      const LightBounds &b0 = below[size_t(i)], &b1 = above[size_t(i + 1)];
       if (b0.phi == 0 || b1.phi == 0) continue;
       const float cost = evaluateCost(b0, all, dim) + evaluateCost(b1, all, dim);
       if (cost > 0 && cost < minCost) minCost = cost, bestDim = dim, bestBucket = i;
@@ -225,34 +261,35 @@ LightBvh::Choice LightBvh::sample(V3 p, V3 n, float u) const {
   u = std::min((u - pInfinite_) / (1 - pInfinite_), kOneMinusEpsilon);
   float pmf = 1 - pInfinite_;
   uint32_t node = 0;
+  float chosen = nodes_.size() == 1 ? nodes_[0].importance(p, n) : 0;  // the chosen node's importance
   while (!nodes_[node].leaf) {
-    const uint32_t c1 = nodes_[node].childOrLight;
-    const float i0 = nodes_[node + 1].b.importance(p, n), i1 = nodes_[c1].b.importance(p, n);
+    const uint32_t c0 = nodes_[node].childOrLight;
+    const float i0 = nodes_[c0].importance(p, n), i1 = nodes_[c0 + 1].importance(p, n);
     if (i0 == 0 && i1 == 0) return {};
     const float p0 = i0 / (i0 + i1);
     if (u < p0) {
       u = std::min(u / p0, kOneMinusEpsilon);
       pmf *= p0;
-      node = node + 1;
+      node = c0, chosen = i0;
     } else {
       u = std::min((u - p0) / (1 - p0), kOneMinusEpsilon);
       pmf *= i1 / (i0 + i1);
-      node = c1;
+      node = c0 + 1, chosen = i1;
     }
   }
-  if (!(nodes_[node].b.importance(p, n) > 0)) return {};
+  if (!(chosen > 0)) return {};
   return {nodes_[node].childOrLight, pmf};
 }
 
 float LightBvh::pmf(uint32_t light, V3 p, V3 n) const {
   const int32_t leaf = leafOf_[light];
   if (leaf == -1) return pInfinite_ / float(infinite_.size());
-  if (leaf < 0 || !(nodes_[size_t(leaf)].b.importance(p, n) > 0)) return 0;
+  if (leaf < 0 || !(nodes_[size_t(leaf)].importance(p, n) > 0)) return 0;
   float pmf = 1 - pInfinite_;
   for (uint32_t node = uint32_t(leaf); node != 0;) {
-    const uint32_t parent = nodes_[node].parent;
-    const float i0 = nodes_[parent + 1].b.importance(p, n), i1 = nodes_[nodes_[parent].childOrLight].b.importance(p, n);
-    pmf *= (node == parent + 1 ? i0 : i1) / (i0 + i1);
+    const uint32_t parent = parent_[node], c0 = nodes_[parent].childOrLight;
+    const float i0 = nodes_[c0].importance(p, n), i1 = nodes_[c0 + 1].importance(p, n);
+    pmf *= (node == c0 ? i0 : i1) / (i0 + i1);
     node = parent;
   }
   return pmf;

@@ -57,19 +57,26 @@ class LightBvh {
   static constexpr int kMaxDepth = 64;
 
  private:
+  // A node's bounds with the terms of the importance that do not depend on the shading point,
+  // 48 bytes; the two children of a node are adjacent, so a traversal step reads one 96-byte run.
   struct Node {
-    LightBounds b;
-    uint32_t childOrLight = 0;  // interior: the second child (the first is the next node); leaf: the light
-    uint32_t parent = 0;
-    bool leaf = false;
+    V3 centre, w;
+    float radius = 0;  // half the box diagonal: the bounding sphere's radius
+    float phi = 0, cosTheta_o = 1, sinTheta_o = 0, cosTheta_e = 1;
+    uint32_t childOrLight : 30 = 0;  // interior: the first of its two children; leaf: the light
+    uint32_t leaf : 1 = 0, twoSided : 1 = 0;
+    float importance(V3 p, V3 n) const;
   };
-  std::vector<Node> nodes_;          // depth first, root at 0
+  static Node nodeOf(const LightBounds& b);
+  std::vector<Node> nodes_;          // root at 0, siblings adjacent
+  std::vector<uint32_t> parent_;     // per node (for pmf's walk to the root)
   std::vector<uint32_t> infinite_;   // Scene::lights indices of the lights without a position
   std::vector<int32_t> leafOf_;      // per Scene::lights entry: its leaf, -1 infinite, -2 zero power
   float pInfinite_ = 0;
 
   using Entry = std::pair<uint32_t, LightBounds>;
-  uint32_t build(std::vector<Entry>& lights, size_t begin, size_t end, uint32_t parent, int depth);
+  // Builds the subtree of lights[begin, end) depth first and returns its bounds.
+  LightBounds build(std::vector<Entry>& lights, size_t begin, size_t end, uint32_t index, int depth);
   // The SAH-like split of pbrt-v4's buildBVH: the bucket boundary (12 buckets per axis over the
   // centroids) of least EvaluateCost; end if none is valid.
   size_t split(std::vector<Entry>& lights, size_t begin, size_t end) const;
