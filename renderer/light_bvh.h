@@ -11,7 +11,9 @@
 //
 // Differences from pbrt-v4: the bounds are kept in float, not quantised (pbrt's
 // CompactLightBounds); a split that would leave the tree deeper than kMaxDepth is made at the
-// middle of the lights (pbrt-v4 keys lights by a 32-bit trail and asserts instead).
+// middle of the lights; the split's bucket unions are accumulated from both ends (pbrt-v4
+// unites each side anew for every candidate; the cone union is not associative, so a side's
+// cone may differ slightly, and stays a bound).
 #pragma once
 #include <cstdint>
 #include <utility>

@@ -61,43 +61,7 @@ class LightSampler {
     const float pSel = pick.pmf;
     switch (lr.kind) {
       case LightRef::Triangle:
-        if constexpr ((F & kAreaLight) != 0) {
-          const Mesh& m = s_.meshes[lr.a];
-          const Mesh::Face& face = m.faces[lr.b];
-          ls.Le = s_.materials[m.materials[lr.b]].emission;
-          const int rect = solidAngle_ ? rectOf_[ls.index] : -1;
-          if (rect >= 0 && rects_[size_t(rect)].bound.near(p)) {
-            // One spherical rectangle over both triangles, chosen with their summed probability.
-            const Rect& r = rects_[size_t(rect)];
-            const TriangleLightSample t = sampleRectangleLight(toVec3(p), r.s, r.ex, r.ey, {u1, u2}, sph::LightSampling::Auto);
-            ls.q = {float(t.point.x), float(t.point.y), float(t.point.z)};
-            ls.qScale = r.scale;
-            ls.nL = face.n;
-            towards(p, ls);
-            const float pRect = ls.index == r.first ? pSel + selectionPmf(r.first + 1, p, n)
-                                                    : selectionPmf(r.first, p, n) + pSel;
-            ls.pdf = float(double(pRect) * t.pdf);
-            break;
-          }
-          if (solidAngle_ && rect < 0 && Bound::of(face).near(p)) {
-            // Solid angle (or area where that is degenerate), in double on the float geometry;
-            // the hit side (emitterPdf) repeats the decision from the same numbers.
-            const TriangleLightSample t = sampleTriangleLight(toVec3(p), toVec3(face.p0), toVec3(face.p1),
-                                                              toVec3(face.p2), {u1, u2}, sph::LightSampling::Auto);
-            ls.q = {float(t.point.x), float(t.point.y), float(t.point.z)};
-            ls.qScale = face.scale;
-            ls.nL = face.n;
-            towards(p, ls);
-            ls.pdf = float(double(pSel) * t.pdf);
-            break;
-          }
-          const float su = std::sqrt(u1);  // uniform triangle point (Shirley's square-root map)
-          ls.q = (1.0f - su) * face.p0 + (u2 * su) * face.p1 + ((1.0f - u2) * su) * face.p2;
-          ls.qScale = face.scale;
-          ls.nL = face.n;
-          towards(p, ls);
-          ls.pdf = pSel / face.area * ls.dist2 / std::fabs(dot(ls.nL, ls.wi));
-        }
+        if constexpr ((F & kAreaLight) != 0) sampleTriangle(lr, p, n, pSel, u1, u2, ls);
         break;
       case LightRef::SphereL:
         if constexpr ((F & kAreaLight) != 0 && (F & kSpheres) != 0) {
@@ -354,6 +318,47 @@ class LightSampler {
                         Bound{centre, kFarRadii * kFarRadii * dot(half, half)}});
       ++i;
     }
+  }
+
+  // An emissive triangle chosen with probability pSel: a point by area, or by solid angle near it
+  // (one spherical rectangle over the two triangles of a quad).
+  [[gnu::always_inline]] void sampleTriangle(const LightRef& lr, V3 p, V3 n, float pSel, float u1, float u2,
+                                             LightSample& ls) const {
+    const Mesh& m = s_.meshes[lr.a];
+    const Mesh::Face& face = m.faces[lr.b];
+    ls.Le = s_.materials[m.materials[lr.b]].emission;
+    const int rect = solidAngle_ ? rectOf_[ls.index] : -1;
+    if (rect >= 0 && rects_[size_t(rect)].bound.near(p)) {
+      // One spherical rectangle over both triangles, chosen with their summed probability.
+      const Rect& r = rects_[size_t(rect)];
+      const TriangleLightSample t = sampleRectangleLight(toVec3(p), r.s, r.ex, r.ey, {u1, u2}, sph::LightSampling::Auto);
+      ls.q = {float(t.point.x), float(t.point.y), float(t.point.z)};
+      ls.qScale = r.scale;
+      ls.nL = face.n;
+      towards(p, ls);
+      const float pRect = ls.index == r.first ? pSel + selectionPmf(r.first + 1, p, n)
+                                              : selectionPmf(r.first, p, n) + pSel;
+      ls.pdf = float(double(pRect) * t.pdf);
+      return;
+    }
+    if (solidAngle_ && rect < 0 && Bound::of(face).near(p)) {
+      // Solid angle (or area where that is degenerate), in double on the float geometry;
+      // the hit side (emitterPdf) repeats the decision from the same numbers.
+      const TriangleLightSample t = sampleTriangleLight(toVec3(p), toVec3(face.p0), toVec3(face.p1),
+                                                        toVec3(face.p2), {u1, u2}, sph::LightSampling::Auto);
+      ls.q = {float(t.point.x), float(t.point.y), float(t.point.z)};
+      ls.qScale = face.scale;
+      ls.nL = face.n;
+      towards(p, ls);
+      ls.pdf = float(double(pSel) * t.pdf);
+      return;
+    }
+    const float su = std::sqrt(u1);  // uniform triangle point (Shirley's square-root map)
+    ls.q = (1.0f - su) * face.p0 + (u2 * su) * face.p1 + ((1.0f - u2) * su) * face.p2;
+    ls.qScale = face.scale;
+    ls.nL = face.n;
+    towards(p, ls);
+    ls.pdf = pSel / face.area * ls.dist2 / std::fabs(dot(ls.nL, ls.wi));
   }
 
   static V3 uniformSphere(float u1, float u2) {
