@@ -1,5 +1,7 @@
 // The spot and distant lights of the JSON scene: parameters, errors, effect names, and pbrt-v4's
 // power of a spot light (the light-selection weight) against a numerical integral.
+#include <map>
+
 #include "renderer/scene.h"
 #include "tests/renderer/test_support.h"
 
@@ -76,6 +78,31 @@ TEST(SceneLights, BadSpotAndDistantParametersNameTheirLine) {
   EXPECT_NE(e.find("needs 'from', 'to' and 'radiance'"), std::string::npos) << e;
   e = loadError(R"({"type": "area"})");
   EXPECT_NE(e.find("valid: point, spot, distant, environment"), std::string::npos) << e;
+}
+
+// --light-selection: the choice is recorded in the metadata when it is not power (so files
+// rendered by power stay byte for byte), power gives the library's image, and an unknown name is
+// an error listing the valid ones.
+TEST(SceneLights, RenderLightSelectionOption) {
+  const auto d = tempDir();
+  // A sphere light and the environment: the BVH chooses the environment (outside the tree) with
+  // probability 1/2, power selection in proportion to its power.
+  const std::string exe = std::string(SPH_RENDER_EXE) + " " + scenePath("hemisphere/hemisphere-sun.json") +
+                          " --width 16 --height 12 --spp 4 --threads 2";
+  ASSERT_EQ(sph::test::runCommand(exe + " -o " + (d / "p.exr").string() + " 2>&1").status, 0);
+  ASSERT_EQ(sph::test::runCommand(exe + " --light-selection power -o " + (d / "q.exr").string() + " 2>&1").status, 0);
+  ASSERT_EQ(sph::test::runCommand(exe + " --light-selection bvh -o " + (d / "b.exr").string() + " 2>&1").status, 0);
+  std::map<std::string, std::string> mp, mb;
+  const Image p = readExr((d / "p.exr").string(), &mp), q = readExr((d / "q.exr").string());
+  const Image b = readExr((d / "b.exr").string(), &mb);
+  EXPECT_EQ(mp.count("lightSelection"), 0u);
+  EXPECT_EQ(mb["lightSelection"], "bvh");
+  EXPECT_EQ(p.rgb, q.rgb);
+  EXPECT_NE(p.rgb, b.rgb);
+  const auto bad = sph::test::runCommand(exe + " --light-selection nearest -o " + (d / "x.exr").string() + " 2>&1");
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.out.find("bvh"), std::string::npos) << bad.out;
+  EXPECT_FALSE(std::filesystem::exists(d / "x.exr"));
 }
 
 }  // namespace
