@@ -6,6 +6,8 @@
 #include <sstream>
 
 #include "renderer/light_bvh.h"
+#include "renderer/lights.h"
+#include "renderer/rays.h"
 #include "renderer/scene.h"
 #include "tests/renderer/test_support.h"
 
@@ -158,6 +160,49 @@ TEST(LightBvh, SingleAndInfiniteLightsTakeTheirFixedShares) {
   const auto many = manyLights();
   const LightBvh b3(*many);
   EXPECT_FLOAT_EQ(b3.pmf(uint32_t(many->lights.size() - 1), {0, 0, 0}, {0, 1, 0}), 0.25f);
+}
+
+// MIS needs the density of a light sample twice: from sample() at the shading point, and from
+// emitterPdf / envPdf when a BSDF ray from that point hits the same emitter point. For every
+// selection and light sampling, random points and numbers: the two agree (float rounding).
+TEST(LightBvh, EmitterPdfOfAHitRepeatsTheSampledDensity) {
+  const auto s = manyLights();
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<float> pos(-12, 12), unit(0, 1);
+  for (LightSelection sel : {LightSelection::Power, LightSelection::Uniform, LightSelection::Bvh})
+    for (LightSampling mode : {LightSampling::Area, LightSampling::SolidAngle}) {
+      const LightSampler<kAllEffects> ls(*s, mode, sel);
+      int checked = 0;
+      double worst = 0;
+      for (int k = 0; k < 4000; ++k) {
+        const V3 p{pos(rng), pos(rng), pos(rng)}, n = randomUnit(rng);
+        const LightSample x = ls.sample(p, n, unit(rng), unit(rng), unit(rng));
+        if (!(x.pdf > 0) || x.delta) continue;
+        float again;
+        const LightRef& l = s->lights[x.index];
+        if (l.kind == LightRef::Env) {
+          again = ls.envPdf(p, n);
+        } else {
+          Hit hit;
+          hit.p = x.q, hit.t = x.dist, hit.ng = x.nL;
+          uint32_t material;
+          if (l.kind == LightRef::Triangle) {
+            hit.face = &s->meshes[l.a].faces[l.b];
+            material = s->meshes[l.a].materials[l.b];
+          } else {
+            hit.sphere = &s->spheres[l.a];
+            material = hit.sphere->material;
+          }
+          again = ls.emitterPdf(s->materials[material], hit, x.wi, p, n);
+        }
+        worst = std::max(worst, std::fabs(double(again) / x.pdf - 1));
+        EXPECT_NEAR(again, x.pdf, 2e-3 * x.pdf) << toString(sel) << " " << toString(mode) << " light " << x.index;
+        ++checked;
+      }
+      EXPECT_GT(checked, 1000);
+      std::printf("%s, %s: %d samples, max relative pdf difference %.3g\n", std::string(toString(sel)).c_str(),
+                  std::string(toString(mode)).c_str(), checked, worst);
+    }
 }
 
 }  // namespace
