@@ -1,13 +1,17 @@
 // Light sampling for next-event estimation: the choice of one light by power (Scene::lights,
-// lightCdf), a point or direction on it, and the solid-angle pdfs the MIS weights need, both for a
+// lightCdf), a point or direction on it (emissive triangles and spheres, point, spot and distant
+// lights, the environment), and the solid-angle pdfs the MIS weights need, both for a
 // sampled light and for an emitter that a BSDF-sampled ray hits. F: the effect bits of the
 // integrator variant; the light kinds outside F are compiled out.
 #pragma once
 #include <algorithm>
 #include <cmath>
+#include <numbers>
+#include <optional>
 #include <unordered_map>
 #include <vector>
 
+#include "renderer/light_bvh.h"
 #include "renderer/rays.h"
 #include "renderer/render.h"
 #include "samplers/spherical_light.h"
@@ -32,66 +36,51 @@ struct LightSample {
 template <uint32_t F>
 class LightSampler {
  public:
-  LightSampler(const Scene& s, LightSampling mode) : s_(s), solidAngle_(mode == LightSampling::SolidAngle) {
+  LightSampler(const Scene& s, LightSampling mode, LightSelection sel = LightSelection::Power)
+      : s_(s), solidAngle_(mode == LightSampling::SolidAngle), sel_(sel) {
     if (solidAngle_) findRectangles();
+    sphereLight_.assign(s.spheres.size(), 0);
+    for (size_t i = 0; i < s.lights.size(); ++i) {
+      const LightRef& l = s.lights[i];
+      if (l.kind == LightRef::SphereL) sphereLight_[l.a] = uint32_t(i);
+      if (l.kind == LightRef::Triangle && sel != LightSelection::Power) faceLight_[&s.meshes[l.a].faces[l.b]] = uint32_t(i);
+    }
+    if (sel == LightSelection::Bvh) bvh_.emplace(s);
   }
 
   bool empty() const { return s_.lights.empty(); }
 
-  // One light chosen with uSel by power, and a point of it from (u1, u2), seen from p.
-  [[gnu::always_inline]] LightSample sample(V3 p, float uSel, float u1, float u2) const {
+  // One light chosen with uSel (by power, uniformly, or by the light BVH from p with shading
+  // normal n), and a point of it from (u1, u2), seen from p. pdf = 0: no light was chosen.
+  [[gnu::always_inline]] LightSample sample(V3 p, V3 n, float uSel, float u1, float u2) const {
     LightSample ls;
-    ls.index = std::min<size_t>(
-        size_t(std::lower_bound(s_.lightCdf.begin(), s_.lightCdf.end(), uSel) - s_.lightCdf.begin()), s_.lights.size() - 1);
+    const Pick pick = choose(p, n, uSel);
+    ls.index = pick.index;
+    if (!(pick.pmf > 0)) return ls;
     const LightRef& lr = s_.lights[ls.index];
-    const float pSel = s_.lightSel[ls.index];
+    const float pSel = pick.pmf;
     switch (lr.kind) {
       case LightRef::Triangle:
-        if constexpr ((F & kAreaLight) != 0) {
-          const Mesh& m = s_.meshes[lr.a];
-          const Mesh::Face& face = m.faces[lr.b];
-          ls.Le = s_.materials[m.materials[lr.b]].emission;
-          const int rect = solidAngle_ ? rectOf_[ls.index] : -1;
-          if (rect >= 0 && rects_[size_t(rect)].bound.near(p)) {
-            // One spherical rectangle over both triangles, chosen with their summed probability.
-            const Rect& r = rects_[size_t(rect)];
-            const TriangleLightSample t = sampleRectangleLight(toVec3(p), r.s, r.ex, r.ey, {u1, u2}, sph::LightSampling::Auto);
-            ls.q = {float(t.point.x), float(t.point.y), float(t.point.z)};
-            ls.qScale = r.scale;
-            ls.nL = face.n;
-            towards(p, ls);
-            ls.pdf = float(double(s_.lightSel[r.first] + s_.lightSel[r.first + 1]) * t.pdf);
-            break;
-          }
-          if (solidAngle_ && rect < 0 && Bound::of(face).near(p)) {
-            // Solid angle (or area where that is degenerate), in double on the float geometry;
-            // the hit side (emitterPdf) repeats the decision from the same numbers.
-            const TriangleLightSample t = sampleTriangleLight(toVec3(p), toVec3(face.p0), toVec3(face.p1),
-                                                              toVec3(face.p2), {u1, u2}, sph::LightSampling::Auto);
-            ls.q = {float(t.point.x), float(t.point.y), float(t.point.z)};
-            ls.qScale = face.scale;
-            ls.nL = face.n;
-            towards(p, ls);
-            ls.pdf = float(double(pSel) * t.pdf);
-            break;
-          }
-          const float su = std::sqrt(u1);  // uniform triangle point (Shirley's square-root map)
-          ls.q = (1.0f - su) * face.p0 + (u2 * su) * face.p1 + ((1.0f - u2) * su) * face.p2;
-          ls.qScale = face.scale;
-          ls.nL = face.n;
-          towards(p, ls);
-          ls.pdf = pSel / face.area * ls.dist2 / std::fabs(dot(ls.nL, ls.wi));
-        }
+        if constexpr ((F & kAreaLight) != 0) sampleTriangle(lr, p, n, pSel, u1, u2, ls);
         break;
       case LightRef::SphereL:
         if constexpr ((F & kAreaLight) != 0 && (F & kSpheres) != 0) {
           const Sphere& sp = s_.spheres[lr.a];
+          ls.Le = s_.materials[sp.material].emission;
+          ls.qScale = sp.offsetScale();
+          if (solidAngle_) {
+            if (const SphereCone c = SphereCone::of(sp, p); c.valid) {
+              ls.nL = c.sampleNormal(u1, u2);
+              ls.q = sp.center + sp.radius * ls.nL;
+              towards(p, ls);
+              ls.pdf = float(double(pSel) * c.pdf());
+              break;
+            }
+          }
           ls.nL = uniformSphere(u1, u2);
           ls.q = sp.center + sp.radius * ls.nL;
-          ls.qScale = sp.offsetScale();
           towards(p, ls);
           ls.pdf = pSel / (4 * kPi * sp.radius * sp.radius) * ls.dist2 / std::fabs(dot(ls.nL, ls.wi));
-          ls.Le = s_.materials[sp.material].emission;
         }
         break;
       case LightRef::Point:
@@ -100,6 +89,26 @@ class LightSampler {
           ls.q = pl.position;
           towards(p, ls);
           ls.Le = pl.intensity * (1.0f / ls.dist2);
+          ls.pdf = pSel;
+          ls.delta = true;
+        }
+        break;
+      case LightRef::Spot:
+        if constexpr ((F & kSpotLight) != 0) {
+          const SpotLight& sl = s_.spotLights[lr.a];
+          ls.q = sl.position;
+          towards(p, ls);
+          const float falloff = sl.falloff(-ls.wi);
+          ls.Le = sl.intensity * (falloff / ls.dist2);
+          ls.pdf = falloff > 0 ? pSel : 0.0f;  // outside the cone: nothing to trace
+          ls.delta = true;
+        }
+        break;
+      case LightRef::Distant:
+        if constexpr ((F & kDistantLight) != 0) {
+          const DistantLight& dl = s_.distantLights[lr.a];
+          ls.wi = dl.toLight;
+          ls.Le = dl.radiance;
           ls.pdf = pSel;
           ls.delta = true;
         }
@@ -115,30 +124,88 @@ class LightSampler {
     return ls;
   }
 
-  // Solid-angle pdf with which NEE would have chosen the environment in any direction.
-  float envPdf() const { return s_.lightSel.back() * (1.0f / (4 * kPi)); }  // env is last
-  // Solid-angle pdf with which NEE at the previous vertex prevP would have sampled the emitter
-  // point `hit`, reached at distance hit.t along the unit direction dir.
-  float emitterPdf(const Material& m, const Hit& hit, V3 dir, V3 prevP) const {
+  // Solid-angle pdf with which NEE at prevP (shading normal prevN) would have chosen the
+  // environment in any direction.
+  float envPdf(V3 prevP, V3 prevN) const {
+    return selectionPmf(s_.lights.size() - 1, prevP, prevN) * (1.0f / (4 * kPi));  // env is last
+  }
+  // Solid-angle pdf with which NEE at the previous vertex prevP (shading normal prevN) would have
+  // sampled the emitter point `hit`, reached at distance hit.t along the unit direction dir.
+  float emitterPdf(const Material& m, const Hit& hit, V3 dir, V3 prevP, V3 prevN) const {
+    // The area density perArea as a solid-angle one (in the historical order of operations).
+    const auto toSolidAngle = [&](float perArea) { return perArea * hit.t * hit.t / std::fabs(dot(hit.ng, dir)); };
+    if constexpr ((F & kSpheres) != 0) {
+      if (hit.sphere) {
+        const size_t light = sphereLight_[size_t(hit.sphere - s_.spheres.data())];
+        if (solidAngle_)
+          if (const SphereCone c = SphereCone::of(*hit.sphere, prevP); c.valid)
+            return float(double(selectionPmf(light, prevP, prevN)) * c.pdf());
+        if (sel_ != LightSelection::Power)
+          return toSolidAngle(selectionPmf(light, prevP, prevN) / (4 * kPi * hit.sphere->radius * hit.sphere->radius));
+      }
+    }
+    // Power selection: the material's selection probability per unit area (the same for every
+    // emitter of the material); otherwise the light's own, from prevP.
+    const auto perArea = [&](const Mesh::Face& f) {
+      if (sel_ == LightSelection::Power) return m.emitAreaPdf;
+      return selectionPmf(faceLight_.at(&f), prevP, prevN) / f.area;
+    };
     if (solidAngle_ && hit.face) {
       if (const auto it = faceRect_.find(hit.face); it != faceRect_.end()) {
         const Rect& r = rects_[size_t(it->second)];
-        if (!r.bound.near(prevP)) return m.emitAreaPdf * hit.t * hit.t / std::fabs(dot(hit.ng, dir));
+        if (!r.bound.near(prevP)) return toSolidAngle(perArea(*hit.face));
         const double pdf = rectangleLightPdf(toVec3(prevP), r.s, r.ex, r.ey, toVec3(hit.p), sph::LightSampling::Auto);
-        return float(double(m.emitAreaPdf) * r.area * pdf);
+        if (sel_ == LightSelection::Power) return float(double(m.emitAreaPdf) * r.area * pdf);
+        return float(double(selectionPmf(r.first, prevP, prevN) + selectionPmf(r.first + 1, prevP, prevN)) * pdf);
       }
       const Mesh::Face& f = *hit.face;
-      if (!Bound::of(f).near(prevP)) return m.emitAreaPdf * hit.t * hit.t / std::fabs(dot(hit.ng, dir));
+      if (!Bound::of(f).near(prevP)) return toSolidAngle(perArea(f));
       const double pdf = triangleLightPdf(toVec3(prevP), toVec3(f.p0), toVec3(f.p1), toVec3(f.p2), toVec3(hit.p),
                                           sph::LightSampling::Auto);
-      return float(double(m.emitAreaPdf) * double(f.area) * pdf);
+      if (sel_ == LightSelection::Power) return float(double(m.emitAreaPdf) * double(f.area) * pdf);
+      return float(double(selectionPmf(faceLight_.at(&f), prevP, prevN)) * pdf);
     }
-    return m.emitAreaPdf * hit.t * hit.t / std::fabs(dot(hit.ng, dir));
+    if (sel_ == LightSelection::Power || !hit.face) return toSolidAngle(m.emitAreaPdf);
+    return toSolidAngle(perArea(*hit.face));
+  }
+
+  // The probability with which sample(p, n, .) chooses Scene::lights[i].
+  float selectionPmf(size_t i, V3 p, V3 n) const {
+    switch (sel_) {
+      case LightSelection::Power: return s_.lightSel[i];
+      case LightSelection::Uniform: return 1.0f / float(s_.lights.size());
+      case LightSelection::Bvh: return bvh_->pmf(uint32_t(i), p, n);
+    }
+    return 0;
   }
 
  private:
   const Scene& s_;
   bool solidAngle_;
+  LightSelection sel_;
+  std::optional<LightBvh> bvh_;  // with LightSelection::Bvh
+  std::unordered_map<const Mesh::Face*, uint32_t> faceLight_;  // emissive face -> Scene::lights (not with power)
+
+  struct Pick {
+    size_t index;
+    float pmf;
+  };
+  [[gnu::always_inline]] Pick choose(V3 p, V3 n, float u) const {
+    const size_t count = s_.lights.size();
+    switch (sel_) {
+      case LightSelection::Power: {
+        const size_t i = std::min<size_t>(
+            size_t(std::lower_bound(s_.lightCdf.begin(), s_.lightCdf.end(), u) - s_.lightCdf.begin()), count - 1);
+        return {i, s_.lightSel[i]};
+      }
+      case LightSelection::Uniform: return {std::min(size_t(u * float(count)), count - 1), 1.0f / float(count)};
+      case LightSelection::Bvh: {
+        const LightBvh::Choice c = bvh_->sample(p, n, u);
+        return {c.light, c.pmf};
+      }
+    }
+    return {0, 0};
+  }
   // Solid-angle mode samples a light by solid angle only from shading points near it. Building the
   // spherical polygon costs four atan2 (rectangle) per estimate, and it pays only where the area
   // pdf's d^2 / cos varies strongly over the light. Beyond kFarRadii radii of the light's bounding
@@ -172,6 +239,53 @@ class LightSampler {
   std::vector<Rect> rects_;
   std::vector<int> rectOf_;  // per Scene::lights entry: its rectangle or -1
   std::unordered_map<const Mesh::Face*, int> faceRect_;
+  std::vector<uint32_t> sphereLight_;  // per sphere: its Scene::lights entry (emissive ones)
+
+  // The cone of directions from a point outside a sphere that reach it, sampled as pbrt-v4's
+  // Sphere::Sample(ctx, u) (shapes.h: uniform in the cone's solid angle, a Taylor expansion of
+  // 1 - cos theta_max below sin^2 theta_max = sin^2(1.5 deg)). In double: the cone of a sphere
+  // 1e5 radii away is still resolved. Inside the sphere, on it (a shading point of the emitter
+  // itself, where the cone's nearest points collapse onto p) or for a degenerate cone, valid =
+  // false and the point is sampled by area instead; both sides (sample and emitterPdf) decide
+  // from the same numbers.
+  struct SphereCone {
+    bool valid = false;
+    Vec3 axis, t, b;  // unit: p -> centre, and two vectors completing the frame
+    double sinThetaMax = 0, sin2ThetaMax = 0, cosThetaMax = 1, oneMinusCosThetaMax = 0;
+    static SphereCone of(const Sphere& sp, V3 p) {
+      SphereCone c;
+      const Vec3 d = toVec3(sp.center) - toVec3(p);
+      const double dc2 = sph::dot(d, d), r = sp.radius;
+      if (!(dc2 > r * r * (1 + kOnSurface)) || !std::isfinite(dc2)) return c;
+      c.sin2ThetaMax = r * r / dc2;
+      c.sinThetaMax = std::sqrt(c.sin2ThetaMax);
+      c.cosThetaMax = std::sqrt(std::max(0.0, 1 - c.sin2ThetaMax));
+      c.oneMinusCosThetaMax = c.sin2ThetaMax < kSmallSin2 ? c.sin2ThetaMax / 2 : 1 - c.cosThetaMax;
+      if (!(c.oneMinusCosThetaMax > 0)) return c;
+      c.axis = (1 / std::sqrt(dc2)) * d;
+      // Duff et al. 2017's orthonormal basis, in double.
+      const double sign = std::copysign(1.0, c.axis.z), a = -1 / (sign + c.axis.z), bb = c.axis.x * c.axis.y * a;
+      c.t = {1 + sign * c.axis.x * c.axis.x * a, sign * bb, -sign * c.axis.x};
+      c.b = {bb, sign + c.axis.y * c.axis.y * a, -c.axis.y};
+      c.valid = true;
+      return c;
+    }
+    double pdf() const { return 1 / (2 * std::numbers::pi * oneMinusCosThetaMax); }
+    // The unit normal of the sphere point seen along a direction uniform in the cone.
+    V3 sampleNormal(float u1, float u2) const {
+      double cosTheta = (cosThetaMax - 1) * u1 + 1, sin2Theta = 1 - cosTheta * cosTheta;
+      if (sin2ThetaMax < kSmallSin2) sin2Theta = sin2ThetaMax * u1, cosTheta = std::sqrt(1 - sin2Theta);
+      // The angle at the centre between -axis and the point hit by the direction at theta.
+      const double cosAlpha =
+          sin2Theta / sinThetaMax + cosTheta * std::sqrt(std::max(0.0, 1 - sin2Theta / sin2ThetaMax));
+      const double sinAlpha = std::sqrt(std::max(0.0, 1 - cosAlpha * cosAlpha)), phi = 2 * std::numbers::pi * double(u2);
+      const double x = sinAlpha * std::cos(phi), y = sinAlpha * std::sin(phi);
+      const Vec3 n = -(x * t + y * b + cosAlpha * axis);
+      return {float(n.x), float(n.y), float(n.z)};
+    }
+    static constexpr double kSmallSin2 = 0.00068523;  // sin^2(1.5 degrees), pbrt-v4's threshold
+    static constexpr double kOnSurface = 1e-4;  // relative d^2 - r^2 below which p counts as on the sphere
+  };
 
   void findRectangles() {
     rectOf_.assign(s_.lights.size(), -1);
@@ -204,6 +318,47 @@ class LightSampler {
                         Bound{centre, kFarRadii * kFarRadii * dot(half, half)}});
       ++i;
     }
+  }
+
+  // An emissive triangle chosen with probability pSel: a point by area, or by solid angle near it
+  // (one spherical rectangle over the two triangles of a quad).
+  [[gnu::always_inline]] void sampleTriangle(const LightRef& lr, V3 p, V3 n, float pSel, float u1, float u2,
+                                             LightSample& ls) const {
+    const Mesh& m = s_.meshes[lr.a];
+    const Mesh::Face& face = m.faces[lr.b];
+    ls.Le = s_.materials[m.materials[lr.b]].emission;
+    const int rect = solidAngle_ ? rectOf_[ls.index] : -1;
+    if (rect >= 0 && rects_[size_t(rect)].bound.near(p)) {
+      // One spherical rectangle over both triangles, chosen with their summed probability.
+      const Rect& r = rects_[size_t(rect)];
+      const TriangleLightSample t = sampleRectangleLight(toVec3(p), r.s, r.ex, r.ey, {u1, u2}, sph::LightSampling::Auto);
+      ls.q = {float(t.point.x), float(t.point.y), float(t.point.z)};
+      ls.qScale = r.scale;
+      ls.nL = face.n;
+      towards(p, ls);
+      const float pRect = ls.index == r.first ? pSel + selectionPmf(r.first + 1, p, n)
+                                              : selectionPmf(r.first, p, n) + pSel;
+      ls.pdf = float(double(pRect) * t.pdf);
+      return;
+    }
+    if (solidAngle_ && rect < 0 && Bound::of(face).near(p)) {
+      // Solid angle (or area where that is degenerate), in double on the float geometry;
+      // the hit side (emitterPdf) repeats the decision from the same numbers.
+      const TriangleLightSample t = sampleTriangleLight(toVec3(p), toVec3(face.p0), toVec3(face.p1),
+                                                        toVec3(face.p2), {u1, u2}, sph::LightSampling::Auto);
+      ls.q = {float(t.point.x), float(t.point.y), float(t.point.z)};
+      ls.qScale = face.scale;
+      ls.nL = face.n;
+      towards(p, ls);
+      ls.pdf = float(double(pSel) * t.pdf);
+      return;
+    }
+    const float su = std::sqrt(u1);  // uniform triangle point (Shirley's square-root map)
+    ls.q = (1.0f - su) * face.p0 + (u2 * su) * face.p1 + ((1.0f - u2) * su) * face.p2;
+    ls.qScale = face.scale;
+    ls.nL = face.n;
+    towards(p, ls);
+    ls.pdf = pSel / face.area * ls.dist2 / std::fabs(dot(ls.nL, ls.wi));
   }
 
   static V3 uniformSphere(float u1, float u2) {

@@ -46,7 +46,7 @@ template <uint32_t F, bool MIS>
 struct PathEffects {
   static constexpr bool kEnvironment = (F & kEnvLight) != 0;  // missed rays can find emission
   static constexpr bool kEmissiveSurfaces = (F & kAreaLight) != 0;
-  static constexpr bool kNee = MIS && (F & (kAreaLight | kEnvLight | kPointLight)) != 0;
+  static constexpr bool kNee = MIS && (F & (kAreaLight | kEnvLight | kPointLight | kSpotLight | kDistantLight)) != 0;
   static constexpr bool kSmoothShading = (F & kShadingNormals) != 0;
   static constexpr bool kTransmissionNee = (F & kNonDeltaTransmissionBits) != 0;  // NEE may reach lights behind the surface
   // Without emitters a ray can hit, the ray after the last scattering event is not traced.
@@ -70,8 +70,9 @@ class PathTracer {
   using E = PathEffects<F, MIS>;
 
  public:
-  PathTracer(const Scene& s, const Method& m, int maxDepth, LightSampling lightSampling, bool pixelCentre = false)
-      : s_(s), m_(m), maxDepth_(maxDepth), centre_(pixelCentre), rays_(s), lights_(s, lightSampling) {
+  PathTracer(const Scene& s, const Method& m, int maxDepth, LightSampling lightSampling, LightSelection lightSelection,
+             bool pixelCentre = false)
+      : s_(s), m_(m), maxDepth_(maxDepth), centre_(pixelCentre), rays_(s), lights_(s, lightSampling, lightSelection) {
     const float fov = s.camera.fovDeg * kPi / 180.0f;
     fwd_ = normalize(s.camera.lookAt - s.camera.position);
     right_ = normalize(cross(fwd_, s.camera.up));
@@ -130,6 +131,7 @@ class PathTracer {
       path.org = origins.get(dot(wi, nGeo) > 0);
       path.dir = wi;
       path.prevP = hit.p;
+      path.prevN = frame.n;
     }
     return path.L;
   }
@@ -141,6 +143,7 @@ class PathTracer {
     bool specular = true;  // previous bounce was a delta lobe (or the camera)
     float prevPdf = 0;     // solid-angle pdf of the previous BSDF sample (for MIS)
     V3 prevP{0.f};         // the previous vertex (where NEE ran; for solid-angle light pdfs)
+    V3 prevN{0.f};         // its shading normal (the light BVH's importance depends on it)
   };
 
   const Scene& s_;
@@ -167,7 +170,7 @@ class PathTracer {
     if constexpr (E::kEnvironment) {
       if (s_.hasEnv) {
         if constexpr (E::kNee)
-          if (!path.specular) wgt = powerHeuristic(path.prevPdf, lights_.envPdf());
+          if (!path.specular) wgt = powerHeuristic(path.prevPdf, lights_.envPdf(path.prevP, path.prevN));
         path.L += wgt * path.beta * s_.envRadiance;
         added = true;
       }
@@ -185,7 +188,7 @@ class PathTracer {
       if (mat.emissive()) {
         float wgt = 1.0f;
         if constexpr (E::kNee)
-          if (!path.specular) wgt = powerHeuristic(path.prevPdf, lights_.emitterPdf(mat, hit, path.dir, path.prevP));
+          if (!path.specular) wgt = powerHeuristic(path.prevPdf, lights_.emitterPdf(mat, hit, path.dir, path.prevP, path.prevN));
         path.L += wgt * path.beta * mat.emission;
         tr.emit([&] {
           TraceEvent e(TraceEvent::Emitter);
@@ -238,7 +241,8 @@ class PathTracer {
     });
   }
 
-  // Next-event estimation: one light chosen by power, MIS-weighted against the BSDF's pdf.
+  // Next-event estimation: one light (chosen by power, uniformly or by the light BVH),
+  // MIS-weighted against the BSDF's pdf.
   template <class Tr>
   V3 nee(const Bsdf<F>& bsdf, const Hit& hit, HitOrigins& origins, const Frame& frame, V3 woL, V3 nGeo, BounceRng br,
          uint64_t& rays, Tr& tr) const {
@@ -246,7 +250,7 @@ class PathTracer {
     // leaves all other numbers unchanged.
     constexpr bool kLightPoint = (F & (kAreaLight | kEnvLight)) != 0;
     const Float2 lu = kLightPoint ? br.get(PathDim2::LightPoint) : Float2{};
-    const LightSample ls = lights_.sample(hit.p, br.get(PathDim1::LightChoice), lu.u, lu.v);
+    const LightSample ls = lights_.sample(hit.p, frame.n, br.get(PathDim1::LightChoice), lu.u, lu.v);
     auto fail = [&](TraceEvent::NeeOutcome why) {
       tr.emit([&] {
         TraceEvent e(TraceEvent::Nee);

@@ -369,17 +369,40 @@ class SceneParser {
     }
   }
 
+  // pbrt-v4's spot and distant lights: a direction from -> to, a spot's cone in degrees.
+  void spotOrDistant(const json& l, const std::string& ptr, bool spot) {
+    if (spot) c_.allowKeys(l, ptr, {"type", "from", "to", "intensity", "coneangle", "conedelta"}, "spot light");
+    else c_.allowKeys(l, ptr, {"type", "from", "to", "radiance"}, "distant light");
+    const std::string power = spot ? "intensity" : "radiance";
+    if (!l.contains("from") || !l.contains("to") || !l.contains(power))
+      c_.fail(ptr, std::string("a ") + (spot ? "spot" : "distant") + " light needs 'from', 'to' and '" + power + "'");
+    const V3 from = c_.vec(l["from"], ptr + "/from"), to = c_.vec(l["to"], ptr + "/to");
+    if (!(length(to - from) > 0) || !std::isfinite(length(to - from)))
+      c_.fail(ptr + "/to", "'to' must differ from 'from' (they give the light's direction)");
+    const V3 e = c_.vec(l[power], ptr + "/" + power, 0, kMaxEmitted);
+    if (!spot) {
+      s_.distantLights.push_back(makeDistantLight(from, to, e));
+      return;
+    }
+    // pbrt-v4's defaults: a 30 degree cone whose last 5 degrees fade out.
+    const float angle = l.contains("coneangle") ? c_.num(l["coneangle"], ptr + "/coneangle", 1e-3f, 180) : 30;
+    const float delta = l.contains("conedelta") ? c_.num(l["conedelta"], ptr + "/conedelta", 0, angle) : std::min(5.0f, angle);
+    s_.spotLights.push_back(makeSpotLight(from, to, e, angle, delta));
+  }
+
   void lights(const json& ls) {
     if (!ls.is_array()) c_.fail("/lights", "'lights' must be an array");
     for (size_t i = 0; i < ls.size(); ++i) {
       const std::string ptr = "/lights/" + std::to_string(i);
       const json& l = ls[i];
-      if (!l.is_object() || !l.contains("type")) c_.fail(ptr, "a light needs a 'type' (point | environment)");
+      if (!l.is_object() || !l.contains("type")) c_.fail(ptr, "a light needs a 'type' (point | spot | distant | environment)");
       const std::string type = c_.string(l["type"], ptr + "/type");
       if (type == "point") {
         c_.allowKeys(l, ptr, {"type", "position", "intensity"}, "point light");
         if (!l.contains("position") || !l.contains("intensity")) c_.fail(ptr, "a point light needs 'position' and 'intensity'");
         s_.pointLights.push_back({c_.vec(l["position"], ptr + "/position"), c_.vec(l["intensity"], ptr + "/intensity", 0, kMaxEmitted)});
+      } else if (type == "spot" || type == "distant") {
+        spotOrDistant(l, ptr, type == "spot");
       } else if (type == "environment") {
         c_.allowKeys(l, ptr, {"type", "radiance"}, "environment light");
         if (!l.contains("radiance")) c_.fail(ptr, "an environment light needs 'radiance'");
@@ -387,7 +410,7 @@ class SceneParser {
         s_.hasEnv = true;
         s_.envRadiance = c_.vec(l["radiance"], ptr + "/radiance", 0, kMaxEmitted);
       } else {
-        c_.fail(ptr + "/type", "unknown light type " + shown(type) + " (valid: point, environment; area lights are emissive materials)");
+        c_.fail(ptr + "/type", "unknown light type " + shown(type) + " (valid: point, spot, distant, environment; area lights are emissive materials)");
       }
     }
   }

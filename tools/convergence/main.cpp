@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
   app.add_option("--cache-dir", o.cacheDir, "where rendered references are cached (default OUT/reference)");
   app.add_option("--out", o.outDir, "output directory")->required();
   // --threads, --width, --height, --max-depth, --integrator, --effects, --path-sampler,
-  // --light-sampling, --diffuse-points: declared once with `render`, with its defaults, so a
+  // --light-sampling, --light-selection, --diffuse-points: declared once with `render`, with its defaults, so a
   // study renders as `render` does (tools/render_options).
   sph::cli::RenderOptions renderOptions(app, sph::cli::RenderOptions::Scope::Study);
   app.add_option("--baseline", baseline,
@@ -99,7 +99,7 @@ int main(int argc, char** argv) {
     o.threads = rs.threads, o.maxDepth = rs.maxDepth, o.width = rs.width, o.height = rs.height;
     o.integrator = toString(rs.integrator), o.effects = toString(rs.effects);
     o.pathSampler = sph::toString(rs.pathSampler), o.lightSampling = toString(rs.lightSampling);
-    o.diffusePoints = toString(rs.diffusePoints);
+    o.diffusePoints = toString(rs.diffusePoints), o.lightSelection = toString(rs.lightSelection);
   }
   o.plots = !noPlots;
   o.cost = cost == "wall" ? sph::conv::CostKind::Wall : sph::conv::CostKind::Cpu;

@@ -27,6 +27,9 @@ std::vector<std::string> effectsModeNames() { return names({render::EffectsMode:
 std::vector<std::string> lightSamplingNames() {
   return names({render::LightSampling::Area, render::LightSampling::SolidAngle});
 }
+std::vector<std::string> lightSelectionNames() {
+  return names({render::LightSelection::Power, render::LightSelection::Uniform, render::LightSelection::Bvh});
+}
 std::vector<std::string> diffusePointsNames() {
   return names({render::DiffusePoints::Generator, render::DiffusePoints::PathSampler});
 }
@@ -37,6 +40,7 @@ RenderOptions::RenderOptions(CLI::App& app, Scope scope)
       effects_(render::toString(st_.effects)),
       pathSampler_(toString(st_.pathSampler)),
       lightSampling_(render::toString(st_.lightSampling)),
+      lightSelection_(render::toString(st_.lightSelection)),
       diffusePoints_(render::toString(st_.diffusePoints)),
       pixelSample_(render::toString(st_.pixelSample)) {
   using render::kMaxThreads;
@@ -69,6 +73,11 @@ RenderOptions::RenderOptions(CLI::App& app, Scope scope)
                  "bounding radii of the light; area farther out and where degenerate)")
       ->check(CLI::IsMember(lightSamplingNames()))
       ->capture_default_str();
+  app.add_option("--light-selection", lightSelection_,
+                 "how next-event estimation chooses the light: power (one distribution by power), uniform, or bvh "
+                 "(a light BVH by importance from the shading point)")
+      ->check(CLI::IsMember(lightSelectionNames()))
+      ->capture_default_str();
   app.add_option("--diffuse-points", diffusePoints_,
                  "(u, v) points of the sampler method: generator (--rng) or path-sampler")
       ->check(CLI::IsMember(diffusePointsNames()))
@@ -87,6 +96,7 @@ render::RenderSettings RenderOptions::settings() const {
   st.effects = render::parseEffectsMode(effects_);
   st.pathSampler = parsePathSamplerKind(pathSampler_);
   st.lightSampling = render::parseLightSampling(lightSampling_);
+  st.lightSelection = render::parseLightSelection(lightSelection_);
   st.diffusePoints = render::parseDiffusePoints(diffusePoints_);
   st.pixelSample = render::parsePixelSample(pixelSample_);
   return st;

@@ -23,13 +23,14 @@ render::RenderSettings commandLineDefaults();
 std::vector<std::string> integratorNames();
 std::vector<std::string> effectsModeNames();
 std::vector<std::string> lightSamplingNames();
+std::vector<std::string> lightSelectionNames();
 std::vector<std::string> diffusePointsNames();
 std::vector<std::string> pixelSampleNames();
 
 class RenderOptions {
  public:
   // Study: the options of the study's renders (threads, depth, size, integrator, effects, path
-  // sampler, light sampling, diffuse points); Render adds the sampler, generator, spp and pixel
+  // sampler, light sampling, light selection, diffuse points); Render adds the sampler, generator, spp and pixel
   // sample of one render (a study takes lists of those).
   enum class Scope { Study, Render };
   // Declares the options on `app`; the object must outlive app.parse() (CLI11 writes into it).
@@ -41,7 +42,7 @@ class RenderOptions {
 
  private:
   render::RenderSettings st_ = commandLineDefaults();
-  std::string integrator_, effects_, pathSampler_, lightSampling_, diffusePoints_, pixelSample_;
+  std::string integrator_, effects_, pathSampler_, lightSampling_, lightSelection_, diffusePoints_, pixelSample_;
 };
 
 }  // namespace sph::cli
