@@ -10,3 +10,9 @@ target_link_libraries(test_lobes PRIVATE sph_lobe_driver GTest::gtest GTest::gte
 # Test names containing "Slow" carry the `slow` label (skipped by the ASan pass).
 gtest_discover_tests(test_lobes TEST_FILTER "-*Slow*" DISCOVERY_TIMEOUT 60)
 gtest_discover_tests(test_lobes TEST_FILTER "*Slow*" PROPERTIES LABELS slow DISCOVERY_TIMEOUT 60)
+
+# The scattering maths of renderer/lobes/ (Fresnel, microfacet distribution, layered walk), tested
+# directly against independent formulas, numerical integration and chi-square.
+add_executable(test_scattering test_fresnel.cpp test_microfacet.cpp)
+target_link_libraries(test_scattering PRIVATE sph_renderer sph_testcommon GTest::gtest GTest::gtest_main)
+gtest_discover_tests(test_scattering DISCOVERY_TIMEOUT 60)
