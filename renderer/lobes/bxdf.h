@@ -48,7 +48,9 @@ inline bool refract(V3 wi, V3 n, float eta, float& etap, V3& wt) {
   const float cos2T = ((eta - 1.0f) * (eta + 1.0f) + cosI * cosI) / (eta * eta);  // see frDielectric
   if (cos2T <= 0) return false;
   const float cosT = std::sqrt(cos2T);
-  wt = -wi / eta + (cosI / eta - cosT) * n;
+  // Unit in exact arithmetic; normalised because for eta << 1 (inside a dense medium) the two
+  // terms are large and cancel.
+  wt = normalize(-wi / eta + (cosI / eta - cosT) * n);
   etap = eta;
   return true;
 }
