@@ -31,6 +31,8 @@ struct Sample {
   bool reflection = true;
   float etap = 1;   // relative index along the path (transmission)
   V3 wm{0.f};       // the microfacet normal the direction came from (rough lobes)
+  // The layered walk: f / pdf is the walk's throughput, but pdf is not the density of wi.
+  bool pdfIsProportional = false;
 };
 
 inline bool sameHemisphere(V3 a, V3 b) { return a.z * b.z > 0; }

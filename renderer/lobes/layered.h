@@ -5,9 +5,11 @@
 // "Position-Free Monte Carlo Simulation for Arbitrary Layered BSDFs" (ACM TOG 37(6)).
 //   f(wo, wi):   an unbiased estimate (nSamples walks, maxDepth events each): the entrance
 //                reflection plus walks from wo with next-event estimation towards wi through the
-//                exit interface, MIS-weighted (power heuristic) against walks from wi.
-//   sample(wo):  one walk from wo; its weight f/pdf is exact for the walk, the returned pdf is
-//                the product along the walk (pbrt's pdfIsProportional), not the BSDF's density.
+//                exit interface, MIS-weighted (power heuristic) against a direction sampled from
+//                wi; the MIS partner densities are those of the strategies actually used (one
+//                deliberate difference from pbrt-v4, see walkInterface).
+//   sample(wo):  one walk from wo; its weight f |cos| / pdf is exact for the walk, but the pdf is
+//                not the BSDF's density (pbrt's pdfIsProportional): MIS takes pdf() instead.
 //   pdf(wo, wi): an approximation of the density (0.9 of a stochastic estimate of the TRT / TT
 //                terms plus 0.1 of the uniform sphere), only for MIS weights.
 // The walks' random numbers come from a generator seeded by a hash of the directions (and of the
@@ -211,7 +213,8 @@ bool Layered<Top, Bottom>::walkMedium(V3& f, V3& beta, V3& w, float& z, float ex
     if (((z < exitZ && w.z > 0) || (z > exitZ && w.z < 0)) && !exit.isSpecular()) {
       const V3 fExit = exit.f(-w, wi, mode);
       if (!isBlack(fExit)) {
-        const float exitPdf = exit.pdf(-w, wi, mode, kTransmission);
+        // The other strategy's density of this direction: wis samples -w from wi (see walkInterface).
+        const float exitPdf = exit.pdf(wi, -w, adjoint(mode), kTransmission);
         f += beta * tr(zp - exitZ, psWi) * fExit * powerHeuristic(psPdf, exitPdf);
       }
     }
@@ -241,7 +244,12 @@ void Layered<Top, Bottom>::walkInterface(V3& f, V3& beta, V3& w, const Side& non
   if (!exit.isSpecular()) {
     const V3 fExit = exit.f(-w, wi, mode);
     if (!isBlack(fExit)) {
-      const float wt = nonExit.isSpecular() ? 1.0f : powerHeuristic(bs.pdf, exit.pdf(-w, wi, mode, kTransmission));
+      // MIS partner of the wis strategy above, which samples the inside direction -w from wi in
+      // the adjoint mode: its density is exit.pdf(wi, -w, adjoint). pbrt-v4 takes
+      // exit.PDF(-w, wi, mode), the density of the reverse sampling; for a rough exit the two
+      // strategies' weights then do not sum to one and f is biased (test_layered's
+      // SamplingAgreesWithEvaluation measures 10-20% in some direction bins with that weight).
+      const float wt = nonExit.isSpecular() ? 1.0f : powerHeuristic(bs.pdf, exit.pdf(wi, -w, adjoint(mode), kTransmission));
       f += beta * tr(thickness_, bs.wi) * fExit * wt;
     }
   }
@@ -249,6 +257,9 @@ void Layered<Top, Bottom>::walkInterface(V3& f, V3& beta, V3& w, const Side& non
 
 // --- sampling ------------------------------------------------------------------------------
 
+// The walk carries its throughput beta = (product of f |cos|) / (product of pdfs) rather than the
+// two products, which underflow in float after some tens of events in a scattering slab; the
+// sample is returned as f = beta / |cos(wi)| with pdf 1 (pbrt-v4's pdfIsProportional).
 template <class Top, class Bottom>
 Sample Layered<Top, Bottom>::sample(V3 wo, float uc, float u0, float u1, Mode mode) const {
   const bool flip = wo.z < 0;
@@ -262,15 +273,14 @@ Sample Layered<Top, Bottom>::sample(V3 wo, float uc, float u0, float u1, Mode mo
   V3 w = bs.wi;
   bool specularPath = bs.specular;
   WalkRng r(hashWords({hashDirection(wo), std::bit_cast<uint32_t>(uc), std::bit_cast<uint32_t>(u0), std::bit_cast<uint32_t>(u1)}));
-  V3 f = bs.f * std::fabs(bs.wi.z);
-  float pdf = bs.pdf, z = thickness_;
+  V3 beta = bs.f * (std::fabs(bs.wi.z) / bs.pdf);
+  float z = thickness_;
   const HenyeyGreenstein phase{p_.g};
   for (int depth = 0; depth < p_.maxDepth; ++depth) {
-    const float rrBeta = maxComp(f) / pdf;
-    if (depth > 3 && rrBeta < 0.25f) {  // Russian roulette
-      const float q = std::max(0.0f, 1.0f - rrBeta);
+    if (depth > 3 && maxComp(beta) < 0.25f) {  // Russian roulette
+      const float q = std::max(0.0f, 1.0f - maxComp(beta));
       if (r() < q) return Sample{};
-      pdf *= 1.0f - q;
+      beta *= 1.0f / (1.0f - q);
     }
     if (w.z == 0) return Sample{};
     if (!isBlack(p_.albedo)) {
@@ -282,8 +292,7 @@ Sample Layered<Top, Bottom>::sample(V3 wo, float uc, float u0, float u1, Mode mo
         const float v0 = r(), v1 = r();
         const V3 psWi = phase.sample(-w, v0, v1, psPdf);
         if (!(psPdf > 0) || psWi.z == 0) return Sample{};
-        f *= p_.albedo * psPdf;  // p = pdf for the exactly sampled phase function
-        pdf *= psPdf;
+        beta *= p_.albedo;  // p / pdf = 1 for the exactly sampled phase function
         specularPath = false;
         w = psWi, z = zp;
         continue;
@@ -291,25 +300,25 @@ Sample Layered<Top, Bottom>::sample(V3 wo, float uc, float u0, float u1, Mode mo
       z = std::clamp(zp, 0.0f, thickness_);
     } else {
       z = (z == thickness_) ? 0.0f : thickness_;
-      f *= tr(thickness_, w);
+      beta *= tr(thickness_, w);
     }
     const Side side{this, z != 0};
     const float vc = r(), v0 = r(), v1 = r();
     const Sample is = side.sample(-w, vc, v0, v1, mode);
     if (!usable(is)) return Sample{};
-    f *= is.f;
-    pdf *= is.pdf;
+    beta *= is.f * (1.0f / is.pdf);
     specularPath &= is.specular;
     w = is.wi;
     if (!is.reflection) {  // left the slab
       Sample out;
       out.valid = true;
-      out.f = f, out.pdf = pdf, out.wi = flip ? -w : w;
+      out.f = beta, out.pdf = 1, out.wi = flip ? -w : w;
       out.specular = specularPath;
       out.reflection = sameHemisphere(wo, w);
+      out.pdfIsProportional = true;
       return out;
     }
-    f *= std::fabs(is.wi.z);
+    beta *= std::fabs(is.wi.z);
   }
   return Sample{};
 }

@@ -13,6 +13,6 @@ gtest_discover_tests(test_lobes TEST_FILTER "*Slow*" PROPERTIES LABELS slow DISC
 
 # The scattering maths of renderer/lobes/ (Fresnel, microfacet distribution, layered walk), tested
 # directly against independent formulas, numerical integration and chi-square.
-add_executable(test_scattering test_fresnel.cpp test_microfacet.cpp test_bxdf.cpp)
+add_executable(test_scattering test_fresnel.cpp test_microfacet.cpp test_bxdf.cpp test_layered.cpp)
 target_link_libraries(test_scattering PRIVATE sph_renderer sph_testcommon GTest::gtest GTest::gtest_main)
 gtest_discover_tests(test_scattering DISCOVERY_TIMEOUT 60)
