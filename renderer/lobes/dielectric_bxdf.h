@@ -28,12 +28,7 @@ struct Dielectric {
     V3 wm;
     float etap;
     if (isSpecular() || !halfVector(wo, wi, wm, etap)) return V3(0.0f);
-    const float F = frDielectric(dot(wo, wm), eta);
-    if (etap == 1) return V3(mf.D(wm) * mf.G(wo, wi) * F / std::fabs(4.0f * wi.z * wo.z));
-    const float denom = sq(dot(wi, wm) + dot(wo, wm) / etap) * wi.z * wo.z;
-    float ft = mf.D(wm) * (1.0f - F) * mf.G(wo, wi) * std::fabs(dot(wi, wm) * dot(wo, wm) / denom);
-    if (mode == Mode::Radiance) ft /= sq(etap);
-    return V3(ft);
+    return V3(fHalf(wo, wi, wm, etap, mode));
   }
 
   float pdf(V3 wo, V3 wi, Mode, ReflTrans rt = kAll) const {
@@ -41,6 +36,18 @@ struct Dielectric {
     float etap;
     if (isSpecular() || !halfVector(wo, wi, wm, etap)) return 0;
     return pdfHalf(wo, wi, wm, etap, rt);
+  }
+
+  // f and pdf with a known microfacet normal wm (z > 0; a sample's own): the half vector
+  // recomputed from a transmitted float direction is ill-conditioned. 0 for a wm that cannot
+  // produce (wo, wi).
+  float fPdfHalf(V3 wo, V3 wi, V3 wm, Mode mode, float& pdf) const {
+    pdf = 0;
+    if (isSpecular() || wo.z == 0 || wi.z == 0) return 0;
+    if (dot(wm, wi) * wi.z < 0 || dot(wm, wo) * wo.z < 0) return 0;
+    const float etap = wi.z * wo.z > 0 ? 1.0f : (wo.z > 0 ? eta : 1.0f / eta);
+    pdf = pdfHalf(wo, wi, wm, etap, kAll);
+    return fHalf(wo, wi, wm, etap, mode);
   }
 
   Sample sample(V3 wo, float uc, float u0, float u1, Mode mode, ReflTrans rt = kAll) const {
@@ -62,6 +69,15 @@ struct Dielectric {
     wm = normalize(wm);
     if (wm.z < 0) wm = -wm;
     return !(dot(wm, wi) * cosI < 0 || dot(wm, wo) * cosO < 0);
+  }
+
+  float fHalf(V3 wo, V3 wi, V3 wm, float etap, Mode mode) const {
+    const float F = frDielectric(dot(wo, wm), eta);
+    if (etap == 1) return mf.D(wm) * mf.G(wo, wi) * F / std::fabs(4.0f * wi.z * wo.z);
+    const float denom = sq(dot(wi, wm) + dot(wo, wm) / etap) * wi.z * wo.z;
+    float ft = mf.D(wm) * (1.0f - F) * mf.G(wo, wi) * std::fabs(dot(wi, wm) * dot(wo, wm) / denom);
+    if (mode == Mode::Radiance) ft /= sq(etap);
+    return ft;
   }
 
   // Reflection: the visible-normal density times the reflection Jacobian 1 / (4 |wo.wm|);

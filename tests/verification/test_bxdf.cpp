@@ -147,6 +147,29 @@ TEST(RoughDielectric, AlbedoAtMostOneAndNearOneWhenNearlySmooth) {
       }
 }
 
+// f and pdf from the sample's own microfacet normal reproduce the sample's f and pdf exactly.
+TEST(RoughDielectric, OwnHalfVectorReproducesTheSample) {
+  std::mt19937_64 rng(31);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  for (float eta : {1.5f, 1.0001f, 40.0f})
+    for (bool below : {false, true}) {
+      const bx::Dielectric d{eta, TrowbridgeReitz(0.2f, 0.4f)};
+      const V3 wo = below ? -direction(0.5, 0.7) : direction(0.5, 0.7);
+      int n = 0;
+      for (int i = 0; i < 2000; ++i) {
+        const float uc = u(rng), u0 = u(rng), u1 = u(rng);
+        const bx::Sample s = d.sample(wo, uc, u0, u1, bx::Mode::Radiance);
+        if (!s.valid) continue;
+        float pdf;
+        const float f = d.fPdfHalf(wo, s.wi, s.wm, bx::Mode::Radiance, pdf);
+        EXPECT_NEAR(f, s.f.x, 1e-5f * s.f.x) << "eta " << eta;
+        EXPECT_NEAR(pdf, s.pdf, 1e-5f * s.pdf) << "eta " << eta;
+        ++n;
+      }
+      EXPECT_GT(n, 1000);
+    }
+}
+
 TEST(SmoothDielectric, WeightsAreFresnelAndRadianceScaled) {
   const bx::Dielectric d{1.5f, TrowbridgeReitz(1e-4f, 1e-4f)};
   ASSERT_TRUE(d.isSpecular());
