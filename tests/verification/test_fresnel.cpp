@@ -58,7 +58,7 @@ TEST(FresnelDielectric, TotalInternalReflectionBeyondTheCriticalAngle) {
   EXPECT_NEAR(frDielectric(1.0f, 1.5f), 0.04, 1e-7);  // ((1.5 - 1) / (1.5 + 1))^2
 }
 
-// Gold at 550 nm, n = 0.43, k = 2.455 (Johnson & Christy 1972, as tabulated by refractiveindex.info).
+// A gold-like index in the green (n = 0.43, k = 2.455): the closed form at normal incidence.
 TEST(FresnelConductor, GoldAtNormalIncidence) {
   const double n = 0.43, k = 2.455;
   const double ref = ((n - 1) * (n - 1) + k * k) / ((n + 1) * (n + 1) + k * k);
