@@ -33,8 +33,8 @@ void finalizeImpl(Material& m, LobeList<L...>) {
     ((wanted |= ((m.requested >> I) & 1u) && lobePresent<L>(std::get<I>(m.params)) ? 1u << I : 0u), ...);
   }(std::index_sequence_for<L...>{});
   uint32_t alone = 0, replaced = 0;
-  ((alone |= (wanted & kLobeBit<L>) && L::kAlone ? kLobeBit<L> : 0u), ...);
   ((replaced |= (wanted & kLobeBit<L>) ? replacedBit<L>() : 0u), ...);
+  ((alone |= (wanted & ~replaced & kLobeBit<L>) && L::kAlone ? kLobeBit<L> : 0u), ...);
   m.lobeSet = alone ? alone : wanted & ~replaced;
   // The bit of a replaced lobe is reported: the replacing lobe includes its effect.
   m.lobes = m.lobeSet | (alone ? 0u : wanted & replaced);
@@ -49,8 +49,13 @@ void finalizeImpl(Material& m, LobeList<L...>) {
      }()),
      ...);
   }(std::index_sequence_for<L...>{});
-  // A lobe that is used alone leaves nothing to choose.
-  if (alone || !(total > 0)) return;
+  // A lobe that is used alone leaves nothing to choose: it is chosen with probability 1 (a
+  // non-delta one scales its density by it).
+  if (alone) {
+    for (size_t k = 0; k < sizeof...(L); ++k) m.select[k] = (alone >> k) & 1u ? 1.0f : 0.0f;
+    return;
+  }
+  if (!(total > 0)) return;
   for (size_t k = 0; k < sizeof...(L); ++k) m.select[k] = w[k] / total;
 }
 

@@ -33,7 +33,7 @@ struct Material {
   uint32_t requested = 0;  // bit i: the scene gave a presence key of lobe i
   uint32_t lobes = 0;      // effect bits of its lobes (with the bits of the lobes they replace)
   uint32_t lobeSet = 0;    // bit i: lobe i of BsdfLobes is present
-  float select[kMaxLobes] = {};  // probability of choosing lobe i (lobes that are used alone: 0)
+  float select[kMaxLobes] = {};  // probability of choosing lobe i (a lobe used alone: 1)
   // Area pdf of NEE sampling a point of this emitter: pi avg(Le) / total light power (set by
   // Scene::build; the same for every emissive triangle and sphere of the material).
   float emitAreaPdf = 0;
@@ -116,6 +116,14 @@ const char* lobeTraceName(uint32_t flag);
 
 // The BSDF at a surface point. F: the effect bits the integrator variant is compiled for; lobes
 // outside F are compiled out (the scene's materials have none of them).
+// A lobe that sets its own sample weight (a stochastic BSDF, whose pdf is not the density of its
+// samples): optional `static constexpr bool kOwnWeight = true`, for a lobe used alone.
+template <class L>
+inline constexpr bool kOwnWeight = [] {
+  if constexpr (requires { L::kOwnWeight; }) return L::kOwnWeight;
+  else return false;
+}();
+
 template <uint32_t F, class Lobes = BsdfLobes>
 class Bsdf;
 
@@ -169,6 +177,8 @@ class Bsdf<F, LobeList<L...>> {
       s.flag = 1u << I;
       if constexpr (X::kDelta) {
         if constexpr (!X::kAlone) s.weight = s.weight * (1.0f / m_.select[I]);
+      } else if constexpr (kOwnWeight<X>) {
+        // A stochastic lobe used alone (the layered ones) sets its weight, delta and MIS density.
       } else {
         if (ok) {
           float pdf;

@@ -6,11 +6,15 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "renderer/lobes/coated_conductor.h"
+#include "renderer/lobes/coated_diffuse.h"
+#include "renderer/lobes/conductor.h"
 #include "renderer/lobes/diffuse_transmission.h"
 #include "renderer/lobes/ggx.h"
 #include "renderer/lobes/lambert.h"
 #include "renderer/lobes/lobe.h"
 #include "renderer/lobes/mirror.h"
+#include "renderer/lobes/rough_dielectric.h"
 #include "renderer/lobes/smooth_dielectric.h"
 
 namespace sph::render {
@@ -39,7 +43,8 @@ struct LobeList {
 };
 
 // The lobes, in the order of the lobe choice (u < p0 -> lobe 0, u < p0 + p1 -> lobe 1, ...).
-using BsdfLobes = LobeList<Lambert, DiffuseTransmission, Ggx, Mirror, SmoothDielectric>;
+using BsdfLobes = LobeList<Lambert, DiffuseTransmission, Ggx, Mirror, SmoothDielectric, Conductor, RoughConductor,
+                           RoughDielectric, CoatedDiffuse, CoatedConductor>;
 
 // A lobe's effect bit: its position in the list (the low bits of the scene's effect set; scene.h
 // puts the light and geometry bits above them).

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <stdexcept>
 
 #include "renderer/readers/material_rules.h"
@@ -220,12 +221,25 @@ class JsonCtx {
     for (auto it = j.begin(); it != j.end(); ++it) {
       bool ok = false;
       for (const char* k : keys) ok |= it.key() == k;
-      if (!ok) {
-        std::string valid;
-        for (const char* k : keys) valid += std::string(valid.empty() ? "" : ", ") + k;
-        fail(ptr + "/" + it.key(), "unknown " + std::string(what) + " parameter " + shown(it.key()) + " (valid: " + valid + ")");
-      }
+      if (!ok) fail(ptr + "/" + it.key(), "unknown " + std::string(what) + " parameter " + shown(it.key()) + " (valid: " + validKeys(keys, it.key()) + ")");
     }
+  }
+  // The keys to suggest for `given`: dotted keys ("conductor.eta") are shown as their prefix
+  // ("conductor.*") unless `given` has that prefix, which keeps the list short.
+  static std::string validKeys(const std::vector<const char*>& keys, const std::string& given) {
+    std::string valid;
+    std::set<std::string> prefixes;
+    for (const std::string k : keys) {
+      const size_t dot = k.find('.');
+      const std::string prefix = dot == std::string::npos ? "" : k.substr(0, dot + 1);
+      std::string shownKey = k;
+      if (!prefix.empty() && given.compare(0, prefix.size(), prefix) != 0) {
+        if (!prefixes.insert(prefix).second) continue;
+        shownKey = prefix + "*";
+      }
+      valid += (valid.empty() ? "" : ", ") + shownKey;
+    }
+    return valid;
   }
   float num(const json& j, const std::string& ptr, float lo = -INFINITY, float hi = INFINITY) const {
     if (!j.is_number()) fail(ptr, keyOf(ptr) + ": expected a number");

@@ -1,6 +1,7 @@
 // The material rules shared by the scene readers.
 #include "renderer/readers/material_rules.h"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -34,8 +35,15 @@ const std::vector<ParamKey>& paramKeys() {
   static const std::vector<ParamKey> keys = [] {
     std::vector<ParamKey> out;
     std::set<std::string_view> seen;
+    // A key shared by several lobes reads in the union of their ranges; checkMaterial then holds
+    // each present lobe to its own (the rough dielectric takes ior = 40, the smooth one does not).
     forEachParam(defaults(), [&](const ParamInfo& i, const Param<V3>*, const Param<float>*) {
-      if (seen.insert(i.key).second) out.push_back({i.key, i.what, i.colour, i.lo, i.hi});
+      if (seen.insert(i.key).second) {
+        out.push_back({i.key, i.what, i.colour, i.lo, i.hi});
+        return;
+      }
+      for (ParamKey& k : out)
+        if (std::string_view(k.key) == i.key) k.lo = std::min(k.lo, i.lo), k.hi = std::max(k.hi, i.hi);
     });
     return out;
   }();
@@ -58,10 +66,17 @@ const char* presenceKey(size_t lobe) {
 void checkRequests(const Material& m, const std::function<bool(std::string_view)>& given, const FieldFail& fail) {
   const auto lobes = lobeInfos();
   for (size_t i = 0; i < lobes.size(); ++i) {
-    if (!lobes[i].alone || !((m.requested >> i) & 1u) || (m.requested & ~(1u << i)) == 0) continue;
-    std::string others;
+    // Lobes requested by the same presence key are alternatives of one material (the smooth and
+    // the rough conductor), not a combination.
+    uint32_t same = 0;
     for (size_t k = 0; k < lobes.size(); ++k)
-      if (k != i && *presenceKey(k)) others.append(others.empty() ? "" : "/").append(presenceKey(k));
+      if (std::string_view(presenceKey(k)) == presenceKey(i)) same |= 1u << k;
+    if (!lobes[i].alone || !((m.requested >> i) & 1u) || (m.requested & ~same) == 0) continue;
+    std::string others;
+    std::set<std::string_view> listed;
+    for (size_t k = 0; k < lobes.size(); ++k)
+      if (!((same >> k) & 1u) && *presenceKey(k) && listed.insert(presenceKey(k)).second)
+        others.append(others.empty() ? "" : "/").append(presenceKey(k));
     fail(presenceKey(i), std::string(lobes[i].description) + " ('" + presenceKey(i) + "') cannot be combined with " +
                              others + " lobes");
   }

@@ -1,0 +1,83 @@
+// A rough dielectric as pbrt-v4's `dielectric` material with roughness (pbrt-v4 DielectricBxDF;
+// Walter, Marschner, Li, Torrance 2007; renderer/lobes/dielectric_bxdf.h): reflection and
+// refraction through a Trowbridge-Reitz microsurface, reflect or refract chosen by the Fresnel
+// reflectance of the sampled visible normal, radiance scaled by 1/eta'^2 on refraction. It shares
+// `ior` and `tint` with the smooth dielectric, which it replaces when the roughness is at or above
+// pbrt-v4's effectively-smooth threshold (alpha >= 1e-3); below it the material is the smooth
+// dielectric, as in pbrt-v4. `tint` multiplies the transmission (1 = pbrt-v4).
+#pragma once
+#include <array>
+
+#include "renderer/lobes/dielectric_bxdf.h"
+#include "renderer/lobes/lobe.h"
+#include "renderer/lobes/smooth_dielectric.h"
+
+namespace sph::render {
+
+struct RoughDielectric {
+  struct Params {
+    Param<float> ior;
+    Param<V3> tint;
+    Param<float> uroughness, vroughness, remap;
+    TrowbridgeReitz distribution(const ShadingContext& at) const {
+      float au = uroughness.eval(at), av = vroughness.eval(at);
+      if (remap.eval(at) != 0) au = TrowbridgeReitz::roughnessToAlpha(au), av = TrowbridgeReitz::roughnessToAlpha(av);
+      return {au, av};
+    }
+  };
+  // "dielectric.roughness" is listed twice: it sets both directions.
+  static constexpr ParamSpec<Params> kParams[] = {
+      {.key = "ior", .what = "index of refraction", .scalar = &Params::ior, .lo = 0.01f, .hi = 100.0f, .def = 1.5f,
+       .role = ParamRole::Presence, .doc = "index of refraction of the inside (the side the geometric normal points away from)"},
+      {.key = "tint", .what = "tint", .colour = &Params::tint, .def = 1.0f, .doc = "colour of refraction"},
+      {.key = "dielectric.roughness", .what = "dielectric roughness", .scalar = &Params::uroughness, .lo = 0, .hi = 1,
+       .doc = "microfacet roughness of both directions (pbrt-v4 `roughness`)"},
+      {.key = "dielectric.roughness", .what = "dielectric roughness", .scalar = &Params::vroughness, .lo = 0, .hi = 1,
+       .doc = "(the same key, for the second direction)"},
+      {.key = "dielectric.uroughness", .what = "dielectric u roughness", .scalar = &Params::uroughness, .lo = 0, .hi = 1,
+       .doc = "roughness along the tangent (alpha_x after remapping)"},
+      {.key = "dielectric.vroughness", .what = "dielectric v roughness", .scalar = &Params::vroughness, .lo = 0, .hi = 1,
+       .doc = "roughness along the bitangent (alpha_y after remapping)"},
+      {.key = "dielectric.remaproughness", .what = "dielectric roughness remapping", .scalar = &Params::remap, .lo = 0,
+       .hi = 1, .def = 1, .doc = "1: alpha = sqrt(roughness) (pbrt-v4's default), 0: alpha = roughness"},
+  };
+  static constexpr const char* kName = "RT.glossy";  // in effect summaries
+  static constexpr const char* kTraceName = "rough dielectric";
+  static constexpr const char* kDescription = "a rough dielectric";
+  static constexpr bool kDelta = false, kAlone = true, kDirectionSource = false, kConservesEnergy = false;
+  static constexpr Domain kDomain = Domain::Sphere;
+  static constexpr std::array<int, 0> kMtlIllum{};  // no MTL illumination model
+  using Replaces = SmoothDielectric;
+  // eta = 1 is an interface that does not scatter: pbrt-v4 (and the smooth dielectric) pass it.
+  static bool present(const Params& p) { return !p.distribution({}).effectivelySmooth() && p.ior.value != 1.0f; }
+
+  bxdf::Dielectric b;
+  V3 tint;
+  // pbrt's eta is inside over outside with the normal outside; the shading frame's z is on the
+  // viewer's side, so from inside the relative index is inverted.
+  RoughDielectric(const Params& p, const BsdfContext& c)
+      : b{c.front ? p.ior.eval(c.at) : 1.0f / p.ior.eval(c.at), p.distribution(c.at)}, tint(p.tint.eval(c.at)) {}
+
+  template <class Draw>
+  bool sample(V3 wo, Draw& draw, LobeSample& s) const {
+    const float uc = draw(LobeU::Fresnel), u0 = draw(LobeU::GlossyU), u1 = draw(LobeU::GlossyV);
+    const bxdf::Sample bs = b.sample(wo, uc, u0, u1, bxdf::Mode::Radiance);
+    if (!bs.valid) return false;
+    s.wi = bs.wi, s.h = bs.wm, s.haveH = true, s.pdf = bs.pdf, s.transmit = !bs.reflection;
+    return true;
+  }
+  template <bool kPdf>
+  V3 evalPdf(V3 wo, V3 wi, float pSelect, float& pdf, const LobeSample* own) const {
+    float p = 0, f;
+    if (own) {
+      f = b.fPdfHalf(wo, wi, own->h, bxdf::Mode::Radiance, p);
+    } else {
+      f = b.f(wo, wi, bxdf::Mode::Radiance).x;
+      if constexpr (kPdf) p = b.pdf(wo, wi, bxdf::Mode::Radiance);
+    }
+    if constexpr (kPdf) pdf += pSelect * p;
+    return wi.z < 0 ? f * tint : V3(f);
+  }
+};
+
+}  // namespace sph::render
