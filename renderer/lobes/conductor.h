@@ -25,20 +25,22 @@ struct ConductorParams {
 };
 
 // "conductor.roughness" sets both roughnesses (the key is listed twice; a later uroughness or
-// vroughness overrides one of them).
+// vroughness overrides one of them). The two conductor lobes share the keys; the rough one holds
+// its roughnesses to (0, 1] (it is present only above the smoothness threshold).
+template <bool kRough>
 inline constexpr ParamSpec<ConductorParams> kConductorParams[] = {
     {.key = "conductor.eta", .what = "conductor index of refraction (real part)", .colour = &ConductorParams::eta,
      .lo = 1e-4f, .hi = 1e3f, .def = 1.0f, .role = ParamRole::Presence,
      .doc = "real part eta of the complex index of refraction, per RGB channel, relative to the outside"},
     {.key = "conductor.k", .what = "conductor absorption coefficient", .colour = &ConductorParams::k, .lo = 0, .hi = 1e4f,
      .role = ParamRole::Required, .doc = "imaginary part k of the complex index of refraction, per RGB channel"},
-    {.key = "conductor.roughness", .what = "conductor roughness", .scalar = &ConductorParams::uroughness, .lo = 0,
+    {.key = "conductor.roughness", .what = "conductor roughness", .scalar = &ConductorParams::uroughness, .lo = kRough ? 1e-6f : 0.0f,
      .hi = 1, .doc = "microfacet roughness of both directions (pbrt-v4 `roughness`)"},
-    {.key = "conductor.roughness", .what = "conductor roughness", .scalar = &ConductorParams::vroughness, .lo = 0,
+    {.key = "conductor.roughness", .what = "conductor roughness", .scalar = &ConductorParams::vroughness, .lo = kRough ? 1e-6f : 0.0f,
      .hi = 1, .doc = "(the same key, for the second direction)"},
-    {.key = "conductor.uroughness", .what = "conductor u roughness", .scalar = &ConductorParams::uroughness, .lo = 0,
+    {.key = "conductor.uroughness", .what = "conductor u roughness", .scalar = &ConductorParams::uroughness, .lo = kRough ? 1e-6f : 0.0f,
      .hi = 1, .doc = "roughness along the tangent (alpha_x after remapping)"},
-    {.key = "conductor.vroughness", .what = "conductor v roughness", .scalar = &ConductorParams::vroughness, .lo = 0,
+    {.key = "conductor.vroughness", .what = "conductor v roughness", .scalar = &ConductorParams::vroughness, .lo = kRough ? 1e-6f : 0.0f,
      .hi = 1, .doc = "roughness along the bitangent (alpha_y after remapping)"},
     {.key = "conductor.remaproughness", .what = "conductor roughness remapping", .scalar = &ConductorParams::remap,
      .lo = 0, .hi = 1, .def = 1, .doc = "1: alpha = sqrt(roughness) (pbrt-v4's default), 0: alpha = roughness"},
@@ -46,7 +48,7 @@ inline constexpr ParamSpec<ConductorParams> kConductorParams[] = {
 
 struct Conductor {
   using Params = ConductorParams;
-  static constexpr auto& kParams = kConductorParams;
+  static constexpr auto& kParams = kConductorParams<false>;
   static constexpr const char* kName = "R.specular-conductor";  // in effect summaries
   static constexpr const char* kTraceName = "conductor";
   static constexpr const char* kDescription = "a conductor";
@@ -69,7 +71,7 @@ struct Conductor {
 
 struct RoughConductor {
   using Params = ConductorParams;
-  static constexpr auto& kParams = kConductorParams;
+  static constexpr auto& kParams = kConductorParams<true>;
   static constexpr const char* kName = "R.glossy-conductor";  // in effect summaries
   static constexpr const char* kTraceName = "rough conductor";
   static constexpr const char* kDescription = "a rough conductor";

@@ -25,18 +25,19 @@ struct RoughDielectric {
       return {au, av};
     }
   };
-  // "dielectric.roughness" is listed twice: it sets both directions.
+  // "dielectric.roughness" is listed twice: it sets both directions. The roughnesses are held to
+  // (0, 1]: the lobe is present only above the smoothness threshold (0 is the smooth dielectric).
   static constexpr ParamSpec<Params> kParams[] = {
       {.key = "ior", .what = "index of refraction", .scalar = &Params::ior, .lo = 0.01f, .hi = 100.0f, .def = 1.5f,
        .role = ParamRole::Presence, .doc = "index of refraction of the inside (the side the geometric normal points away from)"},
       {.key = "tint", .what = "tint", .colour = &Params::tint, .def = 1.0f, .doc = "colour of refraction"},
-      {.key = "dielectric.roughness", .what = "dielectric roughness", .scalar = &Params::uroughness, .lo = 0, .hi = 1,
+      {.key = "dielectric.roughness", .what = "dielectric roughness", .scalar = &Params::uroughness, .lo = 1e-6f, .hi = 1,
        .doc = "microfacet roughness of both directions (pbrt-v4 `roughness`)"},
-      {.key = "dielectric.roughness", .what = "dielectric roughness", .scalar = &Params::vroughness, .lo = 0, .hi = 1,
+      {.key = "dielectric.roughness", .what = "dielectric roughness", .scalar = &Params::vroughness, .lo = 1e-6f, .hi = 1,
        .doc = "(the same key, for the second direction)"},
-      {.key = "dielectric.uroughness", .what = "dielectric u roughness", .scalar = &Params::uroughness, .lo = 0, .hi = 1,
+      {.key = "dielectric.uroughness", .what = "dielectric u roughness", .scalar = &Params::uroughness, .lo = 1e-6f, .hi = 1,
        .doc = "roughness along the tangent (alpha_x after remapping)"},
-      {.key = "dielectric.vroughness", .what = "dielectric v roughness", .scalar = &Params::vroughness, .lo = 0, .hi = 1,
+      {.key = "dielectric.vroughness", .what = "dielectric v roughness", .scalar = &Params::vroughness, .lo = 1e-6f, .hi = 1,
        .doc = "roughness along the bitangent (alpha_y after remapping)"},
       {.key = "dielectric.remaproughness", .what = "dielectric roughness remapping", .scalar = &Params::remap, .lo = 0,
        .hi = 1, .def = 1, .doc = "1: alpha = sqrt(roughness) (pbrt-v4's default), 0: alpha = roughness"},
@@ -47,6 +48,8 @@ struct RoughDielectric {
   static constexpr bool kDelta = false, kAlone = true, kDirectionSource = false, kConservesEnergy = false;
   static constexpr Domain kDomain = Domain::Sphere;
   static constexpr std::array<int, 0> kMtlIllum{};  // no MTL illumination model
+  // The transmission carries radiance scaling (1/eta'^2): not symmetric under swapping wo and wi.
+  static constexpr bool kRadianceScaled = true;
   using Replaces = SmoothDielectric;
   // eta = 1 is an interface that does not scatter: pbrt-v4 (and the smooth dielectric) pass it.
   static bool present(const Params& p) { return !p.distribution({}).effectivelySmooth() && p.ior.value != 1.0f; }
