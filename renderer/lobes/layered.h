@@ -248,7 +248,7 @@ void Layered<Top, Bottom>::walkInterface(V3& f, V3& beta, V3& w, const Side& non
       // the adjoint mode: its density is exit.pdf(wi, -w, adjoint). pbrt-v4 takes
       // exit.PDF(-w, wi, mode), the density of the reverse sampling; for a rough exit the two
       // strategies' weights then do not sum to one and f is biased (test_layered's
-      // SamplingAgreesWithEvaluation measures 10-20% in some direction bins with that weight).
+      // SamplingAgreesWithEvaluation measures 10-22% in some direction bins with that weight).
       const float wt = nonExit.isSpecular() ? 1.0f : powerHeuristic(bs.pdf, exit.pdf(wi, -w, adjoint(mode), kTransmission));
       f += beta * tr(thickness_, bs.wi) * fExit * wt;
     }

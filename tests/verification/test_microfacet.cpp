@@ -115,7 +115,9 @@ using VndfParam = std::tuple<int, double, double>;  // alpha index, cos(theta), 
 class Vndf : public ::testing::TestWithParam<VndfParam> {};
 
 c2::Result vndfTest(const VndfParam& p, bool reflected) {
-  const auto& [ai, c, phi] = p;
+  // Plain copies: structured bindings cannot be captured by the lambdas below in C++20 (Clang 14).
+  const int ai = std::get<0>(p);
+  const double c = std::get<1>(p), phi = std::get<2>(p);
   const TrowbridgeReitz mf(float(kAlphas[ai].ax), float(kAlphas[ai].ay));
   const V3 w = toV3(direction(c, phi));
   const Vec3 wd = toVec(w);
