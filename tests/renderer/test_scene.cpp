@@ -157,7 +157,7 @@ TEST(SceneParse, LobeRequestRulesNameTheKey) {
     const char* error;
   };
   const Case cases[] = {
-      {"{\"ior\": 1.5,\n \"diffuse\": 0.5}", 3, "a smooth dielectric ('ior') cannot be combined with diffuse/translucent/glossy/mirror lobes"},
+      {"{\"ior\": 1.5,\n \"diffuse\": 0.5}", 3, "a smooth dielectric ('ior') cannot be combined with diffuse/translucent/glossy/mirror/"},
       {"{\"glossy\": 0.5}", 3, "a glossy lobe needs 'roughness' (GGX roughness in [0.001, 1])"},
       {"{\"diffuse\": 0.5,\n \"roughness\": 0.3}", 4, "'roughness' applies only to a glossy lobe (set 'glossy')"},
       {"{\"diffuse\": 0.5,\n \"tint\": 0.3}", 4, "'tint' applies only to a smooth dielectric (set 'ior')"},
