@@ -78,8 +78,17 @@ template <class L>
 class LobeFamily : public ::testing::Test {};
 TYPED_TEST_SUITE(LobeFamily, GTestTypes<r::BsdfLobes>::type, LobeName);
 
+// A stochastic lobe (kOwnWeight: pbrt-v4's layered BSDF) has an estimated f and an approximate
+// density (only its MIS weights use it), so the exact-density and exact-reciprocity tests do not
+// apply; its sampling is checked against its evaluation in test_layered.cpp instead.
+#define SKIP_STOCHASTIC(L)                                                                                   \
+  if constexpr (r::kOwnWeight<L>) {                                                                          \
+    GTEST_SKIP() << L::kName << " is stochastic: sampling against evaluation in test_layered.cpp";           \
+  }
+
 TYPED_TEST(LobeFamily, SamplesFollowPdf) {
   using L = TypeParam;
+  SKIP_STOCHASTIC(L)
   if constexpr (L::kDelta) {
     GTEST_SKIP() << L::kName << " is a delta lobe: no density (its weights: test_lobe_delta.cpp, WhiteFurnace)";
   } else {
@@ -111,6 +120,7 @@ TYPED_TEST(LobeFamily, SamplesFollowPdf) {
 
 TYPED_TEST(LobeFamily, PdfIntegratesToSampledMass) {
   using L = TypeParam;
+  SKIP_STOCHASTIC(L)
   if constexpr (L::kDelta) {
     GTEST_SKIP() << L::kName << " is a delta lobe: no density";
   } else {
@@ -133,6 +143,7 @@ TYPED_TEST(LobeFamily, PdfIntegratesToSampledMass) {
 
 TYPED_TEST(LobeFamily, Reciprocal) {
   using L = TypeParam;
+  SKIP_STOCHASTIC(L)
   if constexpr (L::kDelta) {
     GTEST_SKIP() << L::kName << " is a delta lobe: f is a Dirac";
   } else {
@@ -144,6 +155,11 @@ TYPED_TEST(LobeFamily, Reciprocal) {
       for (double ci : {0.9, 0.45, 0.15, -0.3, -0.8})
         for (double phi : {0.3, 1.9, 3.0}) {
           if (ci < 0 && L::kDomain != sph::Domain::Sphere) continue;
+          // A BTDF in radiance mode (divided by eta'^2, the rough dielectric) is reciprocal only
+          // as f(wo, wi) / eta_i^2 = f(wi, wo) / eta_o^2: its transmission pairs are checked as
+          // the adjoint of the importance-mode BTDF in test_bxdf.cpp.
+          if constexpr (requires { L::kRadianceScaled; })
+            if (ci < 0 && L::kRadianceScaled) continue;
           const Vec3 wo = asFloat(incident(co));
           const double si = std::sqrt(1 - ci * ci);
           const Vec3 wi = asFloat({si * std::cos(phi), si * std::sin(phi), ci});
