@@ -3,6 +3,6 @@
 # shared libraries to the start-up of every tool.
 find_package(OpenEXR CONFIG REQUIRED)
 find_package(PNG REQUIRED)
-add_library(sph_image STATIC exr.cpp png.cpp metrics.cpp)
+add_library(sph_image STATIC exr.cpp png.cpp metrics.cpp decode.cpp)
 target_include_directories(sph_image PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sph_image PUBLIC sph_common PRIVATE OpenEXR::OpenEXR PNG::PNG)

@@ -2,6 +2,7 @@
 // is stored in (float32 RGB EXR with "sph:<key>" string metadata; 8-bit RGB PNG previews).
 #pragma once
 #include <cstddef>
+#include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
@@ -48,5 +49,21 @@ Image readPng(const std::string& path);
 
 // Throws std::runtime_error unless width, height > 0 and rgb holds width * height * 3 values.
 void checkShape(const Image&);
+
+// Images as scene inputs (environment maps, textures; decode.cpp).
+struct ImageFileInfo {
+  enum Format { Exr, Png } format = Exr;
+  int width = 0, height = 0;
+  uint64_t fileBytes = 0;
+};
+// The size an .exr or .png file's header declares, read without decoding any pixel.
+ImageFileInfo readImageInfo(const std::string& path);
+// Linear RGB of an EXR (R, G, B as stored) or a PNG (8-bit, decoded from sRGB), after the header
+// is checked against maxPixels and against what the file's size can hold. Throws
+// std::runtime_error naming the file.
+Image readLinearImage(const std::string& path, uint64_t maxPixels);
+// The sRGB decoding function (IEC 61966-2-1) on v in [0, 1].
+float srgbToLinear(float v);
+std::string fmtDims(int w, int h);  // "WxH"
 
 }  // namespace sph::image

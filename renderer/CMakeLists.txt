@@ -6,7 +6,7 @@ if(NOT TARGET CLI11::CLI11)
 endif()
 
 add_library(sph_renderer STATIC
-  scene.cpp scene_load.cpp bsdf.cpp render.cpp trace.cpp render_limits.cpp)
+  scene.cpp scene_load.cpp bsdf.cpp env.cpp render.cpp trace.cpp render_limits.cpp)
 target_include_directories(sph_renderer PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(sph_renderer PUBLIC sph_samplers sph_image sph_common embree tinyobjloader::tinyobjloader
   TBB::tbb nlohmann_json::nlohmann_json)

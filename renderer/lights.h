@@ -1,7 +1,9 @@
 // Light sampling for next-event estimation: the choice of one light by power (Scene::lights,
 // lightCdf), a point or direction on it, and the solid-angle pdfs the MIS weights need, both for a
 // sampled light and for an emitter that a BSDF-sampled ray hits. F: the effect bits of the
-// integrator variant; the light kinds outside F are compiled out.
+// integrator variant; the light kinds outside F are compiled out. A constant environment is
+// sampled over the whole sphere by the sphere method (its sets come from the pixel's direction
+// source, samplers/pixel_sampler.h), an image-based one by its map (renderer/env.h).
 #pragma once
 #include <algorithm>
 #include <cmath>
@@ -32,14 +34,17 @@ struct LightSample {
 template <uint32_t F>
 class LightSampler {
  public:
-  LightSampler(const Scene& s, LightSampling mode) : s_(s), solidAngle_(mode == LightSampling::SolidAngle) {
+  LightSampler(const Scene& s, const Method& m, LightSampling mode)
+      : s_(s), method_(m), solidAngle_(mode == LightSampling::SolidAngle) {
     if (solidAngle_) findRectangles();
   }
 
   bool empty() const { return s_.lights.empty(); }
 
-  // One light chosen with uSel by power, and a point of it from (u1, u2), seen from p.
-  [[gnu::always_inline]] LightSample sample(V3 p, float uSel, float u1, float u2) const {
+  // One light chosen with uSel by power, and a point of it from (u1, u2), seen from p; envDir()
+  // is the sphere method's direction for a constant environment (a DirectionSample).
+  template <class EnvDir>
+  [[gnu::always_inline]] LightSample sample(V3 p, float uSel, float u1, float u2, EnvDir&& envDir) const {
     LightSample ls;
     ls.index = std::min<size_t>(
         size_t(std::lower_bound(s_.lightCdf.begin(), s_.lightCdf.end(), uSel) - s_.lightCdf.begin()), s_.lights.size() - 1);
@@ -106,17 +111,26 @@ class LightSampler {
         break;
       case LightRef::Env:
         if constexpr ((F & kEnvLight) != 0) {
-          ls.wi = uniformSphere(u1, u2);
-          ls.Le = s_.envRadiance;
-          ls.pdf = pSel * (1.0f / (4 * kPi));
+          if (s_.envMap) {
+            const EnvironmentMap::Sample e = s_.envMap->sample(u1, u2);
+            ls.wi = e.wi, ls.Le = s_.envRadiance * e.texel, ls.pdf = pSel * e.pdf;
+          } else {
+            const DirectionSample d = envDir();
+            ls.wi = toV3(d.w), ls.Le = s_.envRadiance, ls.pdf = pSel * float(d.pdf);
+          }
         }
         break;
     }
     return ls;
   }
 
-  // Solid-angle pdf with which NEE would have chosen the environment in any direction.
-  float envPdf() const { return s_.lightSel.back() * (1.0f / (4 * kPi)); }  // env is last
+  // Solid-angle pdf with which NEE would have chosen the environment in the direction dir.
+  float envPdf(V3 dir) const {
+    const float pSel = s_.lightSel.back();  // the environment is the last light
+    return s_.envMap ? pSel * s_.envMap->pdf(dir) : pSel * float(method_.pdf(toVec3(dir), Domain::Sphere));
+  }
+  // The environment's radiance along dir.
+  V3 envRadiance(V3 dir) const { return s_.envMap ? s_.envRadiance * s_.envMap->radiance(dir) : s_.envRadiance; }
   // Solid-angle pdf with which NEE at the previous vertex prevP would have sampled the emitter
   // point `hit`, reached at distance hit.t along the unit direction dir.
   float emitterPdf(const Material& m, const Hit& hit, V3 dir, V3 prevP) const {
@@ -138,6 +152,7 @@ class LightSampler {
 
  private:
   const Scene& s_;
+  const Method& method_;
   bool solidAngle_;
   // Solid-angle mode samples a light by solid angle only from shading points near it. Building the
   // spherical polygon costs four atan2 (rectangle) per estimate, and it pays only where the area

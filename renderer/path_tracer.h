@@ -64,7 +64,7 @@ class PathTracer {
 
  public:
   PathTracer(const Scene& s, const Method& m, int maxDepth, LightSampling lightSampling, bool pixelCentre = false)
-      : s_(s), m_(m), maxDepth_(maxDepth), centre_(pixelCentre), rays_(s), lights_(s, lightSampling) {
+      : s_(s), m_(m), maxDepth_(maxDepth), centre_(pixelCentre), rays_(s), lights_(s, m, lightSampling) {
     const float fov = s.camera.fovDeg * kPi / 180.0f;
     fwd_ = normalize(s.camera.lookAt - s.camera.position);
     right_ = normalize(cross(fwd_, s.camera.up));
@@ -108,7 +108,7 @@ class PathTracer {
       const Bsdf<F> bsdf(mat, {&m_, front});
       if constexpr (E::kNee)
         if (bsdf.hasNonDelta() && !lights_.empty())
-          path.L += path.beta * nee(bsdf, hit, origins, frame, woL, nGeo, br, rays, tr);
+          path.L += path.beta * nee(bsdf, hit, origins, frame, woL, nGeo, br, DiffuseDraw<>{&dirs, i, depth}, rays, tr);
       V3 wi;
       if (!scatter(path, bsdf, frame, woL, nGeo, DiffuseDraw<Tr::kOn>{&dirs, i, depth}, br, wi, tr)) break;
       if (isBlack(path.beta)) break;
@@ -160,8 +160,8 @@ class PathTracer {
     if constexpr (E::kEnvironment) {
       if (s_.hasEnv) {
         if constexpr (E::kNee)
-          if (!path.specular) wgt = powerHeuristic(path.prevPdf, lights_.envPdf());
-        path.L += wgt * path.beta * s_.envRadiance;
+          if (!path.specular) wgt = powerHeuristic(path.prevPdf, lights_.envPdf(path.dir));
+        path.L += wgt * path.beta * lights_.envRadiance(path.dir);
         added = true;
       }
     }
@@ -233,15 +233,17 @@ class PathTracer {
     });
   }
 
-  // Next-event estimation: one light chosen by power, MIS-weighted against the BSDF's pdf.
+  // Next-event estimation: one light chosen by power, MIS-weighted against the BSDF's pdf. A
+  // constant environment's direction comes from the environment sets of `dirs`.
   template <class Tr>
   V3 nee(const Bsdf<F>& bsdf, const Hit& hit, HitOrigins& origins, const Frame& frame, V3 woL, V3 nGeo, BounceRng br,
-         uint64_t& rays, Tr& tr) const {
+         DiffuseDraw<> dirs, uint64_t& rays, Tr& tr) const {
     // Point lights need no point on the light; every dimension is its own stream, so skipping it
     // leaves all other numbers unchanged.
     constexpr bool kLightPoint = (F & (kAreaLight | kEnvLight)) != 0;
     const Float2 lu = kLightPoint ? br.get(PathDim2::LightPoint) : Float2{};
-    const LightSample ls = lights_.sample(hit.p, br.get(PathDim1::LightChoice), lu.u, lu.v);
+    const LightSample ls = lights_.sample(hit.p, br.get(PathDim1::LightChoice), lu.u, lu.v,
+                                          [&] { return dirs.sampler->environment(dirs.sample, dirs.depth); });
     auto fail = [&](TraceEvent::NeeOutcome why) {
       tr.emit([&] {
         TraceEvent e(TraceEvent::Nee);

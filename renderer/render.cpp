@@ -91,7 +91,9 @@ struct Job {
   // sphereUsed is taken from the scene, not from the compiled variant, so --effects=auto and all
   // deal the same directions.
   PixelSampler makeSampler() const {
-    PixelSampler s(method, gen, st.seed, st.spp, st.maxDepth, (scene.effects & kDiffuseT) != 0);
+    // Environment sets only where next-event estimation samples a constant environment.
+    const bool envSets = st.integrator == Integrator::Mis && sceneEnvironmentUsesSampler(scene);
+    PixelSampler s(method, gen, st.seed, st.spp, st.maxDepth, (scene.effects & kDiffuseT) != 0, envSets);
     // The direction sets' points stay on `seed` when they come from the path sampler.
     if (st.diffusePoints == DiffusePoints::PathSampler) s.usePathSampler(PathSampler(st.pathSampler, st.seed, w, h, st.spp));
     return s;

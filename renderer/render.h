@@ -132,6 +132,9 @@ int sceneWidth(const Scene&);
 // Whether the scene has a diffuse BTDF (its sphere sets are on the whole sphere) / a point light.
 bool sceneHasDiffuseTransmission(const Scene&);
 bool sceneHasPointLight(const Scene&);
+// Whether next-event estimation draws the environment's directions from the sphere method's sets
+// (a constant environment; an image-based one is sampled by its map).
+bool sceneEnvironmentUsesSampler(const Scene&);
 int sceneHeight(const Scene&);
 std::string sceneHashOf(const Scene&);
 std::vector<std::string> sceneWarnings(const Scene&);

@@ -98,15 +98,24 @@ void addRenderMemory(MemoryEstimate& e, const Scene& scene, const RenderSettings
   const bool sphere = (scene.effects & kDiffuseT) != 0;
   const bool stream = !g.quasiRandom && m.slots(Domain::Hemisphere, st.spp) == 1 &&
                       (!sphere || m.slots(Domain::Sphere, st.spp) == 1);
+  const int tiles = int(std::ceil(w / 8) * std::ceil(h / 8));
+  const int threads = st.threads > 0 ? st.threads : tbb::this_task_arena::max_concurrency();
+  const double workers = st.debugX >= 0 ? 1 : std::min(double(std::max(threads, 1)), std::max(double(tiles), 1.0));
   if (!stream) {
-    const int tiles = int(std::ceil(w / 8) * std::ceil(h / 8));
-    const int threads = st.threads > 0 ? st.threads : tbb::this_task_arena::max_concurrency();
-    const double workers = st.debugX >= 0 ? 1 : std::min(double(std::max(threads, 1)), std::max(double(tiles), 1.0));
     const double perSet = double(st.spp) * std::max(st.maxDepth, 1) * 20.0;  // Point2 + permutation index
     char what[160];
     std::snprintf(what, sizeof what, "direction sets: %.0f worker(s) x %d spp x %d depths x 20 B", workers, st.spp,
                   std::max(st.maxDepth, 1));
     e.add(pre + what, workers * perSet);
+  }
+  // The environment's own sets (pixel_sampler.h), where next-event estimation samples a constant
+  // environment with sets rather than a stream.
+  const bool envStream = !g.quasiRandom && m.slots(Domain::Sphere, st.spp) == 1 && st.diffusePoints == DiffusePoints::Generator;
+  if (st.integrator == Integrator::Mis && sceneEnvironmentUsesSampler(scene) && !envStream) {
+    char what[160];
+    std::snprintf(what, sizeof what, "environment direction sets: %.0f worker(s) x %d spp x %d depths x 20 B", workers,
+                  st.spp, std::max(st.maxDepth, 1));
+    e.add(pre + what, workers * double(st.spp) * std::max(st.maxDepth, 1) * 20.0);
   }
 }
 

@@ -185,11 +185,13 @@ void Scene::build() {
     lights.push_back({LightRef::Point, i, 0, 4 * double(kPi) * avg(pointLights[i].intensity)});
     effects |= kPointLight;
   }
-  if (hasEnv && !isBlack(envRadiance)) {
-    lights.push_back({LightRef::Env, 0, 0, double(kPi) * avg(envRadiance) * 4 * kPi * double(sceneRadius) * sceneRadius});
+  const V3 envMean = envMap ? envRadiance * envMap->average() : envRadiance;  // over the sphere
+  if (hasEnv && !isBlack(envMean)) {
+    lights.push_back({LightRef::Env, 0, 0, double(kPi) * avg(envMean) * 4 * kPi * double(sceneRadius) * sceneRadius});
     effects |= kEnvLight;
   } else {
     hasEnv = false;
+    envMap.reset();
   }
   // Selection by power; pdf of a triangle = weight/total, so the area pdf of an emitter point is
   // pi * avg(Le) / total for every emissive triangle and sphere (see integrator).
@@ -243,6 +245,7 @@ std::string effectsSummary(const Scene& s) { return effectsToString(s.effects); 
 int sceneWidth(const Scene& s) { return s.width; }
 bool sceneHasDiffuseTransmission(const Scene& s) { return (s.effects & kDiffuseT) != 0; }
 bool sceneHasPointLight(const Scene& s) { return (s.effects & kPointLight) != 0; }
+bool sceneEnvironmentUsesSampler(const Scene& s) { return (s.effects & kEnvLight) != 0 && !s.envMap; }
 int sceneHeight(const Scene& s) { return s.height; }
 std::string sceneHashOf(const Scene& s) { return s.hash; }
 std::vector<std::string> sceneWarnings(const Scene& s) { return s.warnings; }

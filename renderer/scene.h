@@ -4,10 +4,12 @@
 #include <embree3/rtcore.h>
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "renderer/bsdf.h"
+#include "renderer/env.h"
 #include "renderer/render.h"
 #include "renderer/vecmath.h"
 
@@ -78,8 +80,12 @@ class Scene {
   std::vector<Mesh> meshes;
   std::vector<Sphere> spheres;
   std::vector<PointLight> pointLights;
+  // The environment: radiance envRadiance from every direction (constant; next-event estimation
+  // draws its directions from the sphere method's sets), or, with envMap, envRadiance times the
+  // map's texel (image-based; importance-sampled by the map).
   bool hasEnv = false;
   V3 envRadiance{0.f};
+  std::shared_ptr<const EnvironmentMap> envMap;
   std::vector<LightRef> lights;
   std::vector<float> lightCdf;  // inclusive prefix sums / total
   std::vector<float> lightSel;  // selection probability of each light, float(weight / total)

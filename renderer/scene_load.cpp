@@ -11,6 +11,7 @@
 #include <cstring>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -65,6 +66,9 @@ std::string fmtNum(double v) {
 // Size caps of the text inputs (docs/renderer.md, "Input limits"). Geometry beyond a few hundred
 // triangles belongs in OBJ files, so the JSON cap is lower.
 constexpr uint64_t kMaxJsonBytes = uint64_t(64) << 20;
+// An environment map and its sampling distribution take about 24 B per texel: 2^25 texels
+// (8192 x 4096) is 0.8 GB.
+constexpr uint64_t kMaxEnvironmentPixels = uint64_t(1) << 25;
 constexpr uint64_t kMaxObjBytes = uint64_t(1) << 30;
 constexpr uint64_t kMaxMtlBytes = uint64_t(16) << 20;
 constexpr int kMaxJsonDepth = 64;       // the format itself needs 5 levels
@@ -123,6 +127,22 @@ uint64_t hashBytes(uint64_t h, const std::string& s) {
   // FNV-1a over the bytes, folded through splitmix so the digest mixes well.
   const uint64_t f = sph::fnv1a64(s);
   return sph::mix64(h ^ f ^ sph::mix64(s.size()));
+}
+
+// The digest of a binary input's bytes (an image the loader has already decoded, so its size is
+// known to be bounded), read in chunks.
+uint64_t hashFile(uint64_t h, const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) failFile(path, "cannot open");
+  std::string chunk(size_t(1) << 20, '\0');
+  uint64_t part = 0;
+  while (in) {
+    in.read(chunk.data(), std::streamsize(chunk.size()));
+    const auto n = in.gcount();
+    if (n <= 0) break;
+    part = hashBytes(part, chunk.substr(0, size_t(n)));
+  }
+  return sph::mix64(h ^ part);
 }
 
 // ---------------------------------------------------------------- JSON structure
@@ -894,6 +914,73 @@ void finishDefaults(Scene& s) {
   s.camera.up = {0, 1, 0};
 }
 
+// {"type": "environment", "radiance": RGB} or {"type": "environment", "image": FILE, "mapping":
+// "equal-area" | "latlong", "to_world": 3x3 or 4x4 rows (rotation part)}, both with optional
+// "scale" (number or RGB) and "illuminance" (pbrt-v4: scaled to give this illuminance to a
+// surface facing the map's up axis). docs/renderer.md, "Environment lights".
+void loadEnvironment(const JsonCtx& c, const json& l, const std::string& ptr, const fs::path& dir, Scene& s, uint64_t& hash) {
+  c.allowKeys(l, ptr, {"type", "radiance", "image", "mapping", "scale", "illuminance", "to_world"}, "environment light");
+  if (l.contains("radiance") == l.contains("image")) c.fail(ptr, "an environment light needs either 'radiance' or 'image'");
+  V3 scale(1.0f);
+  if (l.contains("scale")) scale = c.vec(l["scale"], ptr + "/scale", 0, kMaxEmitted);
+  const float illuminance = l.contains("illuminance") ? c.num(l["illuminance"], ptr + "/illuminance", 1e-30f, kMaxEmitted) : 0;
+  s.hasEnv = true;
+  if (l.contains("radiance")) {
+    for (const char* k : {"mapping", "to_world"})
+      if (l.contains(k)) c.fail(ptr + "/" + k, std::string("'") + k + "' applies to an image environment only");
+    s.envRadiance = c.vec(l["radiance"], ptr + "/radiance", 0, kMaxEmitted) * scale;
+    if (illuminance > 0) {
+      const float lum = luminance(s.envRadiance);
+      if (!(lum > 0)) c.fail(ptr + "/illuminance", "'illuminance' needs a radiance of non-zero luminance");
+      s.envRadiance *= illuminance / (kPi * lum);  // a constant L gives E = pi L on any surface
+    }
+    return;
+  }
+  if (!l.contains("mapping")) c.fail(ptr, "an image environment needs 'mapping' (equal-area | latlong)");
+  EnvMapping mapping;
+  try {
+    mapping = parseEnvMapping(c.string(l["mapping"], ptr + "/mapping"));
+  } catch (const std::invalid_argument& e) {
+    c.fail(ptr + "/mapping", e.what());
+  }
+  Frame toWorld;
+  toWorld.t = {1, 0, 0}, toWorld.b = {0, 1, 0}, toWorld.n = {0, 0, 1};
+  if (l.contains("to_world")) {
+    const json& m = l["to_world"];
+    const std::string mp = ptr + "/to_world";
+    if (!m.is_array() || (m.size() != 3 && m.size() != 4)) c.fail(mp, "'to_world' must be 3 or 4 rows of a matrix");
+    float r[3][3];
+    for (size_t i = 0; i < 3; ++i) {
+      const std::string rp = mp + "/" + std::to_string(i);
+      if (!m[i].is_array() || m[i].size() != m.size()) c.fail(rp, "expected a row of " + std::to_string(m.size()) + " numbers");
+      for (size_t j = 0; j < 3; ++j) r[i][j] = c.num(m[i][j], rp + "/" + std::to_string(j));
+    }
+    toWorld.t = {r[0][0], r[1][0], r[2][0]}, toWorld.b = {r[0][1], r[1][1], r[2][1]}, toWorld.n = {r[0][2], r[1][2], r[2][2]};
+    const V3 cols[3] = {toWorld.t, toWorld.b, toWorld.n};
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        if (std::fabs(dot(cols[i], cols[j]) - (i == j ? 1.0f : 0.0f)) > 1e-4f)
+          c.fail(mp, "'to_world' must be a rotation (orthonormal 3x3 part; an environment is not scaled or sheared)");
+  }
+  const std::string f = c.string(l["image"], ptr + "/image");
+  const fs::path fp = fs::path(f).is_absolute() ? fs::path(f) : dir / f;
+  std::shared_ptr<EnvironmentMap> map;
+  try {
+    map = std::make_shared<EnvironmentMap>(image::readLinearImage(fp.string(), kMaxEnvironmentPixels), mapping, toWorld);
+  } catch (const std::exception& e) {
+    c.fail(ptr + "/image", e.what());
+  }
+  hash = hashFile(hash, fp.string());
+  float gain = 1;
+  if (illuminance > 0) {
+    const double e = map->upIlluminance();
+    if (!(e > 0)) c.fail(ptr + "/illuminance", "'illuminance' needs a map that lights its upper hemisphere");
+    gain = float(illuminance / e);
+  }
+  s.envRadiance = scale * gain;
+  s.envMap = std::move(map);
+}
+
 std::shared_ptr<Scene> loadJson(const std::string& path) {
   auto scene = std::make_shared<Scene>();
   Scene& s = *scene;
@@ -1031,11 +1118,8 @@ std::shared_ptr<Scene> loadJson(const std::string& path) {
         if (!l.contains("position") || !l.contains("intensity")) c.fail(ptr, "a point light needs 'position' and 'intensity'");
         s.pointLights.push_back({c.vec(l["position"], ptr + "/position"), c.vec(l["intensity"], ptr + "/intensity", 0, kMaxEmitted)});
       } else if (type == "environment") {
-        c.allowKeys(l, ptr, {"type", "radiance"}, "environment light");
-        if (!l.contains("radiance")) c.fail(ptr, "an environment light needs 'radiance'");
         if (s.hasEnv) c.fail(ptr, "only one environment light is supported");
-        s.hasEnv = true;
-        s.envRadiance = c.vec(l["radiance"], ptr + "/radiance", 0, kMaxEmitted);
+        loadEnvironment(c, l, ptr, dir, s, hash);
       } else {
         c.fail(ptr + "/type", "unknown light type " + shown(type) + " (valid: point, environment; area lights are emissive materials)");
       }

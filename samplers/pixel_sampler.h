@@ -27,6 +27,15 @@
 //
 // The slot offset of each set is reduced modulo the slot counts of both domains once, when the set
 // is made (a 64-bit modulo per request is measurable on the renderer's hot path).
+//
+// Environment sets (environment()): next-event estimation towards an environment draws its
+// direction over the whole sphere from sets of its own, one per (pixel, depth), dealt as above
+// but from points, slot offsets and permutations independent of the diffuse sets (an environment
+// direction equal to a BSDF direction of the same sample would correlate the two estimators of
+// MIS). Their points: a generator stream per (pixel, depth) tagged apart from the diffuse one
+// (quasi-random), a second pixel stream (pseudo-random; stream mode when the sphere has a single
+// slot), or the path sampler's LightPoint numbers (usePathSampler). The diffuse sets and streams
+// are the same whether or not environment sets are drawn.
 #pragma once
 #include <algorithm>
 #include <cstdint>
@@ -66,13 +75,20 @@ class PixelSampler {
  public:
   // sphereUsed: whether the sphere domain will be requested at all (some surface has a diffuse
   // BTDF); stream mode needs one slot only in the domains in use.
-  PixelSampler(const Method& method, const GeneratorInfo& gen, uint64_t seed, int spp, int maxDepth, bool sphereUsed)
+  // envUsed: whether environment() will be called (the scene has an environment sampled by the
+  // method); it changes nothing of the diffuse directions.
+  PixelSampler(const Method& method, const GeneratorInfo& gen, uint64_t seed, int spp, int maxDepth, bool sphereUsed,
+               bool envUsed = false)
       : m_(method), gen_(gen), seed_(seed), spp_(spp),
         slotsH_(uint64_t(method.slots(Domain::Hemisphere, spp))), slotsS_(uint64_t(method.slots(Domain::Sphere, spp))),
         stream_(!gen.quasiRandom && slotsH_ == 1 && (!sphereUsed || slotsS_ == 1)),
         pts_(stream_ ? 0 : size_t(spp) * std::max(maxDepth, 1)), perm_(pts_.size()),
         ready_(stream_ ? 0 : std::max(maxDepth, 1)), offH_(ready_.size()), offS_(ready_.size()),
-        depths_(std::max(maxDepth, 1)) {}
+        depths_(std::max(maxDepth, 1)) {
+    envUsed_ = envUsed;
+    envStream_ = !gen.quasiRandom && slotsS_ == 1;
+    if (envUsed && !envStream_) env_.resize(size_t(depths_), size_t(spp));
+  }
 
   // Takes the set points from `ps` (made for the image and spp being rendered) from now on.
   void usePathSampler(const PathSampler& ps) {
@@ -83,6 +99,8 @@ class PixelSampler {
     ready_.assign(size_t(depths_), 0);
     offH_.assign(size_t(depths_), 0);
     offS_.assign(size_t(depths_), 0);
+    envStream_ = false;
+    if (envUsed_) env_.resize(size_t(depths_), size_t(spp_));
   }
 
   const Method& method() const { return m_; }
@@ -92,7 +110,9 @@ class PixelSampler {
   void startPixel(uint64_t pixel) {
     pixel_ = pixel;
     pixelGen_.reset();
+    envGen_.reset();
     std::fill(ready_.begin(), ready_.end(), 0);
+    std::fill(env_.ready.begin(), env_.ready.end(), 0);
   }
 
   // The direction of sample i (0 <= i < spp) at depth d (0 <= d < maxDepth) in `domain`.
@@ -110,6 +130,25 @@ class PixelSampler {
       s.w = roundToFloat(m_.setSample(s.index, spp_, domain, pts, offset(d, domain)));
     }
     s.pdf = m_.pdf(toVec3(s.w), domain);
+    return s;
+  }
+  // The environment direction of sample i at depth d: a direction over the whole sphere from the
+  // (pixel, depth)'s environment set, with the method's density.
+  [[gnu::always_inline]] DirectionSample environment(int i, int d) {
+    DirectionSample s;
+    if (envStream_) {
+      s.uv = envGen().next();
+      s.index = 0;
+      s.w = roundToFloat(m_.setSample(0, 1, Domain::Sphere, std::span<const Point2>(&s.uv, 1), 0));
+    } else {
+      if (!env_.ready[size_t(d)]) makeEnvSet(d);
+      const Point2* pts = env_.pts.data() + size_t(d) * spp_;
+      s.index = env_.perm[size_t(d) * spp_ + size_t(i)];
+      s.uv = pts[s.index];
+      s.w = roundToFloat(
+          m_.setSample(s.index, spp_, Domain::Sphere, std::span<const Point2>(pts, size_t(spp_)), env_.offset[size_t(d)]));
+    }
+    s.pdf = m_.pdf(toVec3(s.w), Domain::Sphere);
     return s;
   }
   // The slot a set-mode sample took (for traces; valid after direction(i, d, domain)).
@@ -141,15 +180,36 @@ class PixelSampler {
     const uint64_t offset = hashWords({seed_, pixel_, uint64_t(d), 0x510770ffull});
     offH_[d] = int(offset % slotsH_);
     offS_[d] = int(offset % slotsS_);
-    // Fisher-Yates on a hash: one splitmix64 step per swap, reduced to [0, k] by Lemire's
-    // multiply-shift.
-    int* perm = perm_.data() + size_t(d) * spp_;
+    deal(perm_.data() + size_t(d) * spp_, offset);
+    ready_[d] = 1;
+  }
+  // Once per (pixel, depth): the environment set, from streams and hashes tagged apart.
+  [[gnu::noinline]] void makeEnvSet(int d) {
+    Point2* pts = env_.pts.data() + size_t(d) * spp_;
+    if (path_) {
+      const int x = int(pixel_ % uint64_t(path_->width())), y = int(pixel_ / uint64_t(path_->width()));
+      for (int j = 0; j < spp_; ++j) {
+        path_->startPixelSample(x, y, uint32_t(j));
+        pts[j] = path_->get2DPrecise(d, PathDim2::LightPoint);
+      }
+    } else if (gen_.quasiRandom) {
+      gen_.make(seed_, hashWords({pixel_, uint64_t(d), kEnvTag}))->fill(std::span<Point2>(pts, size_t(spp_)));
+    } else {
+      envGen().fill(std::span<Point2>(pts, size_t(spp_)));
+    }
+    const uint64_t offset = hashWords({seed_, pixel_, uint64_t(d), kEnvTag});
+    env_.offset[size_t(d)] = int(offset % slotsS_);
+    deal(env_.perm.data() + size_t(d) * spp_, offset);
+    env_.ready[size_t(d)] = 1;
+  }
+  // A permutation of 0..spp-1 by Fisher-Yates on a hash: one splitmix64 step per swap, reduced to
+  // [0, k] by Lemire's multiply-shift.
+  void deal(int* perm, uint64_t offset) const {
     for (int k = 0; k < spp_; ++k) perm[k] = k;
     for (int k = spp_ - 1; k > 0; --k) {
       const uint64_t r = mix64(offset + uint64_t(k) * 0x9e3779b97f4a7c15ull) >> 32;
       std::swap(perm[k], perm[(r * uint64_t(k + 1)) >> 32]);
     }
-    ready_[d] = 1;
   }
   // The pixel's one stream (pseudo-random generators), made on first use.
   [[gnu::always_inline]] Generator& pixelGen() {
@@ -157,6 +217,27 @@ class PixelSampler {
     return *pixelGen_;
   }
   [[gnu::noinline]] void makePixelGen() { pixelGen_ = gen_.make(seed_, hashWords({pixel_, 0x9e3779b9ull})); }
+  // The pixel's environment stream (pseudo-random generators), made on first use.
+  [[gnu::always_inline]] Generator& envGen() {
+    if (!envGen_) makeEnvGen();
+    return *envGen_;
+  }
+  [[gnu::noinline]] void makeEnvGen() { envGen_ = gen_.make(seed_, hashWords({pixel_, kEnvTag})); }
+
+  static constexpr uint64_t kEnvTag = 0xe4f1a0e5ull;  // the environment sets' streams and hashes
+  // Points, permutation, slot offset (sphere) and readiness of the environment sets per depth.
+  struct EnvSets {
+    std::vector<Point2> pts;
+    std::vector<int> perm;
+    std::vector<int> offset;
+    std::vector<uint8_t> ready;
+    void resize(size_t depths, size_t spp) {
+      pts.assign(depths * spp, Point2{});
+      perm.assign(depths * spp, 0);
+      offset.assign(depths, 0);
+      ready.assign(depths, 0);
+    }
+  };
 
   const Method& m_;
   const GeneratorInfo& gen_;
@@ -172,6 +253,9 @@ class PixelSampler {
   std::vector<int> offH_, offS_;
   int depths_;
   std::optional<PathSampler> path_;
+  bool envUsed_ = false, envStream_ = false;
+  std::unique_ptr<Generator> envGen_;
+  EnvSets env_;
 };
 
 }  // namespace sph

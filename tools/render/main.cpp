@@ -61,18 +61,20 @@ void checkExt(const std::string& path, const char* ext, const char* what) {
 // scene's diffuse lobes sample (the sphere only if some material has a BTDF). The paper's
 // experiment needs a full set; if spp is not one, the smallest full set above it is scored and
 // named (the convergence study does the same). Above kMaxDiagnosticDiscrepancyN (render_limits.h)
-// it is not computed, and the line says so.
+// it is not computed, and the line says so. `use` names what the sets serve beside the domain
+// (the environment's sphere sets of next-event estimation).
 int discrepancyN(const sph::render::RenderSettings& st, bool sphere) {
   return sph::findMethod(st.sampler).smallestFullSet(sphere ? sph::Domain::Sphere : sph::Domain::Hemisphere, st.spp);
 }
-void printDiscrepancy(const sph::render::RenderSettings& st, bool sphere) {
+void printDiscrepancy(const sph::render::RenderSettings& st, bool sphere, const char* use = nullptr) {
   const sph::Domain d = sphere ? sph::Domain::Sphere : sph::Domain::Hemisphere;
+  const std::string domain = std::string(sph::toString(d)) + (use ? std::string(" (") + use + ")" : "");
   const int n = discrepancyN(st, sphere);
   if (n == 0) throw std::runtime_error("no full point set of " + st.sampler + " near spp = " + std::to_string(st.spp));
   if (n > sph::render::kMaxDiagnosticDiscrepancyN) {
     std::printf("D(N): %s/%s, N = %d, %s: not computed (the diagnostic's cost grows as N^2; its limit is N = %d; "
                 "tools/discrepancy computes larger sets)\n",
-                st.sampler.c_str(), st.rng.c_str(), n, std::string(sph::toString(d)).c_str(), sph::render::kMaxDiagnosticDiscrepancyN);
+                st.sampler.c_str(), st.rng.c_str(), n, domain.c_str(), sph::render::kMaxDiagnosticDiscrepancyN);
     return;
   }
   const double dn = sph::discrepancy(sph::generatePoints(st.sampler, st.rng, n, st.seed, d));
@@ -82,7 +84,7 @@ void printDiscrepancy(const sph::render::RenderSettings& st, bool sphere) {
   else  // data/paper/facts.md: the limits of hemisphere-only sets under the sphere kernel
     std::snprintf(context, sizeof context, "hemisphere sets plateau: uniform 0.100322, cosine 0.136089");
   std::printf("D(N): %s/%s, N = %d%s, %s: %.6f (%s)\n", st.sampler.c_str(), st.rng.c_str(), n,
-              n == st.spp ? "" : " (smallest full set >= spp)", std::string(sph::toString(d)).c_str(), dn, context);
+              n == st.spp ? "" : " (smallest full set >= spp)", domain.c_str(), dn, context);
 }
 
 // The debug pixel's first-bounce directions as the x,y,z lines `quadrature` reads (%.17g, each
@@ -338,6 +340,7 @@ int main(int argc, char** argv) {
                   sph::image::relMse(r.image, reference));
     }
     printDiscrepancy(st, sceneHasDiffuseTransmission(*scene));  // sphere sampling only at diffuse BTDFs
+    if (st.integrator == Integrator::Mis && sceneEnvironmentUsesSampler(*scene)) printDiscrepancy(st, true, "environment");
     if (r.stats.partial) {
       std::cerr << "interrupted: partial image written to " << out << " (metadata partial=true)\n";
       return 130;

@@ -1,0 +1,96 @@
+// Image-based environment lights: radiance from infinitely far away, looked up in an image in
+// one of two sphere parameterisations and importance-sampled by a piecewise-constant density in
+// the image's own (u, v) square.
+//
+// Mappings (u, v in [0, 1]^2, v = 0 the image's first row; d a unit direction in the map's frame):
+//  - equal-area: Clarberg's equal-area octahedral square <-> sphere map ("Fast Equal-Area Mapping
+//    of the (Hemi)Sphere using SIMD", JGT 2008) in pbrt-v4's conventions (util/math.cpp
+//    EqualAreaSquareToSphere / EqualAreaSphereToSquare: z up, the +z hemisphere the inner
+//    diamond). Every texel has the solid angle 4 pi / (w h): pdf_solid = pdf_uv / (4 pi).
+//  - latlong: Mitsuba 3's `envmap`: u = atan2(d.x, -d.z) / (2 pi) (mod 1), v = acos(d.y) / pi,
+//    y up. pdf_solid = pdf_uv / (2 pi^2 sin theta).
+// Radiance is the nearest texel's value (as pbrt-v4's image infinite light looks it up), so the
+// map is piecewise constant over its texels. The sampling density is proportional to the mean of
+// a texel's three channels (positive wherever the radiance is not black), times sin theta at the
+// texel centre for latlong (Mitsuba's weighting): the Jacobian's variation inside a texel is
+// what the estimator then carries.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "image/image.h"
+#include "renderer/vecmath.h"
+
+namespace sph::render {
+
+enum class EnvMapping { EqualArea, LatLong };
+std::string_view toString(EnvMapping);
+EnvMapping parseEnvMapping(std::string_view s);  // "equal-area" | "latlong"; throws std::invalid_argument
+
+struct Uv {
+  float u = 0, v = 0;
+};
+
+V3 equalAreaSquareToSphere(Uv p);
+Uv equalAreaSphereToSquare(V3 d);
+V3 latLongToSphere(Uv p);
+Uv sphereToLatLong(V3 d);
+
+// A piecewise-constant density on [0, 1]^2 over nu x nv cells (row-major, v rows), sampled by
+// its marginal in v and the conditional in u (each inverted linearly inside its cell).
+class PiecewiseConstant2D {
+ public:
+  PiecewiseConstant2D() = default;
+  // f >= 0, not all zero, f.size() == nu * nv.
+  PiecewiseConstant2D(const std::vector<double>& f, int nu, int nv);
+  // A point of [0, 1)^2 from (u1, u2) in [0, 1)^2, and its density.
+  Uv sample(float u1, float u2, float& pdf) const;
+  float pdf(Uv p) const;
+  int nu() const { return nu_; }
+  int nv() const { return nv_; }
+
+ private:
+  int nu_ = 0, nv_ = 0;
+  std::vector<double> rowCdf_;   // nv + 1 values, 0 .. 1
+  std::vector<double> colCdf_;   // per row nu + 1 values, 0 .. 1 (rows of zero mass: uniform)
+  std::vector<float> density_;   // per cell: f / mean(f)
+  static int find(const double* cdf, int n, double u);  // the cell i with cdf[i] <= u < cdf[i + 1]
+};
+
+class EnvironmentMap {
+ public:
+  // texels: linear RGB, finite and >= 0, not all black; toWorld: a rotation from the map's frame
+  // to the world (the columns t, b, n are the images of x, y, z).
+  EnvironmentMap(image::Image texels, EnvMapping mapping, const Frame& toWorld);
+
+  EnvMapping mapping() const { return mapping_; }
+  const image::Image& texels() const { return img_; }
+  // Texel value seen along the world direction d (unit).
+  V3 radiance(V3 d) const;
+  struct Sample {
+    V3 wi;       // world, unit
+    V3 texel;    // radiance(wi)
+    float pdf;   // pdf(wi), solid angle; 0: no sample
+  };
+  Sample sample(float u1, float u2) const;
+  float pdf(V3 d) const;  // solid-angle density of sample() at the world direction d
+  // Mean texel value over the sphere (by solid angle), and the illuminance (Rec. 709 luminance)
+  // the map gives a surface facing the map's up axis (z for equal-area, y for latlong).
+  V3 average() const { return average_; }
+  double upIlluminance() const;
+
+ private:
+  image::Image img_;
+  EnvMapping mapping_;
+  Frame toWorld_;
+  PiecewiseConstant2D dist_;
+  V3 average_{0.f};
+  Uv uvOf(V3 local) const;
+  V3 dirOf(Uv p) const;
+  V3 texel(Uv p) const;
+  double texelSolidAngle(int x, int y) const;
+};
+
+}  // namespace sph::render
