@@ -2,7 +2,9 @@
 // lightCdf), a point or direction on it (emissive triangles and spheres, point, spot and distant
 // lights, the environment), and the solid-angle pdfs the MIS weights need, both for a
 // sampled light and for an emitter that a BSDF-sampled ray hits. F: the effect bits of the
-// integrator variant; the light kinds outside F are compiled out.
+// integrator variant; the light kinds outside F are compiled out. A constant environment is
+// sampled over the whole sphere by the sphere method (its sets come from the pixel's direction
+// source, samplers/pixel_sampler.h), an image-based one by its map (renderer/env.h).
 #pragma once
 #include <algorithm>
 #include <cmath>
@@ -36,8 +38,8 @@ struct LightSample {
 template <uint32_t F>
 class LightSampler {
  public:
-  LightSampler(const Scene& s, LightSampling mode, LightSelection sel = LightSelection::Power)
-      : s_(s), solidAngle_(mode == LightSampling::SolidAngle), sel_(sel) {
+  LightSampler(const Scene& s, const Method& m, LightSampling mode, LightSelection sel = LightSelection::Power)
+      : s_(s), method_(m), solidAngle_(mode == LightSampling::SolidAngle), sel_(sel) {
     if (solidAngle_) findRectangles();
     sphereLight_.assign(s.spheres.size(), 0);
     for (size_t i = 0; i < s.lights.size(); ++i) {
@@ -52,7 +54,9 @@ class LightSampler {
 
   // One light chosen with uSel (by power, uniformly, or by the light BVH from p with shading
   // normal n), and a point of it from (u1, u2), seen from p. pdf = 0: no light was chosen.
-  [[gnu::always_inline]] LightSample sample(V3 p, V3 n, float uSel, float u1, float u2) const {
+  // envDir() is the sphere method's direction for a constant environment (a DirectionSample).
+  template <class EnvDir>
+  [[gnu::always_inline]] LightSample sample(V3 p, V3 n, float uSel, float u1, float u2, EnvDir&& envDir) const {
     LightSample ls;
     const Pick pick = choose(p, n, uSel);
     ls.index = pick.index;
@@ -115,9 +119,13 @@ class LightSampler {
         break;
       case LightRef::Env:
         if constexpr ((F & kEnvLight) != 0) {
-          ls.wi = uniformSphere(u1, u2);
-          ls.Le = s_.envRadiance;
-          ls.pdf = pSel * (1.0f / (4 * kPi));
+          if (s_.envMap) {
+            const EnvironmentMap::Sample e = s_.envMap->sample(u1, u2);
+            ls.wi = e.wi, ls.Le = s_.envRadiance * e.texel, ls.pdf = pSel * e.pdf;
+          } else {
+            const DirectionSample d = envDir();
+            ls.wi = toV3(d.w), ls.Le = s_.envRadiance, ls.pdf = pSel * float(d.pdf);
+          }
         }
         break;
     }
@@ -125,10 +133,13 @@ class LightSampler {
   }
 
   // Solid-angle pdf with which NEE at prevP (shading normal prevN) would have chosen the
-  // environment in any direction.
-  float envPdf(V3 prevP, V3 prevN) const {
-    return selectionPmf(s_.lights.size() - 1, prevP, prevN) * (1.0f / (4 * kPi));  // env is last
+  // environment in the direction dir.
+  float envPdf(V3 dir, V3 prevP, V3 prevN) const {
+    const float pSel = selectionPmf(s_.lights.size() - 1, prevP, prevN);  // the environment is the last light
+    return s_.envMap ? pSel * s_.envMap->pdf(dir) : pSel * float(method_.pdf(toVec3(dir), Domain::Sphere));
   }
+  // The environment's radiance along dir.
+  V3 envRadiance(V3 dir) const { return s_.envMap ? s_.envRadiance * s_.envMap->radiance(dir) : s_.envRadiance; }
   // Solid-angle pdf with which NEE at the previous vertex prevP (shading normal prevN) would have
   // sampled the emitter point `hit`, reached at distance hit.t along the unit direction dir.
   float emitterPdf(const Material& m, const Hit& hit, V3 dir, V3 prevP, V3 prevN) const {
@@ -181,6 +192,7 @@ class LightSampler {
 
  private:
   const Scene& s_;
+  const Method& method_;
   bool solidAngle_;
   LightSelection sel_;
   std::optional<LightBvh> bvh_;  // with LightSelection::Bvh

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -351,6 +352,93 @@ json parseDocument(const std::string& path, const std::string& text) {
 }
 
 // The scene's parts after the camera: materials, then what refers to them by name.
+// The digest of a binary input's bytes (an image the loader has already decoded, so its size is
+// known to be bounded), read in chunks.
+uint64_t hashFile(uint64_t h, const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) failFile(path, "cannot open");
+  std::string chunk(size_t(1) << 20, '\0');
+  uint64_t part = 0;
+  while (in) {
+    in.read(chunk.data(), std::streamsize(chunk.size()));
+    const auto n = in.gcount();
+    if (n <= 0) break;
+    part = hashBytes(part, chunk.substr(0, size_t(n)));
+  }
+  return hashBytes(h, std::to_string(part));  // folds the chunks' digest like one more input
+}
+
+// An environment map and its sampling distribution take about 24 B per texel: 2^25 texels
+// (8192 x 4096) is 0.8 GB.
+constexpr uint64_t kMaxEnvironmentPixels = uint64_t(1) << 25;
+
+// {"type": "environment", "radiance": RGB} or {"type": "environment", "image": FILE, "mapping":
+// "equal-area" | "latlong", "to_world": 3x3 or 4x4 rows (rotation part)}, both with optional
+// "scale" (number or RGB) and "illuminance" (pbrt-v4: scaled to give this illuminance to a
+// surface facing the map's up axis). docs/renderer.md, "Environment lights".
+void loadEnvironment(const JsonCtx& c, const json& l, const std::string& ptr, const fs::path& dir, Scene& s, uint64_t& hash) {
+  c.allowKeys(l, ptr, {"type", "radiance", "image", "mapping", "scale", "illuminance", "to_world"}, "environment light");
+  if (l.contains("radiance") == l.contains("image")) c.fail(ptr, "an environment light needs either 'radiance' or 'image'");
+  V3 scale(1.0f);
+  if (l.contains("scale")) scale = c.vec(l["scale"], ptr + "/scale", 0, kMaxEmitted);
+  const float illuminance = l.contains("illuminance") ? c.num(l["illuminance"], ptr + "/illuminance", 1e-30f, kMaxEmitted) : 0;
+  s.hasEnv = true;
+  if (l.contains("radiance")) {
+    for (const char* k : {"mapping", "to_world"})
+      if (l.contains(k)) c.fail(ptr + "/" + k, std::string("'") + k + "' applies to an image environment only");
+    s.envRadiance = c.vec(l["radiance"], ptr + "/radiance", 0, kMaxEmitted) * scale;
+    if (illuminance > 0) {
+      const float lum = luminance(s.envRadiance);
+      if (!(lum > 0)) c.fail(ptr + "/illuminance", "'illuminance' needs a radiance of non-zero luminance");
+      s.envRadiance *= illuminance / (kPi * lum);  // a constant L gives E = pi L on any surface
+    }
+    return;
+  }
+  if (!l.contains("mapping")) c.fail(ptr, "an image environment needs 'mapping' (equal-area | latlong)");
+  EnvMapping mapping;
+  try {
+    mapping = parseEnvMapping(c.string(l["mapping"], ptr + "/mapping"));
+  } catch (const std::invalid_argument& e) {
+    c.fail(ptr + "/mapping", e.what());
+  }
+  Frame toWorld;
+  toWorld.t = {1, 0, 0}, toWorld.b = {0, 1, 0}, toWorld.n = {0, 0, 1};
+  if (l.contains("to_world")) {
+    const json& m = l["to_world"];
+    const std::string mp = ptr + "/to_world";
+    if (!m.is_array() || (m.size() != 3 && m.size() != 4)) c.fail(mp, "'to_world' must be 3 or 4 rows of a matrix");
+    float r[3][3];
+    for (size_t i = 0; i < 3; ++i) {
+      const std::string rp = mp + "/" + std::to_string(i);
+      if (!m[i].is_array() || m[i].size() != m.size()) c.fail(rp, "expected a row of " + std::to_string(m.size()) + " numbers");
+      for (size_t j = 0; j < 3; ++j) r[i][j] = c.num(m[i][j], rp + "/" + std::to_string(j));
+    }
+    toWorld.t = {r[0][0], r[1][0], r[2][0]}, toWorld.b = {r[0][1], r[1][1], r[2][1]}, toWorld.n = {r[0][2], r[1][2], r[2][2]};
+    const V3 cols[3] = {toWorld.t, toWorld.b, toWorld.n};
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        if (std::fabs(dot(cols[i], cols[j]) - (i == j ? 1.0f : 0.0f)) > 1e-4f)
+          c.fail(mp, "'to_world' must be a rotation (orthonormal 3x3 part; an environment is not scaled or sheared)");
+  }
+  const std::string f = c.string(l["image"], ptr + "/image");
+  const fs::path fp = fs::path(f).is_absolute() ? fs::path(f) : dir / f;
+  std::shared_ptr<EnvironmentMap> map;
+  try {
+    map = std::make_shared<EnvironmentMap>(image::readLinearImage(fp.string(), kMaxEnvironmentPixels), mapping, toWorld);
+  } catch (const std::exception& e) {
+    c.fail(ptr + "/image", e.what());
+  }
+  hash = hashFile(hash, fp.string());
+  float gain = 1;
+  if (illuminance > 0) {
+    const double e = map->upIlluminance();
+    if (!(e > 0)) c.fail(ptr + "/illuminance", "'illuminance' needs a map that lights its upper hemisphere");
+    gain = float(illuminance / e);
+  }
+  s.envRadiance = scale * gain;
+  s.envMap = std::move(map);
+}
+
 class SceneParser {
  public:
   SceneParser(const JsonCtx& c, Scene& s, uint64_t& hash) : c_(c), s_(s), hash_(hash) {}
@@ -404,7 +492,7 @@ class SceneParser {
     s_.spotLights.push_back(makeSpotLight(from, to, e, angle, delta));
   }
 
-  void lights(const json& ls) {
+  void lights(const json& ls, const fs::path& dir) {
     if (!ls.is_array()) c_.fail("/lights", "'lights' must be an array");
     for (size_t i = 0; i < ls.size(); ++i) {
       const std::string ptr = "/lights/" + std::to_string(i);
@@ -418,11 +506,8 @@ class SceneParser {
       } else if (type == "spot" || type == "distant") {
         spotOrDistant(l, ptr, type == "spot");
       } else if (type == "environment") {
-        c_.allowKeys(l, ptr, {"type", "radiance"}, "environment light");
-        if (!l.contains("radiance")) c_.fail(ptr, "an environment light needs 'radiance'");
         if (s_.hasEnv) c_.fail(ptr, "only one environment light is supported");
-        s_.hasEnv = true;
-        s_.envRadiance = c_.vec(l["radiance"], ptr + "/radiance", 0, kMaxEmitted);
+        loadEnvironment(c_, l, ptr, dir, s_, hash_);
       } else {
         c_.fail(ptr + "/type", "unknown light type " + shown(type) + " (valid: point, spot, distant, environment; area lights are emissive materials)");
       }
@@ -522,7 +607,7 @@ std::shared_ptr<Scene> readJsonScene(const std::string& path) {
   if (root.contains("materials")) parts.materials(root["materials"]);
   if (root.contains("meshes")) parts.meshes(root["meshes"], fs::path(path).parent_path());
   if (root.contains("spheres")) parts.spheres(root["spheres"]);
-  if (root.contains("lights")) parts.lights(root["lights"]);
+  if (root.contains("lights")) parts.lights(root["lights"], fs::path(path).parent_path());
   s.hash = hashHex(hash);
   return scene;
 }
