@@ -2,3 +2,6 @@
 add_subdirectory(samplers)
 add_subdirectory(discrepancy)
 add_subdirectory(quadrature)
+if(TARGET sph_renderer)
+  add_subdirectory(readers)
+endif()

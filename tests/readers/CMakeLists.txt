@@ -1,0 +1,10 @@
+# Scene readers: PLY units, the pbrt-v4 tokenizer/parser/builder, and the field's pbrt-v4 scenes.
+if(NOT TARGET sph_renderer)
+  return()
+endif()
+add_executable(test_readers test_ply.cpp)
+target_link_libraries(test_readers PRIVATE sph_renderer GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_readers PRIVATE SPH_SOURCE_DIR="${SPH_SOURCE_DIR}")
+include(GoogleTest)
+gtest_discover_tests(test_readers TEST_FILTER "-*Slow*" DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(test_readers TEST_FILTER "*Slow*" PROPERTIES LABELS slow DISCOVERY_TIMEOUT 60)
