@@ -8,7 +8,7 @@ endif()
 
 add_library(sph_renderer STATIC
   scene.cpp scene_load.cpp bsdf.cpp render.cpp trace.cpp render_limits.cpp
-  readers/ply.cpp)
+  readers/ply.cpp readers/pbrt_parser.cpp readers/pbrt_scene.cpp spectra.cpp)
 target_include_directories(sph_renderer PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(sph_renderer PUBLIC sph_samplers sph_image sph_common embree tinyobjloader::tinyobjloader
   TBB::tbb nlohmann_json::nlohmann_json ZLIB::ZLIB)

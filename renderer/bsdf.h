@@ -48,6 +48,9 @@ struct Material {
   float alpha = 0;   // GGX roughness (alpha = roughness^2 is NOT applied: alpha is given directly)
   float ior = 1.5f;  // of the inside (the side the geometric normal points away from)
   bool dielectric = false;
+  // Emission to both sides (JSON and OBJ emitters), or only to the side the geometric normal
+  // points to (pbrt-v4 area lights without "twosided").
+  bool twoSidedEmission = true;
   uint32_t lobes = 0;     // effect bits of its lobes
   uint32_t lobeSet = 0;   // bit i: lobe i of BsdfLobes is present
   float select[kMaxLobes] = {};  // probability of choosing lobe i (lobes that are used alone: 0)

@@ -112,6 +112,13 @@ class LightSampler {
         }
         break;
     }
+    if constexpr ((F & kAreaLight) != 0) {
+      // A one-sided emitter seen from behind gives nothing (pdf 0: no shadow ray).
+      if (lr.kind == LightRef::Triangle || lr.kind == LightRef::SphereL) {
+        const uint32_t mi = lr.kind == LightRef::Triangle ? s_.meshes[lr.a].materials[lr.b] : s_.spheres[lr.a].material;
+        if (!s_.materials[mi].twoSidedEmission && dot(ls.nL, ls.wi) >= 0) ls.pdf = 0;
+      }
+    }
     return ls;
   }
 

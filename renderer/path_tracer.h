@@ -66,21 +66,29 @@ class PathTracer {
   PathTracer(const Scene& s, const Method& m, int maxDepth, LightSampling lightSampling, bool pixelCentre = false)
       : s_(s), m_(m), maxDepth_(maxDepth), centre_(pixelCentre), rays_(s), lights_(s, lightSampling) {
     const float fov = s.camera.fovDeg * kPi / 180.0f;
-    fwd_ = normalize(s.camera.lookAt - s.camera.position);
-    right_ = normalize(cross(fwd_, s.camera.up));
-    up_ = cross(right_, fwd_);
+    if (s.camera.explicitAxes) {
+      fwd_ = s.camera.axisZ, right_ = s.camera.axisX, up_ = s.camera.axisY;
+    } else {
+      fwd_ = normalize(s.camera.lookAt - s.camera.position);
+      right_ = normalize(cross(fwd_, s.camera.up));
+      up_ = cross(right_, fwd_);
+    }
     tanHalf_ = std::tan(0.5f * fov);
   }
 
   // Radiance of sample i of pixel (x, y) of a w x h image (ps: made for that image size and spp).
   template <class Tr>
   V3 sample(PixelSampler& dirs, PathSampler& ps, int x, int y, int w, int h, int i, uint64_t& rays, Tr& tr) const {
-    const float aspect = float(w) / float(h);
     ps.startPixelSample(x, y, uint32_t(i));
     const Float2 jitter = ps.getPixel2D();
-    const float ju = centre_ ? 0.5f : jitter.u, jv = centre_ ? 0.5f : jitter.v;
-    const float px = (2.0f * (float(x) + ju) / float(w) - 1.0f) * tanHalf_ * aspect;
-    const float py = (1.0f - 2.0f * (float(y) + jv) / float(h)) * tanHalf_;
+    const PixelFilter& filter = s_.camera.filter;
+    float ju = centre_ ? 0.5f : jitter.u, jv = centre_ ? 0.5f : jitter.v;
+    if (!centre_ && !filter.isDefault()) ju = 0.5f + filter.offsetX(jitter.u), jv = 0.5f + filter.offsetY(jitter.v);
+    // The fov spans the vertical axis, or (pbrt-v4) the shorter one.
+    const bool portrait = s_.camera.fovShorterAxis && w < h;
+    const float sx = portrait ? 1.0f : float(w) / float(h), sy = portrait ? float(h) / float(w) : 1.0f;
+    const float px = (2.0f * (float(x) + ju) / float(w) - 1.0f) * tanHalf_ * sx;
+    const float py = (1.0f - 2.0f * (float(y) + jv) / float(h)) * tanHalf_ * sy;
     Path path{s_.camera.position, normalize(fwd_ + px * right_ + py * up_)};
     for (int depth = 0;; ++depth) {
       const BounceRng br{&ps, depth};
@@ -175,7 +183,8 @@ class PathTracer {
   template <class Tr>
   void addEmission(Path& path, const Material& mat, const Hit& hit, Tr& tr) const {
     if constexpr (E::kEmissiveSurfaces) {
-      if (mat.emissive()) {
+      // One-sided emitters (pbrt-v4 area lights) emit only to the side their normal points to.
+      if (mat.emissive() && (mat.twoSidedEmission || dot(hit.ng, path.dir) < 0)) {
         float wgt = 1.0f;
         if constexpr (E::kNee)
           if (!path.specular) wgt = powerHeuristic(path.prevPdf, lights_.emitterPdf(mat, hit, path.dir, path.prevP));

@@ -118,7 +118,8 @@ struct RenderOutput {
 
 class Scene;  // opaque
 
-// Loads a JSON scene (.json) or a bare OBJ model (.obj, default camera and environment).
+// Loads a JSON scene (.json), a pbrt-v4 scene (.pbrt, docs/scene-formats.md) or a bare OBJ or PLY
+// model (.obj, .ply, .ply.gz: default camera and environment).
 // Throws std::runtime_error with a "file:line: message" text on bad input.
 std::shared_ptr<const Scene> loadScene(const std::string& path);
 
@@ -133,6 +134,15 @@ int sceneWidth(const Scene&);
 bool sceneHasDiffuseTransmission(const Scene&);
 bool sceneHasPointLight(const Scene&);
 int sceneHeight(const Scene&);
+// Settings the scene file gives for the render (pbrt-v4 files: samples per pixel, maximum depth,
+// path sampler), for the options the command line leaves unset, and a one-line summary of how the
+// file's settings were mapped onto the renderer (empty for JSON and OBJ scenes).
+struct SceneFileSettings {
+  std::optional<int> spp, maxDepth;
+  std::optional<PathSamplerKind> pathSampler;
+  std::string summary;
+};
+SceneFileSettings sceneFileSettings(const Scene&);
 std::string sceneHashOf(const Scene&);
 std::vector<std::string> sceneWarnings(const Scene&);
 

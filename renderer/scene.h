@@ -3,7 +3,10 @@
 #pragma once
 #include <embree3/rtcore.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -59,9 +62,57 @@ struct LightRef {
   double weight = 0;  // double: emitters near FLT_MAX must not overflow the distribution
 };
 
+// The pixel filter the camera samples its ray's film position from (pbrt-v4's filter importance
+// sampling: the offset from the pixel centre drawn from the filter's distribution, every sample of
+// weight 1). The default, a box of radius 0.5, is the uniform jitter over the pixel.
+struct PixelFilter {
+  enum Kind : uint8_t { Box, Triangle, Tabulated } kind = Box;
+  float rx = 0.5f, ry = 0.5f;  // radii in pixels
+  // Tabulated: per axis, the cumulative distribution of a piecewise-constant density over
+  // [-r, r] in equal cells (size cells + 1, first 0, last 1).
+  std::vector<float> cdfX, cdfY;
+  std::string name = "box";  // in summaries
+  bool isDefault() const { return kind == Box && rx == 0.5f && ry == 0.5f; }
+  // Offset from the pixel centre along x (y) for a uniform number u.
+  float offsetX(float u) const { return offset(u, rx, cdfX); }
+  float offsetY(float u) const { return offset(u, ry, cdfY); }
+
+ private:
+  float offset(float u, float r, const std::vector<float>& cdf) const {
+    switch (kind) {
+      case Box: return (2.0f * u - 1.0f) * r;
+      case Triangle:  // the tent's inverse cdf, each half chosen with probability 1/2
+        return u < 0.5f ? r * (std::sqrt(2.0f * u) - 1.0f) : r * (1.0f - std::sqrt(2.0f - 2.0f * u));
+      case Tabulated: {
+        const size_t n = cdf.size() - 1;
+        const size_t i = std::min<size_t>(size_t(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin()), n) - 1;
+        const float w = cdf[i + 1] - cdf[i], du = w > 0 ? (u - cdf[i]) / w : 0.5f;
+        return r * (2.0f * (float(i) + std::min(du, 1.0f)) / float(n) - 1.0f);
+      }
+    }
+    return 0;
+  }
+};
+
 struct Camera {
   V3 position{0, 0, 1}, lookAt{0, 0, 0}, up{0, 1, 0};
   float fovDeg = 40;
+  // pbrt-v4 cameras: the world images of camera space's unit axes (x right, y up, z forward in the
+  // image), kept as any linear map gives them, so a handedness flip such as Scale -1 1 1 mirrors the
+  // image as in pbrt-v4; lookAt and up are then unused.
+  bool explicitAxes = false;
+  V3 axisX, axisY, axisZ;
+  // fovDeg spans the shorter image axis (pbrt-v4) instead of the vertical one.
+  bool fovShorterAxis = false;
+  PixelFilter filter;
+};
+
+// Settings a scene file gives besides the scene (pbrt-v4: the Sampler's pixel samples and type,
+// the Integrator's maximum depth), applied by `render` where its command line gives none.
+struct FileSettings {
+  std::optional<int> spp, maxDepth;
+  std::optional<PathSamplerKind> pathSampler;
+  std::string summary;  // one line: how the file's renderer settings were mapped
 };
 
 class Scene {
@@ -90,6 +141,7 @@ class Scene {
   uint32_t effects = 0;
   std::vector<std::string> warnings;
   std::string hash;
+  FileSettings fileSettings;
 
   RTCDevice device = nullptr;
   RTCScene rtc = nullptr;

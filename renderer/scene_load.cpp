@@ -21,6 +21,7 @@
 
 #include "common/hash.h"
 #include "samplers/hash.h"
+#include "renderer/readers/pbrt_scene.h"
 #include "renderer/scene.h"
 
 namespace sph::render {
@@ -1070,8 +1071,19 @@ std::shared_ptr<const Scene> loadScene(const std::string& path) {
     scene->hash = buf;
   } else if (ext == ".json") {
     scene = loadJson(path);
+  } else if (ext == ".pbrt") {
+    scene = pbrt::loadPbrtScene(path);
+  } else if (ext == ".ply" || (path.size() > 7 && path.compare(path.size() - 7, 7, ".ply.gz") == 0)) {
+    scene = std::make_shared<Scene>();  // a bare model, framed and lit as an OBJ model is
+    scene->path = path;
+    pbrt::loadPlyModel(*scene, path);
+    finishDefaults(*scene);
+    scene->width = scene->height = 256;
+    scene->hasEnv = true;
+    scene->envRadiance = V3(1.0f);
+    scene->hash = std::string("ply-") + std::to_string(std::filesystem::file_size(path));
   } else {
-    throw std::runtime_error(path + ":0: unknown scene type '" + ext + "' (expected .json or .obj)");
+    throw std::runtime_error(path + ":0: unknown scene type '" + ext + "' (expected .json, .pbrt, .obj or .ply)");
   }
   scene->build();
   return scene;

@@ -347,11 +347,8 @@ void readVertices(Data& d, const Element& e, PlyMesh& m) {
 }
 
 void addFace(const uint32_t* f, int64_t n, PlyMesh& m) {
-  m.indices.insert(m.indices.end(), {f[0], f[1], f[2]});
-  if (n == 4) {
-    m.indices.insert(m.indices.end(), {f[0], f[2], f[3]});
-    ++m.quads;
-  }
+  if (n == 3) m.indices.insert(m.indices.end(), {f[0], f[1], f[2]});
+  else m.quads.insert(m.quads.end(), {f[0], f[1], f[2], f[3]});
 }
 
 void readFaces(Data& d, const Element& e, uint64_t nVertices, PlyMesh& m, size_t& skipped) {
@@ -417,7 +414,7 @@ void skipElement(Data& d, const Element& e) {
 }
 
 std::string readFile(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);  // a FIFO must not block the open
   if (fd < 0) fail(path, std::string("cannot open: ") + std::strerror(errno));
   struct stat st {};
   if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
@@ -490,6 +487,28 @@ PlyMesh parsePly(const std::string& name, std::string_view bytes) {
   }
   m.skippedFaces = skipped;
   return m;
+}
+
+std::vector<uint32_t> triangles(const PlyMesh& m) {
+  std::vector<uint32_t> t = m.indices;
+  t.reserve(t.size() + m.quads.size() / 4 * 6);
+  for (size_t q = 0; q + 3 < m.quads.size(); q += 4) {
+    const uint32_t* v = &m.quads[q];
+    t.insert(t.end(), {v[0], v[1], v[2], v[0], v[2], v[3]});
+  }
+  return t;
+}
+
+size_t nonPlanarQuads(const PlyMesh& m) {
+  size_t n = 0;
+  for (size_t q = 0; q + 3 < m.quads.size(); q += 4) {
+    const V3 a = m.positions[m.quads[q]], b = m.positions[m.quads[q + 1]], c = m.positions[m.quads[q + 2]],
+             d = m.positions[m.quads[q + 3]];
+    const V3 nrm = cross(b - a, c - a);
+    const float len = length(nrm), size = std::max({length(b - a), length(c - a), length(d - a)});
+    if (len > 0 && std::fabs(dot(d - a, nrm)) / len > 1e-5f * size) ++n;
+  }
+  return n;
 }
 
 PlyMesh readPly(const std::string& path) {

@@ -16,10 +16,17 @@ struct PlyMesh {
   std::vector<V3> positions;
   std::vector<V3> normals;       // per vertex, empty if the file has none
   std::vector<float> uv;         // 2 per vertex, empty if none
-  std::vector<uint32_t> indices; // 3 per triangle (each quad v0 v1 v2 v3 gives v0 v1 v2 and v0 v2 v3)
-  size_t quads = 0;              // how many faces were quads
+  std::vector<uint32_t> indices; // 3 per triangle face
+  std::vector<uint32_t> quads;   // 4 per quad face, in the file's order (v0 v1 v2 v3 around it)
   size_t skippedFaces = 0;       // faces of fewer than 3 or more than 4 vertices (ignored, as pbrt-v4 does)
 };
+
+// Every face as triangles: the triangle faces, then each quad v0 v1 v2 v3 as v0 v1 v2 and v0 v2 v3
+// (exact for planar quads; pbrt-v4 makes a bilinear patch of a quad, which a non-planar quad's two
+// triangles approximate).
+std::vector<uint32_t> triangles(const PlyMesh& m);
+// How many quads are not planar to 1e-5 of their size (so two triangles only approximate them).
+size_t nonPlanarQuads(const PlyMesh& m);
 
 // Upper bound of a (decompressed) PLY's size; larger files are refused before they are read.
 inline constexpr uint64_t kMaxPlyBytes = uint64_t(4) << 30;

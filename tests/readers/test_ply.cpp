@@ -64,9 +64,10 @@ void expectQuad(const PlyMesh& m) {
   ASSERT_EQ(m.uv.size(), 8u);
   EXPECT_EQ(m.uv[2 * 1], 1.f);
   EXPECT_EQ(m.uv[2 * 3 + 1], 1.f);
-  EXPECT_EQ(m.quads, 1u);
-  const std::vector<uint32_t> want = {0, 1, 2, 0, 2, 3, 3, 2, 1};
-  EXPECT_EQ(m.indices, want);
+  EXPECT_EQ(m.quads, (std::vector<uint32_t>{0, 1, 2, 3}));
+  EXPECT_EQ(m.indices, (std::vector<uint32_t>{3, 2, 1}));
+  EXPECT_EQ(triangles(m), (std::vector<uint32_t>{3, 2, 1, 0, 1, 2, 0, 2, 3}));
+  EXPECT_EQ(nonPlanarQuads(m), 0u);
 }
 
 TEST(Ply, BinaryLittleEndian) { expectQuad(parsePly("q.ply", quadBinary(false))); }
@@ -83,8 +84,11 @@ TEST(Ply, AsciiWithSkippedPropertiesAndFaceOfFiveVertices) {
   EXPECT_TRUE(m.normals.empty());
   EXPECT_EQ(m.uv.size(), 10u);
   EXPECT_EQ(m.positions[4].z, 2.f);
-  EXPECT_EQ(m.indices.size(), 9u);  // the triangle and the quad's two
+  EXPECT_EQ(triangles(m).size(), 9u);  // the triangle and the quad's two
   EXPECT_EQ(m.skippedFaces, 1u);
+  PlyMesh bent = m;
+  bent.positions[3].z = 0.25f;
+  EXPECT_EQ(nonPlanarQuads(bent), 1u);
 }
 
 TEST(Ply, GzipFile) {

@@ -142,7 +142,7 @@ int main(int argc, char** argv) {
   std::string scenePath, out, preview, variancePath, debugPixel, dumpDirections, referencePath, seedText = "0", pathSeedText, maxMemory = "auto";
   int debugSample = -1;
   bool list = false;
-  app.add_option("scene", scenePath, "scene file (.json) or model (.obj)");
+  app.add_option("scene", scenePath, "scene file (.json, .pbrt) or model (.obj, .ply)");
   app.add_option("--sampler", st.sampler, "direction sampling method for diffuse lobes (see --list)")->capture_default_str();
   app.add_option("--rng", st.rng, "generator feeding the method (see --list)")->capture_default_str();
   app.add_option("--spp", st.spp, "samples per pixel")->check(CLI::Range(1, 1 << 24));
@@ -224,6 +224,7 @@ int main(int argc, char** argv) {
         std::cout << "scene " << scenePath << ": " << sceneWidth(*scene) << "x" << sceneHeight(*scene)
                   << ", hash " << sceneHashOf(*scene) << "\n  effects: " << effectsSummary(*scene) << "\n";
         for (const auto& w : sceneWarnings(*scene)) std::cout << "  warning: " << w << "\n";
+        if (const auto f = sph::render::sceneFileSettings(*scene); !f.summary.empty()) std::cout << "  " << f.summary << "\n";
       }
       return 0;
     }
@@ -259,6 +260,12 @@ int main(int argc, char** argv) {
 
     auto scene = loadScene(scenePath);
     for (const auto& w : sceneWarnings(*scene)) std::cerr << "warning: " << w << "\n";
+    // The settings a scene file gives (pbrt-v4) apply where the command line gives none.
+    const auto fileSet = sph::render::sceneFileSettings(*scene);
+    if (app.count("--spp") == 0 && fileSet.spp) st.spp = *fileSet.spp;
+    if (app.count("--max-depth") == 0 && fileSet.maxDepth) st.maxDepth = *fileSet.maxDepth;
+    if (app.count("--path-sampler") == 0 && fileSet.pathSampler) st.pathSampler = *fileSet.pathSampler;
+    if (!fileSet.summary.empty()) std::cerr << fileSet.summary << " (the command line overrides)\n";
     // Everything large is estimated before it is allocated.
     {
       MemoryEstimate mem;

@@ -1,0 +1,1043 @@
+// The pbrt-v4 scene builder. Semantics follow pbrt-v4's sources (src/pbrt/scene.cpp for the
+// graphics state and named objects, util/transform.cpp for the transforms, shapes.cpp,
+// materials.cpp, lights.cpp, cameras.cpp, film.cpp and filters.cpp for the parameters and their
+// defaults); the renderer is RGB, so pbrt-v4's spectral products become RGB products.
+#include "renderer/readers/pbrt_scene.h"
+
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "renderer/readers/pbrt_parser.h"
+#include "renderer/readers/ply.h"
+#include "renderer/spectra.h"
+
+namespace sph::render::pbrt {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// ---- 4x4 transforms (row-major, column vectors: p' = M p) ----
+struct M4 {
+  std::array<double, 16> m{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  double operator()(int r, int c) const { return m[size_t(4 * r + c)]; }
+  double& operator()(int r, int c) { return m[size_t(4 * r + c)]; }
+};
+
+M4 operator*(const M4& a, const M4& b) {
+  M4 r;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) {
+      double s = 0;
+      for (int k = 0; k < 4; ++k) s += a(i, k) * b(k, j);
+      r(i, j) = s;
+    }
+  return r;
+}
+
+// Gauss-Jordan elimination with partial pivoting; false if singular.
+bool inverse(const M4& a, M4& out) {
+  double w[4][8];
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 8; ++j) w[i][j] = j < 4 ? a(i, j) : (j - 4 == i ? 1.0 : 0.0);
+  for (int c = 0; c < 4; ++c) {
+    int p = c;
+    for (int r = c + 1; r < 4; ++r)
+      if (std::fabs(w[r][c]) > std::fabs(w[p][c])) p = r;
+    if (!(std::fabs(w[p][c]) > 0)) return false;
+    if (p != c)
+      for (int j = 0; j < 8; ++j) std::swap(w[p][j], w[c][j]);
+    const double d = w[c][c];
+    for (int j = 0; j < 8; ++j) w[c][j] /= d;
+    for (int r = 0; r < 4; ++r) {
+      if (r == c) continue;
+      const double f = w[r][c];
+      for (int j = 0; j < 8; ++j) w[r][j] -= f * w[c][j];
+    }
+  }
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) out(i, j) = w[i][j + 4];
+  return true;
+}
+
+struct D3 {
+  double x = 0, y = 0, z = 0;
+};
+D3 applyPoint(const M4& m, D3 p) {
+  const double x = m(0, 0) * p.x + m(0, 1) * p.y + m(0, 2) * p.z + m(0, 3);
+  const double y = m(1, 0) * p.x + m(1, 1) * p.y + m(1, 2) * p.z + m(1, 3);
+  const double z = m(2, 0) * p.x + m(2, 1) * p.y + m(2, 2) * p.z + m(2, 3);
+  const double w = m(3, 0) * p.x + m(3, 1) * p.y + m(3, 2) * p.z + m(3, 3);
+  return w == 1 ? D3{x, y, z} : D3{x / w, y / w, z / w};
+}
+D3 applyVector(const M4& m, D3 v) {
+  return {m(0, 0) * v.x + m(0, 1) * v.y + m(0, 2) * v.z, m(1, 0) * v.x + m(1, 1) * v.y + m(1, 2) * v.z,
+          m(2, 0) * v.x + m(2, 1) * v.y + m(2, 2) * v.z};
+}
+V3 toV3(D3 p) { return {float(p.x), float(p.y), float(p.z)}; }
+double det3(const M4& m) {
+  return m(0, 0) * (m(1, 1) * m(2, 2) - m(1, 2) * m(2, 1)) - m(0, 1) * (m(1, 0) * m(2, 2) - m(1, 2) * m(2, 0)) +
+         m(0, 2) * (m(1, 0) * m(2, 1) - m(1, 1) * m(2, 0));
+}
+
+M4 translate(double x, double y, double z) {
+  M4 t;
+  t(0, 3) = x, t(1, 3) = y, t(2, 3) = z;
+  return t;
+}
+M4 scale(double x, double y, double z) {
+  M4 t;
+  t(0, 0) = x, t(1, 1) = y, t(2, 2) = z;
+  return t;
+}
+// Rotation by deg degrees about the axis (right-hand rule), as pbrt-v4's Rotate.
+M4 rotate(double deg, D3 a) {
+  const double len = std::sqrt(a.x * a.x + a.y * a.y + a.z * a.z);
+  a = {a.x / len, a.y / len, a.z / len};
+  const double th = deg * M_PI / 180, s = std::sin(th), c = std::cos(th);
+  M4 r;
+  r(0, 0) = a.x * a.x + (1 - a.x * a.x) * c;
+  r(0, 1) = a.x * a.y * (1 - c) - a.z * s;
+  r(0, 2) = a.x * a.z * (1 - c) + a.y * s;
+  r(1, 0) = a.x * a.y * (1 - c) + a.z * s;
+  r(1, 1) = a.y * a.y + (1 - a.y * a.y) * c;
+  r(1, 2) = a.y * a.z * (1 - c) - a.x * s;
+  r(2, 0) = a.x * a.z * (1 - c) - a.y * s;
+  r(2, 1) = a.y * a.z * (1 - c) + a.x * s;
+  r(2, 2) = a.z * a.z + (1 - a.z * a.z) * c;
+  return r;
+}
+
+D3 sub(D3 a, D3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+D3 crossD(D3 a, D3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+double lenD(D3 a) { return std::sqrt(a.x * a.x + a.y * a.y + a.z * a.z); }
+D3 normD(D3 a) {
+  const double l = lenD(a);
+  return {a.x / l, a.y / l, a.z / l};
+}
+
+// ---- the builder ----
+
+struct AreaLight {
+  V3 L{1.f};         // already scaled (scale, photometric normalisation)
+  float power = -1;  // pbrt-v4 "power": the emitted power each shape is scaled to
+  bool twoSided = false;
+};
+
+struct GraphicsState {
+  M4 ctm;
+  bool reverse = false;
+  int material = 0;  // into Builder::pmats_
+  int area = -1;     // into Builder::areas_
+  std::map<std::string, ParamList> attributes;  // "shape", "light", "material": Attribute defaults
+};
+
+class Builder {
+ public:
+  Builder(Scene& s, std::string baseDir) : s_(s), baseDir_(std::move(baseDir)) {
+    Material def;
+    def.name = "pbrt default diffuse";
+    def.diffuse = V3(0.5f);  // pbrt-v4's default material: diffuse, reflectance 0.5
+    pmats_.push_back(def);
+  }
+  void directive(Directive& d);
+  void finish();
+
+ private:
+  Scene& s_;
+  std::string baseDir_;
+  bool world_ = false;
+  GraphicsState gs_;
+  std::vector<GraphicsState> stack_;
+  std::vector<std::pair<M4, Loc>> transformStack_;
+  std::map<std::string, M4> namedCoordSys_;
+  std::vector<Material> pmats_;
+  std::map<std::string, int> namedMaterials_;
+  std::map<std::string, double> floatTextures_;
+  std::map<std::string, V3> spectrumTextures_;
+  std::vector<AreaLight> areas_;
+  std::map<std::pair<int, int>, uint32_t> sceneMaterial_;  // (material, area light) -> Scene::materials
+  // Camera and options.
+  bool haveCamera_ = false;
+  M4 cameraFromWorld_;
+  double fov_ = 90, imagingRatio_ = 1, shutter_ = 1;
+  int xres_ = 1280, yres_ = 720;
+  double frameAspect_ = 0;
+  std::string filterName_ = "gaussian";
+  ParamList filterParams_;
+  std::vector<std::string> summary_;
+
+  void warn(const Loc& l, const std::string& msg) { s_.warnings.push_back(l.str() + ": " + msg); }
+  [[noreturn]] static void refuse(const Loc& l, const std::string& msg) { throw ParseError(l, msg); }
+  void needWorld(const Directive& d, bool inWorld) {
+    if (world_ != inWorld)
+      refuse(d.loc, d.name + (inWorld ? " is allowed only after WorldBegin" : " is allowed only before WorldBegin"));
+  }
+  std::string resolve(const std::string& f) const {
+    const fs::path p(f);
+    return p.is_relative() && !baseDir_.empty() ? (fs::path(baseDir_) / p).string() : f;
+  }
+  void withAttributes(Directive& d, const char* target) {
+    const auto it = gs_.attributes.find(target);
+    if (it == gs_.attributes.end()) return;
+    for (const Param& p : it->second.params)
+      if (!d.params.find(p.name)) d.params.params.push_back(p);
+  }
+
+  void transformDirective(const Directive& d);
+  void lookAt(const Directive& d);
+  void attributeDirective(Directive& d);
+  void materialDirective(Directive& d, const std::string& type, const std::string& name);
+  void textureDirective(Directive& d);
+  void areaLightDirective(Directive& d);
+  void lightDirective(Directive& d);
+  void shapeDirective(Directive& d);
+  void cameraDirective(Directive& d);
+  void filmDirective(Directive& d);
+  void samplerDirective(Directive& d);
+  void integratorDirective(Directive& d);
+  void optionDirective(Directive& d);
+
+  V3 reflectance(const ParamList& pl, const std::string& name, V3 def) const;
+  V3 emission(const ParamList& pl, const std::string& name, double& photometric) const;
+  std::vector<std::pair<double, double>> spectrumSamples(const Param& p) const;
+  float floatOrTexture(const ParamList& pl, const std::string& name, float def) const;
+  uint32_t sceneMaterialFor(const Loc& l, float area);
+  void addTriangles(const Directive& d, std::vector<V3> P, std::vector<V3> N, std::vector<uint32_t> idx, bool haveN);
+  void sphere(const Directive& d);
+  void meshShape(Directive& d);
+  void plyShape(Directive& d);
+  void bilinearShape(Directive& d);
+  void checkAlpha(const Directive& d);
+};
+
+// ---- spectra of parameters ----
+
+std::vector<std::pair<double, double>> Builder::spectrumSamples(const Param& p) const {
+  std::vector<std::pair<double, double>> pts;
+  if (!p.strs.empty()) {
+    if (p.strs.size() != 1) refuse(p.loc, "parameter " + p.decl() + ": expected one spectrum name or file");
+    const std::string& n = p.strs[0];
+    if (n.rfind("metal-", 0) == 0 || n.rfind("glass-", 0) == 0 || n.rfind("stdillum-", 0) == 0 || n.rfind("canon_", 0) == 0)
+      refuse(p.loc, "parameter " + p.decl() + ": named spectrum '" + n + "' is not supported here");
+    std::ifstream in(resolve(n));
+    if (!in) refuse(p.loc, "parameter " + p.decl() + ": cannot open spectrum file '" + n + "'");
+    std::string line, all;
+    for (int k = 0; std::getline(in, line) && k < 100000; ++k) all += line.substr(0, line.find('#')) + "\n";
+    std::istringstream ss(all);
+    double l, v;
+    while (ss >> l >> v) pts.emplace_back(l, v);
+    if (!ss.eof() || pts.empty()) refuse(p.loc, "parameter " + p.decl() + ": '" + n + "' is not a file of wavelength value pairs");
+  } else {
+    if (p.nums.size() < 2 || p.nums.size() % 2 != 0)
+      refuse(p.loc, "parameter " + p.decl() + ": expected wavelength value pairs");
+    for (size_t i = 0; i + 1 < p.nums.size(); i += 2) pts.emplace_back(p.nums[i], p.nums[i + 1]);
+  }
+  for (size_t i = 1; i < pts.size(); ++i)
+    if (!(pts[i].first > pts[i - 1].first)) refuse(p.loc, "parameter " + p.decl() + ": wavelengths must increase");
+  return pts;
+}
+
+V3 Builder::reflectance(const ParamList& pl, const std::string& name, V3 def) const {
+  const Param* p = pl.find(name);
+  if (!p) return def;
+  p->used = true;
+  V3 c;
+  if (p->type == "rgb" || p->type == "color") {
+    if (p->nums.size() != 3) refuse(p->loc, "parameter " + p->decl() + ": expected 3 values");
+    c = {float(p->nums[0]), float(p->nums[1]), float(p->nums[2])};
+  } else if (p->type == "texture") {
+    const auto it = spectrumTextures_.find(p->strs.at(0));
+    if (it == spectrumTextures_.end()) refuse(p->loc, "parameter " + p->decl() + ": no spectrum texture '" + p->strs[0] + "'");
+    c = it->second;
+  } else if (p->type == "spectrum") {
+    const auto pts = spectrumSamples(*p);
+    for (const auto& [l, v] : pts)
+      if (v != pts[0].second)
+        refuse(p->loc, "parameter " + p->decl() + ": a varying reflectance spectrum is not supported (give rgb)");
+    c = V3(float(pts[0].second));
+  } else {
+    refuse(p->loc, "parameter " + p->decl() + ": expected rgb, spectrum or texture");
+  }
+  for (int k = 0; k < 3; ++k)
+    if (!(c[k] >= 0 && c[k] <= 1)) refuse(p->loc, "parameter " + p->decl() + ": a reflectance must be in [0, 1]");
+  return c;
+}
+
+// An emission spectrum as linear sRGB; photometric: what pbrt-v4 divides the light's scale by
+// (1 for RGB, whose illuminant D65 is normalised to unit luminance; the luminance of any other
+// spectrum, so that only its colour remains).
+V3 Builder::emission(const ParamList& pl, const std::string& name, double& photometric) const {
+  photometric = 1;
+  const Param* p = pl.find(name);
+  if (!p) return V3(1.0f);  // the colour space's illuminant: white
+  p->used = true;
+  V3 c;
+  if (p->type == "rgb" || p->type == "color") {
+    if (p->nums.size() != 3) refuse(p->loc, "parameter " + p->decl() + ": expected 3 values");
+    c = {float(p->nums[0]), float(p->nums[1]), float(p->nums[2])};
+    if (!(c.x >= 0 && c.y >= 0 && c.z >= 0)) refuse(p->loc, "parameter " + p->decl() + ": negative emission");
+    return c;
+  }
+  try {
+    if (p->type == "blackbody") {
+      if (p->nums.size() != 1) refuse(p->loc, "parameter " + p->decl() + ": expected one temperature");
+      return spectra::blackbodyRgb(p->nums[0]);
+    }
+    if (p->type == "spectrum") {
+      if (p->strs.size() == 1 && p->strs[0] == "stdillum-D65") return V3(1.0f);
+      return spectra::emissionRgb({spectrumSamples(*p)});
+    }
+  } catch (const ParseError&) {
+    throw;
+  } catch (const std::exception& e) {
+    refuse(p->loc, "parameter " + p->decl() + ": " + e.what());
+  }
+  refuse(p->loc, "parameter " + p->decl() + ": expected rgb, blackbody or spectrum");
+}
+
+float Builder::floatOrTexture(const ParamList& pl, const std::string& name, float def) const {
+  const Param* p = pl.find(name);
+  if (!p) return def;
+  if (p->type == "texture") {
+    p->used = true;
+    const auto it = floatTextures_.find(p->strs.at(0));
+    if (it == floatTextures_.end()) refuse(p->loc, "parameter " + p->decl() + ": no float texture '" + p->strs[0] + "'");
+    return float(it->second);
+  }
+  return float(pl.getFloat(name, def));
+}
+
+
+// ---- directives ----
+
+void Builder::directive(Directive& d) {
+  const std::string& n = d.name;
+  if (n == "Translate" || n == "Scale" || n == "Rotate" || n == "LookAt" || n == "Transform" || n == "ConcatTransform" ||
+      n == "Identity" || n == "CoordinateSystem" || n == "CoordSysTransform" || n == "ReverseOrientation" ||
+      n == "TransformBegin" || n == "TransformEnd" || n == "TransformTimes" || n == "ActiveTransform")
+    return transformDirective(d);
+  if (n == "AttributeBegin" || n == "AttributeEnd" || n == "Attribute") return attributeDirective(d);
+  if (n == "WorldBegin") {
+    needWorld(d, false);
+    if (!haveCamera_) warn(d.loc, "no Camera before WorldBegin: pbrt-v4's default perspective camera at the origin");
+    world_ = true;
+    gs_.ctm = M4{};
+    namedCoordSys_["world"] = M4{};
+    return;
+  }
+  if (n == "WorldEnd") return warn(d.loc, "WorldEnd (pbrt-v3) ignored");
+  if (n == "Camera") return needWorld(d, false), cameraDirective(d);
+  if (n == "Film") return needWorld(d, false), filmDirective(d);
+  if (n == "Sampler") return needWorld(d, false), samplerDirective(d);
+  if (n == "Integrator") return needWorld(d, false), integratorDirective(d);
+  if (n == "PixelFilter") {
+    needWorld(d, false);
+    filterName_ = d.strs[0];
+    filterParams_ = d.params;
+    return;
+  }
+  if (n == "Accelerator") return needWorld(d, false), warn(d.loc, "Accelerator ignored (the renderer builds an Embree BVH)");
+  if (n == "ColorSpace") {
+    if (d.strs[0] != "srgb") refuse(d.loc, "ColorSpace '" + d.strs[0] + "' is not supported (only srgb)");
+    return;
+  }
+  if (n == "Option") return optionDirective(d);
+  if (n == "Material") return needWorld(d, true), materialDirective(d, d.strs[0], "");
+  if (n == "MakeNamedMaterial") {
+    needWorld(d, true);
+    const std::string type = d.params.getString("type", "");
+    if (type.empty()) refuse(d.loc, "MakeNamedMaterial '" + d.strs[0] + "': no \"string type\"");
+    return materialDirective(d, type, d.strs[0]);
+  }
+  if (n == "NamedMaterial") {
+    needWorld(d, true);
+    const auto it = namedMaterials_.find(d.strs[0]);
+    if (it == namedMaterials_.end()) refuse(d.loc, "NamedMaterial: no material named '" + d.strs[0] + "'");
+    gs_.material = it->second;
+    return;
+  }
+  if (n == "Texture") return needWorld(d, true), textureDirective(d);
+  if (n == "AreaLightSource") return needWorld(d, true), areaLightDirective(d);
+  if (n == "LightSource") return needWorld(d, true), lightDirective(d);
+  if (n == "Shape") return needWorld(d, true), shapeDirective(d);
+  if (n == "MakeNamedMedium") refuse(d.loc, "MakeNamedMedium: participating media are not supported");
+  if (n == "MediumInterface") {
+    for (const std::string& m : d.strs)
+      if (!m.empty()) refuse(d.loc, "MediumInterface: participating media are not supported");
+    return;
+  }
+  if (n == "ObjectBegin" || n == "ObjectEnd" || n == "ObjectInstance")
+    refuse(d.loc, n + ": object instancing is not supported");
+  refuse(d.loc, "directive '" + n + "' is not supported");
+}
+
+void Builder::transformDirective(const Directive& d) {
+  const std::string& n = d.name;
+  const auto& v = d.nums;
+  if (n == "Translate") gs_.ctm = gs_.ctm * translate(v[0], v[1], v[2]);
+  else if (n == "Scale") gs_.ctm = gs_.ctm * scale(v[0], v[1], v[2]);
+  else if (n == "Rotate") {
+    if (!(v[1] != 0 || v[2] != 0 || v[3] != 0)) refuse(d.loc, "Rotate: the axis is zero");
+    gs_.ctm = gs_.ctm * rotate(v[0], {v[1], v[2], v[3]});
+  } else if (n == "LookAt") lookAt(d);
+  else if (n == "Transform" || n == "ConcatTransform") {
+    M4 t;  // the 16 numbers are the matrix column by column (pbrt-v4 transposes them)
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) t(r, c) = v[size_t(4 * c + r)];
+    gs_.ctm = n == "Transform" ? t : gs_.ctm * t;
+  } else if (n == "Identity") gs_.ctm = M4{};
+  else if (n == "CoordinateSystem") namedCoordSys_[d.strs[0]] = gs_.ctm;
+  else if (n == "CoordSysTransform") {
+    const auto it = namedCoordSys_.find(d.strs[0]);
+    if (it == namedCoordSys_.end()) refuse(d.loc, "CoordSysTransform: no coordinate system named '" + d.strs[0] + "'");
+    gs_.ctm = it->second;
+  } else if (n == "ReverseOrientation") gs_.reverse = !gs_.reverse;
+  else if (n == "TransformBegin") {
+    warn(d.loc, "TransformBegin is deprecated in pbrt-v4 (AttributeBegin)");
+    if (transformStack_.size() >= 4096) refuse(d.loc, "TransformBegin nested more than 4096 deep");
+    transformStack_.emplace_back(gs_.ctm, d.loc);
+  } else if (n == "TransformEnd") {
+    if (transformStack_.empty()) refuse(d.loc, "TransformEnd without TransformBegin");
+    gs_.ctm = transformStack_.back().first;
+    transformStack_.pop_back();
+  } else if (n == "TransformTimes") {
+    warn(d.loc, "TransformTimes ignored (no motion blur: the start transform is used)");
+  } else if (n == "ActiveTransform" && d.strs[0] != "All") {
+    refuse(d.loc, "ActiveTransform " + d.strs[0] + ": animated transforms (motion blur) are not supported");
+  }
+  for (double x : gs_.ctm.m)
+    if (!std::isfinite(x)) refuse(d.loc, n + ": the transform is no longer finite");
+}
+
+void Builder::lookAt(const Directive& d) {
+  const auto& v = d.nums;
+  const D3 pos{v[0], v[1], v[2]}, look{v[3], v[4], v[5]}, up{v[6], v[7], v[8]};
+  const D3 dir0 = sub(look, pos);
+  if (!(lenD(dir0) > 0)) refuse(d.loc, "LookAt: the eye and the look-at point coincide");
+  if (!(lenD(up) > 0)) refuse(d.loc, "LookAt: the up vector is zero");
+  const D3 dir = normD(dir0);
+  const D3 r = crossD(normD(up), dir);
+  if (!(lenD(r) > 1e-12)) refuse(d.loc, "LookAt: the up vector and the viewing direction are parallel");
+  const D3 right = normD(r), newUp = crossD(dir, right);
+  M4 worldFromCamera;  // columns: right, up, direction, position (pbrt-v4's LookAt)
+  const D3 cols[4] = {right, newUp, dir, pos};
+  for (int c = 0; c < 4; ++c) worldFromCamera(0, c) = cols[c].x, worldFromCamera(1, c) = cols[c].y, worldFromCamera(2, c) = cols[c].z;
+  M4 cameraFromWorld;
+  inverse(worldFromCamera, cameraFromWorld);
+  gs_.ctm = gs_.ctm * cameraFromWorld;
+}
+
+void Builder::attributeDirective(Directive& d) {
+  if (d.name == "AttributeBegin") {
+    if (stack_.size() >= 4096) refuse(d.loc, "AttributeBegin nested more than 4096 deep");
+    stack_.push_back(gs_);
+  } else if (d.name == "AttributeEnd") {
+    if (stack_.empty()) refuse(d.loc, "AttributeEnd without AttributeBegin");
+    gs_ = std::move(stack_.back());
+    stack_.pop_back();
+  } else {
+    const std::string& t = d.strs[0];
+    if (t != "shape" && t != "light" && t != "material")
+      refuse(d.loc, "Attribute \"" + t + "\" is not supported (shape, light, material)");
+    ParamList& pl = gs_.attributes[t];
+    for (Param& p : d.params.params) {
+      std::erase_if(pl.params, [&](const Param& q) { return q.name == p.name; });
+      pl.params.push_back(p);
+    }
+  }
+}
+
+void Builder::materialDirective(Directive& d, const std::string& type, const std::string& name) {
+  withAttributes(d, "material");
+  Material m;
+  m.name = name.empty() ? type + " (" + d.loc.str() + ")" : name;
+  auto refuseLobe = [&] {
+    refuse(d.loc, "material '" + type + "' is not supported (supported: diffuse, dielectric with roughness 0, diffusetransmission)");
+  };
+  if (type == "diffuse") {
+    m.diffuse = reflectance(d.params, "reflectance", V3(0.5f));
+  } else if (type == "diffusetransmission") {
+    const float sc = floatOrTexture(d.params, "scale", 1);
+    m.diffuse = sc * reflectance(d.params, "reflectance", V3(0.25f));
+    m.translucent = sc * reflectance(d.params, "transmittance", V3(0.25f));
+  } else if (type == "dielectric") {
+    const bool remap = d.params.getBool("remaproughness", true);
+    const float r = floatOrTexture(d.params, "roughness", 0);
+    const float ru = floatOrTexture(d.params, "uroughness", r), rv = floatOrTexture(d.params, "vroughness", r);
+    // pbrt-v4 (TrowbridgeReitzDistribution): alpha = sqrt(roughness) when remapped; an alpha
+    // below 1e-3 is a smooth surface.
+    const float au = remap ? std::sqrt(ru) : ru, av = remap ? std::sqrt(rv) : rv;
+    if (!(std::max(au, av) < 1e-3f)) refuse(d.loc, "material 'dielectric' with roughness > 0 is not supported (only smooth)");
+    m.dielectric = true;
+    const Param* eta = d.params.find("eta");
+    m.ior = 1.5f;
+    if (eta && eta->type == "spectrum" && eta->strs.size() == 1) {
+      eta->used = true;
+      double ior = 0;
+      if (!spectra::glassIor(eta->strs[0], 550, ior)) refuse(eta->loc, "parameter " + eta->decl() + ": unknown glass '" + eta->strs[0] + "'");
+      m.ior = float(ior);  // the index at 550 nm: no dispersion
+    } else if (eta && eta->type == "spectrum") {
+      eta->used = true;
+      m.ior = float(spectra::Sampled{spectrumSamples(*eta)}.at(550));
+    } else if (eta) {
+      m.ior = floatOrTexture(d.params, "eta", 1.5f);
+    }
+    if (!(m.ior > 0) || !std::isfinite(m.ior)) refuse(d.loc, "material 'dielectric': eta must be positive");
+  } else {
+    refuseLobe();
+  }
+  if (const Param* p = d.params.find("displacement")) refuse(p->loc, "parameter " + p->decl() + ": displacement is not supported");
+  if (!d.params.getString("normalmap", "").empty()) refuse(d.loc, "parameter 'normalmap': normal maps are not supported");
+  d.params.checkAllUsed("material '" + type + "'");
+  pmats_.push_back(m);
+  if (name.empty()) gs_.material = int(pmats_.size()) - 1;
+  else namedMaterials_[name] = int(pmats_.size()) - 1;
+}
+
+void Builder::textureDirective(Directive& d) {
+  const std::string &name = d.strs[0], &type = d.strs[1], &cls = d.strs[2];
+  if (cls != "constant")
+    refuse(d.loc, "Texture '" + name + "': class '" + cls + "' is not supported (only constant textures; no image textures yet)");
+  if (type == "float") {
+    floatTextures_[name] = d.params.getFloat("value", 1);
+  } else if (type == "spectrum") {
+    spectrumTextures_[name] = reflectance(d.params, "value", V3(1.0f));
+  } else {
+    refuse(d.loc, "Texture '" + name + "': type '" + type + "' (float or spectrum)");
+  }
+  d.params.checkAllUsed("Texture '" + name + "'");
+}
+
+void Builder::areaLightDirective(Directive& d) {
+  withAttributes(d, "light");
+  if (d.strs[0] != "diffuse") refuse(d.loc, "AreaLightSource '" + d.strs[0] + "' is not supported (only diffuse)");
+  if (d.params.find("filename")) refuse(d.loc, "AreaLightSource: image area lights (\"filename\") are not supported");
+  AreaLight a;
+  double photometric = 1;
+  const V3 L = emission(d.params, "L", photometric);
+  const double sc = d.params.getFloat("scale", 1);
+  a.twoSided = d.params.getBool("twosided", false);
+  a.power = float(d.params.getFloat("power", -1));
+  a.L = L * float(sc / photometric);
+  d.params.checkAllUsed("AreaLightSource 'diffuse'");
+  areas_.push_back(a);
+  gs_.area = int(areas_.size()) - 1;
+}
+
+void Builder::lightDirective(Directive& d) {
+  withAttributes(d, "light");
+  const std::string& type = d.strs[0];
+  double photometric = 1;
+  if (type == "point") {
+    const V3 I = emission(d.params, "I", photometric);
+    double sc = d.params.getFloat("scale", 1) / photometric;
+    const double power = d.params.getFloat("power", -1);
+    if (power > 0) sc *= power / (4 * M_PI);  // pbrt-v4: the intensity whose power over 4 pi is `power`
+    const auto from = d.params.getNums("from", {"point3", "point"}, 3);
+    const D3 f = from.empty() ? D3{} : D3{from[0], from[1], from[2]};
+    d.params.checkAllUsed("LightSource 'point'");
+    s_.pointLights.push_back({toV3(applyPoint(gs_.ctm, f)), I * float(sc)});
+  } else if (type == "infinite") {
+    if (d.params.find("filename")) refuse(d.loc, "LightSource 'infinite': image environment maps (\"filename\") are not supported");
+    if (d.params.find("portal")) refuse(d.loc, "LightSource 'infinite': portals are not supported");
+    const V3 L = emission(d.params, "L", photometric);
+    double sc = d.params.getFloat("scale", 1) / photometric;
+    const double e = d.params.getFloat("illuminance", -1);
+    if (e > 0) sc *= e / M_PI;  // pbrt-v4: the radiance giving that illuminance on an upward surface
+    d.params.checkAllUsed("LightSource 'infinite'");
+    s_.hasEnv = true;
+    s_.envRadiance += L * float(sc);
+  } else {
+    refuse(d.loc, "LightSource '" + type + "' is not supported (supported: point, infinite without an image)");
+  }
+}
+
+// ---- shapes ----
+
+// The Scene material of the current material under the current area light; `area` (world) is
+// the emitting shape's, needed when the light gives its "power" (pbrt-v4 scales each shape's
+// radiance to it: L power / (pi area), halved for two-sided lights).
+uint32_t Builder::sceneMaterialFor(const Loc& l, float area) {
+  const AreaLight* a = gs_.area >= 0 ? &areas_[size_t(gs_.area)] : nullptr;
+  const bool perArea = a && a->power > 0;
+  const auto key = std::make_pair(gs_.material, perArea ? -2 - int(s_.materials.size()) : gs_.area);
+  if (!perArea)
+    if (const auto it = sceneMaterial_.find(key); it != sceneMaterial_.end()) return it->second;
+  Material m = pmats_[size_t(gs_.material)];
+  if (a) {
+    m.emission = a->L;
+    if (perArea) m.emission *= float(a->power / ((a->twoSided ? 2.0 : 1.0) * M_PI * double(area)));
+    m.twoSidedEmission = a->twoSided;
+    m.name += a->twoSided ? " + area light (two-sided)" : " + area light";
+    if (!isFinite(m.emission)) throw ParseError(l, "the area light's radiance is not finite");
+  }
+  if (s_.materials.size() >= (size_t(1) << 24)) throw ParseError(l, "more than 2^24 materials");
+  m.finalize();
+  s_.materials.push_back(m);
+  const uint32_t id = uint32_t(s_.materials.size() - 1);
+  if (!perArea) sceneMaterial_[key] = id;
+  return id;
+}
+
+void Builder::checkAlpha(const Directive& d) {
+  if (const Param* p = d.params.find("alpha")) {
+    if (p->type == "texture") refuse(p->loc, "parameter " + p->decl() + ": alpha textures are not supported");
+    if (d.params.getFloat("alpha", 1) != 1) refuse(p->loc, "parameter " + p->decl() + ": alpha other than 1 is not supported");
+  }
+  for (const char* ignored : {"emissionfilename"})
+    if (d.params.find(ignored)) refuse(d.loc, std::string("parameter '") + ignored + "' is not supported");
+}
+
+// Object-space triangles to the world: positions by the CTM, normals by its inverse transpose,
+// each triangle's winding set so that its geometric normal is pbrt-v4's: flipped by
+// ReverseOrientation and by a handedness-swapping transform, or (with normals) on the side of its
+// vertex normals' sum.
+void Builder::addTriangles(const Directive& d, std::vector<V3> P, std::vector<V3> N, std::vector<uint32_t> idx, bool haveN) {
+  Mesh mesh;
+  mesh.name = d.loc.str() + " " + d.strs[0];
+  const M4& m = gs_.ctm;
+  M4 inv;
+  if (!inverse(m, inv)) refuse(d.loc, "Shape: the transform is singular");
+  for (V3& p : P) p = toV3(applyPoint(m, {p.x, p.y, p.z}));
+  if (haveN)
+    for (V3& n : N) {  // (M^-1)^T n
+      const D3 t{inv(0, 0) * n.x + inv(1, 0) * n.y + inv(2, 0) * n.z, inv(0, 1) * n.x + inv(1, 1) * n.y + inv(2, 1) * n.z,
+                 inv(0, 2) * n.x + inv(1, 2) * n.y + inv(2, 2) * n.z};
+      const double l = lenD(t);
+      n = l > 0 ? toV3({t.x / l, t.y / l, t.z / l}) : V3(0.0f);
+    }
+  const bool flip = gs_.reverse != (det3(m) < 0);
+  for (size_t t = 0; t + 2 < idx.size(); t += 3) {
+    const V3 a = P[idx[t]], b = P[idx[t + 1]], c = P[idx[t + 2]];
+    const V3 g = cross(b - a, c - a);
+    const bool swap = haveN ? dot(g, N[idx[t]] + N[idx[t + 1]] + N[idx[t + 2]]) < 0 : flip;
+    if (swap) std::swap(idx[t + 1], idx[t + 2]);
+  }
+  mesh.positions = std::move(P);
+  if (haveN) mesh.normals = std::move(N);
+  mesh.materials.resize(idx.size() / 3);
+  const bool perArea = gs_.area >= 0 && areas_[size_t(gs_.area)].power > 0;
+  std::map<float, uint32_t> byArea;  // a light's "power" is per triangle (each is a pbrt-v4 shape)
+  for (size_t t = 0; t < mesh.materials.size(); ++t) {
+    if (!perArea) {
+      mesh.materials[t] = sceneMaterialFor(d.loc, 0);
+      continue;
+    }
+    const V3 a = mesh.positions[idx[3 * t]], b = mesh.positions[idx[3 * t + 1]], c = mesh.positions[idx[3 * t + 2]];
+    const float area = 0.5f * length(cross(b - a, c - a));
+    auto it = byArea.find(area);
+    if (it == byArea.end()) it = byArea.emplace(area, sceneMaterialFor(d.loc, area)).first;
+    mesh.materials[t] = it->second;
+  }
+  mesh.indices = std::move(idx);
+  s_.meshes.push_back(std::move(mesh));
+}
+
+std::vector<V3> toPoints(const std::vector<double>& v) {
+  std::vector<V3> p(v.size() / 3);
+  for (size_t i = 0; i < p.size(); ++i) p[i] = {float(v[3 * i]), float(v[3 * i + 1]), float(v[3 * i + 2])};
+  return p;
+}
+
+void checkIndices(const Directive& d, const std::vector<uint32_t>& idx, size_t n) {
+  for (uint32_t i : idx)
+    if (i >= n) throw ParseError(d.loc, "Shape '" + d.strs[0] + "': vertex index " + std::to_string(i) + " out of range (" +
+                                            std::to_string(n) + " vertices)");
+}
+
+std::vector<uint32_t> toIndices(const Directive& d, const std::vector<double>& v) {
+  std::vector<uint32_t> idx(v.size());
+  for (size_t i = 0; i < v.size(); ++i) {
+    if (!(v[i] >= 0 && v[i] < 4294967295.0) || v[i] != std::floor(v[i]))
+      throw ParseError(d.params.find("indices")->loc, "parameter 'indices': " + std::to_string(v[i]) + " is not a vertex index");
+    idx[i] = uint32_t(v[i]);
+  }
+  return idx;
+}
+
+void Builder::meshShape(Directive& d) {
+  std::vector<V3> P = toPoints(d.params.getNums("P", {"point3", "point"}, 3));
+  if (P.empty()) refuse(d.loc, "Shape 'trianglemesh': no \"point3 P\"");
+  std::vector<double> iv = d.params.getNums("indices", {"integer"}, 3);
+  if (iv.empty()) {
+    if (P.size() != 3) refuse(d.loc, "Shape 'trianglemesh': no \"integer indices\" (allowed only for exactly 3 points)");
+    iv = {0, 1, 2};
+  }
+  std::vector<uint32_t> idx = toIndices(d, iv);
+  checkIndices(d, idx, P.size());
+  std::vector<V3> N = toPoints(d.params.getNums("N", {"normal", "normal3"}, 3));
+  if (!N.empty() && N.size() != P.size()) refuse(d.params.find("N")->loc, "parameter 'N': one normal per point expected");
+  const auto uv = d.params.getNums("uv", {"point2"}, 2);  // no textures: uv cannot change the image
+  if (!uv.empty() && uv.size() != 2 * P.size()) refuse(d.params.find("uv")->loc, "parameter 'uv': one per point expected");
+  d.params.getNums("S", {"vector3", "vector"}, 3);          // tangents: no anisotropic lobes use them
+  d.params.getNums("faceIndices", {"integer"}, 1);          // ptex face ids: no ptex textures
+  checkAlpha(d);
+  d.params.checkAllUsed("Shape 'trianglemesh'");
+  const bool haveN = !N.empty();
+  addTriangles(d, std::move(P), std::move(N), std::move(idx), haveN);
+}
+
+void Builder::plyShape(Directive& d) {
+  const std::string file = d.params.getString("filename", "");
+  if (file.empty()) refuse(d.loc, "Shape 'plymesh': no \"string filename\"");
+  if (d.params.find("displacement")) refuse(d.loc, "Shape 'plymesh': displacement is not supported");
+  d.params.getFloat("edgelength", 1);  // used only with displacement
+  checkAlpha(d);
+  d.params.checkAllUsed("Shape 'plymesh'");
+  ply::PlyMesh m;
+  try {
+    m = ply::readPly(resolve(file));
+  } catch (const std::exception& e) {
+    refuse(d.loc, std::string("Shape 'plymesh': ") + e.what());
+  }
+  if (m.skippedFaces) warn(d.loc, file + ": ignored " + std::to_string(m.skippedFaces) + " face(s) that are neither triangles nor quads");
+  if (const size_t np = ply::nonPlanarQuads(m))
+    warn(d.loc, file + ": " + std::to_string(np) + " non-planar quad(s) approximated by two triangles each");
+  const bool haveN = !m.normals.empty();
+  std::vector<uint32_t> tris = ply::triangles(m);
+  addTriangles(d, std::move(m.positions), std::move(m.normals), std::move(tris), haveN);
+}
+
+void Builder::bilinearShape(Directive& d) {
+  std::vector<V3> P = toPoints(d.params.getNums("P", {"point3", "point"}, 3));
+  if (P.empty()) refuse(d.loc, "Shape 'bilinearmesh': no \"point3 P\"");
+  std::vector<double> iv = d.params.getNums("indices", {"integer"}, 4);
+  if (iv.empty()) {
+    if (P.size() != 4) refuse(d.loc, "Shape 'bilinearmesh': no \"integer indices\" (allowed only for exactly 4 points)");
+    iv = {0, 1, 2, 3};
+  }
+  const std::vector<uint32_t> q = toIndices(d, iv);
+  checkIndices(d, q, P.size());
+  std::vector<V3> N = toPoints(d.params.getNums("N", {"normal", "normal3"}, 3));
+  if (!N.empty() && N.size() != P.size()) refuse(d.params.find("N")->loc, "parameter 'N': one normal per point expected");
+  d.params.getNums("uv", {"point2"}, 2);
+  d.params.getNums("faceIndices", {"integer"}, 1);
+  checkAlpha(d);
+  d.params.checkAllUsed("Shape 'bilinearmesh'");
+  // Patch p00 p10 p01 p11 -> triangles p00 p10 p11 and p00 p11 p01 (exact when planar).
+  ply::PlyMesh tmp;
+  tmp.positions = P;
+  std::vector<uint32_t> idx;
+  for (size_t i = 0; i + 3 < q.size(); i += 4) {
+    idx.insert(idx.end(), {q[i], q[i + 1], q[i + 3], q[i], q[i + 3], q[i + 2]});
+    tmp.quads.insert(tmp.quads.end(), {q[i], q[i + 1], q[i + 3], q[i + 2]});
+  }
+  if (const size_t np = ply::nonPlanarQuads(tmp))
+    warn(d.loc, "bilinearmesh: " + std::to_string(np) + " non-planar patch(es) approximated by two triangles each");
+  const bool haveN = !N.empty();
+  addTriangles(d, std::move(P), std::move(N), std::move(idx), haveN);
+}
+
+void Builder::sphere(const Directive& d) {
+  const double r = d.params.getFloat("radius", 1);
+  const double zmin = d.params.getFloat("zmin", -r), zmax = d.params.getFloat("zmax", r), phimax = d.params.getFloat("phimax", 360);
+  if (zmin > -r || zmax < r || phimax < 360) refuse(d.loc, "Shape 'sphere': partial spheres (zmin, zmax, phimax) are not supported");
+  if (!(r > 0)) refuse(d.loc, "Shape 'sphere': the radius must be positive");
+  checkAlpha(d);
+  d.params.checkAllUsed("Shape 'sphere'");
+  // Centre and radius under the CTM: exact only for a similarity (rotation x uniform scale).
+  const M4& m = gs_.ctm;
+  const D3 cx = applyVector(m, {1, 0, 0}), cy = applyVector(m, {0, 1, 0}), cz = applyVector(m, {0, 0, 1});
+  const double sx = lenD(cx), sy = lenD(cy), sz = lenD(cz);
+  auto dotD = [](D3 a, D3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; };
+  const double tol = 1e-5 * sx;
+  if (std::fabs(sx - sy) > tol || std::fabs(sx - sz) > tol || std::fabs(dotD(cx, cy)) > tol * sx ||
+      std::fabs(dotD(cx, cz)) > tol * sx || std::fabs(dotD(cy, cz)) > tol * sx || m(3, 0) != 0 || m(3, 1) != 0 || m(3, 2) != 0)
+    refuse(d.loc, "Shape 'sphere' under a non-uniform scale, shear or projection (an ellipsoid) is not supported");
+  const bool inward = gs_.reverse != (det3(m) < 0);
+  const Material& mat = pmats_[size_t(gs_.material)];
+  const bool oneSidedLight = gs_.area >= 0 && !areas_[size_t(gs_.area)].twoSided;
+  if (inward && (mat.dielectric || oneSidedLight))
+    refuse(d.loc, "Shape 'sphere' with its normal turned inwards (ReverseOrientation or a mirroring transform) under a "
+                  "dielectric or one-sided area light is not supported");
+  Sphere s;
+  s.center = toV3(applyPoint(m, {0, 0, 0}));
+  s.radius = float(r * sx);
+  s.material = sceneMaterialFor(d.loc, float(4 * M_PI * (r * sx) * (r * sx)));
+  s_.spheres.push_back(s);
+}
+
+void Builder::shapeDirective(Directive& d) {
+  withAttributes(d, "shape");
+  const std::string& t = d.strs[0];
+  if (t == "trianglemesh") return meshShape(d);
+  if (t == "plymesh") return plyShape(d);
+  if (t == "sphere") return sphere(d);
+  if (t == "bilinearmesh") return bilinearShape(d);
+  if (t == "disk") refuse(d.loc, "Shape 'disk' is not supported (no exact disk primitive; use a trianglemesh)");
+  refuse(d.loc, "Shape '" + t + "' is not supported (supported: trianglemesh, plymesh, sphere, bilinearmesh)");
+}
+
+// ---- camera, film, sampler, integrator, options ----
+
+void Builder::cameraDirective(Directive& d) {
+  if (d.strs[0] != "perspective") refuse(d.loc, "Camera '" + d.strs[0] + "' is not supported (only perspective)");
+  M4 inv;
+  if (!inverse(gs_.ctm, inv)) refuse(d.loc, "Camera: the camera transform is singular");
+  cameraFromWorld_ = gs_.ctm;
+  namedCoordSys_["camera"] = inv;
+  haveCamera_ = true;
+  fov_ = d.params.getFloat("fov", 90);
+  if (!(fov_ > 0 && fov_ < 180)) refuse(d.params.find("fov")->loc, "parameter 'float fov': must be in (0, 180) degrees");
+  if (d.params.getFloat("lensradius", 0) != 0) refuse(d.params.find("lensradius")->loc, "parameter 'float lensradius': depth of field is not supported");
+  d.params.getFloat("focaldistance", 1e6);  // used only with a lens radius
+  frameAspect_ = d.params.getFloat("frameaspectratio", 0);
+  if (d.params.find("screenwindow")) refuse(d.params.find("screenwindow")->loc, "parameter 'screenwindow' is not supported");
+  const double open = d.params.getFloat("shutteropen", 0), close = d.params.getFloat("shutterclose", 1);
+  if (!(close >= open)) refuse(d.loc, "Camera: shutterclose before shutteropen");
+  shutter_ = close - open;  // pbrt-v4's exposure time: a factor of the imaging ratio
+  d.params.checkAllUsed("Camera 'perspective'");
+}
+
+void Builder::filmDirective(Directive& d) {
+  const std::string& t = d.strs[0];
+  if (t == "gbuffer") warn(d.loc, "Film 'gbuffer': only its RGB image is rendered");
+  else if (t != "rgb") refuse(d.loc, "Film '" + t + "' is not supported (rgb, gbuffer)");
+  xres_ = d.params.getInt("xresolution", 1280);
+  yres_ = d.params.getInt("yresolution", 720);
+  for (const char* r : {"xresolution", "yresolution"})
+    if (const Param* p = d.params.find(r); p && !(p->nums[0] >= 1 && p->nums[0] <= (1 << 15)))
+      refuse(p->loc, std::string("parameter 'integer ") + r + "': must be in [1, 32768]");
+  if (d.params.find("filename")) warn(d.params.find("filename")->loc, "Film \"filename\" ignored (the output is render's -o)");
+  d.params.getString("filename", "");
+  const auto crop = d.params.getNums("cropwindow", {"float"}, 4);
+  if (!crop.empty() && (crop[0] != 0 || crop[1] != 1 || crop[2] != 0 || crop[3] != 1))
+    refuse(d.params.find("cropwindow")->loc, "parameter 'cropwindow' is not supported");
+  if (d.params.find("pixelbounds")) refuse(d.params.find("pixelbounds")->loc, "parameter 'pixelbounds' is not supported");
+  const double iso = d.params.getFloat("iso", 100);
+  if (!(iso > 0)) refuse(d.params.find("iso")->loc, "parameter 'float iso': must be positive");
+  imagingRatio_ = iso / 100;  // times the exposure time (Camera shutter) in finish()
+  if (d.params.getFloat("whitebalance", 0) != 0) refuse(d.params.find("whitebalance")->loc, "parameter 'whitebalance' is not supported");
+  if (d.params.getString("sensor", "cie1931") != "cie1931") refuse(d.params.find("sensor")->loc, "parameter 'sensor': only cie1931");
+  if (std::isfinite(d.params.getFloat("maxcomponentvalue", INFINITY)))
+    refuse(d.params.find("maxcomponentvalue")->loc, "parameter 'maxcomponentvalue' (sample clamping) is not supported");
+  d.params.getFloat("diagonal", 35);   // sensor size: no effect on a perspective image
+  d.params.getBool("savefp16", true);  // output precision: the EXR is float32
+  d.params.getBool("writefp16", true);
+  d.params.checkAllUsed("Film '" + t + "'");
+}
+
+void Builder::samplerDirective(Directive& d) {
+  const std::string& t = d.strs[0];
+  PathSamplerKind k = PathSamplerKind::SobolOwen;
+  std::string how = "sobol-owen (nearest)";
+  if (t == "independent") k = PathSamplerKind::Independent, how = "independent";
+  else if (t == "zsobol") k = PathSamplerKind::ZSobol, how = "zsobol";
+  else if (t == "sobol" || t == "paddedsobol") how = "sobol-owen";
+  else if (t != "halton" && t != "pmj02bn" && t != "stratified") refuse(d.loc, "Sampler '" + t + "' is not known to pbrt-v4");
+  int spp = d.params.getInt("pixelsamples", 16);
+  if (t == "stratified") {
+    spp = d.params.getInt("xsamples", 4) * d.params.getInt("ysamples", 4);
+    d.params.getBool("jitter", true);
+  }
+  if (!(spp >= 1 && spp <= (1 << 24))) refuse(d.loc, "Sampler: pixel samples must be in [1, 2^24]");
+  if (d.params.find("seed")) warn(d.params.find("seed")->loc, "Sampler \"seed\" ignored (render's --seed)");
+  d.params.getInt("seed", 0);
+  d.params.getString("randomization", "");
+  d.params.checkAllUsed("Sampler '" + t + "'");
+  s_.fileSettings.spp = spp;
+  s_.fileSettings.pathSampler = k;
+  summary_.push_back("sampler " + t + " -> " + how);
+}
+
+void Builder::integratorDirective(Directive& d) {
+  const std::string& t = d.strs[0];
+  const bool same = t == "path" || t == "volpath";
+  if (!same && t != "bdpt" && t != "mlt" && t != "sppm" && t != "simplepath" && t != "lightpath" && t != "randomwalk" && t != "simplevolpath")
+    refuse(d.loc, "Integrator '" + t + "' is not supported (its image differs from a path tracer's)");
+  const int depth = d.params.getInt("maxdepth", 5);
+  if (!(depth >= 0 && depth <= 1024)) refuse(d.params.find("maxdepth")->loc, "parameter 'integer maxdepth': must be in [0, 1024]");
+  if (d.params.getBool("regularize", false)) refuse(d.params.find("regularize")->loc, "parameter 'regularize' is not supported");
+  // Parameters that change only the noise of an unbiased estimate.
+  for (const char* p : {"lightsampler"}) d.params.getString(p, "");
+  for (const char* p : {"samplelights", "samplebsdf", "visualizestrategies", "visualizeweights"}) d.params.getBool(p, false);
+  for (const char* p : {"bootstrapsamples", "chains", "mutationsperpixel", "iterations", "photonsperiteration", "seed"})
+    d.params.getInt(p, 0);
+  for (const char* p : {"largestepprobability", "sigma", "radius"}) d.params.getFloat(p, 0);
+  d.params.checkAllUsed("Integrator '" + t + "'");
+  s_.fileSettings.maxDepth = depth;
+  summary_.push_back("integrator " + t + (same ? "" : " -> path") + " (maxdepth " + std::to_string(depth) + ")");
+}
+
+void Builder::optionDirective(Directive& d) {
+  const Param& p = d.params.params[0];
+  p.used = true;
+  const bool on = !p.bools.empty() && p.bools[0];
+  if ((p.name == "disablepixeljitter" || p.name == "forcediffuse" || p.name == "disabletexturefiltering" ||
+       p.name == "disablewavelengthjitter") && !on)
+    return;
+  if (p.name == "seed" || p.name == "wavefront" || p.name == "rendercoordsys" || p.name == "displacementedgescale" ||
+      p.name == "msereferenceimage" || p.name == "msereferenceout" || p.name == "disabletexturefiltering" ||
+      p.name == "disablewavelengthjitter")
+    return warn(p.loc, "Option " + p.decl() + " ignored (no effect on the expected image here)");
+  refuse(p.loc, "Option " + p.decl() + " is not supported");
+}
+
+// ---- the pixel filter ----
+
+// pbrt-v4's filters (filters.h/.cpp): the 1-D factor of each separable filter.
+double filter1D(const std::string& f, double x, double r, const ParamList& pl) {
+  if (f == "gaussian") {
+    const double s = pl.getFloat("sigma", 0.5);
+    auto g = [&](double v) { return std::exp(-v * v / (2 * s * s)) / std::sqrt(2 * M_PI * s * s); };
+    return std::max(0.0, g(x) - g(r));
+  }
+  if (f == "mitchell") {
+    const double B = pl.getFloat("B", 1.0 / 3), C = pl.getFloat("C", 1.0 / 3), a = std::fabs(2 * x / r);
+    if (a <= 1) return ((12 - 9 * B - 6 * C) * a * a * a + (-18 + 12 * B + 6 * C) * a * a + (6 - 2 * B)) / 6;
+    if (a <= 2) return ((-B - 6 * C) * a * a * a + (6 * B + 30 * C) * a * a + (-12 * B - 48 * C) * a + (8 * B + 24 * C)) / 6;
+    return 0;
+  }
+  // lanczos: windowed sinc
+  const double tau = pl.getFloat("tau", 3);
+  auto sinc = [](double v) { return std::fabs(v) < 1e-5 ? 1.0 : std::sin(M_PI * v) / (M_PI * v); };
+  return std::fabs(x) > r ? 0.0 : sinc(x) * sinc(x / tau);
+}
+
+PixelFilter makeFilter(const std::string& f, const ParamList& pl, const Loc& at, std::string& how) {
+  PixelFilter pf;
+  const double def = f == "box" ? 0.5 : f == "gaussian" ? 1.5 : f == "lanczos" ? 4 : 2;
+  if (f != "box" && f != "gaussian" && f != "triangle" && f != "mitchell" && f != "sinc")
+    throw ParseError(at, "PixelFilter '" + f + "' is not known to pbrt-v4");
+  const double rx = pl.getFloat("xradius", f == "sinc" ? 4 : def), ry = pl.getFloat("yradius", f == "sinc" ? 4 : def);
+  if (!(rx > 0 && ry > 0 && rx <= 64 && ry <= 64)) throw ParseError(at, "PixelFilter: radii must be in (0, 64] pixels");
+  pf.rx = float(rx), pf.ry = float(ry);
+  pf.name = f;
+  if (f == "box") {
+    how = "box (exact)";
+    return pf;
+  }
+  if (f == "triangle") {
+    pf.kind = PixelFilter::Triangle;
+    how = "triangle (exact)";
+    return pf;
+  }
+  // pbrt-v4's FilterSampler: the filter tabulated at the centres of 32 cells per unit radius,
+  // sampled piecewise constant; the filters are separable, so per axis.
+  pf.kind = PixelFilter::Tabulated;
+  for (int axis = 0; axis < 2; ++axis) {
+    const double r = axis == 0 ? rx : ry;
+    const int n = std::max(1, int(32 * r));
+    std::vector<float>& cdf = axis == 0 ? pf.cdfX : pf.cdfY;
+    std::vector<double> c(size_t(n) + 1, 0.0);
+    for (int i = 0; i < n; ++i) c[size_t(i) + 1] = c[size_t(i)] + std::max(0.0, filter1D(f, -r + (i + 0.5) * 2 * r / n, r, pl));
+    cdf.resize(c.size());
+    for (size_t i = 0; i < c.size(); ++i) cdf[i] = c.back() > 0 ? float(c[i] / c.back()) : float(i) / float(n);
+    cdf.back() = 1.0f;
+  }
+  how = f == "gaussian" ? "gaussian (exact: pbrt-v4's tabulated sampling)"
+                        : f + " (approximated: its positive part, tabulated as pbrt-v4 samples it, weight 1)";
+  return pf;
+}
+
+void Builder::finish() {
+  std::string how;
+  const Loc at{std::make_shared<const std::string>("PixelFilter"), 0};
+  try {
+    s_.camera.filter = makeFilter(filterName_ == "sinc" ? "lanczos" : filterName_, filterParams_, at, how);
+  } catch (const ParseError&) {
+    throw;
+  }
+  filterParams_.checkAllUsed("PixelFilter '" + filterName_ + "'");
+  if (filterName_ == "sinc") s_.camera.filter.name = "sinc";
+  summary_.push_back("filter " + how);
+  M4 w;
+  inverse(cameraFromWorld_, w);
+  Camera& c = s_.camera;
+  c.explicitAxes = true;
+  c.fovShorterAxis = true;
+  c.fovDeg = float(fov_);
+  c.position = toV3(applyPoint(w, {0, 0, 0}));
+  c.axisX = toV3(applyVector(w, {1, 0, 0}));
+  c.axisY = toV3(applyVector(w, {0, 1, 0}));
+  c.axisZ = toV3(applyVector(w, {0, 0, 1}));
+  c.lookAt = c.position + c.axisZ;
+  s_.width = xres_, s_.height = yres_;
+  if (frameAspect_ != 0 && std::fabs(frameAspect_ - double(xres_) / yres_) > 1e-6 * frameAspect_)
+    throw ParseError(at, "Camera \"frameaspectratio\" other than the film's is not supported");
+  // The film's imaging ratio (exposure time x ISO / 100) scales every emitter: light transport is linear.
+  const float k = float(shutter_ * imagingRatio_);
+  if (k != 1) {
+    for (Material& m : s_.materials) m.emission *= k;
+    for (PointLight& p : s_.pointLights) p.intensity *= k;
+    s_.envRadiance *= k;
+    summary_.push_back("imaging ratio " + std::to_string(k));
+  }
+  if (!s_.fileSettings.spp) s_.fileSettings.spp = 16, s_.fileSettings.pathSampler = PathSamplerKind::ZSobol,
+                            summary_.push_back("sampler zsobol (default)");
+  if (!s_.fileSettings.maxDepth) s_.fileSettings.maxDepth = 5, summary_.push_back("integrator path (default, maxdepth 5)");
+  std::string line = "pbrt-v4:";
+  for (const std::string& x : summary_) line += " " + x + ";";
+  line.pop_back();
+  s_.fileSettings.summary = line;
+}
+
+}  // namespace
+
+std::shared_ptr<Scene> loadPbrtScene(const std::string& path) {
+  auto scene = std::make_shared<Scene>();
+  scene->path = path;
+  Builder b(*scene, fs::path(path).parent_path().string());
+  uint64_t directives = 0;
+  parseFile(path, [&](Directive& d) {
+    ++directives;
+    b.directive(d);
+  });
+  b.finish();
+  // The scene's identity: FNV-1a over what was built (geometry, materials, lights, camera, size).
+  uint64_t h = 0xcbf29ce484222325ull ^ directives;
+  auto bytes = [&](const void* p, size_t n) {
+    const auto* c = static_cast<const unsigned char*>(p);
+    for (size_t i = 0; i < n; ++i) h = (h ^ c[i]) * 0x100000001b3ull;
+  };
+  for (const Mesh& m : scene->meshes) {
+    bytes(m.positions.data(), m.positions.size() * sizeof(V3));
+    bytes(m.normals.data(), m.normals.size() * sizeof(V3));
+    bytes(m.indices.data(), m.indices.size() * sizeof(uint32_t));
+    bytes(m.materials.data(), m.materials.size() * sizeof(uint32_t));
+  }
+  for (const Material& m : scene->materials) {
+    for (V3 v : {m.diffuse, m.translucent, m.emission}) bytes(&v, sizeof v);
+    bytes(&m.ior, sizeof m.ior);
+    const uint8_t flags = uint8_t(m.dielectric) | uint8_t(m.twoSidedEmission << 1);
+    bytes(&flags, 1);
+  }
+  for (const Sphere& sp : scene->spheres) bytes(&sp, sizeof sp);
+  for (const PointLight& pl : scene->pointLights) bytes(&pl, sizeof pl);
+  const Camera& c = scene->camera;
+  for (V3 v : {c.position, c.axisX, c.axisY, c.axisZ, scene->envRadiance}) bytes(&v, sizeof v);
+  bytes(&c.fovDeg, sizeof c.fovDeg);
+  bytes(&c.filter.rx, sizeof(float));
+  bytes(&c.filter.ry, sizeof(float));
+  bytes(c.filter.name.data(), c.filter.name.size());
+  bytes(&scene->width, sizeof(int));
+  bytes(&scene->height, sizeof(int));
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  scene->hash = buf;
+  return scene;
+}
+
+void loadPlyModel(Scene& scene, const std::string& path) {
+  ply::PlyMesh m = ply::readPly(path);
+  Mesh mesh;
+  mesh.name = path;
+  mesh.indices = ply::triangles(m);
+  mesh.positions = std::move(m.positions);
+  mesh.normals = std::move(m.normals);
+  Material grey;
+  grey.name = "ply default diffuse";
+  grey.diffuse = V3(0.5f);
+  grey.finalize();
+  scene.materials.push_back(grey);
+  mesh.materials.assign(mesh.indices.size() / 3, 0);
+  scene.meshes.push_back(std::move(mesh));
+  if (m.skippedFaces) scene.warnings.push_back(path + ": ignored " + std::to_string(m.skippedFaces) + " face(s) that are neither triangles nor quads");
+}
+
+}  // namespace sph::render::pbrt
