@@ -11,6 +11,7 @@
 #include <map>
 #include <sstream>
 
+#include "renderer/readers/obj.h"
 #include "renderer/readers/pbrt_parser.h"
 #include "renderer/readers/ply.h"
 #include "renderer/spectra.h"
@@ -977,6 +978,40 @@ void Builder::finish() {
   s_.fileSettings.summary = line;
 }
 
+// The scene's identity: FNV-1a over what was built (geometry, materials, lights, camera, size).
+std::string hashOfBuilt(const Scene& scene, uint64_t salt) {
+  uint64_t h = 0xcbf29ce484222325ull ^ salt;
+  auto bytes = [&](const void* p, size_t n) {
+    const auto* c = static_cast<const unsigned char*>(p);
+    for (size_t i = 0; i < n; ++i) h = (h ^ c[i]) * 0x100000001b3ull;
+  };
+  for (const Mesh& m : scene.meshes) {
+    bytes(m.positions.data(), m.positions.size() * sizeof(V3));
+    bytes(m.normals.data(), m.normals.size() * sizeof(V3));
+    bytes(m.indices.data(), m.indices.size() * sizeof(uint32_t));
+    bytes(m.materials.data(), m.materials.size() * sizeof(uint32_t));
+  }
+  for (const Material& m : scene.materials) {
+    for (V3 v : {m.diffuse, m.translucent, m.emission}) bytes(&v, sizeof v);
+    bytes(&m.ior, sizeof m.ior);
+    const uint8_t flags = uint8_t(m.dielectric) | uint8_t(m.twoSidedEmission << 1);
+    bytes(&flags, 1);
+  }
+  for (const Sphere& sp : scene.spheres) bytes(&sp, sizeof sp);
+  for (const PointLight& pl : scene.pointLights) bytes(&pl, sizeof pl);
+  const Camera& c = scene.camera;
+  for (V3 v : {c.position, c.axisX, c.axisY, c.axisZ, scene.envRadiance}) bytes(&v, sizeof v);
+  bytes(&c.fovDeg, sizeof c.fovDeg);
+  bytes(&c.filter.rx, sizeof(float));
+  bytes(&c.filter.ry, sizeof(float));
+  bytes(c.filter.name.data(), c.filter.name.size());
+  bytes(&scene.width, sizeof(int));
+  bytes(&scene.height, sizeof(int));
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
 }  // namespace
 
 std::shared_ptr<Scene> loadPbrtScene(const std::string& path) {
@@ -989,41 +1024,13 @@ std::shared_ptr<Scene> loadPbrtScene(const std::string& path) {
     b.directive(d);
   });
   b.finish();
-  // The scene's identity: FNV-1a over what was built (geometry, materials, lights, camera, size).
-  uint64_t h = 0xcbf29ce484222325ull ^ directives;
-  auto bytes = [&](const void* p, size_t n) {
-    const auto* c = static_cast<const unsigned char*>(p);
-    for (size_t i = 0; i < n; ++i) h = (h ^ c[i]) * 0x100000001b3ull;
-  };
-  for (const Mesh& m : scene->meshes) {
-    bytes(m.positions.data(), m.positions.size() * sizeof(V3));
-    bytes(m.normals.data(), m.normals.size() * sizeof(V3));
-    bytes(m.indices.data(), m.indices.size() * sizeof(uint32_t));
-    bytes(m.materials.data(), m.materials.size() * sizeof(uint32_t));
-  }
-  for (const Material& m : scene->materials) {
-    for (V3 v : {m.diffuse, m.translucent, m.emission}) bytes(&v, sizeof v);
-    bytes(&m.ior, sizeof m.ior);
-    const uint8_t flags = uint8_t(m.dielectric) | uint8_t(m.twoSidedEmission << 1);
-    bytes(&flags, 1);
-  }
-  for (const Sphere& sp : scene->spheres) bytes(&sp, sizeof sp);
-  for (const PointLight& pl : scene->pointLights) bytes(&pl, sizeof pl);
-  const Camera& c = scene->camera;
-  for (V3 v : {c.position, c.axisX, c.axisY, c.axisZ, scene->envRadiance}) bytes(&v, sizeof v);
-  bytes(&c.fovDeg, sizeof c.fovDeg);
-  bytes(&c.filter.rx, sizeof(float));
-  bytes(&c.filter.ry, sizeof(float));
-  bytes(c.filter.name.data(), c.filter.name.size());
-  bytes(&scene->width, sizeof(int));
-  bytes(&scene->height, sizeof(int));
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  scene->hash = buf;
+  scene->hash = hashOfBuilt(*scene, directives);
   return scene;
 }
 
-void loadPlyModel(Scene& scene, const std::string& path) {
+std::shared_ptr<Scene> loadPlyModel(const std::string& path) {
+  auto scene = std::make_shared<Scene>();
+  scene->path = path;
   ply::PlyMesh m = ply::readPly(path);
   Mesh mesh;
   mesh.name = path;
@@ -1034,10 +1041,27 @@ void loadPlyModel(Scene& scene, const std::string& path) {
   grey.name = "ply default diffuse";
   grey.diffuse = V3(0.5f);
   grey.finalize();
-  scene.materials.push_back(grey);
+  scene->materials.push_back(grey);
   mesh.materials.assign(mesh.indices.size() / 3, 0);
-  scene.meshes.push_back(std::move(mesh));
-  if (m.skippedFaces) scene.warnings.push_back(path + ": ignored " + std::to_string(m.skippedFaces) + " face(s) that are neither triangles nor quads");
+  if (mesh.indices.empty()) throw std::runtime_error(path + ": PLY has no faces");
+  scene->meshes.push_back(std::move(mesh));
+  if (m.skippedFaces)
+    scene->warnings.push_back(path + ": ignored " + std::to_string(m.skippedFaces) + " face(s) that are neither triangles nor quads");
+  readers::frameBareModel(*scene);
+  scene->hash = hashOfBuilt(*scene, 0);
+  return scene;
 }
 
 }  // namespace sph::render::pbrt
+
+namespace sph::render::readers {
+
+std::shared_ptr<Scene> readPbrtScene(const std::string& path) { return pbrt::loadPbrtScene(path); }
+
+std::shared_ptr<Scene> readPlyScene(const std::string& path) {
+  if (path.size() < 7 || path.compare(path.size() - 7, 7, ".ply.gz") != 0)
+    if (std::filesystem::path(path).extension() != ".ply") throw std::runtime_error(path + ":0: a gzip file is read only as a PLY model (.ply.gz)");
+  return pbrt::loadPlyModel(path);
+}
+
+}  // namespace sph::render::readers

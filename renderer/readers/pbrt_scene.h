@@ -13,8 +13,8 @@ namespace sph::render::pbrt {
 // Reads `path` and the files it includes; the Scene is filled but not built. Throws
 // std::runtime_error "file:line: message".
 std::shared_ptr<Scene> loadPbrtScene(const std::string& path);
-// A bare PLY model (.ply, .ply.gz) as a scene: a diffuse grey mesh under a white environment,
-// framed by the default camera as an OBJ model is.
-void loadPlyModel(Scene& scene, const std::string& path);
+// A bare PLY model (.ply, .ply.gz) as a scene: a diffuse grey mesh (reflectance 0.5) under a
+// white environment, framed as a bare OBJ model is (readers::frameBareModel).
+std::shared_ptr<Scene> loadPlyModel(const std::string& path);
 
 }  // namespace sph::render::pbrt
