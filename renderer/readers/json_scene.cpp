@@ -371,12 +371,31 @@ class SceneParser {
     for (size_t i = 0; i < ls.size(); ++i) {
       const std::string ptr = "/lights/" + std::to_string(i);
       const json& l = ls[i];
-      if (!l.is_object() || !l.contains("type")) c_.fail(ptr, "a light needs a 'type' (point | environment)");
+      if (!l.is_object() || !l.contains("type")) c_.fail(ptr, "a light needs a 'type' (point | spot | distant | environment)");
       const std::string type = c_.string(l["type"], ptr + "/type");
       if (type == "point") {
         c_.allowKeys(l, ptr, {"type", "position", "intensity"}, "point light");
         if (!l.contains("position") || !l.contains("intensity")) c_.fail(ptr, "a point light needs 'position' and 'intensity'");
         s_.pointLights.push_back({c_.vec(l["position"], ptr + "/position"), c_.vec(l["intensity"], ptr + "/intensity", 0, kMaxEmitted)});
+      } else if (type == "spot" || type == "distant") {
+        const bool spot = type == "spot";
+        if (spot) c_.allowKeys(l, ptr, {"type", "from", "to", "intensity", "coneangle", "conedelta"}, "spot light");
+        else c_.allowKeys(l, ptr, {"type", "from", "to", "radiance"}, "distant light");
+        const char* power = spot ? "intensity" : "radiance";
+        if (!l.contains("from") || !l.contains("to") || !l.contains(power))
+          c_.fail(ptr, "a " + type + " light needs 'from', 'to' and '" + power + "'");
+        const V3 from = c_.vec(l["from"], ptr + "/from"), to = c_.vec(l["to"], ptr + "/to");
+        if (!(length(to - from) > 0) || !std::isfinite(length(to - from)))
+          c_.fail(ptr + "/to", "'to' must differ from 'from' (they give the light's direction)");
+        const V3 e = c_.vec(l[power], ptr + "/" + power, 0, kMaxEmitted);
+        if (!spot) {
+          s_.distantLights.push_back(makeDistantLight(from, to, e));
+          continue;
+        }
+        // pbrt-v4's defaults: a 30 degree cone whose last 5 degrees fade out.
+        const float angle = l.contains("coneangle") ? c_.num(l["coneangle"], ptr + "/coneangle", 1e-3f, 180) : 30;
+        const float delta = l.contains("conedelta") ? c_.num(l["conedelta"], ptr + "/conedelta", 0, angle) : std::min(5.0f, angle);
+        s_.spotLights.push_back(makeSpotLight(from, to, e, angle, delta));
       } else if (type == "environment") {
         c_.allowKeys(l, ptr, {"type", "radiance"}, "environment light");
         if (!l.contains("radiance")) c_.fail(ptr, "an environment light needs 'radiance'");
@@ -384,7 +403,7 @@ class SceneParser {
         s_.hasEnv = true;
         s_.envRadiance = c_.vec(l["radiance"], ptr + "/radiance", 0, kMaxEmitted);
       } else {
-        c_.fail(ptr + "/type", "unknown light type " + shown(type) + " (valid: point, environment; area lights are emissive materials)");
+        c_.fail(ptr + "/type", "unknown light type " + shown(type) + " (valid: point, spot, distant, environment; area lights are emissive materials)");
       }
     }
   }
