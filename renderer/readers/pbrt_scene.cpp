@@ -196,6 +196,7 @@ class Builder {
   void textureDirective(Directive& d);
   void areaLightDirective(Directive& d);
   void lightDirective(Directive& d);
+  void spotOrDistant(Directive& d, bool spot);
   void shapeDirective(Directive& d);
   void cameraDirective(Directive& d);
   void filmDirective(Directive& d);
@@ -553,9 +554,46 @@ void Builder::lightDirective(Directive& d) {
     d.params.checkAllUsed("LightSource 'infinite'");
     s_.hasEnv = true;
     s_.envRadiance += L * float(sc);
+  } else if (type == "spot" || type == "distant") {
+    spotOrDistant(d, type == "spot");
   } else {
-    refuse(d.loc, "LightSource '" + type + "' is not supported (supported: point, infinite without an image)");
+    refuse(d.loc, "LightSource '" + type + "' is not supported (supported: point, spot, distant, infinite without an image)");
   }
+}
+
+// pbrt-v4's spot light (I, scale, power, from, to, coneangle, conedelta) and distant light (L,
+// scale, illuminance, from, to), from and to under the CTM.
+void Builder::spotOrDistant(Directive& d, bool spot) {
+  double photometric = 1;
+  const V3 e = emission(d.params, spot ? "I" : "L", photometric);
+  double sc = d.params.getFloat("scale", 1) / photometric;
+  const auto from = d.params.getNums("from", {"point3", "point"}, 3), to = d.params.getNums("to", {"point3", "point"}, 3);
+  const D3 f = from.empty() ? D3{0, 0, 0} : D3{from[0], from[1], from[2]};
+  const D3 t = to.empty() ? D3{0, 0, 1} : D3{to[0], to[1], to[2]};
+  const V3 wf = toV3(applyPoint(gs_.ctm, f)), wt = toV3(applyPoint(gs_.ctm, t));
+  if (!(length(wt - wf) > 0) || !isFinite(wt - wf)) refuse(d.loc, std::string("LightSource '") + (spot ? "spot" : "distant") + "': 'from' and 'to' coincide");
+  if (!spot) {
+    const double ev = d.params.getFloat("illuminance", -1);
+    if (ev > 0) sc *= ev;  // pbrt-v4: unit radiance gives unit illuminance facing the light
+    d.params.checkAllUsed("LightSource 'distant'");
+    s_.distantLights.push_back(makeDistantLight(wf, wt, e * float(sc)));
+    return;
+  }
+  const double angle = d.params.getFloat("coneangle", 30), delta = d.params.getFloat("conedelta", 5);
+  if (!(angle > 0 && angle <= 180) || !(delta >= 0 && delta <= angle))
+    refuse(d.loc, "LightSource 'spot': needs 0 < coneangle <= 180 and 0 <= conedelta <= coneangle");
+  const M4& m = gs_.ctm;
+  const D3 cx = applyVector(m, {1, 0, 0}), cy = applyVector(m, {0, 1, 0}), cz = applyVector(m, {0, 0, 1});
+  const double sx = lenD(cx);
+  if (std::fabs(lenD(cy) - sx) > 1e-5 * sx || std::fabs(lenD(cz) - sx) > 1e-5 * sx)
+    refuse(d.loc, "LightSource 'spot' under a non-uniform scale (a distorted cone) is not supported");
+  const double power = d.params.getFloat("power", -1);
+  if (power > 0) {  // pbrt-v4: k_e = 2 pi ((1 - cos start) + (cos start - cos end) / 2)
+    const double ce = std::cos(angle * M_PI / 180), cs = std::cos((angle - delta) * M_PI / 180);
+    sc *= power / (2 * M_PI * ((1 - cs) + (cs - ce) / 2));
+  }
+  d.params.checkAllUsed("LightSource 'spot'");
+  s_.spotLights.push_back(makeSpotLight(wf, wt, e * float(sc), float(angle), float(delta)));
 }
 
 // ---- shapes ----
@@ -966,6 +1004,8 @@ void Builder::finish() {
   if (k != 1) {
     for (Material& m : s_.materials) m.emission *= k;
     for (PointLight& p : s_.pointLights) p.intensity *= k;
+    for (SpotLight& p : s_.spotLights) p.intensity *= k;
+    for (DistantLight& p : s_.distantLights) p.radiance *= k;
     s_.envRadiance *= k;
     summary_.push_back("imaging ratio " + std::to_string(k));
   }
@@ -999,6 +1039,8 @@ std::string hashOfBuilt(const Scene& scene, uint64_t salt) {
   }
   for (const Sphere& sp : scene.spheres) bytes(&sp, sizeof sp);
   for (const PointLight& pl : scene.pointLights) bytes(&pl, sizeof pl);
+  for (const SpotLight& pl : scene.spotLights) bytes(&pl, sizeof pl);
+  for (const DistantLight& pl : scene.distantLights) bytes(&pl, sizeof pl);
   const Camera& c = scene.camera;
   for (V3 v : {c.position, c.axisX, c.axisY, c.axisZ, scene.envRadiance}) bytes(&v, sizeof v);
   bytes(&c.fovDeg, sizeof c.fovDeg);
