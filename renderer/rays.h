@@ -16,6 +16,7 @@ struct Hit {
   uint32_t material;
   const Mesh::Face* face = nullptr;  // the triangle hit (null for spheres): solid-angle light pdfs
   const Sphere* sphere = nullptr;    // the sphere hit (null for triangles): its cone pdf
+  float u = 0, v = 0;  // surface parameters at p (the triangle's barycentrics; 0 on spheres): ShadingContext
 };
 
 // The offset ray origins of a hit point on either side of its surface, each computed on first use
@@ -64,6 +65,7 @@ class RayQuery {
         hit.material = sp.material;
         hit.face = nullptr;
         hit.sphere = &sp;
+        hit.u = hit.v = 0;
         return true;
       }
     }
@@ -78,6 +80,7 @@ class RayQuery {
     hit.ns = hit.ng;
     hit.face = &face;
     hit.sphere = nullptr;
+    hit.u = u, hit.v = v;
     if ((F & kShadingNormals) && !m.normals.empty()) {
       const uint32_t i0 = m.indices[3 * prim], i1 = m.indices[3 * prim + 1], i2 = m.indices[3 * prim + 2];
       const V3 n = w * m.normals[i0] + u * m.normals[i1] + v * m.normals[i2];

@@ -95,7 +95,7 @@ std::string effectsToString(uint32_t e) {
   add(lights, e & kDistantLight, "distant");
   if (lobes.empty()) lobes = "none";
   if (lights.empty()) lights = "none";
-  const bool btdf = e & (kDiffuseT | kSpecularT);
+  const bool btdf = e & kTransmissionBits;
   return "lobes=" + lobes + " lights=" + lights + " btdf=" + (btdf ? "yes" : "no") +
          " spheres=" + ((e & kSpheres) ? "yes" : "no") + " normals=" + ((e & kShadingNormals) ? "yes" : "no") +
          " textures=no";
@@ -132,6 +132,7 @@ Scene::~Scene() {
 void Scene::build() {
   // Degenerate triangles (zero or non-finite area) are dropped with one warning per mesh.
   bool any = false;
+  size_t degenerate = 0;
   boundsMin = V3(INFINITY), boundsMax = V3(-INFINITY);
   std::vector<bool> used(materials.size(), false);
   for (Mesh& m : meshes) {
@@ -152,6 +153,7 @@ void Scene::build() {
       for (V3 p : {a, b, c}) boundsMin = vmin(boundsMin, p), boundsMax = vmax(boundsMax, p);
       any = true;
     }
+    degenerate += dropped;
     if (dropped)
       warnings.push_back("mesh '" + m.name + "': skipped " + std::to_string(dropped) + " degenerate triangle(s)");
     m.indices = std::move(idx);
@@ -171,7 +173,11 @@ void Scene::build() {
     boundsMax = vmax(boundsMax, s.center + V3(s.radius));
     any = true;
   }
-  if (!any) throw std::runtime_error(path + ": scene has no geometry");
+  if (!any)
+    throw std::runtime_error(path + ": scene has no geometry" +
+                             (degenerate ? " (its " + std::to_string(degenerate) +
+                                               " triangle(s) are all degenerate: zero or non-finite area, skipped)"
+                                         : std::string()));
   sceneScale = std::max(maxComp(vmax(-boundsMin, boundsMax)), 1e-30f);
   sceneRadius = 0.5f * length(boundsMax - boundsMin);
 
@@ -269,7 +275,7 @@ void Scene::build() {
 
 std::string effectsSummary(const Scene& s) { return effectsToString(s.effects); }
 int sceneWidth(const Scene& s) { return s.width; }
-bool sceneHasDiffuseTransmission(const Scene& s) { return (s.effects & kDiffuseT) != 0; }
+bool sceneHasDiffuseTransmission(const Scene& s) { return (s.effects & kSphereDirectionBits) != 0; }
 bool sceneHasPointLight(const Scene& s) { return (s.effects & (kPointLight | kSpotLight | kDistantLight)) != 0; }
 int sceneHeight(const Scene& s) { return s.height; }
 SceneFileSettings sceneFileSettings(const Scene& s) {

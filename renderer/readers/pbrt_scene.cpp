@@ -142,8 +142,9 @@ class Builder {
   Builder(Scene& s, std::string baseDir) : s_(s), baseDir_(std::move(baseDir)) {
     Material def;
     def.name = "pbrt default diffuse";
-    def.diffuse = V3(0.5f);  // pbrt-v4's default material: diffuse, reflectance 0.5
+    def.set("diffuse", V3(0.5f));  // pbrt-v4's default material: diffuse, reflectance 0.5
     pmats_.push_back(def);
+    pmatDielectric_.push_back(false);
   }
   void directive(Directive& d);
   void finish();
@@ -156,7 +157,8 @@ class Builder {
   std::vector<GraphicsState> stack_;
   std::vector<std::pair<M4, Loc>> transformStack_;
   std::map<std::string, M4> namedCoordSys_;
-  std::vector<Material> pmats_;
+  std::vector<Material> pmats_;  // the scene's materials before area lights (Material::set keys)
+  std::vector<bool> pmatDielectric_;
   std::map<std::string, int> namedMaterials_;
   std::map<std::string, double> floatTextures_;
   std::map<std::string, V3> spectrumTextures_;
@@ -461,12 +463,13 @@ void Builder::materialDirective(Directive& d, const std::string& type, const std
   auto refuseLobe = [&] {
     refuse(d.loc, "material '" + type + "' is not supported (supported: diffuse, dielectric with roughness 0, diffusetransmission)");
   };
+  bool dielectric = false;
   if (type == "diffuse") {
-    m.diffuse = reflectance(d.params, "reflectance", V3(0.5f));
+    m.set("diffuse", reflectance(d.params, "reflectance", V3(0.5f)));
   } else if (type == "diffusetransmission") {
     const float sc = floatOrTexture(d.params, "scale", 1);
-    m.diffuse = sc * reflectance(d.params, "reflectance", V3(0.25f));
-    m.translucent = sc * reflectance(d.params, "transmittance", V3(0.25f));
+    m.set("diffuse", sc * reflectance(d.params, "reflectance", V3(0.25f)));
+    m.set("translucent", sc * reflectance(d.params, "transmittance", V3(0.25f)));
   } else if (type == "dielectric") {
     const bool remap = d.params.getBool("remaproughness", true);
     const float r = floatOrTexture(d.params, "roughness", 0);
@@ -475,21 +478,22 @@ void Builder::materialDirective(Directive& d, const std::string& type, const std
     // below 1e-3 is a smooth surface.
     const float au = remap ? std::sqrt(ru) : ru, av = remap ? std::sqrt(rv) : rv;
     if (!(std::max(au, av) < 1e-3f)) refuse(d.loc, "material 'dielectric' with roughness > 0 is not supported (only smooth)");
-    m.dielectric = true;
+    dielectric = true;
     const Param* eta = d.params.find("eta");
-    m.ior = 1.5f;
+    float ior = 1.5f;
     if (eta && eta->type == "spectrum" && eta->strs.size() == 1) {
       eta->used = true;
-      double ior = 0;
-      if (!spectra::glassIor(eta->strs[0], 550, ior)) refuse(eta->loc, "parameter " + eta->decl() + ": unknown glass '" + eta->strs[0] + "'");
-      m.ior = float(ior);  // the index at 550 nm: no dispersion
+      double glass = 0;
+      if (!spectra::glassIor(eta->strs[0], 550, glass)) refuse(eta->loc, "parameter " + eta->decl() + ": unknown glass '" + eta->strs[0] + "'");
+      ior = float(glass);  // the index at 550 nm: no dispersion
     } else if (eta && eta->type == "spectrum") {
       eta->used = true;
-      m.ior = float(spectra::Sampled{spectrumSamples(*eta)}.at(550));
+      ior = float(spectra::Sampled{spectrumSamples(*eta)}.at(550));
     } else if (eta) {
-      m.ior = floatOrTexture(d.params, "eta", 1.5f);
+      ior = floatOrTexture(d.params, "eta", 1.5f);
     }
-    if (!(m.ior > 0) || !std::isfinite(m.ior)) refuse(d.loc, "material 'dielectric': eta must be positive");
+    if (!(ior >= 0.25f && ior <= 4.0f)) refuse(d.loc, "material 'dielectric': eta must be in [0.25, 4] (the renderer's range)");
+    m.set("ior", ior);
   } else {
     refuseLobe();
   }
@@ -497,6 +501,7 @@ void Builder::materialDirective(Directive& d, const std::string& type, const std
   if (!d.params.getString("normalmap", "").empty()) refuse(d.loc, "parameter 'normalmap': normal maps are not supported");
   d.params.checkAllUsed("material '" + type + "'");
   pmats_.push_back(m);
+  pmatDielectric_.push_back(dielectric);
   if (name.empty()) gs_.material = int(pmats_.size()) - 1;
   else namedMaterials_[name] = int(pmats_.size()) - 1;
 }
@@ -789,9 +794,8 @@ void Builder::sphere(const Directive& d) {
       std::fabs(dotD(cx, cz)) > tol * sx || std::fabs(dotD(cy, cz)) > tol * sx || m(3, 0) != 0 || m(3, 1) != 0 || m(3, 2) != 0)
     refuse(d.loc, "Shape 'sphere' under a non-uniform scale, shear or projection (an ellipsoid) is not supported");
   const bool inward = gs_.reverse != (det3(m) < 0);
-  const Material& mat = pmats_[size_t(gs_.material)];
   const bool oneSidedLight = gs_.area >= 0 && !areas_[size_t(gs_.area)].twoSided;
-  if (inward && (mat.dielectric || oneSidedLight))
+  if (inward && (pmatDielectric_[size_t(gs_.material)] || oneSidedLight))
     refuse(d.loc, "Shape 'sphere' with its normal turned inwards (ReverseOrientation or a mirroring transform) under a "
                   "dielectric or one-sided area light is not supported");
   Sphere s;
@@ -1032,9 +1036,9 @@ std::string hashOfBuilt(const Scene& scene, uint64_t salt) {
     bytes(m.materials.data(), m.materials.size() * sizeof(uint32_t));
   }
   for (const Material& m : scene.materials) {
-    for (V3 v : {m.diffuse, m.translucent, m.emission}) bytes(&v, sizeof v);
-    bytes(&m.ior, sizeof m.ior);
-    const uint8_t flags = uint8_t(m.dielectric) | uint8_t(m.twoSidedEmission << 1);
+    bytes(&m.params, sizeof m.params);
+    bytes(&m.emission, sizeof m.emission);
+    const uint8_t flags = uint8_t(m.twoSidedEmission);
     bytes(&flags, 1);
   }
   for (const Sphere& sp : scene.spheres) bytes(&sp, sizeof sp);
@@ -1081,7 +1085,7 @@ std::shared_ptr<Scene> loadPlyModel(const std::string& path) {
   mesh.normals = std::move(m.normals);
   Material grey;
   grey.name = "ply default diffuse";
-  grey.diffuse = V3(0.5f);
+  grey.set("diffuse", V3(0.5f));
   grey.finalize();
   scene->materials.push_back(grey);
   mesh.materials.assign(mesh.indices.size() / 3, 0);
