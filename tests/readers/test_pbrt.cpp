@@ -1,0 +1,372 @@
+// pbrt-v4 reader: tokenizer and parser units, the builder's conventions (transforms, camera,
+// shapes, lights, film, filters, file settings), refusals naming file:line, hostile input, the
+// JSON twin of scenes/pbrt/cornell-box.pbrt, and every pbrt-v4 scene of the field.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <algorithm>
+#include <string>
+#include <vector>
+
+#include "renderer/readers/pbrt_parser.h"
+#include "renderer/render.h"
+#include "renderer/scene.h"
+#include "tools/imgcheck/imgcheck.h"
+
+namespace sph::render {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path tempDir() {
+  static int n = 0;
+  const fs::path d = fs::temp_directory_path() /
+                     ("sph-pbrt-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "-" + std::to_string(n++));
+  fs::create_directories(d);
+  return d;
+}
+
+std::string write(const fs::path& dir, const std::string& name, const std::string& text) {
+  std::ofstream(dir / name) << text;
+  return (dir / name).string();
+}
+
+// A scene of the header (options) and the world block; returns its path.
+std::string scene(const std::string& world, const std::string& options = "", const std::string& name = "s.pbrt") {
+  return write(tempDir(), name, options + "\nWorldBegin\n" + world + "\n");
+}
+
+std::string errorOf(const std::string& path) {
+  try {
+    loadScene(path);
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::vector<pbrt::Directive> parse(const std::string& text) {
+  std::vector<pbrt::Directive> out;
+  pbrt::parseString("t.pbrt", text, "", [&](pbrt::Directive& d) { out.push_back(d); });
+  return out;
+}
+
+std::string parseError(const std::string& text) {
+  try {
+    parse(text);
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+const std::string kQuad = "Shape \"trianglemesh\" \"integer indices\" [0 1 2 0 2 3] \"point3 P\" [0 0 0 1 0 0 1 1 0 0 1 0]\n";
+
+TEST(PbrtTokenizer, StringsCommentsBracketsAndLines) {
+  pbrt::Tokenizer t(std::make_shared<const std::string>("f"), "A \"b c\\\"d\" # comment [\n[1 -2.5e3]\"x\\ty\"");
+  std::vector<pbrt::Token> toks;
+  for (pbrt::Token k; t.next(k);) toks.push_back(k);
+  ASSERT_EQ(toks.size(), 7u);
+  EXPECT_EQ(toks[0].text, "A");
+  EXPECT_EQ(toks[1].kind, pbrt::Token::String);
+  EXPECT_EQ(toks[1].text, "b c\"d");
+  EXPECT_EQ(toks[2].kind, pbrt::Token::Open);
+  EXPECT_EQ(toks[2].loc.line, 2);
+  EXPECT_EQ(toks[4].text, "-2.5e3");
+  EXPECT_EQ(toks[5].kind, pbrt::Token::Close);
+  EXPECT_EQ(toks[6].text, "x\ty");
+}
+
+TEST(PbrtParser, DirectivesAndParameters) {
+  const auto ds = parse("LookAt 0 0 0 0 0 1 0 1 0\nShape \"sphere\" \"float radius\" 2 \"bool b\" true \"string s\" [\"x\"]\n"
+                        "Transform [1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1]\nTexture \"t\" \"float\" \"constant\" \"float value\" .5");
+  ASSERT_EQ(ds.size(), 4u);
+  EXPECT_EQ(ds[0].nums.size(), 9u);
+  EXPECT_EQ(ds[1].strs[0], "sphere");
+  EXPECT_EQ(ds[1].params.getFloat("radius", 1), 2.0);
+  EXPECT_TRUE(ds[1].params.getBool("b", false));
+  EXPECT_EQ(ds[1].params.getString("s", ""), "x");
+  EXPECT_EQ(ds[1].loc.line, 2);
+  EXPECT_EQ(ds[2].nums.size(), 16u);
+  EXPECT_EQ(ds[3].strs.size(), 3u);
+  EXPECT_EQ(ds[3].params.getFloat("value", 0), 0.5);
+}
+
+TEST(PbrtParser, ErrorsNameFileLineAndWhat) {
+  EXPECT_NE(parseError("\n\nFrobnicate 1").find("t.pbrt:3: unknown directive 'Frobnicate'"), std::string::npos);
+  EXPECT_NE(parseError("Shape \"sphere\" \"float radius\" [nan]").find("is not a finite number"), std::string::npos);
+  EXPECT_NE(parseError("Shape \"sphere\" \"float radius\" [1e999]").find("is not a finite number"), std::string::npos);
+  EXPECT_NE(parseError("Shape \"sphere\" \"float radius\" [x]").find("'x' is not a number"), std::string::npos);
+  EXPECT_NE(parseError("Shape \"sphere\n").find("t.pbrt:1: unterminated string"), std::string::npos);
+  EXPECT_NE(parseError("Shape \"sphere\" \"quux radius\" 1").find("unknown type 'quux'"), std::string::npos);
+  EXPECT_NE(parseError("Shape \"sphere\" \"float radius\" [1 2").find("missing ']'"), std::string::npos);
+  EXPECT_NE(parseError("Shape \"sphere\" \"float r\" 1 \"float r\" 2").find("given twice"), std::string::npos);
+  EXPECT_NE(parseError("Translate 1 2").find("Translate: expected 3 numbers"), std::string::npos);
+  EXPECT_NE(parseError("Shape \"sphere\" \"bool b\" 1").find("is not true or false"), std::string::npos);
+  EXPECT_NE(parseError("[ 1 ]").find("expected a directive"), std::string::npos);
+}
+
+TEST(PbrtParser, IncludeCycleAndMissingIncludeAreErrors) {
+  const fs::path d = tempDir();
+  write(d, "a.pbrt", "Include \"b.pbrt\"\n");
+  write(d, "b.pbrt", "\nInclude \"a.pbrt\"\n");
+  const std::string e = errorOf(write(d, "main.pbrt", "Include \"a.pbrt\"\nWorldBegin\n"));
+  EXPECT_NE(e.find("b.pbrt:2: Include cycle: main.pbrt -> a.pbrt -> b.pbrt -> a.pbrt"), std::string::npos) << e;
+  const std::string m = errorOf(write(d, "m.pbrt", "WorldBegin\nImport \"nothere.pbrt\"\n"));
+  EXPECT_NE(m.find("m.pbrt:2: cannot open"), std::string::npos) << m;
+  write(d, "self.pbrt", "Include \"self.pbrt\"\n");
+  EXPECT_NE(errorOf((d / "self.pbrt").string()).find("Include cycle"), std::string::npos);
+}
+
+TEST(PbrtScene, IncludedFileDefinesMaterialAndShape) {
+  const fs::path d = tempDir();
+  write(d, "inc.pbrt", "Material \"diffuse\" \"rgb reflectance\" [0.2 0.3 0.4]\n" + kQuad);
+  const auto s = loadScene(write(d, "main.pbrt", "WorldBegin\nInclude \"inc.pbrt\"\n"));
+  ASSERT_EQ(s->meshes.size(), 1u);
+  EXPECT_EQ(s->meshes[0].indices.size(), 6u);
+}
+
+TEST(PbrtScene, CameraAxesLookAtAndHandedness) {
+  const auto s = loadScene(scene(kQuad, "LookAt 0 0 -5  0 0 0  0 1 0\nCamera \"perspective\" \"float fov\" 30\n"));
+  const Camera& c = s->camera;
+  EXPECT_TRUE(c.explicitAxes && c.fovShorterAxis);
+  EXPECT_EQ(c.fovDeg, 30.f);
+  EXPECT_NEAR(c.position.z, -5, 1e-6);
+  EXPECT_NEAR(c.axisZ.z, 1, 1e-6);  // forward
+  EXPECT_NEAR(c.axisY.y, 1, 1e-6);  // up
+  EXPECT_NEAR(c.axisX.x, 1, 1e-6);  // right = up x forward (left-handed camera space)
+  const auto m = loadScene(scene(kQuad, "Scale -1 1 1\nLookAt 0 0 -5  0 0 0  0 1 0\nCamera \"perspective\"\n"));
+  EXPECT_NEAR(m->camera.axisX.x, -1, 1e-6);  // mirrored
+  EXPECT_EQ(m->camera.fovDeg, 90.f);       // pbrt-v4's default fov
+  EXPECT_EQ(m->width, 1280);               // and film
+  EXPECT_EQ(m->height, 720);
+  const auto t = loadScene(scene(kQuad, "Transform [1 0 0 0 0 1 0 0 0 0 -1 0 0 -1 6.8 1]\nCamera \"perspective\"\n"));
+  EXPECT_NEAR(t->camera.position.y, 1, 1e-6);  // the 16 numbers are column by column: translation last
+  EXPECT_NEAR(t->camera.position.z, 6.8, 1e-5);
+  EXPECT_NEAR(t->camera.axisZ.z, -1, 1e-6);
+}
+
+TEST(PbrtScene, SphereUnderTransformsAndRefusals) {
+  const auto s = loadScene(scene("Translate 1 2 3\nRotate 30 0 1 0\nScale 2 2 2\nShape \"sphere\" \"float radius\" 0.5\n"));
+  ASSERT_EQ(s->spheres.size(), 1u);
+  EXPECT_NEAR(s->spheres[0].center.x, 1, 1e-6);
+  EXPECT_NEAR(s->spheres[0].center.z, 3, 1e-6);
+  EXPECT_NEAR(s->spheres[0].radius, 1, 1e-6);
+  const std::string e = errorOf(scene("\n\nScale 1 2 1\nShape \"sphere\"\n"));
+  EXPECT_NE(e.find("s.pbrt:6: Shape 'sphere' under a non-uniform scale"), std::string::npos) << e;
+  EXPECT_NE(errorOf(scene("Shape \"sphere\" \"float zmax\" 0.5\n")).find("partial spheres"), std::string::npos);
+  EXPECT_NE(errorOf(scene("Shape \"disk\"\n")).find("Shape 'disk' is not supported"), std::string::npos);
+  EXPECT_NE(errorOf(scene("ReverseOrientation\nAreaLightSource \"diffuse\"\nShape \"sphere\"\n")).find("turned inwards"),
+            std::string::npos);
+}
+
+TEST(PbrtScene, AreaLightScalePowerAndSides) {
+  const auto s = loadScene(scene("AreaLightSource \"diffuse\" \"rgb L\" [1 2 3] \"float scale\" 2\n" + kQuad));
+  const Material& m = s->materials[s->meshes[0].materials[0]];
+  EXPECT_EQ(m.emission.y, 4.f);
+  EXPECT_FALSE(m.twoSidedEmission);
+  // "power" P: each shape (each triangle, of area 1/2) is scaled to L = P / (pi area).
+  const auto p = loadScene(scene("AreaLightSource \"diffuse\" \"float power\" 10 \"bool twosided\" true\n" + kQuad));
+  const Material& q = p->materials[p->meshes[0].materials[0]];
+  EXPECT_NEAR(q.emission.x, 10 / (2 * M_PI * 0.5), 1e-5);
+  EXPECT_TRUE(q.twoSidedEmission);
+  // Blackbody: unit luminance times the scale (pbrt-v4 normalises non-RGB light spectra).
+  const auto b = loadScene(scene("AreaLightSource \"diffuse\" \"blackbody L\" 6500 \"float scale\" 3\n" + kQuad));
+  const V3 e = b->materials[b->meshes[0].materials[0]].emission;
+  EXPECT_NEAR(luminance(e), 3, 0.03);
+  EXPECT_NEAR(e.x / e.z, 1, 0.05);  // 6500 K is near the D65 white
+  // The film's imaging ratio: ISO 200 doubles every emitter.
+  const auto iso = loadScene(scene("AreaLightSource \"diffuse\"\n" + kQuad, "Film \"rgb\" \"float iso\" 200\n"));
+  EXPECT_EQ(iso->materials[iso->meshes[0].materials[0]].emission.x, 2.f);
+}
+
+TEST(PbrtScene, ReverseOrientationFlipsTheWinding) {
+  const auto s = loadScene(scene("AttributeBegin\nReverseOrientation\n" + kQuad + "AttributeEnd\n" + kQuad));
+  ASSERT_EQ(s->meshes.size(), 2u);
+  EXPECT_LT(s->meshes[0].faces[0].n.z, 0);
+  EXPECT_GT(s->meshes[1].faces[0].n.z, 0);
+  // A handedness swap flips it too: the normal +z under Scale 1 1 -1 is -z, as a transformed normal.
+  const auto m = loadScene(scene("Scale 1 1 -1\n" + kQuad));
+  EXPECT_LT(m->meshes[0].faces[0].n.z, 0);
+}
+
+// One-sided emission: the back of a pbrt-v4 area light is black, its front is L.
+TEST(PbrtScene, OneSidedAreaLightIsBlackFromBehind) {
+  for (const bool back : {false, true}) {
+    const std::string cam = std::string("LookAt 0.5 0.5 ") + (back ? "3" : "-3") + "  0.5 0.5 0  0 1 0\nCamera \"perspective\" \"float fov\" 10\n";
+    const auto s = loadScene(scene("AreaLightSource \"diffuse\" \"rgb L\" [2 2 2]\nMaterial \"diffuse\" \"rgb reflectance\" [0 0 0]\n" +
+                                       std::string("Shape \"trianglemesh\" \"integer indices\" [0 1 2 0 2 3] \"point3 P\" [0 0 0 0 1 0 1 1 0 1 0 0]\n"),
+                                   cam));
+    RenderSettings st;
+    st.width = st.height = 8, st.spp = 4, st.threads = 2;
+    const RenderOutput r = render(*s, st);
+    EXPECT_FLOAT_EQ(r.image.rgb[3 * (4 * 8 + 4)], back ? 0.0f : 2.0f) << (back ? "back" : "front");
+  }
+}
+
+TEST(PbrtScene, FileSettingsAndSummary) {
+  const auto s = loadScene(scene(kQuad, "Sampler \"halton\" \"integer pixelsamples\" 7\nIntegrator \"bdpt\" \"integer maxdepth\" 3\n"));
+  const SceneFileSettings f = sceneFileSettings(*s);
+  EXPECT_EQ(f.spp, 7);
+  EXPECT_EQ(f.maxDepth, 3);
+  EXPECT_EQ(f.pathSampler, PathSamplerKind::SobolOwen);
+  EXPECT_NE(f.summary.find("integrator bdpt -> path (maxdepth 3)"), std::string::npos) << f.summary;
+  EXPECT_NE(f.summary.find("sampler halton -> sobol-owen (nearest)"), std::string::npos) << f.summary;
+  EXPECT_NE(f.summary.find("filter gaussian (exact"), std::string::npos) << f.summary;
+  const SceneFileSettings d = sceneFileSettings(*loadScene(scene(kQuad)));
+  EXPECT_EQ(d.spp, 16);  // pbrt-v4's defaults: zsobol, 16 samples, maxdepth 5
+  EXPECT_EQ(d.maxDepth, 5);
+  EXPECT_EQ(d.pathSampler, PathSamplerKind::ZSobol);
+  EXPECT_TRUE(sceneFileSettings(*loadScene(std::string(SPH_SOURCE_DIR) + "/scenes/pbrt/cornell-box.json")).summary.empty());
+}
+
+TEST(PbrtScene, RefusalsNameFileLineAndWhat) {
+  auto has = [](const std::string& e, const std::string& what) {
+    EXPECT_NE(e.find(what), std::string::npos) << e;
+  };
+  has(errorOf(scene("\nMaterial \"conductor\"\n")), "s.pbrt:4: material 'conductor' is not supported");
+  has(errorOf(scene("Material \"dielectric\" \"float roughness\" 0.3\n")), "roughness > 0 is not supported");
+  has(errorOf(scene("Material \"diffuse\" \"rgb reflectanc\" [1 1 1]\n")), "parameter 'rgb reflectanc' is not supported");
+  has(errorOf(scene("Material \"diffuse\" \"rgb reflectance\" [2 1 1]\n")), "a reflectance must be in [0, 1]");
+  has(errorOf(scene("Material \"diffuse\" \"float reflectance\" 1\n")), "expected rgb, spectrum or texture");
+  has(errorOf(scene("Texture \"t\" \"spectrum\" \"imagemap\" \"string filename\" \"a.png\"\n")), "no image textures yet");
+  has(errorOf(scene("ObjectBegin \"o\"\n")), "object instancing is not supported");
+  has(errorOf(scene("", "MakeNamedMedium \"fog\" \"string type\" \"homogeneous\"\n")), "participating media are not supported");
+  has(errorOf(scene("MediumInterface \"fog\" \"\"\n")), "participating media are not supported");
+  has(errorOf(scene("LightSource \"goniometric\"\n")), "LightSource 'goniometric' is not supported");
+  has(errorOf(scene("LightSource \"infinite\" \"string filename\" \"sky.exr\"\n")), "image environment maps");
+  has(errorOf(scene(kQuad, "Film \"rgb\" \"integer xresolution\" 100000 \"integer yresolution\" 100000\n")),
+      "parameter 'integer xresolution': must be in [1, 32768]");
+  has(errorOf(scene(kQuad, "Camera \"orthographic\"\n")), "Camera 'orthographic' is not supported");
+  has(errorOf(scene(kQuad, "Camera \"perspective\" \"float lensradius\" 0.1\n")), "depth of field is not supported");
+  has(errorOf(scene(kQuad, "Integrator \"ambientocclusion\"\n")), "Integrator 'ambientocclusion' is not supported");
+  has(errorOf(scene(kQuad, "PixelFilter \"sharp\"\n")), "PixelFilter 'sharp' is not known");
+  has(errorOf(scene("Camera \"perspective\"\n")), "Camera is allowed only before WorldBegin");
+  has(errorOf(scene("AttributeEnd\n")), "AttributeEnd without AttributeBegin");
+  has(errorOf(scene("NamedMaterial \"nope\"\n")), "no material named 'nope'");
+  has(errorOf(scene("Shape \"trianglemesh\" \"integer indices\" [0 1 5] \"point3 P\" [0 0 0 1 0 0 0 1 0]\n")),
+      "vertex index 5 out of range (3 vertices)");
+  has(errorOf(scene("Shape \"plymesh\" \"string filename\" \"missing.ply\"\n")), "Shape 'plymesh': ");
+  has(errorOf(scene("Scale 1e300 1e300 1e300\nScale 1e300 1e300 1e300\n")), "the transform is no longer finite");
+}
+
+TEST(PbrtScene, ConstantTexturesAndNamedMaterials) {
+  const auto s = loadScene(scene("Texture \"k\" \"spectrum\" \"constant\" \"rgb value\" [0.1 0.2 0.3]\n"
+                                 "MakeNamedMaterial \"m\" \"string type\" \"diffuse\" \"texture reflectance\" \"k\"\n"
+                                 "NamedMaterial \"m\"\n" + kQuad));
+  const Material& m = s->materials[s->meshes[0].materials[0]];
+  EXPECT_EQ(m.name, "m");
+  EXPECT_TRUE(m.lobes & kDiffuseR);
+}
+
+// The sampled pixel offsets follow each filter's distribution: the tent's inverse cdf maps
+// stratified numbers to its quantiles, and the tabulated gaussian puts each table cell's share of
+// stratified numbers into that cell.
+TEST(PbrtScene, PixelFilterOffsetsFollowTheirDistributions) {
+  const auto t = loadScene(scene(kQuad, "PixelFilter \"triangle\" \"float xradius\" 1.5\n"));
+  const PixelFilter& f = t->camera.filter;
+  ASSERT_EQ(f.kind, PixelFilter::Triangle);
+  for (int i = 0; i < 1000; ++i) {
+    const float u = (float(i) + 0.5f) / 1000, x = f.offsetX(u) / f.rx;
+    const float cdf = x < 0 ? 0.5f * (1 + x) * (1 + x) : 1 - 0.5f * (1 - x) * (1 - x);
+    EXPECT_NEAR(cdf, u, 2e-6) << u;
+  }
+  const auto g = loadScene(scene(kQuad));  // the default: gaussian, radius 1.5, sigma 0.5
+  const PixelFilter& gf = g->camera.filter;
+  ASSERT_EQ(gf.kind, PixelFilter::Tabulated);
+  ASSERT_EQ(gf.cdfX.size(), 49u);  // 32 cells per unit radius
+  const int n = 48, N = 48000;
+  std::vector<int> count(n, 0);
+  for (int i = 0; i < N; ++i) {
+    const float x = gf.offsetX((float(i) + 0.5f) / float(N));
+    ++count[size_t(std::clamp(int((x + 1.5f) / 3.0f * n), 0, n - 1))];
+  }
+  for (int c = 0; c < n; ++c) EXPECT_NEAR(count[size_t(c)], (gf.cdfX[size_t(c) + 1] - gf.cdfX[size_t(c)]) * N, 1.5) << c;
+  // The centre cells hold more than the edge cells (a bell, zero at the radius).
+  EXPECT_GT(gf.cdfX[25] - gf.cdfX[24], 10 * (gf.cdfX[1] - gf.cdfX[0]));
+  EXPECT_TRUE(loadScene(scene(kQuad, "PixelFilter \"box\"\n"))->camera.filter.isDefault());
+}
+
+// The twin scenes: the same box in both formats renders the same image within noise (per-pixel
+// z-test with both variances, alpha 0.01 per pixel, 99% of the pixels must pass; fixed seeds).
+TEST(PbrtScene, CornellTwinMatchesItsJsonTwinSlow) {
+  const std::string dir = std::string(SPH_SOURCE_DIR) + "/scenes/pbrt/";
+  const auto p = loadScene(dir + "cornell-box.pbrt"), j = loadScene(dir + "cornell-box.json");
+  RenderSettings st;
+  st.spp = 256, st.maxDepth = 5, st.threads = 2, st.seed = 11;
+  const RenderOutput a = render(*p, st);
+  st.seed = 12;
+  const RenderOutput b = render(*j, st);
+  ASSERT_EQ(a.image.width, 48);
+  imgcheck::Options o;
+  const imgcheck::Result r = imgcheck::compare(a.image, b.image, b.variance, &a.variance, o);
+  EXPECT_TRUE(r.ok) << "pass fraction " << r.passFraction() << ", max |z| " << r.maxAbsZ;
+  double sa = 0, sb = 0;
+  for (size_t i = 0; i < a.image.rgb.size(); ++i) sa += a.image.rgb[i], sb += b.image.rgb[i];
+  EXPECT_NEAR(sa / sb, 1.0, 0.01);
+  // The JSON camera (right = forward x up) looking +z sees the red wall (x = 0) on the right;
+  // without Scale -1 1 1, pbrt-v4's left-handed camera (right = up x forward) sees it on the left.
+  std::ifstream in(dir + "cornell-box.pbrt");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t at = text.find("\nScale -1 1 1\n");
+  ASSERT_NE(at, std::string::npos);
+  text = text.substr(0, at + 1) + text.substr(at + 14);
+  const RenderOutput m = render(*loadScene(write(tempDir(), "mirrored.pbrt", text)), st);
+  auto redMinusGreen = [](const RenderOutput& o, bool left) {
+    double d = 0;
+    for (int y = 0; y < 48; ++y)
+      for (int x = left ? 0 : 40; x < (left ? 8 : 48); ++x) d += o.image.rgb[3 * (48 * y + x)] - o.image.rgb[3 * (48 * y + x) + 1];
+    return d;
+  };
+  EXPECT_LT(redMinusGreen(a, true), 0);
+  EXPECT_GT(redMinusGreen(a, false), 0);
+  EXPECT_GT(redMinusGreen(m, true), 0);
+  EXPECT_LT(redMinusGreen(m, false), 0);
+}
+
+fs::path fieldDir() {
+  for (const char* rel : {"/../shared/scenes/field", "/../../shared/scenes/field"})
+    if (fs::is_directory(std::string(SPH_SOURCE_DIR) + rel)) return std::string(SPH_SOURCE_DIR) + rel;
+  return {};
+}
+
+// Every pbrt-v4 scene of the field renders finite at a small size, or is refused with its
+// file:line and what is not supported (media, materials the renderer lacks).
+TEST(PbrtField, EveryFieldSceneRendersFiniteOrIsRefusedClearlySlow) {
+  const fs::path dir = fieldDir();
+  if (dir.empty()) GTEST_SKIP() << "the field scenes (shared/scenes/field next to the source tree) are not here";
+  int rendered = 0, refused = 0;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (e.path().extension() != ".pbrt") continue;
+    const std::string path = e.path().string();
+    std::shared_ptr<const Scene> s;
+    try {
+      s = loadScene(path);
+    } catch (const std::exception& ex) {
+      const std::string msg = ex.what();
+      EXPECT_NE(msg.find(path + ":"), std::string::npos) << msg;
+      EXPECT_NE(msg.find("not supported"), std::string::npos) << msg;
+      ++refused;
+      continue;
+    }
+    RenderSettings st;
+    st.width = st.height = 16, st.spp = 2, st.threads = 2, st.maxDepth = 5;
+    const RenderOutput r = render(*s, st);
+    double sum = 0;
+    for (float v : r.image.rgb) {
+      ASSERT_TRUE(std::isfinite(v)) << path;
+      sum += v;
+    }
+    EXPECT_GT(sum, 0) << path;
+    EXPECT_EQ(r.stats.nonFinite, 0u) << path;
+    ++rendered;
+  }
+  EXPECT_GE(rendered, 3);
+  EXPECT_EQ(rendered + refused, 11);
+}
+
+}  // namespace
+}  // namespace sph::render
