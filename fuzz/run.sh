@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Bounded fuzzing of the scene JSON parser and the OBJ/MTL loader (libFuzzer + ASan + UBSan).
+# Bounded fuzzing of the scene JSON parser, the OBJ/MTL loader, the pbrt-v4 reader and the PLY
+# reader (libFuzzer + ASan + UBSan).
 # Usage: bash fuzz/run.sh [SECONDS per target]  (default: $FUZZ_SECONDS, else 60)
 # Configures build-fuzz with clang and -DSPH_FUZZ=ON, builds only the fuzz targets, seeds each from
 # the bundled scenes, runs each target for the given time, prints its execution count, and exits
@@ -25,7 +26,7 @@ mkdir -p "$build"
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSPH_FUZZ=ON \
   -DCMAKE_C_COMPILER="$cc" -DCMAKE_CXX_COMPILER="$cxx" >"$build/configure.log" 2>&1 ||
   { cat "$build/configure.log" >&2; exit 2; }
-cmake --build "$build" -j"${FUZZ_JOBS:-2}" --target fuzz_scene_json fuzz_obj
+cmake --build "$build" -j"${FUZZ_JOBS:-2}" --target fuzz_scene_json fuzz_obj fuzz_pbrt fuzz_ply
 
 work="$build/fuzz-work"
 crashes="$root/fuzz/crashes"
@@ -56,6 +57,38 @@ for depth in (63, 64, 65, 100000):
 with open(os.path.join(d, "duplicate-key.json"), "w") as f:
     f.write('{"camera": {"position": [0, 0, 1], "position": [0, 0, 2]}}')
 PY
+# pbrt-v4 seeds: the bundled pbrt-v4 scenes, and a plymesh scene with its PLY after the marker;
+# PLY seeds: the same mesh as ASCII and binary of both byte orders, with a quad and extra properties.
+seed_pbrt="$work/seed-pbrt" seed_ply="$work/seed-ply"
+rm -rf "$seed_pbrt" "$seed_ply"
+mkdir -p "$seed_pbrt" "$seed_ply" "$work/corpus-pbrt" "$work/corpus-ply"
+find "$root/scenes" -name '*.pbrt' -exec cp {} "$seed_pbrt/" \;
+python3 - "$seed_pbrt" "$seed_ply" <<'PY'
+import sys, os, struct
+pbrt, ply = sys.argv[1], sys.argv[2]
+verts = [(0, 0, 0, 0, 0, 1), (1, 0, 0, 0, 0, 1), (1, 1, 0, 0, 0, 1), (0, 1, 0, 0, 0, 1), (0.5, 0.5, 1, 0, 1, 0)]
+faces = [(0, 1, 2, 3), (0, 1, 4)]
+def header(fmt):
+    return ("ply\nformat %s 1.0\nelement vertex %d\nproperty float x\nproperty float y\nproperty float z\n"
+            "property float nx\nproperty float ny\nproperty float nz\nproperty uchar red\nelement face %d\n"
+            "property list uchar int vertex_indices\nend_header\n" % (fmt, len(verts), len(faces))).encode()
+ascii_ = header("ascii") + b"".join((" ".join("%g" % c for c in v) + " 7\n").encode() for v in verts) + \
+    b"".join((" ".join(str(i) for i in (len(f),) + f) + "\n").encode() for f in faces)
+def binary(order):
+    b = header("binary_little_endian" if order == "<" else "binary_big_endian")
+    for v in verts: b += struct.pack(order + "6fB", *v, 7)
+    for f in faces: b += struct.pack(order + "B%di" % len(f), len(f), *f)
+    return b
+for name, data in (("ascii.ply", ascii_), ("le.ply", binary("<")), ("be.ply", binary(">"))):
+    open(os.path.join(ply, name), "wb").write(data)
+scene = (b'LookAt 0 0 -3 0 0 0 0 1 0\nCamera "perspective" "float fov" 40\nFilm "rgb" "integer xresolution" 8\n'
+         b'"integer yresolution" 8\nWorldBegin\nAttributeBegin\nAreaLightSource "diffuse" "rgb L" [1 1 1]\n'
+         b'Shape "sphere" "float radius" 0.2\nAttributeEnd\nMaterial "dielectric"\n'
+         b'Shape "plymesh" "string filename" "m.ply"\n#--ply--\n')
+for name, data in (("ply-ascii.pbrt", ascii_), ("ply-le.pbrt", binary("<"))):
+    open(os.path.join(pbrt, name), "wb").write(scene + data)
+PY
+
 printf '# x\rmtllib m.mtl\nv -1 -1 0\nv 1 -1 0\nv 1 1 0\nusemtl m\nf 1 2 3\n\n#--mtl--\nnewmtl m\nKd 5 5 5\n' \
   >"$seed_obj/cr-mtllib.obj"
 
@@ -84,4 +117,6 @@ run_target() {  # NAME CORPUS SEEDS DICT MAX_LEN
 # The JSON target takes inputs up to 256 KiB, so nesting 100000 levels deep (200 KB) is in reach.
 run_target fuzz_scene_json "$work/corpus-json" "$seed_json" "$root/fuzz/scene.dict" 262144
 run_target fuzz_obj "$work/corpus-obj" "$seed_obj" "$root/fuzz/obj.dict" 16384
+run_target fuzz_pbrt "$work/corpus-pbrt" "$seed_pbrt" "$root/fuzz/pbrt.dict" 65536
+run_target fuzz_ply "$work/corpus-ply" "$seed_ply" "$root/fuzz/ply.dict" 65536
 exit $status
