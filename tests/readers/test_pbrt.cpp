@@ -149,6 +149,21 @@ TEST(PbrtScene, CameraAxesLookAtAndHandedness) {
   EXPECT_NEAR(t->camera.axisZ.z, -1, 1e-6);
 }
 
+// The fov spans the shorter image axis: a 16 x 32 portrait at fov 90 sees x in [-1, 1] at z = 1,
+// so an emitter over |x| < 0.9 lights every column but the outermost (whose centres are at
+// |x| = 0.9375); were the fov vertical, x would span only [-0.5, 0.5] and every column be lit.
+TEST(PbrtScene, FovSpansTheShorterAxis) {
+  const auto s = loadScene(scene("AreaLightSource \"diffuse\" \"bool twosided\" true\n"
+                                 "Shape \"trianglemesh\" \"integer indices\" [0 1 2 0 2 3] \"point3 P\" [-0.9 -9 1 0.9 -9 1 0.9 9 1 -0.9 9 1]\n",
+                                 "Film \"rgb\" \"integer xresolution\" 16 \"integer yresolution\" 32\nPixelFilter \"box\"\n"
+                                 "Camera \"perspective\" \"float fov\" 90\n"));
+  RenderSettings st;
+  st.spp = 1, st.threads = 2, st.pixelSample = PixelSample::Center;
+  const RenderOutput r = render(*s, st);
+  ASSERT_EQ(r.image.width, 16);
+  for (int x = 0; x < 16; ++x) EXPECT_EQ(r.image.rgb[3 * (16 * 16 + size_t(x))], x == 0 || x == 15 ? 0.0f : 1.0f) << x;
+}
+
 TEST(PbrtScene, SphereUnderTransformsAndRefusals) {
   const auto s = loadScene(scene("Translate 1 2 3\nRotate 30 0 1 0\nScale 2 2 2\nShape \"sphere\" \"float radius\" 0.5\n"));
   ASSERT_EQ(s->spheres.size(), 1u);
