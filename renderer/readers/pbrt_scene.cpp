@@ -172,6 +172,8 @@ class Builder {
   double frameAspect_ = 0;
   std::string filterName_ = "gaussian";
   ParamList filterParams_;
+  Loc cameraLoc_{std::make_shared<const std::string>("(default Camera)"), 0};
+  Loc filterLoc_{std::make_shared<const std::string>("(default PixelFilter)"), 0};
   std::vector<std::string> summary_;
 
   void warn(const Loc& l, const std::string& msg) { s_.warnings.push_back(l.str() + ": " + msg); }
@@ -343,6 +345,7 @@ void Builder::directive(Directive& d) {
     needWorld(d, false);
     filterName_ = d.strs[0];
     filterParams_ = d.params;
+    filterLoc_ = d.loc;
     return;
   }
   if (n == "Accelerator") return needWorld(d, false), warn(d.loc, "Accelerator ignored (the renderer builds an Embree BVH)");
@@ -823,6 +826,7 @@ void Builder::cameraDirective(Directive& d) {
   M4 inv;
   if (!inverse(gs_.ctm, inv)) refuse(d.loc, "Camera: the camera transform is singular");
   cameraFromWorld_ = gs_.ctm;
+  cameraLoc_ = d.loc;
   namedCoordSys_["camera"] = inv;
   haveCamera_ = true;
   fov_ = d.params.getFloat("fov", 90);
@@ -936,7 +940,7 @@ double filter1D(const std::string& f, double x, double r, const ParamList& pl) {
     if (a <= 2) return ((-B - 6 * C) * a * a * a + (6 * B + 30 * C) * a * a + (-12 * B - 48 * C) * a + (8 * B + 24 * C)) / 6;
     return 0;
   }
-  // lanczos: windowed sinc
+  // sinc: pbrt-v4's Lanczos-windowed sinc
   const double tau = pl.getFloat("tau", 3);
   auto sinc = [](double v) { return std::fabs(v) < 1e-5 ? 1.0 : std::sin(M_PI * v) / (M_PI * v); };
   return std::fabs(x) > r ? 0.0 : sinc(x) * sinc(x / tau);
@@ -944,10 +948,10 @@ double filter1D(const std::string& f, double x, double r, const ParamList& pl) {
 
 PixelFilter makeFilter(const std::string& f, const ParamList& pl, const Loc& at, std::string& how) {
   PixelFilter pf;
-  const double def = f == "box" ? 0.5 : f == "gaussian" ? 1.5 : f == "lanczos" ? 4 : 2;
+  const double def = f == "box" ? 0.5 : f == "gaussian" ? 1.5 : f == "sinc" ? 4 : 2;
   if (f != "box" && f != "gaussian" && f != "triangle" && f != "mitchell" && f != "sinc")
     throw ParseError(at, "PixelFilter '" + f + "' is not known to pbrt-v4");
-  const double rx = pl.getFloat("xradius", f == "sinc" ? 4 : def), ry = pl.getFloat("yradius", f == "sinc" ? 4 : def);
+  const double rx = pl.getFloat("xradius", def), ry = pl.getFloat("yradius", def);
   if (!(rx > 0 && ry > 0 && rx <= 64 && ry <= 64)) throw ParseError(at, "PixelFilter: radii must be in (0, 64] pixels");
   pf.rx = float(rx), pf.ry = float(ry);
   pf.name = f;
@@ -980,14 +984,9 @@ PixelFilter makeFilter(const std::string& f, const ParamList& pl, const Loc& at,
 
 void Builder::finish() {
   std::string how;
-  const Loc at{std::make_shared<const std::string>("PixelFilter"), 0};
-  try {
-    s_.camera.filter = makeFilter(filterName_ == "sinc" ? "lanczos" : filterName_, filterParams_, at, how);
-  } catch (const ParseError&) {
-    throw;
-  }
+  const Loc& at = filterLoc_;
+  s_.camera.filter = makeFilter(filterName_, filterParams_, at, how);
   filterParams_.checkAllUsed("PixelFilter '" + filterName_ + "'");
-  if (filterName_ == "sinc") s_.camera.filter.name = "sinc";
   summary_.push_back("filter " + how);
   M4 w;
   inverse(cameraFromWorld_, w);
@@ -1002,7 +1001,7 @@ void Builder::finish() {
   c.lookAt = c.position + c.axisZ;
   s_.width = xres_, s_.height = yres_;
   if (frameAspect_ != 0 && std::fabs(frameAspect_ - double(xres_) / yres_) > 1e-6 * frameAspect_)
-    throw ParseError(at, "Camera \"frameaspectratio\" other than the film's is not supported");
+    throw ParseError(cameraLoc_, "Camera \"frameaspectratio\" other than the film's is not supported");
   // The film's imaging ratio (exposure time x ISO / 100) scales every emitter: light transport is linear.
   const float k = float(shutter_ * imagingRatio_);
   if (k != 1) {

@@ -258,7 +258,7 @@ TEST(PbrtScene, RefusalsNameFileLineAndWhat) {
   has(errorOf(scene(kQuad, "Camera \"orthographic\"\n")), "Camera 'orthographic' is not supported");
   has(errorOf(scene(kQuad, "Camera \"perspective\" \"float lensradius\" 0.1\n")), "depth of field is not supported");
   has(errorOf(scene(kQuad, "Integrator \"ambientocclusion\"\n")), "Integrator 'ambientocclusion' is not supported");
-  has(errorOf(scene(kQuad, "PixelFilter \"sharp\"\n")), "PixelFilter 'sharp' is not known");
+  has(errorOf(scene(kQuad, "\nPixelFilter \"sharp\"\n")), "s.pbrt:2: PixelFilter 'sharp' is not known");
   has(errorOf(scene("Camera \"perspective\"\n")), "Camera is allowed only before WorldBegin");
   has(errorOf(scene("AttributeEnd\n")), "AttributeEnd without AttributeBegin");
   has(errorOf(scene("NamedMaterial \"nope\"\n")), "no material named 'nope'");
@@ -303,6 +303,11 @@ TEST(PbrtScene, PixelFilterOffsetsFollowTheirDistributions) {
   // The centre cells hold more than the edge cells (a bell, zero at the radius).
   EXPECT_GT(gf.cdfX[25] - gf.cdfX[24], 10 * (gf.cdfX[1] - gf.cdfX[0]));
   EXPECT_TRUE(loadScene(scene(kQuad, "PixelFilter \"box\"\n"))->camera.filter.isDefault());
+  for (const char* f : {"mitchell", "sinc"}) {
+    const auto s = loadScene(scene(kQuad, std::string("PixelFilter \"") + f + "\"\n"));
+    EXPECT_EQ(s->camera.filter.kind, PixelFilter::Tabulated) << f;
+    EXPECT_NE(sceneFileSettings(*s).summary.find(std::string(f) + " (approximated"), std::string::npos) << f;
+  }
 }
 
 // The twin scenes: the same box in both formats renders the same image within noise (per-pixel
