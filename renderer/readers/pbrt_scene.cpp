@@ -623,7 +623,7 @@ uint32_t Builder::sceneMaterialFor(const Loc& l, float area) {
     m.name += a->twoSided ? " + area light (two-sided)" : " + area light";
     if (!isFinite(m.emission)) throw ParseError(l, "the area light's radiance is not finite");
   }
-  if (s_.materials.size() >= (size_t(1) << 24)) throw ParseError(l, "more than 2^24 materials");
+  if (s_.materials.size() >= (size_t(1) << 20)) throw ParseError(l, "more than 2^20 materials (an area light's \"power\" needs one per triangle area)");
   m.finalize();
   s_.materials.push_back(m);
   const uint32_t id = uint32_t(s_.materials.size() - 1);
@@ -796,6 +796,7 @@ void Builder::sphere(const Directive& d) {
   if (std::fabs(sx - sy) > tol || std::fabs(sx - sz) > tol || std::fabs(dotD(cx, cy)) > tol * sx ||
       std::fabs(dotD(cx, cz)) > tol * sx || std::fabs(dotD(cy, cz)) > tol * sx || m(3, 0) != 0 || m(3, 1) != 0 || m(3, 2) != 0)
     refuse(d.loc, "Shape 'sphere' under a non-uniform scale, shear or projection (an ellipsoid) is not supported");
+  if (!(r * sx > 0) || !std::isfinite(r * sx)) refuse(d.loc, "Shape 'sphere': the transformed radius is zero or not finite");
   const bool inward = gs_.reverse != (det3(m) < 0);
   const bool oneSidedLight = gs_.area >= 0 && !areas_[size_t(gs_.area)].twoSided;
   if (inward && (pmatDielectric_[size_t(gs_.material)] || oneSidedLight))
