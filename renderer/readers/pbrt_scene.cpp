@@ -212,6 +212,10 @@ class Builder {
   V3 emission(const ParamList& pl, const std::string& name, double& photometric) const;
   std::vector<std::pair<double, double>> spectrumSamples(const Param& p) const;
   float floatOrTexture(const ParamList& pl, const std::string& name, float def) const;
+  V3 metalParam(const ParamList& pl, const std::string& name, const char* def) const;
+  void roughness(const ParamList& pl, const std::string& prefix, float& u, float& v, const Loc& at) const;
+  float etaParam(const ParamList& pl, const std::string& name, float def) const;
+  void layered(Directive& d, Material& m, bool conductorBase);
   uint32_t sceneMaterialFor(const Loc& l, float area);
   void addTriangles(const Directive& d, std::vector<V3> P, std::vector<V3> N, std::vector<uint32_t> idx, bool haveN);
   void sphere(const Directive& d);
@@ -318,6 +322,86 @@ float Builder::floatOrTexture(const ParamList& pl, const std::string& name, floa
   return float(pl.getFloat(name, def));
 }
 
+
+// The named metals of pbrt-v4 (its spectrum.cpp tables Ag/Al/Au/Cu_eta and _k, which it takes from
+// measured optical constants) reduced to RGB by their values at 630, 532 and 465 nm (the
+// wavelengths of the BT.2020 primaries: a point sample per channel, linear between the table's
+// wavelengths; computed once from those tables).
+bool metalRgb(const std::string& name, V3& out) {
+  struct Metal {
+    const char* name;
+    V3 v;
+  };
+  static constexpr Metal kMetals[] = {
+      {"metal-Ag-eta", {0.1342f, 0.1297f, 0.1395f}}, {"metal-Ag-k", {3.9628f, 3.1942f, 2.6135f}},
+      {"metal-Al-eta", {1.3571f, 0.8843f, 0.6605f}}, {"metal-Al-k", {7.5878f, 6.4700f, 5.6536f}},
+      {"metal-Au-eta", {0.1837f, 0.4573f, 1.3724f}}, {"metal-Au-k", {3.0663f, 2.4084f, 1.8250f}},
+      {"metal-Cu-eta", {0.2459f, 1.0723f, 1.1569f}}, {"metal-Cu-k", {3.3784f, 2.5907f, 2.4572f}},
+  };
+  for (const Metal& m : kMetals)
+    if (name == m.name) return out = m.v, true;
+  return false;
+}
+
+// A conductor's eta or k: a named metal, a constant, an rgb triple, or a sampled spectrum or .spd
+// file reduced like the named metals (its values at 630, 532 and 465 nm).
+V3 Builder::metalParam(const ParamList& pl, const std::string& name, const char* def) const {
+  const Param* p = pl.find(name);
+  V3 c;
+  if (!p) {
+    metalRgb(def, c);
+    return c;
+  }
+  p->used = true;
+  if (p->type == "float" && p->nums.size() == 1) {
+    c = V3(float(p->nums[0]));
+  } else if ((p->type == "rgb" || p->type == "color") && p->nums.size() == 3) {
+    c = {float(p->nums[0]), float(p->nums[1]), float(p->nums[2])};
+  } else if (p->type == "spectrum" && p->strs.size() == 1 && p->strs[0].rfind("metal-", 0) == 0) {
+    if (!metalRgb(p->strs[0], c)) refuse(p->loc, "parameter " + p->decl() + ": unknown metal '" + p->strs[0] + "' (Ag, Al, Au, Cu)");
+  } else if (p->type == "spectrum") {
+    const spectra::Sampled sp{spectrumSamples(*p)};
+    c = {float(sp.at(630)), float(sp.at(532)), float(sp.at(465))};
+  } else {
+    refuse(p->loc, "parameter " + p->decl() + ": expected float, rgb or spectrum");
+  }
+  for (int k = 0; k < 3; ++k)
+    if (!(c[k] >= 0) || !std::isfinite(c[k])) refuse(p->loc, "parameter " + p->decl() + ": must be finite and non-negative");
+  return c;
+}
+
+// pbrt-v4's roughness parameters of one layer: prefix "roughness", "uroughness", "vroughness".
+void Builder::roughness(const ParamList& pl, const std::string& prefix, float& u, float& v, const Loc& at) const {
+  const float r = floatOrTexture(pl, prefix + "roughness", 0);
+  u = floatOrTexture(pl, prefix + "uroughness", r);
+  v = floatOrTexture(pl, prefix + "vroughness", r);
+  if (!(u >= 0 && v >= 0 && u <= 1 && v <= 1)) refuse(at, "material: " + prefix + "roughness must be in [0, 1]");
+}
+
+// An index of refraction given as a float, a named glass or a sampled spectrum (at 550 nm).
+float Builder::etaParam(const ParamList& pl, const std::string& name, float def) const {
+  const Param* eta = pl.find(name);
+  if (!eta) return def;
+  if (eta->type == "spectrum" && eta->strs.size() == 1) {
+    eta->used = true;
+    double glass = 0;
+    if (!spectra::glassIor(eta->strs[0], 550, glass)) refuse(eta->loc, "parameter " + eta->decl() + ": unknown glass '" + eta->strs[0] + "'");
+    return float(glass);  // the index at 550 nm: no dispersion
+  }
+  if (eta->type == "spectrum") {
+    eta->used = true;
+    return float(spectra::Sampled{spectrumSamples(*eta)}.at(550));
+  }
+  return floatOrTexture(pl, name, def);
+}
+
+// Sets a lobe parameter of the renderer's material (the key is the lobe table's).
+void setKey(Material& m, const char* key, V3 v) {
+  if (!m.set(key, v)) throw std::logic_error(std::string("no lobe parameter ") + key);
+}
+void setKey(Material& m, const char* key, float v) {
+  if (!m.set(key, v)) throw std::logic_error(std::string("no lobe parameter ") + key);
+}
 
 // ---- directives ----
 
@@ -464,7 +548,7 @@ void Builder::materialDirective(Directive& d, const std::string& type, const std
   Material m;
   m.name = name.empty() ? type + " (" + d.loc.str() + ")" : name;
   auto refuseLobe = [&] {
-    refuse(d.loc, "material '" + type + "' is not supported (supported: diffuse, dielectric with roughness 0, diffusetransmission)");
+    refuse(d.loc, "material '" + type + "' is not supported (supported: diffuse, dielectric, diffusetransmission, conductor, coateddiffuse, coatedconductor)");
   };
   bool dielectric = false;
   if (type == "diffuse") {
@@ -474,29 +558,31 @@ void Builder::materialDirective(Directive& d, const std::string& type, const std
     m.set("diffuse", sc * reflectance(d.params, "reflectance", V3(0.25f)));
     m.set("translucent", sc * reflectance(d.params, "transmittance", V3(0.25f)));
   } else if (type == "dielectric") {
-    const bool remap = d.params.getBool("remaproughness", true);
-    const float r = floatOrTexture(d.params, "roughness", 0);
-    const float ru = floatOrTexture(d.params, "uroughness", r), rv = floatOrTexture(d.params, "vroughness", r);
-    // pbrt-v4 (TrowbridgeReitzDistribution): alpha = sqrt(roughness) when remapped; an alpha
-    // below 1e-3 is a smooth surface.
-    const float au = remap ? std::sqrt(ru) : ru, av = remap ? std::sqrt(rv) : rv;
-    if (!(std::max(au, av) < 1e-3f)) refuse(d.loc, "material 'dielectric' with roughness > 0 is not supported (only smooth)");
     dielectric = true;
-    const Param* eta = d.params.find("eta");
-    float ior = 1.5f;
-    if (eta && eta->type == "spectrum" && eta->strs.size() == 1) {
-      eta->used = true;
-      double glass = 0;
-      if (!spectra::glassIor(eta->strs[0], 550, glass)) refuse(eta->loc, "parameter " + eta->decl() + ": unknown glass '" + eta->strs[0] + "'");
-      ior = float(glass);  // the index at 550 nm: no dispersion
-    } else if (eta && eta->type == "spectrum") {
-      eta->used = true;
-      ior = float(spectra::Sampled{spectrumSamples(*eta)}.at(550));
-    } else if (eta) {
-      ior = floatOrTexture(d.params, "eta", 1.5f);
-    }
+    const bool remap = d.params.getBool("remaproughness", true);
+    float ru, rv;
+    roughness(d.params, "", ru, rv, d.loc);
+    const float ior = etaParam(d.params, "eta", 1.5f);
     if (!(ior >= 0.25f && ior <= 4.0f)) refuse(d.loc, "material 'dielectric': eta must be in [0.25, 4] (the renderer's range)");
-    m.set("ior", ior);
+    setKey(m, "ior", ior);
+    // pbrt-v4 (TrowbridgeReitzDistribution): alpha = sqrt(roughness) when remapped; below 1e-3 the
+    // surface is smooth, which is the smooth dielectric lobe.
+    const float au = remap ? std::sqrt(ru) : ru, av = remap ? std::sqrt(rv) : rv;
+    if (!(std::max(au, av) < 1e-3f)) {
+      setKey(m, "dielectric.uroughness", ru), setKey(m, "dielectric.vroughness", rv);
+      setKey(m, "dielectric.remaproughness", remap ? 1.0f : 0.0f);
+    }
+  } else if (type == "conductor") {
+    if (const Param* p = d.params.find("reflectance"))
+      refuse(p->loc, "parameter " + p->decl() + ": a conductor by reflectance is not supported (give eta and k)");
+    setKey(m, "conductor.eta", metalParam(d.params, "eta", "metal-Cu-eta"));
+    setKey(m, "conductor.k", metalParam(d.params, "k", "metal-Cu-k"));
+    float u, v;
+    roughness(d.params, "", u, v, d.loc);
+    setKey(m, "conductor.uroughness", u), setKey(m, "conductor.vroughness", v);
+    setKey(m, "conductor.remaproughness", d.params.getBool("remaproughness", true) ? 1.0f : 0.0f);
+  } else if (type == "coateddiffuse" || type == "coatedconductor") {
+    layered(d, m, type == "coatedconductor");
   } else {
     refuseLobe();
   }
@@ -507,6 +593,42 @@ void Builder::materialDirective(Directive& d, const std::string& type, const std
   pmatDielectric_.push_back(dielectric);
   if (name.empty()) gs_.material = int(pmats_.size()) - 1;
   else namedMaterials_[name] = int(pmats_.size()) - 1;
+}
+
+// pbrt-v4's coated diffuse and coated conductor (materials.cpp: a dielectric interface over a
+// diffuse or conductor base, with a slab of thickness, albedo and g between, evaluated by
+// nsamples random walks of at most maxdepth events).
+void Builder::layered(Directive& d, Material& m, bool conductorBase) {
+  const ParamList& pl = d.params;
+  const float remap = pl.getBool("remaproughness", true) ? 1.0f : 0.0f;
+  const float thickness = floatOrTexture(pl, "thickness", 0.01f), g = floatOrTexture(pl, "g", 0);
+  const V3 albedo = reflectance(pl, "albedo", V3(0.0f));
+  const int maxDepth = pl.getInt("maxdepth", 10), nSamples = pl.getInt("nsamples", 1);
+  if (!(thickness > 0) || !(g > -1 && g < 1) || maxDepth < 1 || maxDepth > 100 || nSamples < 1 || nSamples > 64)
+    refuse(d.loc, "material: thickness > 0, -1 < g < 1, maxdepth in [1, 100] and nsamples in [1, 64] are needed");
+  float u, v;
+  if (!conductorBase) {
+    roughness(pl, "", u, v, d.loc);
+    setKey(m, "coateddiffuse.reflectance", reflectance(pl, "reflectance", V3(0.5f)));
+    setKey(m, "coateddiffuse.uroughness", u), setKey(m, "coateddiffuse.vroughness", v);
+    setKey(m, "coateddiffuse.eta", etaParam(pl, "eta", 1.5f));
+    setKey(m, "coateddiffuse.thickness", thickness), setKey(m, "coateddiffuse.albedo", albedo);
+    setKey(m, "coateddiffuse.g", g), setKey(m, "coateddiffuse.maxdepth", float(maxDepth));
+    setKey(m, "coateddiffuse.nsamples", float(nSamples)), setKey(m, "coateddiffuse.remaproughness", remap);
+    return;
+  }
+  if (const Param* p = pl.find("reflectance"))
+    refuse(p->loc, "parameter " + p->decl() + ": a conductor by reflectance is not supported (give conductor.eta and conductor.k)");
+  roughness(pl, "interface.", u, v, d.loc);
+  setKey(m, "coatedconductor.interface.uroughness", u), setKey(m, "coatedconductor.interface.vroughness", v);
+  setKey(m, "coatedconductor.interface.eta", etaParam(pl, "interface.eta", 1.5f));
+  roughness(pl, "conductor.", u, v, d.loc);
+  setKey(m, "coatedconductor.conductor.uroughness", u), setKey(m, "coatedconductor.conductor.vroughness", v);
+  setKey(m, "coatedconductor.conductor.eta", metalParam(pl, "conductor.eta", "metal-Cu-eta"));
+  setKey(m, "coatedconductor.conductor.k", metalParam(pl, "conductor.k", "metal-Cu-k"));
+  setKey(m, "coatedconductor.thickness", thickness), setKey(m, "coatedconductor.albedo", albedo);
+  setKey(m, "coatedconductor.g", g), setKey(m, "coatedconductor.maxdepth", float(maxDepth));
+  setKey(m, "coatedconductor.nsamples", float(nSamples)), setKey(m, "coatedconductor.remaproughness", remap);
 }
 
 void Builder::textureDirective(Directive& d) {

@@ -242,8 +242,10 @@ TEST(PbrtScene, RefusalsNameFileLineAndWhat) {
   auto has = [](const std::string& e, const std::string& what) {
     EXPECT_NE(e.find(what), std::string::npos) << e;
   };
-  has(errorOf(scene("\nMaterial \"conductor\"\n")), "s.pbrt:4: material 'conductor' is not supported");
-  has(errorOf(scene("Material \"dielectric\" \"float roughness\" 0.3\n")), "roughness > 0 is not supported");
+  has(errorOf(scene("\nMaterial \"measured\"\n")), "s.pbrt:4: material 'measured' is not supported");
+  has(errorOf(scene("Material \"conductor\" \"rgb reflectance\" [0.9 0.9 0.9]\n")), "a conductor by reflectance is not supported");
+  has(errorOf(scene("Material \"conductor\" \"spectrum eta\" \"metal-Zz-eta\"\n")), "unknown metal 'metal-Zz-eta'");
+  has(errorOf(scene("Material \"coateddiffuse\" \"float thickness\" 0\n")), "thickness > 0");
   has(errorOf(scene("Material \"diffuse\" \"rgb reflectanc\" [1 1 1]\n")), "parameter 'rgb reflectanc' is not supported");
   has(errorOf(scene("Material \"diffuse\" \"rgb reflectance\" [2 1 1]\n")), "a reflectance must be in [0, 1]");
   has(errorOf(scene("Material \"diffuse\" \"float reflectance\" 1\n")), "expected rgb, spectrum or texture");
@@ -266,6 +268,26 @@ TEST(PbrtScene, RefusalsNameFileLineAndWhat) {
       "vertex index 5 out of range (3 vertices)");
   has(errorOf(scene("Shape \"plymesh\" \"string filename\" \"missing.ply\"\n")), "Shape 'plymesh': ");
   has(errorOf(scene("Scale 1e300 1e300 1e300\nScale 1e300 1e300 1e300\n")), "the transform is no longer finite");
+}
+
+// pbrt-v4's conductor (named metals reduced at 630, 532, 465 nm), rough dielectric and coated
+// materials map onto the renderer's lobes of the same names and parameters.
+TEST(PbrtScene, ConductorsCoatingsAndRoughDielectrics) {
+  auto lobesOf = [](const std::string& mat) {
+    const auto s = loadScene(scene(mat + kQuad));
+    return lobeNames(s->materials[s->meshes[0].materials[0]].lobes);
+  };
+  EXPECT_NE(lobesOf("Material \"conductor\" \"spectrum eta\" \"metal-Ag-eta\" \"spectrum k\" \"metal-Ag-k\"\n").find("conductor"),
+            std::string::npos);
+  EXPECT_NE(lobesOf("Material \"conductor\" \"float roughness\" 0.2\n").find("glossy-conductor"), std::string::npos);
+  EXPECT_NE(lobesOf("Material \"coateddiffuse\" \"float roughness\" 0.05\n").find("coated-diffuse"), std::string::npos);
+  EXPECT_NE(lobesOf("Material \"coatedconductor\"\n").find("coated-conductor"), std::string::npos);
+  const std::string smooth = lobesOf("Material \"dielectric\"\n"), rough = lobesOf("Material \"dielectric\" \"float roughness\" 0.3\n");
+  EXPECT_NE(smooth, rough);
+  EXPECT_NE(smooth.find("RT.specular"), std::string::npos) << smooth;
+  const auto ag = loadScene(scene("Material \"conductor\" \"spectrum eta\" \"metal-Ag-eta\"\n" + kQuad));
+  const Material& m = ag->materials[ag->meshes[0].materials[0]];
+  EXPECT_EQ(m.paramsOf<Conductor>().eta.value.x, 0.1342f);  // pbrt-v4's Ag_eta at 630 nm
 }
 
 TEST(PbrtScene, ConstantTexturesAndNamedMaterials) {
@@ -384,7 +406,7 @@ TEST(PbrtField, EveryFieldSceneRendersFiniteOrIsRefusedClearlySlow) {
     EXPECT_EQ(r.stats.nonFinite, 0u) << path;
     ++rendered;
   }
-  EXPECT_GE(rendered, 3);
+  EXPECT_GE(rendered, 8);  // all but the three with participating media
   EXPECT_EQ(rendered + refused, 11);
 }
 
