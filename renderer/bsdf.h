@@ -29,6 +29,9 @@ struct LobeParamTuple<LobeList<L...>> {
 struct Material {
   std::string name;
   V3 emission{0.f};
+  // Emission to both sides (JSON and OBJ emitters), or only to the side the geometric normal
+  // points to (pbrt-v4 area lights without "twosided").
+  bool twoSidedEmission = true;
   LobeParamTuple<BsdfLobes>::type params;
   uint32_t requested = 0;  // bit i: the scene gave a presence key of lobe i
   uint32_t lobes = 0;      // effect bits of its lobes (with the bits of the lobes they replace)

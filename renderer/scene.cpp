@@ -305,6 +305,9 @@ bool sceneHasDiffuseTransmission(const Scene& s) { return (s.effects & kSphereDi
 bool sceneHasPointLight(const Scene& s) { return (s.effects & (kPointLight | kSpotLight | kDistantLight)) != 0; }
 bool sceneEnvironmentUsesSampler(const Scene& s) { return (s.effects & kEnvLight) != 0 && !s.envMap; }
 int sceneHeight(const Scene& s) { return s.height; }
+SceneFileSettings sceneFileSettings(const Scene& s) {
+  return {s.fileSettings.spp, s.fileSettings.maxDepth, s.fileSettings.pathSampler, s.fileSettings.summary};
+}
 std::string sceneHashOf(const Scene& s) { return s.hash; }
 std::vector<std::string> sceneWarnings(const Scene& s) { return s.warnings; }
 const std::vector<std::string>& sceneInputs(const Scene& s) { return s.inputs; }

@@ -187,19 +187,6 @@ class PassMaterialReader : public tinyobj::MaterialReader {
   ObjPass& pass_;
 };
 
-void finishDefaults(Scene& s) {
-  // Default camera framing the bounds (used for bare OBJ files).
-  V3 lo(INFINITY), hi(-INFINITY);
-  for (const Mesh& m : s.meshes)
-    for (V3 p : m.positions) lo = vmin(lo, p), hi = vmax(hi, p);
-  const V3 c = 0.5f * (lo + hi);
-  const float r = std::max(0.5f * length(hi - lo), 1e-30f);
-  s.camera.fovDeg = 40;
-  const float dist = r / std::sin(0.5f * s.camera.fovDeg * kPi / 180) * 1.05f;
-  s.camera.lookAt = c;
-  s.camera.position = c + V3(0, 0.25f * r, dist);
-  s.camera.up = {0, 1, 0};
-}
 
 struct ParsedObj {
   tinyobj::attrib_t attrib;
@@ -332,15 +319,28 @@ void loadObj(Scene& scene, const std::string& file, const ObjOptions& opt, uint6
   scene.meshes.push_back(std::move(mesh));
 }
 
+void frameBareModel(Scene& s) {
+  V3 lo(INFINITY), hi(-INFINITY);
+  for (const Mesh& m : s.meshes)
+    for (V3 p : m.positions) lo = vmin(lo, p), hi = vmax(hi, p);
+  const V3 c = 0.5f * (lo + hi);
+  const float r = std::max(0.5f * length(hi - lo), 1e-30f);
+  s.camera.fovDeg = 40;
+  const float dist = r / std::sin(0.5f * s.camera.fovDeg * kPi / 180) * 1.05f;
+  s.camera.lookAt = c;
+  s.camera.position = c + V3(0, 0.25f * r, dist);
+  s.camera.up = {0, 1, 0};
+  s.width = s.height = 256;
+  s.hasEnv = true;
+  s.envRadiance = V3(1.0f);
+}
+
 std::shared_ptr<Scene> readObjScene(const std::string& path) {
   auto scene = std::make_shared<Scene>();
   scene->path = path;
   uint64_t hash = 0;
   loadObj(*scene, path, ObjOptions{}, hash);
-  finishDefaults(*scene);
-  scene->width = scene->height = 256;
-  scene->hasEnv = true;
-  scene->envRadiance = V3(1.0f);
+  frameBareModel(*scene);
   scene->hash = hashHex(hash);
   return scene;
 }

@@ -33,6 +33,10 @@ struct ObjOptions {
 // overridden. Folds the bytes read into `hash`.
 void loadObj(Scene& scene, const std::string& file, const ObjOptions& opt, uint64_t& hash);
 
+// The defaults of a bare model file (OBJ, PLY) as a scene: a camera framing the meshes' bounds, a
+// white environment, 256x256.
+void frameBareModel(Scene& s);
+
 // A bare OBJ file as a scene: a camera framing its bounds, a white environment, 256x256.
 std::shared_ptr<Scene> readObjScene(const std::string& path);
 

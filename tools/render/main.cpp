@@ -154,7 +154,7 @@ int main(int argc, char** argv) {
   std::string scenePath, out, preview, variancePath, debugPixel, dumpDirections, referencePath, seedText = "0", pathSeedText, maxMemory = "auto";
   int debugSample = -1;
   bool list = false;
-  app.add_option("scene", scenePath, "scene file (.json) or model (.obj)");
+  app.add_option("scene", scenePath, "scene file (.json, .pbrt) or model (.obj, .ply)");
   app.add_option("--seed", seedText, "seed of every random stream (0 .. 2^64-1)")->capture_default_str();
   app.add_option("--path-seed", pathSeedText,
                  "seed of the path sampler's numbers alone (pixel jitter, light choice/point, lobe choice, Russian "
@@ -189,6 +189,7 @@ int main(int argc, char** argv) {
         std::cout << "scene " << scenePath << ": " << sceneWidth(*scene) << "x" << sceneHeight(*scene)
                   << ", hash " << sceneHashOf(*scene) << "\n  effects: " << effectsSummary(*scene) << "\n";
         for (const auto& w : sceneWarnings(*scene)) std::cout << "  warning: " << w << "\n";
+        if (const auto f = sph::render::sceneFileSettings(*scene); !f.summary.empty()) std::cout << "  " << f.summary << "\n";
       }
       return 0;
     }
@@ -225,6 +226,12 @@ int main(int argc, char** argv) {
     auto scene = loadScene(scenePath);
     checkFiles(sceneInputs(*scene), referencePath, outputs);
     for (const auto& w : sceneWarnings(*scene)) std::cerr << "warning: " << w << "\n";
+    // The settings a scene file gives (pbrt-v4) apply where the command line gives none.
+    const auto fileSet = sph::render::sceneFileSettings(*scene);
+    if (app.count("--spp") == 0 && fileSet.spp) st.spp = *fileSet.spp;
+    if (app.count("--max-depth") == 0 && fileSet.maxDepth) st.maxDepth = *fileSet.maxDepth;
+    if (app.count("--path-sampler") == 0 && fileSet.pathSampler) st.pathSampler = *fileSet.pathSampler;
+    if (!fileSet.summary.empty()) std::cerr << fileSet.summary << " (the command line overrides)\n";
     // Everything large is estimated before it is allocated.
     {
       MemoryEstimate mem;
