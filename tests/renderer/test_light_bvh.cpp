@@ -9,6 +9,7 @@
 #include "renderer/lights.h"
 #include "renderer/rays.h"
 #include "renderer/scene.h"
+#include "samplers/registry.h"
 #include "tests/renderer/test_support.h"
 
 namespace sph::render::test {
@@ -171,17 +172,23 @@ TEST(LightBvh, EmitterPdfOfAHitRepeatsTheSampledDensity) {
   std::uniform_real_distribution<float> pos(-12, 12), unit(0, 1);
   for (LightSelection sel : {LightSelection::Power, LightSelection::Uniform, LightSelection::Bvh})
     for (LightSampling mode : {LightSampling::Area, LightSampling::SolidAngle}) {
-      const LightSampler<kAllEffects> ls(*s, mode, sel);
+      // The constant environment's directions come from the sphere method: uniform here.
+      const Method& uniform = findMethod("uniform");
+      const LightSampler<kAllEffects> ls(*s, uniform, mode, sel);
+      const auto envDir = [&] {
+        const Vec3 w = uniform.map(0, {unit(rng), unit(rng)}, Domain::Sphere, 1);
+        return DirectionSample{{float(w.x), float(w.y), float(w.z)}, uniform.pdf(w, Domain::Sphere), {0, 0}, 0};
+      };
       int checked = 0;
       double worst = 0;
       for (int k = 0; k < 4000; ++k) {
         const V3 p{pos(rng), pos(rng), pos(rng)}, n = randomUnit(rng);
-        const LightSample x = ls.sample(p, n, unit(rng), unit(rng), unit(rng));
+        const LightSample x = ls.sample(p, n, unit(rng), unit(rng), unit(rng), envDir);
         if (!(x.pdf > 0) || x.delta) continue;
         float again;
         const LightRef& l = s->lights[x.index];
         if (l.kind == LightRef::Env) {
-          again = ls.envPdf(p, n);
+          again = ls.envPdf(x.wi, p, n);
         } else {
           Hit hit;
           hit.p = x.q, hit.t = x.dist, hit.ng = x.nL;
