@@ -273,11 +273,11 @@ Mesh buildMesh(Scene& scene, const std::string& file, const ObjOptions& opt, con
             (hasNormals && ix.normal_index >= 0 && 3 * size_t(ix.normal_index) + 2 >= attrib.normals.size()))
           failFile(file, "face refers to a vertex or normal the file does not define");
         if (inserted) {
-          const float* v = &attrib.vertices[3 * ix.vertex_index];
+          const float* v = &attrib.vertices[size_t(3) * size_t(ix.vertex_index)];
           mesh.positions.push_back(opt.xf.apply({v[0], v[1], v[2]}));
           if (hasNormals) {
             if (ix.normal_index >= 0) {
-              const float* n = &attrib.normals[3 * ix.normal_index];
+              const float* n = &attrib.normals[size_t(3) * size_t(ix.normal_index)];
               const V3 nn{n[0], n[1], n[2]};
               mesh.normals.push_back(length(nn) > 0 ? normalize(nn) : V3(0.f));
             } else {

@@ -1,4 +1,5 @@
 #include "renderer/readers/pbrt_parser.h"
+#include "common/strings.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -22,20 +23,7 @@ bool isSpace(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n' ||
 bool isDelim(char c) { return isSpace(c) || c == '[' || c == ']' || c == '"' || c == '#'; }
 
 // A token quoted for a message: at most 40 bytes, non-printable bytes as \xNN.
-std::string shown(std::string_view s) {
-  std::string r = "'";
-  for (size_t i = 0; i < std::min<size_t>(s.size(), 40); ++i) {
-    const auto c = static_cast<unsigned char>(s[i]);
-    if (c >= 0x20 && c < 0x7f) {
-      r += char(c);
-    } else {
-      char b[8];
-      std::snprintf(b, sizeof b, "\\x%02x", c);
-      r += b;
-    }
-  }
-  return r + (s.size() > 40 ? "...'" : "'");
-}
+std::string shown(std::string_view s) { return quotedForMessage(s, 40); }
 
 }  // namespace
 

@@ -1,5 +1,6 @@
 // Bounded text input, messages and the statement splitter shared by the scene readers.
 #include "renderer/readers/text_input.h"
+#include "common/strings.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -21,22 +22,7 @@ void failAt(const std::string& file, int line, const std::string& msg) {
 }
 void failFile(const std::string& file, const std::string& msg) { throw std::runtime_error(file + ": " + msg); }
 
-std::string shown(std::string_view s) {
-  std::string r = "'";
-  const size_t n = std::min<size_t>(s.size(), 40);
-  for (size_t i = 0; i < n; ++i) {
-    const auto c = static_cast<unsigned char>(s[i]);
-    if (c >= 0x20 && c < 0x7f) {
-      r += char(c);
-    } else {
-      char b[8];
-      std::snprintf(b, sizeof b, "\\x%02x", c);
-      r += b;
-    }
-  }
-  if (s.size() > n) r += "...";
-  return r + "'";
-}
+std::string shown(std::string_view s) { return quotedForMessage(s, 40); }
 
 std::string fmtNum(double v) {
   char b[32];

@@ -137,6 +137,13 @@ def main():
                     continue
                 if kind == "slow" and a.mode == "fast":
                     continue
+                if "../shared/" in run:
+                    # The field's scenes live beside the checkout (../shared/scenes/field), not in it.
+                    shared = os.path.join(os.path.dirname(os.path.abspath(a.source)), "shared")
+                    if not os.path.isdir(os.path.join(shared, "scenes", "field")):
+                        print(f"not run (the field scenes are absent: {shared}/scenes/field): {cmd}")
+                        continue
+                    run = run.replace("../shared/", shared + "/")
                 if run.startswith("mpirun"):
                     if not a.mpiexec:
                         print(f"not run (no MPI in this build): {cmd}")
