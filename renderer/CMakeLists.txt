@@ -2,6 +2,7 @@
 find_package(embree 3 REQUIRED)
 find_package(tinyobjloader REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(pugixml REQUIRED)  # Mitsuba 3 scene XML (readers/mitsuba_xml)
 if(NOT TARGET CLI11::CLI11)
   find_package(CLI11 REQUIRED)
 endif()
@@ -13,5 +14,5 @@ add_library(sph_renderer STATIC
   scene.cpp scene_load.cpp bsdf.cpp render.cpp trace.cpp render_limits.cpp ${_sph_readers})
 target_include_directories(sph_renderer PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(sph_renderer PUBLIC sph_samplers sph_image sph_common embree tinyobjloader::tinyobjloader
-  TBB::tbb nlohmann_json::nlohmann_json ZLIB::ZLIB)
+  TBB::tbb nlohmann_json::nlohmann_json ZLIB::ZLIB pugixml::pugixml)
 

@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "image/image.h"
@@ -118,9 +119,22 @@ struct RenderOutput {
 
 class Scene;  // opaque
 
+// Render settings a scene file asks for (a Mitsuba 3 sampler's sample_count and kind, a path
+// integrator's max_depth); the command line's options win over them.
+struct SceneRenderHints {
+  std::optional<int> spp, maxDepth;
+  std::optional<PathSamplerKind> pathSampler;
+};
+// Parameters of a scene file, `name=value` as the command line's -D gives them (Mitsuba 3 scenes'
+// `$name`; other formats take none).
+using SceneParameters = std::vector<std::pair<std::string, std::string>>;
+
 // Loads a JSON scene (.json) or a bare OBJ model (.obj, default camera and environment).
 // Throws std::runtime_error with a "file:line: message" text on bad input.
 std::shared_ptr<const Scene> loadScene(const std::string& path);
+// The same with scene parameters (throws std::runtime_error for a format that takes none).
+std::shared_ptr<const Scene> loadScene(const std::string& path, const SceneParameters& params);
+SceneRenderHints sceneRenderHints(const Scene&);
 
 // Throws std::invalid_argument on bad settings (unknown sampler/rng listing valid names, ...).
 RenderOutput render(const Scene&, const RenderSettings&, const std::atomic<bool>* cancel = nullptr,

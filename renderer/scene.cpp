@@ -246,5 +246,6 @@ bool sceneHasPointLight(const Scene& s) { return (s.effects & kPointLight) != 0;
 int sceneHeight(const Scene& s) { return s.height; }
 std::string sceneHashOf(const Scene& s) { return s.hash; }
 std::vector<std::string> sceneWarnings(const Scene& s) { return s.warnings; }
+SceneRenderHints sceneRenderHints(const Scene& s) { return s.hints; }
 
 }  // namespace sph::render

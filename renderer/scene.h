@@ -89,6 +89,7 @@ class Scene {
   V3 boundsMin, boundsMax;
   uint32_t effects = 0;
   std::vector<std::string> warnings;
+  SceneRenderHints hints;  // what the scene file asks of the render settings
   std::string hash;
 
   RTCDevice device = nullptr;

@@ -142,7 +142,11 @@ int main(int argc, char** argv) {
   std::string scenePath, out, preview, variancePath, debugPixel, dumpDirections, referencePath, seedText = "0", pathSeedText, maxMemory = "auto";
   int debugSample = -1;
   bool list = false;
-  app.add_option("scene", scenePath, "scene file (.json) or model (.obj)");
+  app.add_option("scene", scenePath, "scene file (.json, Mitsuba 3 .xml) or model (.obj)");
+  std::vector<std::string> defines;
+  app.add_option("-D", defines, "NAME=VALUE: a parameter of a Mitsuba 3 scene ($NAME; wins over its <default>)")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   app.add_option("--sampler", st.sampler, "direction sampling method for diffuse lobes (see --list)")->capture_default_str();
   app.add_option("--rng", st.rng, "generator feeding the method (see --list)")->capture_default_str();
   app.add_option("--spp", st.spp, "samples per pixel")->check(CLI::Range(1, 1 << 24));
@@ -214,13 +218,19 @@ int main(int argc, char** argv) {
 
   try {
     const sph::mpi::QuietOtherRanks quiet;
+    sph::render::SceneParameters params;
+    for (const std::string& d : defines) {
+      const size_t eq = d.find('=');
+      if (eq == std::string::npos || eq == 0) throw std::runtime_error("-D " + d + ": expected NAME=VALUE");
+      params.emplace_back(d.substr(0, eq), d.substr(eq + 1));
+    }
     if (list) {
       std::cout << "methods (--sampler):\n";
       for (const sph::Method* m : sph::allMethods()) std::cout << "  " << m->name() << "  " << m->summary() << "\n";
       std::cout << "generators (--rng):\n";
       for (const sph::GeneratorInfo* g : sph::allGenerators()) std::cout << "  " << g->name << "  " << g->summary << "\n";
       if (!scenePath.empty()) {
-        auto scene = loadScene(scenePath);
+        auto scene = loadScene(scenePath, params);
         std::cout << "scene " << scenePath << ": " << sceneWidth(*scene) << "x" << sceneHeight(*scene)
                   << ", hash " << sceneHashOf(*scene) << "\n  effects: " << effectsSummary(*scene) << "\n";
         for (const auto& w : sceneWarnings(*scene)) std::cout << "  warning: " << w << "\n";
@@ -257,8 +267,13 @@ int main(int argc, char** argv) {
                            {{"-o", out}, {"--variance", variancePath}, {"--preview", preview}});
     }
 
-    auto scene = loadScene(scenePath);
+    auto scene = loadScene(scenePath, params);
     for (const auto& w : sceneWarnings(*scene)) std::cerr << "warning: " << w << "\n";
+    // What the scene file asks for (a Mitsuba sampler's sample_count, ...) unless the command line says.
+    const sph::render::SceneRenderHints hints = sceneRenderHints(*scene);
+    if (hints.spp && app.count("--spp") == 0) st.spp = *hints.spp;
+    if (hints.maxDepth && app.count("--max-depth") == 0) st.maxDepth = *hints.maxDepth;
+    if (hints.pathSampler && app.count("--path-sampler") == 0) st.pathSampler = *hints.pathSampler;
     // Everything large is estimated before it is allocated.
     {
       MemoryEstimate mem;

@@ -1,0 +1,631 @@
+// Mitsuba 3 plugins -> the renderer. Each plugin reads its parameters with Mitsuba's defaults
+// (Mitsuba 3's src/sensors/perspective.cpp, src/shapes/*.cpp, src/bsdfs/*.cpp, src/emitters/*.cpp,
+// src/films/hdrfilm.cpp, src/integrators/path.cpp); a parameter no plugin read is an error, as in
+// Mitsuba ("unreferenced property").
+#include "renderer/readers/mitsuba.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <stdexcept>
+
+#include "renderer/readers/material_rules.h"
+#include "renderer/readers/obj.h"
+#include "renderer/readers/ply.h"
+#include "renderer/readers/readers.h"
+#include "renderer/readers/text_input.h"
+
+namespace sph::render::readers {
+
+namespace fs = std::filesystem;
+using mitsuba::Document;
+using mitsuba::Loc;
+using mitsuba::Mat4;
+using mitsuba::Object;
+using mitsuba::Property;
+using Vec = std::array<double, 3>;
+
+namespace {
+
+std::string describe(const Object& o) { return "<" + o.tag + " type=\"" + o.type + "\">"; }
+
+V3 toV3(const Vec& v) { return {float(v[0]), float(v[1]), float(v[2])}; }
+float minComp(V3 a) { return std::min(a.x, std::min(a.y, a.z)); }
+bool isWhite(V3 a) { return a.x == 1 && a.y == 1 && a.z == 1; }
+
+// One plugin's parameters, each marked when read; done() refuses the ones nobody read.
+class Plugin {
+ public:
+  Plugin(const Document& d, const Object& o) : d_(d), o_(o) {}
+  const Object& object() const { return o_; }
+  const Loc& loc() const { return o_.loc; }
+
+  const Property* find(const std::string& name) const {
+    for (const Property& p : o_.props)
+      if (p.name == name) return &p;
+    return nullptr;
+  }
+  bool has(const std::string& name) const { return find(name) != nullptr; }
+
+  const Property& expect(const Property& p, Property::Kind k, const char* what) const {
+    if (p.kind != k) mitsuba::failAt(p.loc, describe(o_) + ": " + shown(p.name) + " must be " + what);
+    p.used = true;
+    return p;
+  }
+  double number(const std::string& name, double dflt, double lo, double hi) const {
+    const Property* p = find(name);
+    if (!p) return dflt;
+    if (p->kind != Property::Kind::Integer) expect(*p, Property::Kind::Float, "a <float>");
+    p->used = true;
+    if (!(p->number >= lo && p->number <= hi))
+      mitsuba::failAt(p->loc, describe(o_) + ": " + shown(name) + " = " + fmtNum(p->number) + " is outside [" + fmtNum(lo) + ", " + fmtNum(hi) + "]");
+    return p->number;
+  }
+  int64_t integer(const std::string& name, int64_t dflt, int64_t lo, int64_t hi) const {
+    const Property* p = find(name);
+    if (!p) return dflt;
+    expect(*p, Property::Kind::Integer, "an <integer>");
+    if (p->integer < lo || p->integer > hi)
+      mitsuba::failAt(p->loc, describe(o_) + ": " + shown(name) + " = " + std::to_string(p->integer) + " is outside [" +
+                                  std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return p->integer;
+  }
+  bool boolean(const std::string& name, bool dflt) const {
+    const Property* p = find(name);
+    return p ? expect(*p, Property::Kind::Boolean, "a <boolean>").boolean : dflt;
+  }
+  std::string string(const std::string& name, const std::string& dflt) const {
+    const Property* p = find(name);
+    return p ? expect(*p, Property::Kind::String, "a <string>").text : dflt;
+  }
+  Vec point(const std::string& name, Vec dflt) const {
+    const Property* p = find(name);
+    return p ? expect(*p, Property::Kind::Vector, "a <point>").vec : dflt;
+  }
+  Mat4 transform(const std::string& name) const {
+    const Property* p = find(name);
+    return p ? expect(*p, Property::Kind::Transform, "a <transform>").matrix : Mat4{};
+  }
+  const Object& deref(const Property& p) const {
+    auto it = d_.objects.find(p.ref);
+    if (it == d_.objects.end()) mitsuba::failAt(p.loc, describe(o_) + ": reference to unknown object id " + shown(p.ref));
+    return *it->second;
+  }
+  // A colour parameter: <rgb>, <spectrum>, a <float> (grey), or an srgb texture; textures the
+  // renderer lacks are refused.
+  V3 color(const std::string& name, V3 dflt) const {
+    const Property* p = find(name);
+    if (!p) return dflt;
+    p->used = true;
+    if (p->kind == Property::Kind::Color) return p->rgb;
+    if (p->kind == Property::Kind::Float || p->kind == Property::Kind::Integer) return V3(float(p->number));
+    if (p->kind == Property::Kind::Object) {
+      const Object& t = deref(*p);
+      const Plugin tp(d_, t);
+      if (t.tag == "texture" && (t.type == "srgb" || t.type == "uniform")) {
+        const V3 c = t.type == "srgb" ? tp.color("color", V3(0.5f)) : V3(float(tp.number("value", 1, -1e30, 1e30)));
+        tp.done();
+        return c;
+      }
+      mitsuba::failAt(t.loc, describe(t) + " as " + shown(name) + " of " + describe(o_) +
+                                 ": textures are not supported by the renderer (only constant colours)");
+    }
+    mitsuba::failAt(p->loc, describe(o_) + ": " + shown(name) + " must be a colour (<rgb>, <spectrum> or <float>)");
+  }
+  // The nested objects of a tag ("bsdf"), in document order (references included).
+  std::vector<const Object*> children(const std::string& tag) const {
+    std::vector<const Object*> out;
+    for (const Property& p : o_.props)
+      if (p.kind == Property::Kind::Object) {
+        const Object& c = deref(p);
+        if (c.tag == tag) {
+          p.used = true;
+          out.push_back(&c);
+        }
+      }
+    return out;
+  }
+  void done() const {
+    for (const Property& p : o_.props)
+      if (!p.used) {
+        if (p.kind == Property::Kind::Object) {
+          const Object& c = deref(p);
+          mitsuba::failAt(p.loc, describe(c) + " cannot be used inside " + describe(o_));
+        }
+        mitsuba::failAt(p.loc, "unreferenced property " + shown(p.name) + " in " + describe(o_) +
+                                   " (not a parameter of the plugin, or one this reader does not support)");
+      }
+  }
+  [[noreturn]] void refuse(const std::string& why) const { mitsuba::failAt(o_.loc, describe(o_) + ": " + why); }
+
+ private:
+  const Document& d_;
+  const Object& o_;
+};
+
+// Refractive indices of Mitsuba's named materials (Mitsuba 3, include/mitsuba/render/ior.h).
+bool namedIor(const std::string& name, double& ior) {
+  static const std::pair<const char*, double> kIors[] = {
+      {"vacuum", 1.0}, {"helium", 1.00004}, {"hydrogen", 1.00013}, {"air", 1.000277}, {"carbon dioxide", 1.00045},
+      {"water", 1.3330}, {"acetone", 1.36}, {"ethanol", 1.361}, {"carbon tetrachloride", 1.461}, {"glycerol", 1.4729},
+      {"benzene", 1.501}, {"silicone oil", 1.52045}, {"bromine", 1.661}, {"water ice", 1.31}, {"fused quartz", 1.458},
+      {"pyrex", 1.470}, {"acrylic glass", 1.49}, {"polypropylene", 1.49}, {"bk7", 1.5046}, {"sodium chloride", 1.544},
+      {"amber", 1.55}, {"pet", 1.5750}, {"diamond", 2.419}};
+  for (const auto& [n, v] : kIors)
+    if (name == n) return ior = v, true;
+  return false;
+}
+
+double iorParam(const Plugin& p, const std::string& name, const char* dflt) {
+  const Property* q = p.find(name);
+  double v = 0;
+  if (q && q->kind == Property::Kind::String) {
+    q->used = true;
+    if (!namedIor(q->text, v)) mitsuba::failAt(q->loc, describe(p.object()) + ": unknown IOR name " + shown(q->text));
+    return v;
+  }
+  if (q) return p.number(name, 0, 1.0, 4.0);
+  namedIor(dflt, v);
+  return v;
+}
+
+struct Geometry {
+  std::vector<V3> positions, normals;
+  std::vector<uint32_t> indices;
+};
+
+class Builder {
+ public:
+  Builder(const Document& d, Scene& s) : d_(d), s_(s) {}
+  void run();
+
+ private:
+  const Document& d_;
+  Scene& s_;
+  std::map<const Object*, uint32_t> bsdfs_;                          // bsdf -> material
+  std::map<std::pair<uint32_t, std::array<float, 3>>, uint32_t> emissive_;  // (material, radiance) -> material
+  bool sensorDone_ = false, integratorDone_ = false, warnedTwoSidedEmission_ = false;
+  uint64_t hash_ = 0;
+
+  void sensor(const Object& o);
+  void film(const Plugin& sensor, const Object& o, double& aspect);
+  void sampler(const Object& o);
+  void integrator(const Object& o);
+  void emitter(const Object& o);
+  void shape(const Object& o);
+  Material bsdf(const Object& o, bool twoSided);
+  uint32_t material(const Plugin& shape);
+  Geometry analytic(const Plugin& p, const std::string& type);
+  void addMesh(const Plugin& p, Geometry g, const Mat4& m, bool reverse, uint32_t mat);
+};
+
+void Builder::run() {
+  const Plugin scene(d_, *d_.scene);
+  for (const Property& p : d_.scene->props) {
+    if (p.kind != Property::Kind::Object) continue;
+    const Object& o = scene.deref(p);
+    p.used = true;
+    if (o.tag == "sensor") sensor(o);
+    else if (o.tag == "integrator") integrator(o);
+    else if (o.tag == "shape") shape(o);
+    else if (o.tag == "emitter") emitter(o);
+    else if (o.tag == "bsdf" || o.tag == "texture") continue;  // used where referenced
+    else mitsuba::failAt(o.loc, describe(o) + " at the top level of the scene is not supported");
+  }
+  scene.done();
+  if (!sensorDone_) mitsuba::failAt(d_.scene->loc, "the scene has no <sensor> (the renderer needs a camera)");
+  if (!integratorDone_) s_.hints.maxDepth = 1024;  // Mitsuba's default: a path tracer of unbounded depth
+  if (s_.meshes.empty() && s_.spheres.empty()) mitsuba::failAt(d_.scene->loc, "the scene has no shapes");
+}
+
+void Builder::sensor(const Object& o) {
+  const Plugin p(d_, o);
+  if (sensorDone_) {
+    s_.warnings.push_back(o.loc.file + ":" + std::to_string(o.loc.line) + ": " + describe(o) + " ignored: the first sensor renders (as Mitsuba's default)");
+    return;
+  }
+  sensorDone_ = true;
+  if (o.type != "perspective") p.refuse("the renderer has only the perspective (pinhole) camera");
+  double aspect = 768.0 / 576.0;
+  s_.width = 768, s_.height = 576;  // hdrfilm's defaults
+  bool haveFilm = false;
+  for (const Object* f : p.children("film")) {
+    if (haveFilm) mitsuba::failAt(f->loc, "a sensor has one <film>");
+    film(p, *f, aspect), haveFilm = true;
+  }
+  for (const Object* s : p.children("sampler")) sampler(*s);
+  if (!haveFilm) s_.warnings.push_back(o.loc.file + ":" + std::to_string(o.loc.line) + ": no <film>: hdrfilm's defaults (768x576, gaussian filter approximated by the renderer's box filter)");
+  // Mitsuba's parse_fov (src/render/sensor.cpp): the horizontal fov from fov + fov_axis or from a
+  // 35 mm focal length (diagonal); the renderer's camera takes the vertical one.
+  if (p.has("fov") && p.has("focal_length")) p.refuse("give either 'fov' or 'focal_length', not both");
+  double fov = 0;
+  std::string axis;
+  if (p.has("fov")) {
+    fov = p.number("fov", 0, 1e-6, 180);
+    axis = p.string("fov_axis", "x");
+    std::transform(axis.begin(), axis.end(), axis.begin(), [](char c) { return char(std::tolower(static_cast<unsigned char>(c))); });
+    if (axis == "smaller") axis = aspect > 1 ? "y" : "x";
+    else if (axis == "larger") axis = aspect > 1 ? "x" : "y";
+  } else {
+    std::string f = p.string("focal_length", "50mm");
+    if (f.size() > 2 && f.compare(f.size() - 2, 2, "mm") == 0) f.resize(f.size() - 2);
+    char* end = nullptr;
+    const double mm = std::strtod(f.c_str(), &end);
+    if (f.empty() || end != f.c_str() + f.size() || !(mm > 0) || !std::isfinite(mm)) p.refuse("could not parse 'focal_length' (expected <x>mm)");
+    fov = 2.0 * std::atan(std::sqrt(36.0 * 36.0 + 24.0 * 24.0) / (2.0 * mm)) * 180.0 / kPi;
+    axis = "diagonal";
+  }
+  const double t = std::tan(0.5 * fov * kPi / 180.0);
+  double tanX;
+  if (axis == "x") tanX = t;
+  else if (axis == "y") tanX = t * aspect;
+  else if (axis == "diagonal") tanX = t / std::sqrt(1.0 + 1.0 / (aspect * aspect));
+  else p.refuse("'fov_axis' must be one of x, y, smaller, larger, diagonal");
+  const double fovX = 2.0 * std::atan(tanX) * 180.0 / kPi;
+  if (!(fovX > 0 && fovX < 180)) p.refuse("the horizontal field of view must be in (0, 180) degrees");
+  const double fovY = 2.0 * std::atan(tanX / aspect) * 180.0 / kPi;
+  if (!(fovY >= 0.01 && fovY <= 179)) p.refuse("the vertical field of view " + fmtNum(fovY) + " is outside the renderer's [0.01, 179] degrees");
+  s_.camera.fovDeg = float(fovY);
+  const double nearClip = p.number("near_clip", 1e-2, 1e-30, 1e30), farClip = p.number("far_clip", 1e4, 1e-30, 1e30);
+  if (!(nearClip < farClip)) p.refuse("'near_clip' must be smaller than 'far_clip'");
+  if (p.number("principal_point_offset_x", 0, -1e30, 1e30) != 0 || p.number("principal_point_offset_y", 0, -1e30, 1e30) != 0)
+    p.refuse("a principal point offset is not supported by the renderer's camera");
+  // Camera space: +z forward, +y up, +x to the image's left (Mitsuba's perspective_projection).
+  const Mat4 m = p.transform("to_world");
+  const Vec x = mitsuba::applyVector(m, {1, 0, 0}), y = mitsuba::applyVector(m, {0, 1, 0}), z = mitsuba::applyVector(m, {0, 0, 1});
+  auto len = [](const Vec& v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); };
+  auto dot = [](const Vec& a, const Vec& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
+  const double tol = 1e-4;
+  if (std::abs(len(x) - 1) > tol || std::abs(len(y) - 1) > tol || std::abs(len(z) - 1) > tol || std::abs(dot(x, y)) > tol ||
+      std::abs(dot(y, z)) > tol || std::abs(dot(x, z)) > tol)
+    p.refuse("the camera's to_world must be a rotation and translation (scale factors are not allowed, as in Mitsuba)");
+  if (mitsuba::det3(m) < 0) p.refuse("the camera's to_world mirrors the image (negative determinant): not supported by the renderer's camera");
+  s_.camera.position = toV3(mitsuba::applyPoint(m, {0, 0, 0}));
+  s_.camera.lookAt = s_.camera.position + toV3(z);
+  s_.camera.up = toV3(y);
+  p.number("shutter_open", 0, -1e30, 1e30), p.number("shutter_close", 0, -1e30, 1e30);  // no motion: no effect
+  p.done();
+}
+
+void Builder::film(const Plugin& sensor, const Object& o, double& aspect) {
+  const Plugin p(d_, o);
+  if (o.type != "hdrfilm") p.refuse("only hdrfilm is supported (the renderer writes linear RGB EXR)");
+  s_.width = int(p.integer("width", 768, 1, 1 << 15));
+  s_.height = int(p.integer("height", 576, 1, 1 << 15));
+  aspect = double(s_.width) / double(s_.height);
+  if (p.integer("crop_offset_x", 0, 0, 0) != 0 || p.integer("crop_offset_y", 0, 0, 0) != 0 ||
+      p.integer("crop_width", s_.width, s_.width, s_.width) != s_.width || p.integer("crop_height", s_.height, s_.height, s_.height) != s_.height)
+    p.refuse("crop windows are not supported");
+  // Output settings: the renderer always writes float RGB EXR (and an sRGB PNG preview if asked).
+  p.string("file_format", "openexr"), p.string("pixel_format", "rgb"), p.string("component_format", "float16");
+  p.boolean("sample_border", false), p.boolean("compensate", false);
+  const std::vector<const Object*> filters = p.children("rfilter");
+  const Loc& at = filters.empty() ? o.loc : filters[0]->loc;
+  std::string type = "gaussian";
+  if (!filters.empty()) {
+    const Plugin f(d_, *filters[0]);
+    type = filters[0]->type;
+    if (type == "box") {
+      if (f.number("radius", 0.5, 1e-6, 1e6) != 0.5) f.refuse("the renderer's box filter is one pixel wide (radius 0.5)");
+    } else if (type == "tent") {
+      f.number("radius", 1.0, 1e-6, 1e6);
+    } else if (type == "gaussian") {
+      f.number("stddev", 0.5, 1e-6, 1e6);
+    } else {
+      f.refuse("unsupported reconstruction filter (box, tent, gaussian)");
+    }
+    f.done();
+  }
+  if (type != "box")
+    s_.warnings.push_back(at.file + ":" + std::to_string(at.line) + ": rfilter " + shown(type) +
+                          " approximated by the renderer's one-pixel box filter (the image is slightly sharper)");
+  (void)sensor;
+  p.done();
+}
+
+void Builder::sampler(const Object& o) {
+  const Plugin p(d_, o);
+  // Every sampler draws unbiased estimates; only their noise differs: Mitsuba's stratified and
+  // low-discrepancy samplers map onto the renderer's Owen-scrambled Sobol' path sampler.
+  if (o.type == "independent") s_.hints.pathSampler = PathSamplerKind::Independent;
+  else if (o.type == "stratified" || o.type == "multijitter" || o.type == "orthogonal" || o.type == "ldsampler")
+    s_.hints.pathSampler = PathSamplerKind::SobolOwen;
+  else p.refuse("unsupported sampler (independent, stratified, multijitter, orthogonal, ldsampler)");
+  s_.hints.spp = int(p.integer("sample_count", 4, 1, 1 << 24));
+  p.integer("seed", 0, INT64_MIN, INT64_MAX);  // the renderer's streams come from --seed
+  if (o.type != "independent" && o.type != "ldsampler") p.boolean("jitter", true);
+  if (o.type == "orthogonal") p.integer("strength", 2, 1, 1 << 20);
+  p.done();
+}
+
+void Builder::integrator(const Object& o) {
+  const Plugin p(d_, o);
+  if (integratorDone_) p.refuse("only one integrator per scene");
+  integratorDone_ = true;
+  if (o.type != "path") p.refuse("unsupported integrator (path)");
+  // Mitsuba's max_depth counts path vertices after the camera: 1 = emitters seen directly, 2 =
+  // direct lighting; the renderer's counts scattering events (1 = direct lighting). -1 = unbounded
+  // (the renderer's limit, 1024, which Russian roulette makes unreachable in practice).
+  const int64_t md = p.integer("max_depth", -1, -1, 1025);
+  if (md == 0) p.refuse("max_depth 0 renders a black image");
+  s_.hints.maxDepth = md < 0 ? 1024 : int(md - 1);
+  // Russian roulette is unbiased at any depth: the renderer's own (from the fourth bounce) is used.
+  p.integer("rr_depth", 5, 1, INT64_MAX);
+  if (p.boolean("hide_emitters", false)) p.refuse("hide_emitters is not supported");
+  p.done();
+}
+
+void Builder::emitter(const Object& o) {
+  const Plugin p(d_, o);
+  if (o.type == "point") {
+    const Mat4 m = p.transform("to_world");
+    if (p.has("position") && p.has("to_world")) p.refuse("give either 'position' or 'to_world'");
+    PointLight l;
+    l.position = toV3(p.has("position") ? p.point("position", {0, 0, 0}) : mitsuba::applyPoint(m, {0, 0, 0}));
+    l.intensity = p.color("intensity", V3(1.f));
+    if (!(maxComp(l.intensity) <= kMaxEmitted) || !(minComp(l.intensity) >= 0)) p.refuse("'intensity' must be in [0, 1e12]");
+    s_.pointLights.push_back(l);
+  } else if (o.type == "constant") {
+    const V3 L = p.color("radiance", V3(1.f));
+    if (!(maxComp(L) <= kMaxEmitted) || !(minComp(L) >= 0)) p.refuse("'radiance' must be in [0, 1e12]");
+    s_.envRadiance = (s_.hasEnv ? s_.envRadiance : V3(0.f)) + L;  // several constant emitters add up
+    s_.hasEnv = true;
+  } else if (o.type == "area") {
+    p.refuse("an area emitter belongs inside a <shape>");
+  } else {
+    p.refuse("unsupported emitter (the renderer has area, point and constant)");
+  }
+  p.done();
+}
+
+Material Builder::bsdf(const Object& o, bool twoSided) {
+  const Plugin p(d_, o);
+  Material m;
+  m.name = o.id;
+  const std::string& t = o.type;
+  if (t == "twosided") {
+    const auto inner = p.children("bsdf");
+    if (inner.empty() || inner.size() > 2) p.refuse("needs one nested bsdf (or two)");
+    if (inner.size() == 2 && inner[0] != inner[1]) p.refuse("different front and back bsdfs are not supported");
+    m = bsdf(*inner[0], true);
+    m.name = o.id;
+    p.done();
+    return m;
+  }
+  bool oneSidedMatters = true;
+  if (t == "diffuse") {
+    m.diffuse = p.color("reflectance", V3(0.5f));
+  } else if (t == "dielectric") {
+    m.dielectric = true, oneSidedMatters = false;
+    m.ior = float(iorParam(p, "int_ior", "bk7") / iorParam(p, "ext_ior", "air"));
+    if (!isWhite(p.color("specular_reflectance", V3(1.f)))) p.refuse("a specular_reflectance other than 1 is not supported");
+    m.tint = p.color("specular_transmittance", V3(1.f));
+  } else if (t == "conductor" || t == "roughconductor") {
+    // Mitsuba's material "none" (the default) is eta = 0, k = 1: Fresnel reflectance 1.
+    if (p.string("material", "none") != "none" || p.has("eta") || p.has("k"))
+      p.refuse("only material \"none\" (a perfect reflector scaled by specular_reflectance) is supported: the renderer has no complex Fresnel yet");
+    const V3 r = p.color("specular_reflectance", V3(1.f));
+    if (t == "conductor") {
+      m.mirror = r;
+    } else {
+      if (p.string("distribution", "beckmann") != "ggx") p.refuse("only distribution \"ggx\" is supported (Mitsuba's default is beckmann)");
+      const double a = p.number("alpha", 0.1, 0, 1e6);
+      const double au = p.number("alpha_u", a, 0, 1e6), av = p.number("alpha_v", a, 0, 1e6);
+      if (au != av) p.refuse("anisotropic roughness (alpha_u != alpha_v) is not supported");
+      p.boolean("sample_visible", true);  // a sampling choice: the expected image is the same
+      m.glossy = r, m.alpha = float(au);
+    }
+  } else {
+    p.refuse("unsupported bsdf (supported: diffuse, dielectric, conductor, roughconductor with ggx, twosided)");
+  }
+  if (!twoSided && oneSidedMatters)
+    s_.warnings.push_back(o.loc.file + ":" + std::to_string(o.loc.line) + ": " + describe(o) +
+                          " is one-sided in Mitsuba (black from behind); the renderer shades both sides (wrap it in twosided)");
+  m.finalize();
+  checkMaterial(m, [&](Field, const std::string& msg) { p.refuse(msg); });
+  p.done();
+  return m;
+}
+
+uint32_t Builder::material(const Plugin& shape) {
+  const auto bs = shape.children("bsdf");
+  if (bs.size() > 1) mitsuba::failAt(bs[1]->loc, "a shape has one bsdf");
+  uint32_t id;
+  if (bs.empty()) {
+    static const Object kDefault{"bsdf", "diffuse", "default", {}, {}};  // Mitsuba's default bsdf
+    auto [it, inserted] = bsdfs_.emplace(&kDefault, uint32_t(s_.materials.size()));
+    if (inserted) {
+      Material m;
+      m.name = "default";
+      m.diffuse = V3(0.5f);
+      m.finalize();
+      s_.materials.push_back(m);
+    }
+    id = it->second;
+  } else {
+    auto it = bsdfs_.find(bs[0]);
+    if (it == bsdfs_.end()) {
+      it = bsdfs_.emplace(bs[0], uint32_t(s_.materials.size())).first;
+      s_.materials.push_back(bsdf(*bs[0], false));
+    }
+    id = it->second;
+  }
+  const auto es = shape.children("emitter");
+  if (es.empty()) return id;
+  if (es.size() > 1) mitsuba::failAt(es[1]->loc, "a shape has one emitter");
+  const Plugin e(d_, *es[0]);
+  if (es[0]->type != "area") e.refuse("only an area emitter can be attached to a shape");
+  const V3 L = e.color("radiance", V3(1.f));
+  if (!(maxComp(L) <= kMaxEmitted) || !(minComp(L) >= 0)) e.refuse("'radiance' must be in [0, 1e12]");
+  e.done();
+  if (!warnedTwoSidedEmission_) {
+    warnedTwoSidedEmission_ = true;
+    s_.warnings.push_back(es[0]->loc.file + ":" + std::to_string(es[0]->loc.line) +
+                          ": area emitters emit on both sides in the renderer (Mitsuba: the front side only)");
+  }
+  auto [it, inserted] = emissive_.emplace(std::make_pair(id, std::array<float, 3>{L.x, L.y, L.z}), uint32_t(s_.materials.size()));
+  if (inserted) {
+    Material m = s_.materials[id];
+    m.emission = L;
+    m.name += "+emitter";
+    m.finalize();
+    s_.materials.push_back(m);
+  }
+  return it->second;
+}
+
+// The analytic shapes of Mitsuba as triangles in object space (rectangle, cube, disk).
+Geometry Builder::analytic(const Plugin& p, const std::string& type) {
+  Geometry g;
+  auto quad = [&](V3 a, V3 b, V3 c, V3 d) {
+    const uint32_t k = uint32_t(g.positions.size());
+    g.positions.insert(g.positions.end(), {a, b, c, d});
+    g.indices.insert(g.indices.end(), {k, k + 1, k + 2, k, k + 2, k + 3});
+  };
+  if (type == "rectangle") {
+    quad({-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0});  // normal +z
+  } else if (type == "cube") {
+    for (int a = 0; a < 3; ++a)
+      for (float s : {1.0f, -1.0f}) {
+        const int u = (a + 1) % 3, v = (a + 2) % 3;
+        auto c = [&](float uu, float vv) {
+          V3 q(0.f);
+          (&q.x)[a] = s, (&q.x)[u] = uu, (&q.x)[v] = vv;
+          return q;
+        };
+        if (s > 0) quad(c(-1, -1), c(1, -1), c(1, 1), c(-1, 1));  // e_u x e_v = e_a: outward
+        else quad(c(-1, -1), c(-1, 1), c(1, 1), c(1, -1));
+      }
+  } else {  // disk: a fan of 256 triangles whose area is the disk's (pi r^2)
+    constexpr int n = 256;
+    const double r = std::sqrt(2.0 * kPi / (n * std::sin(2.0 * kPi / n)));
+    g.positions.push_back({0, 0, 0});
+    for (int i = 0; i < n; ++i) {
+      const double phi = 2.0 * kPi * i / n;
+      g.positions.push_back({float(r * std::cos(phi)), float(r * std::sin(phi)), 0});
+      g.indices.insert(g.indices.end(), {0u, uint32_t(1 + i), uint32_t(1 + (i + 1) % n)});
+    }
+  }
+  (void)p;
+  return g;
+}
+
+void Builder::addMesh(const Plugin& p, Geometry g, const Mat4& m, bool reverse, uint32_t mat) {
+  Mesh mesh;
+  mesh.name = p.object().id;
+  for (const V3& q : g.positions) mesh.positions.push_back(toV3(mitsuba::applyPoint(m, {q.x, q.y, q.z})));
+  if (!g.normals.empty()) {
+    // Normals transform by the inverse transpose: the cofactor matrix (its scale is normalised away).
+    auto c = [&](int i, int j) { return m((i + 1) % 3, (j + 1) % 3) * m((i + 2) % 3, (j + 2) % 3) - m((i + 1) % 3, (j + 2) % 3) * m((i + 2) % 3, (j + 1) % 3); };
+    for (const V3& n : g.normals) {
+      V3 t{float(c(0, 0) * n.x + c(0, 1) * n.y + c(0, 2) * n.z), float(c(1, 0) * n.x + c(1, 1) * n.y + c(1, 2) * n.z),
+           float(c(2, 0) * n.x + c(2, 1) * n.y + c(2, 2) * n.z)};
+      if (mitsuba::det3(m) < 0) t = -t;
+      if (reverse) t = -t;
+      mesh.normals.push_back(length(t) > 0 ? normalize(t) : V3(0.f));
+    }
+  }
+  for (size_t i = 0; i + 2 < g.indices.size(); i += 3) {
+    const uint32_t a = g.indices[i], b = g.indices[i + 1], c = g.indices[i + 2];
+    for (uint32_t k : {a, reverse ? c : b, reverse ? b : c})
+      if (k >= mesh.positions.size()) p.refuse("a face refers to a vertex the mesh does not have");
+    mesh.indices.insert(mesh.indices.end(), {a, reverse ? c : b, reverse ? b : c});
+    mesh.materials.push_back(mat);
+  }
+  if (mesh.indices.empty()) p.refuse("the mesh has no faces");
+  s_.meshes.push_back(std::move(mesh));
+}
+
+// Mitsuba's vertex normals of a mesh without any (src/render/mesh.cpp, recompute_vertex_normals):
+// the face normals summed at each vertex, weighted by the face's angle there.
+void smoothNormals(Geometry& g) {
+  g.normals.assign(g.positions.size(), V3(0.f));
+  for (size_t i = 0; i + 2 < g.indices.size(); i += 3) {
+    const uint32_t v[3] = {g.indices[i], g.indices[i + 1], g.indices[i + 2]};
+    const V3 n = cross(g.positions[v[1]] - g.positions[v[0]], g.positions[v[2]] - g.positions[v[0]]);
+    if (!(length(n) > 0)) continue;
+    for (int k = 0; k < 3; ++k) {
+      const V3 e1 = g.positions[v[(k + 1) % 3]] - g.positions[v[k]], e2 = g.positions[v[(k + 2) % 3]] - g.positions[v[k]];
+      const float l1 = length(e1), l2 = length(e2);
+      if (!(l1 > 0 && l2 > 0)) continue;
+      const float angle = std::acos(std::clamp(dot(e1, e2) / (l1 * l2), -1.0f, 1.0f));
+      g.normals[v[k]] = g.normals[v[k]] + angle * normalize(n);
+    }
+  }
+  for (V3& n : g.normals) n = length(n) > 0 ? normalize(n) : V3(0.f);
+}
+
+void Builder::shape(const Object& o) {
+  const Plugin p(d_, o);
+  const std::string& t = o.type;
+  const uint32_t mat = material(p);
+  const Mat4 m = p.transform("to_world");
+  const bool flip = p.boolean("flip_normals", false);
+  if (t == "sphere") {
+    const Vec c = mitsuba::applyPoint(m, p.point("center", {0, 0, 0}));
+    const double r = p.number("radius", 1, 1e-30, 1e30);
+    Vec col[3];
+    for (int j = 0; j < 3; ++j) col[j] = {m(0, j), m(1, j), m(2, j)};
+    auto len = [](const Vec& v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); };
+    const double s = len(col[0]);
+    for (int j = 0; j < 3; ++j)
+      if (std::abs(len(col[j]) - s) > 1e-5 * s || std::abs(col[j][0] * col[(j + 1) % 3][0] + col[j][1] * col[(j + 1) % 3][1] + col[j][2] * col[(j + 1) % 3][2]) > 1e-5 * s * s)
+        p.refuse("a sphere's to_world must scale uniformly (no shear or non-uniform scale)");
+    if (flip && s_.materials[mat].dielectric) p.refuse("flip_normals on a dielectric sphere is not supported");
+    s_.spheres.push_back({toV3(c), float(r * s), mat});
+  } else if (t == "rectangle" || t == "cube" || t == "disk") {
+    // The analytic shapes' normals are the transformed normal (inverse transpose), which a
+    // mirroring transform does not flip while the triangles' winding does: reverse it then.
+    const bool mirror = mitsuba::det3(m) < 0;
+    addMesh(p, analytic(p, t), m, flip != (mirror && t != "cube"), mat);
+  } else if (t == "obj" || t == "ply") {
+    const std::string file = p.string("filename", "");
+    if (file.empty()) p.refuse("needs a 'filename'");
+    fs::path fp = file;
+    if (fp.is_relative()) fp = fs::path(d_.files.front()).parent_path() / fp;
+    const bool faceNormals = p.boolean("face_normals", false);
+    Geometry g;
+    if (t == "ply") {
+      ply::PlyMesh pm;
+      try {
+        pm = ply::readPly(fp.string());
+      } catch (const std::exception& e) {
+        p.refuse(e.what());
+      }
+      g.positions = std::move(pm.positions), g.normals = std::move(pm.normals), g.indices = std::move(pm.indices);
+    } else {
+      ObjOptions opt;
+      opt.overrideAll = int(mat);  // Mitsuba ignores the OBJ's materials: the shape's bsdf is used
+      opt.failRead = [&](const std::string& msg) { p.refuse("cannot read " + shown(file) + ": " + msg); };
+      loadObj(s_, fp.string(), opt, hash_);
+      Mesh& lm = s_.meshes.back();
+      g.positions = std::move(lm.positions), g.normals = std::move(lm.normals), g.indices = std::move(lm.indices);
+      s_.meshes.pop_back();
+    }
+    if (faceNormals) g.normals.clear();
+    else if (g.normals.empty()) smoothNormals(g);
+    addMesh(p, std::move(g), m, flip, mat);
+  } else {
+    p.refuse("unsupported shape (obj, ply, rectangle, cube, sphere, disk)");
+  }
+  p.done();
+}
+
+}  // namespace
+
+std::shared_ptr<Scene> readMitsubaScene(const std::string& path, const mitsuba::Parameters& params) {
+  const Document doc = mitsuba::readDocument(path, params);
+  auto scene = std::make_shared<Scene>();
+  scene->path = path;
+  Builder b(doc, *scene);
+  b.run();
+  scene->hash = hashHex(doc.hash);
+  return scene;
+}
+
+// The reader of readers.def (no parameters: the file's <default>s).
+std::shared_ptr<Scene> readMitsubaXml(const std::string& path) { return readMitsubaScene(path, {}); }
+
+}  // namespace sph::render::readers
