@@ -153,6 +153,9 @@ class Parser {
 
   Document run(const std::string& path) {
     FileText& f = load(path, nullptr);
+    std::error_code ec;
+    const fs::path canon = fs::weakly_canonical(path, ec);
+    includeStack_.push_back(ec ? path : canon.string());
     pugi::xml_document xml;
     parseXml(f, xml);
     pugi::xml_node root = xml.document_element();

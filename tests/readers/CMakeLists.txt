@@ -8,3 +8,11 @@ target_compile_definitions(test_readers PRIVATE SPH_SOURCE_DIR="${SPH_SOURCE_DIR
 include(GoogleTest)
 gtest_discover_tests(test_readers TEST_FILTER "-*Slow*" DISCOVERY_TIMEOUT 60)
 gtest_discover_tests(test_readers TEST_FILTER "*Slow*" PROPERTIES LABELS slow DISCOVERY_TIMEOUT 60)
+
+# Mitsuba 3 reader (test_mitsuba.cpp): its own executable, as it compares images with imgcheck.
+if(TARGET sph_imgcheck)
+  add_executable(test_mitsuba test_mitsuba.cpp)
+  target_link_libraries(test_mitsuba PRIVATE sph_renderer sph_imgcheck GTest::gtest GTest::gtest_main)
+  target_compile_definitions(test_mitsuba PRIVATE SPH_SOURCE_DIR="${SPH_SOURCE_DIR}")
+  gtest_discover_tests(test_mitsuba DISCOVERY_TIMEOUT 60)
+endif()

@@ -1,0 +1,280 @@
+// Mitsuba 3 reader: parameters (<default>, -D, $name), transforms in Mitsuba's order, the camera's
+// fov axes, includes and references, the plugin mappings and their refusals, hostile documents,
+// and images: scenes/mitsuba/spheres.xml against its JSON twin, the field's Cornell box.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "renderer/readers/mitsuba.h"
+#include "renderer/render.h"
+#include "renderer/scene.h"
+#include "tools/imgcheck/imgcheck.h"
+
+namespace sph::render {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Dir {
+  fs::path p;
+  Dir() {
+    p = fs::temp_directory_path() / ("sph_mitsuba_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" +
+                                     ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(p);
+    fs::create_directories(p);
+  }
+  ~Dir() { fs::remove_all(p); }
+  std::string write(const std::string& name, const std::string& text) const {
+    std::ofstream(p / name, std::ios::binary) << text;
+    return (p / name).string();
+  }
+};
+
+const char* kCamera = R"(
+  <sensor type="perspective">
+    <float name="fov" value="40"/>
+    <transform name="to_world"><lookat origin="0, 0, 5" target="0, 0, 0" up="0, 1, 0"/></transform>
+    <film type="hdrfilm"><integer name="width" value="32"/><integer name="height" value="16"/><rfilter type="box"/></film>
+  </sensor>)";
+
+// prefix + number (appends: GCC 12 warns falsely, -Wrestrict, on "text" + std::string temporaries).
+std::string numbered(const char* prefix, int i) {
+  std::string s(prefix);
+  return s.append(std::to_string(i));
+}
+
+std::string scene(const std::string& body) { return std::string("<scene version=\"3.0.0\">") + kCamera + body + "</scene>"; }
+const char* kQuad = "<shape type=\"rectangle\"><bsdf type=\"twosided\"><bsdf type=\"diffuse\"/></bsdf></shape>";
+
+std::shared_ptr<Scene> read(const std::string& path, const SceneParameters& params = {}) {
+  return readers::readMitsubaScene(path, params);
+}
+
+std::string errorOf(const std::string& path, const SceneParameters& params = {}) {
+  try {
+    read(path, params);
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Mitsuba, DefaultsParametersAndLongestNameFirst) {
+  Dir d;
+  const std::string f = d.write("s.xml", scene(std::string(R"(
+    <default name="sp" value="7"/><default name="spp" value="3"/>
+    <integrator type="path"><integer name="max_depth" value="$sp"/></integrator>
+    <sampler type="independent"><integer name="sample_count" value="$spp"/></sampler>)") + kQuad));
+  // The sampler belongs inside the sensor: at the top level it is refused.
+  EXPECT_NE(errorOf(f).find("at the top level"), std::string::npos) << errorOf(f);
+  const std::string g = d.write("t.xml", std::string(R"(<scene version="3.0.0">
+    <default name="sp" value="7"/><default name="spp" value="3"/>
+    <integrator type="path"><integer name="max_depth" value="$sp"/></integrator>
+    <sensor type="perspective"><float name="fov" value="40"/>
+      <sampler type="independent"><integer name="sample_count" value="$spp"/></sampler></sensor>)") + kQuad + "</scene>");
+  auto s = read(g);
+  EXPECT_EQ(s->hints.spp, 3);       // $spp, not $sp followed by "p"
+  EXPECT_EQ(s->hints.maxDepth, 6);  // Mitsuba max_depth 7 = 6 scattering events
+  s = read(g, {{"spp", "11"}, {"sp", "2"}});  // -D wins over <default>
+  EXPECT_EQ(s->hints.spp, 11);
+  EXPECT_EQ(s->hints.maxDepth, 1);  // max_depth 2: direct lighting
+  EXPECT_EQ(s->width, 768);         // no film: hdrfilm's default size
+  EXPECT_EQ(s->height, 576);
+}
+
+TEST(Mitsuba, UndefinedParameterNamesFileAndLine) {
+  Dir d;
+  const std::string f = d.write("s.xml", "<scene version=\"3.0.0\">\n\n<integrator type=\"path\">\n<integer name=\"max_depth\" value=\"$depth\"/></integrator></scene>");
+  const std::string e = errorOf(f);
+  EXPECT_NE(e.find("s.xml:4:"), std::string::npos) << e;
+  EXPECT_NE(e.find("undefined parameter '$depth'"), std::string::npos) << e;
+}
+
+TEST(Mitsuba, TransformsComposeInDocumentOrder) {
+  Dir d;
+  // rotate -90 about x (the rectangle faces +y), then scale 2, then translate: (1,1,0) -> (2,-1,-2).
+  const std::string f = d.write("s.xml", scene(R"(<shape type="rectangle"><transform name="to_world">
+      <rotate x="1" angle="-90"/><scale value="2"/><translate y="-1"/></transform></shape>)"));
+  auto s = read(f);
+  ASSERT_EQ(s->meshes.size(), 1u);
+  const Mesh& m = s->meshes[0];
+  ASSERT_EQ(m.positions.size(), 4u);
+  const V3 want[4] = {{-2, -1, 2}, {2, -1, 2}, {2, -1, -2}, {-2, -1, -2}};
+  for (int i = 0; i < 4; ++i)
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR((&m.positions[i].x)[k], (&want[i].x)[k], 1e-6) << i;
+  const V3 n = cross(m.positions[m.indices[1]] - m.positions[m.indices[0]], m.positions[m.indices[2]] - m.positions[m.indices[0]]);
+  EXPECT_GT(n.y, 0);  // the transformed normal +y
+  // A mirroring transform keeps a rectangle's normal the transformed one (inverse transpose).
+  const std::string g = d.write("t.xml", scene(R"(<shape type="rectangle"><transform name="to_world"><scale x="-1"/></transform></shape>)"));
+  s = read(g);
+  const Mesh& r = s->meshes[0];
+  EXPECT_GT(cross(r.positions[r.indices[1]] - r.positions[r.indices[0]], r.positions[r.indices[2]] - r.positions[r.indices[0]]).z, 0);
+}
+
+TEST(Mitsuba, CameraFovAxesAndLookAt) {
+  Dir d;
+  auto fovY = [&](const std::string& axis, int w, int h) {
+    const std::string f = d.write("s.xml", std::string("<scene version=\"3.0.0\"><sensor type=\"perspective\"><float name=\"fov\" value=\"40\"/>"
+                                                       "<string name=\"fov_axis\" value=\"") + axis + "\"/><film type=\"hdrfilm\"><integer name=\"width\" value=\"" +
+                                           std::to_string(w) + "\"/><integer name=\"height\" value=\"" + std::to_string(h) + "\"/></film></sensor>" + kQuad + "</scene>");
+    return double(read(f)->camera.fovDeg);
+  };
+  const double t = std::tan(20.0 * kPi / 180);
+  auto deg = [](double tanHalf) { return 2 * std::atan(tanHalf) * 180 / kPi; };
+  EXPECT_NEAR(fovY("x", 200, 100), deg(t / 2), 1e-4);
+  EXPECT_NEAR(fovY("y", 200, 100), 40, 1e-4);
+  EXPECT_NEAR(fovY("smaller", 200, 100), 40, 1e-4);        // the smaller axis is y
+  EXPECT_NEAR(fovY("larger", 200, 100), deg(t / 2), 1e-4);  // the larger is x
+  EXPECT_NEAR(fovY("diagonal", 200, 100), deg(t / std::sqrt(5.0)), 1e-4);
+  EXPECT_NE(errorOf(d.write("b.xml", scene(kQuad).replace(scene(kQuad).find("\"40\"/>"), 6, "\"40\"/><string name=\"fov_axis\" value=\"z\"/>"))).find("fov_axis"),
+            std::string::npos);
+  auto s = read(d.write("c.xml", scene(kQuad)));
+  EXPECT_NEAR(s->camera.position.z, 5, 1e-6);
+  EXPECT_NEAR(s->camera.lookAt.z, 4, 1e-6);
+  EXPECT_NEAR(s->camera.up.y, 1, 1e-6);
+  // Scale in the camera's transform is refused, as in Mitsuba.
+  const std::string e = errorOf(d.write("e.xml", std::string("<scene version=\"3.0.0\"><sensor type=\"perspective\"><transform name=\"to_world\"><scale value=\"2\"/></transform></sensor>") + kQuad + "</scene>"));
+  EXPECT_NE(e.find("scale factors"), std::string::npos) << e;
+}
+
+TEST(Mitsuba, IncludesReferencesAliasesAndTheirErrors) {
+  Dir d;
+  d.write("m.xml", "<scene version=\"3.0.0\"><bsdf type=\"diffuse\" id=\"red\"><rgb name=\"reflectance\" value=\"0.5, 0, 0\"/></bsdf></scene>");
+  auto s = read(d.write("s.xml", scene(R"(<include filename="m.xml"/><alias id="red" as="crimson"/>
+      <shape type="cube"><ref id="crimson"/></shape><shape type="disk"><ref id="red"/></shape>)")));
+  ASSERT_EQ(s->meshes.size(), 2u);
+  EXPECT_EQ(s->meshes[0].materials[0], s->meshes[1].materials[0]);  // one material for both
+  EXPECT_FLOAT_EQ(s->materials[s->meshes[0].materials[0]].diffuse.x, 0.5f);
+  float area = 0;  // the disk's triangles keep the unit disk's area
+  const Mesh& disk = s->meshes[1];
+  for (size_t i = 0; i < disk.indices.size(); i += 3)
+    area += 0.5f * length(cross(disk.positions[disk.indices[i + 1]] - disk.positions[disk.indices[i]],
+                                disk.positions[disk.indices[i + 2]] - disk.positions[disk.indices[i]]));
+  EXPECT_NEAR(area, kPi, 1e-4);
+  EXPECT_NE(errorOf(d.write("u.xml", scene("<shape type=\"cube\"><ref id=\"nope\"/></shape>"))).find("unknown object id 'nope'"), std::string::npos);
+  const std::string dup = errorOf(d.write("v.xml", scene("<bsdf type=\"diffuse\" id=\"a\"/>\n<bsdf type=\"diffuse\" id=\"a\"/>") ));
+  EXPECT_NE(dup.find("duplicate id 'a'"), std::string::npos) << dup;
+  EXPECT_NE(errorOf(d.write("w.xml", scene("<include filename=\"missing.xml\"/>"))).find("not found"), std::string::npos);
+  d.write("a.xml", "<scene version=\"3.0.0\"><include filename=\"b.xml\"/></scene>");
+  d.write("b.xml", "<scene version=\"3.0.0\"><include filename=\"a.xml\"/></scene>");
+  const std::string cyc = errorOf((d.p / "a.xml").string());
+  EXPECT_NE(cyc.find("include cycle: a.xml -> b.xml -> a.xml"), std::string::npos) << cyc;
+}
+
+TEST(Mitsuba, PluginMappings) {
+  Dir d;
+  auto s = read(d.write("s.xml", scene(R"(
+    <shape type="sphere"><float name="radius" value="2"/><bsdf type="dielectric"><string name="int_ior" value="water"/><float name="ext_ior" value="1.1"/></bsdf></shape>
+    <shape type="cube"><bsdf type="conductor"><rgb name="specular_reflectance" value="0.9"/></bsdf></shape>
+    <shape type="cube"><bsdf type="roughconductor"><string name="distribution" value="ggx"/><float name="alpha" value="0.3"/></bsdf>
+      <emitter type="area"><rgb name="radiance" value="2, 3, 4"/></emitter></shape>
+    <emitter type="point"><point name="position" value="1 2 3"/><spectrum name="intensity" value="5"/></emitter>
+    <emitter type="constant"><rgb name="radiance" value="0.25"/></emitter>)")));
+  ASSERT_EQ(s->spheres.size(), 1u);
+  EXPECT_FLOAT_EQ(s->spheres[0].radius, 2);
+  const Material& glass = s->materials[s->spheres[0].material];
+  EXPECT_TRUE(glass.dielectric);
+  EXPECT_NEAR(glass.ior, 1.3330 / 1.1, 1e-6);
+  EXPECT_FLOAT_EQ(s->materials[s->meshes[0].materials[0]].mirror.y, 0.9f);
+  const Material& rough = s->materials[s->meshes[1].materials[0]];
+  EXPECT_FLOAT_EQ(rough.alpha, 0.3f);
+  EXPECT_FLOAT_EQ(rough.glossy.x, 1);
+  EXPECT_FLOAT_EQ(rough.emission.z, 4);
+  ASSERT_EQ(s->pointLights.size(), 1u);
+  EXPECT_FLOAT_EQ(s->pointLights[0].position.z, 3);
+  EXPECT_FLOAT_EQ(s->pointLights[0].intensity.x, 5);
+  EXPECT_TRUE(s->hasEnv);
+  EXPECT_FLOAT_EQ(s->envRadiance.y, 0.25f);
+  EXPECT_EQ(s->hints.maxDepth, 1024);  // no integrator: Mitsuba's path tracer of unbounded depth
+}
+
+TEST(Mitsuba, RefusalsNameFileLineAndPlugin) {
+  Dir d;
+  struct Case {
+    const char* body;
+    const char* needle;
+  } cases[] = {
+      {"\n<shape type=\"cube\"><bsdf type=\"roughplastic\"/></shape>", ":2: <bsdf type=\"roughplastic\">: unsupported bsdf"},
+      {"\n<shape type=\"cube\"><bsdf type=\"roughconductor\"/></shape>", "distribution \"ggx\""},
+      {"\n<shape type=\"cube\"><bsdf type=\"diffuse\"><texture type=\"bitmap\" name=\"reflectance\"/></bsdf></shape>", "textures are not supported"},
+      {"\n<emitter type=\"spot\"/>", ":2: <emitter type=\"spot\">: unsupported emitter"},
+      {"\n<shape type=\"cube\"><float name=\"radius\" value=\"1\"/></shape>", ":2: unreferenced property 'radius'"},
+      {"\n<shape type=\"cube\"><bsdf type=\"diffuse\"><spectrum name=\"reflectance\" value=\"400:0.1, 700:0.5\"/></bsdf></shape>", "only a single uniform value"},
+      {"\n<shape type=\"sphere\"><transform name=\"to_world\"><scale x=\"2\"/></transform></shape>", "scale uniformly"},
+      {"\n<shape type=\"cube\"><bogus/></shape>", ":2: unexpected tag <bogus>"},
+      {"\n<integrator type=\"path\"><integer name=\"max_depth\" value=\"0\"/></integrator>", "black image"},
+  };
+  for (const Case& c : cases) {
+    const std::string e = errorOf(d.write("s.xml", std::string("<scene version=\"3.0.0\">") + c.body + kCamera + kQuad + "</scene>"));
+    EXPECT_NE(e.find(c.needle), std::string::npos) << c.body << "\n -> " << e;
+  }
+  EXPECT_NE(errorOf(d.write("v.xml", "<scene><shape type=\"cube\"/></scene>")).find("missing version"), std::string::npos);
+}
+
+TEST(Mitsuba, HostileDocumentsFailBounded) {
+  Dir d;
+  // 10^5 nested elements: pugixml parses them iteratively; the reader refuses past its depth limit.
+  std::string deep = "<scene version=\"3.0.0\">";
+  for (int i = 0; i < 100000; ++i) deep += "<shape type=\"obj\">";
+  for (int i = 0; i < 100000; ++i) deep += "</shape>";
+  deep += "</scene>";
+  EXPECT_NE(errorOf(d.write("deep.xml", deep)).find("nested deeper than 64"), std::string::npos);
+  // Parameters that double at every level: bounded by the attribute-size limit, not memory.
+  std::string laugh = "<scene version=\"3.0.0\"><default name=\"a0\" value=\"xxxxxxxxxxxxxxxx\"/>";
+  for (int i = 1; i < 40; ++i)
+    laugh.append(numbered("<default name=\"a", i)).append(numbered("\" value=\"$a", i - 1)).append(numbered("$a", i - 1)).append("\"/>");
+  laugh += "<integrator type=\"path\"><string name=\"x\" value=\"$a39\"/></integrator></scene>";
+  EXPECT_NE(errorOf(d.write("laugh.xml", laugh)).find("grows beyond"), std::string::npos);
+  // A diamond of includes (each file includes the next twice) is bounded by the include count.
+  for (int i = 0; i < 30; ++i) {
+    const std::string next = numbered("i", i + 1).append(".xml");
+    std::string text = "<scene version=\"3.0.0\">";
+    for (int k = 0; k < 2; ++k) text.append("<include filename=\"").append(next).append("\"/>");
+    d.write(numbered("i", i).append(".xml"), text.append("</scene>"));
+  }
+  d.write("i30.xml", "<scene version=\"3.0.0\"/>");
+  const std::string e = errorOf((d.p / "i0.xml").string());
+  EXPECT_TRUE(e.find("included files") != std::string::npos || e.find("deeper than 15") != std::string::npos) << e;
+  EXPECT_NE(errorOf(d.write("bad.xml", "<scene version=\"3.0.0\"><shape type=\"cube\"></scene>")).find("bad.xml:1: XML:"), std::string::npos);
+}
+
+// spheres.xml and its JSON twin are the same scene: per-pixel z-test of two renders of
+// independent seeds, each pixel's both variances (alpha 0.01 per pixel, 99% of pixels must pass).
+TEST(Mitsuba, SpheresSceneMatchesItsJsonTwin) {
+  const std::string dir = std::string(SPH_SOURCE_DIR) + "/scenes/mitsuba/";
+  auto xml = loadScene(dir + "spheres.xml", {{"spp", "64"}});
+  auto json = loadScene(dir + "spheres.json");
+  const SceneRenderHints h = sceneRenderHints(*xml);
+  ASSERT_EQ(h.spp, 64);
+  ASSERT_EQ(h.maxDepth, 5);
+  RenderSettings st;
+  st.spp = *h.spp, st.maxDepth = *h.maxDepth, st.width = 80, st.height = 60;
+  st.seed = 1;
+  const RenderOutput a = render(*xml, st);
+  st.seed = 2;
+  const RenderOutput b = render(*json, st);
+  imgcheck::Options opt;
+  const imgcheck::Result r = imgcheck::compare(a.image, b.image, b.variance, &a.variance, opt);
+  EXPECT_TRUE(r.ok) << "pass fraction " << r.passFraction() << ", max |z| " << r.maxAbsZ;
+}
+
+TEST(Mitsuba, FieldCornellBoxReads) {
+  const std::string f = std::string(SPH_SOURCE_DIR) + "/../shared/scenes/field/bitterli/cornell-box/mitsuba/scene_v3.xml";
+  if (!fs::exists(f)) GTEST_SKIP() << "field scene not present: " << f;
+  auto s = read(f, {{"resx", "64"}, {"resy", "48"}});
+  EXPECT_EQ(s->width, 64);
+  EXPECT_EQ(s->height, 48);
+  EXPECT_EQ(s->hints.spp, 64);
+  EXPECT_EQ(s->hints.maxDepth, 64);  // max_depth 65
+  EXPECT_EQ(s->meshes.size(), 8u);   // five walls, two boxes, the light
+  EXPECT_NEAR(s->camera.position.z, 6.8, 1e-5);
+  EXPECT_NEAR(s->camera.position.y, 1, 1e-5);
+  EXPECT_LT(s->camera.lookAt.z, s->camera.position.z);  // looks along -z
+  // fov 19.5 on x at 64x48: the vertical one is narrower.
+  EXPECT_NEAR(s->camera.fovDeg, 2 * std::atan(std::tan(19.5 / 2 * kPi / 180) * 48 / 64) * 180 / kPi, 1e-4);
+}
+
+}  // namespace
+}  // namespace sph::render
