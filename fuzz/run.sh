@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Bounded fuzzing of the scene JSON parser and the OBJ/MTL loader (libFuzzer + ASan + UBSan).
+# Bounded fuzzing of the scene JSON parser, the OBJ/MTL loader and the Mitsuba 3 reader (libFuzzer +
+# ASan + UBSan).
 # Usage: bash fuzz/run.sh [SECONDS per target]  (default: $FUZZ_SECONDS, else 60)
 # Configures build-fuzz with clang and -DSPH_FUZZ=ON, builds only the fuzz targets, seeds each from
 # the bundled scenes, runs each target for the given time, prints its execution count, and exits
@@ -25,7 +26,7 @@ mkdir -p "$build"
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSPH_FUZZ=ON \
   -DCMAKE_C_COMPILER="$cc" -DCMAKE_CXX_COMPILER="$cxx" >"$build/configure.log" 2>&1 ||
   { cat "$build/configure.log" >&2; exit 2; }
-cmake --build "$build" -j"${FUZZ_JOBS:-2}" --target fuzz_scene_json fuzz_obj
+cmake --build "$build" -j"${FUZZ_JOBS:-2}" --target fuzz_scene_json fuzz_obj fuzz_mitsuba
 
 work="$build/fuzz-work"
 crashes="$root/fuzz/crashes"
@@ -33,9 +34,10 @@ mkdir -p "$crashes"
 
 # Seed corpora from the bundled scenes (regenerated each run; the working corpora persist in
 # build-fuzz so longer runs on demand continue where the last one stopped).
-seed_json="$work/seed-json" seed_obj="$work/seed-obj"
-rm -rf "$seed_json" "$seed_obj"
-mkdir -p "$seed_json" "$seed_obj" "$work/corpus-json" "$work/corpus-obj"
+seed_json="$work/seed-json" seed_obj="$work/seed-obj" seed_xml="$work/seed-xml"
+rm -rf "$seed_json" "$seed_obj" "$seed_xml"
+mkdir -p "$seed_json" "$seed_obj" "$seed_xml" "$work/corpus-json" "$work/corpus-obj" "$work/corpus-xml"
+find "$root/scenes" -name '*.xml' -exec cp {} "$seed_xml/" \;
 find "$root/scenes" -name '*.json' -exec cp {} "$seed_json/" \;
 for obj in $(find "$root/scenes" -name '*.obj'); do
   base="$(basename "$obj" .obj)"
@@ -84,4 +86,5 @@ run_target() {  # NAME CORPUS SEEDS DICT MAX_LEN
 # The JSON target takes inputs up to 256 KiB, so nesting 100000 levels deep (200 KB) is in reach.
 run_target fuzz_scene_json "$work/corpus-json" "$seed_json" "$root/fuzz/scene.dict" 262144
 run_target fuzz_obj "$work/corpus-obj" "$seed_obj" "$root/fuzz/obj.dict" 16384
+run_target fuzz_mitsuba "$work/corpus-xml" "$seed_xml" "$root/fuzz/mitsuba.dict" 65536
 exit $status

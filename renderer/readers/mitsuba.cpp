@@ -29,6 +29,12 @@ using Vec = std::array<double, 3>;
 
 namespace {
 
+// "file:line: message" (built by appending: GCC 12 warns falsely, -Wrestrict, on temporaries' +).
+std::string located(const Loc& at, const std::string& msg) {
+  std::string s = at.file;
+  return s.append(":").append(std::to_string(at.line)).append(": ").append(msg);
+}
+
 std::string describe(const Object& o) { return "<" + o.tag + " type=\"" + o.type + "\">"; }
 
 V3 toV3(const Vec& v) { return {float(v[0]), float(v[1]), float(v[2])}; }
@@ -223,7 +229,7 @@ void Builder::run() {
 void Builder::sensor(const Object& o) {
   const Plugin p(d_, o);
   if (sensorDone_) {
-    s_.warnings.push_back(o.loc.file + ":" + std::to_string(o.loc.line) + ": " + describe(o) + " ignored: the first sensor renders (as Mitsuba's default)");
+    s_.warnings.push_back(located(o.loc, describe(o) + " ignored: the first sensor renders (as Mitsuba's default)"));
     return;
   }
   sensorDone_ = true;
@@ -236,7 +242,7 @@ void Builder::sensor(const Object& o) {
     film(p, *f, aspect), haveFilm = true;
   }
   for (const Object* s : p.children("sampler")) sampler(*s);
-  if (!haveFilm) s_.warnings.push_back(o.loc.file + ":" + std::to_string(o.loc.line) + ": no <film>: hdrfilm's defaults (768x576, gaussian filter approximated by the renderer's box filter)");
+  if (!haveFilm) s_.warnings.push_back(located(o.loc, "no <film>: hdrfilm's defaults (768x576, gaussian filter approximated by the renderer's box filter)"));
   // Mitsuba's parse_fov (src/render/sensor.cpp): the horizontal fov from fov + fov_axis or from a
   // 35 mm focal length (diagonal); the renderer's camera takes the vertical one.
   if (p.has("fov") && p.has("focal_length")) p.refuse("give either 'fov' or 'focal_length', not both");
@@ -246,8 +252,7 @@ void Builder::sensor(const Object& o) {
     fov = p.number("fov", 0, 1e-6, 180);
     axis = p.string("fov_axis", "x");
     std::transform(axis.begin(), axis.end(), axis.begin(), [](char c) { return char(std::tolower(static_cast<unsigned char>(c))); });
-    if (axis == "smaller") axis = aspect > 1 ? "y" : "x";
-    else if (axis == "larger") axis = aspect > 1 ? "x" : "y";
+    if (axis == "smaller" || axis == "larger") axis.assign(1, (axis == "smaller") == (aspect > 1) ? 'y' : 'x');
   } else {
     std::string f = p.string("focal_length", "50mm");
     if (f.size() > 2 && f.compare(f.size() - 2, 2, "mm") == 0) f.resize(f.size() - 2);
@@ -270,6 +275,8 @@ void Builder::sensor(const Object& o) {
   s_.camera.fovDeg = float(fovY);
   const double nearClip = p.number("near_clip", 1e-2, 1e-30, 1e30), farClip = p.number("far_clip", 1e4, 1e-30, 1e30);
   if (!(nearClip < farClip)) p.refuse("'near_clip' must be smaller than 'far_clip'");
+  if (p.has("near_clip") || p.has("far_clip"))
+    s_.warnings.push_back(located(o.loc, "near_clip/far_clip ignored: the renderer's camera does not clip"));
   if (p.number("principal_point_offset_x", 0, -1e30, 1e30) != 0 || p.number("principal_point_offset_y", 0, -1e30, 1e30) != 0)
     p.refuse("a principal point offset is not supported by the renderer's camera");
   // Camera space: +z forward, +y up, +x to the image's left (Mitsuba's perspective_projection).
@@ -319,8 +326,8 @@ void Builder::film(const Plugin& sensor, const Object& o, double& aspect) {
     f.done();
   }
   if (type != "box")
-    s_.warnings.push_back(at.file + ":" + std::to_string(at.line) + ": rfilter " + shown(type) +
-                          " approximated by the renderer's one-pixel box filter (the image is slightly sharper)");
+    s_.warnings.push_back(located(at, "rfilter " + shown(type) +
+                                          " approximated by the renderer's one-pixel box filter (the image is slightly sharper)"));
   (void)sensor;
   p.done();
 }
@@ -421,8 +428,7 @@ Material Builder::bsdf(const Object& o, bool twoSided) {
     p.refuse("unsupported bsdf (supported: diffuse, dielectric, conductor, roughconductor with ggx, twosided)");
   }
   if (!twoSided && oneSidedMatters)
-    s_.warnings.push_back(o.loc.file + ":" + std::to_string(o.loc.line) + ": " + describe(o) +
-                          " is one-sided in Mitsuba (black from behind); the renderer shades both sides (wrap it in twosided)");
+    s_.warnings.push_back(located(o.loc, describe(o) + " is one-sided in Mitsuba (black from behind); the renderer shades both sides (wrap it in twosided)"));
   m.finalize();
   checkMaterial(m, [&](Field, const std::string& msg) { p.refuse(msg); });
   p.done();
@@ -462,8 +468,7 @@ uint32_t Builder::material(const Plugin& shape) {
   e.done();
   if (!warnedTwoSidedEmission_) {
     warnedTwoSidedEmission_ = true;
-    s_.warnings.push_back(es[0]->loc.file + ":" + std::to_string(es[0]->loc.line) +
-                          ": area emitters emit on both sides in the renderer (Mitsuba: the front side only)");
+    s_.warnings.push_back(located(es[0]->loc, "area emitters emit on both sides in the renderer (Mitsuba: the front side only)"));
   }
   auto [it, inserted] = emissive_.emplace(std::make_pair(id, std::array<float, 3>{L.x, L.y, L.z}), uint32_t(s_.materials.size()));
   if (inserted) {
@@ -587,6 +592,7 @@ void Builder::shape(const Object& o) {
     if (fp.is_relative()) fp = fs::path(d_.files.front()).parent_path() / fp;
     const bool faceNormals = p.boolean("face_normals", false);
     Geometry g;
+    if (std::error_code ec; !fs::is_regular_file(fp, ec)) p.refuse("mesh file " + shown(fp.string()) + " is not a regular file");
     if (t == "ply") {
       ply::PlyMesh pm;
       try {

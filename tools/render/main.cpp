@@ -145,7 +145,7 @@ int main(int argc, char** argv) {
   app.add_option("scene", scenePath, "scene file (.json, Mitsuba 3 .xml) or model (.obj)");
   std::vector<std::string> defines;
   app.add_option("-D", defines, "NAME=VALUE: a parameter of a Mitsuba 3 scene ($NAME; wins over its <default>)")
-      ->expected(1)
+      ->allow_extra_args(false)  // one NAME=VALUE per -D: the scene path after it stays positional
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   app.add_option("--sampler", st.sampler, "direction sampling method for diffuse lobes (see --list)")->capture_default_str();
   app.add_option("--rng", st.rng, "generator feeding the method (see --list)")->capture_default_str();
