@@ -403,26 +403,26 @@ Material Builder::bsdf(const Object& o, bool twoSided) {
   }
   bool oneSidedMatters = true;
   if (t == "diffuse") {
-    m.diffuse = p.color("reflectance", V3(0.5f));
+    m.set("diffuse", p.color("reflectance", V3(0.5f)));
   } else if (t == "dielectric") {
-    m.dielectric = true, oneSidedMatters = false;
-    m.ior = float(iorParam(p, "int_ior", "bk7") / iorParam(p, "ext_ior", "air"));
+    oneSidedMatters = false;
+    m.set("ior", float(iorParam(p, "int_ior", "bk7") / iorParam(p, "ext_ior", "air")));
     if (!isWhite(p.color("specular_reflectance", V3(1.f)))) p.refuse("a specular_reflectance other than 1 is not supported");
-    m.tint = p.color("specular_transmittance", V3(1.f));
+    m.set("tint", p.color("specular_transmittance", V3(1.f)));
   } else if (t == "conductor" || t == "roughconductor") {
     // Mitsuba's material "none" (the default) is eta = 0, k = 1: Fresnel reflectance 1.
     if (p.string("material", "none") != "none" || p.has("eta") || p.has("k"))
       p.refuse("only material \"none\" (a perfect reflector scaled by specular_reflectance) is supported: the renderer has no complex Fresnel yet");
     const V3 r = p.color("specular_reflectance", V3(1.f));
     if (t == "conductor") {
-      m.mirror = r;
+      m.set("mirror", r);
     } else {
       if (p.string("distribution", "beckmann") != "ggx") p.refuse("only distribution \"ggx\" is supported (Mitsuba's default is beckmann)");
       const double a = p.number("alpha", 0.1, 0, 1e6);
       const double au = p.number("alpha_u", a, 0, 1e6), av = p.number("alpha_v", a, 0, 1e6);
       if (au != av) p.refuse("anisotropic roughness (alpha_u != alpha_v) is not supported");
       p.boolean("sample_visible", true);  // a sampling choice: the expected image is the same
-      m.glossy = r, m.alpha = float(au);
+      m.set("glossy", r), m.set("roughness", float(au));
     }
   } else {
     p.refuse("unsupported bsdf (supported: diffuse, dielectric, conductor, roughconductor with ggx, twosided)");
@@ -430,7 +430,9 @@ Material Builder::bsdf(const Object& o, bool twoSided) {
   if (!twoSided && oneSidedMatters)
     s_.warnings.push_back(located(o.loc, describe(o) + " is one-sided in Mitsuba (black from behind); the renderer shades both sides (wrap it in twosided)"));
   m.finalize();
-  checkMaterial(m, [&](Field, const std::string& msg) { p.refuse(msg); });
+  checkMaterial(m, [&](std::string_view key, const std::string& msg) {
+    p.refuse(key.empty() ? msg : "the renderer's " + std::string(key) + " parameter: " + msg);
+  });
   p.done();
   return m;
 }
@@ -445,7 +447,7 @@ uint32_t Builder::material(const Plugin& shape) {
     if (inserted) {
       Material m;
       m.name = "default";
-      m.diffuse = V3(0.5f);
+      m.set("diffuse", V3(0.5f));
       m.finalize();
       s_.materials.push_back(m);
     }
@@ -578,7 +580,7 @@ void Builder::shape(const Object& o) {
     for (int j = 0; j < 3; ++j)
       if (std::abs(len(col[j]) - s) > 1e-5 * s || std::abs(col[j][0] * col[(j + 1) % 3][0] + col[j][1] * col[(j + 1) % 3][1] + col[j][2] * col[(j + 1) % 3][2]) > 1e-5 * s * s)
         p.refuse("a sphere's to_world must scale uniformly (no shear or non-uniform scale)");
-    if (flip && s_.materials[mat].dielectric) p.refuse("flip_normals on a dielectric sphere is not supported");
+    if (flip && (s_.materials[mat].lobes & kSpecularT) != 0) p.refuse("flip_normals on a dielectric sphere is not supported");
     s_.spheres.push_back({toV3(c), float(r * s), mat});
   } else if (t == "rectangle" || t == "cube" || t == "disk") {
     // The analytic shapes' normals are the transformed normal (inverse transpose), which a

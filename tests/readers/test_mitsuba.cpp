@@ -146,7 +146,7 @@ TEST(Mitsuba, IncludesReferencesAliasesAndTheirErrors) {
       <shape type="cube"><ref id="crimson"/></shape><shape type="disk"><ref id="red"/></shape>)")));
   ASSERT_EQ(s->meshes.size(), 2u);
   EXPECT_EQ(s->meshes[0].materials[0], s->meshes[1].materials[0]);  // one material for both
-  EXPECT_FLOAT_EQ(s->materials[s->meshes[0].materials[0]].diffuse.x, 0.5f);
+  EXPECT_FLOAT_EQ(s->materials[s->meshes[0].materials[0]].paramsOf<Lambert>().reflectance.value.x, 0.5f);
   float area = 0;  // the disk's triangles keep the unit disk's area
   const Mesh& disk = s->meshes[1];
   for (size_t i = 0; i < disk.indices.size(); i += 3)
@@ -175,12 +175,12 @@ TEST(Mitsuba, PluginMappings) {
   ASSERT_EQ(s->spheres.size(), 1u);
   EXPECT_FLOAT_EQ(s->spheres[0].radius, 2);
   const Material& glass = s->materials[s->spheres[0].material];
-  EXPECT_TRUE(glass.dielectric);
-  EXPECT_NEAR(glass.ior, 1.3330 / 1.1, 1e-6);
-  EXPECT_FLOAT_EQ(s->materials[s->meshes[0].materials[0]].mirror.y, 0.9f);
+  EXPECT_NE(glass.lobes & kSpecularT, 0u);
+  EXPECT_NEAR(glass.paramsOf<SmoothDielectric>().ior.value, 1.3330 / 1.1, 1e-6);
+  EXPECT_FLOAT_EQ(s->materials[s->meshes[0].materials[0]].paramsOf<Mirror>().reflectance.value.y, 0.9f);
   const Material& rough = s->materials[s->meshes[1].materials[0]];
-  EXPECT_FLOAT_EQ(rough.alpha, 0.3f);
-  EXPECT_FLOAT_EQ(rough.glossy.x, 1);
+  EXPECT_FLOAT_EQ(rough.paramsOf<Ggx>().alpha.value, 0.3f);
+  EXPECT_FLOAT_EQ(rough.paramsOf<Ggx>().reflectance.value.x, 1);
   EXPECT_FLOAT_EQ(rough.emission.z, 4);
   ASSERT_EQ(s->pointLights.size(), 1u);
   EXPECT_FLOAT_EQ(s->pointLights[0].position.z, 3);
