@@ -119,12 +119,6 @@ struct RenderOutput {
 
 class Scene;  // opaque
 
-// Render settings a scene file asks for (a Mitsuba 3 sampler's sample_count and kind, a path
-// integrator's max_depth); the command line's options win over them.
-struct SceneRenderHints {
-  std::optional<int> spp, maxDepth;
-  std::optional<PathSamplerKind> pathSampler;
-};
 // Parameters of a scene file, `name=value` as the command line's -D gives them (Mitsuba 3 scenes'
 // `$name`; other formats take none).
 using SceneParameters = std::vector<std::pair<std::string, std::string>>;
@@ -134,7 +128,6 @@ using SceneParameters = std::vector<std::pair<std::string, std::string>>;
 std::shared_ptr<const Scene> loadScene(const std::string& path);
 // The same with scene parameters (throws std::runtime_error for a format that takes none).
 std::shared_ptr<const Scene> loadScene(const std::string& path, const SceneParameters& params);
-SceneRenderHints sceneRenderHints(const Scene&);
 
 // Throws std::invalid_argument on bad settings (unknown sampler/rng listing valid names, ...).
 RenderOutput render(const Scene&, const RenderSettings&, const std::atomic<bool>* cancel = nullptr,
@@ -147,6 +140,16 @@ int sceneWidth(const Scene&);
 bool sceneHasDiffuseTransmission(const Scene&);
 bool sceneHasPointLight(const Scene&);
 int sceneHeight(const Scene&);
+// Settings the scene file gives for the render (pbrt-v4 files: samples per pixel, maximum depth,
+// path sampler; Mitsuba 3 files: the sampler's sample_count and kind, the integrator's max_depth),
+// for the options the command line leaves unset, and a one-line summary of how the file's
+// settings were mapped onto the renderer (empty for JSON and OBJ scenes).
+struct SceneFileSettings {
+  std::optional<int> spp, maxDepth;
+  std::optional<PathSamplerKind> pathSampler;
+  std::string summary;
+};
+SceneFileSettings sceneFileSettings(const Scene&);
 std::string sceneHashOf(const Scene&);
 std::vector<std::string> sceneWarnings(const Scene&);
 

@@ -250,8 +250,10 @@ int sceneWidth(const Scene& s) { return s.width; }
 bool sceneHasDiffuseTransmission(const Scene& s) { return (s.effects & kSphereDirectionBits) != 0; }
 bool sceneHasPointLight(const Scene& s) { return (s.effects & kPointLight) != 0; }
 int sceneHeight(const Scene& s) { return s.height; }
+SceneFileSettings sceneFileSettings(const Scene& s) {
+  return {s.fileSettings.spp, s.fileSettings.maxDepth, s.fileSettings.pathSampler, s.fileSettings.summary};
+}
 std::string sceneHashOf(const Scene& s) { return s.hash; }
 std::vector<std::string> sceneWarnings(const Scene& s) { return s.warnings; }
-SceneRenderHints sceneRenderHints(const Scene& s) { return s.hints; }
 
 }  // namespace sph::render

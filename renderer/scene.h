@@ -4,6 +4,7 @@
 #include <embree3/rtcore.h>
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -64,6 +65,15 @@ struct Camera {
   float fovDeg = 40;
 };
 
+// Settings a scene file gives besides the scene (pbrt-v4: the Sampler's pixel samples and type,
+// the Integrator's maximum depth; Mitsuba 3: the sampler's sample_count and kind, the path
+// integrator's max_depth), applied by `render` where its command line gives none.
+struct FileSettings {
+  std::optional<int> spp, maxDepth;
+  std::optional<PathSamplerKind> pathSampler;
+  std::string summary;  // one line: how the file's renderer settings were mapped
+};
+
 class Scene {
  public:
   Scene();
@@ -89,7 +99,7 @@ class Scene {
   V3 boundsMin, boundsMax;
   uint32_t effects = 0;
   std::vector<std::string> warnings;
-  SceneRenderHints hints;  // what the scene file asks of the render settings
+  FileSettings fileSettings;
   std::string hash;
 
   RTCDevice device = nullptr;

@@ -193,6 +193,8 @@ class Builder {
   std::map<const Object*, uint32_t> bsdfs_;                          // bsdf -> material
   std::map<std::pair<uint32_t, std::array<float, 3>>, uint32_t> emissive_;  // (material, radiance) -> material
   bool sensorDone_ = false, integratorDone_ = false, warnedTwoSidedEmission_ = false;
+  std::string summary_;  // how the file's sampler and integrator settings were mapped
+  void note(const std::string& s) { summary_.append(summary_.empty() ? "Mitsuba settings: " : "; ").append(s); }
   uint64_t hash_ = 0;
 
   void sensor(const Object& o);
@@ -222,7 +224,11 @@ void Builder::run() {
   }
   scene.done();
   if (!sensorDone_) mitsuba::failAt(d_.scene->loc, "the scene has no <sensor> (the renderer needs a camera)");
-  if (!integratorDone_) s_.hints.maxDepth = 1024;  // Mitsuba's default: a path tracer of unbounded depth
+  if (!integratorDone_) {  // Mitsuba's default: a path tracer of unbounded depth
+    s_.fileSettings.maxDepth = 1024;
+    note("no integrator (Mitsuba's path, unbounded depth) -> --max-depth 1024");
+  }
+  s_.fileSettings.summary = summary_;
   if (s_.meshes.empty() && s_.spheres.empty()) mitsuba::failAt(d_.scene->loc, "the scene has no shapes");
 }
 
@@ -336,11 +342,13 @@ void Builder::sampler(const Object& o) {
   const Plugin p(d_, o);
   // Every sampler draws unbiased estimates; only their noise differs: Mitsuba's stratified and
   // low-discrepancy samplers map onto the renderer's Owen-scrambled Sobol' path sampler.
-  if (o.type == "independent") s_.hints.pathSampler = PathSamplerKind::Independent;
+  if (o.type == "independent") s_.fileSettings.pathSampler = PathSamplerKind::Independent;
   else if (o.type == "stratified" || o.type == "multijitter" || o.type == "orthogonal" || o.type == "ldsampler")
-    s_.hints.pathSampler = PathSamplerKind::SobolOwen;
+    s_.fileSettings.pathSampler = PathSamplerKind::SobolOwen;
   else p.refuse("unsupported sampler (independent, stratified, multijitter, orthogonal, ldsampler)");
-  s_.hints.spp = int(p.integer("sample_count", 4, 1, 1 << 24));
+  s_.fileSettings.spp = int(p.integer("sample_count", 4, 1, 1 << 24));
+  note("sampler " + shown(o.type) + " with sample_count " + std::to_string(*s_.fileSettings.spp) + " -> --path-sampler " +
+       std::string(toString(*s_.fileSettings.pathSampler)) + " --spp " + std::to_string(*s_.fileSettings.spp));
   p.integer("seed", 0, INT64_MIN, INT64_MAX);  // the renderer's streams come from --seed
   if (o.type != "independent" && o.type != "ldsampler") p.boolean("jitter", true);
   if (o.type == "orthogonal") p.integer("strength", 2, 1, 1 << 20);
@@ -357,7 +365,8 @@ void Builder::integrator(const Object& o) {
   // (the renderer's limit, 1024, which Russian roulette makes unreachable in practice).
   const int64_t md = p.integer("max_depth", -1, -1, 1025);
   if (md == 0) p.refuse("max_depth 0 renders a black image");
-  s_.hints.maxDepth = md < 0 ? 1024 : int(md - 1);
+  s_.fileSettings.maxDepth = md < 0 ? 1024 : int(md - 1);
+  note("path max_depth " + std::to_string(md) + " -> --max-depth " + std::to_string(*s_.fileSettings.maxDepth));
   // Russian roulette is unbiased at any depth: the renderer's own (from the fourth bounce) is used.
   p.integer("rr_depth", 5, 1, INT64_MAX);
   if (p.boolean("hide_emitters", false)) p.refuse("hide_emitters is not supported");

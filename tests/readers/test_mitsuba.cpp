@@ -75,11 +75,11 @@ TEST(Mitsuba, DefaultsParametersAndLongestNameFirst) {
     <sensor type="perspective"><float name="fov" value="40"/>
       <sampler type="independent"><integer name="sample_count" value="$spp"/></sampler></sensor>)") + kQuad + "</scene>");
   auto s = read(g);
-  EXPECT_EQ(s->hints.spp, 3);       // $spp, not $sp followed by "p"
-  EXPECT_EQ(s->hints.maxDepth, 6);  // Mitsuba max_depth 7 = 6 scattering events
+  EXPECT_EQ(s->fileSettings.spp, 3);       // $spp, not $sp followed by "p"
+  EXPECT_EQ(s->fileSettings.maxDepth, 6);  // Mitsuba max_depth 7 = 6 scattering events
   s = read(g, {{"spp", "11"}, {"sp", "2"}});  // -D wins over <default>
-  EXPECT_EQ(s->hints.spp, 11);
-  EXPECT_EQ(s->hints.maxDepth, 1);  // max_depth 2: direct lighting
+  EXPECT_EQ(s->fileSettings.spp, 11);
+  EXPECT_EQ(s->fileSettings.maxDepth, 1);  // max_depth 2: direct lighting
   EXPECT_EQ(s->width, 768);         // no film: hdrfilm's default size
   EXPECT_EQ(s->height, 576);
 }
@@ -187,7 +187,7 @@ TEST(Mitsuba, PluginMappings) {
   EXPECT_FLOAT_EQ(s->pointLights[0].intensity.x, 5);
   EXPECT_TRUE(s->hasEnv);
   EXPECT_FLOAT_EQ(s->envRadiance.y, 0.25f);
-  EXPECT_EQ(s->hints.maxDepth, 1024);  // no integrator: Mitsuba's path tracer of unbounded depth
+  EXPECT_EQ(s->fileSettings.maxDepth, 1024);  // no integrator: Mitsuba's path tracer of unbounded depth
 }
 
 TEST(Mitsuba, RefusalsNameFileLineAndPlugin) {
@@ -246,7 +246,7 @@ TEST(Mitsuba, SpheresSceneMatchesItsJsonTwin) {
   const std::string dir = std::string(SPH_SOURCE_DIR) + "/scenes/mitsuba/";
   auto xml = loadScene(dir + "spheres.xml", {{"spp", "64"}});
   auto json = loadScene(dir + "spheres.json");
-  const SceneRenderHints h = sceneRenderHints(*xml);
+  const SceneFileSettings h = sceneFileSettings(*xml);
   ASSERT_EQ(h.spp, 64);
   ASSERT_EQ(h.maxDepth, 5);
   RenderSettings st;
@@ -266,8 +266,8 @@ TEST(Mitsuba, FieldCornellBoxReads) {
   auto s = read(f, {{"resx", "64"}, {"resy", "48"}});
   EXPECT_EQ(s->width, 64);
   EXPECT_EQ(s->height, 48);
-  EXPECT_EQ(s->hints.spp, 64);
-  EXPECT_EQ(s->hints.maxDepth, 64);  // max_depth 65
+  EXPECT_EQ(s->fileSettings.spp, 64);
+  EXPECT_EQ(s->fileSettings.maxDepth, 64);  // max_depth 65
   EXPECT_EQ(s->meshes.size(), 8u);   // five walls, two boxes, the light
   EXPECT_NEAR(s->camera.position.z, 6.8, 1e-5);
   EXPECT_NEAR(s->camera.position.y, 1, 1e-5);

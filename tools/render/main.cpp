@@ -234,6 +234,7 @@ int main(int argc, char** argv) {
         std::cout << "scene " << scenePath << ": " << sceneWidth(*scene) << "x" << sceneHeight(*scene)
                   << ", hash " << sceneHashOf(*scene) << "\n  effects: " << effectsSummary(*scene) << "\n";
         for (const auto& w : sceneWarnings(*scene)) std::cout << "  warning: " << w << "\n";
+        if (const auto f = sph::render::sceneFileSettings(*scene); !f.summary.empty()) std::cout << "  " << f.summary << "\n";
       }
       return 0;
     }
@@ -269,11 +270,12 @@ int main(int argc, char** argv) {
 
     auto scene = loadScene(scenePath, params);
     for (const auto& w : sceneWarnings(*scene)) std::cerr << "warning: " << w << "\n";
-    // What the scene file asks for (a Mitsuba sampler's sample_count, ...) unless the command line says.
-    const sph::render::SceneRenderHints hints = sceneRenderHints(*scene);
-    if (hints.spp && app.count("--spp") == 0) st.spp = *hints.spp;
-    if (hints.maxDepth && app.count("--max-depth") == 0) st.maxDepth = *hints.maxDepth;
-    if (hints.pathSampler && app.count("--path-sampler") == 0) st.pathSampler = *hints.pathSampler;
+    // The settings a scene file gives (pbrt-v4, Mitsuba 3) apply where the command line gives none.
+    const auto fileSet = sph::render::sceneFileSettings(*scene);
+    if (app.count("--spp") == 0 && fileSet.spp) st.spp = *fileSet.spp;
+    if (app.count("--max-depth") == 0 && fileSet.maxDepth) st.maxDepth = *fileSet.maxDepth;
+    if (app.count("--path-sampler") == 0 && fileSet.pathSampler) st.pathSampler = *fileSet.pathSampler;
+    if (!fileSet.summary.empty()) std::cerr << fileSet.summary << " (the command line overrides)\n";
     // Everything large is estimated before it is allocated.
     {
       MemoryEstimate mem;
