@@ -47,9 +47,9 @@ TEST(SceneParse, MissingFile) {
 // with the list of the known ones, whatever the file holds.
 TEST(SceneParse, UnknownExtensionListsTheKnownReaders) {
   const auto d = tempDir();
-  writeText(d / "s.pbrt", "Shape \"sphere\"\n");
-  expectError((d / "s.pbrt").string(), (d / "s.pbrt").string() + ":0:",
-              "unknown scene type '.pbrt' (known: .json (JSON scene), .obj/.OBJ (OBJ model))");
+  writeText(d / "s.x3d", "Shape \"sphere\"\n");
+  expectError((d / "s.x3d").string(), (d / "s.x3d").string() + ":0:",
+              "unknown scene type '.x3d' (known: .json (JSON scene), .obj/.OBJ (OBJ model), .xml (Mitsuba 3 scene))");
   writeText(d / "noext", "{}\n");
   expectError((d / "noext").string(), (d / "noext").string() + ":0:", "unknown scene type '' (known: .json");
 }
