@@ -16,6 +16,7 @@
 #include <stdexcept>
 
 #include "renderer/readers/text_input.h"
+#include "renderer/spectra.h"
 
 namespace sph::render::readers::mitsuba {
 
@@ -123,6 +124,11 @@ Tag tagOf(std::string_view name, bool hasType) {
 
 bool isTransformOp(Tag t) {
   return t == Tag::Translate || t == Tag::Rotate || t == Tag::Scale || t == Tag::LookAt || t == Tag::Matrix;
+}
+
+// Mitsuba's names of the properties whose spectra are not reflectances (not clamped to 1).
+bool unboundedSpectrum(const std::string& name) {
+  return name == "eta" || name == "k" || name == "int_ior" || name == "ext_ior";
 }
 
 // Duff et al. 2017, "Building an Orthonormal Basis, Revisited": the first tangent of n (Mitsuba's
@@ -312,7 +318,8 @@ class Parser {
 
   Mat4 transformOp(const FileText& f, const pugi::xml_node& n, Tag tag) const;
   void property(const FileText& f, pugi::xml_node n, Tag tag, Object* parent);
-  V3 spectrum(const FileText& f, const pugi::xml_node& n) const;
+  V3 spectrum(const FileText& f, const pugi::xml_node& n, bool withinEmitter);
+  fs::path resolve(const fs::path& p) const;
   void include(const FileText& f, const pugi::xml_node& n, Object* parent, int depth);
 
   // Parses element n under `parent` (null: the root); returns the id of an object element.
@@ -374,16 +381,39 @@ Mat4 Parser::transformOp(const FileText& f, const pugi::xml_node& n, Tag tag) co
   return m;
 }
 
-V3 Parser::spectrum(const FileText& f, const pugi::xml_node& n) const {
+V3 Parser::spectrum(const FileText& f, const pugi::xml_node& n, bool withinEmitter) {
   checkAttributes(f, n, {"name", "value", "filename"}, {"name"});
   const Loc at = f.at(n.offset_debug());
   const bool hasValue = n.attribute("value"), hasFile = n.attribute("filename");
   if (hasValue == hasFile) failAt(at, "<spectrum> needs exactly one of 'value' or 'filename'");
-  const auto t = tokens(attr(n, "value"));
-  // A uniform spectrum is grey in Mitsuba's RGB modes; sampled spectra would need the CIE curves.
-  if (hasFile || t.size() != 1 || t[0].find(':') != std::string::npos)
-    failAt(at, "<spectrum>: only a single uniform value is supported (wavelength:value lists and spectrum files are not; give <rgb>)");
-  return V3(float(number(f, n, t[0], "spectrum value")));
+  std::vector<std::pair<double, double>> pairs;
+  if (hasValue) {
+    const auto t = tokens(attr(n, "value"));
+    if (t.size() == 1 && t[0].find(':') == std::string::npos)
+      return V3(float(number(f, n, t[0], "spectrum value")));  // uniform: grey in Mitsuba's RGB modes
+    for (const std::string& tok : t) {
+      const auto p = tokens(tok, ":");
+      if (p.size() != 2 || tok.find(':') != tok.rfind(':')) failAt(at, "<spectrum>: expected wavelength:value pairs, got " + shown(tok));
+      pairs.emplace_back(number(f, n, p[0], "wavelength"), number(f, n, p[1], "spectrum value"));
+    }
+  } else {  // Mitsuba's .spd text: "wavelength value" per line, '#' comments
+    const FileText& sf = load(resolve(attr(n, "filename")).string(), &at);
+    int line = 0;
+    for (size_t pos = 0; pos <= sf.text.size();) {
+      const size_t end = std::min(sf.text.find('\n', pos), sf.text.size());
+      const std::string_view ln(sf.text.data() + pos, end - pos);
+      pos = end + 1, ++line;
+      const auto w = tokens(ln, " \t\r");
+      if (w.empty() || w[0][0] == '#') continue;
+      double a, b;
+      if (w.size() != 2 || !toDouble(w[0], a) || !toDouble(w[1], b)) failAt({sf.path, line}, "spectrum file: expected 'wavelength value'");
+      pairs.emplace_back(a, b);
+    }
+  }
+  if (pairs.size() < 2) failAt(at, "<spectrum>: a sampled spectrum needs at least 2 wavelength:value pairs");
+  for (size_t i = 1; i < pairs.size(); ++i)
+    if (!(pairs[i].first > pairs[i - 1].first)) failAt(at, "<spectrum>: wavelengths must increase");
+  return spectrumToRgb(pairs, !(withinEmitter || unboundedSpectrum(attr(n, "name"))));
 }
 
 void Parser::property(const FileText& f, pugi::xml_node n, Tag tag, Object* parent) {
@@ -437,7 +467,7 @@ void Parser::property(const FileText& f, pugi::xml_node n, Tag tag, Object* pare
       break;
     }
     case Tag::Spectrum: {
-      const V3 c = spectrum(f, n);
+      const V3 c = spectrum(f, n, parent->tag == "emitter");
       addProperty(f, n, parent, Property::Kind::Color).rgb = c;
       break;
     }
@@ -462,19 +492,18 @@ void Parser::property(const FileText& f, pugi::xml_node n, Tag tag, Object* pare
   if (n.first_child()) failAt(at, "node <" + std::string(n.first_child().name()) + "> cannot occur as child of a property");
 }
 
+// Mitsuba's file resolver: the <path> folders (the last added first), then the scene file's folder.
+fs::path Parser::resolve(const fs::path& p) const {
+  if (!p.is_relative()) return p;
+  for (const fs::path& dir : searchPaths_)
+    if (std::error_code ec; fs::exists(dir / p, ec)) return dir / p;
+  return sceneDir_ / p;
+}
+
 void Parser::include(const FileText& f, const pugi::xml_node& n, Object* parent, int depth) {
   checkAttributes(f, n, {"filename"}, {"filename"});
   const Loc at = f.at(n.offset_debug());
-  fs::path p = attr(n, "filename");
-  if (p.is_relative()) {
-    fs::path found = sceneDir_ / p;
-    for (const fs::path& dir : searchPaths_)
-      if (std::error_code ec; fs::exists(dir / p, ec)) {
-        found = dir / p;
-        break;
-      }
-    p = found;
-  }
+  const fs::path p = resolve(attr(n, "filename"));
   std::error_code ec;
   const fs::path canon = fs::weakly_canonical(p, ec);
   const std::string key = ec ? p.string() : canon.string();
@@ -617,6 +646,28 @@ void Parser::resolveAliases() {
 }
 
 }  // namespace
+
+V3 spectrumToRgb(const std::vector<std::pair<double, double>>& pairs, bool bounded) {
+  constexpr int kSteps = 1000;
+  constexpr double kMin = 360, kMax = 830;
+  double yBar = 0;  // 1 / MI_CIE_Y_NORMALIZATION, of the same curves and sum
+  double xyz[3] = {0, 0, 0};
+  size_t k = 0;
+  for (int i = 0; i < kSteps; ++i) {
+    const double w = kMin + (i / double(kSteps - 1)) * (kMax - kMin);
+    const V3 c = spectra::cieXyz(w);
+    yBar += c.y;
+    if (w < pairs.front().first || w > pairs.back().first) continue;
+    while (k + 2 < pairs.size() && pairs[k + 1].first <= w) ++k;
+    const auto [w0, v0] = pairs[k];
+    const auto [w1, v1] = pairs[k + 1];
+    const double v = ((w - w1) * v0 + (w0 - w) * v1) / (w0 - w1);
+    xyz[0] += c.x * v, xyz[1] += c.y * v, xyz[2] += c.z * v;
+  }
+  V3 rgb = spectra::xyzToLinearSrgb(V3(float(xyz[0] / yBar), float(xyz[1] / yBar), float(xyz[2] / yBar)));
+  for (int i = 0; i < 3; ++i) (&rgb.x)[i] = std::clamp((&rgb.x)[i], 0.0f, bounded ? 1.0f : INFINITY);
+  return rgb;
+}
 
 Document readDocument(const std::string& path, const Parameters& params) {
   Parser p(path, params);

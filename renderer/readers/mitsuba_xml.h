@@ -88,4 +88,12 @@ Document readDocument(const std::string& path, const Parameters& params);
 // Parses "name=value" (as given to -D); throws std::invalid_argument on a malformed one.
 std::pair<std::string, std::string> parseParameter(const std::string& text);
 
+// Linear sRGB of a spectrum of increasing (nm, value) pairs as Mitsuba's spectrum_list_to_srgb
+// reduces it in its RGB modes (src/core/spectrum.cpp): 1000 points over 360..830 nm, the pairs'
+// linear interpolant inside their range (0 outside) times the CIE 1931 curves, divided by the sum
+// of y-bar (MI_CIE_Y_NORMALIZATION: a constant 1 over the whole range has Y = 1), XYZ to linear
+// sRGB, then clamped to [0, 1] (`bounded`: reflectances) or to >= 0. Mitsuba tabulates the CIE
+// curves; here they are Wyman et al.'s fit (renderer/spectra.h), within about 1% of the table.
+V3 spectrumToRgb(const std::vector<std::pair<double, double>>& pairs, bool bounded);
+
 }  // namespace sph::render::readers::mitsuba

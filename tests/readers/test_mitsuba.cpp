@@ -190,6 +190,26 @@ TEST(Mitsuba, PluginMappings) {
   EXPECT_EQ(s->fileSettings.maxDepth, 1024);  // no integrator: Mitsuba's path tracer of unbounded depth
 }
 
+// Sampled spectra reduce to RGB as Mitsuba's RGB modes do: the equal-energy spectrum E is
+// XYZ = (1, 1, 1) per unit value, linear sRGB (1.2049, 0.9483, 0.9088) (IEC 61966-2-1 matrix);
+// reflectances are clamped to 1, emitters' spectra only at 0. Tolerance: the CIE fit's error.
+TEST(Mitsuba, SampledSpectraReduceAsMitsubaDoes) {
+  Dir d;
+  d.write("e.spd", "# equal energy\n360 10\n830 10\n");
+  auto s = read(d.write("s.xml", scene(R"(
+    <shape type="cube"><bsdf type="diffuse"><spectrum name="reflectance" value="360:0.5, 830:0.5"/></bsdf></shape>
+    <shape type="disk"><bsdf type="diffuse"><spectrum name="reflectance" value="360:2, 830:2"/></bsdf>
+      <emitter type="area"><spectrum name="radiance" filename="e.spd"/></emitter></shape>)")));
+  const V3 r = s->materials[s->meshes[0].materials[0]].paramsOf<Lambert>().reflectance.value;
+  EXPECT_NEAR(r.x, 0.5 * 1.2049, 5e-3);
+  EXPECT_NEAR(r.y, 0.5 * 0.9483, 5e-3);
+  EXPECT_NEAR(r.z, 0.5 * 0.9088, 5e-3);
+  const Material& lit = s->materials[s->meshes[1].materials[0]];
+  EXPECT_FLOAT_EQ(lit.paramsOf<Lambert>().reflectance.value.x, 1.0f);  // 2 * 1.2049 clamped
+  EXPECT_NEAR(lit.emission.x, 10 * 1.2049, 0.05);                      // not clamped
+  EXPECT_NEAR(lit.emission.y, 10 * 0.9483, 0.05);
+}
+
 TEST(Mitsuba, RefusalsNameFileLineAndPlugin) {
   Dir d;
   struct Case {
@@ -201,7 +221,7 @@ TEST(Mitsuba, RefusalsNameFileLineAndPlugin) {
       {"\n<shape type=\"cube\"><bsdf type=\"diffuse\"><texture type=\"bitmap\" name=\"reflectance\"/></bsdf></shape>", "textures are not supported"},
       {"\n<emitter type=\"spot\"/>", ":2: <emitter type=\"spot\">: unsupported emitter"},
       {"\n<shape type=\"cube\"><float name=\"radius\" value=\"1\"/></shape>", ":2: unreferenced property 'radius'"},
-      {"\n<shape type=\"cube\"><bsdf type=\"diffuse\"><spectrum name=\"reflectance\" value=\"400:0.1, 700:0.5\"/></bsdf></shape>", "only a single uniform value"},
+      {"\n<shape type=\"cube\"><bsdf type=\"diffuse\"><spectrum name=\"reflectance\" value=\"700:0.1, 400:0.5\"/></bsdf></shape>", "wavelengths must increase"},
       {"\n<shape type=\"sphere\"><transform name=\"to_world\"><scale x=\"2\"/></transform></shape>", "scale uniformly"},
       {"\n<shape type=\"cube\"><bogus/></shape>", ":2: unexpected tag <bogus>"},
       {"\n<integrator type=\"path\"><integer name=\"max_depth\" value=\"0\"/></integrator>", "black image"},
