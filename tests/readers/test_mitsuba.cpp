@@ -247,16 +247,22 @@ TEST(Mitsuba, HostileDocumentsFailBounded) {
     laugh.append(numbered("<default name=\"a", i)).append(numbered("\" value=\"$a", i - 1)).append(numbered("$a", i - 1)).append("\"/>");
   laugh += "<integrator type=\"path\"><string name=\"x\" value=\"$a39\"/></integrator></scene>";
   EXPECT_NE(errorOf(d.write("laugh.xml", laugh)).find("grows beyond"), std::string::npos);
-  // A diamond of includes (each file includes the next twice) is bounded by the include count.
-  for (int i = 0; i < 30; ++i) {
+  // A diamond of includes (each file includes the next twice: 2^12 reads) is bounded by the
+  // include count; a chain deeper than 15 by the include depth.
+  for (int i = 0; i < 12; ++i) {
     const std::string next = numbered("i", i + 1).append(".xml");
     std::string text = "<scene version=\"3.0.0\">";
     for (int k = 0; k < 2; ++k) text.append("<include filename=\"").append(next).append("\"/>");
     d.write(numbered("i", i).append(".xml"), text.append("</scene>"));
   }
-  d.write("i30.xml", "<scene version=\"3.0.0\"/>");
+  d.write("i12.xml", "<scene version=\"3.0.0\"/>");
   const std::string e = errorOf((d.p / "i0.xml").string());
-  EXPECT_TRUE(e.find("included files") != std::string::npos || e.find("deeper than 15") != std::string::npos) << e;
+  EXPECT_NE(e.find("more than 1024 included files"), std::string::npos) << e;
+  for (int i = 0; i < 20; ++i)
+    d.write(numbered("c", i).append(".xml"), std::string("<scene version=\"3.0.0\"><include filename=\"").append(numbered("c", i + 1)).append(".xml\"/></scene>"));
+  d.write("c20.xml", "<scene version=\"3.0.0\"/>");
+  const std::string chain = errorOf((d.p / "c0.xml").string());
+  EXPECT_NE(chain.find("deeper than 15"), std::string::npos) << chain;
   EXPECT_NE(errorOf(d.write("bad.xml", "<scene version=\"3.0.0\"><shape type=\"cube\"></scene>")).find("bad.xml:1: XML:"), std::string::npos);
 }
 
