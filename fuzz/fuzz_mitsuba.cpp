@@ -23,7 +23,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     auto scene = sph::render::loadScene(path.string(), {{"wall", "0.5, 0.5, 0.5"}});
     (void)sph::render::effectsSummary(*scene);
     (void)sph::render::sceneWarnings(*scene);
-    (void)sph::render::sceneRenderHints(*scene);
+    (void)sph::render::sceneFileSettings(*scene);
   } catch (const std::exception&) {
   }
   return 0;

@@ -599,8 +599,7 @@ void Builder::shape(const Object& o) {
   } else if (t == "obj" || t == "ply") {
     const std::string file = p.string("filename", "");
     if (file.empty()) p.refuse("needs a 'filename'");
-    fs::path fp = file;
-    if (fp.is_relative()) fp = fs::path(d_.files.front()).parent_path() / fp;
+    const fs::path fp = d_.resolve(file);
     const bool faceNormals = p.boolean("face_normals", false);
     Geometry g;
     if (std::error_code ec; !fs::is_regular_file(fp, ec)) p.refuse("mesh file " + shown(fp.string()) + " is not a regular file");

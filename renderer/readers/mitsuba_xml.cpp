@@ -171,6 +171,8 @@ class Parser {
     const std::string id = element(f, root, nullptr, 0);
     doc_.scene = doc_.objects.at(id);
     resolveAliases();
+    for (const fs::path& p : searchPaths_) doc_.searchPaths.push_back(p.string());
+    doc_.searchPaths.push_back(sceneDir_.string());
     return std::move(doc_);
   }
 
@@ -667,6 +669,14 @@ V3 spectrumToRgb(const std::vector<std::pair<double, double>>& pairs, bool bound
   V3 rgb = spectra::xyzToLinearSrgb(V3(float(xyz[0] / yBar), float(xyz[1] / yBar), float(xyz[2] / yBar)));
   for (int i = 0; i < 3; ++i) (&rgb.x)[i] = std::clamp((&rgb.x)[i], 0.0f, bounded ? 1.0f : INFINITY);
   return rgb;
+}
+
+std::string Document::resolve(const std::string& name) const {
+  const fs::path p = name;
+  if (!p.is_relative() || searchPaths.empty()) return name;
+  for (const std::string& dir : searchPaths)
+    if (std::error_code ec; fs::exists(fs::path(dir) / p, ec)) return (fs::path(dir) / p).string();
+  return (fs::path(searchPaths.back()) / p).string();
 }
 
 Document readDocument(const std::string& path, const Parameters& params) {

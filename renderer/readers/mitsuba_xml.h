@@ -69,6 +69,10 @@ struct Document {
   std::shared_ptr<Object> scene;                           // the root <scene>
   std::vector<std::string> files;  // every file read, the scene file first
   uint64_t hash = 0;               // digest of the bytes of every file read
+  // Where a relative file name is looked up (Mitsuba's file resolver): the <path> folders, the
+  // last added first, then the scene file's folder.
+  std::vector<std::string> searchPaths;
+  std::string resolve(const std::string& name) const;
 };
 
 // `name=value` parameters of the command line (Mitsuba's -D), applied before the file's <default>s.
