@@ -212,7 +212,7 @@ class Parser {
   std::string attr(const pugi::xml_node& n, const char* a) const { return n.attribute(a).value(); }
 
   // Mitsuba's check_attributes: no attribute outside `allowed`; all of `required`.
-  void checkAttributes(const FileText& f, const pugi::xml_node& n, std::set<std::string> allowed,
+  void checkAttributes(const FileText& f, const pugi::xml_node& n, const std::set<std::string>& allowed,
                        const std::set<std::string>& required) const {
     for (const pugi::xml_attribute a : n.attributes())
       if (!allowed.count(a.name()))
@@ -376,7 +376,7 @@ Mat4 Parser::transformOp(const FileText& f, const pugi::xml_node& n, Tag tag) co
     if (t.size() != 16 && t.size() != 9) failAt(at, "<matrix>: expected 16 or 9 values, got " + std::to_string(t.size()));
     const int k = t.size() == 16 ? 4 : 3;
     for (int i = 0; i < k; ++i)
-      for (int j = 0; j < k; ++j) m(i, j) = number(f, n, t[size_t(k * i + j)], "matrix value");
+      for (int j = 0; j < k; ++j) m(i, j) = number(f, n, t[size_t(k) * size_t(i) + size_t(j)], "matrix value");
     if (k == 4 && (m(3, 0) != 0 || m(3, 1) != 0 || m(3, 2) != 0 || m(3, 3) != 1))
       failAt(at, "<matrix>: the last row must be 0 0 0 1 (projective transforms are not supported)");
   }
