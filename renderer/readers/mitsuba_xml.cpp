@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <set>
 #include <stdexcept>
+#include <unordered_map>
 
 #include "renderer/readers/text_input.h"
 #include "renderer/spectra.h"
@@ -186,6 +187,7 @@ class Parser {
   std::map<std::string, std::pair<std::string, Loc>> aliases_;  // as -> (id, where)
   uint64_t totalBytes_ = 0;
   int idCounter_ = 0;
+  std::unordered_map<const Object*, std::unordered_map<std::string, int>> names_;  // property name -> line
   Document doc_;
 
   FileText& load(const std::string& path, const Loc* from) {
@@ -277,14 +279,17 @@ class Parser {
     return true;
   }
 
-  Property& addProperty(const FileText& f, const pugi::xml_node& n, Object* parent, Property::Kind kind) {
+  // A property of `parent` named `name` (default: the element's name attribute); a name given
+  // twice is an error (an index per object keeps a scene of 10^5 shapes linear).
+  Property& addProperty(const FileText& f, const pugi::xml_node& n, Object* parent, Property::Kind kind,
+                        std::string name = {}) {
     Property p;
     p.kind = kind;
-    p.name = attr(n, "name");
+    p.name = name.empty() ? attr(n, "name") : std::move(name);
     p.loc = f.at(n.offset_debug());
-    for (const Property& q : parent->props)
-      if (q.name == p.name)
-        failAt(p.loc, "property " + shown(p.name) + " given twice in <" + parent->tag + "> (first at line " + std::to_string(q.loc.line) + ")");
+    auto [it, fresh] = names_[parent].emplace(p.name, p.loc.line);
+    if (!fresh)
+      failAt(p.loc, "property " + shown(p.name) + " given twice in <" + parent->tag + "> (first at line " + std::to_string(it->second) + ")");
     parent->props.push_back(std::move(p));
     return parent->props.back();
   }
@@ -554,9 +559,7 @@ std::string Parser::object(const FileText& f, pugi::xml_node n, Object* parent, 
   if (parent) {
     std::string name = attr(n, "name");
     if (name.empty()) name = "_arg_" + std::to_string(parent->props.size());
-    Property& p = addProperty(f, n, parent, Property::Kind::Object);
-    p.name = name;
-    p.ref = obj->id;
+    addProperty(f, n, parent, Property::Kind::Object, name).ref = obj->id;
   }
   return obj->id;
 }
@@ -590,9 +593,7 @@ std::string Parser::element(const FileText& f, pugi::xml_node n, Object* parent,
       checkAttributes(f, n, {"id", "name"}, {"id"});
       std::string name = attr(n, "name");
       if (name.empty()) name = "_arg_" + std::to_string(parent->props.size());
-      Property& p = addProperty(f, n, parent, Property::Kind::Object);
-      p.name = name;
-      p.ref = attr(n, "id");
+      addProperty(f, n, parent, Property::Kind::Object, name).ref = attr(n, "id");
       break;
     }
     case Tag::Alias: {
