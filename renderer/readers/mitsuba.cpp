@@ -396,6 +396,18 @@ void Builder::emitter(const Object& o) {
   p.done();
 }
 
+// Mitsuba's microfacet parameters: distribution (beckmann by default; the renderer has GGX only),
+// alpha (0.1) or alpha_u/alpha_v (anisotropy refused: the renderer's tangent frames are not the
+// shapes' uv directions Mitsuba uses), sample_visible (a sampling choice: same expected image).
+float microfacetAlpha(const Plugin& p) {
+  if (p.string("distribution", "beckmann") != "ggx") p.refuse("only distribution \"ggx\" is supported (Mitsuba's default is beckmann)");
+  const double a = p.number("alpha", 0.1, 0, 1);
+  const double au = p.number("alpha_u", a, 0, 1), av = p.number("alpha_v", a, 0, 1);
+  if (au != av) p.refuse("anisotropic roughness (alpha_u != alpha_v) is not supported");
+  p.boolean("sample_visible", true);
+  return float(au);
+}
+
 Material Builder::bsdf(const Object& o, bool twoSided) {
   const Plugin p(d_, o);
   Material m;
@@ -419,22 +431,35 @@ Material Builder::bsdf(const Object& o, bool twoSided) {
     if (!isWhite(p.color("specular_reflectance", V3(1.f)))) p.refuse("a specular_reflectance other than 1 is not supported");
     m.set("tint", p.color("specular_transmittance", V3(1.f)));
   } else if (t == "conductor" || t == "roughconductor") {
-    // Mitsuba's material "none" (the default) is eta = 0, k = 1: Fresnel reflectance 1.
-    if (p.string("material", "none") != "none" || p.has("eta") || p.has("k"))
-      p.refuse("only material \"none\" (a perfect reflector scaled by specular_reflectance) is supported: the renderer has no complex Fresnel yet");
-    const V3 r = p.color("specular_reflectance", V3(1.f));
-    if (t == "conductor") {
-      m.set("mirror", r);
+    const float alpha = t == "conductor" ? 0.0f : microfacetAlpha(p);
+    const bool complexIor = p.has("eta") || p.has("k");
+    if (complexIor) {
+      // A complex index eta + i k per RGB channel: the renderer's conductor lobe (pbrt-v4's
+      // ConductorBxDF), alpha given directly (no remapping).
+      if (p.has("material")) p.refuse("give either 'material' or 'eta' and 'k'");
+      if (!p.has("eta") || !p.has("k")) p.refuse("a conductor needs both 'eta' and 'k'");
+      if (!isWhite(p.color("specular_reflectance", V3(1.f)))) p.refuse("specular_reflectance other than 1 with eta/k is not supported");
+      m.set("conductor.eta", p.color("eta", V3(0.f))), m.set("conductor.k", p.color("k", V3(1.f)));
+      m.set("conductor.remaproughness", 0.0f), m.set("conductor.roughness", alpha);
     } else {
-      if (p.string("distribution", "beckmann") != "ggx") p.refuse("only distribution \"ggx\" is supported (Mitsuba's default is beckmann)");
-      const double a = p.number("alpha", 0.1, 0, 1e6);
-      const double au = p.number("alpha_u", a, 0, 1e6), av = p.number("alpha_v", a, 0, 1e6);
-      if (au != av) p.refuse("anisotropic roughness (alpha_u != alpha_v) is not supported");
-      p.boolean("sample_visible", true);  // a sampling choice: the expected image is the same
-      m.set("glossy", r), m.set("roughness", float(au));
+      // Mitsuba's material "none" (the default) is eta = 0, k = 1: Fresnel reflectance 1. Named
+      // metals need Mitsuba's spectral tables, which the renderer does not have.
+      if (p.string("material", "none") != "none") p.refuse("named conductor materials are not supported (give eta and k, or material \"none\")");
+      const V3 r = p.color("specular_reflectance", V3(1.f));
+      if (t == "conductor") m.set("mirror", r);
+      else m.set("glossy", r), m.set("roughness", alpha);
     }
+  } else if (t == "roughdielectric") {
+    oneSidedMatters = false;
+    // The renderer's rough dielectric (pbrt-v4's, with its height-correlated masking: Mitsuba's
+    // is the separable product, which differs slightly at grazing angles), alpha given directly.
+    const float alpha = microfacetAlpha(p);
+    m.set("ior", float(iorParam(p, "int_ior", "bk7") / iorParam(p, "ext_ior", "air")));
+    if (!isWhite(p.color("specular_reflectance", V3(1.f)))) p.refuse("a specular_reflectance other than 1 is not supported");
+    m.set("tint", p.color("specular_transmittance", V3(1.f)));
+    m.set("dielectric.remaproughness", 0.0f), m.set("dielectric.roughness", alpha);
   } else {
-    p.refuse("unsupported bsdf (supported: diffuse, dielectric, conductor, roughconductor with ggx, twosided)");
+    p.refuse("unsupported bsdf (supported: diffuse, dielectric, roughdielectric and roughconductor with ggx, conductor, twosided)");
   }
   if (!twoSided && oneSidedMatters)
     s_.warnings.push_back(located(o.loc, describe(o) + " is one-sided in Mitsuba (black from behind); the renderer shades both sides (wrap it in twosided)"));

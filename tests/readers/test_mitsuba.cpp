@@ -188,6 +188,22 @@ TEST(Mitsuba, PluginMappings) {
   EXPECT_TRUE(s->hasEnv);
   EXPECT_FLOAT_EQ(s->envRadiance.y, 0.25f);
   EXPECT_EQ(s->fileSettings.maxDepth, 1024);  // no integrator: Mitsuba's path tracer of unbounded depth
+  // Complex indices: the conductor lobes; a rough dielectric: its lobe, alpha as given.
+  s = read(d.write("t.xml", scene(R"(
+    <shape type="cube"><bsdf type="conductor"><rgb name="eta" value="0.2, 0.9, 1.1"/><rgb name="k" value="3.9, 2.4, 2.2"/></bsdf></shape>
+    <shape type="cube"><bsdf type="roughconductor"><string name="distribution" value="ggx"/><float name="alpha" value="0.25"/>
+      <rgb name="eta" value="0.2"/><rgb name="k" value="3"/></bsdf></shape>
+    <shape type="cube"><bsdf type="roughdielectric"><string name="distribution" value="ggx"/><float name="alpha" value="0.3"/></bsdf></shape>)")));
+  ASSERT_EQ(s->meshes.size(), 3u);
+  const Material& smooth = s->materials[s->meshes[0].materials[0]];
+  EXPECT_NE(smooth.lobeSet & (1u << BsdfLobes::indexOf<Conductor>()), 0u);
+  EXPECT_FLOAT_EQ(smooth.paramsOf<Conductor>().k.value.x, 3.9f);
+  const Material& roughC = s->materials[s->meshes[1].materials[0]];
+  EXPECT_NE(roughC.lobeSet & (1u << BsdfLobes::indexOf<RoughConductor>()), 0u);
+  EXPECT_FLOAT_EQ(roughC.paramsOf<RoughConductor>().distribution({}).ax, 0.25f);
+  const Material& roughD = s->materials[s->meshes[2].materials[0]];
+  EXPECT_NE(roughD.lobeSet & (1u << BsdfLobes::indexOf<RoughDielectric>()), 0u);
+  EXPECT_NEAR(roughD.paramsOf<RoughDielectric>().ior.value, 1.5046 / 1.000277, 1e-5);
 }
 
 // Sampled spectra reduce to RGB as Mitsuba's RGB modes do: the equal-energy spectrum E is
