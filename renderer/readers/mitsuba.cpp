@@ -636,6 +636,7 @@ void Builder::shape(const Object& o) {
         p.refuse(e.what());
       }
       g.positions = std::move(pm.positions), g.normals = std::move(pm.normals), g.indices = std::move(pm.indices);
+      s_.inputs.push_back(fp.string());
     } else {
       ObjOptions opt;
       opt.overrideAll = int(mat);  // Mitsuba ignores the OBJ's materials: the shape's bsdf is used
@@ -660,6 +661,7 @@ std::shared_ptr<Scene> readMitsubaScene(const std::string& path, const mitsuba::
   const Document doc = mitsuba::readDocument(path, params);
   auto scene = std::make_shared<Scene>();
   scene->path = path;
+  scene->inputs = doc.files;  // the scene file, its includes and spectrum files (meshes: added as read)
   Builder b(doc, *scene);
   b.run();
   scene->hash = hashHex(doc.hash);

@@ -1,4 +1,6 @@
 // discrepancy: generalized discrepancy D(N) of point sets (points, eval, table, readings).
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -7,7 +9,9 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <functional>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -15,6 +19,7 @@
 #include <vector>
 
 #include "common/cli.h"
+#include "common/cli_app.h"
 #include "common/files.h"
 #include "common/strings.h"
 #include "tools/datadir/datadir.h"
@@ -104,9 +109,33 @@ std::vector<int> sizes(int nMin, int nMax) {
   return ns;
 }
 
+// For the methods whose column the library does not reproduce (ours/paper far from 1), the line
+// that says which reading of the paper does, with that reading's D / paper range over the same
+// cells (tools/discrepancy/findings.md has the argument).
+std::map<std::string, std::string> readingNotes(const std::vector<Cell>& cells, uint64_t seed,
+                                                const DiscrepancyOptions& opt) {
+  std::map<std::string, std::string> notes;
+  std::map<std::string, std::pair<double, double>> range;  // method -> min, max of reading / paper
+  for (const Cell& c : cells) {
+    const auto rr = readings::reproducingReading(c.method);
+    if (!rr || c.paper <= 0) continue;
+    const double ratio = discrepancy(rr->reading->make(c.rng, c.n, seed), opt) / c.paper;
+    auto [it, fresh] = range.try_emplace(c.method, ratio, ratio);
+    if (!fresh) it->second = {std::min(it->second.first, ratio), std::max(it->second.second, ratio)};
+  }
+  for (const auto& [m, r] : range) {
+    const auto rr = readings::reproducingReading(m);
+    notes[m] = "the paper's column is the reading '" + rr->reading->id + "' (" + rr->what +
+               "): its D / paper is " + fmt("%.3f", r.first) + " ... " + fmt("%.3f", r.second) +
+               " over these cells; " + rr->why + " (tools/discrepancy/findings.md)";
+  }
+  return notes;
+}
+
 // One block per method: rows N, columns generators (the paper's Figure-2 layout).
 std::string layout(const std::vector<Cell>& cells, const std::vector<std::string>& methods,
-                   const std::vector<std::string>& rngs, const std::vector<int>& ns, bool compare, bool markdown) {
+                   const std::vector<std::string>& rngs, const std::vector<int>& ns, bool compare, bool markdown,
+                   const std::map<std::string, std::string>& notes = {}) {
   std::ostringstream o;
   auto find = [&](const std::string& m, const std::string& r, int n) -> const Cell* {
     for (const Cell& c : cells)
@@ -141,6 +170,8 @@ std::string layout(const std::vector<Cell>& cells, const std::vector<std::string
       }
       o << '\n';
     }
+    if (const auto it = notes.find(m); compare && it != notes.end())
+      o << (markdown ? "\n" : "  ") << (markdown ? "Note: " : "note: ") << it->second << '\n';
   }
   return o.str();
 }
@@ -154,6 +185,45 @@ std::string csvOf(const std::vector<Cell>& cells) {
   return o.str();
 }
 
+// Progress of a long pair sum on stderr (rank 0): a live line on a terminal, else a line per 10 %,
+// with the elapsed time and an estimate of the rest. Sets below 20000 points (under a second) stay
+// quiet.
+std::function<void(double)> pairProgress(size_t n) {
+  if (n < 20000 || !sph::mpi::isRoot()) return {};
+  const bool tty = ::isatty(2);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::fprintf(stderr, "discrepancy: %zu points, %.3g pairs\n", n, double(n) * double(n - 1) / 2);
+  auto next = std::make_shared<int>(10);
+  return [=](double f) {
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const int pct = int(100 * f);
+    if (!tty && pct < *next && f < 1) return;
+    *next = pct / 10 * 10 + 10;
+    std::fprintf(stderr, "%sdiscrepancy: %3d%% of the pair sum, %.1f s elapsed, about %.1f s left%s", tty ? "\r" : "", pct,
+                 el, f > 0 ? el * (1 - f) / f : 0.0, tty && f < 1 ? "" : "\n");
+    std::fflush(stderr);
+  };
+}
+
+// The table's inputs (the paper's CSV, the plot script, the findings the report quotes) against
+// its outputs (--csv, --report, --plot with the SVG and the data file written beside it): no output
+// may be an input or another output (common/files.h).
+void checkTableFiles(const std::string& paperCsv, const std::string& plotScript, const std::string& csvOut,
+                     const std::string& plotOut, const std::string& reportOut) {
+  std::vector<PathParam> inputs{{"--paper-csv", paperCsv}, {"--plot-script", plotScript}};
+  if (!reportOut.empty()) inputs.push_back({"--report (its findings)", forData("--report", "tools/discrepancy/findings.md")});
+  std::vector<PathParam> outputs{{"--csv", csvOut}, {"--report", reportOut}, {"--plot", plotOut}};
+  if (!plotOut.empty()) {
+    outputs.push_back({"--plot (its SVG)", fs::path(plotOut).replace_extension(".svg").string()});
+    outputs.push_back({"--plot (its data file)", plotOut + ".data.csv"});
+  }
+  try {
+    checkNoAliasing(inputs, outputs);
+  } catch (const std::runtime_error& e) {
+    throw UserError(e.what());
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -163,6 +233,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   std::string kernelName = "auto";
   app.add_option("--kernel", kernelName, "engine kernel: auto, scalar, sse4, avx2, avx512, log1p")->capture_default_str();
+  app.fallthrough();  // --kernel also after the subcommand (`discrepancy eval P.csv --kernel scalar`)
 
   // points
   auto* pts = app.add_subcommand("points", "write one point set as x,y,z lines (full double precision)");
@@ -172,7 +243,7 @@ int main(int argc, char** argv) {
   pts->add_option("--method", method, "sampling method (see `samplers list`)")->required();
   pts->add_option("--rng", rng, "generator")->required();
   pts->add_option("--n", n, "number of points N")->required();
-  pts->add_option("--seed", seed, "seed (0 = the generator's default seeding)")->capture_default_str();
+  addSeedOption(pts, "--seed", seed, "seed (0 = the generator's default seeding; 0 .. 2^64-1)");
   pts->add_option("--domain", domainName, "sphere | hemisphere")->capture_default_str();
   pts->add_option("--fill", fillName, "independent | symmetric (the paper's copies of one sub-domain)")
       ->capture_default_str();
@@ -196,7 +267,7 @@ int main(int argc, char** argv) {
   tb->add_option("--rngs", rngsArg, "comma-separated generators (default: the paper's four)");
   tb->add_option("--n-min", nMin, "smallest N")->capture_default_str();
   tb->add_option("--n-max", nMax, "largest N")->capture_default_str();
-  tb->add_option("--seed", tSeed, "seed of every generator stream")->capture_default_str();
+  addSeedOption(tb, "--seed", tSeed, "seed of every generator stream (0 .. 2^64-1)");
   tb->add_option("--domain", tDomain, "sphere | hemisphere")->capture_default_str();
   tb->add_option("--fill", tFill, "independent | symmetric")->capture_default_str();
   tb->add_flag("--compare-paper", compare, "show the paper's Figure-2 value and our/paper ratio beside each cell");
@@ -211,7 +282,7 @@ int main(int argc, char** argv) {
   tb->add_option("--report", reportOut,
                  "write the reproduction report (Markdown: this table vs the paper, then every reading)");
 
-  CLI11_PARSE(app, argc, argv);
+  if (const auto status = parseCommandLine(app, argc, argv, 2)) return *status;
   if (!*ev && !sph::mpi::isRoot()) return 0;  // only `eval` is shared out; rank 0 does the rest
 
   try {
@@ -239,8 +310,12 @@ int main(int argc, char** argv) {
     }
 
     if (*ev) {
+      // Every rank reads the file itself (a shared filesystem); standard input reaches rank 0 only.
+      if (evalFile == "-" && sph::mpi::size() > 1)
+        throw UserError("eval: standard input ('-') cannot be read by the " + std::to_string(sph::mpi::size()) +
+                        " MPI ranks (mpirun gives it to rank 0 only); write the points to a file every rank sees");
       const std::vector<Vec3> p = forOption("", [&] { return readPointFile(evalFile).points; });
-      const double d = sph::mpi::discrepancy(p, opt);  // pair sum shared over MPI ranks, if any
+      const double d = sph::mpi::discrepancy(p, opt, pairProgress(p.size()));  // shared over MPI ranks, if any
       if (!sph::mpi::isRoot()) return 0;
       std::printf("N %zu\nD %.17g\nD*sqrt(N) %.6f\n", p.size(), d, d * std::sqrt(double(p.size())));
       return 0;
@@ -262,6 +337,8 @@ int main(int argc, char** argv) {
       if (paperCsv.empty()) paperCsv = forData("--paper-csv", "data/paper/figure2-discrepancy.csv");
       paper = readPaper(paperCsv);
     }
+    if (!plotOut.empty() && plotScript.empty()) plotScript = forData("--plot-script", "tools/plot_discrepancy.py");
+    checkTableFiles(paperCsv, plotScript, csvOut, plotOut, reportOut);
     const auto ns = sizes(nMin, nMax);
     std::vector<Cell> cells;
     const auto t0 = std::chrono::steady_clock::now();
@@ -276,10 +353,10 @@ int main(int argc, char** argv) {
     std::cout << "D(N), " << toString(d) << ", fill " << toString(fill) << ", seed " << tSeed << ", kernel "
               << kernelDescription(opt.kernel) << ", "
               << cells.size() << " point sets in " << fmt("%.2f", secs) << " s\n";
-    std::cout << layout(cells, methods, rngs, ns, compare, false);
+    const auto notes = compare || !reportOut.empty() ? readingNotes(cells, tSeed, opt) : std::map<std::string, std::string>{};
+    std::cout << layout(cells, methods, rngs, ns, compare, false, notes);
     if (!csvOut.empty()) writeOutput(csvOut, csvOf(cells));
     if (!plotOut.empty()) {
-      if (plotScript.empty()) plotScript = forData("--plot-script", "tools/plot_discrepancy.py");
       if (python.empty()) python = pythonInterpreter();
       const std::string tmpCsv = plotOut + ".data.csv";
       writeOutput(tmpCsv, csvOf(cells));
@@ -300,7 +377,7 @@ int main(int argc, char** argv) {
            "Seed " << tSeed << " (each generator's default seeding), N = " << nMin << " ... " << nMax << ".\n\n"
         << "## 1. The library's methods (" << toString(d) << ", fill " << toString(fill)
         << ") beside the paper\n\nEach cell: our D / the paper's D / ratio.\n"
-        << layout(cells, methods, rngs, ns, true, true);
+        << layout(cells, methods, rngs, ns, true, true, notes);
       r << "\n## 2. Readings of the paper\n\nEach reading is a hypothesis about how the authors built their "
            "point sets (tools/discrepancy/readings.cpp). Columns: generator; each cell our D / paper D / ratio. "
            "\"max |diff|\" is the largest absolute difference from the paper over the column's eight N.\n";
