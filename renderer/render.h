@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "image/image.h"
@@ -129,10 +130,16 @@ struct RenderOutput {
 
 class Scene;  // opaque
 
-// Loads a JSON scene (.json), a pbrt-v4 scene (.pbrt, docs/scene-formats.md) or a bare OBJ or PLY
-// model (.obj, .ply, .ply.gz: default camera and environment).
+// Parameters of a scene file, `name=value` as the command line's -D gives them (Mitsuba 3 scenes'
+// `$name`; other formats take none).
+using SceneParameters = std::vector<std::pair<std::string, std::string>>;
+
+// Loads a JSON scene (.json), a pbrt-v4 scene (.pbrt), a Mitsuba 3 scene (.xml; docs/scene-formats.md)
+// or a bare OBJ or PLY model (.obj, .ply, .ply.gz: default camera and environment).
 // Throws std::runtime_error with a "file:line: message" text on bad input.
 std::shared_ptr<const Scene> loadScene(const std::string& path);
+// The same with scene parameters (throws std::runtime_error for a format that takes none).
+std::shared_ptr<const Scene> loadScene(const std::string& path, const SceneParameters& params);
 
 // Throws std::invalid_argument on bad settings (unknown sampler/rng listing valid names, ...).
 RenderOutput render(const Scene&, const RenderSettings&, const std::atomic<bool>* cancel = nullptr,
@@ -150,8 +157,9 @@ bool sceneHasPointLight(const Scene&);
 bool sceneEnvironmentUsesSampler(const Scene&);
 int sceneHeight(const Scene&);
 // Settings the scene file gives for the render (pbrt-v4 files: samples per pixel, maximum depth,
-// path sampler), for the options the command line leaves unset, and a one-line summary of how the
-// file's settings were mapped onto the renderer (empty for JSON and OBJ scenes).
+// path sampler; Mitsuba 3 files: the sampler's sample_count and kind, the integrator's max_depth),
+// for the options the command line leaves unset, and a one-line summary of how the file's
+// settings were mapped onto the renderer (empty for JSON and OBJ scenes).
 struct SceneFileSettings {
   std::optional<int> spp, maxDepth;
   std::optional<PathSamplerKind> pathSampler;

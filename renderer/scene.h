@@ -150,6 +150,15 @@ struct FileSettings {
   std::string summary;  // one line: how the file's renderer settings were mapped
 };
 
+// Settings a scene file gives besides the scene (pbrt-v4: the Sampler's pixel samples and type,
+// the Integrator's maximum depth; Mitsuba 3: the sampler's sample_count and kind, the path
+// integrator's max_depth), applied by `render` where its command line gives none.
+struct FileSettings {
+  std::optional<int> spp, maxDepth;
+  std::optional<PathSamplerKind> pathSampler;
+  std::string summary;  // one line: how the file's renderer settings were mapped
+};
+
 class Scene {
  public:
   Scene();
@@ -184,6 +193,7 @@ class Scene {
   V3 boundsMin, boundsMax;
   uint32_t effects = 0;
   std::vector<std::string> warnings;
+  FileSettings fileSettings;
   std::string hash;
   FileSettings fileSettings;
 

@@ -268,7 +268,7 @@ TEST(ObjMaterials, OnlyTheFirstLibraryOfAnMtllibLineIsRead) {
 TEST(Paths, DirectoriesAreNamedAsSuch) {
   TempDir d;
   fs::create_directories(d / "x.json");
-  EXPECT_TRUE(has(loadError(d / "x.json"), "x.json: is a directory (expected a scene file: .json, .obj, .pbrt or .ply)"))
+  EXPECT_TRUE(has(loadError(d / "x.json"), "x.json: is a directory (expected a scene file: .json, .obj, .pbrt, .ply or .xml)"))
       << loadError(d / "x.json");
   fs::create_directories(d / "y.obj");
   EXPECT_TRUE(has(loadError(d / "y.obj"), "y.obj: is a directory")) << loadError(d / "y.obj");

@@ -65,7 +65,7 @@ TEST(SceneParse, UnknownExtensionListsTheKnownReaders) {
   writeText(d / "s.x3d", "Shape \"sphere\"\n");
   expectError((d / "s.x3d").string(), (d / "s.x3d").string() + ":0:",
               "unknown scene type '.x3d' (known: .json (JSON scene), .obj/.OBJ (OBJ model), .pbrt (pbrt-v4 scene), "
-              ".ply/.gz (PLY model))");
+              ".ply/.gz (PLY model), .xml (Mitsuba 3 scene))");
   writeText(d / "noext", "{}\n");
   expectError((d / "noext").string(), (d / "noext").string() + ":0:", "unknown scene type '' (known: .json");
 }

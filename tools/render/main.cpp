@@ -154,7 +154,11 @@ int main(int argc, char** argv) {
   std::string scenePath, out, preview, variancePath, debugPixel, dumpDirections, referencePath, seedText = "0", pathSeedText, maxMemory = "auto";
   int debugSample = -1;
   bool list = false;
-  app.add_option("scene", scenePath, "scene file (.json, .pbrt) or model (.obj, .ply)");
+  app.add_option("scene", scenePath, "scene file (.json, .pbrt, Mitsuba 3 .xml) or model (.obj, .ply)");
+  std::vector<std::string> defines;
+  app.add_option("-D", defines, "NAME=VALUE: a parameter of a Mitsuba 3 scene ($NAME; wins over its <default>)")
+      ->allow_extra_args(false)  // one NAME=VALUE per -D: the scene path after it stays positional
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   app.add_option("--seed", seedText, "seed of every random stream (0 .. 2^64-1)")->capture_default_str();
   app.add_option("--path-seed", pathSeedText,
                  "seed of the path sampler's numbers alone (pixel jitter, light choice/point, lobe choice, Russian "
@@ -179,13 +183,19 @@ int main(int argc, char** argv) {
 
   try {
     const sph::mpi::QuietOtherRanks quiet;
+    sph::render::SceneParameters params;
+    for (const std::string& d : defines) {
+      const size_t eq = d.find('=');
+      if (eq == std::string::npos || eq == 0) throw std::runtime_error("-D " + d + ": expected NAME=VALUE");
+      params.emplace_back(d.substr(0, eq), d.substr(eq + 1));
+    }
     if (list) {
       std::cout << "methods (--sampler):\n";
       for (const sph::Method* m : sph::allMethods()) std::cout << "  " << m->name() << "  " << m->summary() << "\n";
       std::cout << "generators (--rng):\n";
       for (const sph::GeneratorInfo* g : sph::allGenerators()) std::cout << "  " << g->name << "  " << g->summary << "\n";
       if (!scenePath.empty()) {
-        auto scene = loadScene(scenePath);
+        auto scene = loadScene(scenePath, params);
         std::cout << "scene " << scenePath << ": " << sceneWidth(*scene) << "x" << sceneHeight(*scene)
                   << ", hash " << sceneHashOf(*scene) << "\n  effects: " << effectsSummary(*scene) << "\n";
         for (const auto& w : sceneWarnings(*scene)) std::cout << "  warning: " << w << "\n";
@@ -223,10 +233,10 @@ int main(int argc, char** argv) {
                                               {"--checkpoint", checkpoint}};  // read and rewritten
     checkFiles({scenePath}, referencePath, outputs);
 
-    auto scene = loadScene(scenePath);
+    auto scene = loadScene(scenePath, params);
     checkFiles(sceneInputs(*scene), referencePath, outputs);
     for (const auto& w : sceneWarnings(*scene)) std::cerr << "warning: " << w << "\n";
-    // The settings a scene file gives (pbrt-v4) apply where the command line gives none.
+    // The settings a scene file gives (pbrt-v4, Mitsuba 3) apply where the command line gives none.
     const auto fileSet = sph::render::sceneFileSettings(*scene);
     if (app.count("--spp") == 0 && fileSet.spp) st.spp = *fileSet.spp;
     if (app.count("--max-depth") == 0 && fileSet.maxDepth) st.maxDepth = *fileSet.maxDepth;
