@@ -192,7 +192,7 @@ class Builder {
   Scene& s_;
   std::map<const Object*, uint32_t> bsdfs_;                          // bsdf -> material
   std::map<std::pair<uint32_t, std::array<float, 3>>, uint32_t> emissive_;  // (material, radiance) -> material
-  bool sensorDone_ = false, integratorDone_ = false, warnedTwoSidedEmission_ = false;
+  bool sensorDone_ = false, integratorDone_ = false;
   std::string summary_;  // how the file's sampler and integrator settings were mapped
   void note(const std::string& s) { summary_.append(summary_.empty() ? "Mitsuba settings: " : "; ").append(s); }
   uint64_t hash_ = 0;
@@ -323,7 +323,11 @@ void Builder::film(const Plugin& sensor, const Object& o, double& aspect) {
     if (type == "box") {
       if (f.number("radius", 0.5, 1e-6, 1e6) != 0.5) f.refuse("the renderer's box filter is one pixel wide (radius 0.5)");
     } else if (type == "tent") {
-      f.number("radius", 1.0, 1e-6, 1e6);
+      // Mitsuba's tent is max(0, 1 - |x| / radius) per axis: the camera samples it exactly.
+      const float r = float(f.number("radius", 1.0, 1e-3, 64));
+      s_.camera.filter.kind = PixelFilter::Triangle;
+      s_.camera.filter.rx = s_.camera.filter.ry = r;
+      s_.camera.filter.name = "tent";
     } else if (type == "gaussian") {
       f.number("stddev", 0.5, 1e-6, 1e6);
     } else {
@@ -331,7 +335,7 @@ void Builder::film(const Plugin& sensor, const Object& o, double& aspect) {
     }
     f.done();
   }
-  if (type != "box")
+  if (type == "gaussian")
     s_.warnings.push_back(located(at, "rfilter " + shown(type) +
                                           " approximated by the renderer's one-pixel box filter (the image is slightly sharper)"));
   (void)sensor;
@@ -502,14 +506,11 @@ uint32_t Builder::material(const Plugin& shape) {
   const V3 L = e.color("radiance", V3(1.f));
   if (!(maxComp(L) <= kMaxEmitted) || !(minComp(L) >= 0)) e.refuse("'radiance' must be in [0, 1e12]");
   e.done();
-  if (!warnedTwoSidedEmission_) {
-    warnedTwoSidedEmission_ = true;
-    s_.warnings.push_back(located(es[0]->loc, "area emitters emit on both sides in the renderer (Mitsuba: the front side only)"));
-  }
   auto [it, inserted] = emissive_.emplace(std::make_pair(id, std::array<float, 3>{L.x, L.y, L.z}), uint32_t(s_.materials.size()));
   if (inserted) {
     Material m = s_.materials[id];
     m.emission = L;
+    m.twoSidedEmission = false;  // Mitsuba's area emitter emits on the side its normal points to
     m.name += "+emitter";
     m.finalize();
     s_.materials.push_back(m);
