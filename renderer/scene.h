@@ -143,7 +143,8 @@ struct Camera {
 };
 
 // Settings a scene file gives besides the scene (pbrt-v4: the Sampler's pixel samples and type,
-// the Integrator's maximum depth), applied by `render` where its command line gives none.
+// the Integrator's maximum depth; Mitsuba 3: the sampler's sample_count and kind, the path
+// integrator's max_depth), applied by `render` where its command line gives none.
 struct FileSettings {
   std::optional<int> spp, maxDepth;
   std::optional<PathSamplerKind> pathSampler;
