@@ -237,9 +237,9 @@ size_t LightBvh::split(std::vector<Entry>& lights, size_t begin, size_t end) con
     std::array<LightBounds, kBuckets> below{}, above{};
     for (int i = 0; i < kBuckets; ++i) below[size_t(i)] = unite(i ? below[size_t(i - 1)] : LightBounds{}, bucket[size_t(i)]);
     for (int i = kBuckets - 1; i >= 0; --i)
-      above[size_t(i)] = unite(bucket[size_t(i)], i + 1 < kBuckets ? above[size_t(i + 1)] : LightBounds{});
+      above[size_t(i)] = unite(bucket[size_t(i)], i + 1 < kBuckets ? above[size_t(i) + 1] : LightBounds{});
     for (int i = 0; i < kBuckets - 1; ++i) {
-      const LightBounds &b0 = below[size_t(i)], &b1 = above[size_t(i + 1)];
+      const LightBounds &b0 = below[size_t(i)], &b1 = above[size_t(i) + 1];
       if (b0.phi == 0 || b1.phi == 0) continue;
       const float cost = evaluateCost(b0, all, dim) + evaluateCost(b1, all, dim);
       if (cost > 0 && cost < minCost) minCost = cost, bestDim = dim, bestBucket = i;

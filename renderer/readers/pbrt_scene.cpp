@@ -25,8 +25,8 @@ namespace {
 // ---- 4x4 transforms (row-major, column vectors: p' = M p) ----
 struct M4 {
   std::array<double, 16> m{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
-  double operator()(int r, int c) const { return m[size_t(4 * r + c)]; }
-  double& operator()(int r, int c) { return m[size_t(4 * r + c)]; }
+  double operator()(int r, int c) const { return m[size_t(r) * 4 + size_t(c)]; }
+  double& operator()(int r, int c) { return m[size_t(r) * 4 + size_t(c)]; }
 };
 
 M4 operator*(const M4& a, const M4& b) {
@@ -479,7 +479,7 @@ void Builder::transformDirective(const Directive& d) {
   else if (n == "Transform" || n == "ConcatTransform") {
     M4 t;  // the 16 numbers are the matrix column by column (pbrt-v4 transposes them)
     for (int r = 0; r < 4; ++r)
-      for (int c = 0; c < 4; ++c) t(r, c) = v[size_t(4 * c + r)];
+      for (int c = 0; c < 4; ++c) t(r, c) = v[size_t(c) * 4 + size_t(r)];
     gs_.ctm = n == "Transform" ? t : gs_.ctm * t;
   } else if (n == "Identity") gs_.ctm = M4{};
   else if (n == "CoordinateSystem") namedCoordSys_[d.strs[0]] = gs_.ctm;
