@@ -82,6 +82,20 @@ struct ToolRun {
   double seconds = 0;
 };
 
+// AddressSanitizer reserves terabytes of shadow memory and doubles resident memory: limits of the
+// address space and peak-memory bounds do not apply to a sanitized build.
+#if defined(__SANITIZE_ADDRESS__)
+inline constexpr bool kAddressSanitizer = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+inline constexpr bool kAddressSanitizer = true;
+#else
+inline constexpr bool kAddressSanitizer = false;
+#endif
+#else
+inline constexpr bool kAddressSanitizer = false;
+#endif
+
 // Runs argv[0] with the arguments (no shell), stdout and stderr to one capture; with
 // addressSpaceBytes > 0 under that limit of virtual memory (as `ulimit -v`).
 inline ToolRun runArgs(const std::vector<std::string>& argv, uint64_t addressSpaceBytes = 0) {

@@ -148,7 +148,9 @@ TEST(ImgcheckLimits, HeadersAreCheckedBeforeDecoding) {
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_TRUE(has(r.out, "this check needs an estimated")) << r.out;
   EXPECT_TRUE(has(r.out, "more than the memory limit of 64.0 MiB")) << r.out;
-  EXPECT_LT(r.maxRssKb, 40 * 1024) << "peak memory of a refused check";
+  if (!kAddressSanitizer) {
+    EXPECT_LT(r.maxRssKb, 40 * 1024) << "peak memory of a refused check";
+  }
   writeBytes(d / "small.exr", "");
   render::writeExr((d / "small.exr").string(), render::Image{16, 8, std::vector<float>(16 * 8 * 3, 0.5f), {}}, {});
   const ToolRun m = tool(SPH_IMGCHECK_EXE, f + " --reference " + (d / "small.exr").string() + " --variance " + f);
@@ -160,6 +162,7 @@ TEST(ImgcheckLimits, HeadersAreCheckedBeforeDecoding) {
 // 8000^2 pixels need 4.5 GiB of film; under a 3 GiB address space (ulimit -v) with --max-memory
 // 1T the render used to trace for 40 s and then print only "std::bad_alloc".
 TEST(RenderMemory, FilmTheSystemRefusesFailsBeforeRendering) {
+  if (kAddressSanitizer) GTEST_SKIP() << "an address-space limit cannot be combined with AddressSanitizer";
   TempDir d;
   const ToolRun r = runArgs(splitArgs(SPH_RENDER_EXE, kCornell + " --width 8000 --height 8000 --max-memory 1T -o " +
                                                           (d / "o.exr").string()),
