@@ -1,4 +1,5 @@
 #include "renderer/readers/pbrt_parser.h"
+#include "renderer/readers/text_input.h"
 #include "common/strings.h"
 
 #include <fcntl.h>
@@ -213,16 +214,8 @@ std::string readSceneFile(const std::string& path, const Loc& from, uint64_t bud
     ::close(fd);
     throw ParseError(from, shown(path) + ": the scene's files exceed " + std::to_string(kMaxSceneBytes >> 20) + " MiB in total");
   }
-  std::string s(size_t(st.st_size), '\0');
-  size_t got = 0;
-  while (got < s.size()) {
-    const ssize_t r = ::read(fd, s.data() + got, s.size() - got);
-    if (r < 0 && errno == EINTR) continue;
-    if (r <= 0) break;
-    got += size_t(r);
-  }
+  std::string s = readers::readUpTo(fd, size_t(st.st_size));
   ::close(fd);
-  s.resize(got);
   if (const size_t z = s.find('\0'); z != std::string::npos)
     throw ParseError({std::make_shared<const std::string>(path), 1 + int(std::count(s.begin(), s.begin() + long(z), '\n'))},
                      "NUL byte: not a text file");

@@ -1,4 +1,5 @@
 #include "renderer/readers/ply.h"
+#include "renderer/readers/text_input.h"
 
 #include <zlib.h>
 
@@ -425,16 +426,8 @@ std::string readFile(const std::string& path) {
     ::close(fd);
     fail(path, "larger than the " + std::to_string(kMaxPlyBytes >> 30) + " GiB limit of a PLY file");
   }
-  std::string s(size_t(st.st_size), '\0');
-  size_t got = 0;
-  while (got < s.size()) {
-    const ssize_t r = ::read(fd, s.data() + got, s.size() - got);
-    if (r < 0 && errno == EINTR) continue;
-    if (r <= 0) break;
-    got += size_t(r);
-  }
+  std::string s = readers::readUpTo(fd, size_t(st.st_size));
   ::close(fd);
-  s.resize(got);
   return s;
 }
 

@@ -76,6 +76,19 @@ std::string readText(const std::string& path, const char* what, const char* arti
   return s;
 }
 
+std::string readUpTo(int fd, size_t size) {
+  std::string s(size, '\0');
+  size_t got = 0;
+  while (got < s.size()) {
+    const ssize_t r = ::read(fd, s.data() + got, s.size() - got);
+    if (r < 0 && errno == EINTR) continue;
+    if (r <= 0) break;
+    got += size_t(r);
+  }
+  s.resize(got);
+  return s;
+}
+
 uint64_t hashBytes(uint64_t h, const std::string& s) {
   // FNV-1a over the bytes, folded through splitmix so the digest mixes well.
   const uint64_t f = sph::fnv1a64(s);

@@ -31,6 +31,9 @@ std::string fmtNum(double v);
 // parsers would read them differently and neither as the user meant). `what` names the kind of
 // file in messages ("OBJ file"), `article` its article ("an").
 std::string readText(const std::string& path, const char* what, const char* article, uint64_t cap);
+// At most `size` bytes from the open file descriptor (a read interrupted by a signal is retried;
+// an error or the end of the file ends it early): what the binary and pbrt-v4 readers load.
+std::string readUpTo(int fd, size_t size);
 
 // The scene digest: folds the bytes of one more input file into h.
 uint64_t hashBytes(uint64_t h, const std::string& s);
