@@ -25,6 +25,10 @@
 
 namespace sph::render {
 
+// An environment map and its sampling distribution take about 24 B per texel: 2^25 texels
+// (8192 x 4096) is 0.8 GB, the most a scene may declare.
+inline constexpr uint64_t kMaxEnvironmentPixels = uint64_t(1) << 25;
+
 enum class EnvMapping { EqualArea, LatLong };
 std::string_view toString(EnvMapping);
 EnvMapping parseEnvMapping(std::string_view s);  // "equal-area" | "latlong"; throws std::invalid_argument

@@ -368,9 +368,6 @@ uint64_t hashFile(uint64_t h, const std::string& path) {
   return hashBytes(h, std::to_string(part));  // folds the chunks' digest like one more input
 }
 
-// An environment map and its sampling distribution take about 24 B per texel: 2^25 texels
-// (8192 x 4096) is 0.8 GB.
-constexpr uint64_t kMaxEnvironmentPixels = uint64_t(1) << 25;
 
 // {"type": "environment", "radiance": RGB} or {"type": "environment", "image": FILE, "mapping":
 // "equal-area" | "latlong", "to_world": 3x3 or 4x4 rows (rotation part)}, both with optional
@@ -429,6 +426,7 @@ void loadEnvironment(const JsonCtx& c, const json& l, const std::string& ptr, co
     c.fail(ptr + "/image", e.what());
   }
   hash = hashFile(hash, fp.string());
+  s.inputs.push_back(fp.string());
   float gain = 1;
   if (illuminance > 0) {
     const double e = map->upIlluminance();

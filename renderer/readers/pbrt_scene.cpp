@@ -4,6 +4,7 @@
 // defaults); the renderer is RGB, so pbrt-v4's spectral products become RGB products.
 #include "renderer/readers/pbrt_scene.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <filesystem>
@@ -11,6 +12,8 @@
 #include <map>
 #include <sstream>
 
+#include "image/image.h"
+#include "renderer/env.h"
 #include "renderer/readers/obj.h"
 #include "renderer/readers/pbrt_parser.h"
 #include "renderer/readers/ply.h"
@@ -186,6 +189,13 @@ class Builder {
     const fs::path p(f);
     return p.is_relative() && !baseDir_.empty() ? (fs::path(baseDir_) / p).string() : f;
   }
+  // A file the scene reads besides its text (meshes, spectra, images): Scene::inputs, so that no
+  // output of the run may be written over it.
+  std::string input(const std::string& f) const {
+    std::string r = resolve(f);
+    if (std::find(s_.inputs.begin(), s_.inputs.end(), r) == s_.inputs.end()) s_.inputs.push_back(r);
+    return r;
+  }
   void withAttributes(Directive& d, const char* target) {
     const auto it = gs_.attributes.find(target);
     if (it == gs_.attributes.end()) return;
@@ -223,6 +233,7 @@ class Builder {
   void plyShape(Directive& d);
   void bilinearShape(Directive& d);
   void checkAlpha(const Directive& d);
+  void imageInfinite(Directive& d);
 };
 
 // ---- spectra of parameters ----
@@ -234,7 +245,7 @@ std::vector<std::pair<double, double>> Builder::spectrumSamples(const Param& p) 
     const std::string& n = p.strs[0];
     if (n.rfind("metal-", 0) == 0 || n.rfind("glass-", 0) == 0 || n.rfind("stdillum-", 0) == 0 || n.rfind("canon_", 0) == 0)
       refuse(p.loc, "parameter " + p.decl() + ": named spectrum '" + n + "' is not supported here");
-    std::ifstream in(resolve(n));
+    std::ifstream in(input(n));
     if (!in) refuse(p.loc, "parameter " + p.decl() + ": cannot open spectrum file '" + n + "'");
     std::string line, all;
     for (int k = 0; std::getline(in, line) && k < 100000; ++k) all += line.substr(0, line.find('#')) + "\n";
@@ -675,13 +686,14 @@ void Builder::lightDirective(Directive& d) {
     d.params.checkAllUsed("LightSource 'point'");
     s_.pointLights.push_back({toV3(applyPoint(gs_.ctm, f)), I * float(sc)});
   } else if (type == "infinite") {
-    if (d.params.find("filename")) refuse(d.loc, "LightSource 'infinite': image environment maps (\"filename\") are not supported");
     if (d.params.find("portal")) refuse(d.loc, "LightSource 'infinite': portals are not supported");
+    if (d.params.find("filename")) return imageInfinite(d);
     const V3 L = emission(d.params, "L", photometric);
     double sc = d.params.getFloat("scale", 1) / photometric;
     const double e = d.params.getFloat("illuminance", -1);
     if (e > 0) sc *= e / M_PI;  // pbrt-v4: the radiance giving that illuminance on an upward surface
     d.params.checkAllUsed("LightSource 'infinite'");
+    if (s_.envMap) refuse(d.loc, "LightSource 'infinite': a constant environment besides an image one is not supported");
     s_.hasEnv = true;
     s_.envRadiance += L * float(sc);
   } else if (type == "spot" || type == "distant") {
@@ -724,6 +736,62 @@ void Builder::spotOrDistant(Directive& d, bool spot) {
   }
   d.params.checkAllUsed("LightSource 'spot'");
   s_.spotLights.push_back(makeSpotLight(wf, wt, e * float(sc), float(angle), float(delta)));
+}
+
+// pbrt-v4's image infinite light (lights.cpp, ImageInfiniteLight): a square equal-area
+// octahedral map (Clarberg's mapping, renderer/env.h) in the light's frame (the CTM, which must be
+// a rotation up to a uniform scale), radiance = scale x texel, the nearest texel looked up.
+// "illuminance" scales by E over pbrt-v4's own estimate of the map's upper-hemisphere
+// illuminance, which weighs each texel by 2 pi / (w h) (half its solid angle 4 pi / (w h)): the
+// map then gives twice E, as it does in pbrt-v4; docs/scene-formats.md says so.
+void Builder::imageInfinite(Directive& d) {
+  if (d.params.find("L")) refuse(d.loc, "LightSource 'infinite': both \"L\" and \"filename\" given (pbrt-v4 refuses this too)");
+  const std::string file = d.params.getString("filename", "");
+  const double sc = d.params.getFloat("scale", 1), ev = d.params.getFloat("illuminance", -1);
+  d.params.checkAllUsed("LightSource 'infinite'");
+  if (s_.hasEnv) refuse(d.loc, "LightSource 'infinite': only one image environment, and none besides a constant one, is supported");
+  const M4& m = gs_.ctm;
+  V3 axes[3];
+  for (int i = 0; i < 3; ++i) axes[i] = toV3(applyVector(m, {i == 0 ? 1.0 : 0.0, i == 1 ? 1.0 : 0.0, i == 2 ? 1.0 : 0.0}));
+  const float s0 = length(axes[0]);
+  for (int i = 0; i < 3; ++i) {
+    if (!(std::fabs(length(axes[i]) - s0) <= 1e-4f * s0) || !(s0 > 0))
+      refuse(d.loc, "LightSource 'infinite': the transform must be a rotation (up to a uniform scale)");
+    axes[i] = axes[i] / s0;
+  }
+  for (int i = 0; i < 3; ++i)
+    if (std::fabs(dot(axes[i], axes[(i + 1) % 3])) > 1e-4f) refuse(d.loc, "LightSource 'infinite': the transform must be a rotation (no shear)");
+  Frame toWorld;
+  toWorld.t = axes[0], toWorld.b = axes[1], toWorld.n = axes[2];
+  std::shared_ptr<EnvironmentMap> map;
+  try {
+    image::Image img = image::readLinearImage(input(file), kMaxEnvironmentPixels);
+    if (img.width != img.height)
+      refuse(d.loc, "LightSource 'infinite': '" + file + "' is " + std::to_string(img.width) + "x" + std::to_string(img.height) +
+                        "; an equal-area environment map is square");
+    map = std::make_shared<EnvironmentMap>(std::move(img), EnvMapping::EqualArea, toWorld);
+  } catch (const ParseError&) {
+    throw;
+  } catch (const std::exception& e) {
+    refuse(d.loc, "LightSource 'infinite': " + std::string(e.what()));
+  }
+  double gain = sc;
+  if (ev > 0) {
+    const image::Image& t = map->texels();
+    double e = 0;
+    for (int y = 0; y < t.height; ++y)
+      for (int x = 0; x < t.width; ++x) {
+        const V3 w = equalAreaSquareToSphere({(float(x) + 0.5f) / float(t.width), (float(y) + 0.5f) / float(t.height)});
+        if (w.z > 0) e += double(luminance({t.at(x, y, 0), t.at(x, y, 1), t.at(x, y, 2)})) * w.z;
+      }
+    e *= 2 * M_PI / (double(t.width) * double(t.height));
+    if (!(e > 0)) refuse(d.loc, "LightSource 'infinite': \"illuminance\" needs a map that lights its upper hemisphere");
+    gain *= ev / e;
+  }
+  if (!(gain >= 0) || !std::isfinite(gain)) refuse(d.loc, "LightSource 'infinite': \"scale\" must be finite and >= 0");
+  s_.hasEnv = true;
+  s_.envRadiance = V3(float(gain));
+  s_.envMap = std::move(map);
 }
 
 // ---- shapes ----
@@ -860,7 +928,7 @@ void Builder::plyShape(Directive& d) {
   d.params.checkAllUsed("Shape 'plymesh'");
   ply::PlyMesh m;
   try {
-    m = ply::readPly(resolve(file));
+    m = ply::readPly(input(file));
   } catch (const std::exception& e) {
     refuse(d.loc, std::string("Shape 'plymesh': ") + e.what());
   }
@@ -1187,8 +1255,14 @@ std::shared_ptr<Scene> loadPbrtScene(const std::string& path) {
   scene->path = path;
   Builder b(*scene, fs::path(path).parent_path().string());
   uint64_t directives = 0;
+  const std::string* lastFile = nullptr;
   parseFile(path, [&](Directive& d) {
     ++directives;
+    if (d.loc.file && d.loc.file.get() != lastFile) {  // the main file and every Include / Import
+      lastFile = d.loc.file.get();
+      if (std::find(scene->inputs.begin(), scene->inputs.end(), *lastFile) == scene->inputs.end())
+        scene->inputs.push_back(*lastFile);
+    }
     b.directive(d);
   });
   b.finish();

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "image/image.h"
+#include "renderer/env.h"
 #include "renderer/readers/pbrt_parser.h"
 #include "renderer/render.h"
 #include "renderer/scene.h"
@@ -254,7 +256,7 @@ TEST(PbrtScene, RefusalsNameFileLineAndWhat) {
   has(errorOf(scene("", "MakeNamedMedium \"fog\" \"string type\" \"homogeneous\"\n")), "participating media are not supported");
   has(errorOf(scene("MediumInterface \"fog\" \"\"\n")), "participating media are not supported");
   has(errorOf(scene("LightSource \"goniometric\"\n")), "LightSource 'goniometric' is not supported");
-  has(errorOf(scene("LightSource \"infinite\" \"string filename\" \"sky.exr\"\n")), "image environment maps");
+  has(errorOf(scene("LightSource \"infinite\" \"string filename\" \"sky.exr\"\n")), "sky.exr: cannot read");
   has(errorOf(scene(kQuad, "Film \"rgb\" \"integer xresolution\" 100000 \"integer yresolution\" 100000\n")),
       "parameter 'integer xresolution': must be in [1, 32768]");
   has(errorOf(scene(kQuad, "Camera \"orthographic\"\n")), "Camera 'orthographic' is not supported");
@@ -302,6 +304,85 @@ TEST(PbrtScene, ConstantTexturesAndNamedMaterials) {
 // The sampled pixel offsets follow each filter's distribution: the tent's inverse cdf maps
 // stratified numbers to its quantiles, and the tabulated gaussian puts each table cell's share of
 // stratified numbers into that cell.
+// An equal-area map of w x w texels: sky above (map z > 0) of radiance `up`, ground of `down`.
+std::string writeEqualAreaMap(const fs::path& dir, const std::string& name, int w, int h, float up, float down) {
+  image::Image img;
+  img.width = w, img.height = h;
+  img.rgb.resize(img.values());
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const V3 d = equalAreaSquareToSphere({(float(x) + 0.5f) / float(w), (float(y) + 0.5f) / float(h)});
+      for (int c = 0; c < 3; ++c) img.rgb[3 * (size_t(y) * size_t(w) + size_t(x)) + size_t(c)] = d.z > 0 ? up : down;
+    }
+  image::writeExrFile((dir / name).string(), img, {});
+  return (dir / name).string();
+}
+
+TEST(PbrtScene, ImageInfiniteLightFrameScaleIlluminanceAndRefusals) {
+  const fs::path d = tempDir();
+  writeEqualAreaMap(d, "sky.exr", 32, 32, 2.0f, 0.5f);
+  const std::string light = "Rotate -90 1 0 0\nLightSource \"infinite\" \"string filename\" \"sky.exr\"";
+  const auto s = loadScene(write(d, "a.pbrt", "WorldBegin\nAttributeBegin\n" + light + " \"float scale\" 3\nAttributeEnd\n" + kQuad));
+  ASSERT_TRUE(s->envMap);
+  EXPECT_EQ(s->envRadiance.x, 3.f);
+  // Rotate -90 about x takes the map's +z (the sky) to world +y.
+  EXPECT_NEAR(s->envMap->radiance({0, 1, 0}).x, 2.0f, 1e-6);
+  EXPECT_NEAR(s->envMap->radiance({0, -1, 0}).x, 0.5f, 1e-6);
+  // "illuminance": pbrt-v4 weighs each texel by 2 pi / (w h), half its solid angle, so the map
+  // comes out giving twice the illuminance asked for (checked with the exact texel solid angle).
+  const auto e = loadScene(write(d, "e.pbrt", "WorldBegin\n" + light + " \"float illuminance\" 10\n" + kQuad));
+  EXPECT_NEAR(e->envRadiance.x * e->envMap->upIlluminance(), 20.0, 1e-3);
+  // Refusals at the LightSource's line.
+  EXPECT_NE(errorOf(write(d, "b.pbrt", "WorldBegin\n" + light + " \"rgb L\" [1 1 1]\n")).find("b.pbrt:3: LightSource 'infinite': both"),
+            std::string::npos);
+  image::Image wide;
+  wide.width = 8, wide.height = 4, wide.rgb.assign(wide.values(), 1.0f);
+  image::writeExrFile((d / "wide.exr").string(), wide, {});
+  EXPECT_NE(errorOf(write(d, "c.pbrt", "WorldBegin\nLightSource \"infinite\" \"string filename\" \"wide.exr\"\n")).find("c.pbrt:2:"),
+            std::string::npos);
+  EXPECT_NE(errorOf(write(d, "f.pbrt", "WorldBegin\nScale 1 2 1\nLightSource \"infinite\" \"string filename\" \"sky.exr\"\n")).find("rotation"),
+            std::string::npos);
+  EXPECT_NE(errorOf(write(d, "g.pbrt", "WorldBegin\n" + light + "\n" + light + "\n")).find("g.pbrt:5:"), std::string::npos);
+  EXPECT_NE(errorOf(write(d, "h.pbrt", "WorldBegin\nLightSource \"infinite\" \"string filename\" \"none.exr\"\n")).find("h.pbrt:2:"),
+            std::string::npos);
+}
+
+// Every file the scene reads (the main file, includes, PLY meshes, spectrum files, images) is in
+// Scene::inputs, so that render refuses an output written over one of them.
+TEST(PbrtScene, InputsListEveryFileTheSceneReads) {
+  const fs::path d = tempDir();
+  writeEqualAreaMap(d, "sky.exr", 8, 8, 1.0f, 1.0f);
+  write(d, "m.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                    "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  write(d, "eta.spd", "400 0.2\n500 0.3\n600 0.4\n700 0.5\n");
+  write(d, "inc.pbrt", "Shape \"plymesh\" \"string filename\" \"m.ply\"\n");
+  const std::string main = write(d, "main.pbrt",
+                                 "WorldBegin\nLightSource \"infinite\" \"string filename\" \"sky.exr\"\n"
+                                 "Material \"conductor\" \"spectrum eta\" \"eta.spd\" \"spectrum k\" \"eta.spd\"\nInclude \"inc.pbrt\"\n");
+  const auto s = loadScene(main);
+  for (const char* f : {"main.pbrt", "inc.pbrt", "m.ply", "eta.spd", "sky.exr"})
+    EXPECT_TRUE(std::any_of(s->inputs.begin(), s->inputs.end(), [&](const std::string& i) { return fs::path(i).filename() == f; }))
+        << f << " is not among the scene's inputs";
+}
+
+// The image infinite light and its JSON twin (an equal-area map of scenes/env-sky) agree within noise.
+TEST(PbrtScene, EnvSkyTwinMatchesItsJsonTwinSlow) {
+  const std::string dir = std::string(SPH_SOURCE_DIR) + "/scenes/pbrt/";
+  const auto p = loadScene(dir + "env-sky.pbrt"), j = loadScene(dir + "env-sky.json");
+  RenderSettings st;
+  st.spp = 128, st.maxDepth = 5, st.threads = 2, st.seed = 21;
+  const RenderOutput a = render(*p, st);
+  st.seed = 22;
+  const RenderOutput b = render(*j, st);
+  ASSERT_EQ(a.image.width, 64);
+  imgcheck::Options o;
+  const imgcheck::Result r = imgcheck::compare(a.image, b.image, b.variance, &a.variance, o);
+  EXPECT_TRUE(r.ok) << "pass fraction " << r.passFraction() << ", max |z| " << r.maxAbsZ;
+  double sa = 0, sb = 0;
+  for (size_t i = 0; i < a.image.rgb.size(); ++i) sa += a.image.rgb[i], sb += b.image.rgb[i];
+  EXPECT_NEAR(sa / sb, 1.0, 0.01);
+}
+
 TEST(PbrtScene, PixelFilterOffsetsFollowTheirDistributions) {
   const auto t = loadScene(scene(kQuad, "PixelFilter \"triangle\" \"float xradius\" 1.5\n"));
   const PixelFilter& f = t->camera.filter;
