@@ -6,6 +6,7 @@
 // Torrance-Sparrow microfacet BRDF with visible-normal sampling (renderer/lobes/conductor_bxdf.h).
 #pragma once
 #include <array>
+#include <type_traits>
 
 #include "renderer/lobes/conductor_bxdf.h"
 #include "renderer/lobes/lobe.h"
@@ -15,47 +16,61 @@ namespace sph::render {
 struct ConductorParams {
   Param<V3> eta, k;
   Param<float> uroughness, vroughness, remap;
+  Param<float> bu, bv;  // Beckmann roughnesses (alpha); 0: the Trowbridge-Reitz lobes
   // pbrt-v4: alpha = RoughnessToAlpha(roughness) = sqrt(roughness) unless remaproughness is false.
   TrowbridgeReitz distribution(const ShadingContext& at) const {
     float au = uroughness.eval(at), av = vroughness.eval(at);
     if (remap.eval(at) != 0) au = TrowbridgeReitz::roughnessToAlpha(au), av = TrowbridgeReitz::roughnessToAlpha(av);
     return {au, av};
   }
+  Beckmann beckmann(const ShadingContext& at) const { return {bu.eval(at), bv.eval(at)}; }
   bool smooth() const { return distribution({}).effectivelySmooth(); }
+  bool isBeckmann() const { return !beckmann({}).effectivelySmooth(); }
 };
 
+enum class ConductorKind { Smooth, TrowbridgeReitz, Beckmann };
+
 // "conductor.roughness" sets both roughnesses (the key is listed twice; a later uroughness or
-// vroughness overrides one of them). The two conductor lobes share the keys; the rough one holds
-// its roughnesses to (0, 1] (it is present only above the smoothness threshold).
-template <bool kRough>
+// vroughness overrides one of them). The conductor lobes share the keys; each rough one holds its
+// own roughnesses to (0, 1] (it is present only above the smoothness threshold).
+template <ConductorKind kKind>
 inline constexpr ParamSpec<ConductorParams> kConductorParams[] = {
     {.key = "conductor.eta", .what = "conductor index of refraction (real part)", .colour = &ConductorParams::eta,
      .lo = 1e-4f, .hi = 1e3f, .def = 1.0f, .role = ParamRole::Presence,
      .doc = "real part eta of the complex index of refraction, per RGB channel, relative to the outside"},
     {.key = "conductor.k", .what = "conductor absorption coefficient", .colour = &ConductorParams::k, .lo = 0, .hi = 1e4f,
      .role = ParamRole::Required, .doc = "imaginary part k of the complex index of refraction, per RGB channel"},
-    {.key = "conductor.roughness", .what = "conductor roughness", .scalar = &ConductorParams::uroughness, .lo = kRough ? 1e-6f : 0.0f,
-     .hi = 1, .doc = "microfacet roughness of both directions (pbrt-v4 `roughness`)"},
-    {.key = "conductor.roughness", .what = "conductor roughness", .scalar = &ConductorParams::vroughness, .lo = kRough ? 1e-6f : 0.0f,
-     .hi = 1, .doc = "(the same key, for the second direction)"},
-    {.key = "conductor.uroughness", .what = "conductor u roughness", .scalar = &ConductorParams::uroughness, .lo = kRough ? 1e-6f : 0.0f,
-     .hi = 1, .doc = "roughness along the tangent (alpha_x after remapping)"},
-    {.key = "conductor.vroughness", .what = "conductor v roughness", .scalar = &ConductorParams::vroughness, .lo = kRough ? 1e-6f : 0.0f,
-     .hi = 1, .doc = "roughness along the bitangent (alpha_y after remapping)"},
+    {.key = "conductor.roughness", .what = "conductor roughness", .scalar = &ConductorParams::uroughness,
+     .lo = kKind == ConductorKind::TrowbridgeReitz ? 1e-6f : 0.0f, .hi = 1, .doc = "microfacet roughness of both directions (pbrt-v4 `roughness`)"},
+    {.key = "conductor.roughness", .what = "conductor roughness", .scalar = &ConductorParams::vroughness,
+     .lo = kKind == ConductorKind::TrowbridgeReitz ? 1e-6f : 0.0f, .hi = 1, .doc = "(the same key, for the second direction)"},
+    {.key = "conductor.uroughness", .what = "conductor u roughness", .scalar = &ConductorParams::uroughness,
+     .lo = kKind == ConductorKind::TrowbridgeReitz ? 1e-6f : 0.0f, .hi = 1, .doc = "roughness along the tangent (alpha_x after remapping)"},
+    {.key = "conductor.vroughness", .what = "conductor v roughness", .scalar = &ConductorParams::vroughness,
+     .lo = kKind == ConductorKind::TrowbridgeReitz ? 1e-6f : 0.0f, .hi = 1, .doc = "roughness along the bitangent (alpha_y after remapping)"},
     {.key = "conductor.remaproughness", .what = "conductor roughness remapping", .scalar = &ConductorParams::remap,
      .lo = 0, .hi = 1, .def = 1, .doc = "1: alpha = sqrt(roughness) (pbrt-v4's default), 0: alpha = roughness"},
+    {.key = "conductor.beckmann.alpha", .what = "conductor Beckmann alpha", .scalar = &ConductorParams::bu,
+     .lo = kKind == ConductorKind::Beckmann ? 1e-6f : 0.0f, .hi = 1,
+     .doc = "Beckmann microfacet alpha of both directions, not remapped (Mitsuba 3's `distribution=\"beckmann\"`); 0: Trowbridge-Reitz"},
+    {.key = "conductor.beckmann.alpha", .what = "conductor Beckmann alpha", .scalar = &ConductorParams::bv,
+     .lo = kKind == ConductorKind::Beckmann ? 1e-6f : 0.0f, .hi = 1, .doc = "(the same key, for the second direction)"},
+    {.key = "conductor.beckmann.alpha_u", .what = "conductor Beckmann u alpha", .scalar = &ConductorParams::bu,
+     .lo = kKind == ConductorKind::Beckmann ? 1e-6f : 0.0f, .hi = 1, .doc = "Beckmann alpha along the tangent"},
+    {.key = "conductor.beckmann.alpha_v", .what = "conductor Beckmann v alpha", .scalar = &ConductorParams::bv,
+     .lo = kKind == ConductorKind::Beckmann ? 1e-6f : 0.0f, .hi = 1, .doc = "Beckmann alpha along the bitangent"},
 };
 
 struct Conductor {
   using Params = ConductorParams;
-  static constexpr auto& kParams = kConductorParams<false>;
+  static constexpr auto& kParams = kConductorParams<ConductorKind::Smooth>;
   static constexpr const char* kName = "R.specular-conductor";  // in effect summaries
   static constexpr const char* kTraceName = "conductor";
   static constexpr const char* kDescription = "a conductor";
   static constexpr bool kDelta = true, kAlone = true, kDirectionSource = false, kConservesEnergy = false;
   static constexpr Domain kDomain = Domain::Hemisphere;
   static constexpr std::array<int, 0> kMtlIllum{};  // no MTL illumination model
-  static bool present(const Params& p) { return p.smooth(); }
+  static bool present(const Params& p) { return p.smooth() && !p.isBeckmann(); }
 
   V3 eta, k;
   Conductor(const Params& p, const BsdfContext& c) : eta(p.eta.eval(c.at)), k(p.k.eval(c.at)) {}
@@ -69,19 +84,23 @@ struct Conductor {
   }
 };
 
-struct RoughConductor {
+// The rough conductor over microfacet distribution MF: Trowbridge-Reitz (pbrt-v4's) or Beckmann
+// (Mitsuba 3's, with its separable masking; present when a Beckmann alpha is given).
+template <class MF>
+struct RoughConductorOf {
+  static constexpr bool kBeckmann = std::is_same_v<MF, Beckmann>;
   using Params = ConductorParams;
-  static constexpr auto& kParams = kConductorParams<true>;
-  static constexpr const char* kName = "R.glossy-conductor";  // in effect summaries
-  static constexpr const char* kTraceName = "rough conductor";
-  static constexpr const char* kDescription = "a rough conductor";
+  static constexpr auto& kParams = kConductorParams<kBeckmann ? ConductorKind::Beckmann : ConductorKind::TrowbridgeReitz>;
+  static constexpr const char* kName = kBeckmann ? "R.glossy-conductor-beckmann" : "R.glossy-conductor";  // in effect summaries
+  static constexpr const char* kTraceName = kBeckmann ? "rough conductor (Beckmann)" : "rough conductor";
+  static constexpr const char* kDescription = kBeckmann ? "a rough Beckmann conductor" : "a rough conductor";
   static constexpr bool kDelta = false, kAlone = true, kDirectionSource = false, kConservesEnergy = false;
   static constexpr Domain kDomain = Domain::Hemisphere;
   static constexpr std::array<int, 0> kMtlIllum{};  // no MTL illumination model
-  static bool present(const Params& p) { return !p.smooth(); }
+  static bool present(const Params& p) { return kBeckmann ? p.isBeckmann() : !p.smooth() && !p.isBeckmann(); }
 
-  bxdf::Conductor b;
-  RoughConductor(const Params& p, const BsdfContext& c) : b{p.distribution(c.at), p.eta.eval(c.at), p.k.eval(c.at)} {}
+  bxdf::MicrofacetConductor<MF> b;
+  RoughConductorOf(const Params& p, const BsdfContext& c) : b{distributionOf(p, c.at), p.eta.eval(c.at), p.k.eval(c.at)} {}
 
   template <class Draw>
   bool sample(V3 wo, Draw& draw, LobeSample& s) const {
@@ -102,6 +121,15 @@ struct RoughConductor {
     if constexpr (kPdf) pdf += pSelect * b.pdf(wo, wi, bxdf::Mode::Radiance);
     return b.f(wo, wi, bxdf::Mode::Radiance);
   }
+
+ private:
+  static MF distributionOf(const Params& p, const ShadingContext& at) {
+    if constexpr (kBeckmann) return p.beckmann(at);
+    else return p.distribution(at);
+  }
 };
+
+using RoughConductor = RoughConductorOf<TrowbridgeReitz>;
+using RoughConductorBeckmann = RoughConductorOf<Beckmann>;
 
 }  // namespace sph::render

@@ -1,7 +1,8 @@
 // A conductor in pbrt-v4's general form (pbrt-v4 ConductorBxDF, PBR 4th ed., sec. 9.4 and 9.6):
 // smooth (alpha < 1e-3): a mirror with the complex Fresnel reflectance; rough: the
 // Torrance-Sparrow BRDF  f = D(wm) F(|wo.wm|) G(wo, wi) / (4 |cos_o| |cos_i|), wm = the half
-// vector, sampled from the visible normals of wo and reflected.
+// vector, sampled from the visible normals of wo and reflected (Trowbridge-Reitz; Beckmann draws
+// from D cos, see microfacet.h).
 #pragma once
 #include <cmath>
 
@@ -11,8 +12,9 @@
 
 namespace sph::render::bxdf {
 
-struct Conductor {
-  TrowbridgeReitz mf;
+template <class MF>
+struct MicrofacetConductor {
+  MF mf;
   V3 eta{1.f}, k{0.f};  // complex index per channel, relative to the medium above
 
   bool isSpecular() const { return mf.effectivelySmooth(); }
@@ -63,5 +65,7 @@ struct Conductor {
     return s;
   }
 };
+
+using Conductor = MicrofacetConductor<TrowbridgeReitz>;
 
 }  // namespace sph::render::bxdf

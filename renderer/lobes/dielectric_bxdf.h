@@ -18,9 +18,10 @@
 
 namespace sph::render::bxdf {
 
-struct Dielectric {
+template <class MF>
+struct MicrofacetDielectric {
   float eta = 1.5f;
-  TrowbridgeReitz mf;
+  MF mf;
 
   bool isSpecular() const { return eta == 1 || mf.effectivelySmooth(); }
 
@@ -139,5 +140,7 @@ struct Dielectric {
     return s;
   }
 };
+
+using Dielectric = MicrofacetDielectric<TrowbridgeReitz>;
 
 }  // namespace sph::render::bxdf

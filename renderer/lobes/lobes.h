@@ -44,7 +44,7 @@ struct LobeList {
 
 // The lobes, in the order of the lobe choice (u < p0 -> lobe 0, u < p0 + p1 -> lobe 1, ...).
 using BsdfLobes = LobeList<Lambert, DiffuseTransmission, Ggx, Mirror, SmoothDielectric, Conductor, RoughConductor,
-                           RoughDielectric, CoatedDiffuse, CoatedConductor>;
+                           RoughDielectric, CoatedDiffuse, CoatedConductor, RoughConductorBeckmann, RoughDielectricBeckmann>;
 
 // A lobe's effect bit: its position in the list (the low bits of the scene's effect set; scene.h
 // puts the light and geometry bits above them).

@@ -7,6 +7,8 @@
 //   D_w(wm) = G1(w) max(0, w.wm) D(wm) / |w.z|    (the distribution of visible normals)
 // and sampling of D_w after Heitz 2018, "Sampling the GGX Distribution of Visible Normals",
 // JCGT 7(4). Directions are in the local frame (z = the surface normal); D is even in wm.
+// Below it, the Beckmann distribution as Mitsuba 3 evaluates it. Both offer the interface the
+// microfacet BxDFs use: D, G, pdf (of sampleWm), sampleWm, effectivelySmooth.
 #pragma once
 #include <algorithm>
 #include <cmath>
@@ -17,6 +19,7 @@ namespace sph::render {
 
 struct TrowbridgeReitz {
   float ax = 1, ay = 1;
+  static constexpr const char* kName = "Trowbridge-Reitz";
 
   TrowbridgeReitz() = default;
   TrowbridgeReitz(float alphaX, float alphaY) : ax(alphaX), ay(alphaY) {}
@@ -67,6 +70,63 @@ struct TrowbridgeReitz {
     const float pz = std::sqrt(std::max(0.0f, 1.0f - px * px - py * py));
     const V3 nh = px * t1 + py * t2 + pz * wh;
     return normalize(V3(ax * nh.x, ay * nh.y, std::max(1e-6f, nh.z)));
+  }
+
+ private:
+  static float sq(float x) { return x * x; }
+};
+
+// The anisotropic Beckmann distribution in Mitsuba 3's form (include/mitsuba/render/microfacet.h,
+// MicrofacetType::Beckmann; Walter, Marschner, Li, Torrance 2007, eqs. 25-28):
+//   D(wm) = exp(-(x^2/ax^2 + y^2/ay^2) / z^2) / (pi ax ay z^4)
+//   G1(w) = Smith's Beckmann masking by Walter et al.'s rational approximation (< 0.35 % error):
+//           a = |w.z| / sqrt(ax^2 w.x^2 + ay^2 w.y^2); 1 for a >= 1.6, else
+//           (3.535 a + 2.181 a^2) / (1 + 2.276 a + 2.577 a^2)
+//   G(wo, wi) = G1(wo) G1(wi)   (Mitsuba's separable masking-shadowing)
+// Normals are drawn from D(wm) cos(theta_m) (Mitsuba's sampling without visible normals), so
+// pdf(w, wm) = D(wm) |wm.z| for every w; Mitsuba's visible-normal sampling draws the same
+// distribution of reflected light with less noise (same expected image).
+struct Beckmann {
+  float ax = 1, ay = 1;
+  static constexpr const char* kName = "Beckmann";
+
+  Beckmann() = default;
+  Beckmann(float alphaX, float alphaY) : ax(alphaX), ay(alphaY) {}
+
+  bool effectivelySmooth() const { return std::min(ax, ay) < 1e-3f; }
+
+  float D(V3 wm) const {
+    const float z2 = wm.z * wm.z;
+    if (!(z2 > 0)) return 0;
+    const float d = std::exp(-(sq(wm.x / ax) + sq(wm.y / ay)) / z2) / (kPi * ax * ay * z2 * z2);
+    return d * std::fabs(wm.z) > 1e-20f ? d : 0.0f;  // Mitsuba's guard against denormal densities
+  }
+  float G1(V3 w) const {
+    const float xy = sq(ax * w.x) + sq(ay * w.y);
+    if (xy == 0) return 1;  // normal incidence: no masking
+    const float a = std::fabs(w.z) / std::sqrt(xy);
+    if (a >= 1.6f) return 1;
+    return (3.535f * a + 2.181f * a * a) / (1.0f + 2.276f * a + 2.577f * a * a);
+  }
+  float G(V3 wo, V3 wi) const { return G1(wo) * G1(wi); }
+  float pdf(V3, V3 wm) const { return D(wm) * std::fabs(wm.z); }
+
+  // Mitsuba's inversion: the azimuth from u1 (stretched by ay / ax when anisotropic), then
+  // tan^2 theta = -alpha(phi)^2 log(1 - u0).
+  V3 sampleWm(V3, float u0, float u1) const {
+    float sinPhi, cosPhi, alpha2;
+    if (ax == ay) {
+      sinPhi = std::sin(2.0f * kPi * u1), cosPhi = std::cos(2.0f * kPi * u1);
+      alpha2 = ax * ax;
+    } else {
+      const float t = ay / ax * std::tan(2.0f * kPi * u1);
+      cosPhi = std::copysign(1.0f / std::sqrt(t * t + 1.0f), std::fabs(u1 - 0.5f) - 0.25f);
+      sinPhi = cosPhi * t;
+      alpha2 = 1.0f / (sq(cosPhi / ax) + sq(sinPhi / ay));
+    }
+    const float cosTheta = 1.0f / std::sqrt(1.0f - alpha2 * std::log1p(-u0));
+    const float sinTheta = std::sqrt(std::max(0.0f, 1.0f - cosTheta * cosTheta));
+    return {cosPhi * sinTheta, sinPhi * sinTheta, cosTheta};
   }
 
  private:

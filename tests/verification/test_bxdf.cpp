@@ -237,8 +237,10 @@ TEST(SmoothConductor, MirrorWithComplexFresnel) {
   EXPECT_TRUE(isBlack(b.f(wo, s.wi, bx::Mode::Radiance)));
 }
 
-// Every hard-case combination: f, pdf and samples finite and non-negative.
-TEST(HardCases, FinitePdfFAndSamples) {
+// Every hard-case combination: f, pdf and samples finite and non-negative, for both microfacet
+// distributions.
+template <class MF>
+void hardCases() {
   std::mt19937_64 rng(9);
   std::uniform_real_distribution<float> u(0.0f, 1.0f);
   auto finite = [](const bx::Sample& s) {
@@ -250,25 +252,30 @@ TEST(HardCases, FinitePdfFAndSamples) {
         V3 wo = direction(c, 0.5);
         if (below) wo = -wo;
         for (float eta : {1.0001f, 1.5f, 40.0f}) {
-          const bx::Dielectric d{eta, TrowbridgeReitz(alpha, alpha)};
+          const bx::MicrofacetDielectric<MF> d{eta, MF(alpha, alpha)};
           for (int i = 0; i < 200; ++i) {
             const float uc = u(rng), u0 = u(rng), u1 = u(rng);
             const bx::Sample s = d.sample(wo, uc, u0, u1, bx::Mode::Radiance);
-            EXPECT_TRUE(finite(s)) << "dielectric alpha " << alpha << " cos " << c << " eta " << eta;
+            EXPECT_TRUE(finite(s)) << MF::kName << " dielectric alpha " << alpha << " cos " << c << " eta " << eta;
             const V3 wi = direction(2 * u(rng) - 1, 6.283 * u(rng));
             EXPECT_TRUE(isFinite(d.f(wo, wi, bx::Mode::Radiance)) && std::isfinite(d.pdf(wo, wi, bx::Mode::Radiance)));
           }
         }
         for (float k : {0.0f, 1e3f}) {
-          const bx::Conductor b{TrowbridgeReitz(alpha, alpha), V3(1.5f), V3(k)};
+          const bx::MicrofacetConductor<MF> b{MF(alpha, alpha), V3(1.5f), V3(k)};
           for (int i = 0; i < 200; ++i) {
             const float uc = u(rng), u0 = u(rng), u1 = u(rng);
-            EXPECT_TRUE(finite(b.sample(wo, uc, u0, u1, bx::Mode::Radiance))) << "conductor alpha " << alpha << " k " << k;
+            EXPECT_TRUE(finite(b.sample(wo, uc, u0, u1, bx::Mode::Radiance))) << MF::kName << " conductor alpha " << alpha << " k " << k;
             const V3 wi = direction(u(rng), 6.283 * u(rng));
             EXPECT_TRUE(isFinite(b.f(wo, wi, bx::Mode::Radiance)) && std::isfinite(b.pdf(wo, wi, bx::Mode::Radiance)));
           }
         }
       }
+}
+
+TEST(HardCases, FinitePdfFAndSamples) {
+  hardCases<TrowbridgeReitz>();
+  hardCases<sph::render::Beckmann>();
 }
 
 }  // namespace

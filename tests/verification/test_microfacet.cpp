@@ -19,6 +19,7 @@
 namespace {
 namespace c2 = sph::chi2;
 using sph::Vec3;
+using sph::render::Beckmann;
 using sph::render::TrowbridgeReitz;
 using sph::render::V3;
 constexpr double kPi = 3.14159265358979323846;
@@ -86,6 +87,70 @@ TEST(TrowbridgeReitz, LambdaIsAccurateForTinyArguments) {
   const double t = (w.x * w.x + w.y * w.y) * 1e-6 / (w.z * w.z);
   EXPECT_NEAR(mf.lambda(toV3(w)) / (t / 4), 1.0, 1e-4);
   EXPECT_FLOAT_EQ(mf.G(toV3(w), toV3(w)), 1.0f / (1.0f + 2.0f * mf.lambda(toV3(w))));
+}
+
+// Beckmann (Mitsuba 3's form): D's projected area is 1, D against the slope-space formula, G1
+// within the rational approximation's 0.35 % of Smith's exact Beckmann masking
+// 2 / (1 + erf(a) + exp(-a^2) / (a sqrt(pi))) (Walter et al. 2007 eq. 27), and the sampler's
+// normals against pdf = D cos by chi-square.
+TEST(Beckmann, ProjectedAreaOfDIsOneAndDMatchesTheFormula) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (const auto& a : kAlphas) {
+    const Beckmann mf(float(a.ax), float(a.ay));
+    const double integral = c2::integrate([&](const Vec3& h) { return double(mf.D(toV3(h))) * h.z; },
+                                          c2::Region::Hemisphere, 1e-7, 64, 128, 200000);
+    EXPECT_NEAR(integral, 1.0, 5e-4) << "alpha " << a.ax << ", " << a.ay;
+    for (int i = 0; i < 200; ++i) {
+      const Vec3 h = direction(std::max(0.05, u(rng)), 2 * kPi * u(rng));
+      const double sx = h.x / h.z / a.ax, sy = h.y / h.z / a.ay;  // slopes over alpha
+      const double ref = std::exp(-(sx * sx + sy * sy)) / (kPi * a.ax * a.ay * std::pow(h.z, 4));
+      EXPECT_NEAR(mf.D(toV3(h)), ref, 1e-4 * ref + 1e-6);
+    }
+  }
+}
+
+TEST(Beckmann, G1IsSmithsMaskingWithinTheApproximation) {
+  for (const auto& a : kAlphas)
+    for (double c : {1.0, 0.7, 0.3, 0.05})
+      for (double phi : kPhis) {
+        const Vec3 w = direction(c, phi);
+        const double xy = std::sqrt(std::pow(a.ax * w.x, 2) + std::pow(a.ay * w.y, 2));
+        const double exact = xy == 0 ? 1 : [&] {
+          const double am = w.z / xy;
+          return 2 / (1 + std::erf(am) + std::exp(-am * am) / (am * std::sqrt(kPi)));
+        }();
+        const Beckmann mf(float(a.ax), float(a.ay));
+        EXPECT_NEAR(mf.G1(toV3(w)), exact, 0.0035 * exact + 1e-6) << "alpha " << a.ax << "," << a.ay << " cos " << c;
+        EXPECT_FLOAT_EQ(mf.G(toV3(w), toV3(w)), mf.G1(toV3(w)) * mf.G1(toV3(w)));
+      }
+}
+
+TEST(Beckmann, SampledNormalsFollowDCos) {
+  int ai = 0;
+  for (const auto& a : kAlphas) {
+    const Beckmann mf(float(a.ax), float(a.ay));
+    c2::Options o;
+    o.region = c2::Region::Hemisphere;
+    o.samples = 200000;
+    o.numTests = 5;  // the alphas
+    o.normTolerance = 1e-5;
+    o.thetaBins = 20, o.phiBins = 40;
+    std::mt19937_64 rng(77 + uint64_t(ai++));
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    const V3 w = toV3(direction(0.6, 0.3));  // any: the density does not depend on it
+    auto sampler = [&](int64_t) {
+      const float u0 = u(rng), u1 = u(rng);
+      return c2::Sample{true, toVec(mf.sampleWm(w, u0, u1))};
+    };
+    auto pdf = [&](const Vec3& h) {
+      if (h.z <= 0) return 0.0;
+      const double sx = h.x / h.z / a.ax, sy = h.y / h.z / a.ay;
+      return std::exp(-(sx * sx + sy * sy)) / (kPi * a.ax * a.ay * std::pow(h.z, 3));  // D cos
+    };
+    const c2::Result r = c2::test(sampler, pdf, o);
+    EXPECT_TRUE(r.passed) << "alpha " << a.ax << "," << a.ay << ": " << r.message;
+  }
 }
 
 TEST(TrowbridgeReitz, HardCasesStayFinite) {
