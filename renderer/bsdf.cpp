@@ -66,14 +66,34 @@ bool setParam(Material& m, std::string_view key, T value) {
     if (key != info.key) return;
     if constexpr (std::is_same_v<T, V3>) {
       if (!colour) return;
-      colour->value = value;
+      colour->value = value, colour->texture = nullptr;
     } else {
       if (!scalar) return;
-      scalar->value = value;
+      scalar->value = value, scalar->texture = nullptr;
     }
     found = true;
     if (info.role == ParamRole::Presence) m.requested |= 1u << info.lobe;
   });
+  return found;
+}
+
+template <class T>
+bool bindParam(Material& m, std::string_view key, const tex::TexturePtr<T>& texture) {
+  if (!texture) return false;
+  const T mean = textureMean(*texture);
+  bool found = false;
+  forEachParam(m, [&](const ParamInfo& info, Param<V3>* colour, Param<float>* scalar) {
+    if (key != info.key) return;
+    Param<T>* p = nullptr;
+    if constexpr (std::is_same_v<T, V3>) p = colour;
+    else p = scalar;
+    if (!p) return;
+    p->value = mean, p->texture = texture.get();
+    found = true;
+    m.textured |= 1u << info.lobe;
+    if (info.role == ParamRole::Presence) m.requested |= 1u << info.lobe;
+  });
+  if (found) m.textures.push_back(texture);
   return found;
 }
 
@@ -88,6 +108,8 @@ Material::Material() {
 
 bool Material::set(std::string_view key, V3 value) { return setParam(*this, key, value); }
 bool Material::set(std::string_view key, float value) { return setParam(*this, key, value); }
+bool Material::bind(std::string_view key, tex::TexturePtr<V3> t) { return bindParam(*this, key, t); }
+bool Material::bind(std::string_view key, tex::TexturePtr<float> t) { return bindParam(*this, key, t); }
 
 void Material::finalize() { finalizeImpl(*this, BsdfLobes{}); }
 

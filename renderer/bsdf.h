@@ -2,16 +2,20 @@
 // surface point built from it. The lobes themselves are in renderer/lobes/ (the concept in
 // lobe.h, the list in lobes.h).
 #pragma once
+#include <algorithm>
 #include <bit>
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <string_view>
 #include <tuple>
 #include <utility>
+#include <vector>
 
 #include "renderer/lobes/lobe.h"
 #include "renderer/lobes/lobes.h"
+#include "renderer/textures/texture.h"
 #include "renderer/vecmath.h"
 
 namespace sph::render {
@@ -34,6 +38,8 @@ struct Material {
   bool twoSidedEmission = true;
   LobeParamTuple<BsdfLobes>::type params;
   uint32_t requested = 0;  // bit i: the scene gave a presence key of lobe i
+  uint32_t textured = 0;   // bit i: a parameter of lobe i is bound to a texture
+  std::vector<std::shared_ptr<const void>> textures;  // owners of the bound textures (Param::texture)
   uint32_t lobes = 0;      // effect bits of its lobes (with the bits of the lobes they replace)
   uint32_t lobeSet = 0;    // bit i: lobe i of BsdfLobes is present
   float select[kMaxLobes] = {};  // probability of choosing lobe i (a lobe used alone: 1)
@@ -57,7 +63,28 @@ struct Material {
   // requests the lobes it is a presence key of. False: no lobe has that key (or not that type).
   bool set(std::string_view key, V3 value);
   bool set(std::string_view key, float value);
+  // Binds a texture to parameter `key` of every lobe that has it (as set() does a value); the
+  // parameter's value becomes the texture's mean over [0, 1]^2 (textureMean). False: no lobe has
+  // that key (or not that type).
+  bool bind(std::string_view key, tex::TexturePtr<V3> texture);
+  bool bind(std::string_view key, tex::TexturePtr<float> texture);
+  bool hasTextures() const { return textured != 0; }
 };
+
+// The mean of a texture over the unit square of its (u, v), from 32 x 32 cell centres: the value
+// that stands for a bound parameter where one value is needed (presence, lobe choice).
+template <class T>
+T textureMean(const tex::Texture<T>& t) {
+  constexpr int n = 32;
+  T sum(0.0f);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) sum += t.eval({(float(i) + 0.5f) / n, (float(j) + 0.5f) / n});
+  return sum * (1.0f / (n * n));
+}
+
+// The effect bit of textured materials (its place among the effect bits is in scene.h); the Bsdf
+// evaluates textures only in the variants compiled with it.
+inline constexpr uint32_t kTextures = 1u << (BsdfLobes::kCount + 7);
 
 // A lobe of the list at run time (for readers, messages, traces and docs).
 struct LobeInfo {
@@ -132,8 +159,17 @@ class Bsdf;
 
 template <uint32_t F, class... L>
 class Bsdf<F, LobeList<L...>> {
+  static constexpr bool kTex = (F & kTextures) != 0;
+  using ParamTuple = std::tuple<typename L::Params...>;
+  struct NoParams {};
+
  public:
-  Bsdf(const Material& m, const BsdfContext& c) : m_(m), c_(c) {}
+  Bsdf(const Material& m, const BsdfContext& c) : m_(m), c_(c) {
+    if constexpr (kTex)
+      if (m.textured) resolve();
+  }
+  Bsdf(const Bsdf&) = delete;
+  Bsdf& operator=(const Bsdf&) = delete;
 
   // Has a non-delta lobe: next-event estimation applies.
   bool hasNonDelta() const { return (m_.lobeSet & nonDeltaSet()) != 0; }
@@ -198,9 +234,31 @@ class Bsdf<F, LobeList<L...>> {
  private:
   const Material& m_;
   BsdfContext c_;
+  // Textured variants: the parameters of the textured lobes with every bound parameter replaced
+  // by its texture's value at the hit, clamped to the parameter's range (pbrt-v4 clamps a
+  // reflectance texture to [0, 1] too); evaluated once per hit, however often a lobe is built.
+  [[no_unique_address]] std::conditional_t<kTex, ParamTuple, NoParams> resolved_;
 
+  void resolve() {
+    forEach([&]<size_t I, class X>() {
+      if (!((m_.textured >> I) & 1u)) return;
+      auto& p = std::get<I>(resolved_) = std::get<I>(m_.params);
+      for (const auto& spec : X::kParams) {
+        if (spec.colour && (p.*spec.colour).texture) {
+          auto& q = p.*spec.colour;
+          q = {vmin(vmax(q.evalTexture(c_.at), V3(spec.lo)), V3(spec.hi)), nullptr};
+        }
+        if (spec.scalar && (p.*spec.scalar).texture) {
+          auto& q = p.*spec.scalar;
+          q = {std::clamp(q.evalTexture(c_.at), spec.lo, spec.hi), nullptr};
+        }
+      }
+    });
+  }
   template <size_t I, class X>
   [[gnu::always_inline]] X lobe() const {
+    if constexpr (kTex)
+      if ((m_.textured >> I) & 1u) return X(std::get<I>(resolved_), c_);
     return X(std::get<I>(m_.params), c_);
   }
   template <size_t I>

@@ -121,7 +121,7 @@ class PathTracer {
       HitOrigins origins(hit, nGeo);
       const Frame frame(shadingNormal(hit, wo, front, nGeo));
       const V3 woL = frame.toLocal(wo);
-      const Bsdf<F> bsdf(mat, {&m_, front, {hit.u, hit.v, front}});
+      const Bsdf<F> bsdf(mat, {&m_, front, {hit.uv, front}});
       if constexpr (E::kNee)
         if (bsdf.hasNonDelta() && !lights_.empty())
           path.L += path.beta * nee(bsdf, hit, origins, frame, woL, nGeo, br, DiffuseDraw<>{&dirs, i, depth}, rays, tr);

@@ -16,7 +16,7 @@ struct Hit {
   uint32_t material;
   const Mesh::Face* face = nullptr;  // the triangle hit (null for spheres): solid-angle light pdfs
   const Sphere* sphere = nullptr;    // the sphere hit (null for triangles): its cone pdf
-  float u = 0, v = 0;  // surface parameters at p (the triangle's barycentrics; 0 on spheres): ShadingContext
+  tex::TexCoord uv{};  // texture coordinates at p (only in variants with kTextures): ShadingContext
 };
 
 // The offset ray origins of a hit point on either side of its surface, each computed on first use
@@ -65,7 +65,7 @@ class RayQuery {
         hit.material = sp.material;
         hit.face = nullptr;
         hit.sphere = &sp;
-        hit.u = hit.v = 0;
+        if constexpr ((F & kTextures) != 0) hit.uv = sp.uvAt(n);
         return true;
       }
     }
@@ -80,7 +80,7 @@ class RayQuery {
     hit.ns = hit.ng;
     hit.face = &face;
     hit.sphere = nullptr;
-    hit.u = u, hit.v = v;
+    if constexpr ((F & kTextures) != 0) hit.uv = meshUv(m, prim, u, v);
     if ((F & kShadingNormals) && !m.normals.empty()) {
       const uint32_t i0 = m.indices[size_t(3) * prim], i1 = m.indices[size_t(3) * prim + 1], i2 = m.indices[size_t(3) * prim + 2];
       const V3 n = w * m.normals[i0] + u * m.normals[i1] + v * m.normals[i2];
@@ -92,6 +92,15 @@ class RayQuery {
     }
     hit.material = m.materials[prim];
     return true;
+  }
+
+  // The texture coordinates at barycentrics (u, v) of triangle prim (Embree's: the weights of its
+  // second and third corners).
+  static tex::TexCoord meshUv(const Mesh& m, uint32_t prim, float u, float v) {
+    if (m.uvs.empty()) return {u + v, v};  // corners (0,0), (1,0), (1,1): pbrt-v4's default
+    const tex::TexCoord* c = &m.uvs[size_t(3) * prim];
+    const float w = 1.0f - u - v;
+    return {w * c[0].u + u * c[1].u + v * c[2].u, w * c[0].v + u * c[1].v + v * c[2].v};
   }
 
   bool occluded(V3 o, V3 d, float tfar) const {

@@ -84,6 +84,8 @@ constexpr uint32_t kVariants[] = {
     kDiffuseR | kSpecularT | kLights | kSpheres | kShadingNormals,
     // Spot and distant lights only in their own variant, so the scenes without them pay nothing.
     kDiffuseR | kLights | kSpotLight | kDistantLight | kSpheres | kShadingNormals,
+    // Textures only in their own variants: the others never evaluate one (Bsdf::resolve).
+    kDiffuseR | kLights | kSpheres | kShadingNormals | kTextures,
     kAllEffects,
 };
 

@@ -99,7 +99,7 @@ std::string effectsToString(uint32_t e) {
   const bool btdf = e & kTransmissionBits;
   return "lobes=" + lobes + " lights=" + lights + " btdf=" + (btdf ? "yes" : "no") +
          " spheres=" + ((e & kSpheres) ? "yes" : "no") + " normals=" + ((e & kShadingNormals) ? "yes" : "no") +
-         " textures=no";
+         " textures=" + ((e & kTextures) ? "yes" : "no");
 }
 
 SpotLight makeSpotLight(V3 from, V3 to, V3 intensity, float coneAngleDeg, float coneDeltaDeg) {
@@ -159,7 +159,10 @@ void Scene::build() {
   boundsMin = V3(INFINITY), boundsMax = V3(-INFINITY);
   std::vector<bool> used(materials.size(), false);
   for (Mesh& m : meshes) {
+    if (!m.uvs.empty() && m.uvs.size() != m.indices.size())
+      throw std::logic_error("mesh '" + m.name + "': texture coordinates are not 3 per triangle");
     std::vector<uint32_t> idx, mats;
+    std::vector<tex::TexCoord> uvs;
     size_t dropped = 0;
     for (size_t t = 0; t * 3 < m.indices.size(); ++t) {
       const V3 a = m.positions[m.indices[3 * t]], b = m.positions[m.indices[3 * t + 1]],
@@ -171,6 +174,7 @@ void Scene::build() {
         continue;
       }
       for (int k = 0; k < 3; ++k) idx.push_back(m.indices[3 * t + k]);
+      if (!m.uvs.empty()) uvs.insert(uvs.end(), m.uvs.begin() + std::ptrdiff_t(3 * t), m.uvs.begin() + std::ptrdiff_t(3 * t + 3));
       mats.push_back(m.materials[t]);
       used[m.materials[t]] = true;
       for (V3 p : {a, b, c}) boundsMin = vmin(boundsMin, p), boundsMax = vmax(boundsMax, p);
@@ -181,6 +185,7 @@ void Scene::build() {
       warnings.push_back("mesh '" + m.name + "': skipped " + std::to_string(dropped) + " degenerate triangle(s)");
     m.indices = std::move(idx);
     m.materials = std::move(mats);
+    if (!m.uvs.empty()) m.uvs = std::move(uvs);
     m.faces.resize(m.materials.size());
     for (size_t t = 0; t < m.faces.size(); ++t) {
       const V3 p0 = m.positions[m.indices[3 * t]], p1 = m.positions[m.indices[3 * t + 1]],
@@ -208,7 +213,7 @@ void Scene::build() {
   // Effect set: lobes of materials actually assigned to geometry, plus the light types present.
   effects = 0;
   for (size_t i = 0; i < materials.size(); ++i)
-    if (used[i]) effects |= materials[i].lobes;
+    if (used[i]) effects |= materials[i].lobes | (materials[i].hasTextures() ? kTextures : 0u);
   if (!spheres.empty()) effects |= kSpheres;
   for (const Mesh& m : meshes)
     if (!m.normals.empty() && !m.indices.empty()) effects |= kShadingNormals;

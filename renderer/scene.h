@@ -27,7 +27,9 @@ inline constexpr uint32_t kSpheres = kAreaLight << 3;  // analytic spheres prese
 inline constexpr uint32_t kShadingNormals = kAreaLight << 4;  // interpolated vertex normals on some used mesh (smooth shading)
 inline constexpr uint32_t kSpotLight = kAreaLight << 5;
 inline constexpr uint32_t kDistantLight = kAreaLight << 6;
-inline constexpr uint32_t kAllEffects = (kAreaLight << 7) - 1;
+// kTextures (bsdf.h): a used material binds a texture to a lobe parameter.
+static_assert(kTextures == kAreaLight << 7);
+inline constexpr uint32_t kAllEffects = (kAreaLight << 8) - 1;
 static_assert((kAreaLight & kLobeBits) == 0);
 std::string effectsToString(uint32_t effects);
 
@@ -37,6 +39,10 @@ struct Mesh {
   std::vector<V3> normals;          // per vertex, empty if none
   std::vector<uint32_t> indices;    // 3 per triangle
   std::vector<uint32_t> materials;  // per triangle
+  // Texture coordinates, 3 per triangle in the corner order of `indices` (an OBJ's vt have their
+  // own index stream, so they are per corner); empty: pbrt-v4's default parameterisation, the
+  // corners at (0,0), (1,0), (1,1) (Triangle::InteractionFromIntersection in pbrt-v4's shapes.h).
+  std::vector<tex::TexCoord> uvs;
   // Per triangle, filled by Scene::build (saves a cross product, a square root, the offset scale
   // and the index indirection on every hit and light sample): vertices, unit geometric normal,
   // ray-offset scale (max |vertex coordinate|, see Hit::scale) and area; one cache line.
@@ -51,8 +57,21 @@ struct Sphere {
   V3 center;
   float radius = 1;
   uint32_t material = 0;
+  // The object frame the parameterisation is in (unit axes in the world; rotations of the scene
+  // file's transform).
+  V3 axisX{1, 0, 0}, axisY{0, 1, 0}, axisZ{0, 0, 1};
   // Ray-offset scale of a point on the sphere (see Hit::scale): the magnitude of its data.
   float offsetScale() const { return maxAbsComp(center) + radius; }
+  // Texture coordinates at the unit normal n: pbrt-v4's full sphere (shapes.h Sphere),
+  // u = phi / 2 pi with phi = atan2(y, x) in [0, 2 pi), v = (theta - pi) / (0 - pi) = 1 - theta / pi
+  // (theta from +z; thetaZMin = pi at zmin = -r). Mitsuba 3's sphere gives (phi / 2 pi, theta / pi)
+  // and reads images with v = 0 at the top row, pbrt-v4 with v = 0 at the bottom: the same texel.
+  tex::TexCoord uvAt(V3 n) const {
+    const float x = dot(n, axisX), y = dot(n, axisY), z = std::clamp(dot(n, axisZ), -1.0f, 1.0f);
+    float phi = std::atan2(y, x);
+    if (phi < 0) phi += 2 * kPi;
+    return {phi * (0.5f * kInvPi), 1.0f - std::acos(z) * kInvPi};
+  }
 };
 
 struct PointLight {

@@ -38,6 +38,7 @@
 
 #include "samplers/method.h"
 #include "samplers/pixel_sampler.h"
+#include "renderer/textures/texture.h"
 #include "renderer/vecmath.h"
 
 namespace sph::render {
@@ -48,19 +49,26 @@ inline Vec3 toVec3(V3 v) { return {v.x, v.y, v.z}; }
 
 inline float colourWeight(V3 c) { return (c.x + c.y + c.z) * (1.0f / 3.0f); }
 
-// What a lobe parameter may depend on at the hit: the surface parameters (u, v) of the hit point
-// (Hit::u, Hit::v; texture coordinates once meshes carry them) and the side of the viewer.
+// What a lobe parameter may depend on at the hit: the hit's texture coordinates (a mesh's
+// interpolated vertex uv, pbrt-v4's default triangle or sphere parameterisation otherwise; see
+// RayQuery) and the side of the viewer.
 struct ShadingContext {
-  float u = 0, v = 0;
+  tex::TexCoord uv{};
   bool front = true;
 };
 
-// A lobe parameter as the lobe evaluates it at the hit. A constant today; an image texture is a
-// further alternative behind the same eval().
+// A lobe parameter: a constant, or a texture bound to it (then `value` is the texture's mean over
+// [0, 1]^2, which decides the lobe's presence and its weight in the lobe choice).
+// evalTexture() is the parameter at the hit. A lobe reads its parameters with eval(), the value:
+// the Bsdf of an integrator variant compiled with textures (kTextures) first replaces each bound
+// parameter by its evalTexture() (Bsdf::resolve), so the variants without textures never look at
+// a texture pointer.
 template <class T>
 struct Param {
   T value{};
+  const tex::Texture<T>* texture = nullptr;  // owned by the Material (Material::textures)
   [[gnu::always_inline]] T eval(const ShadingContext&) const { return value; }
+  T evalTexture(const ShadingContext& c) const { return texture ? texture->eval(c.uv) : value; }
 };
 
 // Presence: giving it (and, for colours, non-black: see the lobe's present()) requests the lobe.
