@@ -14,6 +14,11 @@
 #include "renderer/readers/obj.h"
 #include "renderer/readers/readers.h"
 #include "renderer/readers/text_input.h"
+#include "renderer/textures/checkerboard.h"
+#include "renderer/textures/constant.h"
+#include "renderer/textures/imagemap.h"
+#include "renderer/textures/mix.h"
+#include "renderer/textures/scale.h"
 
 namespace sph::render::readers {
 
@@ -292,15 +297,112 @@ const std::vector<const char*>& materialKeys() {
   return keys;
 }
 
-Material parseMaterial(const JsonCtx& c, const json& j, const std::string& ptr, const std::string& name) {
+// Where texture files are read from (relative to the scene file) and recorded.
+struct TextureFiles {
+  fs::path dir;
+  Scene& scene;
+};
+
+template <class T>
+tex::TexturePtr<T> parseTexture(const JsonCtx& c, const json& j, const std::string& ptr, const TextureFiles& files, float lo,
+                                float hi, int depth);
+
+// A texture's value parameter (tex1, tex2, tex, scale, amount): a value or a texture object.
+template <class T>
+tex::TexturePtr<T> textureValue(const JsonCtx& c, const json& t, const char* key, T def, const std::string& ptr,
+                                const TextureFiles& files, float lo, float hi, int depth) {
+  if (!t.contains(key)) return std::make_shared<tex::ConstantTexture<T>>(def);
+  const json& v = t[key];
+  const std::string kp = ptr + "/" + key;
+  if (v.is_object()) return parseTexture<T>(c, v, kp, files, lo, hi, depth + 1);
+  if constexpr (std::is_same_v<T, V3>) return std::make_shared<tex::ConstantTexture<V3>>(c.vec(v, kp, lo, hi));
+  else return std::make_shared<tex::ConstantTexture<float>>(c.num(v, kp, lo, hi));
+}
+
+// A texture object (docs/renderer.md, "Textures"): {"texture": "imagemap" | "checkerboard" |
+// "scale" | "mix", ...} with pbrt-v4's parameters and defaults.
+template <class T>
+tex::TexturePtr<T> parseTexture(const JsonCtx& c, const json& t, const std::string& ptr, const TextureFiles& files, float lo,
+                                float hi, int depth) {
+  if (depth > 8) c.fail(ptr, keyOf(ptr) + ": textures nested more than 8 deep");
+  if (!t.contains("texture")) c.fail(ptr, keyOf(ptr) + ": a texture object needs 'texture' (imagemap, checkerboard, scale, mix)");
+  const std::string kind = c.string(t["texture"], ptr + "/texture");
+  tex::UvMapping map;
+  auto mapping = [&] {
+    if (t.contains("uscale")) map.su = c.num(t["uscale"], ptr + "/uscale");
+    if (t.contains("vscale")) map.sv = c.num(t["vscale"], ptr + "/vscale");
+    if (t.contains("udelta")) map.du = c.num(t["udelta"], ptr + "/udelta");
+    if (t.contains("vdelta")) map.dv = c.num(t["vdelta"], ptr + "/vdelta");
+  };
+  if (kind == "imagemap") {
+    c.allowKeys(t, ptr, {"texture", "file", "filter", "wrap", "encoding", "scale", "invert", "uscale", "vscale", "udelta", "vdelta"}, "imagemap texture");
+    if (!t.contains("file")) c.fail(ptr, keyOf(ptr) + ": an imagemap needs 'file'");
+    mapping();
+    tex::ImageMapOptions o;
+    o.mapping = map;
+    const fs::path file = files.dir / c.string(t["file"], ptr + "/file");
+    auto parsed = [&](const char* key, const char* def, auto parse) {
+      const std::string v = t.contains(key) ? c.string(t[key], ptr + "/" + key) : def;
+      try {
+        return parse(v);
+      } catch (const std::invalid_argument& e) {
+        c.fail(ptr + "/" + key, keyOf(ptr + "/" + key) + ": " + e.what());
+      }
+    };
+    o.filter = parsed("filter", "bilinear", tex::parseImageFilter);
+    o.wrap = parsed("wrap", "repeat", tex::parseWrapMode);
+    const bool png = file.extension() == ".png" || file.extension() == ".PNG";
+    const tex::ImageEncoding enc = parsed("encoding", png ? "sRGB" : "linear", tex::parseImageEncoding);
+    if (t.contains("scale")) o.scale = c.num(t["scale"], ptr + "/scale");
+    if (t.contains("invert")) {
+      if (!t["invert"].is_boolean()) c.fail(ptr + "/invert", keyOf(ptr + "/invert") + ": expected true or false");
+      o.invert = t["invert"].get<bool>();
+    }
+    std::shared_ptr<const tex::TexelImage> img;
+    try {
+      img = tex::loadTexelImage(file.string(), enc);
+    } catch (const std::exception& e) {
+      c.fail(ptr + "/file", keyOf(ptr + "/file") + ": " + e.what());
+    }
+    files.scene.inputs.push_back(file.string());
+    return std::make_shared<tex::ImageTexture<T>>(img, o);
+  }
+  if (kind == "checkerboard") {
+    c.allowKeys(t, ptr, {"texture", "tex1", "tex2", "uscale", "vscale", "udelta", "vdelta"}, "checkerboard texture");
+    mapping();
+    return std::make_shared<tex::CheckerboardTexture<T>>(map, textureValue<T>(c, t, "tex1", T(1.0f), ptr, files, lo, hi, depth),
+                                                         textureValue<T>(c, t, "tex2", T(0.0f), ptr, files, lo, hi, depth));
+  }
+  const float inf = INFINITY;
+  if (kind == "scale") {
+    c.allowKeys(t, ptr, {"texture", "tex", "scale"}, "scale texture");
+    return std::make_shared<tex::ScaleTexture<T>>(textureValue<T>(c, t, "tex", T(1.0f), ptr, files, lo, inf, depth),
+                                                  textureValue<float>(c, t, "scale", 1.0f, ptr, files, -inf, inf, depth));
+  }
+  if (kind == "mix") {
+    c.allowKeys(t, ptr, {"texture", "tex1", "tex2", "amount"}, "mix texture");
+    return std::make_shared<tex::MixTexture<T>>(textureValue<T>(c, t, "tex1", T(0.0f), ptr, files, lo, hi, depth),
+                                                textureValue<T>(c, t, "tex2", T(1.0f), ptr, files, lo, hi, depth),
+                                                textureValue<float>(c, t, "amount", 0.5f, ptr, files, 0, 1, depth));
+  }
+  c.fail(ptr + "/texture", keyOf(ptr + "/texture") + ": unknown texture " + shown(kind) + " (valid: imagemap, checkerboard, scale, mix)");
+}
+
+Material parseMaterial(const JsonCtx& c, const json& j, const std::string& ptr, const std::string& name, const TextureFiles& files) {
   c.allowKeys(j, ptr, materialKeys(), "material");
   Material m;
   m.name = name;
   for (const ParamKey& k : paramKeys()) {
     if (!j.contains(k.key)) continue;
     const std::string kp = ptr + "/" + k.key;
-    if (k.colour) m.set(k.key, c.vec(j[k.key], kp, k.lo, k.hi));
-    else m.set(k.key, c.num(j[k.key], kp, k.lo, k.hi));
+    if (j[k.key].is_object()) {  // a texture; its values are clamped to [lo, hi] where evaluated
+      if (k.colour) m.bind(k.key, parseTexture<V3>(c, j[k.key], kp, files, -INFINITY, INFINITY, 0));
+      else m.bind(k.key, parseTexture<float>(c, j[k.key], kp, files, -INFINITY, INFINITY, 0));
+    } else if (k.colour) {
+      m.set(k.key, c.vec(j[k.key], kp, k.lo, k.hi));
+    } else {
+      m.set(k.key, c.num(j[k.key], kp, k.lo, k.hi));
+    }
   }
   if (j.contains("emission")) m.emission = c.vec(j["emission"], ptr + "/emission", 0, kMaxEmitted);
   const FieldFail fail = [&](std::string_view key, const std::string& msg) {
@@ -443,11 +545,12 @@ class SceneParser {
  public:
   SceneParser(const JsonCtx& c, Scene& s, uint64_t& hash) : c_(c), s_(s), hash_(hash) {}
 
-  void materials(const json& mats) {
+  void materials(const json& mats, const fs::path& dir) {
     if (!mats.is_object()) c_.fail("/materials", "'materials' must be an object of name -> material");
+    const TextureFiles files{dir, s_};
     for (auto it = mats.begin(); it != mats.end(); ++it) {
       matIds_[it.key()] = int(s_.materials.size());
-      s_.materials.push_back(parseMaterial(c_, it.value(), "/materials/" + it.key(), it.key()));
+      s_.materials.push_back(parseMaterial(c_, it.value(), "/materials/" + it.key(), it.key(), files));
     }
   }
 
@@ -528,7 +631,7 @@ class SceneParser {
   }
 
   void mesh(const json& m, const std::string& ptr, size_t i, const fs::path& dir) {
-    c_.allowKeys(m, ptr, {"file", "material", "overrides", "scale", "translate", "vertices", "triangles", "name"}, "mesh");
+    c_.allowKeys(m, ptr, {"file", "material", "overrides", "scale", "translate", "vertices", "triangles", "uv", "name"}, "mesh");
     ObjOptions opt;
     if (m.contains("scale")) opt.xf.scale = c_.num(m["scale"], ptr + "/scale", 1e-30f);
     if (m.contains("translate")) opt.xf.translate = c_.vec(m["translate"], ptr + "/translate");
@@ -578,6 +681,17 @@ class SceneParser {
         mesh.materials.push_back(uint32_t(all));
       }
     }
+    if (m.contains("uv")) {  // [u, v] per vertex
+      const json& uv = m["uv"];
+      if (!uv.is_array() || uv.size() != mesh.positions.size()) c_.fail(ptr + "/uv", "'uv' must be an array of [u, v], one per vertex");
+      std::vector<tex::TexCoord> perVertex;
+      for (size_t k = 0; k < uv.size(); ++k) {
+        const std::string up = ptr + "/uv/" + std::to_string(k);
+        if (!uv[k].is_array() || uv[k].size() != 2) c_.fail(up, keyOf(up) + ": expected [u, v]");
+        perVertex.push_back({c_.num(uv[k][0], up + "/0"), c_.num(uv[k][1], up + "/1")});
+      }
+      for (uint32_t q : mesh.indices) mesh.uvs.push_back(perVertex[q]);
+    }
     s_.meshes.push_back(std::move(mesh));
   }
 };
@@ -604,7 +718,7 @@ std::shared_ptr<Scene> readJsonScene(const std::string& path) {
   if (!root.contains("camera")) c.fail("", "scene needs a 'camera'");
   parseCamera(c, root["camera"], "/camera", s.camera);
   SceneParser parts(c, s, hash);
-  if (root.contains("materials")) parts.materials(root["materials"]);
+  if (root.contains("materials")) parts.materials(root["materials"], fs::path(path).parent_path());
   if (root.contains("meshes")) parts.meshes(root["meshes"], fs::path(path).parent_path());
   if (root.contains("spheres")) parts.spheres(root["spheres"]);
   if (root.contains("lights")) parts.lights(root["lights"], fs::path(path).parent_path());

@@ -1,6 +1,7 @@
 // MTL validation and the MTL -> lobe mapping.
 #include "renderer/readers/mtl.h"
 
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <set>
@@ -76,8 +77,17 @@ void validateMtl(const std::string& file, const std::string& text, std::vector<s
     // echoing it (mtllib may point at any file).
     if (!current) failAt(file, s.line, "not an MTL material library (its first statement is not 'newmtl')");
     current->keyLines[key] = s.line;
+    if (key == "map_Kd" || key == "map_Ks") {  // image textures of Kd and Ks (obj.cpp binds them)
+      const auto ws = words(s.rest);
+      if (ws.empty()) failAt(file, s.line, "'" + key + "' without a file name");
+      static const std::set<std::string, std::less<>> options = {"-o", "-s", "-clamp", "-blendu", "-blendv"};
+      for (std::string_view w : ws)
+        if (w.size() > 1 && w[0] == '-' && !std::isdigit(static_cast<unsigned char>(w[1])) && w[1] != '.' && !options.count(w))
+          failAt(file, s.line, "'" + key + "' option " + shown(w) + " is not supported (supported: -o, -s, -clamp; -blendu, -blendv ignored)");
+      return;
+    }
     if (key.rfind("map_", 0) == 0 || key == "bump" || key == "disp" || key == "decal" || key == "refl" || key == "norm") {
-      if (!warnedTex) warn.add(s.line, "textures are not supported; " + shown(key) + " ignored");
+      if (!warnedTex) warn.add(s.line, "only map_Kd and map_Ks textures are supported; " + shown(key) + " ignored");
       warnedTex = true;
       return;
     }

@@ -14,6 +14,7 @@
 
 #include "renderer/readers/mtl.h"
 #include "renderer/readers/text_input.h"
+#include "renderer/textures/imagemap.h"
 
 namespace sph::render::readers {
 
@@ -208,6 +209,44 @@ ParsedObj parseObj(const std::string& file, const std::string& text, ObjPass& pa
   return p;
 }
 
+// An MTL material's map_Kd and map_Ks: image textures (sRGB PNG or linear EXR, relative to the
+// MTL file) bound to the lobe parameters of Kd and Ks, in place of Kd and Ks (as importers of the
+// format do; the MTL text says the map multiplies them). -s and -o scale and offset (u, v),
+// -clamp on clamps instead of repeating.
+void bindMtlMaps(Scene& scene, Material& mat, const tinyobj::material_t& m, const MtlSource* src) {
+  struct Map {
+    const char* statement;
+    const char* mtlKey;
+    const std::string& file;
+    const tinyobj::texture_option_t& opt;
+  };
+  for (const Map& map : {Map{"map_Kd", "Kd", m.diffuse_texname, m.diffuse_texopt}, Map{"map_Ks", "Ks", m.specular_texname, m.specular_texopt}}) {
+    if (map.file.empty()) continue;
+    const std::string where = src ? src->file : std::string("(MTL)");
+    const int line = src && src->keyLines.count(map.statement) ? src->keyLines.at(map.statement) : 0;
+    const fs::path path = fs::path(where).parent_path() / map.file;
+    tex::ImageMapOptions o;
+    o.mapping = {float(map.opt.scale[0]), float(map.opt.scale[1]), float(map.opt.origin_offset[0]), float(map.opt.origin_offset[1])};
+    o.wrap = map.opt.clamp ? tex::WrapMode::Clamp : tex::WrapMode::Repeat;
+    const bool png = path.extension() == ".png" || path.extension() == ".PNG";
+    std::shared_ptr<const tex::TexelImage> img;
+    try {
+      img = tex::loadTexelImage(path.string(), png ? tex::ImageEncoding::Srgb : tex::ImageEncoding::Linear);
+    } catch (const std::exception& e) {
+      failAt(where, line, std::string(map.statement) + ": " + e.what());
+    }
+    scene.inputs.push_back(path.string());
+    const tex::TexturePtr<V3> t = std::make_shared<tex::ImageTexture<V3>>(img, o);
+    std::string key;  // the scene key of the requested lobe's parameter with this MTL key
+    forEachParam(mat, [&](const ParamInfo& info, Param<V3>* colour, Param<float>*) {
+      if (colour && info.mtlKey && std::string_view(info.mtlKey) == map.mtlKey && ((mat.requested >> info.lobe) & 1u)) key = info.key;
+    });
+    if (key.empty() || !mat.bind(key, t))
+      failAt(where, line, "material " + shown(m.name) + ": " + map.statement + ": its illumination model has no lobe for " + map.mtlKey);
+  }
+  mat.finalize();
+}
+
 // MTL materials -> scene materials (only those not overridden): the scene material of each.
 std::vector<int> mapMaterials(Scene& scene, const std::string& file, const ObjOptions& opt, const ParsedObj& p,
                               const ObjPass& pass) {
@@ -225,6 +264,7 @@ std::vector<int> mapMaterials(Scene& scene, const std::string& file, const ObjOp
       const MtlSource* where = src != pass.sources.end() ? &src->second : nullptr;
       Material m = fromMtl(p.mtls[i], where);
       if (where) checkMtlMaterial(m, p.mtls[i], *where);
+      bindMtlMaps(scene, m, p.mtls[i], where);
       m.name = fs::path(file).filename().string() + ":" + m.name;
       matMap[i] = int(scene.materials.size());
       scene.materials.push_back(m);
@@ -253,7 +293,7 @@ Mesh buildMesh(Scene& scene, const std::string& file, const ObjOptions& opt, con
   const tinyobj::attrib_t& attrib = p.attrib;
   Mesh mesh;
   mesh.name = fs::path(file).filename().string();
-  const bool hasNormals = !attrib.normals.empty();
+  const bool hasNormals = !attrib.normals.empty(), hasUv = !attrib.texcoords.empty();
   std::map<std::pair<int, int>, uint32_t> vmap;  // (v, vn) -> vertex
   for (const auto& sh : p.shapes) {
     size_t off = 0;
@@ -286,6 +326,13 @@ Mesh buildMesh(Scene& scene, const std::string& file, const ObjOptions& opt, con
           }
         }
         mesh.indices.push_back(it->second);
+        // vt has its own index stream: texture coordinates per corner (none: pbrt-v4's default).
+        if (hasUv) {
+          const int t = ix.texcoord_index;
+          const bool ok = t >= 0 && 2 * size_t(t) + 1 < attrib.texcoords.size();
+          mesh.uvs.push_back(ok ? tex::TexCoord{attrib.texcoords[2 * size_t(t)], attrib.texcoords[2 * size_t(t) + 1]}
+                                : tex::TexCoord{k == 0 ? 0.0f : 1.0f, k == 2 ? 1.0f : 0.0f});
+        }
       }
       const int mid = sh.mesh.material_ids[f];
       mesh.materials.push_back(mid >= 0 && size_t(mid) < matMap.size() ? uint32_t(matMap[mid]) : uint32_t(getDefault()));

@@ -15,6 +15,11 @@
 #include "renderer/readers/pbrt_parser.h"
 #include "renderer/readers/ply.h"
 #include "renderer/spectra.h"
+#include "renderer/textures/checkerboard.h"
+#include "renderer/textures/constant.h"
+#include "renderer/textures/imagemap.h"
+#include "renderer/textures/mix.h"
+#include "renderer/textures/scale.h"
 
 namespace sph::render::pbrt {
 
@@ -160,8 +165,12 @@ class Builder {
   std::vector<Material> pmats_;  // the scene's materials before area lights (Material::set keys)
   std::vector<bool> pmatDielectric_;
   std::map<std::string, int> namedMaterials_;
-  std::map<std::string, double> floatTextures_;
+  std::map<std::string, double> floatTextures_;  // constant textures: their value
   std::map<std::string, V3> spectrumTextures_;
+  // Every other texture (imagemap, checkerboard, scale, mix): bound to the lobe parameter.
+  std::map<std::string, tex::TexturePtr<float>> floatTex_;
+  std::map<std::string, tex::TexturePtr<V3>> spectrumTex_;
+  std::map<std::pair<std::string, int>, std::shared_ptr<const tex::TexelImage>> images_;  // (file, encoding)
   std::vector<AreaLight> areas_;
   std::map<std::pair<int, int>, uint32_t> sceneMaterial_;  // (material, area light) -> Scene::materials
   // Camera and options.
@@ -198,6 +207,15 @@ class Builder {
   void attributeDirective(Directive& d);
   void materialDirective(Directive& d, const std::string& type, const std::string& name);
   void textureDirective(Directive& d);
+  template <class T>
+  tex::TexturePtr<T> makeTexture(const Directive& d, const std::string& cls);
+  template <class T>
+  tex::TexturePtr<T> textureParam(const ParamList& pl, const std::string& name, T def) const;
+  template <class T>
+  tex::TexturePtr<T> boundTexture(const ParamList& pl, const std::string& name) const;
+  template <class T>
+  tex::TexturePtr<T> imageMap(const Directive& d);
+  void colourParam(Material& m, const char* key, const ParamList& pl, const std::string& name, V3 def) const;
   void areaLightDirective(Directive& d);
   void lightDirective(Directive& d);
   void spotOrDistant(Directive& d, bool spot);
@@ -213,11 +231,18 @@ class Builder {
   std::vector<std::pair<double, double>> spectrumSamples(const Param& p) const;
   float floatOrTexture(const ParamList& pl, const std::string& name, float def) const;
   V3 metalParam(const ParamList& pl, const std::string& name, const char* def) const;
-  void roughness(const ParamList& pl, const std::string& prefix, float& u, float& v, const Loc& at) const;
+  struct Roughness {
+    float u = 0, v = 0;
+    tex::TexturePtr<float> tu, tv;  // a texture bound to u or v (its value then unused)
+    bool textured() const { return tu || tv; }
+  };
+  Roughness roughness(const ParamList& pl, const std::string& prefix, const Loc& at) const;
+  static void setRoughness(Material& m, const Roughness& r, const std::string& keyPrefix);
   float etaParam(const ParamList& pl, const std::string& name, float def) const;
   void layered(Directive& d, Material& m, bool conductorBase);
   uint32_t sceneMaterialFor(const Loc& l, float area);
-  void addTriangles(const Directive& d, std::vector<V3> P, std::vector<V3> N, std::vector<uint32_t> idx, bool haveN);
+  void addTriangles(const Directive& d, std::vector<V3> P, std::vector<V3> N, std::vector<uint32_t> idx, bool haveN,
+                    std::vector<tex::TexCoord> uvs = {});
   void sphere(const Directive& d);
   void meshShape(Directive& d);
   void plyShape(Directive& d);
@@ -262,6 +287,8 @@ V3 Builder::reflectance(const ParamList& pl, const std::string& name, V3 def) co
     c = {float(p->nums[0]), float(p->nums[1]), float(p->nums[2])};
   } else if (p->type == "texture") {
     const auto it = spectrumTextures_.find(p->strs.at(0));
+    if (it == spectrumTextures_.end() && spectrumTex_.count(p->strs[0]))
+      refuse(p->loc, "parameter " + p->decl() + ": texture '" + p->strs[0] + "' varies over the surface; this parameter takes a constant");
     if (it == spectrumTextures_.end()) refuse(p->loc, "parameter " + p->decl() + ": no spectrum texture '" + p->strs[0] + "'");
     c = it->second;
   } else if (p->type == "spectrum") {
@@ -316,6 +343,8 @@ float Builder::floatOrTexture(const ParamList& pl, const std::string& name, floa
   if (p->type == "texture") {
     p->used = true;
     const auto it = floatTextures_.find(p->strs.at(0));
+    if (it == floatTextures_.end() && floatTex_.count(p->strs[0]))
+      refuse(p->loc, "parameter " + p->decl() + ": texture '" + p->strs[0] + "' varies over the surface; this parameter takes a constant");
     if (it == floatTextures_.end()) refuse(p->loc, "parameter " + p->decl() + ": no float texture '" + p->strs[0] + "'");
     return float(it->second);
   }
@@ -370,12 +399,42 @@ V3 Builder::metalParam(const ParamList& pl, const std::string& name, const char*
   return c;
 }
 
-// pbrt-v4's roughness parameters of one layer: prefix "roughness", "uroughness", "vroughness".
-void Builder::roughness(const ParamList& pl, const std::string& prefix, float& u, float& v, const Loc& at) const {
-  const float r = floatOrTexture(pl, prefix + "roughness", 0);
-  u = floatOrTexture(pl, prefix + "uroughness", r);
-  v = floatOrTexture(pl, prefix + "vroughness", r);
-  if (!(u >= 0 && v >= 0 && u <= 1 && v <= 1)) refuse(at, "material: " + prefix + "roughness must be in [0, 1]");
+// Sets a lobe parameter of the renderer's material (the key is the lobe table's).
+void setKey(Material& m, const char* key, V3 v) {
+  if (!m.set(key, v)) throw std::logic_error(std::string("no lobe parameter ") + key);
+}
+void setKey(Material& m, const char* key, float v) {
+  if (!m.set(key, v)) throw std::logic_error(std::string("no lobe parameter ") + key);
+}
+template <class T>
+void bindKey(Material& m, const char* key, const tex::TexturePtr<T>& t) {
+  if (!m.bind(key, t)) throw std::logic_error(std::string("no lobe parameter ") + key);
+}
+
+// pbrt-v4's roughness parameters of one layer: prefix "roughness", "uroughness", "vroughness";
+// each a float or a texture (u and v default to "roughness").
+Builder::Roughness Builder::roughness(const ParamList& pl, const std::string& prefix, const Loc& at) const {
+  Roughness r;
+  const tex::TexturePtr<float> tr = boundTexture<float>(pl, prefix + "roughness");
+  const float c = tr ? 0.0f : floatOrTexture(pl, prefix + "roughness", 0);
+  auto one = [&](const char* which, float& value, tex::TexturePtr<float>& t) {
+    const std::string name = prefix + which;
+    t = boundTexture<float>(pl, name);
+    if (!t && pl.find(name)) value = floatOrTexture(pl, name, c);
+    else if (!t) value = c, t = tr;
+  };
+  one("uroughness", r.u, r.tu);
+  one("vroughness", r.v, r.tv);
+  if (!(r.u >= 0 && r.v >= 0 && r.u <= 1 && r.v <= 1)) refuse(at, "material: " + prefix + "roughness must be in [0, 1]");
+  return r;
+}
+
+// Sets (or binds) the lobe's "<keyPrefix>uroughness" and "<keyPrefix>vroughness".
+void Builder::setRoughness(Material& m, const Roughness& r, const std::string& keyPrefix) {
+  const std::string u = keyPrefix + "uroughness", v = keyPrefix + "vroughness";
+  setKey(m, u.c_str(), r.u), setKey(m, v.c_str(), r.v);
+  if (r.tu && !m.bind(u, r.tu)) throw std::logic_error("no lobe parameter " + u);
+  if (r.tv && !m.bind(v, r.tv)) throw std::logic_error("no lobe parameter " + v);
 }
 
 // An index of refraction given as a float, a named glass or a sampled spectrum (at 550 nm).
@@ -393,14 +452,6 @@ float Builder::etaParam(const ParamList& pl, const std::string& name, float def)
     return float(spectra::Sampled{spectrumSamples(*eta)}.at(550));
   }
   return floatOrTexture(pl, name, def);
-}
-
-// Sets a lobe parameter of the renderer's material (the key is the lobe table's).
-void setKey(Material& m, const char* key, V3 v) {
-  if (!m.set(key, v)) throw std::logic_error(std::string("no lobe parameter ") + key);
-}
-void setKey(Material& m, const char* key, float v) {
-  if (!m.set(key, v)) throw std::logic_error(std::string("no lobe parameter ") + key);
 }
 
 // ---- directives ----
@@ -552,24 +603,31 @@ void Builder::materialDirective(Directive& d, const std::string& type, const std
   };
   bool dielectric = false;
   if (type == "diffuse") {
-    m.set("diffuse", reflectance(d.params, "reflectance", V3(0.5f)));
+    colourParam(m, "diffuse", d.params, "reflectance", V3(0.5f));
   } else if (type == "diffusetransmission") {
-    const float sc = floatOrTexture(d.params, "scale", 1);
-    m.set("diffuse", sc * reflectance(d.params, "reflectance", V3(0.25f)));
-    m.set("translucent", sc * reflectance(d.params, "transmittance", V3(0.25f)));
+    const auto ts = boundTexture<float>(d.params, "scale");
+    const auto tr = boundTexture<V3>(d.params, "reflectance"), tt = boundTexture<V3>(d.params, "transmittance");
+    if (ts || tr || tt) {  // pbrt-v4 scales both by the (float texture) scale
+      const auto sc = ts ? ts : textureParam<float>(d.params, "scale", 1.0f);
+      bindKey(m, "diffuse", tex::TexturePtr<V3>(std::make_shared<tex::ScaleTexture<V3>>(textureParam<V3>(d.params, "reflectance", V3(0.25f)), sc)));
+      bindKey(m, "translucent", tex::TexturePtr<V3>(std::make_shared<tex::ScaleTexture<V3>>(textureParam<V3>(d.params, "transmittance", V3(0.25f)), sc)));
+    } else {
+      const float sc = floatOrTexture(d.params, "scale", 1);
+      m.set("diffuse", sc * reflectance(d.params, "reflectance", V3(0.25f)));
+      m.set("translucent", sc * reflectance(d.params, "transmittance", V3(0.25f)));
+    }
   } else if (type == "dielectric") {
     dielectric = true;
     const bool remap = d.params.getBool("remaproughness", true);
-    float ru, rv;
-    roughness(d.params, "", ru, rv, d.loc);
+    const Roughness r = roughness(d.params, "", d.loc);
     const float ior = etaParam(d.params, "eta", 1.5f);
     if (!(ior >= 0.25f && ior <= 4.0f)) refuse(d.loc, "material 'dielectric': eta must be in [0.25, 4] (the renderer's range)");
     setKey(m, "ior", ior);
     // pbrt-v4 (TrowbridgeReitzDistribution): alpha = sqrt(roughness) when remapped; below 1e-3 the
-    // surface is smooth, which is the smooth dielectric lobe.
-    const float au = remap ? std::sqrt(ru) : ru, av = remap ? std::sqrt(rv) : rv;
-    if (!(std::max(au, av) < 1e-3f)) {
-      setKey(m, "dielectric.uroughness", ru), setKey(m, "dielectric.vroughness", rv);
+    // surface is smooth, which is the smooth dielectric lobe (a textured roughness: the rough one).
+    const float au = remap ? std::sqrt(r.u) : r.u, av = remap ? std::sqrt(r.v) : r.v;
+    if (r.textured() || !(std::max(au, av) < 1e-3f)) {
+      setRoughness(m, r, "dielectric.");
       setKey(m, "dielectric.remaproughness", remap ? 1.0f : 0.0f);
     }
   } else if (type == "conductor") {
@@ -577,9 +635,7 @@ void Builder::materialDirective(Directive& d, const std::string& type, const std
       refuse(p->loc, "parameter " + p->decl() + ": a conductor by reflectance is not supported (give eta and k)");
     setKey(m, "conductor.eta", metalParam(d.params, "eta", "metal-Cu-eta"));
     setKey(m, "conductor.k", metalParam(d.params, "k", "metal-Cu-k"));
-    float u, v;
-    roughness(d.params, "", u, v, d.loc);
-    setKey(m, "conductor.uroughness", u), setKey(m, "conductor.vroughness", v);
+    setRoughness(m, roughness(d.params, "", d.loc), "conductor.");
     setKey(m, "conductor.remaproughness", d.params.getBool("remaproughness", true) ? 1.0f : 0.0f);
   } else if (type == "coateddiffuse" || type == "coatedconductor") {
     layered(d, m, type == "coatedconductor");
@@ -601,48 +657,176 @@ void Builder::materialDirective(Directive& d, const std::string& type, const std
 void Builder::layered(Directive& d, Material& m, bool conductorBase) {
   const ParamList& pl = d.params;
   const float remap = pl.getBool("remaproughness", true) ? 1.0f : 0.0f;
-  const float thickness = floatOrTexture(pl, "thickness", 0.01f), g = floatOrTexture(pl, "g", 0);
-  const V3 albedo = reflectance(pl, "albedo", V3(0.0f));
+  const auto tThick = boundTexture<float>(pl, "thickness"), tG = boundTexture<float>(pl, "g");
+  const auto tAlbedo = boundTexture<V3>(pl, "albedo");
+  const float thickness = tThick ? 0.01f : floatOrTexture(pl, "thickness", 0.01f), g = tG ? 0.0f : floatOrTexture(pl, "g", 0);
+  const V3 albedo = tAlbedo ? V3(0.0f) : reflectance(pl, "albedo", V3(0.0f));
   const int maxDepth = pl.getInt("maxdepth", 10), nSamples = pl.getInt("nsamples", 1);
   if (!(thickness > 0) || !(g > -1 && g < 1) || maxDepth < 1 || maxDepth > 100 || nSamples < 1 || nSamples > 64)
     refuse(d.loc, "material: thickness > 0, -1 < g < 1, maxdepth in [1, 100] and nsamples in [1, 64] are needed");
-  float u, v;
+  const std::string lobe = conductorBase ? "coatedconductor." : "coateddiffuse.";
+  auto common = [&] {
+    setKey(m, (lobe + "thickness").c_str(), thickness), setKey(m, (lobe + "albedo").c_str(), albedo);
+    setKey(m, (lobe + "g").c_str(), g), setKey(m, (lobe + "maxdepth").c_str(), float(maxDepth));
+    setKey(m, (lobe + "nsamples").c_str(), float(nSamples)), setKey(m, (lobe + "remaproughness").c_str(), remap);
+    if (tThick) bindKey(m, (lobe + "thickness").c_str(), tThick);
+    if (tG) bindKey(m, (lobe + "g").c_str(), tG);
+    if (tAlbedo) bindKey(m, (lobe + "albedo").c_str(), tAlbedo);
+  };
   if (!conductorBase) {
-    roughness(pl, "", u, v, d.loc);
-    setKey(m, "coateddiffuse.reflectance", reflectance(pl, "reflectance", V3(0.5f)));
-    setKey(m, "coateddiffuse.uroughness", u), setKey(m, "coateddiffuse.vroughness", v);
+    const Roughness r = roughness(pl, "", d.loc);
+    colourParam(m, "coateddiffuse.reflectance", pl, "reflectance", V3(0.5f));
+    setRoughness(m, r, "coateddiffuse.");
     setKey(m, "coateddiffuse.eta", etaParam(pl, "eta", 1.5f));
-    setKey(m, "coateddiffuse.thickness", thickness), setKey(m, "coateddiffuse.albedo", albedo);
-    setKey(m, "coateddiffuse.g", g), setKey(m, "coateddiffuse.maxdepth", float(maxDepth));
-    setKey(m, "coateddiffuse.nsamples", float(nSamples)), setKey(m, "coateddiffuse.remaproughness", remap);
-    return;
+    return common();
   }
   if (const Param* p = pl.find("reflectance"))
     refuse(p->loc, "parameter " + p->decl() + ": a conductor by reflectance is not supported (give conductor.eta and conductor.k)");
-  roughness(pl, "interface.", u, v, d.loc);
-  setKey(m, "coatedconductor.interface.uroughness", u), setKey(m, "coatedconductor.interface.vroughness", v);
+  setRoughness(m, roughness(pl, "interface.", d.loc), "coatedconductor.interface.");
   setKey(m, "coatedconductor.interface.eta", etaParam(pl, "interface.eta", 1.5f));
-  roughness(pl, "conductor.", u, v, d.loc);
-  setKey(m, "coatedconductor.conductor.uroughness", u), setKey(m, "coatedconductor.conductor.vroughness", v);
+  setRoughness(m, roughness(pl, "conductor.", d.loc), "coatedconductor.conductor.");
   setKey(m, "coatedconductor.conductor.eta", metalParam(pl, "conductor.eta", "metal-Cu-eta"));
   setKey(m, "coatedconductor.conductor.k", metalParam(pl, "conductor.k", "metal-Cu-k"));
-  setKey(m, "coatedconductor.thickness", thickness), setKey(m, "coatedconductor.albedo", albedo);
-  setKey(m, "coatedconductor.g", g), setKey(m, "coatedconductor.maxdepth", float(maxDepth));
-  setKey(m, "coatedconductor.nsamples", float(nSamples)), setKey(m, "coatedconductor.remaproughness", remap);
+  common();
 }
 
+// pbrt-v4's Texture directive (textures.cpp): constant textures stay constants of the material;
+// imagemap, checkerboard (2-D), scale and mix become textures bound to the lobe parameter.
 void Builder::textureDirective(Directive& d) {
   const std::string &name = d.strs[0], &type = d.strs[1], &cls = d.strs[2];
-  if (cls != "constant")
-    refuse(d.loc, "Texture '" + name + "': class '" + cls + "' is not supported (only constant textures; no image textures yet)");
-  if (type == "float") {
-    floatTextures_[name] = d.params.getFloat("value", 1);
-  } else if (type == "spectrum") {
-    spectrumTextures_[name] = reflectance(d.params, "value", V3(1.0f));
+  if (type != "float" && type != "spectrum") refuse(d.loc, "Texture '" + name + "': type '" + type + "' (float or spectrum)");
+  const bool isFloat = type == "float";
+  // A name defined again: the later definition counts (pbrt-v4 warns and keeps the first).
+  if (isFloat) floatTextures_.erase(name), floatTex_.erase(name);
+  else spectrumTextures_.erase(name), spectrumTex_.erase(name);
+  if (cls == "constant") {
+    if (isFloat) floatTextures_[name] = d.params.getFloat("value", 1);
+    else spectrumTextures_[name] = reflectance(d.params, "value", V3(1.0f));
+  } else if (cls == "imagemap" || cls == "checkerboard" || cls == "scale" || cls == "mix") {
+    if (isFloat) floatTex_[name] = makeTexture<float>(d, cls);
+    else spectrumTex_[name] = makeTexture<V3>(d, cls);
   } else {
-    refuse(d.loc, "Texture '" + name + "': type '" + type + "' (float or spectrum)");
+    refuse(d.loc, "Texture '" + name + "': class '" + cls +
+                      "' is not supported (supported: constant, imagemap, checkerboard, scale, mix)");
   }
   d.params.checkAllUsed("Texture '" + name + "'");
+}
+
+// pbrt-v4's "uv" texture mapping (TextureMapping2D::Create): uscale, vscale, udelta, vdelta.
+tex::UvMapping uvMapping(const Directive& d) {
+  const std::string mapping = d.params.getString("mapping", "uv");
+  if (mapping != "uv")
+    throw ParseError(d.params.find("mapping")->loc, "parameter 'mapping': '" + mapping +
+                                                        "' is not supported (only \"uv\"; spherical, cylindrical and planar are not)");
+  tex::UvMapping m;
+  m.su = float(d.params.getFloat("uscale", 1)), m.sv = float(d.params.getFloat("vscale", 1));
+  m.du = float(d.params.getFloat("udelta", 0)), m.dv = float(d.params.getFloat("vdelta", 0));
+  if (!std::isfinite(m.su) || !std::isfinite(m.sv) || !std::isfinite(m.du) || !std::isfinite(m.dv))
+    throw ParseError(d.loc, "Texture '" + d.strs[0] + "': uscale, vscale, udelta and vdelta must be finite");
+  return m;
+}
+
+template <class T>
+tex::TexturePtr<T> Builder::makeTexture(const Directive& d, const std::string& cls) {
+  const ParamList& pl = d.params;
+  if (cls == "imagemap") return imageMap<T>(d);
+  if (cls == "checkerboard") {
+    if (pl.getInt("dimension", 2) != 2)
+      refuse(pl.find("dimension")->loc, "parameter 'dimension': only 2-D checkerboards are supported");
+    const tex::UvMapping map = uvMapping(d);
+    return std::make_shared<tex::CheckerboardTexture<T>>(map, textureParam<T>(pl, "tex1", T(1.0f)), textureParam<T>(pl, "tex2", T(0.0f)));
+  }
+  if (cls == "scale") return std::make_shared<tex::ScaleTexture<T>>(textureParam<T>(pl, "tex", T(1.0f)), textureParam<float>(pl, "scale", 1.0f));
+  return std::make_shared<tex::MixTexture<T>>(textureParam<T>(pl, "tex1", T(0.0f)), textureParam<T>(pl, "tex2", T(1.0f)),
+                                              textureParam<float>(pl, "amount", 0.5f));
+}
+
+// pbrt-v4's "imagemap" (textures.cpp ImageTextureBase): filename, filter (bilinear), wrap
+// (repeat), scale, invert, encoding (sRGB for PNG, linear otherwise), maxanisotropy (EWA only).
+template <class T>
+tex::TexturePtr<T> Builder::imageMap(const Directive& d) {
+  const ParamList& pl = d.params;
+  const std::string file = pl.getString("filename", "");
+  if (file.empty()) refuse(d.loc, "Texture '" + d.strs[0] + "': imagemap needs \"string filename\"");
+  auto parsed = [&](const char* name, const std::string& def, auto parse) {
+    const std::string v = pl.getString(name, def);
+    try {
+      return parse(v);
+    } catch (const std::invalid_argument& e) {
+      refuse(pl.find(name)->loc, std::string("parameter '") + name + "': " + e.what());
+    }
+  };
+  tex::ImageMapOptions o;
+  o.mapping = uvMapping(d);
+  o.filter = parsed("filter", "bilinear", tex::parseImageFilter);
+  o.wrap = parsed("wrap", "repeat", tex::parseWrapMode);
+  const bool png = fs::path(file).extension() == ".png" || fs::path(file).extension() == ".PNG";
+  const tex::ImageEncoding enc = parsed("encoding", png ? "sRGB" : "linear", tex::parseImageEncoding);
+  o.scale = float(pl.getFloat("scale", 1));
+  o.invert = pl.getBool("invert", false);
+  pl.getFloat("maxanisotropy", 8);
+  if (!std::isfinite(o.scale)) refuse(pl.find("scale")->loc, "parameter 'scale': must be finite");
+  const std::string path = resolve(file);
+  auto& img = images_[{path, int(enc)}];
+  if (!img) {
+    try {
+      img = tex::loadTexelImage(path, enc);
+    } catch (const std::exception& e) {
+      images_.erase({path, int(enc)});
+      refuse(pl.find("filename")->loc, std::string("parameter 'filename': ") + e.what());
+    }
+    s_.inputs.push_back(path);
+  }
+  return std::make_shared<tex::ImageTexture<T>>(img, o);
+}
+
+// A texture parameter of a texture (tex1, tex2, amount, scale, ...): a texture by name, or a value.
+template <class T>
+tex::TexturePtr<T> Builder::textureParam(const ParamList& pl, const std::string& name, T def) const {
+  const Param* p = pl.find(name);
+  if (p && p->type == "texture") {
+    p->used = true;
+    const std::string& n = p->strs.at(0);
+    if constexpr (std::is_same_v<T, float>) {
+      if (const auto it = floatTex_.find(n); it != floatTex_.end()) return it->second;
+      if (const auto it = floatTextures_.find(n); it != floatTextures_.end())
+        return std::make_shared<tex::ConstantTexture<float>>(float(it->second));
+      refuse(p->loc, "parameter " + p->decl() + ": no float texture '" + n + "'");
+    } else {
+      if (const auto it = spectrumTex_.find(n); it != spectrumTex_.end()) return it->second;
+      if (const auto it = spectrumTextures_.find(n); it != spectrumTextures_.end())
+        return std::make_shared<tex::ConstantTexture<V3>>(it->second);
+      refuse(p->loc, "parameter " + p->decl() + ": no spectrum texture '" + n + "'");
+    }
+  }
+  if constexpr (std::is_same_v<T, float>) {
+    const double v = pl.getFloat(name, def);
+    if (!std::isfinite(v)) refuse(p->loc, "parameter " + p->decl() + ": must be finite");
+    return std::make_shared<tex::ConstantTexture<float>>(float(v));
+  } else {
+    return std::make_shared<tex::ConstantTexture<V3>>(reflectance(pl, name, def));
+  }
+}
+
+// The varying texture a material parameter names (null: none, a value or a constant texture).
+template <class T>
+tex::TexturePtr<T> Builder::boundTexture(const ParamList& pl, const std::string& name) const {
+  const Param* p = pl.find(name);
+  if (!p || p->type != "texture") return nullptr;
+  const auto& map = [&]() -> const auto& {
+    if constexpr (std::is_same_v<T, float>) return floatTex_;
+    else return spectrumTex_;
+  }();
+  const auto it = map.find(p->strs.at(0));
+  if (it == map.end()) return nullptr;
+  p->used = true;
+  return it->second;
+}
+
+// A colour parameter of a material: a varying texture bound to the lobe's `key`, or its value.
+void Builder::colourParam(Material& m, const char* key, const ParamList& pl, const std::string& name, V3 def) const {
+  if (const auto t = boundTexture<V3>(pl, name)) return bindKey(m, key, t);
+  setKey(m, key, reflectance(pl, name, def));
 }
 
 void Builder::areaLightDirective(Directive& d) {
@@ -766,7 +950,9 @@ void Builder::checkAlpha(const Directive& d) {
 // each triangle's winding set so that its geometric normal is pbrt-v4's: flipped by
 // ReverseOrientation and by a handedness-swapping transform, or (with normals) on the side of its
 // vertex normals' sum.
-void Builder::addTriangles(const Directive& d, std::vector<V3> P, std::vector<V3> N, std::vector<uint32_t> idx, bool haveN) {
+// uvs: 3 per triangle in the order of idx, or empty (pbrt-v4's default parameterisation).
+void Builder::addTriangles(const Directive& d, std::vector<V3> P, std::vector<V3> N, std::vector<uint32_t> idx, bool haveN,
+                           std::vector<tex::TexCoord> uvs) {
   Mesh mesh;
   mesh.name = d.loc.str() + " " + d.strs[0];
   const M4& m = gs_.ctm;
@@ -785,7 +971,12 @@ void Builder::addTriangles(const Directive& d, std::vector<V3> P, std::vector<V3
     const V3 a = P[idx[t]], b = P[idx[t + 1]], c = P[idx[t + 2]];
     const V3 g = cross(b - a, c - a);
     const bool swap = haveN ? dot(g, N[idx[t]] + N[idx[t + 1]] + N[idx[t + 2]]) < 0 : flip;
-    if (swap) std::swap(idx[t + 1], idx[t + 2]);
+    if (!swap) continue;
+    std::swap(idx[t + 1], idx[t + 2]);
+    // The corners keep their texture coordinates (pbrt-v4 keeps the winding and flips the normal).
+    if (uvs.empty())
+      for (size_t k = 0; k < idx.size() / 3; ++k) uvs.insert(uvs.end(), {{0, 0}, {1, 0}, {1, 1}});
+    std::swap(uvs[t + 1], uvs[t + 2]);
   }
   mesh.positions = std::move(P);
   if (haveN) mesh.normals = std::move(N);
@@ -804,7 +995,17 @@ void Builder::addTriangles(const Directive& d, std::vector<V3> P, std::vector<V3
     mesh.materials[t] = it->second;
   }
   mesh.indices = std::move(idx);
+  mesh.uvs = std::move(uvs);
   s_.meshes.push_back(std::move(mesh));
+}
+
+// Per-corner texture coordinates of the triangles idx from 2 numbers per vertex (none: empty).
+std::vector<tex::TexCoord> cornerUvs(const std::vector<uint32_t>& idx, const std::vector<double>& uv) {
+  std::vector<tex::TexCoord> c;
+  if (uv.empty()) return c;
+  c.reserve(idx.size());
+  for (uint32_t i : idx) c.push_back({float(uv[2 * size_t(i)]), float(uv[2 * size_t(i) + 1])});
+  return c;
 }
 
 std::vector<V3> toPoints(const std::vector<double>& v) {
@@ -841,14 +1042,15 @@ void Builder::meshShape(Directive& d) {
   checkIndices(d, idx, P.size());
   std::vector<V3> N = toPoints(d.params.getNums("N", {"normal", "normal3"}, 3));
   if (!N.empty() && N.size() != P.size()) refuse(d.params.find("N")->loc, "parameter 'N': one normal per point expected");
-  const auto uv = d.params.getNums("uv", {"point2"}, 2);  // no textures: uv cannot change the image
+  const auto uv = d.params.getNums("uv", {"point2"}, 2);
   if (!uv.empty() && uv.size() != 2 * P.size()) refuse(d.params.find("uv")->loc, "parameter 'uv': one per point expected");
   d.params.getNums("S", {"vector3", "vector"}, 3);          // tangents: no anisotropic lobes use them
   d.params.getNums("faceIndices", {"integer"}, 1);          // ptex face ids: no ptex textures
   checkAlpha(d);
   d.params.checkAllUsed("Shape 'trianglemesh'");
   const bool haveN = !N.empty();
-  addTriangles(d, std::move(P), std::move(N), std::move(idx), haveN);
+  std::vector<tex::TexCoord> corners = cornerUvs(idx, uv);
+  addTriangles(d, std::move(P), std::move(N), std::move(idx), haveN, std::move(corners));
 }
 
 void Builder::plyShape(Directive& d) {
@@ -869,7 +1071,8 @@ void Builder::plyShape(Directive& d) {
     warn(d.loc, file + ": " + std::to_string(np) + " non-planar quad(s) approximated by two triangles each");
   const bool haveN = !m.normals.empty();
   std::vector<uint32_t> tris = ply::triangles(m);
-  addTriangles(d, std::move(m.positions), std::move(m.normals), std::move(tris), haveN);
+  std::vector<tex::TexCoord> corners = cornerUvs(tris, std::vector<double>(m.uv.begin(), m.uv.end()));
+  addTriangles(d, std::move(m.positions), std::move(m.normals), std::move(tris), haveN, std::move(corners));
 }
 
 void Builder::bilinearShape(Directive& d) {
@@ -884,7 +1087,8 @@ void Builder::bilinearShape(Directive& d) {
   checkIndices(d, q, P.size());
   std::vector<V3> N = toPoints(d.params.getNums("N", {"normal", "normal3"}, 3));
   if (!N.empty() && N.size() != P.size()) refuse(d.params.find("N")->loc, "parameter 'N': one normal per point expected");
-  d.params.getNums("uv", {"point2"}, 2);
+  const auto uv = d.params.getNums("uv", {"point2"}, 2);
+  if (!uv.empty() && uv.size() != 2 * P.size()) refuse(d.params.find("uv")->loc, "parameter 'uv': one per point expected");
   d.params.getNums("faceIndices", {"integer"}, 1);
   checkAlpha(d);
   d.params.checkAllUsed("Shape 'bilinearmesh'");
@@ -892,14 +1096,18 @@ void Builder::bilinearShape(Directive& d) {
   ply::PlyMesh tmp;
   tmp.positions = P;
   std::vector<uint32_t> idx;
+  // Texture coordinates: the vertices' uv, or the patch's own (u, v) (pbrt-v4's BilinearPatch).
+  std::vector<tex::TexCoord> corners;
   for (size_t i = 0; i + 3 < q.size(); i += 4) {
     idx.insert(idx.end(), {q[i], q[i + 1], q[i + 3], q[i], q[i + 3], q[i + 2]});
+    if (uv.empty()) corners.insert(corners.end(), {{0, 0}, {1, 0}, {1, 1}, {0, 0}, {1, 1}, {0, 1}});
     tmp.quads.insert(tmp.quads.end(), {q[i], q[i + 1], q[i + 3], q[i + 2]});
   }
   if (const size_t np = ply::nonPlanarQuads(tmp))
     warn(d.loc, "bilinearmesh: " + std::to_string(np) + " non-planar patch(es) approximated by two triangles each");
   const bool haveN = !N.empty();
-  addTriangles(d, std::move(P), std::move(N), std::move(idx), haveN);
+  if (!uv.empty()) corners = cornerUvs(idx, uv);
+  addTriangles(d, std::move(P), std::move(N), std::move(idx), haveN, std::move(corners));
 }
 
 void Builder::sphere(const Directive& d) {
@@ -927,6 +1135,7 @@ void Builder::sphere(const Directive& d) {
   Sphere s;
   s.center = toV3(applyPoint(m, {0, 0, 0}));
   s.radius = float(r * sx);
+  s.axisX = toV3(normD(cx)), s.axisY = toV3(normD(cy)), s.axisZ = toV3(normD(cz));  // the uv's object frame
   s.material = sceneMaterialFor(d.loc, float(4 * M_PI * (r * sx) * (r * sx)));
   s_.spheres.push_back(s);
 }
