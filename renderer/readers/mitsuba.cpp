@@ -16,6 +16,9 @@
 #include "renderer/readers/ply.h"
 #include "renderer/readers/readers.h"
 #include "renderer/readers/text_input.h"
+#include "renderer/textures/checkerboard.h"
+#include "renderer/textures/constant.h"
+#include "renderer/textures/imagemap.h"
 
 namespace sph::render::readers {
 
@@ -180,6 +183,11 @@ double iorParam(const Plugin& p, const std::string& name, const char* dflt) {
 struct Geometry {
   std::vector<V3> positions, normals;
   std::vector<uint32_t> indices;
+  // Texture coordinates per corner (aligned with indices) as the renderer reads them: Mitsuba's
+  // uv with v turned over (v' = 1 - v: Mitsuba's images have v = 0 at the top row and its mesh
+  // loaders flip the files' v, the renderer keeps the files' v with v = 0 at the bottom row).
+  std::vector<tex::TexCoord> uvs;
+  bool noUv = false;  // a shape whose Mitsuba uv the renderer does not reproduce (cube, disk)
 };
 
 class Builder {
@@ -204,6 +212,11 @@ class Builder {
   void emitter(const Object& o);
   void shape(const Object& o);
   Material bsdf(const Object& o, bool twoSided);
+  template <class T>
+  tex::TexturePtr<T> texture(const Plugin& p, const std::string& name);
+  void colourParam(Material& m, const Plugin& p, const char* key, const std::string& name, V3 dflt);
+  void alphaParam(Material& m, const Plugin& p, const char* key);
+  std::map<std::pair<std::string, bool>, std::shared_ptr<const tex::TexelImage>> images_;  // (file, raw)
   uint32_t material(const Plugin& shape);
   Geometry analytic(const Plugin& p, const std::string& type);
   void addMesh(const Plugin& p, Geometry g, const Mat4& m, bool reverse, uint32_t mat);
@@ -405,11 +418,99 @@ void Builder::emitter(const Object& o) {
 // shapes' uv directions Mitsuba uses), sample_visible (a sampling choice: same expected image).
 float microfacetAlpha(const Plugin& p) {
   if (p.string("distribution", "beckmann") != "ggx") p.refuse("only distribution \"ggx\" is supported (Mitsuba's default is beckmann)");
-  const double a = p.number("alpha", 0.1, 0, 1);
+  const Property* ta = p.find("alpha");
+  const double a = ta && ta->kind == Property::Kind::Object ? 0.1 : p.number("alpha", 0.1, 0, 1);  // a texture: alphaParam
   const double au = p.number("alpha_u", a, 0, 1), av = p.number("alpha_v", a, 0, 1);
-  if (au != av) p.refuse("anisotropic roughness (alpha_u != alpha_v) is not supported");
+  if (au != av || (ta && ta->kind == Property::Kind::Object && (p.has("alpha_u") || p.has("alpha_v"))))
+    p.refuse("anisotropic roughness (alpha_u != alpha_v) is not supported");
   p.boolean("sample_visible", true);
   return float(au);
+}
+
+// The 2-D part of Mitsuba's to_uv (scale and translation; a rotation or shear is refused).
+struct UvAffine {
+  double a = 1, d = 1, tx = 0, ty = 0;  // u' = a u + tx, v' = d v + ty (Mitsuba's uv)
+};
+UvAffine uvAffine(const Plugin& p) {
+  const Mat4 m = p.transform("to_uv");
+  if (m(0, 1) != 0 || m(1, 0) != 0) p.refuse("a to_uv with rotation or shear is not supported (scale and translate only)");
+  return {m(0, 0), m(1, 1), m(0, 3), m(1, 3)};
+}
+
+// A varying texture given as parameter `name` (<texture type="bitmap"> or "checkerboard", nested
+// or referenced); null: the parameter is a constant (or absent). Mitsuba 3's src/textures/:
+// bitmap (filename, filter_type bilinear | nearest, wrap_mode repeat | clamp, raw: no sRGB
+// decoding of 8-bit files, to_uv) and checkerboard (color0 0.4, color1 0.2, to_uv; its colour
+// is color0 where the fractional parts of u and v are both above 0.5 or both not, its float the
+// other way round).
+template <class T>
+tex::TexturePtr<T> Builder::texture(const Plugin& owner, const std::string& name) {
+  const Property* prop = owner.find(name);
+  if (!prop || prop->kind != Property::Kind::Object) return nullptr;
+  const Object& o = owner.deref(*prop);
+  if (o.tag != "texture" || (o.type != "bitmap" && o.type != "checkerboard")) return nullptr;
+  prop->used = true;
+  const Plugin p(d_, o);
+  const UvAffine a = uvAffine(p);
+  if (o.type == "checkerboard") {
+    // In the renderer's v (1 - Mitsuba's v): s = 2 u', t = 2 v' with v' = d (1 - v) + ty.
+    const tex::UvMapping map{float(2 * a.a), float(-2 * a.d), float(2 * a.tx), float(2 * (a.d + a.ty))};
+    auto value = [&](const char* n, float dflt) -> tex::TexturePtr<T> {
+      if constexpr (std::is_same_v<T, V3>) return std::make_shared<tex::ConstantTexture<V3>>(p.color(n, V3(dflt)));
+      else return std::make_shared<tex::ConstantTexture<float>>(float(p.number(n, dflt, -1e30, 1e30)));
+    };
+    const auto c0 = value("color0", 0.4f), c1 = value("color1", 0.2f);
+    p.done();
+    if constexpr (std::is_same_v<T, V3>) return std::make_shared<tex::CheckerboardTexture<T>>(map, c0, c1);
+    else return std::make_shared<tex::CheckerboardTexture<T>>(map, c1, c0);
+  }
+  const std::string file = p.string("filename", "");
+  if (file.empty()) p.refuse("needs a 'filename'");
+  tex::ImageMapOptions opt;
+  // Mitsuba looks up v' = d (1 - v) + ty from the top row; the renderer t from the bottom: t = 1 - v'.
+  opt.mapping = {float(a.a), float(a.d), float(a.tx), float(1 - a.d - a.ty)};
+  const std::string filter = p.string("filter_type", "bilinear"), wrap = p.string("wrap_mode", "repeat");
+  if (filter != "bilinear" && filter != "nearest") p.refuse("filter_type " + shown(filter) + " (valid: bilinear, nearest)");
+  if (wrap != "repeat" && wrap != "clamp") p.refuse("wrap_mode " + shown(wrap) + " is not supported (repeat, clamp)");
+  opt.filter = filter == "nearest" ? tex::ImageFilter::Point : tex::ImageFilter::Bilinear;
+  opt.wrap = wrap == "clamp" ? tex::WrapMode::Clamp : tex::WrapMode::Repeat;
+  const bool raw = p.boolean("raw", false);
+  const fs::path fp = d_.resolve(file);
+  auto& img = images_[{fp.string(), raw}];
+  if (!img) {
+    try {
+      img = tex::loadTexelImage(fp.string(), raw ? tex::ImageEncoding::Linear : tex::ImageEncoding::Srgb);
+    } catch (const std::exception& e) {
+      images_.erase({fp.string(), raw});
+      p.refuse(e.what());
+    }
+    s_.inputs.push_back(fp.string());
+  }
+  if constexpr (std::is_same_v<T, float>) {
+    // Mitsuba's float of an RGB bitmap is its luminance, the renderer's the channel mean: only
+    // grey images, where the two agree, are accepted.
+    for (int y = 0; y < img->height(); ++y)
+      for (int x = 0; x < img->width(); ++x) {
+        const V3 c = img->texel(x, y, tex::WrapMode::Clamp);
+        if (c.x != c.y || c.y != c.z) p.refuse("a bitmap as a float parameter must be grey (r = g = b)");
+      }
+  }
+  p.done();
+  return std::make_shared<tex::ImageTexture<T>>(img, opt);
+}
+
+void Builder::colourParam(Material& m, const Plugin& p, const char* key, const std::string& name, V3 dflt) {
+  if (const auto t = texture<V3>(p, name)) {
+    if (!m.bind(key, t)) throw std::logic_error(std::string("no lobe parameter ") + key);
+    return;
+  }
+  m.set(key, p.color(name, dflt));
+}
+
+// A texture as alpha (after microfacetAlpha set the constant): bound to the lobe's roughness.
+void Builder::alphaParam(Material& m, const Plugin& p, const char* key) {
+  if (const auto t = texture<float>(p, "alpha"))
+    if (!m.bind(key, t)) throw std::logic_error(std::string("no lobe parameter ") + key);
 }
 
 Material Builder::bsdf(const Object& o, bool twoSided) {
@@ -428,12 +529,12 @@ Material Builder::bsdf(const Object& o, bool twoSided) {
   }
   bool oneSidedMatters = true;
   if (t == "diffuse") {
-    m.set("diffuse", p.color("reflectance", V3(0.5f)));
+    colourParam(m, p, "diffuse", "reflectance", V3(0.5f));
   } else if (t == "dielectric") {
     oneSidedMatters = false;
     m.set("ior", float(iorParam(p, "int_ior", "bk7") / iorParam(p, "ext_ior", "air")));
     if (!isWhite(p.color("specular_reflectance", V3(1.f)))) p.refuse("a specular_reflectance other than 1 is not supported");
-    m.set("tint", p.color("specular_transmittance", V3(1.f)));
+    colourParam(m, p, "tint", "specular_transmittance", V3(1.f));
   } else if (t == "conductor" || t == "roughconductor") {
     const float alpha = t == "conductor" ? 0.0f : microfacetAlpha(p);
     const bool complexIor = p.has("eta") || p.has("k");
@@ -445,13 +546,18 @@ Material Builder::bsdf(const Object& o, bool twoSided) {
       if (!isWhite(p.color("specular_reflectance", V3(1.f)))) p.refuse("specular_reflectance other than 1 with eta/k is not supported");
       m.set("conductor.eta", p.color("eta", V3(0.f))), m.set("conductor.k", p.color("k", V3(1.f)));
       m.set("conductor.remaproughness", 0.0f), m.set("conductor.roughness", alpha);
+      if (t == "roughconductor") alphaParam(m, p, "conductor.roughness");
     } else {
       // Mitsuba's material "none" (the default) is eta = 0, k = 1: Fresnel reflectance 1. Named
       // metals need Mitsuba's spectral tables, which the renderer does not have.
       if (p.string("material", "none") != "none") p.refuse("named conductor materials are not supported (give eta and k, or material \"none\")");
-      const V3 r = p.color("specular_reflectance", V3(1.f));
-      if (t == "conductor") m.set("mirror", r);
-      else m.set("glossy", r), m.set("roughness", alpha);
+      if (t == "conductor") {
+        colourParam(m, p, "mirror", "specular_reflectance", V3(1.f));
+      } else {
+        colourParam(m, p, "glossy", "specular_reflectance", V3(1.f));
+        m.set("roughness", alpha);
+        alphaParam(m, p, "roughness");
+      }
     }
   } else if (t == "roughdielectric") {
     oneSidedMatters = false;
@@ -460,8 +566,9 @@ Material Builder::bsdf(const Object& o, bool twoSided) {
     const float alpha = microfacetAlpha(p);
     m.set("ior", float(iorParam(p, "int_ior", "bk7") / iorParam(p, "ext_ior", "air")));
     if (!isWhite(p.color("specular_reflectance", V3(1.f)))) p.refuse("a specular_reflectance other than 1 is not supported");
-    m.set("tint", p.color("specular_transmittance", V3(1.f)));
+    colourParam(m, p, "tint", "specular_transmittance", V3(1.f));
     m.set("dielectric.remaproughness", 0.0f), m.set("dielectric.roughness", alpha);
+    alphaParam(m, p, "dielectric.roughness");
   } else {
     p.refuse("unsupported bsdf (supported: diffuse, dielectric, roughdielectric and roughconductor with ggx, conductor, twosided)");
   }
@@ -528,7 +635,10 @@ Geometry Builder::analytic(const Plugin& p, const std::string& type) {
   };
   if (type == "rectangle") {
     quad({-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0});  // normal +z
+    // Mitsuba's rectangle.cpp: uv = ((x + 1) / 2, (y + 1) / 2); v turned over (see Geometry).
+    for (uint32_t k : g.indices) g.uvs.push_back({0.5f * (g.positions[k].x + 1), 0.5f * (1 - g.positions[k].y)});
   } else if (type == "cube") {
+    g.noUv = true;
     for (int a = 0; a < 3; ++a)
       for (float s : {1.0f, -1.0f}) {
         const int u = (a + 1) % 3, v = (a + 2) % 3;
@@ -541,6 +651,7 @@ Geometry Builder::analytic(const Plugin& p, const std::string& type) {
         else quad(c(-1, -1), c(-1, 1), c(1, 1), c(1, -1));
       }
   } else {  // disk: a fan of 256 triangles whose area is the disk's (pi r^2)
+    g.noUv = true;
     constexpr int n = 256;
     const double r = std::sqrt(2.0 * kPi / (n * std::sin(2.0 * kPi / n)));
     g.positions.push_back({0, 0, 0});
@@ -555,6 +666,10 @@ Geometry Builder::analytic(const Plugin& p, const std::string& type) {
 }
 
 void Builder::addMesh(const Plugin& p, Geometry g, const Mat4& m, bool reverse, uint32_t mat) {
+  if (g.noUv && s_.materials[mat].hasTextures())
+    p.refuse("a textured bsdf on this shape is not supported (its Mitsuba texture coordinates are not reproduced; use a rectangle, sphere, obj or ply)");
+  if (g.uvs.empty() && !g.noUv && s_.materials[mat].hasTextures())  // Mitsuba's mesh.cpp without uv: (b1, b2)
+    for (size_t i = 0; i + 2 < g.indices.size(); i += 3) g.uvs.insert(g.uvs.end(), {{0, 1}, {1, 1}, {0, 0}});
   Mesh mesh;
   mesh.name = p.object().id;
   for (const V3& q : g.positions) mesh.positions.push_back(toV3(mitsuba::applyPoint(m, {q.x, q.y, q.z})));
@@ -575,6 +690,8 @@ void Builder::addMesh(const Plugin& p, Geometry g, const Mat4& m, bool reverse, 
       if (k >= mesh.positions.size()) p.refuse("a face refers to a vertex the mesh does not have");
     mesh.indices.insert(mesh.indices.end(), {a, reverse ? c : b, reverse ? b : c});
     mesh.materials.push_back(mat);
+    if (g.uvs.size() == g.indices.size())  // the corners keep their uv
+      mesh.uvs.insert(mesh.uvs.end(), {g.uvs[i], g.uvs[reverse ? i + 2 : i + 1], g.uvs[reverse ? i + 1 : i + 2]});
   }
   if (mesh.indices.empty()) p.refuse("the mesh has no faces");
   s_.meshes.push_back(std::move(mesh));
@@ -616,7 +733,10 @@ void Builder::shape(const Object& o) {
       if (std::abs(len(col[j]) - s) > 1e-5 * s || std::abs(col[j][0] * col[(j + 1) % 3][0] + col[j][1] * col[(j + 1) % 3][1] + col[j][2] * col[(j + 1) % 3][2]) > 1e-5 * s * s)
         p.refuse("a sphere's to_world must scale uniformly (no shear or non-uniform scale)");
     if (flip && (s_.materials[mat].lobes & kSpecularT) != 0) p.refuse("flip_normals on a dielectric sphere is not supported");
-    s_.spheres.push_back({toV3(c), float(r * s), mat});
+    Sphere sp{toV3(c), float(r * s), mat};
+    auto axis = [&](int j) { return normalize(V3(float(col[j][0]), float(col[j][1]), float(col[j][2]))); };
+    sp.axisX = axis(0), sp.axisY = axis(1), sp.axisZ = axis(2);  // the uv's object frame (Mitsuba's sphere.cpp)
+    s_.spheres.push_back(sp);
   } else if (t == "rectangle" || t == "cube" || t == "disk") {
     // The analytic shapes' normals are the transformed normal (inverse transpose), which a
     // mirroring transform does not flip while the triangles' winding does: reverse it then.
@@ -637,6 +757,8 @@ void Builder::shape(const Object& o) {
         p.refuse(e.what());
       }
       g.positions = std::move(pm.positions), g.normals = std::move(pm.normals), g.indices = std::move(pm.indices);
+      if (!pm.uv.empty())
+        for (uint32_t k : g.indices) g.uvs.push_back({pm.uv[2 * size_t(k)], pm.uv[2 * size_t(k) + 1]});
       s_.inputs.push_back(fp.string());
     } else {
       ObjOptions opt;
@@ -645,6 +767,7 @@ void Builder::shape(const Object& o) {
       loadObj(s_, fp.string(), opt, hash_);
       Mesh& lm = s_.meshes.back();
       g.positions = std::move(lm.positions), g.normals = std::move(lm.normals), g.indices = std::move(lm.indices);
+      g.uvs = std::move(lm.uvs);
       s_.meshes.pop_back();
     }
     if (faceNormals) g.normals.clear();
