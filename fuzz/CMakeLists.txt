@@ -1,4 +1,4 @@
-# libFuzzer targets for the scene JSON parser, the OBJ/MTL loader, the pbrt-v4, PLY and Mitsuba 3 readers (built with -DSPH_FUZZ=ON and
+# libFuzzer targets for the scene JSON parser, the OBJ/MTL loader, the pbrt-v4, PLY and Mitsuba 3 readers and image textures (built with -DSPH_FUZZ=ON and
 # clang; fuzz/run.sh configures build-fuzz and runs them for a bounded time).
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "SPH_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++ "
@@ -13,7 +13,7 @@ set(_sph_fuzz_flags -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-re
 foreach(_t sph_samplers sph_renderer)
   target_compile_options(${_t} PRIVATE ${_sph_fuzz_flags})
 endforeach()
-foreach(_t fuzz_scene_json fuzz_obj fuzz_pbrt fuzz_ply fuzz_mitsuba)
+foreach(_t fuzz_scene_json fuzz_obj fuzz_pbrt fuzz_ply fuzz_mitsuba fuzz_texture)
   add_executable(${_t} ${_t}.cpp)
   target_link_libraries(${_t} PRIVATE sph_renderer)
   target_include_directories(${_t} PRIVATE ${PROJECT_SOURCE_DIR})

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Bounded fuzzing of the scene JSON parser, the OBJ/MTL loader, the pbrt-v4, PLY and Mitsuba 3
-# readers (libFuzzer + ASan + UBSan).
+# readers and the image textures (libFuzzer + ASan + UBSan).
 # Usage: bash fuzz/run.sh [SECONDS per target]  (default: $FUZZ_SECONDS, else 60)
 # Configures build-fuzz with clang and -DSPH_FUZZ=ON, builds only the fuzz targets, seeds each from
 # the bundled scenes, runs each target for the given time, prints its execution count, and exits
@@ -26,7 +26,7 @@ mkdir -p "$build"
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSPH_FUZZ=ON \
   -DCMAKE_C_COMPILER="$cc" -DCMAKE_CXX_COMPILER="$cxx" >"$build/configure.log" 2>&1 ||
   { cat "$build/configure.log" >&2; exit 2; }
-cmake --build "$build" -j"${FUZZ_JOBS:-2}" --target fuzz_scene_json fuzz_obj fuzz_pbrt fuzz_ply fuzz_mitsuba
+cmake --build "$build" -j"${FUZZ_JOBS:-2}" --target fuzz_scene_json fuzz_obj fuzz_pbrt fuzz_ply fuzz_mitsuba fuzz_texture
 
 work="$build/fuzz-work"
 crashes="$root/fuzz/crashes"
@@ -93,6 +93,15 @@ PY
 printf '# x\rmtllib m.mtl\nv -1 -1 0\nv 1 -1 0\nv 1 1 0\nusemtl m\nf 1 2 3\n\n#--mtl--\nnewmtl m\nKd 5 5 5\n' \
   >"$seed_obj/cr-mtllib.obj"
 
+# Texture seeds: a flag byte (bit 0: EXR, else PNG) and the bundled image files.
+seed_tex="$work/seed-tex"
+rm -rf "$seed_tex"
+mkdir -p "$seed_tex" "$work/corpus-tex"
+for img in $(find "$root/scenes" -name '*.png' -size -60k) $(find "$root/scenes" -name '*.exr' -size -60k); do
+  case "$img" in *.exr) flag='\001' ;; *) flag='\000' ;; esac
+  { printf "$flag"; cat "$img"; } >"$seed_tex/$(basename "$img")"
+done
+
 status=0
 run_target() {  # NAME CORPUS SEEDS DICT MAX_LEN
   local name="$1" corpus="$2" seeds="$3" dict="$4" max_len="$5" log="$work/$1.log"
@@ -121,4 +130,5 @@ run_target fuzz_obj "$work/corpus-obj" "$seed_obj" "$root/fuzz/obj.dict" 16384
 run_target fuzz_pbrt "$work/corpus-pbrt" "$seed_pbrt" "$root/fuzz/pbrt.dict" 65536
 run_target fuzz_ply "$work/corpus-ply" "$seed_ply" "$root/fuzz/ply.dict" 65536
 run_target fuzz_mitsuba "$work/corpus-xml" "$seed_xml" "$root/fuzz/mitsuba.dict" 65536
+run_target fuzz_texture "$work/corpus-tex" "$seed_tex" "" 65536
 exit $status

@@ -234,7 +234,8 @@ TEST(Mitsuba, RefusalsNameFileLineAndPlugin) {
   } cases[] = {
       {"\n<shape type=\"cube\"><bsdf type=\"roughplastic\"/></shape>", ":2: <bsdf type=\"roughplastic\">: unsupported bsdf"},
       {"\n<shape type=\"cube\"><bsdf type=\"roughconductor\"/></shape>", "distribution \"ggx\""},
-      {"\n<shape type=\"cube\"><bsdf type=\"diffuse\"><texture type=\"bitmap\" name=\"reflectance\"/></bsdf></shape>", "textures are not supported"},
+      {"\n<shape type=\"cube\"><bsdf type=\"diffuse\"><texture type=\"bitmap\" name=\"reflectance\"/></bsdf></shape>", "<texture type=\"bitmap\">: needs a 'filename'"},
+      {"\n<shape type=\"cube\"><bsdf type=\"diffuse\"><texture type=\"checkerboard\" name=\"reflectance\"/></bsdf></shape>", "a textured bsdf on this shape is not supported"},
       {"\n<emitter type=\"spot\"/>", ":2: <emitter type=\"spot\">: unsupported emitter"},
       {"\n<shape type=\"cube\"><float name=\"radius\" value=\"1\"/></shape>", ":2: unreferenced property 'radius'"},
       {"\n<shape type=\"cube\"><bsdf type=\"diffuse\"><spectrum name=\"reflectance\" value=\"700:0.1, 400:0.5\"/></bsdf></shape>", "wavelengths must increase"},
