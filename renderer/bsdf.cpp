@@ -108,8 +108,8 @@ Material::Material() {
 
 bool Material::set(std::string_view key, V3 value) { return setParam(*this, key, value); }
 bool Material::set(std::string_view key, float value) { return setParam(*this, key, value); }
-bool Material::bind(std::string_view key, tex::TexturePtr<V3> t) { return bindParam(*this, key, t); }
-bool Material::bind(std::string_view key, tex::TexturePtr<float> t) { return bindParam(*this, key, t); }
+bool Material::bind(std::string_view key, const tex::TexturePtr<V3>& t) { return bindParam(*this, key, t); }
+bool Material::bind(std::string_view key, const tex::TexturePtr<float>& t) { return bindParam(*this, key, t); }
 
 void Material::finalize() { finalizeImpl(*this, BsdfLobes{}); }
 

@@ -66,8 +66,8 @@ struct Material {
   // Binds a texture to parameter `key` of every lobe that has it (as set() does a value); the
   // parameter's value becomes the texture's mean over [0, 1]^2 (textureMean). False: no lobe has
   // that key (or not that type).
-  bool bind(std::string_view key, tex::TexturePtr<V3> texture);
-  bool bind(std::string_view key, tex::TexturePtr<float> texture);
+  bool bind(std::string_view key, const tex::TexturePtr<V3>& texture);
+  bool bind(std::string_view key, const tex::TexturePtr<float>& texture);
   bool hasTextures() const { return textured != 0; }
 };
 

@@ -277,6 +277,22 @@ TEST(TexturedScenes, BundledPbrtAndMitsubaTwinsAgree) {
   EXPECT_TRUE(r.ok) << "pass fraction " << r.passFraction() << ", max |z| " << r.maxAbsZ;
 }
 
+// The textured variant (auto) and the general one (all) draw the same numbers: bit-identical.
+TEST(TexturedScenes, AutoAndAllVariantsAreBitIdentical) {
+  const auto s = loadScene(std::string(SPH_SOURCE_DIR) + "/scenes/pbrt/textured-env.pbrt");
+  for (const Integrator integ : {Integrator::Mis, Integrator::Bsdf}) {
+    RenderSettings st;
+    st.spp = 4, st.maxDepth = 4, st.width = 24, st.height = 24, st.seed = 7, st.integrator = integ;
+    st.effects = EffectsMode::Auto;
+    const RenderOutput a = render(*s, st);
+    st.effects = EffectsMode::All;
+    const RenderOutput b = render(*s, st);
+    EXPECT_EQ(a.image.rgb, b.image.rgb);
+    EXPECT_NE(a.variant, b.variant);
+    EXPECT_NE(a.variant.find("textures=yes"), std::string::npos) << a.variant;
+  }
+}
+
 // ---------------------------------------------------------------- effect bit and refusals
 
 TEST(TexturedScenes, TheEffectBitFollowsTheUsedMaterials) {
