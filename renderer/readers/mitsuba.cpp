@@ -102,8 +102,8 @@ class Plugin {
     if (it == d_.objects.end()) mitsuba::failAt(p.loc, describe(o_) + ": reference to unknown object id " + shown(p.ref));
     return *it->second;
   }
-  // A colour parameter: <rgb>, <spectrum>, a <float> (grey), or an srgb texture; textures the
-  // renderer lacks are refused.
+  // A constant colour parameter: <rgb>, <spectrum>, a <float> (grey), or an srgb/uniform texture;
+  // other textures are refused here (Builder::colourParam binds bitmap and checkerboard ones).
   V3 color(const std::string& name, V3 dflt) const {
     const Property* p = find(name);
     if (!p) return dflt;
@@ -119,7 +119,8 @@ class Plugin {
         return c;
       }
       mitsuba::failAt(t.loc, describe(t) + " as " + shown(name) + " of " + describe(o_) +
-                                 ": textures are not supported by the renderer (only constant colours)");
+                                 ": not supported for this parameter (a constant colour is needed; bitmap and checkerboard "
+                                 "textures apply to reflectance, specular_reflectance, specular_transmittance and alpha)");
     }
     mitsuba::failAt(p->loc, describe(o_) + ": " + shown(name) + " must be a colour (<rgb>, <spectrum> or <float>)");
   }
