@@ -13,7 +13,7 @@
 namespace sph::render {
 
 struct ConductorParams {
-  Param<V3> eta, k;
+  Param<V3> eta, k, tint;
   Param<float> uroughness, vroughness, remap;
   // pbrt-v4: alpha = RoughnessToAlpha(roughness) = sqrt(roughness) unless remaproughness is false.
   TrowbridgeReitz distribution(const ShadingContext& at) const {
@@ -44,6 +44,8 @@ inline constexpr ParamSpec<ConductorParams> kConductorParams[] = {
      .hi = 1, .doc = "roughness along the bitangent (alpha_y after remapping)"},
     {.key = "conductor.remaproughness", .what = "conductor roughness remapping", .scalar = &ConductorParams::remap,
      .lo = 0, .hi = 1, .def = 1, .doc = "1: alpha = sqrt(roughness) (pbrt-v4's default), 0: alpha = roughness"},
+    {.key = "conductor.tint", .what = "conductor tint", .colour = &ConductorParams::tint, .def = 1.0f,
+     .doc = "factor on the reflection (Mitsuba `specular_reflectance`; 1 = pbrt-v4)"},
 };
 
 struct Conductor {
@@ -57,13 +59,13 @@ struct Conductor {
   static constexpr std::array<int, 0> kMtlIllum{};  // no MTL illumination model
   static bool present(const Params& p) { return p.smooth(); }
 
-  V3 eta, k;
-  Conductor(const Params& p, const BsdfContext& c) : eta(p.eta.eval(c.at)), k(p.k.eval(c.at)) {}
+  V3 eta, k, tint;
+  Conductor(const Params& p, const BsdfContext& c) : eta(p.eta.eval(c.at)), k(p.k.eval(c.at)), tint(p.tint.eval(c.at)) {}
 
   template <class Draw>
   bool sample(V3 wo, Draw&, LobeSample& s) const {
     s.wi = {-wo.x, -wo.y, wo.z};
-    s.weight = frComplex(wo.z, eta, k);  // f = F / |cos|, pdf 1
+    s.weight = frComplex(wo.z, eta, k) * tint;  // f = F tint / |cos|, pdf 1
     s.delta = true;
     return true;
   }
@@ -81,7 +83,9 @@ struct RoughConductor {
   static bool present(const Params& p) { return !p.smooth(); }
 
   bxdf::Conductor b;
-  RoughConductor(const Params& p, const BsdfContext& c) : b{p.distribution(c.at), p.eta.eval(c.at), p.k.eval(c.at)} {}
+  V3 tint;
+  RoughConductor(const Params& p, const BsdfContext& c)
+      : b{p.distribution(c.at), p.eta.eval(c.at), p.k.eval(c.at)}, tint(p.tint.eval(c.at)) {}
 
   template <class Draw>
   bool sample(V3 wo, Draw& draw, LobeSample& s) const {
@@ -97,10 +101,10 @@ struct RoughConductor {
     if (!(wo.z > 0 && wi.z > 0)) return V3(0.0f);
     if (own) {
       if constexpr (kPdf) pdf += pSelect * b.pdfHalf(wo, own->h);
-      return b.evalHalf(wo, wi, own->h);
+      return b.evalHalf(wo, wi, own->h) * tint;
     }
     if constexpr (kPdf) pdf += pSelect * b.pdf(wo, wi, bxdf::Mode::Radiance);
-    return b.f(wo, wi, bxdf::Mode::Radiance);
+    return b.f(wo, wi, bxdf::Mode::Radiance) * tint;
   }
 };
 

@@ -17,7 +17,7 @@ namespace sph::render {
 struct RoughDielectric {
   struct Params {
     Param<float> ior;
-    Param<V3> tint;
+    Param<V3> tint, reflectionTint;
     Param<float> uroughness, vroughness, remap;
     TrowbridgeReitz distribution(const ShadingContext& at) const {
       float au = uroughness.eval(at), av = vroughness.eval(at);
@@ -31,6 +31,8 @@ struct RoughDielectric {
       {.key = "ior", .what = "index of refraction", .scalar = &Params::ior, .lo = 0.01f, .hi = 100.0f, .def = 1.5f,
        .role = ParamRole::Presence, .doc = "index of refraction of the inside (the side the geometric normal points away from)"},
       {.key = "tint", .what = "tint", .colour = &Params::tint, .def = 1.0f, .doc = "colour of refraction"},
+      {.key = "reflection_tint", .what = "reflection tint", .colour = &Params::reflectionTint, .def = 1.0f,
+       .doc = "factor on the reflection (Mitsuba `specular_reflectance`; 1 = pbrt-v4)"},
       {.key = "dielectric.roughness", .what = "dielectric roughness", .scalar = &Params::uroughness, .lo = 1e-6f, .hi = 1,
        .doc = "microfacet roughness of both directions (pbrt-v4 `roughness`)"},
       {.key = "dielectric.roughness", .what = "dielectric roughness", .scalar = &Params::vroughness, .lo = 1e-6f, .hi = 1,
@@ -55,11 +57,12 @@ struct RoughDielectric {
   static bool present(const Params& p) { return !p.distribution({}).effectivelySmooth() && p.ior.value != 1.0f; }
 
   bxdf::Dielectric b;
-  V3 tint;
+  V3 tint, reflectionTint;
   // pbrt's eta is inside over outside with the normal outside; the shading frame's z is on the
   // viewer's side, so from inside the relative index is inverted.
   RoughDielectric(const Params& p, const BsdfContext& c)
-      : b{c.front ? p.ior.eval(c.at) : 1.0f / p.ior.eval(c.at), p.distribution(c.at)}, tint(p.tint.eval(c.at)) {}
+      : b{c.front ? p.ior.eval(c.at) : 1.0f / p.ior.eval(c.at), p.distribution(c.at)}, tint(p.tint.eval(c.at)),
+        reflectionTint(p.reflectionTint.eval(c.at)) {}
 
   template <class Draw>
   bool sample(V3 wo, Draw& draw, LobeSample& s) const {
@@ -79,7 +82,7 @@ struct RoughDielectric {
       if constexpr (kPdf) p = b.pdf(wo, wi, bxdf::Mode::Radiance);
     }
     if constexpr (kPdf) pdf += pSelect * p;
-    return wi.z < 0 ? f * tint : V3(f);
+    return wi.z < 0 ? f * tint : f * reflectionTint;
   }
 };
 

@@ -8,13 +8,15 @@ namespace sph::render {
 struct SmoothDielectric {
   struct Params {
     Param<float> ior;
-    Param<V3> tint;
+    Param<V3> tint, reflectionTint;
   };
   static constexpr ParamSpec<Params> kParams[] = {
       {.key = "ior", .what = "index of refraction", .scalar = &Params::ior, .lo = 0.25f, .hi = 4.0f, .def = 1.5f,
        .role = ParamRole::Presence, .mtlKey = "Ni", .doc = "index of refraction of the inside (the side the geometric normal points away from)"},
       {.key = "tint", .what = "tint", .colour = &Params::tint, .def = 1.0f, .mtlKey = "Tf",
        .doc = "colour of refraction"},
+      {.key = "reflection_tint", .what = "reflection tint", .colour = &Params::reflectionTint, .def = 1.0f,
+       .doc = "factor on the reflection (Mitsuba `specular_reflectance`; 1 = pbrt-v4)"},
   };
   static constexpr const char* kName = "RT.specular";  // in effect summaries
   static constexpr const char* kTraceName = "dielectric";
@@ -25,9 +27,9 @@ struct SmoothDielectric {
   static constexpr Domain kDomain = Domain::Sphere;
   static constexpr int kMtlIllum[] = {4, 6, 7};
 
-  V3 tint;
+  V3 tint, reflectionTint;
   float eta;  // etaI / etaT
-  SmoothDielectric(const Params& p, const BsdfContext& c) : tint(p.tint.eval(c.at)) {
+  SmoothDielectric(const Params& p, const BsdfContext& c) : tint(p.tint.eval(c.at)), reflectionTint(p.reflectionTint.eval(c.at)) {
     const float ior = p.ior.eval(c.at);
     eta = c.front ? 1.0f / ior : ior;
   }
@@ -39,7 +41,7 @@ struct SmoothDielectric {
     s.delta = true;
     if (draw(LobeU::Fresnel) < s.fresnel) {
       s.wi = {-wo.x, -wo.y, wo.z};
-      s.weight = V3(1.0f);
+      s.weight = reflectionTint;
     } else {
       s.wi = {-eta * wo.x, -eta * wo.y, -cosT};
       s.weight = (eta * eta) * tint;
