@@ -163,6 +163,7 @@ int sceneHeight(const Scene&);
 struct SceneFileSettings {
   std::optional<int> spp, maxDepth;
   std::optional<PathSamplerKind> pathSampler;
+  std::optional<LightSelection> lightSelection;
   std::string summary;
 };
 SceneFileSettings sceneFileSettings(const Scene&);

@@ -113,9 +113,24 @@ SpotLight makeSpotLight(V3 from, V3 to, V3 intensity, float coneAngleDeg, float 
   return l;
 }
 
+SpotLight makeMitsubaSpotLight(V3 position, V3 axis, V3 intensity, float cutoffDeg, float beamWidthDeg) {
+  const double toRad = double(kPi) / 180;
+  SpotLight l;
+  l.position = position, l.axis = axis, l.intensity = intensity;
+  l.kind = SpotFalloff::LinearAngle;
+  l.outerAngle = float(toRad * cutoffDeg), l.innerAngle = float(toRad * beamWidthDeg);
+  l.cosFalloffEnd = float(std::cos(toRad * cutoffDeg)), l.cosFalloffStart = float(std::cos(toRad * beamWidthDeg));
+  return l;
+}
+
 DistantLight makeDistantLight(V3 from, V3 to, V3 radiance) { return {normalize(from - to), radiance}; }
 
 double SpotLight::power() const {
+  if (kind == SpotFalloff::LinearAngle) {
+    const double a = innerAngle, b = outerAngle;
+    const double frac = b > a ? 1.0 - (std::sin(b) - std::sin(a)) / (b - a) : 1.0 - std::cos(b);
+    return 2 * double(kPi) * avg(intensity) * frac;
+  }
   return 2 * double(kPi) * avg(intensity) * ((1.0 - cosFalloffStart) + (double(cosFalloffStart) - cosFalloffEnd) / 2);
 }
 
@@ -306,7 +321,8 @@ bool sceneHasPointLight(const Scene& s) { return (s.effects & (kPointLight | kSp
 bool sceneEnvironmentUsesSampler(const Scene& s) { return (s.effects & kEnvLight) != 0 && !s.envMap; }
 int sceneHeight(const Scene& s) { return s.height; }
 SceneFileSettings sceneFileSettings(const Scene& s) {
-  return {s.fileSettings.spp, s.fileSettings.maxDepth, s.fileSettings.pathSampler, s.fileSettings.summary};
+  return {s.fileSettings.spp, s.fileSettings.maxDepth, s.fileSettings.pathSampler, s.fileSettings.lightSelection,
+          s.fileSettings.summary};
 }
 std::string sceneHashOf(const Scene& s) { return s.hash; }
 std::vector<std::string> sceneWarnings(const Scene& s) { return s.warnings; }

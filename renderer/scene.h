@@ -59,22 +59,34 @@ struct PointLight {
   V3 position, intensity;
 };
 
-// pbrt-v4's "spot" light (lights.h SpotLight): intensity I along the axis, scaled by
-// smoothstep(cosFalloffEnd, cosFalloffStart, cos theta) of the angle theta to the axis, i.e. full
-// inside coneangle - conedelta and zero outside coneangle.
+// A spot light: intensity I along the axis, scaled by a falloff of the angle theta to the axis
+// that is 1 inside the inner cone and 0 outside the outer one. Between them:
+//  - Smoothstep, pbrt-v4's "spot" (lights.h SpotLight): smoothstep(cos outer, cos inner, cos theta);
+//  - LinearAngle, Mitsuba 3's `spot` (src/emitters/spot.cpp): (cutoff - theta) / (cutoff -
+//    beam_width), linear in the angle itself (inner cone beam_width, outer cutoff_angle).
+enum class SpotFalloff : uint8_t { Smoothstep, LinearAngle };
 struct SpotLight {
   V3 position;
   V3 axis;  // unit direction the light points in (from -> to)
   V3 intensity;
-  float cosFalloffStart = 0, cosFalloffEnd = 0;  // cos(coneangle - conedelta), cos(coneangle)
-  // The smoothstep of pbrt-v4's SpotLight::I for the unit direction w leaving the light.
+  float cosFalloffStart = 0, cosFalloffEnd = 0;  // cos(inner angle), cos(outer angle)
+  SpotFalloff kind = SpotFalloff::Smoothstep;
+  float innerAngle = 0, outerAngle = 0;  // radians (LinearAngle)
+  // The falloff for the unit direction w leaving the light.
   float falloff(V3 w) const {
     const float c = dot(w, axis);
+    if (kind == SpotFalloff::LinearAngle) {
+      if (c <= cosFalloffEnd) return 0.0f;  // Mitsuba: strictly inside the cutoff cone
+      if (c >= cosFalloffStart) return 1.0f;
+      return std::clamp((outerAngle - std::acos(std::min(c, 1.0f))) / (outerAngle - innerAngle), 0.0f, 1.0f);
+    }
     if (cosFalloffStart == cosFalloffEnd) return c < cosFalloffEnd ? 0.0f : 1.0f;
     const float t = std::clamp((c - cosFalloffEnd) / (cosFalloffStart - cosFalloffEnd), 0.0f, 1.0f);
     return t * t * (3 - 2 * t);
   }
-  // pbrt-v4's SpotLight::Phi: 2 pi I ((1 - cosStart) + (cosStart - cosEnd) / 2).
+  // Emitted power: the falloff integrated over the sphere times avg(I). Smoothstep (pbrt-v4's
+  // SpotLight::Phi): 2 pi I ((1 - cos inner) + (cos inner - cos outer) / 2); LinearAngle:
+  // 2 pi I (1 - (sin outer - sin inner) / (outer - inner)), 2 pi I (1 - cos outer) when equal.
   double power() const;
 };
 
@@ -88,6 +100,9 @@ struct DistantLight {
 // The lights from pbrt-v4's parameters: positions from -> to (distinct), angles in degrees with
 // 0 < coneAngle <= 180 and 0 <= coneDelta <= coneAngle (the reader checks them).
 SpotLight makeSpotLight(V3 from, V3 to, V3 intensity, float coneAngleDeg, float coneDeltaDeg);
+// Mitsuba 3's spot: at `position`, pointing along `axis` (unit), 0 <= beamWidthDeg <=
+// cutoffDeg <= 180 (the reader checks them).
+SpotLight makeMitsubaSpotLight(V3 position, V3 axis, V3 intensity, float cutoffDeg, float beamWidthDeg);
 DistantLight makeDistantLight(V3 from, V3 to, V3 radiance);
 
 // One entry of the light-selection distribution.
@@ -148,6 +163,7 @@ struct Camera {
 struct FileSettings {
   std::optional<int> spp, maxDepth;
   std::optional<PathSamplerKind> pathSampler;
+  std::optional<LightSelection> lightSelection;
   std::string summary;  // one line: how the file's renderer settings were mapped
 };
 

@@ -90,4 +90,24 @@ bool glassIor(const std::string& name, double nm, double& ior) {
   return false;
 }
 
+// pbrt-v4's tables of measured optical constants (its spectrum.cpp Ag/Al/Au/Cu_eta and _k)
+// reduced to RGB by their values at 630, 532 and 465 nm (the wavelengths of the BT.2020
+// primaries: a point sample per channel, linear between the table's wavelengths; computed once
+// from those tables).
+bool metalEtaK(const std::string& metal, V3& eta, V3& k) {
+  struct Metal {
+    const char* name;
+    V3 eta, k;
+  };
+  static constexpr Metal kMetals[] = {
+      {"Ag", {0.1342f, 0.1297f, 0.1395f}, {3.9628f, 3.1942f, 2.6135f}},
+      {"Al", {1.3571f, 0.8843f, 0.6605f}, {7.5878f, 6.4700f, 5.6536f}},
+      {"Au", {0.1837f, 0.4573f, 1.3724f}, {3.0663f, 2.4084f, 1.8250f}},
+      {"Cu", {0.2459f, 1.0723f, 1.1569f}, {3.3784f, 2.5907f, 2.4572f}},
+  };
+  for (const Metal& m : kMetals)
+    if (metal == m.name) return eta = m.eta, k = m.k, true;
+  return false;
+}
+
 }  // namespace sph::render::spectra

@@ -36,4 +36,8 @@ V3 emissionRgb(const Sampled& s);
 // Sellmeier coefficients; false if the name is not one of them.
 bool glassIor(const std::string& name, double nm, double& ior);
 
+// The complex refractive index eta + i k of a named metal ("Ag", "Al", "Au", "Cu"), per linear
+// sRGB channel; false for other names.
+bool metalEtaK(const std::string& metal, V3& eta, V3& k);
+
 }  // namespace sph::render::spectra

@@ -11,11 +11,14 @@
 #include <set>
 #include <stdexcept>
 
+#include "image/image.h"
+#include "renderer/env.h"
 #include "renderer/readers/material_rules.h"
 #include "renderer/readers/obj.h"
 #include "renderer/readers/ply.h"
 #include "renderer/readers/readers.h"
 #include "renderer/readers/text_input.h"
+#include "renderer/spectra.h"
 
 namespace sph::render::readers {
 
@@ -29,6 +32,9 @@ using Vec = std::array<double, 3>;
 
 namespace {
 
+// Largest environment image (pixels), as for the JSON scene's image environment.
+constexpr uint64_t kMaxEnvironmentPixels = uint64_t(1) << 25;
+
 // "file:line: message" (built by appending: GCC 12 warns falsely, -Wrestrict, on temporaries' +).
 std::string located(const Loc& at, const std::string& msg) {
   std::string s = at.file;
@@ -39,7 +45,6 @@ std::string describe(const Object& o) { return "<" + o.tag + " type=\"" + o.type
 
 V3 toV3(const Vec& v) { return {float(v[0]), float(v[1]), float(v[2])}; }
 float minComp(V3 a) { return std::min(a.x, std::min(a.y, a.z)); }
-bool isWhite(V3 a) { return a.x == 1 && a.y == 1 && a.z == 1; }
 
 // One plugin's parameters, each marked when read; done() refuses the ones nobody read.
 class Plugin {
@@ -202,8 +207,13 @@ class Builder {
   void sampler(const Object& o);
   void integrator(const Object& o);
   void emitter(const Object& o);
+  void spotEmitter(const Plugin& p);
+  void directionalEmitter(const Plugin& p);
+  void envmapEmitter(const Plugin& p);
   void shape(const Object& o);
   Material bsdf(const Object& o, bool twoSided);
+  void conductor(const Plugin& p, Material& m, bool rough);
+  void dielectric(const Plugin& p, Material& m, const std::string& type);
   uint32_t material(const Plugin& shape);
   Geometry analytic(const Plugin& p, const std::string& type);
   void addMesh(const Plugin& p, Geometry g, const Mat4& m, bool reverse, uint32_t mat);
@@ -377,6 +387,80 @@ void Builder::integrator(const Object& o) {
   p.done();
 }
 
+// A light's to_world must keep angles (a rotation, translation and uniform scale), as a
+// distorted cone or frame has no counterpart in the renderer's lights.
+void checkConformal(const Plugin& p, const Mat4& m, const char* what) {
+  Vec col[3];
+  for (int j = 0; j < 3; ++j) col[j] = {m(0, j), m(1, j), m(2, j)};
+  auto dotc = [&](int a, int b) { return col[a][0] * col[b][0] + col[a][1] * col[b][1] + col[a][2] * col[b][2]; };
+  const double s2 = dotc(0, 0);
+  for (int j = 0; j < 3; ++j)
+    if (!(s2 > 0) || std::abs(dotc(j, j) - s2) > 1e-5 * s2 || std::abs(dotc(j, (j + 1) % 3)) > 1e-5 * s2)
+      p.refuse(std::string("the ") + what + "'s to_world must be a rotation, translation and uniform scale");
+}
+
+Vec unitVector(const Vec& v) {
+  const double l = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+  return {v[0] / l, v[1] / l, v[2] / l};
+}
+
+void checkIntensity(const Plugin& p, V3 v, const char* name) {
+  if (!(maxComp(v) <= kMaxEmitted) || !(minComp(v) >= 0)) p.refuse("'" + std::string(name) + "' must be in [0, 1e12]");
+}
+
+// Mitsuba 3 src/emitters/spot.cpp: at the origin of to_world, along its +z; intensity 1,
+// cutoff_angle 20 degrees, beam_width 3/4 of it, the falloff linear in the angle between them.
+void Builder::spotEmitter(const Plugin& p) {
+  const Mat4 m = p.transform("to_world");
+  checkConformal(p, m, "spot light");
+  const V3 intensity = p.color("intensity", V3(1.f));
+  checkIntensity(p, intensity, "intensity");
+  const double cutoff = p.number("cutoff_angle", 20, 1e-6, 180);
+  const double beam = p.number("beam_width", cutoff * 0.75, 0, 180);
+  if (beam > cutoff) p.refuse("'beam_width' must not exceed 'cutoff_angle' (Mitsuba asserts cutoff_angle >= beam_width)");
+  const V3 pos = toV3(mitsuba::applyPoint(m, {0, 0, 0})), axis = toV3(unitVector(mitsuba::applyVector(m, {0, 0, 1})));
+  s_.spotLights.push_back(makeMitsubaSpotLight(pos, axis, intensity, float(cutoff), float(beam)));
+}
+
+// Mitsuba 3 src/emitters/directional.cpp: irradiance E (1) on a surface facing the light, light
+// travelling along `direction` or to_world's +z (the renderer's distant light: radiance E).
+void Builder::directionalEmitter(const Plugin& p) {
+  if (p.has("direction") && p.has("to_world")) p.refuse("give either 'direction' or 'to_world'");
+  const Mat4 m = p.transform("to_world");
+  Vec d = p.has("direction") ? p.point("direction", {0, 0, 1}) : mitsuba::applyVector(m, {0, 0, 1});
+  if (!(d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > 0)) p.refuse("the light's direction is zero");
+  d = unitVector(d);
+  const V3 e = p.color("irradiance", V3(1.f));
+  checkIntensity(p, e, "irradiance");
+  s_.distantLights.push_back({toV3({-d[0], -d[1], -d[2]}), e});
+}
+
+// Mitsuba 3 src/emitters/envmap.cpp: a latitude-longitude image (renderer/env.h's latlong
+// mapping is Mitsuba's), radiance times `scale`, rotated by to_world.
+void Builder::envmapEmitter(const Plugin& p) {
+  if (s_.hasEnv) p.refuse("only one environment emitter (constant or envmap) per scene");
+  const std::string file = p.string("filename", "");
+  if (file.empty()) p.refuse("needs a 'filename'");
+  const double scale = p.number("scale", 1, 0, 1e12);
+  const Mat4 m = p.transform("to_world");
+  checkConformal(p, m, "environment");
+  Frame toWorld;
+  toWorld.t = toV3(unitVector(mitsuba::applyVector(m, {1, 0, 0})));
+  toWorld.b = toV3(unitVector(mitsuba::applyVector(m, {0, 1, 0})));
+  toWorld.n = toV3(unitVector(mitsuba::applyVector(m, {0, 0, 1})));
+  if (mitsuba::det3(m) < 0) p.refuse("the environment's to_world mirrors (negative determinant): not supported");
+  const fs::path fp = d_.resolve(file);
+  if (std::error_code ec; !fs::is_regular_file(fp, ec)) p.refuse("environment image " + shown(fp.string()) + " is not a regular file");
+  try {
+    s_.envMap = std::make_shared<EnvironmentMap>(image::readLinearImage(fp.string(), kMaxEnvironmentPixels), EnvMapping::LatLong, toWorld);
+  } catch (const std::exception& e) {
+    p.refuse("cannot use " + shown(file) + ": " + e.what());
+  }
+  s_.inputs.push_back(fp.string());
+  s_.envRadiance = V3(float(scale));
+  s_.hasEnv = true;
+}
+
 void Builder::emitter(const Object& o) {
   const Plugin p(d_, o);
   if (o.type == "point") {
@@ -385,31 +469,104 @@ void Builder::emitter(const Object& o) {
     PointLight l;
     l.position = toV3(p.has("position") ? p.point("position", {0, 0, 0}) : mitsuba::applyPoint(m, {0, 0, 0}));
     l.intensity = p.color("intensity", V3(1.f));
-    if (!(maxComp(l.intensity) <= kMaxEmitted) || !(minComp(l.intensity) >= 0)) p.refuse("'intensity' must be in [0, 1e12]");
+    checkIntensity(p, l.intensity, "intensity");
     s_.pointLights.push_back(l);
+  } else if (o.type == "spot") {
+    spotEmitter(p);
+  } else if (o.type == "directional") {
+    directionalEmitter(p);
+  } else if (o.type == "envmap") {
+    envmapEmitter(p);
   } else if (o.type == "constant") {
+    if (s_.envMap) p.refuse("a constant emitter cannot be combined with an envmap");
     const V3 L = p.color("radiance", V3(1.f));
-    if (!(maxComp(L) <= kMaxEmitted) || !(minComp(L) >= 0)) p.refuse("'radiance' must be in [0, 1e12]");
+    checkIntensity(p, L, "radiance");
     s_.envRadiance = (s_.hasEnv ? s_.envRadiance : V3(0.f)) + L;  // several constant emitters add up
     s_.hasEnv = true;
   } else if (o.type == "area") {
     p.refuse("an area emitter belongs inside a <shape>");
   } else {
-    p.refuse("unsupported emitter (the renderer has area, point and constant)");
+    p.refuse("unsupported emitter (the renderer has area, point, spot, directional, constant and envmap)");
   }
   p.done();
 }
 
 // Mitsuba's microfacet parameters: distribution (beckmann by default; the renderer has GGX only),
-// alpha (0.1) or alpha_u/alpha_v (anisotropy refused: the renderer's tangent frames are not the
-// shapes' uv directions Mitsuba uses), sample_visible (a sampling choice: same expected image).
-float microfacetAlpha(const Plugin& p) {
+// alpha (0.1) or alpha_u/alpha_v, sample_visible (a sampling choice: same expected image).
+struct Alpha {
+  float u, v;
+};
+Alpha microfacetAlpha(const Plugin& p) {
   if (p.string("distribution", "beckmann") != "ggx") p.refuse("only distribution \"ggx\" is supported (Mitsuba's default is beckmann)");
   const double a = p.number("alpha", 0.1, 0, 1);
   const double au = p.number("alpha_u", a, 0, 1), av = p.number("alpha_v", a, 0, 1);
-  if (au != av) p.refuse("anisotropic roughness (alpha_u != alpha_v) is not supported");
   p.boolean("sample_visible", true);
-  return float(au);
+  return {float(au), float(av)};
+}
+
+// Mitsuba 3's named conductors (include/mitsuba/render/ior.h, its spectral eta/k tables): the
+// ones the renderer has data for, and the rest, refused by name.
+bool namedConductor(const std::string& name, V3& eta, V3& k) {
+  return (name == "Ag" || name == "Al" || name == "Au" || name == "Cu") && spectra::metalEtaK(name, eta, k);
+}
+bool mitsubaConductorName(const std::string& name) {
+  static const char* const kNames[] = {"a-C", "Ag", "Al", "AlAs", "AlSb", "Au", "Be", "Cr", "CsI", "Cu", "Cu2O", "CuO", "d-C",
+                                       "Hg", "HgTe", "Ir", "K", "Li", "MgO", "Mo", "Na_palik", "Nb", "Ni_palik", "Rh", "Se",
+                                       "SiC", "SnTe", "Ta", "Te", "ThF4", "TiC", "TiN", "TiO2", "VC", "V_palik", "VN", "W"};
+  for (const char* n : kNames)
+    if (name == n) return true;
+  return false;
+}
+
+// conductor / roughconductor: a complex index eta + i k per RGB channel (given, or a named metal)
+// on the renderer's conductor lobes (pbrt-v4's ConductorBxDF), alpha given directly (no
+// remapping), specular_reflectance a tint; material "none" (the default: eta 0, k 1, Fresnel
+// reflectance 1) is the mirror or glossy lobe coloured by specular_reflectance.
+void Builder::conductor(const Plugin& p, Material& m, bool rough) {
+  const Alpha alpha = rough ? microfacetAlpha(p) : Alpha{0, 0};
+  if (alpha.u != alpha.v)
+    s_.warnings.push_back(located(p.loc(), describe(p.object()) + ": anisotropic roughness is oriented by the renderer's tangent "
+                                           "frame of the shading normal (Mitsuba's for shapes without uv; with uv Mitsuba follows dp/du)"));
+  const V3 tint = p.color("specular_reflectance", V3(1.f));
+  const std::string name = p.string("material", "none");
+  V3 eta, k;
+  if (p.has("eta") || p.has("k")) {
+    if (p.has("material")) p.refuse("give either 'material' or 'eta' and 'k'");
+    if (!p.has("eta") || !p.has("k")) p.refuse("a conductor needs both 'eta' and 'k'");
+    eta = p.color("eta", V3(0.f)), k = p.color("k", V3(1.f));
+  } else if (name == "none") {
+    // The renderer's glossy lobe (F = 1) is isotropic; its conductor lobes take eta >= 1e-4.
+    if (alpha.u != alpha.v) p.refuse("anisotropic roughness with material \"none\" is not supported (give eta and k)");
+    if (!rough) m.set("mirror", tint);
+    else m.set("glossy", tint), m.set("roughness", alpha.u);
+    return;
+  } else if (!namedConductor(name, eta, k)) {
+    p.refuse(mitsubaConductorName(name) ? "Mitsuba's conductor " + shown(name) + " has no data in the renderer (it has Ag, Al, Au, Cu)"
+                                        : "unknown conductor material " + shown(name));
+  }
+  m.set("conductor.eta", eta), m.set("conductor.k", k), m.set("conductor.tint", tint);
+  m.set("conductor.remaproughness", 0.0f);
+  m.set("conductor.uroughness", alpha.u), m.set("conductor.vroughness", alpha.v);
+}
+
+// dielectric, roughdielectric, thindielectric: int_ior / ext_ior (bk7 / air by default); the
+// rough one on the renderer's rough dielectric (pbrt-v4's, with its height-correlated masking:
+// Mitsuba's is the separable product, which differs slightly at grazing angles), alpha given
+// directly; specular_reflectance and specular_transmittance tint reflection and transmission.
+void Builder::dielectric(const Plugin& p, Material& m, const std::string& t) {
+  const float ior = float(iorParam(p, "int_ior", "bk7") / iorParam(p, "ext_ior", "air"));
+  const V3 r = p.color("specular_reflectance", V3(1.f)), tr = p.color("specular_transmittance", V3(1.f));
+  if (t == "thindielectric") {
+    m.set("thindielectric.ior", ior);
+    m.set("thindielectric.reflectance", r), m.set("thindielectric.transmittance", tr);
+    return;
+  }
+  m.set("ior", ior), m.set("reflection_tint", r), m.set("tint", tr);
+  if (t == "roughdielectric") {
+    const Alpha alpha = microfacetAlpha(p);
+    if (alpha.u != alpha.v) p.refuse("anisotropic roughness on a rough dielectric is not supported");
+    m.set("dielectric.remaproughness", 0.0f), m.set("dielectric.roughness", alpha.u);
+  }
 }
 
 Material Builder::bsdf(const Object& o, bool twoSided) {
@@ -429,41 +586,20 @@ Material Builder::bsdf(const Object& o, bool twoSided) {
   bool oneSidedMatters = true;
   if (t == "diffuse") {
     m.set("diffuse", p.color("reflectance", V3(0.5f)));
-  } else if (t == "dielectric") {
+  } else if (t == "dielectric" || t == "roughdielectric" || t == "thindielectric") {
     oneSidedMatters = false;
-    m.set("ior", float(iorParam(p, "int_ior", "bk7") / iorParam(p, "ext_ior", "air")));
-    if (!isWhite(p.color("specular_reflectance", V3(1.f)))) p.refuse("a specular_reflectance other than 1 is not supported");
-    m.set("tint", p.color("specular_transmittance", V3(1.f)));
+    dielectric(p, m, t);
   } else if (t == "conductor" || t == "roughconductor") {
-    const float alpha = t == "conductor" ? 0.0f : microfacetAlpha(p);
-    const bool complexIor = p.has("eta") || p.has("k");
-    if (complexIor) {
-      // A complex index eta + i k per RGB channel: the renderer's conductor lobe (pbrt-v4's
-      // ConductorBxDF), alpha given directly (no remapping).
-      if (p.has("material")) p.refuse("give either 'material' or 'eta' and 'k'");
-      if (!p.has("eta") || !p.has("k")) p.refuse("a conductor needs both 'eta' and 'k'");
-      if (!isWhite(p.color("specular_reflectance", V3(1.f)))) p.refuse("specular_reflectance other than 1 with eta/k is not supported");
-      m.set("conductor.eta", p.color("eta", V3(0.f))), m.set("conductor.k", p.color("k", V3(1.f)));
-      m.set("conductor.remaproughness", 0.0f), m.set("conductor.roughness", alpha);
-    } else {
-      // Mitsuba's material "none" (the default) is eta = 0, k = 1: Fresnel reflectance 1. Named
-      // metals need Mitsuba's spectral tables, which the renderer does not have.
-      if (p.string("material", "none") != "none") p.refuse("named conductor materials are not supported (give eta and k, or material \"none\")");
-      const V3 r = p.color("specular_reflectance", V3(1.f));
-      if (t == "conductor") m.set("mirror", r);
-      else m.set("glossy", r), m.set("roughness", alpha);
-    }
-  } else if (t == "roughdielectric") {
-    oneSidedMatters = false;
-    // The renderer's rough dielectric (pbrt-v4's, with its height-correlated masking: Mitsuba's
-    // is the separable product, which differs slightly at grazing angles), alpha given directly.
-    const float alpha = microfacetAlpha(p);
-    m.set("ior", float(iorParam(p, "int_ior", "bk7") / iorParam(p, "ext_ior", "air")));
-    if (!isWhite(p.color("specular_reflectance", V3(1.f)))) p.refuse("a specular_reflectance other than 1 is not supported");
-    m.set("tint", p.color("specular_transmittance", V3(1.f)));
-    m.set("dielectric.remaproughness", 0.0f), m.set("dielectric.roughness", alpha);
+    conductor(p, m, t == "roughconductor");
+  } else if (t == "plastic") {
+    // Mitsuba 3 src/bsdfs/plastic.cpp: polypropylene (1.49) over air by default.
+    m.set("plastic.diffuse", p.color("diffuse_reflectance", V3(0.5f)));
+    m.set("plastic.specular", p.color("specular_reflectance", V3(1.f)));
+    m.set("plastic.ior", float(iorParam(p, "int_ior", "polypropylene") / iorParam(p, "ext_ior", "air")));
+    m.set("plastic.nonlinear", p.boolean("nonlinear", false) ? 1.0f : 0.0f);
   } else {
-    p.refuse("unsupported bsdf (supported: diffuse, dielectric, roughdielectric and roughconductor with ggx, conductor, twosided)");
+    p.refuse("unsupported bsdf (supported: diffuse, plastic, dielectric, thindielectric, roughdielectric and roughconductor "
+             "with ggx, conductor, twosided)");
   }
   if (!twoSided && oneSidedMatters)
     s_.warnings.push_back(located(o.loc, describe(o) + " is one-sided in Mitsuba (black from behind); the renderer shades both sides (wrap it in twosided)"));

@@ -209,6 +209,7 @@ class Builder {
   void optionDirective(Directive& d);
 
   V3 reflectance(const ParamList& pl, const std::string& name, V3 def) const;
+  void conductorIndex(const ParamList& pl, const std::string& prefix, V3& eta, V3& k) const;
   V3 emission(const ParamList& pl, const std::string& name, double& photometric) const;
   std::vector<std::pair<double, double>> spectrumSamples(const Param& p) const;
   float floatOrTexture(const ParamList& pl, const std::string& name, float def) const;
@@ -323,24 +324,14 @@ float Builder::floatOrTexture(const ParamList& pl, const std::string& name, floa
 }
 
 
-// The named metals of pbrt-v4 (its spectrum.cpp tables Ag/Al/Au/Cu_eta and _k, which it takes from
-// measured optical constants) reduced to RGB by their values at 630, 532 and 465 nm (the
-// wavelengths of the BT.2020 primaries: a point sample per channel, linear between the table's
-// wavelengths; computed once from those tables).
+// pbrt-v4's named metal spectra "metal-<M>-eta" / "metal-<M>-k" (renderer/spectra.h has them).
 bool metalRgb(const std::string& name, V3& out) {
-  struct Metal {
-    const char* name;
-    V3 v;
-  };
-  static constexpr Metal kMetals[] = {
-      {"metal-Ag-eta", {0.1342f, 0.1297f, 0.1395f}}, {"metal-Ag-k", {3.9628f, 3.1942f, 2.6135f}},
-      {"metal-Al-eta", {1.3571f, 0.8843f, 0.6605f}}, {"metal-Al-k", {7.5878f, 6.4700f, 5.6536f}},
-      {"metal-Au-eta", {0.1837f, 0.4573f, 1.3724f}}, {"metal-Au-k", {3.0663f, 2.4084f, 1.8250f}},
-      {"metal-Cu-eta", {0.2459f, 1.0723f, 1.1569f}}, {"metal-Cu-k", {3.3784f, 2.5907f, 2.4572f}},
-  };
-  for (const Metal& m : kMetals)
-    if (name == m.name) return out = m.v, true;
-  return false;
+  const bool isEta = name.ends_with("-eta"), isK = name.ends_with("-k");
+  if (!name.starts_with("metal-") || !(isEta || isK)) return false;
+  V3 eta, k;
+  if (!spectra::metalEtaK(name.substr(6, name.size() - 6 - (isEta ? 4 : 2)), eta, k)) return false;
+  out = isEta ? eta : k;
+  return true;
 }
 
 // A conductor's eta or k: a named metal, a constant, an rgb triple, or a sampled spectrum or .spd
@@ -368,6 +359,26 @@ V3 Builder::metalParam(const ParamList& pl, const std::string& name, const char*
   for (int k = 0; k < 3; ++k)
     if (!(c[k] >= 0) || !std::isfinite(c[k])) refuse(p->loc, "parameter " + p->decl() + ": must be finite and non-negative");
   return c;
+}
+
+// A conductor's complex index: `<prefix>eta` and `<prefix>k` (copper's by default), or pbrt-v4's
+// `reflectance` r instead (materials.h ConductorMaterial / CoatedConductorMaterial): the
+// conductor of eta = 1 whose normal-incidence reflectance is r, k = 2 sqrt(r) / sqrt(1 - r), r
+// clamped to [0, 0.9999].
+void Builder::conductorIndex(const ParamList& pl, const std::string& prefix, V3& eta, V3& k) const {
+  const Param* r = pl.find("reflectance");
+  if (r && (pl.find(prefix + "eta") || pl.find(prefix + "k")))
+    refuse(r->loc, "parameter " + r->decl() + ": give either reflectance or " + prefix + "eta and " + prefix + "k");
+  if (!r) {
+    eta = metalParam(pl, prefix + "eta", "metal-Cu-eta"), k = metalParam(pl, prefix + "k", "metal-Cu-k");
+    return;
+  }
+  const V3 refl = reflectance(pl, "reflectance", V3(0.f));
+  eta = V3(1.0f);
+  for (int c = 0; c < 3; ++c) {
+    const float rc = std::clamp(refl[c], 0.0f, 0.9999f);
+    k[c] = 2.0f * std::sqrt(rc) / std::sqrt(1.0f - rc);
+  }
 }
 
 // pbrt-v4's roughness parameters of one layer: prefix "roughness", "uroughness", "vroughness".
@@ -548,7 +559,7 @@ void Builder::materialDirective(Directive& d, const std::string& type, const std
   Material m;
   m.name = name.empty() ? type + " (" + d.loc.str() + ")" : name;
   auto refuseLobe = [&] {
-    refuse(d.loc, "material '" + type + "' is not supported (supported: diffuse, dielectric, diffusetransmission, conductor, coateddiffuse, coatedconductor)");
+    refuse(d.loc, "material '" + type + "' is not supported (supported: diffuse, dielectric, thindielectric, diffusetransmission, conductor, coateddiffuse, coatedconductor)");
   };
   bool dielectric = false;
   if (type == "diffuse") {
@@ -572,11 +583,15 @@ void Builder::materialDirective(Directive& d, const std::string& type, const std
       setKey(m, "dielectric.uroughness", ru), setKey(m, "dielectric.vroughness", rv);
       setKey(m, "dielectric.remaproughness", remap ? 1.0f : 0.0f);
     }
+  } else if (type == "thindielectric") {
+    // pbrt-v4's ThinDielectricBxDF is the renderer's thin dielectric (renderer/lobes/thin_dielectric.h).
+    const float ior = etaParam(d.params, "eta", 1.5f);
+    if (!(ior >= 0.01f && ior <= 100.0f)) refuse(d.loc, "material 'thindielectric': eta must be in [0.01, 100] (the renderer's range)");
+    setKey(m, "thindielectric.ior", ior);
   } else if (type == "conductor") {
-    if (const Param* p = d.params.find("reflectance"))
-      refuse(p->loc, "parameter " + p->decl() + ": a conductor by reflectance is not supported (give eta and k)");
-    setKey(m, "conductor.eta", metalParam(d.params, "eta", "metal-Cu-eta"));
-    setKey(m, "conductor.k", metalParam(d.params, "k", "metal-Cu-k"));
+    V3 eta, k;
+    conductorIndex(d.params, "", eta, k);
+    setKey(m, "conductor.eta", eta), setKey(m, "conductor.k", k);
     float u, v;
     roughness(d.params, "", u, v, d.loc);
     setKey(m, "conductor.uroughness", u), setKey(m, "conductor.vroughness", v);
@@ -617,15 +632,14 @@ void Builder::layered(Directive& d, Material& m, bool conductorBase) {
     setKey(m, "coateddiffuse.nsamples", float(nSamples)), setKey(m, "coateddiffuse.remaproughness", remap);
     return;
   }
-  if (const Param* p = pl.find("reflectance"))
-    refuse(p->loc, "parameter " + p->decl() + ": a conductor by reflectance is not supported (give conductor.eta and conductor.k)");
   roughness(pl, "interface.", u, v, d.loc);
   setKey(m, "coatedconductor.interface.uroughness", u), setKey(m, "coatedconductor.interface.vroughness", v);
   setKey(m, "coatedconductor.interface.eta", etaParam(pl, "interface.eta", 1.5f));
   roughness(pl, "conductor.", u, v, d.loc);
   setKey(m, "coatedconductor.conductor.uroughness", u), setKey(m, "coatedconductor.conductor.vroughness", v);
-  setKey(m, "coatedconductor.conductor.eta", metalParam(pl, "conductor.eta", "metal-Cu-eta"));
-  setKey(m, "coatedconductor.conductor.k", metalParam(pl, "conductor.k", "metal-Cu-k"));
+  V3 eta, k;
+  conductorIndex(pl, "conductor.", eta, k);
+  setKey(m, "coatedconductor.conductor.eta", eta), setKey(m, "coatedconductor.conductor.k", k);
   setKey(m, "coatedconductor.thickness", thickness), setKey(m, "coatedconductor.albedo", albedo);
   setKey(m, "coatedconductor.g", g), setKey(m, "coatedconductor.maxdepth", float(maxDepth));
   setKey(m, "coatedconductor.nsamples", float(nSamples)), setKey(m, "coatedconductor.remaproughness", remap);
@@ -1023,8 +1037,12 @@ void Builder::integratorDirective(Directive& d) {
   const int depth = d.params.getInt("maxdepth", 5);
   if (!(depth >= 0 && depth <= 1024)) refuse(d.params.find("maxdepth")->loc, "parameter 'integer maxdepth': must be in [0, 1024]");
   if (d.params.getBool("regularize", false)) refuse(d.params.find("regularize")->loc, "parameter 'regularize' is not supported");
+  // pbrt-v4's light samplers are the renderer's light selections (--light-selection).
+  const std::string ls = d.params.getString("lightsampler", "bvh");
+  if (ls != "bvh" && ls != "power" && ls != "uniform")
+    refuse(d.params.find("lightsampler")->loc, "parameter 'string lightsampler': '" + ls + "' (bvh, power, uniform)");
+  s_.fileSettings.lightSelection = parseLightSelection(ls);
   // Parameters that change only the noise of an unbiased estimate.
-  for (const char* p : {"lightsampler"}) d.params.getString(p, "");
   for (const char* p : {"samplelights", "samplebsdf", "visualizestrategies", "visualizeweights"}) d.params.getBool(p, false);
   for (const char* p : {"bootstrapsamples", "chains", "mutationsperpixel", "iterations", "photonsperiteration", "seed"})
     d.params.getInt(p, 0);
@@ -1032,6 +1050,7 @@ void Builder::integratorDirective(Directive& d) {
   d.params.checkAllUsed("Integrator '" + t + "'");
   s_.fileSettings.maxDepth = depth;
   summary_.push_back("integrator " + t + (same ? "" : " -> path") + " (maxdepth " + std::to_string(depth) + ")");
+  summary_.push_back("lightsampler " + ls + (d.params.find("lightsampler") ? "" : " (default)"));
 }
 
 void Builder::optionDirective(Directive& d) {
@@ -1138,6 +1157,8 @@ void Builder::finish() {
   if (!s_.fileSettings.spp) s_.fileSettings.spp = 16, s_.fileSettings.pathSampler = PathSamplerKind::ZSobol,
                             summary_.push_back("sampler zsobol (default)");
   if (!s_.fileSettings.maxDepth) s_.fileSettings.maxDepth = 5, summary_.push_back("integrator path (default, maxdepth 5)");
+  if (!s_.fileSettings.lightSelection)
+    s_.fileSettings.lightSelection = LightSelection::Bvh, summary_.push_back("lightsampler bvh (default)");
   std::string line = "pbrt-v4:";
   for (const std::string& x : summary_) line += " " + x + ";";
   line.pop_back();

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <string>
 
+#include "image/image.h"
 #include "renderer/readers/mitsuba.h"
 #include "renderer/render.h"
 #include "renderer/scene.h"
@@ -206,6 +207,80 @@ TEST(Mitsuba, PluginMappings) {
   EXPECT_NEAR(roughD.paramsOf<RoughDielectric>().ior.value, 1.5046 / 1.000277, 1e-5);
 }
 
+// plastic, thindielectric, tints, named and anisotropic conductors; spot (Mitsuba's falloff),
+// directional and envmap emitters.
+TEST(Mitsuba, MaterialsAndEmittersBeyondPbrt) {
+  Dir d;
+  {
+    image::Image env;
+    env.width = 4, env.height = 2, env.rgb.assign(4 * 2 * 3, 0.5f);
+    image::writeExr((d.p / "sky.exr").string(), env, {});
+  }
+  auto s = read(d.write("s.xml", scene(R"(
+    <shape type="cube"><bsdf type="plastic"><rgb name="diffuse_reflectance" value="0.2, 0.3, 0.4"/>
+      <float name="int_ior" value="1.6"/><boolean name="nonlinear" value="true"/></bsdf></shape>
+    <shape type="cube"><bsdf type="thindielectric"><rgb name="specular_transmittance" value="0.5"/></bsdf></shape>
+    <shape type="cube"><bsdf type="dielectric"><rgb name="specular_reflectance" value="0.7"/></bsdf></shape>
+    <shape type="cube"><bsdf type="conductor"><string name="material" value="Au"/><rgb name="specular_reflectance" value="0.8"/></bsdf></shape>
+    <shape type="cube"><bsdf type="roughconductor"><string name="distribution" value="ggx"/><float name="alpha_u" value="0.1"/>
+      <float name="alpha_v" value="0.4"/><string name="material" value="Cu"/></bsdf></shape>
+    <emitter type="spot"><transform name="to_world"><lookat origin="0, 4, 0" target="0, 0, 0" up="0, 0, 1"/></transform>
+      <float name="cutoff_angle" value="30"/><rgb name="intensity" value="7"/></emitter>
+    <emitter type="directional"><vector name="direction" value="0, -2, 0"/><rgb name="irradiance" value="3"/></emitter>
+    <emitter type="envmap"><string name="filename" value="sky.exr"/><float name="scale" value="2"/></emitter>)")));
+  ASSERT_EQ(s->meshes.size(), 5u);
+  const Material& pl = s->materials[s->meshes[0].materials[0]];
+  EXPECT_EQ(pl.lobeSet, kLobeBit<PlasticSpecular> | kLobeBit<PlasticDiffuse>);
+  EXPECT_FLOAT_EQ(pl.paramsOf<PlasticDiffuse>().diffuse.value.z, 0.4f);
+  EXPECT_NEAR(pl.paramsOf<PlasticDiffuse>().ior.value, 1.6 / 1.000277, 1e-6);
+  EXPECT_EQ(pl.paramsOf<PlasticDiffuse>().nonlinear.value, 1.0f);
+  const Material& thin = s->materials[s->meshes[1].materials[0]];
+  EXPECT_EQ(thin.lobeSet, kLobeBit<ThinDielectric>);
+  EXPECT_NEAR(thin.paramsOf<ThinDielectric>().ior.value, 1.5046 / 1.000277, 1e-6);
+  EXPECT_FLOAT_EQ(thin.paramsOf<ThinDielectric>().transmittance.value.x, 0.5f);
+  EXPECT_FLOAT_EQ(s->materials[s->meshes[2].materials[0]].paramsOf<SmoothDielectric>().reflectionTint.value.y, 0.7f);
+  const Material& au = s->materials[s->meshes[3].materials[0]];
+  EXPECT_EQ(au.lobeSet, kLobeBit<Conductor>);
+  EXPECT_FLOAT_EQ(au.paramsOf<Conductor>().eta.value.x, 0.1837f);  // the renderer's gold (renderer/spectra.h)
+  EXPECT_FLOAT_EQ(au.paramsOf<Conductor>().tint.value.x, 0.8f);
+  const TrowbridgeReitz cu = s->materials[s->meshes[4].materials[0]].paramsOf<RoughConductor>().distribution({});
+  EXPECT_FLOAT_EQ(cu.ax, 0.1f);
+  EXPECT_FLOAT_EQ(cu.ay, 0.4f);
+  ASSERT_EQ(s->spotLights.size(), 1u);
+  const SpotLight& sl = s->spotLights[0];
+  EXPECT_EQ(sl.kind, SpotFalloff::LinearAngle);
+  EXPECT_NEAR(sl.axis.y, -1, 1e-6);
+  EXPECT_FLOAT_EQ(sl.position.y, 4);
+  // beam_width 3/4 of the cutoff: full inside 22.5 degrees, linear in the angle to 0 at 30.
+  auto at = [&](double deg) { return sl.falloff({float(std::sin(deg * kPi / 180)), -float(std::cos(deg * kPi / 180)), 0}); };
+  EXPECT_EQ(at(20), 1.0f);
+  EXPECT_NEAR(at(26.25), 0.5, 1e-4);
+  EXPECT_NEAR(at(28.125), 0.25, 1e-4);
+  EXPECT_EQ(at(31), 0.0f);
+  ASSERT_EQ(s->distantLights.size(), 1u);
+  EXPECT_FLOAT_EQ(s->distantLights[0].toLight.y, 1);
+  EXPECT_FLOAT_EQ(s->distantLights[0].radiance.x, 3);
+  ASSERT_TRUE(s->envMap != nullptr);
+  EXPECT_EQ(s->envMap->mapping(), EnvMapping::LatLong);
+  EXPECT_FLOAT_EQ(s->envRadiance.x, 2);
+  EXPECT_FALSE(s->warnings.empty());  // the anisotropic conductor's tangent frame
+}
+
+// Mitsuba's spot emits I times its falloff integrated over the sphere:
+// 2 pi I (1 - (sin c - sin b) / (c - b)) for beam b < cutoff c, 2 pi I (1 - cos c) when equal.
+TEST(Mitsuba, SpotPowerIsItsFalloffIntegral) {
+  for (auto [cutoff, beam] : {std::pair{30.0, 22.5}, std::pair{60.0, 10.0}, std::pair{25.0, 25.0}}) {
+    const SpotLight l = makeMitsubaSpotLight({0, 0, 0}, {0, 0, 1}, V3(1.0f), float(cutoff), float(beam));
+    double sum = 0;
+    constexpr int kSteps = 200000;
+    for (int i = 0; i < kSteps; ++i) {  // midpoint rule over cos(theta)
+      const double z = -1 + (i + 0.5) * 2.0 / kSteps;
+      sum += l.falloff({float(std::sqrt(1 - z * z)), 0, float(z)});
+    }
+    EXPECT_NEAR(l.power(), 2 * kPi * sum * 2.0 / kSteps, 2e-4 * l.power()) << cutoff << " / " << beam;
+  }
+}
+
 // Sampled spectra reduce to RGB as Mitsuba's RGB modes do: the equal-energy spectrum E is
 // XYZ = (1, 1, 1) per unit value, linear sRGB (1.2049, 0.9483, 0.9088) (IEC 61966-2-1 matrix);
 // reflectances are clamped to 1, emitters' spectra only at 0. Tolerance: the CIE fit's error.
@@ -235,7 +310,12 @@ TEST(Mitsuba, RefusalsNameFileLineAndPlugin) {
       {"\n<shape type=\"cube\"><bsdf type=\"roughplastic\"/></shape>", ":2: <bsdf type=\"roughplastic\">: unsupported bsdf"},
       {"\n<shape type=\"cube\"><bsdf type=\"roughconductor\"/></shape>", "distribution \"ggx\""},
       {"\n<shape type=\"cube\"><bsdf type=\"diffuse\"><texture type=\"bitmap\" name=\"reflectance\"/></bsdf></shape>", "textures are not supported"},
-      {"\n<emitter type=\"spot\"/>", ":2: <emitter type=\"spot\">: unsupported emitter"},
+      {"\n<emitter type=\"area\"/>", ":2: <emitter type=\"area\">: an area emitter belongs inside a <shape>"},
+      {"\n<emitter type=\"projector\"/>", ":2: <emitter type=\"projector\">: unsupported emitter"},
+      {"\n<emitter type=\"spot\"><float name=\"cutoff_angle\" value=\"10\"/><float name=\"beam_width\" value=\"20\"/></emitter>", "must not exceed 'cutoff_angle'"},
+      {"\n<emitter type=\"envmap\"/>", "needs a 'filename'"},
+      {"\n<shape type=\"cube\"><bsdf type=\"conductor\"><string name=\"material\" value=\"Cr\"/></bsdf></shape>", "conductor 'Cr' has no data in the renderer"},
+      {"\n<shape type=\"cube\"><bsdf type=\"conductor\"><string name=\"material\" value=\"Xy\"/></bsdf></shape>", "unknown conductor material 'Xy'"},
       {"\n<shape type=\"cube\"><float name=\"radius\" value=\"1\"/></shape>", ":2: unreferenced property 'radius'"},
       {"\n<shape type=\"cube\"><bsdf type=\"diffuse\"><spectrum name=\"reflectance\" value=\"700:0.1, 400:0.5\"/></bsdf></shape>", "wavelengths must increase"},
       {"\n<shape type=\"sphere\"><transform name=\"to_world\"><scale x=\"2\"/></transform></shape>", "scale uniformly"},

@@ -238,12 +238,52 @@ TEST(PbrtScene, FileSettingsAndSummary) {
   EXPECT_TRUE(sceneFileSettings(*loadScene(std::string(SPH_SOURCE_DIR) + "/scenes/pbrt/cornell-box.json")).summary.empty());
 }
 
+// pbrt-v4's lightsampler is the renderer's light selection; bvh, pbrt-v4's default, when absent.
+TEST(PbrtScene, LightSamplerIsTheLightSelection) {
+  EXPECT_EQ(sceneFileSettings(*loadScene(scene(kQuad))).lightSelection, LightSelection::Bvh);
+  EXPECT_NE(sceneFileSettings(*loadScene(scene(kQuad))).summary.find("lightsampler bvh (default)"), std::string::npos);
+  for (auto [name, sel] : {std::pair{"power", LightSelection::Power}, std::pair{"uniform", LightSelection::Uniform},
+                           std::pair{"bvh", LightSelection::Bvh}}) {
+    const auto s = loadScene(scene(kQuad, std::string("Integrator \"path\" \"string lightsampler\" \"") + name + "\"\n"));
+    EXPECT_EQ(sceneFileSettings(*s).lightSelection, sel) << name;
+    EXPECT_NE(sceneFileSettings(*s).summary.find(std::string("lightsampler ") + name), std::string::npos);
+  }
+  const std::string e = errorOf(scene(kQuad, "Integrator \"path\" \"string lightsampler\" \"exhaustive\"\n"));
+  EXPECT_NE(e.find("s.pbrt:1: parameter 'string lightsampler': 'exhaustive' (bvh, power, uniform)"), std::string::npos) << e;
+}
+
+// thindielectric is the renderer's thin dielectric; a conductor by reflectance r is eta 1 and
+// k = 2 sqrt(r) / sqrt(1 - r) (pbrt-v4 materials.h), also as a coated conductor's base.
+TEST(PbrtScene, ThinDielectricAndConductorReflectance) {
+  const auto s = loadScene(scene(std::string("Material \"thindielectric\" \"float eta\" 1.3\n") + kQuad +
+                                 "\nMaterial \"conductor\" \"rgb reflectance\" [0.9 0.5 0]\n" + kQuad +
+                                 "\nMaterial \"coatedconductor\" \"rgb reflectance\" [0.5 0.5 0.5]\n" + kQuad));
+  ASSERT_EQ(s->meshes.size(), 3u);
+  const Material& thin = s->materials[s->meshes[0].materials[0]];
+  EXPECT_EQ(thin.lobeSet, kLobeBit<ThinDielectric>);
+  EXPECT_FLOAT_EQ(thin.paramsOf<ThinDielectric>().ior.value, 1.3f);
+  const Material& c = s->materials[s->meshes[1].materials[0]];
+  EXPECT_EQ(c.lobeSet, kLobeBit<Conductor>);
+  EXPECT_FLOAT_EQ(c.paramsOf<Conductor>().eta.value.x, 1);
+  EXPECT_NEAR(c.paramsOf<Conductor>().k.value.x, 6.0, 1e-5);
+  EXPECT_NEAR(c.paramsOf<Conductor>().k.value.y, 2.0, 1e-6);
+  EXPECT_FLOAT_EQ(c.paramsOf<Conductor>().k.value.z, 0);
+  // The normal-incidence reflectance of eta 1, k: k^2 / (4 + k^2) = r.
+  const float k = c.paramsOf<Conductor>().k.value.x;
+  EXPECT_NEAR(k * k / (4 + k * k), 0.9, 1e-6);
+  EXPECT_NEAR(s->materials[s->meshes[2].materials[0]].paramsOf<CoatedConductor>().k.value.x, 2.0, 1e-6);
+  EXPECT_NE(errorOf(scene("Material \"conductor\" \"rgb reflectance\" [0.5 0.5 0.5] \"spectrum eta\" \"metal-Ag-eta\"\n" + std::string(kQuad)))
+                .find("give either reflectance or eta and k"),
+            std::string::npos);
+}
+
 TEST(PbrtScene, RefusalsNameFileLineAndWhat) {
   auto has = [](const std::string& e, const std::string& what) {
     EXPECT_NE(e.find(what), std::string::npos) << e;
   };
   has(errorOf(scene("\nMaterial \"measured\"\n")), "s.pbrt:4: material 'measured' is not supported");
-  has(errorOf(scene("Material \"conductor\" \"rgb reflectance\" [0.9 0.9 0.9]\n")), "a conductor by reflectance is not supported");
+  has(errorOf(scene("Material \"conductor\" \"rgb reflectance\" [0.9 0.9 0.9] \"rgb k\" [1 1 1]\n")), "give either reflectance or eta and k");
+  has(errorOf(scene("Material \"conductor\" \"rgb reflectance\" [1.5 0.9 0.9]\n")), "a reflectance must be in [0, 1]");
   has(errorOf(scene("Material \"conductor\" \"spectrum eta\" \"metal-Zz-eta\"\n")), "unknown metal 'metal-Zz-eta'");
   has(errorOf(scene("Material \"coateddiffuse\" \"float thickness\" 0\n")), "thickness > 0");
   has(errorOf(scene("Material \"diffuse\" \"rgb reflectanc\" [1 1 1]\n")), "parameter 'rgb reflectanc' is not supported");

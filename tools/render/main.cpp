@@ -241,6 +241,7 @@ int main(int argc, char** argv) {
     if (app.count("--spp") == 0 && fileSet.spp) st.spp = *fileSet.spp;
     if (app.count("--max-depth") == 0 && fileSet.maxDepth) st.maxDepth = *fileSet.maxDepth;
     if (app.count("--path-sampler") == 0 && fileSet.pathSampler) st.pathSampler = *fileSet.pathSampler;
+    if (app.count("--light-selection") == 0 && fileSet.lightSelection) st.lightSelection = *fileSet.lightSelection;
     if (!fileSet.summary.empty()) std::cerr << fileSet.summary << " (the command line overrides)\n";
     // Everything large is estimated before it is allocated.
     {
