@@ -266,6 +266,31 @@ TEST(Mitsuba, MaterialsAndEmittersBeyondPbrt) {
   EXPECT_FALSE(s->warnings.empty());  // the anisotropic conductor's tangent frame
 }
 
+// An envmap of a uniform image (0.5, scale 2, rotated) lights a scene as a constant emitter of
+// radiance 1 does: the same image within noise (imgcheck: alpha 0.01 per pixel, 99% of pixels).
+TEST(Mitsuba, UniformEnvmapMatchesConstant) {
+  Dir d;
+  {
+    image::Image env;
+    env.width = 16, env.height = 8, env.rgb.assign(16 * 8 * 3, 0.5f);
+    image::writeExr((d.p / "grey.exr").string(), env, {});
+  }
+  const std::string body = R"(<shape type="sphere"><float name="radius" value="0.8"/><bsdf type="twosided"><bsdf type="diffuse"/></bsdf></shape>
+    <shape type="rectangle"><transform name="to_world"><scale value="3"/><rotate x="1" angle="-90"/><translate y="-0.8"/></transform>
+      <bsdf type="twosided"><bsdf type="diffuse"><rgb name="reflectance" value="0.7"/></bsdf></bsdf></shape>)";
+  auto env = loadScene(d.write("e.xml", scene(body + R"(<emitter type="envmap"><string name="filename" value="grey.exr"/>
+    <float name="scale" value="2"/><transform name="to_world"><rotate y="1" angle="40"/></transform></emitter>)")));
+  auto constant = loadScene(d.write("c.xml", scene(body + R"(<emitter type="constant"><rgb name="radiance" value="1"/></emitter>)")));
+  ASSERT_TRUE(env->envMap != nullptr);
+  RenderSettings st;
+  st.spp = 64, st.maxDepth = 3, st.seed = 1;
+  const RenderOutput a = render(*env, st);
+  st.seed = 2;
+  const RenderOutput b = render(*constant, st);
+  const imgcheck::Result r = imgcheck::compare(a.image, b.image, b.variance, &a.variance, imgcheck::Options{});
+  EXPECT_TRUE(r.ok) << "pass fraction " << r.passFraction() << ", max |z| " << r.maxAbsZ;
+}
+
 // Mitsuba's spot emits I times its falloff integrated over the sphere:
 // 2 pi I (1 - (sin c - sin b) / (c - b)) for beam b < cutoff c, 2 pi I (1 - cos c) when equal.
 TEST(Mitsuba, SpotPowerIsItsFalloffIntegral) {
