@@ -14,7 +14,7 @@
 namespace sph::render {
 
 struct ConductorParams {
-  Param<V3> eta, k;
+  Param<V3> eta, k, tint;
   Param<float> uroughness, vroughness, remap;
   Param<float> bu, bv;  // Beckmann roughnesses (alpha); 0: the Trowbridge-Reitz lobes
   // pbrt-v4: alpha = RoughnessToAlpha(roughness) = sqrt(roughness) unless remaproughness is false.
@@ -59,6 +59,8 @@ inline constexpr ParamSpec<ConductorParams> kConductorParams[] = {
      .lo = kKind == ConductorKind::Beckmann ? 1e-6f : 0.0f, .hi = 1, .doc = "Beckmann alpha along the tangent"},
     {.key = "conductor.beckmann.alpha_v", .what = "conductor Beckmann v alpha", .scalar = &ConductorParams::bv,
      .lo = kKind == ConductorKind::Beckmann ? 1e-6f : 0.0f, .hi = 1, .doc = "Beckmann alpha along the bitangent"},
+    {.key = "conductor.tint", .what = "conductor tint", .colour = &ConductorParams::tint, .def = 1.0f,
+     .doc = "factor on the reflection (Mitsuba `specular_reflectance`; 1 = pbrt-v4)"},
 };
 
 struct Conductor {
@@ -72,13 +74,13 @@ struct Conductor {
   static constexpr std::array<int, 0> kMtlIllum{};  // no MTL illumination model
   static bool present(const Params& p) { return p.smooth() && !p.isBeckmann(); }
 
-  V3 eta, k;
-  Conductor(const Params& p, const BsdfContext& c) : eta(p.eta.eval(c.at)), k(p.k.eval(c.at)) {}
+  V3 eta, k, tint;
+  Conductor(const Params& p, const BsdfContext& c) : eta(p.eta.eval(c.at)), k(p.k.eval(c.at)), tint(p.tint.eval(c.at)) {}
 
   template <class Draw>
   bool sample(V3 wo, Draw&, LobeSample& s) const {
     s.wi = {-wo.x, -wo.y, wo.z};
-    s.weight = frComplex(wo.z, eta, k);  // f = F / |cos|, pdf 1
+    s.weight = frComplex(wo.z, eta, k) * tint;  // f = F tint / |cos|, pdf 1
     s.delta = true;
     return true;
   }
@@ -100,7 +102,9 @@ struct RoughConductorOf {
   static bool present(const Params& p) { return kBeckmann ? p.isBeckmann() : !p.smooth() && !p.isBeckmann(); }
 
   bxdf::MicrofacetConductor<MF> b;
-  RoughConductorOf(const Params& p, const BsdfContext& c) : b{distributionOf(p, c.at), p.eta.eval(c.at), p.k.eval(c.at)} {}
+  V3 tint;
+  RoughConductorOf(const Params& p, const BsdfContext& c)
+      : b{distributionOf(p, c.at), p.eta.eval(c.at), p.k.eval(c.at)}, tint(p.tint.eval(c.at)) {}
 
   template <class Draw>
   bool sample(V3 wo, Draw& draw, LobeSample& s) const {
@@ -116,10 +120,10 @@ struct RoughConductorOf {
     if (!(wo.z > 0 && wi.z > 0)) return V3(0.0f);
     if (own) {
       if constexpr (kPdf) pdf += pSelect * b.pdfHalf(wo, own->h);
-      return b.evalHalf(wo, wi, own->h);
+      return b.evalHalf(wo, wi, own->h) * tint;
     }
     if constexpr (kPdf) pdf += pSelect * b.pdf(wo, wi, bxdf::Mode::Radiance);
-    return b.f(wo, wi, bxdf::Mode::Radiance);
+    return b.f(wo, wi, bxdf::Mode::Radiance) * tint;
   }
 
  private:
