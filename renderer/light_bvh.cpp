@@ -137,9 +137,9 @@ LightBounds unite(const LightBounds& a, const LightBounds& b) {
 }
 
 // pbrt-v4's Bounds() of each light: DiffuseAreaLight (phi = pi L A, doubled for two-sided
-// emitters, which every emitter here is; the shape's normal cone: the triangle's normal, all
-// directions for a sphere), PointLight and SpotLight (phi = 4 pi I). Max component of L or I as
-// pbrt-v4's MaxValue().
+// emitters, which every emitter here is; the shape's normal cone: the triangle's or disk's
+// normal, all directions for a sphere), PointLight and SpotLight (phi = 4 pi I). Max component of
+// L or I as pbrt-v4's MaxValue().
 LightBounds boundsOf(const Scene& s, const LightRef& l) {
   switch (l.kind) {
     case LightRef::Triangle: {
@@ -152,6 +152,11 @@ LightBounds boundsOf(const Scene& s, const LightRef& l) {
       const Sphere& sp = s.spheres[l.a];
       const float phi = 2 * kPi * maxComp(s.materials[sp.material].emission) * 4 * kPi * sp.radius * sp.radius;
       return {sp.center - V3(sp.radius), sp.center + V3(sp.radius), {0, 0, 1}, phi, -1.0f, kCosHalfPi, true};
+    }
+    case LightRef::DiskL: {  // as a triangle: its bounds and normal
+      const Disk& dk = s.disks[l.a];
+      const float phi = 2 * kPi * maxComp(s.materials[dk.material].emission) * dk.area;
+      return {dk.lo, dk.hi, dk.n, phi, 1.0f, kCosHalfPi, true};
     }
     case LightRef::Point:
       return pointBounds(s.pointLights[l.a].position, {0, 0, 1}, 4 * kPi * maxComp(s.pointLights[l.a].intensity), -1.0f,

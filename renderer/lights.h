@@ -1,5 +1,5 @@
 // Light sampling for next-event estimation: the choice of one light by power (Scene::lights,
-// lightCdf), a point or direction on it (emissive triangles and spheres, point, spot and distant
+// lightCdf), a point or direction on it (emissive triangles, spheres and disks, point, spot and distant
 // lights, the environment), and the solid-angle pdfs the MIS weights need, both for a
 // sampled light and for an emitter that a BSDF-sampled ray hits. F: the effect bits of the
 // integrator variant; the light kinds outside F are compiled out. A constant environment is
@@ -42,9 +42,11 @@ class LightSampler {
       : s_(s), method_(m), solidAngle_(mode == LightSampling::SolidAngle), sel_(sel) {
     if (solidAngle_) findRectangles();
     sphereLight_.assign(s.spheres.size(), 0);
+    diskLight_.assign(s.disks.size(), 0);
     for (size_t i = 0; i < s.lights.size(); ++i) {
       const LightRef& l = s.lights[i];
       if (l.kind == LightRef::SphereL) sphereLight_[l.a] = uint32_t(i);
+      if (l.kind == LightRef::DiskL) diskLight_[l.a] = uint32_t(i);
       if (l.kind == LightRef::Triangle && sel != LightSelection::Power) faceLight_[&s.meshes[l.a].faces[l.b]] = uint32_t(i);
     }
     if (sel == LightSelection::Bvh) bvh_.emplace(s);
@@ -85,6 +87,18 @@ class LightSampler {
           ls.q = sp.center + sp.radius * ls.nL;
           towards(p, ls);
           ls.pdf = pSel / (4 * kPi * sp.radius * sp.radius) * ls.dist2 / std::fabs(dot(ls.nL, ls.wi));
+        }
+        break;
+      case LightRef::DiskL:
+        if constexpr ((F & kAreaLight) != 0 && (F & kDisks) != 0) {
+          // By area (both sampling modes): pbrt-v4's Disk::Sample, the area pdf as solid angle.
+          const Disk& dk = s_.disks[lr.a];
+          ls.Le = s_.materials[dk.material].emission;
+          ls.qScale = dk.scale;
+          ls.q = dk.sampleArea(u1, u2);
+          ls.nL = dk.n;
+          towards(p, ls);
+          ls.pdf = pSel / dk.area * ls.dist2 / std::fabs(dot(ls.nL, ls.wi));
         }
         break;
       case LightRef::Point:
@@ -131,8 +145,10 @@ class LightSampler {
     }
     if constexpr ((F & kAreaLight) != 0) {
       // A one-sided emitter seen from behind gives nothing (pdf 0: no shadow ray).
-      if (lr.kind == LightRef::Triangle || lr.kind == LightRef::SphereL) {
-        const uint32_t mi = lr.kind == LightRef::Triangle ? s_.meshes[lr.a].materials[lr.b] : s_.spheres[lr.a].material;
+      if (lr.kind == LightRef::Triangle || lr.kind == LightRef::SphereL || lr.kind == LightRef::DiskL) {
+        const uint32_t mi = lr.kind == LightRef::Triangle ? s_.meshes[lr.a].materials[lr.b]
+                            : lr.kind == LightRef::SphereL ? s_.spheres[lr.a].material
+                                                           : s_.disks[lr.a].material;
         if (!s_.materials[mi].twoSidedEmission && dot(ls.nL, ls.wi) >= 0) ls.pdf = 0;
       }
     }
@@ -161,6 +177,10 @@ class LightSampler {
         if (sel_ != LightSelection::Power)
           return toSolidAngle(selectionPmf(light, prevP, prevN) / (4 * kPi * hit.sphere->radius * hit.sphere->radius));
       }
+    }
+    if constexpr ((F & kDisks) != 0) {
+      if (hit.disk && sel_ != LightSelection::Power)
+        return toSolidAngle(selectionPmf(diskLight_[size_t(hit.disk - s_.disks.data())], prevP, prevN) / hit.disk->area);
     }
     // Power selection: the material's selection probability per unit area (the same for every
     // emitter of the material); otherwise the light's own, from prevP.
@@ -259,6 +279,7 @@ class LightSampler {
   std::vector<int> rectOf_;  // per Scene::lights entry: its rectangle or -1
   std::unordered_map<const Mesh::Face*, int> faceRect_;
   std::vector<uint32_t> sphereLight_;  // per sphere: its Scene::lights entry (emissive ones)
+  std::vector<uint32_t> diskLight_;    // per disk: its Scene::lights entry (emissive ones)
 
   // The cone of directions from a point outside a sphere that reach it, sampled as pbrt-v4's
   // Sphere::Sample(ctx, u) (shapes.h: uniform in the cone's solid angle, a Taylor expansion of

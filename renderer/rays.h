@@ -14,9 +14,12 @@ struct Hit {
   float t;
   float scale;  // magnitude of the data p was computed from: the ray-offset scale (vecmath.h)
   uint32_t material;
-  const Mesh::Face* face = nullptr;  // the triangle hit (null for spheres): solid-angle light pdfs
-  const Sphere* sphere = nullptr;    // the sphere hit (null for triangles): its cone pdf
-  float u = 0, v = 0;  // surface parameters at p (the triangle's barycentrics; 0 on spheres): ShadingContext
+  const Mesh::Face* face = nullptr;  // the triangle hit (null for spheres, disks): solid-angle light pdfs
+  const Sphere* sphere = nullptr;    // the sphere hit (null otherwise): its cone pdf
+  const Disk* disk = nullptr;        // the disk hit (null otherwise): its area pdf
+  // Surface parameters at p: the triangle's barycentrics, 0 on spheres, a disk's (u, v) as its
+  // format defines them (Disk::surfaceUv); ShadingContext.
+  float u = 0, v = 0;
 };
 
 // The offset ray origins of a hit point on either side of its surface, each computed on first use
@@ -36,7 +39,7 @@ class HitOrigins {
   bool have_[2] = {false, false};
 };
 
-// F: the effect bits of the integrator variant (kSpheres, kShadingNormals matter here).
+// F: the effect bits of the integrator variant (kSpheres, kDisks, kShadingNormals matter here).
 template <uint32_t F>
 class RayQuery {
  public:
@@ -65,7 +68,24 @@ class RayQuery {
         hit.material = sp.material;
         hit.face = nullptr;
         hit.sphere = &sp;
+        hit.disk = nullptr;
         hit.u = hit.v = 0;
+        return true;
+      }
+    }
+    if constexpr ((F & kDisks) != 0) {
+      if (rh.hit.geomID == s_.diskGeomId) {
+        const Disk& dk = s_.disks[rh.hit.primID];
+        // The object point (x, y) the intersection left in u, v, put on the disk's plane: removes
+        // the error of o + t d along the ray.
+        hit.p = dk.pointAt(rh.hit.u, rh.hit.v);
+        hit.scale = dk.scale;
+        hit.ng = hit.ns = dk.n;
+        hit.material = dk.material;
+        hit.face = nullptr;
+        hit.sphere = nullptr;
+        hit.disk = &dk;
+        dk.surfaceUv(rh.hit.u, rh.hit.v, hit.u, hit.v);
         return true;
       }
     }
@@ -80,6 +100,7 @@ class RayQuery {
     hit.ns = hit.ng;
     hit.face = &face;
     hit.sphere = nullptr;
+    hit.disk = nullptr;
     hit.u = u, hit.v = v;
     if ((F & kShadingNormals) && !m.normals.empty()) {
       const uint32_t i0 = m.indices[size_t(3) * prim], i1 = m.indices[size_t(3) * prim + 1], i2 = m.indices[size_t(3) * prim + 2];

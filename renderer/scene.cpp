@@ -1,5 +1,5 @@
 // Scene finalisation: effect-set derivation, light distribution and the Embree BVH
-// (triangle meshes + one user geometry for analytic spheres).
+// (triangle meshes + user geometries for analytic spheres and disks).
 #include "renderer/scene.h"
 
 #include <cstdio>
@@ -80,6 +80,59 @@ void sphereOccluded(const RTCOccludedFunctionNArguments* args) {
   if (intersectSphere(s, o, d, ray->tnear, ray->tfar, t)) ray->tfar = -INFINITY;
 }
 
+void diskBounds(const RTCBoundsFunctionArguments* args) {
+  const auto* scene = static_cast<const Scene*>(args->geometryUserPtr);
+  const Disk& d = scene->disks[args->primID];
+  RTCBounds* b = args->bounds_o;
+  b->lower_x = d.lo.x, b->lower_y = d.lo.y, b->lower_z = d.lo.z;
+  b->upper_x = d.hi.x, b->upper_y = d.hi.y, b->upper_z = d.hi.z;
+}
+
+// The hit's object-space (x, y) travel in the hit's u, v (RayQuery turns them into the world
+// point on the disk's plane and the surface parameters); Ng is the disk's normal.
+void diskIntersect(const RTCIntersectFunctionNArguments* args) {
+  if (!args->valid[0]) return;
+  const auto* scene = static_cast<const Scene*>(args->geometryUserPtr);
+  const Disk& dk = scene->disks[args->primID];
+  auto* rh = reinterpret_cast<RTCRayHit*>(args->rayhit);  // N == 1: we only trace single rays
+  const float o[3] = {rh->ray.org_x, rh->ray.org_y, rh->ray.org_z};
+  const float d[3] = {rh->ray.dir_x, rh->ray.dir_y, rh->ray.dir_z};
+  double t, x, y;
+  if (!dk.intersect(o, d, rh->ray.tnear, rh->ray.tfar, t, x, y)) return;
+  rh->ray.tfar = float(t);
+  rh->hit.Ng_x = dk.n.x, rh->hit.Ng_y = dk.n.y, rh->hit.Ng_z = dk.n.z;
+  rh->hit.u = float(x), rh->hit.v = float(y);
+  rh->hit.primID = args->primID;
+  rh->hit.geomID = args->geomID;
+  rh->hit.instID[0] = args->context->instID[0];
+}
+
+void diskOccluded(const RTCOccludedFunctionNArguments* args) {
+  if (!args->valid[0]) return;
+  const auto* scene = static_cast<const Scene*>(args->geometryUserPtr);
+  const Disk& dk = scene->disks[args->primID];
+  auto* ray = reinterpret_cast<RTCRay*>(args->ray);
+  const float o[3] = {ray->org_x, ray->org_y, ray->org_z};
+  const float d[3] = {ray->dir_x, ray->dir_y, ray->dir_z};
+  double t, x, y;
+  if (dk.intersect(o, d, ray->tnear, ray->tfar, t, x, y)) ray->tfar = -INFINITY;
+}
+
+// One user geometry of `count` primitives with these callbacks; returns its geometry id.
+unsigned attachUserGeometry(RTCDevice device, RTCScene rtc, Scene* scene, size_t count, RTCBoundsFunction bounds,
+                            RTCIntersectFunctionN intersect, RTCOccludedFunctionN occluded) {
+  RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
+  rtcSetGeometryUserPrimitiveCount(g, unsigned(count));
+  rtcSetGeometryUserData(g, scene);
+  rtcSetGeometryBoundsFunction(g, bounds, scene);
+  rtcSetGeometryIntersectFunction(g, intersect);
+  rtcSetGeometryOccludedFunction(g, occluded);
+  rtcCommitGeometry(g);
+  const unsigned id = rtcAttachGeometry(rtc, g);
+  rtcReleaseGeometry(g);
+  return id;
+}
+
 }  // namespace
 
 std::string effectsToString(uint32_t e) {
@@ -98,7 +151,7 @@ std::string effectsToString(uint32_t e) {
   if (lights.empty()) lights = "none";
   const bool btdf = e & kTransmissionBits;
   return "lobes=" + lobes + " lights=" + lights + " btdf=" + (btdf ? "yes" : "no") +
-         " spheres=" + ((e & kSpheres) ? "yes" : "no") + " normals=" + ((e & kShadingNormals) ? "yes" : "no") +
+ " spheres=" + ((e & kSpheres) ? "yes" : "no") + ((e & kDisks) ? " disks=yes" : "") + " normals=" + ((e & kShadingNormals) ? "yes" : "no") +
          " textures=no";
 }
 
@@ -152,6 +205,70 @@ void Scene::checkEmitterSizes() const {
   }
 }
 
+// The light list (emissive triangles, spheres and disks, the point, spot and distant lights, the
+// environment last), its light-type effect bits and the power distribution over it.
+void Scene::buildLightDistribution() {
+  lights.clear();
+  for (uint32_t mi = 0; mi < meshes.size(); ++mi) {
+    const Mesh& m = meshes[mi];
+    for (uint32_t t = 0; t < m.materials.size(); ++t) {
+      const Material& mat = materials[m.materials[t]];
+      if (!mat.emissive()) continue;
+      const float area = m.faces[t].area;
+      lights.push_back({LightRef::Triangle, mi, t, double(kPi) * avg(mat.emission) * area});
+    }
+  }
+  for (uint32_t i = 0; i < spheres.size(); ++i) {
+    const Material& mat = materials[spheres[i].material];
+    if (mat.emissive())
+      lights.push_back({LightRef::SphereL, i, 0,
+                        double(kPi) * avg(mat.emission) * 4 * kPi * double(spheres[i].radius) * spheres[i].radius});
+  }
+  // pbrt-v4's DiffuseAreaLight::Phi for one side: pi L A (as the triangles').
+  for (uint32_t i = 0; i < disks.size(); ++i) {
+    const Material& mat = materials[disks[i].material];
+    if (mat.emissive()) lights.push_back({LightRef::DiskL, i, 0, double(kPi) * avg(mat.emission) * double(disks[i].area)});
+  }
+  if (!lights.empty()) effects |= kAreaLight;
+  for (uint32_t i = 0; i < pointLights.size(); ++i) {
+    lights.push_back({LightRef::Point, i, 0, 4 * double(kPi) * avg(pointLights[i].intensity)});
+    effects |= kPointLight;
+  }
+  for (uint32_t i = 0; i < spotLights.size(); ++i) {
+    lights.push_back({LightRef::Spot, i, 0, spotLights[i].power()});
+    effects |= kSpotLight;
+  }
+  // pbrt-v4's DistantLight::Phi: the radiance through the disc of the scene's bounding sphere.
+  for (uint32_t i = 0; i < distantLights.size(); ++i) {
+    lights.push_back({LightRef::Distant, i, 0, double(kPi) * avg(distantLights[i].radiance) * double(sceneRadius) * sceneRadius});
+    effects |= kDistantLight;
+  }
+  const V3 envMean = envMap ? envRadiance * envMap->average() : envRadiance;  // over the sphere
+  if (hasEnv && !isBlack(envMean)) {
+    lights.push_back({LightRef::Env, 0, 0, double(kPi) * avg(envMean) * 4 * kPi * double(sceneRadius) * sceneRadius});
+    effects |= kEnvLight;
+  } else {
+    hasEnv = false;
+    envMap.reset();
+  }
+  // Selection by power; pdf of a triangle = weight/total, so the area pdf of an emitter point is
+  // pi * avg(Le) / total for every emissive triangle, sphere and disk (see integrator).
+  double total = 0;
+  lightCdf.clear();
+  for (const LightRef& l : lights) total += l.weight;
+  double run = 0;
+  for (const LightRef& l : lights) {
+    run += l.weight;
+    lightCdf.push_back(float(run / total));
+  }
+  if (!lightCdf.empty()) lightCdf.back() = 1.0f;
+  lightTotal = total;
+  lightSel.clear();
+  for (const LightRef& l : lights) lightSel.push_back(float(l.weight / total));
+  for (Material& m : materials)
+    m.emitAreaPdf = m.emissive() && total > 0 ? float(kPi * double(avg(m.emission)) / total) : 0.0f;
+}
+
 void Scene::build() {
   // Degenerate triangles (zero or non-finite area) are dropped with one warning per mesh.
   bool any = false;
@@ -196,6 +313,11 @@ void Scene::build() {
     boundsMax = vmax(boundsMax, s.center + V3(s.radius));
     any = true;
   }
+  for (const Disk& d : disks) {
+    used[d.material] = true;
+    boundsMin = vmin(boundsMin, d.lo), boundsMax = vmax(boundsMax, d.hi);
+    any = true;
+  }
   if (!any)
     throw std::runtime_error(path + ": scene has no geometry" +
                              (degenerate ? " (its " + std::to_string(degenerate) +
@@ -210,63 +332,11 @@ void Scene::build() {
   for (size_t i = 0; i < materials.size(); ++i)
     if (used[i]) effects |= materials[i].lobes;
   if (!spheres.empty()) effects |= kSpheres;
+  if (!disks.empty()) effects |= kDisks;
   for (const Mesh& m : meshes)
     if (!m.normals.empty() && !m.indices.empty()) effects |= kShadingNormals;
 
-  lights.clear();
-  for (uint32_t mi = 0; mi < meshes.size(); ++mi) {
-    const Mesh& m = meshes[mi];
-    for (uint32_t t = 0; t < m.materials.size(); ++t) {
-      const Material& mat = materials[m.materials[t]];
-      if (!mat.emissive()) continue;
-      const float area = m.faces[t].area;
-      lights.push_back({LightRef::Triangle, mi, t, double(kPi) * avg(mat.emission) * area});
-    }
-  }
-  for (uint32_t i = 0; i < spheres.size(); ++i) {
-    const Material& mat = materials[spheres[i].material];
-    if (mat.emissive())
-      lights.push_back({LightRef::SphereL, i, 0,
-                        double(kPi) * avg(mat.emission) * 4 * kPi * double(spheres[i].radius) * spheres[i].radius});
-  }
-  if (!lights.empty()) effects |= kAreaLight;
-  for (uint32_t i = 0; i < pointLights.size(); ++i) {
-    lights.push_back({LightRef::Point, i, 0, 4 * double(kPi) * avg(pointLights[i].intensity)});
-    effects |= kPointLight;
-  }
-  for (uint32_t i = 0; i < spotLights.size(); ++i) {
-    lights.push_back({LightRef::Spot, i, 0, spotLights[i].power()});
-    effects |= kSpotLight;
-  }
-  // pbrt-v4's DistantLight::Phi: the radiance through the disc of the scene's bounding sphere.
-  for (uint32_t i = 0; i < distantLights.size(); ++i) {
-    lights.push_back({LightRef::Distant, i, 0, double(kPi) * avg(distantLights[i].radiance) * double(sceneRadius) * sceneRadius});
-    effects |= kDistantLight;
-  }
-  const V3 envMean = envMap ? envRadiance * envMap->average() : envRadiance;  // over the sphere
-  if (hasEnv && !isBlack(envMean)) {
-    lights.push_back({LightRef::Env, 0, 0, double(kPi) * avg(envMean) * 4 * kPi * double(sceneRadius) * sceneRadius});
-    effects |= kEnvLight;
-  } else {
-    hasEnv = false;
-    envMap.reset();
-  }
-  // Selection by power; pdf of a triangle = weight/total, so the area pdf of an emitter point is
-  // pi * avg(Le) / total for every emissive triangle and sphere (see integrator).
-  double total = 0;
-  lightCdf.clear();
-  for (const LightRef& l : lights) total += l.weight;
-  double run = 0;
-  for (const LightRef& l : lights) {
-    run += l.weight;
-    lightCdf.push_back(float(run / total));
-  }
-  if (!lightCdf.empty()) lightCdf.back() = 1.0f;
-  lightTotal = total;
-  lightSel.clear();
-  for (const LightRef& l : lights) lightSel.push_back(float(l.weight / total));
-  for (Material& m : materials)
-    m.emitAreaPdf = m.emissive() && total > 0 ? float(kPi * double(avg(m.emission)) / total) : 0.0f;
+  buildLightDistribution();
 
   // Embree BVH.
   rtc = rtcNewScene(device);
@@ -284,17 +354,8 @@ void Scene::build() {
     rtcAttachGeometry(rtc, g);  // geomID = mesh index (attached in order)
     rtcReleaseGeometry(g);
   }
-  if (!spheres.empty()) {
-    RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
-    rtcSetGeometryUserPrimitiveCount(g, unsigned(spheres.size()));
-    rtcSetGeometryUserData(g, this);
-    rtcSetGeometryBoundsFunction(g, sphereBounds, this);
-    rtcSetGeometryIntersectFunction(g, sphereIntersect);
-    rtcSetGeometryOccludedFunction(g, sphereOccluded);
-    rtcCommitGeometry(g);
-    sphereGeomId = rtcAttachGeometry(rtc, g);
-    rtcReleaseGeometry(g);
-  }
+  if (!spheres.empty()) sphereGeomId = attachUserGeometry(device, rtc, this, spheres.size(), sphereBounds, sphereIntersect, sphereOccluded);
+  if (!disks.empty()) diskGeomId = attachUserGeometry(device, rtc, this, disks.size(), diskBounds, diskIntersect, diskOccluded);
   rtcCommitScene(rtc);
   if (rtcGetDeviceError(device) != RTC_ERROR_NONE) throw std::runtime_error(path + ": Embree failed to build the scene");
 }

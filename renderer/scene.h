@@ -27,7 +27,8 @@ inline constexpr uint32_t kSpheres = kAreaLight << 3;  // analytic spheres prese
 inline constexpr uint32_t kShadingNormals = kAreaLight << 4;  // interpolated vertex normals on some used mesh (smooth shading)
 inline constexpr uint32_t kSpotLight = kAreaLight << 5;
 inline constexpr uint32_t kDistantLight = kAreaLight << 6;
-inline constexpr uint32_t kAllEffects = (kAreaLight << 7) - 1;
+inline constexpr uint32_t kDisks = kAreaLight << 7;  // analytic disks present (their user geometry)
+inline constexpr uint32_t kAllEffects = (kAreaLight << 8) - 1;
 static_assert((kAreaLight & kLobeBits) == 0);
 std::string effectsToString(uint32_t effects);
 
@@ -54,6 +55,39 @@ struct Sphere {
   // Ray-offset scale of a point on the sphere (see Hit::scale): the magnitude of its data.
   float offsetScale() const { return maxAbsComp(center) + radius; }
 };
+
+// pbrt-v4's disk (shapes.h/.cpp Disk): in its object space the annulus sector at z = height with
+// innerRadius <= sqrt(x^2 + y^2) <= radius and 0 <= phi <= phiMax, under an affine map to the world
+// (any non-singular one: non-uniform scale and shear give an elliptic disk). Mitsuba 3's disk is
+// the unit disk at z = 0 under its to_world. Intersected exactly in double in object space.
+struct Disk {
+  enum class Uv : uint8_t { Pbrt, Mitsuba };  // whose surface parameters Hit::u, v carry
+  double toWorld[12] = {};   // row-major 3 x 4: world = A (x, y, z) + t
+  double toObject[12] = {};  // its inverse
+  float radius = 1, innerRadius = 0, height = 0, phiMax = 2 * kPi;  // object space; phiMax in radians
+  V3 n;            // unit world normal: the side a one-sided area light emits to
+  float area = 0;  // world area (the object area times the map's in-plane area scale)
+  float scale = 0; // ray-offset scale of a point on it (see Hit::scale): the largest |bound|
+  V3 lo, hi;       // world bounds (slightly enlarged)
+  uint32_t material = 0;
+  Uv uv = Uv::Pbrt;
+
+  // The ray o + t d hits the disk at t in (tnear, tfar), at the object point (x, y, height).
+  bool intersect(const float o[3], const float d[3], double tnear, double tfar, double& t, double& x, double& y) const;
+  V3 pointAt(double x, double y) const;  // the world point of the object point (x, y, height)
+  // Surface parameters at the object point (x, y): pbrt-v4's u = phi / phiMax, v = (radius - r) /
+  // (radius - innerRadius), or Mitsuba 3's (r, phi / 2 pi).
+  void surfaceUv(float x, float y, float& u, float& v) const;
+  // A world point uniform by area (pbrt-v4's concentric map for a whole disk; the polar map
+  // r^2 uniform in [innerRadius^2, radius^2], phi uniform in [0, phiMax] otherwise).
+  V3 sampleArea(float u1, float u2) const;
+};
+
+// The disk of the object-space parameters under the affine map m (row-major 3 x 4), its normal
+// the transformed +z (inverse transpose), reversed with flip. Throws std::invalid_argument for a
+// singular map, a radius not above innerRadius >= 0, phiMax outside (0, 2 pi] or a non-finite
+// result.
+Disk makeDisk(const double m[12], float radius, float innerRadius, float height, float phiMax, bool flip, uint32_t material);
 
 struct PointLight {
   V3 position, intensity;
@@ -92,8 +126,8 @@ DistantLight makeDistantLight(V3 from, V3 to, V3 radiance);
 
 // One entry of the light-selection distribution.
 struct LightRef {
-  enum Kind : uint8_t { Triangle, SphereL, Point, Spot, Distant, Env } kind;
-  uint32_t a = 0, b = 0;  // mesh/prim, sphere index, point/spot/distant-light index
+  enum Kind : uint8_t { Triangle, SphereL, Point, Spot, Distant, Env, DiskL } kind;
+  uint32_t a = 0, b = 0;  // mesh/prim, sphere, disk or point/spot/distant-light index
   double weight = 0;  // double: emitters near FLT_MAX must not overflow the distribution
 };
 
@@ -167,6 +201,7 @@ class Scene {
   std::vector<Material> materials;
   std::vector<Mesh> meshes;
   std::vector<Sphere> spheres;
+  std::vector<Disk> disks;
   std::vector<PointLight> pointLights;
   std::vector<SpotLight> spotLights;
   std::vector<DistantLight> distantLights;
@@ -176,7 +211,7 @@ class Scene {
   bool hasEnv = false;
   V3 envRadiance{0.f};
   std::shared_ptr<const EnvironmentMap> envMap;
-  std::vector<LightRef> lights;  // emissive triangles, spheres, point, spot, distant lights, environment last
+  std::vector<LightRef> lights;  // emissive triangles, spheres, disks, point, spot, distant lights, environment last
   std::vector<float> lightCdf;  // inclusive prefix sums / total
   std::vector<float> lightSel;  // selection probability of each light, float(weight / total)
   double lightTotal = 0;
@@ -191,13 +226,15 @@ class Scene {
   RTCDevice device = nullptr;
   RTCScene rtc = nullptr;
   unsigned sphereGeomId = RTC_INVALID_GEOMETRY_ID;
+  unsigned diskGeomId = RTC_INVALID_GEOMETRY_ID;
 
-  // After meshes/spheres/lights are filled: validates, drops degenerate triangles, derives the
+  // After meshes/spheres/disks/lights are filled: validates, drops degenerate triangles, derives the
   // effect set and light distribution, builds the BVH.
   void build();
 
  private:
   void checkEmitterSizes() const;  // see scene.cpp
+  void buildLightDistribution();
 };
 
 }  // namespace sph::render

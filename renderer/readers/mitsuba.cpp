@@ -229,7 +229,7 @@ void Builder::run() {
     note("no integrator (Mitsuba's path, unbounded depth) -> --max-depth 1024");
   }
   s_.fileSettings.summary = summary_;
-  if (s_.meshes.empty() && s_.spheres.empty()) mitsuba::failAt(d_.scene->loc, "the scene has no shapes");
+  if (s_.meshes.empty() && s_.spheres.empty() && s_.disks.empty()) mitsuba::failAt(d_.scene->loc, "the scene has no shapes");
 }
 
 void Builder::sensor(const Object& o) {
@@ -518,7 +518,7 @@ uint32_t Builder::material(const Plugin& shape) {
   return it->second;
 }
 
-// The analytic shapes of Mitsuba as triangles in object space (rectangle, cube, disk).
+// The analytic shapes of Mitsuba as triangles in object space (rectangle, cube).
 Geometry Builder::analytic(const Plugin& p, const std::string& type) {
   Geometry g;
   auto quad = [&](V3 a, V3 b, V3 c, V3 d) {
@@ -540,15 +540,6 @@ Geometry Builder::analytic(const Plugin& p, const std::string& type) {
         if (s > 0) quad(c(-1, -1), c(1, -1), c(1, 1), c(-1, 1));  // e_u x e_v = e_a: outward
         else quad(c(-1, -1), c(-1, 1), c(1, 1), c(1, -1));
       }
-  } else {  // disk: a fan of 256 triangles whose area is the disk's (pi r^2)
-    constexpr int n = 256;
-    const double r = std::sqrt(2.0 * kPi / (n * std::sin(2.0 * kPi / n)));
-    g.positions.push_back({0, 0, 0});
-    for (int i = 0; i < n; ++i) {
-      const double phi = 2.0 * kPi * i / n;
-      g.positions.push_back({float(r * std::cos(phi)), float(r * std::sin(phi)), 0});
-      g.indices.insert(g.indices.end(), {0u, uint32_t(1 + i), uint32_t(1 + (i + 1) % n)});
-    }
   }
   (void)p;
   return g;
@@ -617,7 +608,21 @@ void Builder::shape(const Object& o) {
         p.refuse("a sphere's to_world must scale uniformly (no shear or non-uniform scale)");
     if (flip && (s_.materials[mat].lobes & kSpecularT) != 0) p.refuse("flip_normals on a dielectric sphere is not supported");
     s_.spheres.push_back({toV3(c), float(r * s), mat});
-  } else if (t == "rectangle" || t == "cube" || t == "disk") {
+  } else if (t == "disk") {
+    // Mitsuba 3's disk (src/shapes/disk.cpp): the unit disk at z = 0 under to_world, exact; its
+    // normal the transformed +z (inverse transpose), reversed by flip_normals only.
+    if (m(3, 0) != 0 || m(3, 1) != 0 || m(3, 2) != 0 || m(3, 3) != 1) p.refuse("a disk's to_world must be affine");
+    double a[12];
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 4; ++j) a[4 * i + j] = m(i, j);
+    try {
+      Disk dk = makeDisk(a, 1, 0, 0, 2 * kPi, flip, mat);
+      dk.uv = Disk::Uv::Mitsuba;
+      s_.disks.push_back(dk);
+    } catch (const std::invalid_argument& e) {
+      p.refuse(std::string("disk: ") + e.what());
+    }
+  } else if (t == "rectangle" || t == "cube") {
     // The analytic shapes' normals are the transformed normal (inverse transpose), which a
     // mirroring transform does not flip while the triangles' winding does: reverse it then.
     const bool mirror = mitsuba::det3(m) < 0;

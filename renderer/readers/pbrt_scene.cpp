@@ -10,7 +10,9 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <stdexcept>
 
+#include "renderer/readers/loop_subdiv.h"
 #include "renderer/readers/obj.h"
 #include "renderer/readers/pbrt_parser.h"
 #include "renderer/readers/ply.h"
@@ -219,6 +221,8 @@ class Builder {
   uint32_t sceneMaterialFor(const Loc& l, float area);
   void addTriangles(const Directive& d, std::vector<V3> P, std::vector<V3> N, std::vector<uint32_t> idx, bool haveN);
   void sphere(const Directive& d);
+  void disk(const Directive& d);
+  void loopSubdiv(Directive& d);
   void meshShape(Directive& d);
   void plyShape(Directive& d);
   void bilinearShape(Directive& d);
@@ -931,6 +935,55 @@ void Builder::sphere(const Directive& d) {
   s_.spheres.push_back(s);
 }
 
+// pbrt-v4's disk (radius, innerradius, height, phimax) under the CTM, exact (renderer/disk.cpp);
+// its normal +z in object space, flipped by ReverseOrientation and by a mirroring transform.
+void Builder::disk(const Directive& d) {
+  const double r = d.params.getFloat("radius", 1), ri = d.params.getFloat("innerradius", 0);
+  const double h = d.params.getFloat("height", 0), phimax = d.params.getFloat("phimax", 360);
+  checkAlpha(d);
+  d.params.checkAllUsed("Shape 'disk'");
+  if (!(r > ri && ri >= 0) || !std::isfinite(r)) refuse(d.loc, "Shape 'disk': needs radius > innerradius >= 0");
+  if (!(phimax > 0)) refuse(d.loc, "Shape 'disk': phimax must be positive");
+  if (!std::isfinite(h)) refuse(d.loc, "Shape 'disk': height must be finite");
+  const M4& m = gs_.ctm;
+  if (m(3, 0) != 0 || m(3, 1) != 0 || m(3, 2) != 0 || m(3, 3) != 1)
+    refuse(d.loc, "Shape 'disk' under a projective transform is not supported");
+  double a[12];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 4; ++j) a[4 * i + j] = m(i, j);
+  const float phi = float(std::min(phimax, 360.0) * M_PI / 180);  // pbrt-v4 clamps phimax to 360
+  Disk dk;
+  try {
+    dk = makeDisk(a, float(r), float(ri), float(h), std::min(phi, 2 * kPi), gs_.reverse != (det3(m) < 0), 0);
+  } catch (const std::invalid_argument& e) {
+    refuse(d.loc, std::string("Shape 'disk': ") + e.what());
+  }
+  dk.material = sceneMaterialFor(d.loc, dk.area);
+  s_.disks.push_back(dk);
+}
+
+// pbrt-v4's loopsubdiv (levels, indices, P): refined into its limit-surface triangle mesh with
+// limit normals (readers/loop_subdiv), which then enters as a trianglemesh with N would.
+void Builder::loopSubdiv(Directive& d) {
+  const int levels = d.params.getInt("levels", 3);
+  std::vector<V3> P = toPoints(d.params.getNums("P", {"point3", "point"}, 3));
+  if (P.empty()) refuse(d.loc, "Shape 'loopsubdiv': no \"point3 P\"");
+  const std::vector<double> iv = d.params.getNums("indices", {"integer"}, 3);
+  if (iv.empty()) refuse(d.loc, "Shape 'loopsubdiv': no \"integer indices\"");
+  std::vector<uint32_t> idx = toIndices(d, iv);
+  checkIndices(d, idx, P.size());
+  checkAlpha(d);
+  d.params.checkAllUsed("Shape 'loopsubdiv'");
+  constexpr size_t kMaxTriangles = size_t(1) << 24;  // about 2 GB of mesh, BVH and light data
+  SubdividedMesh m;
+  try {
+    m = loopSubdivide(levels, idx, P, kMaxTriangles);
+  } catch (const std::invalid_argument& e) {
+    refuse(d.loc, std::string("Shape 'loopsubdiv': ") + e.what());
+  }
+  addTriangles(d, std::move(m.positions), std::move(m.normals), std::move(m.indices), true);
+}
+
 void Builder::shapeDirective(Directive& d) {
   withAttributes(d, "shape");
   const std::string& t = d.strs[0];
@@ -938,8 +991,9 @@ void Builder::shapeDirective(Directive& d) {
   if (t == "plymesh") return plyShape(d);
   if (t == "sphere") return sphere(d);
   if (t == "bilinearmesh") return bilinearShape(d);
-  if (t == "disk") refuse(d.loc, "Shape 'disk' is not supported (no exact disk primitive; use a trianglemesh)");
-  refuse(d.loc, "Shape '" + t + "' is not supported (supported: trianglemesh, plymesh, sphere, bilinearmesh)");
+  if (t == "disk") return disk(d);
+  if (t == "loopsubdiv") return loopSubdiv(d);
+  refuse(d.loc, "Shape '" + t + "' is not supported (supported: trianglemesh, plymesh, sphere, disk, bilinearmesh, loopsubdiv)");
 }
 
 // ---- camera, film, sampler, integrator, options ----
@@ -1164,6 +1218,11 @@ std::string hashOfBuilt(const Scene& scene, uint64_t salt) {
     bytes(&flags, 1);
   }
   for (const Sphere& sp : scene.spheres) bytes(&sp, sizeof sp);
+  for (const Disk& dk : scene.disks) {  // field by field: the struct has padding
+    bytes(dk.toWorld, sizeof dk.toWorld);
+    for (float f : {dk.radius, dk.innerRadius, dk.height, dk.phiMax, dk.n.x, dk.n.y, dk.n.z}) bytes(&f, sizeof f);
+    bytes(&dk.material, sizeof dk.material);
+  }
   for (const PointLight& pl : scene.pointLights) bytes(&pl, sizeof pl);
   for (const SpotLight& pl : scene.spotLights) bytes(&pl, sizeof pl);
   for (const DistantLight& pl : scene.distantLights) bytes(&pl, sizeof pl);

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <string>
 
+#include "renderer/rays.h"
 #include "renderer/readers/mitsuba.h"
 #include "renderer/render.h"
 #include "renderer/scene.h"
@@ -144,15 +145,11 @@ TEST(Mitsuba, IncludesReferencesAliasesAndTheirErrors) {
   d.write("m.xml", "<scene version=\"3.0.0\"><bsdf type=\"diffuse\" id=\"red\"><rgb name=\"reflectance\" value=\"0.5, 0, 0\"/></bsdf></scene>");
   auto s = read(d.write("s.xml", scene(R"(<include filename="m.xml"/><alias id="red" as="crimson"/>
       <shape type="cube"><ref id="crimson"/></shape><shape type="disk"><ref id="red"/></shape>)")));
-  ASSERT_EQ(s->meshes.size(), 2u);
-  EXPECT_EQ(s->meshes[0].materials[0], s->meshes[1].materials[0]);  // one material for both
+  ASSERT_EQ(s->meshes.size(), 1u);
+  ASSERT_EQ(s->disks.size(), 1u);
+  EXPECT_EQ(s->meshes[0].materials[0], s->disks[0].material);  // one material for both
   EXPECT_FLOAT_EQ(s->materials[s->meshes[0].materials[0]].paramsOf<Lambert>().reflectance.value.x, 0.5f);
-  float area = 0;  // the disk's triangles keep the unit disk's area
-  const Mesh& disk = s->meshes[1];
-  for (size_t i = 0; i < disk.indices.size(); i += 3)
-    area += 0.5f * length(cross(disk.positions[disk.indices[i + 1]] - disk.positions[disk.indices[i]],
-                                disk.positions[disk.indices[i + 2]] - disk.positions[disk.indices[i]]));
-  EXPECT_NEAR(area, kPi, 1e-4);
+  EXPECT_NEAR(s->disks[0].area, kPi, 1e-6);  // the exact unit disk
   EXPECT_NE(errorOf(d.write("u.xml", scene("<shape type=\"cube\"><ref id=\"nope\"/></shape>"))).find("unknown object id 'nope'"), std::string::npos);
   const std::string dup = errorOf(d.write("v.xml", scene("<bsdf type=\"diffuse\" id=\"a\"/>\n<bsdf type=\"diffuse\" id=\"a\"/>") ));
   EXPECT_NE(dup.find("duplicate id 'a'"), std::string::npos) << dup;
@@ -207,6 +204,34 @@ TEST(Mitsuba, PluginMappings) {
 }
 
 // Sampled spectra reduce to RGB as Mitsuba's RGB modes do: the equal-energy spectrum E is
+// Mitsuba 3's disk: the unit disk at z = 0 under to_world, exact; its normal the transformed +z
+// (inverse transpose), reversed by flip_normals and not by a mirror; Mitsuba's (u, v) = (r,
+// phi / 2 pi) at a hit.
+TEST(Mitsuba, DiskIsExactWithItsNormalAndParameters) {
+  Dir d;
+  auto s = read(d.write("s.xml", scene(R"(
+    <shape type="disk"><transform name="to_world"><scale x="2" y="1"/><translate z="1"/></transform></shape>
+    <shape type="disk"><boolean name="flip_normals" value="true"/><transform name="to_world"><translate z="-3"/></transform></shape>
+    <shape type="disk"><transform name="to_world"><scale z="-1"/><translate z="-5"/></transform></shape>)")));
+  ASSERT_EQ(s->disks.size(), 3u);
+  s->build();
+  EXPECT_NEAR(s->disks[0].area, 2 * kPi, 1e-5);
+  EXPECT_EQ(s->disks[0].n.z, 1.0f);
+  EXPECT_EQ(s->disks[1].n.z, -1.0f);
+  EXPECT_EQ(s->disks[2].n.z, -1.0f);  // the transformed normal of a mirror in z: not turned back
+  const RayQuery<kAllEffects> rays(*s);
+  Hit h;
+  // World (1, 0.5) is object (0.5, 0.5): r = sqrt(1/2), phi = 45 degrees.
+  ASSERT_TRUE(rays.intersect({1, 0.5f, 4}, {0, 0, -1}, h));
+  ASSERT_EQ(h.disk, &s->disks[0]);
+  EXPECT_EQ(h.p.z, 1.0f);
+  EXPECT_NEAR(h.u, std::sqrt(0.5), 1e-6);
+  EXPECT_NEAR(h.v, 0.125, 1e-6);
+  EXPECT_FALSE(rays.intersect({1.9f, 0.5f, 4}, {0, 0, -1}, h));  // object r = 1.07
+  const std::string e = errorOf(d.write("e.xml", scene(R"(<shape type="disk"><transform name="to_world"><scale y="0"/></transform></shape>)")));
+  EXPECT_NE(e.find("disk: the transform is singular"), std::string::npos) << e;
+}
+
 // XYZ = (1, 1, 1) per unit value, linear sRGB (1.2049, 0.9483, 0.9088) (IEC 61966-2-1 matrix);
 // reflectances are clamped to 1, emitters' spectra only at 0. Tolerance: the CIE fit's error.
 TEST(Mitsuba, SampledSpectraReduceAsMitsubaDoes) {
@@ -220,7 +245,7 @@ TEST(Mitsuba, SampledSpectraReduceAsMitsubaDoes) {
   EXPECT_NEAR(r.x, 0.5 * 1.2049, 5e-3);
   EXPECT_NEAR(r.y, 0.5 * 0.9483, 5e-3);
   EXPECT_NEAR(r.z, 0.5 * 0.9088, 5e-3);
-  const Material& lit = s->materials[s->meshes[1].materials[0]];
+  const Material& lit = s->materials[s->disks[0].material];
   EXPECT_FLOAT_EQ(lit.paramsOf<Lambert>().reflectance.value.x, 1.0f);  // 2 * 1.2049 clamped
   EXPECT_NEAR(lit.emission.x, 10 * 1.2049, 0.05);                      // not clamped
   EXPECT_NEAR(lit.emission.y, 10 * 0.9483, 0.05);

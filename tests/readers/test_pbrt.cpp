@@ -11,7 +11,9 @@
 #include <string>
 #include <vector>
 
+#include "renderer/readers/loop_subdiv.h"
 #include "renderer/readers/pbrt_parser.h"
+#include "renderer/rays.h"
 #include "renderer/render.h"
 #include "renderer/scene.h"
 #include "tools/imgcheck/imgcheck.h"
@@ -173,8 +175,145 @@ TEST(PbrtScene, SphereUnderTransformsAndRefusals) {
   const std::string e = errorOf(scene("\n\nScale 1 2 1\nShape \"sphere\"\n"));
   EXPECT_NE(e.find("s.pbrt:6: Shape 'sphere' under a non-uniform scale"), std::string::npos) << e;
   EXPECT_NE(errorOf(scene("Shape \"sphere\" \"float zmax\" 0.5\n")).find("partial spheres"), std::string::npos);
-  EXPECT_NE(errorOf(scene("Shape \"disk\"\n")).find("Shape 'disk' is not supported"), std::string::npos);
   EXPECT_NE(errorOf(scene("ReverseOrientation\nAreaLightSource \"diffuse\"\nShape \"sphere\"\n")).find("turned inwards"),
+            std::string::npos);
+}
+
+// pbrt-v4's disk under a transform: exact hits on its plane, inside the radii and the angle,
+// pbrt-v4's (u, v) = (phi / phimax, (radius - r) / (radius - innerradius)), the normal +z turned
+// by ReverseOrientation and by a mirroring transform, the world area under a non-uniform scale.
+TEST(PbrtScene, DiskIntersectionParametersNormalAndArea) {
+  const auto s = loadScene(scene("Translate 0 0 1\nScale 2 1 1\nShape \"disk\" \"float radius\" 1 \"float innerradius\" 0.5 "
+                                 "\"float phimax\" 90 \"float height\" 0.5\n"));
+  ASSERT_EQ(s->disks.size(), 1u);
+  const Disk& dk = s->disks[0];
+  EXPECT_NEAR(dk.area, 2 * 0.5 * (M_PI / 2) * (1 - 0.25), 1e-6);  // x2 by the scale
+  EXPECT_EQ(dk.n.z, 1.0f);
+  const RayQuery<kAllEffects> rays(*s);
+  Hit h;
+  // Object point (0.75 cos 30, 0.75 sin 30): world x doubled, z = 1 + 0.5.
+  const double ox = 0.75 * std::cos(M_PI / 6), oy = 0.75 * std::sin(M_PI / 6);
+  ASSERT_TRUE(rays.intersect({float(2 * ox), float(oy), 5}, {0, 0, -1}, h));
+  ASSERT_EQ(h.disk, &dk);
+  EXPECT_EQ(h.p.z, 1.5f);
+  EXPECT_NEAR(h.t, 3.5, 1e-6);
+  EXPECT_NEAR(h.u, 30.0 / 90, 1e-6);
+  EXPECT_NEAR(h.v, (1 - 0.75) / 0.5, 1e-6);
+  EXPECT_EQ(h.ng.z, 1.0f);
+  // Missed: inside the inner radius, beyond the radius, outside phimax (phi = 135 degrees).
+  EXPECT_FALSE(rays.intersect({0.5f, 0.2f, 5}, {0, 0, -1}, h));
+  EXPECT_FALSE(rays.intersect({2.0f, 0.3f, 5}, {0, 0, -1}, h));
+  EXPECT_FALSE(rays.intersect({-1.4f, 0.5f, 5}, {0, 0, -1}, h));
+  // A slanted ray: the hit is where the line meets the plane z = 1.5.
+  ASSERT_TRUE(rays.intersect({0, 0, 2.5f}, normalize(V3{1.2f, 0.4f, -1}), h));
+  EXPECT_NEAR(h.p.x, 1.2, 1e-5);
+  EXPECT_NEAR(h.p.y, 0.4, 1e-5);
+  // The normal's side: ReverseOrientation or a mirror turns it, both cancel.
+  for (const auto& [pre, z] : std::vector<std::pair<std::string, float>>{
+           {"ReverseOrientation\n", -1}, {"Scale 1 1 -1\n", 1}, {"Scale 1 -1 1\n", -1}, {"ReverseOrientation\nScale -1 1 1\n", 1}}) {
+    const auto t = loadScene(scene(pre + "Shape \"disk\"\n"));
+    EXPECT_EQ(t->disks[0].n.z, z) << pre;
+  }
+  // Under a shear the normal is the transformed normal (inverse transpose), not the sheared +z.
+  const auto sh = loadScene(scene("Transform [1 0 1 0  0 1 0 0  0 0 1 0  0 0 0 1]\nShape \"disk\"\n"));
+  EXPECT_NEAR(sh->disks[0].n.x, -std::sqrt(0.5), 1e-6);
+  EXPECT_NEAR(sh->disks[0].n.z, std::sqrt(0.5), 1e-6);
+  for (const char* bad : {"\"float radius\" 0", "\"float innerradius\" 2", "\"float phimax\" 0", "\"float radius\" -1"})
+    EXPECT_NE(errorOf(scene(std::string("\n\nShape \"disk\" ") + bad + "\n")).find("s.pbrt:5: Shape 'disk': "), std::string::npos)
+        << bad;
+  EXPECT_NE(errorOf(scene("Scale 1 0 1\nShape \"disk\"\n")).find("Shape 'disk': the transform is singular"), std::string::npos);
+}
+
+// One level of Loop subdivision of the regular tetrahedron (vertices v, sum 0): 4 + 6 vertices,
+// 16 faces. By pbrt-v4's rules every old vertex is valence 3 (beta 3/16) and goes to 7/16 v +
+// 3/16 (-v) = v / 4, every edge point 3/8 (a + b) + 1/8 (c + d) = (a + b) / 4; the limit
+// (gamma 1/5 at valence 3, 1/12 at valence 6) puts the old vertices at v / 5 and the edge points
+// at 7/48 (a + b). By symmetry the limit normals are radial.
+TEST(PbrtLoopSubdiv, TetrahedronOneLevelMatchesTheRules) {
+  const std::vector<V3> P = {{1, 1, 1}, {1, -1, -1}, {-1, 1, -1}, {-1, -1, 1}};
+  const std::vector<uint32_t> idx = {0, 1, 2, 0, 2, 3, 0, 3, 1, 1, 3, 2};  // outward
+  const SubdividedMesh m = loopSubdivide(1, idx, P, 1000);
+  ASSERT_EQ(m.positions.size(), 10u);
+  EXPECT_EQ(m.indices.size(), 3u * 16);
+  for (int i = 0; i < 4; ++i)
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(m.positions[size_t(i)][k], P[size_t(i)][k] / 5, 1e-6) << i;
+  int edges = 0, side = 0;
+  for (size_t i = 4; i < m.positions.size(); ++i) {
+    const V3 q = m.positions[i];
+    for (int a = 0; a < 4; ++a)
+      for (int b = a + 1; b < 4; ++b) {
+        const V3 e = (7.0f / 48.0f) * (P[size_t(a)] + P[size_t(b)]);
+        if (length(q - e) < 1e-6f) ++edges;
+      }
+  }
+  EXPECT_EQ(edges, 6);
+  for (size_t i = 0; i < m.positions.size(); ++i) {
+    const V3 n = normalize(m.normals[i]), r = normalize(m.positions[i]);
+    EXPECT_NEAR(std::fabs(dot(n, r)), 1, 1e-5) << i;
+    side += dot(n, r) > 0 ? 1 : -1;
+  }
+  EXPECT_EQ(std::abs(side), 10);  // one orientation for all
+}
+
+// A single triangle, all boundary: old vertices 3/4 v + 1/8 (two neighbours), edge points the
+// midpoints; the limit 3/5 v + 1/5 (boundary neighbours). A = (0,0,0), B = (1,0,0), C = (0,1,0):
+// A' = (1/8, 1/8), its limit 3/5 A' + 1/5 ((1/2, 0) + (0, 1/2)) = (7/40, 7/40); the midpoint of AB
+// at its limit 3/5 (1/2, 0) + 1/5 (A' + B') = (19/40, 1/20) with B' = (3/4, 1/8).
+TEST(PbrtLoopSubdiv, BoundaryRulesOnOneTriangle) {
+  const SubdividedMesh m = loopSubdivide(1, {0, 1, 2}, {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, 1000);
+  ASSERT_EQ(m.positions.size(), 6u);
+  EXPECT_EQ(m.indices.size(), 12u);
+  EXPECT_NEAR(m.positions[0].x, 7.0 / 40, 1e-7);
+  EXPECT_NEAR(m.positions[0].y, 7.0 / 40, 1e-7);
+  const V3 eab = m.positions[3];  // the first edge met: A-B
+  EXPECT_NEAR(eab.x, 19.0 / 40, 1e-7);
+  EXPECT_NEAR(eab.y, 1.0 / 20, 1e-7);
+  for (const V3& n : m.normals) EXPECT_NEAR(std::fabs(normalize(n).z), 1, 1e-6);
+}
+
+// A flat 4 x 4 grid of quads stays flat through three levels (positions z = 0, normals +-z),
+// with 32 * 4^3 faces; bad meshes are refused by name.
+TEST(PbrtLoopSubdiv, FlatGridStaysFlatAndBadMeshesAreRefused) {
+  std::vector<V3> P;
+  std::vector<uint32_t> idx;
+  for (int y = 0; y <= 4; ++y)
+    for (int x = 0; x <= 4; ++x) P.push_back({float(x), float(y), 0});
+  for (uint32_t y = 0; y < 4; ++y)
+    for (uint32_t x = 0; x < 4; ++x) {
+      const uint32_t a = 5 * y + x;
+      idx.insert(idx.end(), {a, a + 1, a + 6, a, a + 6, a + 5});
+    }
+  const SubdividedMesh m = loopSubdivide(3, idx, P, 1 << 20);
+  EXPECT_EQ(m.indices.size(), 3u * 32 * 64);
+  for (size_t i = 0; i < m.positions.size(); ++i) {
+    EXPECT_EQ(m.positions[i].z, 0.0f) << i;
+    EXPECT_NEAR(normalize(m.normals[i]).z, -1, 1e-6) << i;  // pbrt-v4's one-ring order: against the winding
+  }
+  auto error = [](std::vector<uint32_t> id, size_t maxT = 1000) {
+    try {
+      loopSubdivide(1, id, {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 1}}, maxT);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error({0, 1, 2, 0, 1, 3, 1, 0, 4}).find("edge 0-1 is used twice"), std::string::npos);
+  EXPECT_NE(error({0, 1, 2, 0, 3, 4}).find("vertex 0 is non-manifold"), std::string::npos);
+  EXPECT_NE(error({0, 1, 1}).find("repeats a vertex"), std::string::npos);
+  EXPECT_NE(error({0, 1, 2}, 3).find("more than 3 triangles"), std::string::npos);
+  // In a scene: the trianglemesh it becomes, and the refusals with file:line.
+  const auto s = loadScene(scene("Shape \"loopsubdiv\" \"integer levels\" 2 \"integer indices\" [0 1 2 0 2 3 0 3 1 1 3 2] "
+                                 "\"point3 P\" [1 1 1 1 -1 -1 -1 1 -1 -1 -1 1]\n"));
+  ASSERT_EQ(s->meshes.size(), 1u);
+  EXPECT_EQ(s->meshes[0].materials.size(), 4u * 16);
+  EXPECT_EQ(s->meshes[0].normals.size(), s->meshes[0].positions.size());
+  const std::string e = errorOf(scene("\n\nShape \"loopsubdiv\" \"integer indices\" [0 1 2 0 1 2] \"point3 P\" [0 0 0 1 0 0 0 1 0]\n"));
+  EXPECT_NE(e.find("s.pbrt:5: Shape 'loopsubdiv': edge 0-1 is used twice"), std::string::npos) << e;
+  EXPECT_NE(errorOf(scene("Shape \"loopsubdiv\" \"integer levels\" 20 \"integer indices\" [0 1 2] \"point3 P\" [0 0 0 1 0 0 0 1 0]\n"))
+                .find("more than 16777216 triangles"),
+            std::string::npos);
+  EXPECT_NE(errorOf(scene("Shape \"loopsubdiv\" \"integer levels\" -1 \"integer indices\" [0 1 2] \"point3 P\" [0 0 0 1 0 0 0 1 0]\n"))
+                .find("levels must be >= 0"),
             std::string::npos);
 }
 
