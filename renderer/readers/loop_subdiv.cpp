@@ -3,12 +3,13 @@
 // order (which fixes the normals' orientation) are pbrt-v4's (src/pbrt/util/loopsubdiv.cpp).
 #include "renderer/readers/loop_subdiv.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
 #include <string>
-#include <unordered_map>
+#include <utility>
 
 namespace sph::render {
 
@@ -67,25 +68,30 @@ uint64_t edgeKey(uint32_t a, uint32_t b) { return (uint64_t(a) << 32) | b; }
 std::string edgeName(uint32_t a, uint32_t b) { return std::to_string(a) + "-" + std::to_string(b); }
 
 // Neighbours, start faces and boundary flags of lv.fv; checks that the mesh is a manifold with
-// consistently wound faces (every vertex's faces one fan).
+// consistently wound faces (every vertex's faces one fan). The directed edges are sorted rather
+// than hashed: 16 bytes per edge.
 void buildTopology(Level& lv) {
   const size_t nf = lv.fv.size(), nv = lv.p.size();
-  std::unordered_map<uint64_t, int64_t> directed;  // (a, b) -> 3 face + k
+  std::vector<std::pair<uint64_t, int64_t>> directed;  // ((a, b), 3 face + k)
   directed.reserve(3 * nf);
   for (size_t f = 0; f < nf; ++f)
-    for (int k = 0; k < 3; ++k) {
-      const uint32_t a = lv.fv[f][size_t(k)], b = lv.fv[f][size_t(next(k))];
-      if (!directed.emplace(edgeKey(a, b), int64_t(3 * f) + k).second)
-        throw std::invalid_argument("edge " + edgeName(a, b) +
-                                    " is used twice in the same direction (a non-manifold edge or faces wound inconsistently)");
-    }
+    for (int k = 0; k < 3; ++k) directed.push_back({edgeKey(lv.fv[f][size_t(k)], lv.fv[f][size_t(next(k))]), int64_t(3 * f) + k});
+  std::sort(directed.begin(), directed.end());
+  for (size_t i = 1; i < directed.size(); ++i)
+    if (directed[i].first == directed[i - 1].first)
+      throw std::invalid_argument("edge " + edgeName(uint32_t(directed[i].first >> 32), uint32_t(directed[i].first)) +
+                                  " is used twice in the same direction (a non-manifold edge or faces wound inconsistently)");
+  const auto find = [&](uint64_t key) -> int64_t {
+    const auto it = std::lower_bound(directed.begin(), directed.end(), std::make_pair(key, int64_t(-1)));
+    return it != directed.end() && it->first == key ? it->second : -1;
+  };
   lv.fn.assign(nf, {-1, -1, -1});
   lv.start.assign(nv, -1);
   std::vector<uint32_t> incident(nv, 0);
   for (size_t f = 0; f < nf; ++f)
     for (int k = 0; k < 3; ++k) {
       const uint32_t a = lv.fv[f][size_t(k)], b = lv.fv[f][size_t(next(k))];
-      if (const auto it = directed.find(edgeKey(b, a)); it != directed.end()) lv.fn[f][size_t(k)] = it->second / 3;
+      if (const int64_t g = find(edgeKey(b, a)); g >= 0) lv.fn[f][size_t(k)] = g / 3;
       lv.start[a] = int64_t(f);
       ++incident[a];
     }
@@ -125,16 +131,19 @@ Level refine(const Level& lv) {
     lv.oneRing(v, ring);
     out.p[v] = lv.boundary[v] ? weightBoundary(lv, v, ring, 1.0 / 8.0) : weightOneRing(lv, v, ring, beta(int(ring.size())));
   }
-  std::unordered_map<uint64_t, uint32_t> odd;
-  odd.reserve(2 * nf);
+  // The odd vertex of each face edge: made by the first face (in order) that has the edge, which
+  // is where pbrt-v4 makes it, so the vertex order is pbrt-v4's.
+  std::vector<uint32_t> odd(3 * nf);
   out.fv.resize(4 * nf);
   for (size_t f = 0; f < nf; ++f) {
     uint32_t e[3];
     for (int k = 0; k < 3; ++k) {
       const uint32_t a = lv.fv[f][size_t(k)], b = lv.fv[f][size_t(next(k))];
-      const auto [it, fresh] = odd.emplace(edgeKey(std::min(a, b), std::max(a, b)), uint32_t(out.p.size()));
-      if (fresh) {
-        const int64_t g = lv.fn[f][size_t(k)];
+      const int64_t g = lv.fn[f][size_t(k)];
+      if (g >= 0 && size_t(g) < f) {
+        e[k] = odd[3 * size_t(g) + size_t(lv.vnum(size_t(g), b))];  // the edge is (b, a) in g
+      } else {
+        e[k] = uint32_t(out.p.size());
         if (g < 0) {
           out.p.push_back(0.5 * lv.p[a] + 0.5 * lv.p[b]);
         } else {
@@ -142,7 +151,7 @@ Level refine(const Level& lv) {
           out.p.push_back((3.0 / 8.0) * lv.p[a] + (3.0 / 8.0) * lv.p[b] + (1.0 / 8.0) * lv.p[c] + (1.0 / 8.0) * lv.p[d]);
         }
       }
-      e[k] = it->second;
+      odd[3 * f + size_t(k)] = e[k];
     }
     const auto& v = lv.fv[f];
     out.fv[4 * f] = {v[0], e[0], e[2]};

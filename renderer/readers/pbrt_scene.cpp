@@ -974,7 +974,8 @@ void Builder::loopSubdiv(Directive& d) {
   checkIndices(d, idx, P.size());
   checkAlpha(d);
   d.params.checkAllUsed("Shape 'loopsubdiv'");
-  constexpr size_t kMaxTriangles = size_t(1) << 24;  // about 2 GB of mesh, BVH and light data
+  // A few hundred bytes per triangle in the scene (mesh, faces, Embree BVH): about 0.5 GB.
+  constexpr size_t kMaxTriangles = size_t(1) << 21;
   SubdividedMesh m;
   try {
     m = loopSubdivide(levels, idx, P, kMaxTriangles);

@@ -310,7 +310,7 @@ TEST(PbrtLoopSubdiv, FlatGridStaysFlatAndBadMeshesAreRefused) {
   const std::string e = errorOf(scene("\n\nShape \"loopsubdiv\" \"integer indices\" [0 1 2 0 1 2] \"point3 P\" [0 0 0 1 0 0 0 1 0]\n"));
   EXPECT_NE(e.find("s.pbrt:5: Shape 'loopsubdiv': edge 0-1 is used twice"), std::string::npos) << e;
   EXPECT_NE(errorOf(scene("Shape \"loopsubdiv\" \"integer levels\" 20 \"integer indices\" [0 1 2] \"point3 P\" [0 0 0 1 0 0 0 1 0]\n"))
-                .find("more than 16777216 triangles"),
+                .find("more than 2097152 triangles"),
             std::string::npos);
   EXPECT_NE(errorOf(scene("Shape \"loopsubdiv\" \"integer levels\" -1 \"integer indices\" [0 1 2] \"point3 P\" [0 0 0 1 0 0 0 1 0]\n"))
                 .find("levels must be >= 0"),

@@ -112,6 +112,55 @@ TEST(DiskLight, SampledPointsLieOnTheDiskWithTheDensityOfAHit) {
   }
 }
 
+// Twelve disk lights of random placement, orientation, radii, angle, side and radiance next to
+// emissive quads: from random shading points the density sample() reports is the one emitterPdf
+// gives the hit of a ray towards the sampled point, for power, uniform and BVH selection and both
+// light-sampling modes (disks are sampled by area in both), and the selection pmfs sum to at most 1.
+TEST(DiskLight, ManyDisksAmongTrianglesKeepSampleAndHitDensitiesEqual) {
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::string world;
+  for (int i = 0; i < 12; ++i) {
+    char buf[512];
+    std::snprintf(buf, sizeof buf,
+                  "AttributeBegin\nTranslate %g %g %g\nRotate %g %g %g %g\nScale %g %g 1\n%s"
+                  "AreaLightSource \"diffuse\" \"rgb L\" [%g %g %g] \"bool twosided\" %s\n"
+                  "Shape \"disk\" \"float radius\" %g \"float innerradius\" %g \"float phimax\" %g\nAttributeEnd\n",
+                  8 * u(rng) - 4, 8 * u(rng) - 4, 2 + 4 * u(rng), 360 * u(rng), u(rng) - 0.5, u(rng) - 0.5, u(rng) + 0.1,
+                  0.5 + u(rng), 0.5 + u(rng), i % 3 == 0 ? "ReverseOrientation\n" : "", 10 * u(rng), u(rng), 1 + u(rng),
+                  i % 4 == 1 ? "true" : "false", 0.2 + u(rng), i % 2 ? 0.1 * u(rng) : 0.0, i % 5 == 2 ? 200 : 360.0);
+    world += buf;
+  }
+  world += "AreaLightSource \"diffuse\" \"rgb L\" [3 3 3]\nShape \"trianglemesh\" \"integer indices\" [0 1 2 0 2 3] "
+           "\"point3 P\" [-1 -1 6 1 -1 6 1 1 6 -1 1 6]\n";
+  const auto d = tempDir();
+  writeText(d / "many.pbrt", "LookAt 0 -10 2  0 0 0  0 0 1\nCamera \"perspective\"\nWorldBegin\n" + world);
+  const auto s = loadScene((d / "many.pbrt").string());
+  ASSERT_EQ(s->disks.size(), 12u);
+  for (LightSelection sel : {LightSelection::Power, LightSelection::Uniform, LightSelection::Bvh})
+    for (LightSampling mode : {LightSampling::Area, LightSampling::SolidAngle}) {
+      const LightSampler<kAllEffects> ls(*s, uniformMethod(), mode, sel);
+      std::uniform_real_distribution<float> pos(-5, 5), unit(0, 1);
+      int disks = 0;
+      for (int k = 0; k < 3000; ++k) {
+        const V3 p{pos(rng), pos(rng), pos(rng)};
+        std::normal_distribution<float> g;
+        const V3 n = normalize(V3{g(rng), g(rng), g(rng)});
+        double sum = 0;
+        for (size_t i = 0; i < s->lights.size(); ++i) sum += ls.selectionPmf(i, p, n);
+        EXPECT_LE(sum, 1 + 1e-5);
+        const LightSample x = ls.sample(p, n, unit(rng), unit(rng), unit(rng), [] { return DirectionSample{}; });
+        if (!(x.pdf > 0) || s->lights[x.index].kind != LightRef::DiskL) continue;
+        Hit hit;
+        hit.p = x.q, hit.t = x.dist, hit.ng = x.nL, hit.disk = &s->disks[s->lights[x.index].a];
+        const float again = ls.emitterPdf(s->materials[hit.disk->material], hit, x.wi, p, n);
+        EXPECT_NEAR(again, x.pdf, 2e-3 * x.pdf) << toString(sel) << " " << toString(mode);
+        ++disks;
+      }
+      EXPECT_GT(disks, 300) << toString(sel) << " " << toString(mode);
+    }
+}
+
 // Irradiance at a floor point from the disk: next-event estimation (area sampling of the disk)
 // against brute force (cosine-weighted directions, the exact ray-disk intersection counting the
 // emitting side). Fixed seeds; |z| < 4 (two-sided significance 6e-5). For the whole disk also
