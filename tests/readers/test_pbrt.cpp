@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <string>
 #include <vector>
+#include <unistd.h>
 
 #include "renderer/readers/loop_subdiv.h"
 #include "renderer/readers/pbrt_parser.h"
@@ -26,7 +27,7 @@ namespace fs = std::filesystem;
 fs::path tempDir() {
   static int n = 0;
   const fs::path d = fs::temp_directory_path() /
-                     ("sph-pbrt-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "-" + std::to_string(n++));
+                     ("sph-pbrt-" + std::to_string(::getpid()) + "-" + std::to_string(n++));  // one folder per process
   fs::create_directories(d);
   return d;
 }
