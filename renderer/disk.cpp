@@ -38,8 +38,9 @@ bool invertAffine(const double m[12], double out[12]) {
 }  // namespace
 
 Disk makeDisk(const double m[12], float radius, float innerRadius, float height, float phiMax, bool flip, uint32_t material) {
-  if (!(radius > innerRadius) || !(innerRadius >= 0) || !std::isfinite(radius) || !std::isfinite(height))
+  if (!(radius > innerRadius) || !(innerRadius >= 0) || !std::isfinite(radius))
     throw std::invalid_argument("needs radius > innerradius >= 0, both finite");
+  if (!std::isfinite(height)) throw std::invalid_argument("height must be finite");
   if (!(phiMax > 0 && phiMax <= 2 * kPi)) throw std::invalid_argument("phimax must be in (0, 360] degrees");
   Disk dk;
   for (int i = 0; i < 12; ++i) dk.toWorld[i] = m[i];

@@ -223,6 +223,11 @@ TEST(PbrtScene, DiskIntersectionParametersNormalAndArea) {
     EXPECT_NE(errorOf(scene(std::string("\n\nShape \"disk\" ") + bad + "\n")).find("s.pbrt:5: Shape 'disk': "), std::string::npos)
         << bad;
   EXPECT_NE(errorOf(scene("Scale 1 0 1\nShape \"disk\"\n")).find("Shape 'disk': the transform is singular"), std::string::npos);
+  EXPECT_NE(errorOf(scene("Shape \"disk\" \"float height\" 1e39\n")).find("Shape 'disk': height must be finite"), std::string::npos);
+  EXPECT_NE(errorOf(scene("Shape \"disk\" \"float radius\" 1e39\n")).find("Shape 'disk': needs radius > innerradius"), std::string::npos);
+  // An area light's "power" is the disk's: L = power / (pi area), area pi r^2 for radius 2 (x3 in y).
+  const auto pw = loadScene(scene("Scale 1 3 1\nAreaLightSource \"diffuse\" \"float power\" 12\nShape \"disk\" \"float radius\" 2\n"));
+  EXPECT_NEAR(pw->materials[pw->disks[0].material].emission.x, 12 / (M_PI * 12 * M_PI), 1e-6);
 }
 
 // One level of Loop subdivision of the regular tetrahedron (vertices v, sum 0): 4 + 6 vertices,
