@@ -35,8 +35,12 @@ bool intersectSphere(const Sphere& s, const float o[3], const float d[3], double
   double t0 = c / q, t1 = q / a;
   if (q == 0) t0 = t1 = 0;
   if (t0 > t1) std::swap(t0, t1);
-  if (t0 > tnear && t0 < tfar) { tHit = t0; return true; }
-  if (t1 > tnear && t1 < tfar) { tHit = t1; return true; }
+  // A partial sphere keeps a root only where the surface is there (pbrt-v4: else the far one).
+  const auto kept = [&](double t) {
+    return !s.partial || s.keeps(fx + t * dx, fy + t * dy, fz + t * dz);
+  };
+  if (t0 > tnear && t0 < tfar && kept(t0)) { tHit = t0; return true; }
+  if (t1 > tnear && t1 < tfar && kept(t1)) { tHit = t1; return true; }
   return false;
 }
 

@@ -52,8 +52,23 @@ struct Sphere {
   V3 center;
   float radius = 1;
   uint32_t material = 0;
+  // pbrt-v4's partial sphere (zmin, zmax, phimax; shapes.h Sphere): only the points whose height
+  // along axisZ lies in [zMin, zMax] (world units from the centre) and whose angle about it,
+  // from axisX towards axisY, is at most phiMax. Never emissive (the reader refuses that).
+  bool partial = false;
+  float zMin = 0, zMax = 0, phiMax = 0;
+  V3 axisX, axisY, axisZ;  // the object frame's unit axes in the world
   // Ray-offset scale of a point on the sphere (see Hit::scale): the magnitude of its data.
   float offsetScale() const { return maxAbsComp(center) + radius; }
+  // Whether the point at offset (dx, dy, dz) from the centre is on the partial sphere.
+  bool keeps(double dx, double dy, double dz) const {
+    const double z = dx * axisZ.x + dy * axisZ.y + dz * axisZ.z;
+    if (z < zMin || z > zMax) return false;
+    if (phiMax >= 2 * kPi) return true;
+    double phi = std::atan2(dx * axisY.x + dy * axisY.y + dz * axisY.z, dx * axisX.x + dy * axisX.y + dz * axisX.z);
+    if (phi < 0) phi += 2 * 3.14159265358979323846;
+    return phi <= phiMax;
+  }
 };
 
 // pbrt-v4's disk (shapes.h/.cpp Disk): in its object space the annulus sector at z = height with

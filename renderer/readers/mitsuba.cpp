@@ -607,7 +607,9 @@ void Builder::shape(const Object& o) {
       if (std::abs(len(col[j]) - s) > 1e-5 * s || std::abs(col[j][0] * col[(j + 1) % 3][0] + col[j][1] * col[(j + 1) % 3][1] + col[j][2] * col[(j + 1) % 3][2]) > 1e-5 * s * s)
         p.refuse("a sphere's to_world must scale uniformly (no shear or non-uniform scale)");
     if (flip && (s_.materials[mat].lobes & kSpecularT) != 0) p.refuse("flip_normals on a dielectric sphere is not supported");
-    s_.spheres.push_back({toV3(c), float(r * s), mat});
+    Sphere sp;
+    sp.center = toV3(c), sp.radius = float(r * s), sp.material = mat;
+    s_.spheres.push_back(sp);
   } else if (t == "disk") {
     // Mitsuba 3's disk (src/shapes/disk.cpp): the unit disk at z = 0 under to_world, exact; its
     // normal the transformed +z (inverse transpose), reversed by flip_normals only.

@@ -4,6 +4,7 @@
 // defaults); the renderer is RGB, so pbrt-v4's spectral products become RGB products.
 #include "renderer/readers/pbrt_scene.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <filesystem>
@@ -909,8 +910,13 @@ void Builder::bilinearShape(Directive& d) {
 void Builder::sphere(const Directive& d) {
   const double r = d.params.getFloat("radius", 1);
   const double zmin = d.params.getFloat("zmin", -r), zmax = d.params.getFloat("zmax", r), phimax = d.params.getFloat("phimax", 360);
-  if (zmin > -r || zmax < r || phimax < 360) refuse(d.loc, "Shape 'sphere': partial spheres (zmin, zmax, phimax) are not supported");
   if (!(r > 0)) refuse(d.loc, "Shape 'sphere': the radius must be positive");
+  // pbrt-v4's clamps: zmin, zmax ordered and within [-r, r], phimax within [0, 360].
+  const double z0 = std::clamp(std::min(zmin, zmax), -r, r), z1 = std::clamp(std::max(zmin, zmax), -r, r);
+  const double phi = std::clamp(phimax, 0.0, 360.0);
+  const bool partial = z0 > -r || z1 < r || phi < 360;
+  if (partial && !(z1 > z0 && phi > 0)) refuse(d.loc, "Shape 'sphere': zmin, zmax and phimax leave no surface");
+  if (partial && gs_.area >= 0) refuse(d.loc, "Shape 'sphere': a partial sphere (zmin, zmax, phimax) as an area light is not supported");
   checkAlpha(d);
   d.params.checkAllUsed("Shape 'sphere'");
   // Centre and radius under the CTM: exact only for a similarity (rotation x uniform scale).
@@ -931,6 +937,12 @@ void Builder::sphere(const Directive& d) {
   Sphere s;
   s.center = toV3(applyPoint(m, {0, 0, 0}));
   s.radius = float(r * sx);
+  if (partial) {  // the object frame's axes and the height range in world units
+    s.partial = true;
+    s.zMin = float(z0 * sx), s.zMax = float(z1 * sx), s.phiMax = float(phi * M_PI / 180);
+    s.axisX = toV3({cx.x / sx, cx.y / sx, cx.z / sx}), s.axisY = toV3({cy.x / sx, cy.y / sx, cy.z / sx});
+    s.axisZ = toV3({cz.x / sx, cz.y / sx, cz.z / sx});
+  }
   s.material = sceneMaterialFor(d.loc, float(4 * M_PI * (r * sx) * (r * sx)));
   s_.spheres.push_back(s);
 }
@@ -1218,7 +1230,12 @@ std::string hashOfBuilt(const Scene& scene, uint64_t salt) {
     const uint8_t flags = uint8_t(m.twoSidedEmission);
     bytes(&flags, 1);
   }
-  for (const Sphere& sp : scene.spheres) bytes(&sp, sizeof sp);
+  for (const Sphere& sp : scene.spheres) {  // field by field: the struct has padding
+    bytes(&sp.center, sizeof sp.center), bytes(&sp.radius, sizeof sp.radius), bytes(&sp.material, sizeof sp.material);
+    if (sp.partial)
+      for (float f : {sp.zMin, sp.zMax, sp.phiMax, sp.axisX.x, sp.axisX.y, sp.axisX.z, sp.axisZ.x, sp.axisZ.y, sp.axisZ.z})
+        bytes(&f, sizeof f);
+  }
   for (const Disk& dk : scene.disks) {  // field by field: the struct has padding
     bytes(dk.toWorld, sizeof dk.toWorld);
     for (float f : {dk.radius, dk.innerRadius, dk.height, dk.phiMax, dk.n.x, dk.n.y, dk.n.z}) bytes(&f, sizeof f);

@@ -175,9 +175,37 @@ TEST(PbrtScene, SphereUnderTransformsAndRefusals) {
   EXPECT_NEAR(s->spheres[0].radius, 1, 1e-6);
   const std::string e = errorOf(scene("\n\nScale 1 2 1\nShape \"sphere\"\n"));
   EXPECT_NE(e.find("s.pbrt:6: Shape 'sphere' under a non-uniform scale"), std::string::npos) << e;
-  EXPECT_NE(errorOf(scene("Shape \"sphere\" \"float zmax\" 0.5\n")).find("partial spheres"), std::string::npos);
   EXPECT_NE(errorOf(scene("ReverseOrientation\nAreaLightSource \"diffuse\"\nShape \"sphere\"\n")).find("turned inwards"),
             std::string::npos);
+}
+
+// pbrt-v4's partial sphere: a ray meets only the part within [zmin, zmax] and phimax (else the far
+// side), under a rotation and a uniform scale; an emissive or empty one is refused.
+TEST(PbrtScene, PartialSphereKeepsOnlyItsPart) {
+  // The unit sphere scaled by 2 and turned 90 degrees about x: object z is world -y.
+  const auto s = loadScene(scene("Rotate 90 1 0 0\nScale 2 2 2\nShape \"sphere\" \"float zmax\" 0.5 \"float phimax\" 180\n"));
+  ASSERT_EQ(s->spheres.size(), 1u);
+  const Sphere& sp = s->spheres[0];
+  EXPECT_TRUE(sp.partial);
+  EXPECT_NEAR(sp.zMax, 1, 1e-6);
+  EXPECT_NEAR(sp.axisZ.y, -1, 1e-6);
+  const RayQuery<kAllEffects> rays(*s);
+  Hit h;
+  // Along -y from y = +5 at x = 0.5, z = 0.1 (object y = 0.1 > 0: phi < 180): the near side at
+  // world y > 0 is object z < 0, kept; from y = -5 the near side has object z near 2 > 1: cut, so
+  // the ray goes on to the far side at world y > 0.
+  ASSERT_TRUE(rays.intersect({0.5f, 5, 0.1f}, {0, -1, 0}, h));
+  EXPECT_GT(h.p.y, 1.9f);
+  ASSERT_TRUE(rays.intersect({0.5f, -5, 0.1f}, {0, 1, 0}, h));
+  EXPECT_GT(h.p.y, 1.9f);
+  EXPECT_GT(h.ng.y, 0.9f);  // the outward normal, seen from inside
+  // Object y < 0 (world z < 0): phi > 180, nothing there.
+  EXPECT_FALSE(rays.intersect({0.5f, 5, -0.1f}, {0, -1, 0}, h));
+  // A full sphere is unchanged: not partial.
+  EXPECT_FALSE(loadScene(scene("Shape \"sphere\" \"float zmin\" -3 \"float phimax\" 400\n"))->spheres[0].partial);
+  EXPECT_NE(errorOf(scene("AreaLightSource \"diffuse\"\nShape \"sphere\" \"float zmax\" 0.5\n")).find("as an area light is not supported"),
+            std::string::npos);
+  EXPECT_NE(errorOf(scene("Shape \"sphere\" \"float zmin\" 0.5 \"float zmax\" 0.5\n")).find("leave no surface"), std::string::npos);
 }
 
 // pbrt-v4's disk under a transform: exact hits on its plane, inside the radii and the angle,
