@@ -939,7 +939,9 @@ void Builder::sphere(const Directive& d) {
   s.radius = float(r * sx);
   if (partial) {  // the object frame's axes and the height range in world units
     s.partial = true;
-    s.zMin = float(z0 * sx), s.zMax = float(z1 * sx), s.phiMax = float(phi * M_PI / 180);
+    // An uncut end keeps everything beyond it (a rounded point just past a pole stays).
+    s.zMin = z0 > -r ? float(z0 * sx) : -INFINITY, s.zMax = z1 < r ? float(z1 * sx) : INFINITY;
+    s.phiMax = float(phi * M_PI / 180);
     s.axisX = toV3({cx.x / sx, cx.y / sx, cx.z / sx}), s.axisY = toV3({cy.x / sx, cy.y / sx, cy.z / sx});
     s.axisZ = toV3({cz.x / sx, cz.y / sx, cz.z / sx});
   }
