@@ -11,9 +11,11 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <stdexcept>
 
 #include "image/image.h"
 #include "renderer/env.h"
+#include "renderer/readers/loop_subdiv.h"
 #include "renderer/readers/obj.h"
 #include "renderer/readers/pbrt_parser.h"
 #include "renderer/readers/ply.h"
@@ -255,6 +257,8 @@ class Builder {
   void addTriangles(const Directive& d, std::vector<V3> P, std::vector<V3> N, std::vector<uint32_t> idx, bool haveN,
                     std::vector<tex::TexCoord> uvs = {});
   void sphere(const Directive& d);
+  void disk(const Directive& d);
+  void loopSubdiv(Directive& d);
   void meshShape(Directive& d);
   void plyShape(Directive& d);
   void bilinearShape(Directive& d);
@@ -1195,8 +1199,13 @@ void Builder::bilinearShape(Directive& d) {
 void Builder::sphere(const Directive& d) {
   const double r = d.params.getFloat("radius", 1);
   const double zmin = d.params.getFloat("zmin", -r), zmax = d.params.getFloat("zmax", r), phimax = d.params.getFloat("phimax", 360);
-  if (zmin > -r || zmax < r || phimax < 360) refuse(d.loc, "Shape 'sphere': partial spheres (zmin, zmax, phimax) are not supported");
   if (!(r > 0)) refuse(d.loc, "Shape 'sphere': the radius must be positive");
+  // pbrt-v4's clamps: zmin, zmax ordered and within [-r, r], phimax within [0, 360].
+  const double z0 = std::clamp(std::min(zmin, zmax), -r, r), z1 = std::clamp(std::max(zmin, zmax), -r, r);
+  const double phi = std::clamp(phimax, 0.0, 360.0);
+  const bool partial = z0 > -r || z1 < r || phi < 360;
+  if (partial && !(z1 > z0 && phi > 0)) refuse(d.loc, "Shape 'sphere': zmin, zmax and phimax leave no surface");
+  if (partial && gs_.area >= 0) refuse(d.loc, "Shape 'sphere': a partial sphere (zmin, zmax, phimax) as an area light is not supported");
   checkAlpha(d);
   d.params.checkAllUsed("Shape 'sphere'");
   // Centre and radius under the CTM: exact only for a similarity (rotation x uniform scale).
@@ -1218,8 +1227,64 @@ void Builder::sphere(const Directive& d) {
   s.center = toV3(applyPoint(m, {0, 0, 0}));
   s.radius = float(r * sx);
   s.axisX = toV3(normD(cx)), s.axisY = toV3(normD(cy)), s.axisZ = toV3(normD(cz));  // the uv's object frame
+  if (partial) {  // the height range in world units
+    s.partial = true;
+    // An uncut end keeps everything beyond it (a rounded point just past a pole stays).
+    s.zMin = z0 > -r ? float(z0 * sx) : -INFINITY, s.zMax = z1 < r ? float(z1 * sx) : INFINITY;
+    s.phiMax = float(phi * M_PI / 180);
+  }
   s.material = sceneMaterialFor(d.loc, float(4 * M_PI * (r * sx) * (r * sx)));
   s_.spheres.push_back(s);
+}
+
+// pbrt-v4's disk (radius, innerradius, height, phimax) under the CTM, exact (renderer/disk.cpp);
+// its normal +z in object space, flipped by ReverseOrientation and by a mirroring transform.
+void Builder::disk(const Directive& d) {
+  const double r = d.params.getFloat("radius", 1), ri = d.params.getFloat("innerradius", 0);
+  const double h = d.params.getFloat("height", 0), phimax = d.params.getFloat("phimax", 360);
+  checkAlpha(d);
+  d.params.checkAllUsed("Shape 'disk'");
+  if (!(r > ri && ri >= 0) || !std::isfinite(r)) refuse(d.loc, "Shape 'disk': needs radius > innerradius >= 0");
+  if (!(phimax > 0)) refuse(d.loc, "Shape 'disk': phimax must be positive");
+  if (!std::isfinite(h)) refuse(d.loc, "Shape 'disk': height must be finite");
+  const M4& m = gs_.ctm;
+  if (m(3, 0) != 0 || m(3, 1) != 0 || m(3, 2) != 0 || m(3, 3) != 1)
+    refuse(d.loc, "Shape 'disk' under a projective transform is not supported");
+  double a[12];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 4; ++j) a[4 * i + j] = m(i, j);
+  const float phi = float(std::min(phimax, 360.0) * M_PI / 180);  // pbrt-v4 clamps phimax to 360
+  Disk dk;
+  try {
+    dk = makeDisk(a, float(r), float(ri), float(h), std::min(phi, 2 * kPi), gs_.reverse != (det3(m) < 0), 0);
+  } catch (const std::invalid_argument& e) {
+    refuse(d.loc, std::string("Shape 'disk': ") + e.what());
+  }
+  dk.material = sceneMaterialFor(d.loc, dk.area);
+  s_.disks.push_back(dk);
+}
+
+// pbrt-v4's loopsubdiv (levels, indices, P): refined into its limit-surface triangle mesh with
+// limit normals (readers/loop_subdiv), which then enters as a trianglemesh with N would.
+void Builder::loopSubdiv(Directive& d) {
+  const int levels = d.params.getInt("levels", 3);
+  std::vector<V3> P = toPoints(d.params.getNums("P", {"point3", "point"}, 3));
+  if (P.empty()) refuse(d.loc, "Shape 'loopsubdiv': no \"point3 P\"");
+  const std::vector<double> iv = d.params.getNums("indices", {"integer"}, 3);
+  if (iv.empty()) refuse(d.loc, "Shape 'loopsubdiv': no \"integer indices\"");
+  std::vector<uint32_t> idx = toIndices(d, iv);
+  checkIndices(d, idx, P.size());
+  checkAlpha(d);
+  d.params.checkAllUsed("Shape 'loopsubdiv'");
+  // A few hundred bytes per triangle in the scene (mesh, faces, Embree BVH): about 0.5 GB.
+  constexpr size_t kMaxTriangles = size_t(1) << 21;
+  SubdividedMesh m;
+  try {
+    m = loopSubdivide(levels, idx, P, kMaxTriangles);
+  } catch (const std::invalid_argument& e) {
+    refuse(d.loc, std::string("Shape 'loopsubdiv': ") + e.what());
+  }
+  addTriangles(d, std::move(m.positions), std::move(m.normals), std::move(m.indices), true);
 }
 
 void Builder::shapeDirective(Directive& d) {
@@ -1229,8 +1294,9 @@ void Builder::shapeDirective(Directive& d) {
   if (t == "plymesh") return plyShape(d);
   if (t == "sphere") return sphere(d);
   if (t == "bilinearmesh") return bilinearShape(d);
-  if (t == "disk") refuse(d.loc, "Shape 'disk' is not supported (no exact disk primitive; use a trianglemesh)");
-  refuse(d.loc, "Shape '" + t + "' is not supported (supported: trianglemesh, plymesh, sphere, bilinearmesh)");
+  if (t == "disk") return disk(d);
+  if (t == "loopsubdiv") return loopSubdiv(d);
+  refuse(d.loc, "Shape '" + t + "' is not supported (supported: trianglemesh, plymesh, sphere, disk, bilinearmesh, loopsubdiv)");
 }
 
 // ---- camera, film, sampler, integrator, options ----
@@ -1461,7 +1527,17 @@ std::string hashOfBuilt(const Scene& scene, uint64_t salt) {
     const uint8_t flags = uint8_t(m.twoSidedEmission);
     bytes(&flags, 1);
   }
-  for (const Sphere& sp : scene.spheres) bytes(&sp, sizeof sp);
+  for (const Sphere& sp : scene.spheres) {  // field by field: the struct has padding
+    bytes(&sp.center, sizeof sp.center), bytes(&sp.radius, sizeof sp.radius), bytes(&sp.material, sizeof sp.material);
+    if (sp.partial)
+      for (float f : {sp.zMin, sp.zMax, sp.phiMax, sp.axisX.x, sp.axisX.y, sp.axisX.z, sp.axisZ.x, sp.axisZ.y, sp.axisZ.z})
+        bytes(&f, sizeof f);
+  }
+  for (const Disk& dk : scene.disks) {  // field by field: the struct has padding
+    bytes(dk.toWorld, sizeof dk.toWorld);
+    for (float f : {dk.radius, dk.innerRadius, dk.height, dk.phiMax, dk.n.x, dk.n.y, dk.n.z}) bytes(&f, sizeof f);
+    bytes(&dk.material, sizeof dk.material);
+  }
   for (const PointLight& pl : scene.pointLights) bytes(&pl, sizeof pl);
   for (const SpotLight& pl : scene.spotLights) bytes(&pl, sizeof pl);
   for (const DistantLight& pl : scene.distantLights) bytes(&pl, sizeof pl);
