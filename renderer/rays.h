@@ -14,7 +14,9 @@ struct Hit {
   float t;
   float scale;  // magnitude of the data p was computed from: the ray-offset scale (vecmath.h)
   uint32_t material;
-  const Mesh::Face* face = nullptr;  // the triangle hit (null for spheres): solid-angle light pdfs
+  // The triangle hit (null for spheres and for triangles inside instances, which never emit):
+  // solid-angle light pdfs.
+  const Mesh::Face* face = nullptr;
   const Sphere* sphere = nullptr;    // the sphere hit (null for triangles): its cone pdf
   float u = 0, v = 0;  // surface parameters at p (the triangle's barycentrics; 0 on spheres): ShadingContext
 };
@@ -54,6 +56,7 @@ class RayQuery {
     rtcIntersect1(s_.rtc, &ctx, &rh);
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
     hit.t = rh.ray.tfar;
+    if (rh.hit.instID[0] != RTC_INVALID_GEOMETRY_ID) return instanceHit(rh, hit);
     if constexpr ((F & kSpheres) != 0) {
       if (rh.hit.geomID == s_.sphereGeomId) {
         const Sphere& sp = s_.spheres[rh.hit.primID];
@@ -107,6 +110,35 @@ class RayQuery {
 
  private:
   const Scene& s_;
+
+  // A triangle of a prototype placed by an instance: the point and normals computed in
+  // prototype space (as for a scene mesh), then mapped to the world (normals by the inverse
+  // transpose, so a non-uniform scale keeps them perpendicular to the surface).
+  bool instanceHit(const RTCRayHit& rh, Hit& hit) const {
+    const Instance& in = s_.instances[rh.hit.instID[0] - s_.firstInstanceGeomId];
+    const Mesh& m = s_.prototypes[in.prototype].meshes[rh.hit.geomID];
+    const uint32_t prim = rh.hit.primID;
+    const Mesh::Face& face = m.faces[prim];
+    const float u = rh.hit.u, v = rh.hit.v, w = 1.0f - u - v;
+    hit.p = in.point(w * face.p0 + u * face.p1 + v * face.p2);
+    hit.scale = in.offsetScale(face.scale);
+    hit.ng = normalize(in.normal(face.n));
+    hit.ns = hit.ng;
+    hit.face = nullptr;
+    hit.sphere = nullptr;
+    hit.u = u, hit.v = v;
+    if ((F & kShadingNormals) && !m.normals.empty()) {
+      const uint32_t i0 = m.indices[size_t(3) * prim], i1 = m.indices[size_t(3) * prim + 1], i2 = m.indices[size_t(3) * prim + 2];
+      const V3 n = in.normal(w * m.normals[i0] + u * m.normals[i1] + v * m.normals[i2]);
+      const float len = length(n);
+      if (len > 0) {
+        hit.ns = n * (1.0f / len);
+        if (dot(hit.ns, hit.ng) < 0) hit.ns = -hit.ns;
+      }
+    }
+    hit.material = m.materials[prim];
+    return true;
+  }
 };
 
 }  // namespace sph::render

@@ -1,5 +1,5 @@
 // Scene finalisation: effect-set derivation, light distribution and the Embree BVH
-// (triangle meshes + one user geometry for analytic spheres).
+// (triangle meshes, one user geometry for analytic spheres, instances of prototypes' BVHs).
 #include "renderer/scene.h"
 
 #include <cstdio>
@@ -127,6 +127,8 @@ Scene::Scene() {
 
 Scene::~Scene() {
   if (rtc) rtcReleaseScene(rtc);
+  for (const Prototype& p : prototypes)
+    if (p.rtc) rtcReleaseScene(p.rtc);
   if (device) rtcReleaseDevice(device);
 }
 
@@ -152,43 +154,90 @@ void Scene::checkEmitterSizes() const {
   }
 }
 
-void Scene::build() {
-  // Degenerate triangles (zero or non-finite area) are dropped with one warning per mesh.
+namespace {
+
+// Drops the degenerate triangles of m (zero or non-finite area), fills its Face cache and widens
+// [lo, hi] by its triangles; returns the number dropped.
+size_t prepareMesh(Mesh& m, std::vector<bool>& used, V3& lo, V3& hi) {
+  std::vector<uint32_t> idx, mats;
+  idx.reserve(m.indices.size()), mats.reserve(m.materials.size());
+  size_t dropped = 0;
+  for (size_t t = 0; t * 3 < m.indices.size(); ++t) {
+    const V3 a = m.positions[m.indices[3 * t]], b = m.positions[m.indices[3 * t + 1]], c = m.positions[m.indices[3 * t + 2]];
+    const float len = length(cross(b - a, c - a));
+    if (!(len > 0) || !std::isfinite(len)) {
+      ++dropped;
+      continue;
+    }
+    for (int k = 0; k < 3; ++k) idx.push_back(m.indices[3 * t + k]);
+    mats.push_back(m.materials[t]);
+    used[m.materials[t]] = true;
+    for (V3 p : {a, b, c}) lo = vmin(lo, p), hi = vmax(hi, p);
+  }
+  m.indices = std::move(idx);
+  m.materials = std::move(mats);
+  m.faces.resize(m.materials.size());
+  for (size_t t = 0; t < m.faces.size(); ++t) {
+    const V3 p0 = m.positions[m.indices[3 * t]], p1 = m.positions[m.indices[3 * t + 1]], p2 = m.positions[m.indices[3 * t + 2]];
+    const V3 c = cross(p1 - p0, p2 - p0);
+    m.faces[t] = {p0, p1, p2, normalize(c), std::max(maxAbsComp(p0), std::max(maxAbsComp(p1), maxAbsComp(p2))),
+                  0.5f * length(c)};
+  }
+  return dropped;
+}
+
+// The inverse transpose of the instance's linear part (in double) and its rows' absolute sums;
+// false if the map is singular or not finite.
+bool finishInstance(Instance& in) {
+  double a[3][3];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 4; ++j)
+      if (!std::isfinite(in.xfm[i][j])) return false;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) a[i][j] = in.xfm[i][j];
+  // Cofactor matrix C: (A^-1)^T = C / det A.
+  double c[3][3];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      const int i1 = (i + 1) % 3, i2 = (i + 2) % 3, j1 = (j + 1) % 3, j2 = (j + 2) % 3;
+      c[i][j] = a[i1][j1] * a[i2][j2] - a[i1][j2] * a[i2][j1];
+    }
+  const double det = a[0][0] * c[0][0] + a[0][1] * c[0][1] + a[0][2] * c[0][2];
+  if (!(std::fabs(det) > 0) || !std::isfinite(det)) return false;
+  for (int i = 0; i < 3; ++i) {
+    in.rowAbs[i] = float(std::fabs(a[i][0]) + std::fabs(a[i][1]) + std::fabs(a[i][2]));
+    for (int j = 0; j < 3; ++j) in.normalXfm[i][j] = float(c[i][j] / det);
+  }
+  return true;
+}
+
+void attachMesh(RTCDevice device, RTCScene scene, const Mesh& m) {
+  RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float),
+                                                         m.positions.size()));
+  for (size_t i = 0; i < m.positions.size(); ++i)
+    vb[3 * i] = m.positions[i].x, vb[3 * i + 1] = m.positions[i].y, vb[3 * i + 2] = m.positions[i].z;
+  auto* ib = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t),
+                                                            m.indices.size() / 3));
+  std::copy(m.indices.begin(), m.indices.end(), ib);
+  rtcCommitGeometry(g);
+  rtcAttachGeometry(scene, g);  // geomID = mesh index (attached in order)
+  rtcReleaseGeometry(g);
+}
+
+}  // namespace
+
+// Degenerate triangles (zero or non-finite area) are dropped with one warning per mesh.
+void Scene::prepareGeometry(std::vector<bool>& used) {
   bool any = false;
   size_t degenerate = 0;
   boundsMin = V3(INFINITY), boundsMax = V3(-INFINITY);
-  std::vector<bool> used(materials.size(), false);
   for (Mesh& m : meshes) {
-    std::vector<uint32_t> idx, mats;
-    size_t dropped = 0;
-    for (size_t t = 0; t * 3 < m.indices.size(); ++t) {
-      const V3 a = m.positions[m.indices[3 * t]], b = m.positions[m.indices[3 * t + 1]],
-               c = m.positions[m.indices[3 * t + 2]];
-      const V3 n = cross(b - a, c - a);
-      const float len = length(n);
-      if (!(len > 0) || !std::isfinite(len)) {
-        ++dropped;
-        continue;
-      }
-      for (int k = 0; k < 3; ++k) idx.push_back(m.indices[3 * t + k]);
-      mats.push_back(m.materials[t]);
-      used[m.materials[t]] = true;
-      for (V3 p : {a, b, c}) boundsMin = vmin(boundsMin, p), boundsMax = vmax(boundsMax, p);
-      any = true;
-    }
+    const size_t dropped = prepareMesh(m, used, boundsMin, boundsMax);
+    any = any || !m.indices.empty();
     degenerate += dropped;
     if (dropped)
       warnings.push_back("mesh '" + m.name + "': skipped " + std::to_string(dropped) + " degenerate triangle(s)");
-    m.indices = std::move(idx);
-    m.materials = std::move(mats);
-    m.faces.resize(m.materials.size());
-    for (size_t t = 0; t < m.faces.size(); ++t) {
-      const V3 p0 = m.positions[m.indices[3 * t]], p1 = m.positions[m.indices[3 * t + 1]],
-               p2 = m.positions[m.indices[3 * t + 2]];
-      const V3 c = cross(p1 - p0, p2 - p0);
-      m.faces[t] = {p0, p1, p2, normalize(c), std::max(maxAbsComp(p0), std::max(maxAbsComp(p1), maxAbsComp(p2))),
-                    0.5f * length(c)};
-    }
   }
   for (const Sphere& s : spheres) {
     used[s.material] = true;
@@ -196,6 +245,8 @@ void Scene::build() {
     boundsMax = vmax(boundsMax, s.center + V3(s.radius));
     any = true;
   }
+  prepareInstances(used);
+  any = any || boundsMin.x <= boundsMax.x;
   if (!any)
     throw std::runtime_error(path + ": scene has no geometry" +
                              (degenerate ? " (its " + std::to_string(degenerate) +
@@ -204,15 +255,66 @@ void Scene::build() {
   sceneScale = std::max(maxComp(vmax(-boundsMin, boundsMax)), 1e-30f);
   checkEmitterSizes();
   sceneRadius = 0.5f * length(boundsMax - boundsMin);
+}
 
-  // Effect set: lobes of materials actually assigned to geometry, plus the light types present.
+// Prototypes of at least one instance: their meshes as the scene's own (no emitters: pbrt-v4
+// ignores area lights in instances, here they are refused); each instance's normal map, and its
+// prototype's bounds mapped to the world.
+void Scene::prepareInstances(std::vector<bool>& used) {
+  std::vector<bool> placed(prototypes.size(), false);
+  for (size_t i = 0; i < instances.size(); ++i) {
+    Instance& in = instances[i];
+    if (in.prototype >= prototypes.size())
+      throw std::runtime_error(path + ": instance " + std::to_string(i) + " names prototype " + std::to_string(in.prototype) +
+                               " of " + std::to_string(prototypes.size()));
+    if (!finishInstance(in))
+      throw std::runtime_error(path + ": instance " + std::to_string(i) + " of '" + prototypes[in.prototype].name +
+                               "': its transform is singular or not finite");
+    placed[in.prototype] = true;
+  }
+  for (size_t k = 0; k < prototypes.size(); ++k) {
+    Prototype& pr = prototypes[k];
+    if (!placed[k]) continue;
+    for (Mesh& m : pr.meshes) {
+      for (uint32_t mat : m.materials)
+        if (materials[mat].emissive())
+          throw std::runtime_error(path + ": object '" + pr.name + "' (mesh '" + m.name + "') has the emissive material '" +
+                                   materials[mat].name +
+                                   "': emitters inside instanced objects are not supported (write the emitter out "
+                                   "as a shape of its own)");
+      if (const size_t dropped = prepareMesh(m, used, pr.boundsMin, pr.boundsMax))
+        warnings.push_back("object '" + pr.name + "', mesh '" + m.name + "': skipped " + std::to_string(dropped) +
+                           " degenerate triangle(s)");
+    }
+  }
+  for (const Instance& in : instances) {
+    const Prototype& pr = prototypes[in.prototype];
+    if (!(pr.boundsMin.x <= pr.boundsMax.x)) continue;  // no triangles
+    for (int c = 0; c < 8; ++c) {
+      const V3 p = in.point({(c & 1) ? pr.boundsMax.x : pr.boundsMin.x, (c & 2) ? pr.boundsMax.y : pr.boundsMin.y,
+                             (c & 4) ? pr.boundsMax.z : pr.boundsMin.z});
+      boundsMin = vmin(boundsMin, p), boundsMax = vmax(boundsMax, p);
+    }
+  }
+}
+
+// Effect set: lobes of materials actually assigned to geometry, plus the geometry kinds present
+// (the light types are added by collectLights).
+void Scene::deriveEffects(const std::vector<bool>& used) {
   effects = 0;
   for (size_t i = 0; i < materials.size(); ++i)
     if (used[i]) effects |= materials[i].lobes;
   if (!spheres.empty()) effects |= kSpheres;
   for (const Mesh& m : meshes)
     if (!m.normals.empty() && !m.indices.empty()) effects |= kShadingNormals;
+  std::vector<bool> placed(prototypes.size(), false);
+  for (const Instance& in : instances) placed[in.prototype] = true;
+  for (size_t k = 0; k < prototypes.size(); ++k)
+    for (const Mesh& m : prototypes[k].meshes)
+      if (placed[k] && !m.normals.empty() && !m.indices.empty()) effects |= kShadingNormals;
+}
 
+void Scene::collectLights() {
   lights.clear();
   for (uint32_t mi = 0; mi < meshes.size(); ++mi) {
     const Mesh& m = meshes[mi];
@@ -251,8 +353,11 @@ void Scene::build() {
     hasEnv = false;
     envMap.reset();
   }
-  // Selection by power; pdf of a triangle = weight/total, so the area pdf of an emitter point is
-  // pi * avg(Le) / total for every emissive triangle and sphere (see integrator).
+}
+
+// Selection by power; pdf of a triangle = weight/total, so the area pdf of an emitter point is
+// pi * avg(Le) / total for every emissive triangle and sphere (see integrator).
+void Scene::buildLightDistribution() {
   double total = 0;
   lightCdf.clear();
   for (const LightRef& l : lights) total += l.weight;
@@ -267,23 +372,14 @@ void Scene::build() {
   for (const LightRef& l : lights) lightSel.push_back(float(l.weight / total));
   for (Material& m : materials)
     m.emitAreaPdf = m.emissive() && total > 0 ? float(kPi * double(avg(m.emission)) / total) : 0.0f;
+}
 
-  // Embree BVH.
+// The Embree BVH: the scene's meshes (geomID = mesh index), one user geometry for the spheres,
+// then one instance geometry per instance over its prototype's own BVH (built once).
+void Scene::buildBvh() {
   rtc = rtcNewScene(device);
   rtcSetSceneBuildQuality(rtc, RTC_BUILD_QUALITY_HIGH);
-  for (Mesh& m : meshes) {
-    RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                           3 * sizeof(float), m.positions.size()));
-    for (size_t i = 0; i < m.positions.size(); ++i)
-      vb[3 * i] = m.positions[i].x, vb[3 * i + 1] = m.positions[i].y, vb[3 * i + 2] = m.positions[i].z;
-    auto* ib = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                              3 * sizeof(uint32_t), m.indices.size() / 3));
-    std::copy(m.indices.begin(), m.indices.end(), ib);
-    rtcCommitGeometry(g);
-    rtcAttachGeometry(rtc, g);  // geomID = mesh index (attached in order)
-    rtcReleaseGeometry(g);
-  }
+  for (const Mesh& m : meshes) attachMesh(device, rtc, m);
   if (!spheres.empty()) {
     RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
     rtcSetGeometryUserPrimitiveCount(g, unsigned(spheres.size()));
@@ -295,8 +391,37 @@ void Scene::build() {
     sphereGeomId = rtcAttachGeometry(rtc, g);
     rtcReleaseGeometry(g);
   }
+  std::vector<bool> placed(prototypes.size(), false);
+  for (const Instance& in : instances) placed[in.prototype] = true;
+  for (size_t k = 0; k < prototypes.size(); ++k) {
+    if (!placed[k]) continue;
+    Prototype& pr = prototypes[k];
+    pr.rtc = rtcNewScene(device);
+    rtcSetSceneBuildQuality(pr.rtc, RTC_BUILD_QUALITY_HIGH);
+    for (const Mesh& m : pr.meshes) attachMesh(device, pr.rtc, m);
+    rtcCommitScene(pr.rtc);
+  }
+  for (size_t i = 0; i < instances.size(); ++i) {
+    RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
+    rtcSetGeometryInstancedScene(g, prototypes[instances[i].prototype].rtc);
+    rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT3X4_ROW_MAJOR, &instances[i].xfm[0][0]);
+    rtcCommitGeometry(g);
+    const unsigned id = rtcAttachGeometry(rtc, g);
+    rtcReleaseGeometry(g);
+    if (i == 0) firstInstanceGeomId = id;
+    if (id != firstInstanceGeomId + i) throw std::runtime_error(path + ": Embree numbered the instances out of order");
+  }
   rtcCommitScene(rtc);
   if (rtcGetDeviceError(device) != RTC_ERROR_NONE) throw std::runtime_error(path + ": Embree failed to build the scene");
+}
+
+void Scene::build() {
+  std::vector<bool> used(materials.size(), false);
+  prepareGeometry(used);
+  deriveEffects(used);
+  collectLights();
+  buildLightDistribution();
+  buildBvh();
 }
 
 std::string effectsSummary(const Scene& s) { return effectsToString(s.effects); }

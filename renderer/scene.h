@@ -47,6 +47,45 @@ struct Mesh {
   std::vector<Face> faces;
 };
 
+// A set of meshes built once into an Embree scene of its own and placed in the world by any number
+// of instances (object instancing: pbrt-v4's ObjectBegin, Mitsuba 3's shapegroup, the JSON
+// scene's prototypes). Its meshes are in the prototype's own space; none may emit (light
+// sampling sees only the scene's own emitters).
+struct Prototype {
+  std::string name;
+  std::vector<Mesh> meshes;
+  V3 boundsMin{INFINITY}, boundsMax{-INFINITY};  // of its triangles (Scene::build)
+  RTCScene rtc = nullptr;                        // owned by the Scene (released with it)
+};
+
+// One placement of a prototype: the affine map p -> A p + t from prototype space to the world.
+struct Instance {
+  uint32_t prototype = 0;
+  float xfm[3][4] = {{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}};  // rows of [A | t]
+  // Filled by Scene::build: the inverse transpose of A (normals are covectors) and, per row,
+  // sum_j |A_ij| (the ray-offset scale of a transformed point, see Hit::scale).
+  float normalXfm[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  float rowAbs[3] = {1, 1, 1};
+  V3 point(V3 p) const {
+    return {xfm[0][0] * p.x + xfm[0][1] * p.y + xfm[0][2] * p.z + xfm[0][3],
+            xfm[1][0] * p.x + xfm[1][1] * p.y + xfm[1][2] * p.z + xfm[1][3],
+            xfm[2][0] * p.x + xfm[2][1] * p.y + xfm[2][2] * p.z + xfm[2][3]};
+  }
+  // A unit prototype-space normal to the world (unnormalised).
+  V3 normal(V3 n) const {
+    return {normalXfm[0][0] * n.x + normalXfm[0][1] * n.y + normalXfm[0][2] * n.z,
+            normalXfm[1][0] * n.x + normalXfm[1][1] * n.y + normalXfm[1][2] * n.z,
+            normalXfm[2][0] * n.x + normalXfm[2][1] * n.y + normalXfm[2][2] * n.z};
+  }
+  // The magnitude of the data of a world point mapped from prototype data of magnitude s: bounds
+  // the rounding error of A p + t as Face::scale does for a world-space triangle.
+  float offsetScale(float s) const {
+    float r = 0;
+    for (int i = 0; i < 3; ++i) r = std::max(r, std::fabs(xfm[i][3]) + rowAbs[i] * s);
+    return r;
+  }
+};
+
 struct Sphere {
   V3 center;
   float radius = 1;
@@ -167,6 +206,8 @@ class Scene {
   std::vector<Material> materials;
   std::vector<Mesh> meshes;
   std::vector<Sphere> spheres;
+  std::vector<Prototype> prototypes;
+  std::vector<Instance> instances;  // each is one Embree instance geometry (geomID firstInstanceGeomId + index)
   std::vector<PointLight> pointLights;
   std::vector<SpotLight> spotLights;
   std::vector<DistantLight> distantLights;
@@ -191,6 +232,7 @@ class Scene {
   RTCDevice device = nullptr;
   RTCScene rtc = nullptr;
   unsigned sphereGeomId = RTC_INVALID_GEOMETRY_ID;
+  unsigned firstInstanceGeomId = RTC_INVALID_GEOMETRY_ID;
 
   // After meshes/spheres/lights are filled: validates, drops degenerate triangles, derives the
   // effect set and light distribution, builds the BVH.
@@ -198,6 +240,13 @@ class Scene {
 
  private:
   void checkEmitterSizes() const;  // see scene.cpp
+  // The phases of build(), in order.
+  void prepareGeometry(std::vector<bool>& used);
+  void prepareInstances(std::vector<bool>& used);
+  void deriveEffects(const std::vector<bool>& used);
+  void collectLights();
+  void buildLightDistribution();
+  void buildBvh();
 };
 
 }  // namespace sph::render

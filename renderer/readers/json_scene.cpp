@@ -456,6 +456,42 @@ class SceneParser {
     for (size_t i = 0; i < meshes.size(); ++i) mesh(meshes[i], "/meshes/" + std::to_string(i), i, dir);
   }
 
+  // Named sets of meshes (entries as in 'meshes', in the prototype's own space) for 'instances'.
+  void prototypes(const json& ps, const fs::path& dir) {
+    if (!ps.is_object()) c_.fail("/prototypes", "'prototypes' must be an object of name -> {\"meshes\": [...]}");
+    for (auto it = ps.begin(); it != ps.end(); ++it) {
+      const std::string ptr = "/prototypes/" + it.key();
+      c_.allowKeys(it.value(), ptr, {"meshes"}, "prototype");
+      if (!it.value().contains("meshes") || !it.value()["meshes"].is_array())
+        c_.fail(ptr, "a prototype needs 'meshes' (an array of meshes)");
+      const json& ms = it.value()["meshes"];
+      const size_t first = s_.meshes.size();
+      for (size_t i = 0; i < ms.size(); ++i) mesh(ms[i], ptr + "/meshes/" + std::to_string(i), i, dir);
+      Prototype pr;
+      pr.name = it.key();
+      for (size_t i = first; i < s_.meshes.size(); ++i) {
+        for (uint32_t m : s_.meshes[i].materials)
+          if (s_.materials[m].emissive())
+            c_.fail(ptr + "/meshes/" + std::to_string(i - first),
+                    "material " + shown(s_.materials[m].name) +
+                        " emits: emitters inside prototypes are not supported (light sampling sees only the scene's own "
+                        "meshes and spheres)");
+        pr.meshes.push_back(std::move(s_.meshes[i]));
+      }
+      s_.meshes.resize(first);
+      prototypeIds_[it.key()] = uint32_t(s_.prototypes.size());
+      s_.prototypes.push_back(std::move(pr));
+    }
+  }
+
+  // Placements of prototypes: p -> T R S p (translate, rotate [degrees, axis], scale: a number or
+  // per axis), or a 'matrix' of 3 rows [a b c t].
+  void instances(const json& is) {
+    if (!is.is_array()) c_.fail("/instances", "'instances' must be an array");
+    s_.instances.reserve(is.size());
+    for (size_t i = 0; i < is.size(); ++i) s_.instances.push_back(instance(is[i], "/instances/" + std::to_string(i)));
+  }
+
   void spheres(const json& sp) {
     if (!sp.is_array()) c_.fail("/spheres", "'spheres' must be an array");
     for (size_t i = 0; i < sp.size(); ++i) {
@@ -519,6 +555,52 @@ class SceneParser {
   Scene& s_;
   uint64_t& hash_;
   std::map<std::string, int> matIds_;
+  std::map<std::string, uint32_t> prototypeIds_;
+
+  Instance instance(const json& j, const std::string& ptr) const {
+    c_.allowKeys(j, ptr, {"prototype", "matrix", "translate", "rotate", "scale"}, "instance");
+    if (!j.contains("prototype")) c_.fail(ptr, "an instance needs a 'prototype'");
+    const std::string name = c_.string(j["prototype"], ptr + "/prototype");
+    const auto it = prototypeIds_.find(name);
+    if (it == prototypeIds_.end()) c_.fail(ptr + "/prototype", "unknown prototype " + shown(name));
+    Instance in;
+    in.prototype = it->second;
+    if (j.contains("matrix")) {
+      if (j.contains("translate") || j.contains("rotate") || j.contains("scale"))
+        c_.fail(ptr, "an instance has either a 'matrix' or 'translate'/'rotate'/'scale'");
+      const json& m = j["matrix"];
+      if (!m.is_array() || m.size() != 3) c_.fail(ptr + "/matrix", "'matrix' must be 3 rows of 4 numbers [a, b, c, t]");
+      for (int r = 0; r < 3; ++r) {
+        const std::string rp = ptr + "/matrix/" + std::to_string(r);
+        if (!m[size_t(r)].is_array() || m[size_t(r)].size() != 4) c_.fail(rp, "expected a row of 4 numbers");
+        for (int k = 0; k < 4; ++k) in.xfm[r][k] = c_.num(m[size_t(r)][size_t(k)], rp + "/" + std::to_string(k));
+      }
+      return in;
+    }
+    const V3 sc = j.contains("scale") ? c_.vec(j["scale"], ptr + "/scale") : V3(1.0f);
+    double rot[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    if (j.contains("rotate")) rotation(j["rotate"], ptr + "/rotate", rot);
+    const V3 t = j.contains("translate") ? c_.vec(j["translate"], ptr + "/translate") : V3(0.0f);
+    for (int r = 0; r < 3; ++r) {
+      for (int k = 0; k < 3; ++k) in.xfm[r][k] = float(rot[r][k] * double(sc[k]));
+      in.xfm[r][3] = t[r];
+    }
+    return in;
+  }
+
+  // [degrees, x, y, z]: Rodrigues' rotation about the (normalised) axis.
+  void rotation(const json& j, const std::string& ptr, double r[3][3]) const {
+    if (!j.is_array() || j.size() != 4) c_.fail(ptr, "'rotate' must be [degrees, x, y, z] (an angle and an axis)");
+    const double deg = c_.num(j[0], ptr + "/0");
+    double a[3] = {c_.num(j[1], ptr + "/1"), c_.num(j[2], ptr + "/2"), c_.num(j[3], ptr + "/3")};
+    const double len = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+    if (!(len > 0) || !std::isfinite(len)) c_.fail(ptr, "'rotate': the axis must be a non-zero vector");
+    for (double& x : a) x /= len;
+    const double th = deg * M_PI / 180, c = std::cos(th), s = std::sin(th);
+    for (int i = 0; i < 3; ++i)
+      for (int k = 0; k < 3; ++k) r[i][k] = (i == k ? c : 0) + (1 - c) * a[i] * a[k];
+    r[0][1] -= s * a[2], r[0][2] += s * a[1], r[1][0] += s * a[2], r[1][2] -= s * a[0], r[2][0] -= s * a[1], r[2][1] += s * a[0];
+  }
 
   int matRef(const json& j, const std::string& ptr) const {
     const std::string name = c_.string(j, ptr);
@@ -594,7 +676,7 @@ std::shared_ptr<Scene> readJsonScene(const std::string& path) {
   const json root = parseDocument(path, text);
   const LineMap lines(path, text);
   const JsonCtx c(path, lines);
-  c.allowKeys(root, "", {"image", "camera", "materials", "meshes", "spheres", "lights", "comment"}, "scene");
+  c.allowKeys(root, "", {"image", "camera", "materials", "meshes", "prototypes", "instances", "spheres", "lights", "comment"}, "scene");
   if (root.contains("image")) {
     const json& im = root["image"];
     c.allowKeys(im, "/image", {"width", "height"}, "image");
@@ -606,6 +688,8 @@ std::shared_ptr<Scene> readJsonScene(const std::string& path) {
   SceneParser parts(c, s, hash);
   if (root.contains("materials")) parts.materials(root["materials"]);
   if (root.contains("meshes")) parts.meshes(root["meshes"], fs::path(path).parent_path());
+  if (root.contains("prototypes")) parts.prototypes(root["prototypes"], fs::path(path).parent_path());
+  if (root.contains("instances")) parts.instances(root["instances"]);
   if (root.contains("spheres")) parts.spheres(root["spheres"]);
   if (root.contains("lights")) parts.lights(root["lights"], fs::path(path).parent_path());
   s.hash = hashHex(hash);

@@ -196,6 +196,8 @@ class Builder {
   std::string summary_;  // how the file's sampler and integrator settings were mapped
   void note(const std::string& s) { summary_.append(summary_.empty() ? "Mitsuba settings: " : "; ").append(s); }
   uint64_t hash_ = 0;
+  std::map<const Object*, uint32_t> groups_;  // shapegroup -> Scene::prototypes
+  Prototype* group_ = nullptr;                // the shapegroup whose shapes are being read
 
   void sensor(const Object& o);
   void film(const Plugin& sensor, const Object& o, double& aspect);
@@ -203,6 +205,8 @@ class Builder {
   void integrator(const Object& o);
   void emitter(const Object& o);
   void shape(const Object& o);
+  uint32_t shapegroup(const Object& o);
+  void instance(const Object& o);
   Material bsdf(const Object& o, bool twoSided);
   uint32_t material(const Plugin& shape);
   Geometry analytic(const Plugin& p, const std::string& type);
@@ -229,7 +233,7 @@ void Builder::run() {
     note("no integrator (Mitsuba's path, unbounded depth) -> --max-depth 1024");
   }
   s_.fileSettings.summary = summary_;
-  if (s_.meshes.empty() && s_.spheres.empty()) mitsuba::failAt(d_.scene->loc, "the scene has no shapes");
+  if (s_.meshes.empty() && s_.spheres.empty() && s_.instances.empty()) mitsuba::failAt(d_.scene->loc, "the scene has no shapes");
 }
 
 void Builder::sensor(const Object& o) {
@@ -577,7 +581,7 @@ void Builder::addMesh(const Plugin& p, Geometry g, const Mat4& m, bool reverse, 
     mesh.materials.push_back(mat);
   }
   if (mesh.indices.empty()) p.refuse("the mesh has no faces");
-  s_.meshes.push_back(std::move(mesh));
+  (group_ ? group_->meshes : s_.meshes).push_back(std::move(mesh));
 }
 
 // Mitsuba's vertex normals of a mesh without any (src/render/mesh.cpp, recompute_vertex_normals):
@@ -599,10 +603,60 @@ void smoothNormals(Geometry& g) {
   for (V3& n : g.normals) n = length(n) > 0 ? normalize(n) : V3(0.f);
 }
 
-void Builder::shape(const Object& o) {
+// Mitsuba 3's shapegroup (src/shapes/shapegroup.cpp): its shapes, each in its own to_world, built
+// once as a prototype; not drawn itself. Emitters and nested groups or instances are refused
+// (Mitsuba refuses the latter too).
+uint32_t Builder::shapegroup(const Object& o) {
+  if (const auto it = groups_.find(&o); it != groups_.end()) return it->second;
   const Plugin p(d_, o);
+  Prototype pr;
+  pr.name = o.id;
+  s_.prototypes.push_back(std::move(pr));
+  const uint32_t id = uint32_t(s_.prototypes.size() - 1);
+  groups_[&o] = id;
+  for (const Object* c : p.children("shape")) {
+    if (c->type == "shapegroup" || c->type == "instance")
+      mitsuba::failAt(c->loc, describe(*c) + " inside " + describe(o) + ": shapegroups cannot be nested");
+    if (c->type == "sphere")
+      mitsuba::failAt(c->loc, describe(*c) + " inside " + describe(o) + ": spheres inside shapegroups are not supported");
+    group_ = &s_.prototypes[id];
+    shape(*c);
+    group_ = nullptr;
+  }
+  p.done();
+  return id;
+}
+
+// Mitsuba 3's instance (src/shapes/instance.cpp): a shapegroup placed by to_world.
+void Builder::instance(const Object& o) {
+  const Plugin p(d_, o);
+  const auto groups = p.children("shape");
+  if (groups.size() != 1 || groups[0]->type != "shapegroup") p.refuse("an instance references exactly one shapegroup");
+  Instance in;
+  in.prototype = shapegroup(*groups[0]);
+  const Mat4 m = p.transform("to_world");
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) in.xfm[r][c] = float(m(r, c));
+  p.done();
+  s_.instances.push_back(in);
+}
+
+void Builder::shape(const Object& o) {
   const std::string& t = o.type;
+  if (t == "shapegroup") {
+    if (group_) mitsuba::failAt(o.loc, describe(o) + ": shapegroups cannot be nested");
+    shapegroup(o);
+    return;
+  }
+  if (t == "instance") {
+    if (group_) mitsuba::failAt(o.loc, describe(o) + " inside a shapegroup is not supported (no nested instancing)");
+    return instance(o);
+  }
+  const Plugin p(d_, o);
   const uint32_t mat = material(p);
+  if (group_ && s_.materials[mat].emissive())
+    p.refuse("an area emitter inside shapegroup '" + group_->name +
+             "': emitters inside instanced shapes are not supported (give the emitter its own shape)");
   const Mat4 m = p.transform("to_world");
   const bool flip = p.boolean("flip_normals", false);
   if (t == "sphere") {
@@ -651,7 +705,7 @@ void Builder::shape(const Object& o) {
     else if (g.normals.empty()) smoothNormals(g);
     addMesh(p, std::move(g), m, flip, mat);
   } else {
-    p.refuse("unsupported shape (obj, ply, rectangle, cube, sphere, disk)");
+    p.refuse("unsupported shape (obj, ply, rectangle, cube, sphere, disk, shapegroup, instance)");
   }
   p.done();
 }

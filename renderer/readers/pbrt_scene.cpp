@@ -175,6 +175,12 @@ class Builder {
   Loc cameraLoc_{std::make_shared<const std::string>("(default Camera)"), 0};
   Loc filterLoc_{std::make_shared<const std::string>("(default PixelFilter)"), 0};
   std::vector<std::string> summary_;
+  // Object instancing: the prototype being defined (-1 outside ObjectBegin/ObjectEnd) and the
+  // objects by name (indices into Scene::prototypes).
+  int object_ = -1;
+  size_t objectDepth_ = 0;  // stack_ size inside the object's block
+  Loc objectLoc_;
+  std::map<std::string, uint32_t> objects_;
 
   void warn(const Loc& l, const std::string& msg) { s_.warnings.push_back(l.str() + ": " + msg); }
   [[noreturn]] static void refuse(const Loc& l, const std::string& msg) { throw ParseError(l, msg); }
@@ -207,6 +213,7 @@ class Builder {
   void samplerDirective(Directive& d);
   void integratorDirective(Directive& d);
   void optionDirective(Directive& d);
+  void objectDirective(const Directive& d);
 
   V3 reflectance(const ParamList& pl, const std::string& name, V3 def) const;
   V3 emission(const ParamList& pl, const std::string& name, double& photometric) const;
@@ -462,9 +469,45 @@ void Builder::directive(Directive& d) {
       if (!m.empty()) refuse(d.loc, "MediumInterface: participating media are not supported");
     return;
   }
-  if (n == "ObjectBegin" || n == "ObjectEnd" || n == "ObjectInstance")
-    refuse(d.loc, n + ": object instancing is not supported");
+  if (n == "ObjectBegin" || n == "ObjectEnd" || n == "ObjectInstance") return needWorld(d, true), objectDirective(d);
   refuse(d.loc, "directive '" + n + "' is not supported");
+}
+
+// pbrt-v4's instancing: ObjectBegin opens an attribute block whose shapes (each in its CTM) form
+// the object; ObjectInstance places it with the CTM of the instance.
+void Builder::objectDirective(const Directive& d) {
+  if (d.name == "ObjectBegin") {
+    const std::string& name = d.strs[0];
+    if (object_ >= 0) refuse(d.loc, "ObjectBegin '" + name + "' inside ObjectBegin '" + s_.prototypes[size_t(object_)].name + "' (" + objectLoc_.str() + "): objects cannot be nested");
+    if (objects_.count(name)) refuse(d.loc, "ObjectBegin '" + name + "': an object of that name is already defined");
+    if (stack_.size() >= 4096) refuse(d.loc, "ObjectBegin nested in attributes more than 4096 deep");
+    stack_.push_back(gs_);
+    objectDepth_ = stack_.size();
+    objects_[name] = uint32_t(s_.prototypes.size());
+    object_ = int(s_.prototypes.size());
+    objectLoc_ = d.loc;
+    s_.prototypes.emplace_back();
+    s_.prototypes.back().name = name;
+  } else if (d.name == "ObjectEnd") {
+    if (object_ < 0) refuse(d.loc, "ObjectEnd without ObjectBegin");
+    if (stack_.size() != objectDepth_) refuse(d.loc, "ObjectEnd: an AttributeBegin inside the object is not closed");
+    gs_ = std::move(stack_.back());
+    stack_.pop_back();
+    object_ = -1;
+  } else {
+    const std::string& name = d.strs[0];
+    if (object_ >= 0) refuse(d.loc, "ObjectInstance '" + name + "' inside ObjectBegin '" + s_.prototypes[size_t(object_)].name + "': instances cannot be nested");
+    const auto it = objects_.find(name);
+    if (it == objects_.end()) refuse(d.loc, "ObjectInstance: no object named '" + name + "' (define it with ObjectBegin before)");
+    const M4& m = gs_.ctm;
+    if (m(3, 0) != 0 || m(3, 1) != 0 || m(3, 2) != 0 || m(3, 3) != 1)
+      refuse(d.loc, "ObjectInstance '" + name + "': a projective transform is not supported (only affine ones)");
+    Instance in;
+    in.prototype = it->second;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c) in.xfm[r][c] = float(m(r, c));
+    s_.instances.push_back(in);
+  }
 }
 
 void Builder::transformDirective(const Directive& d) {
@@ -529,6 +572,8 @@ void Builder::attributeDirective(Directive& d) {
     stack_.push_back(gs_);
   } else if (d.name == "AttributeEnd") {
     if (stack_.empty()) refuse(d.loc, "AttributeEnd without AttributeBegin");
+    if (object_ >= 0 && stack_.size() == objectDepth_)
+      refuse(d.loc, "AttributeEnd inside ObjectBegin '" + s_.prototypes[size_t(object_)].name + "' closes the object's block (ObjectEnd)");
     gs_ = std::move(stack_.back());
     stack_.pop_back();
   } else {
@@ -804,7 +849,7 @@ void Builder::addTriangles(const Directive& d, std::vector<V3> P, std::vector<V3
     mesh.materials[t] = it->second;
   }
   mesh.indices = std::move(idx);
-  s_.meshes.push_back(std::move(mesh));
+  (object_ >= 0 ? s_.prototypes[size_t(object_)].meshes : s_.meshes).push_back(std::move(mesh));
 }
 
 std::vector<V3> toPoints(const std::vector<double>& v) {
@@ -934,6 +979,13 @@ void Builder::sphere(const Directive& d) {
 void Builder::shapeDirective(Directive& d) {
   withAttributes(d, "shape");
   const std::string& t = d.strs[0];
+  if (object_ >= 0) {
+    const std::string obj = "Shape '" + t + "' inside ObjectBegin '" + s_.prototypes[size_t(object_)].name + "'";
+    // pbrt-v4 ignores area lights in instances (with a warning); light sampling here sees only
+    // the scene's own emitters, so such a shape is refused rather than drawn dark.
+    if (gs_.area >= 0) refuse(d.loc, obj + " under an AreaLightSource: emitters inside instanced objects are not supported (write the emitter out as a shape of its own)");
+    if (t == "sphere") refuse(d.loc, obj + ": spheres inside instanced objects are not supported (a trianglemesh or plymesh is)");
+  }
   if (t == "trianglemesh") return meshShape(d);
   if (t == "plymesh") return plyShape(d);
   if (t == "sphere") return sphere(d);
@@ -1106,6 +1158,7 @@ PixelFilter makeFilter(const std::string& f, const ParamList& pl, const Loc& at,
 }
 
 void Builder::finish() {
+  if (object_ >= 0) refuse(objectLoc_, "ObjectBegin '" + s_.prototypes[size_t(object_)].name + "' without ObjectEnd");
   std::string how;
   const Loc& at = filterLoc_;
   s_.camera.filter = makeFilter(filterName_, filterParams_, at, how);
@@ -1164,6 +1217,17 @@ std::string hashOfBuilt(const Scene& scene, uint64_t salt) {
     bytes(&flags, 1);
   }
   for (const Sphere& sp : scene.spheres) bytes(&sp, sizeof sp);
+  for (const Prototype& p : scene.prototypes)
+    for (const Mesh& m : p.meshes) {
+      bytes(m.positions.data(), m.positions.size() * sizeof(V3));
+      bytes(m.normals.data(), m.normals.size() * sizeof(V3));
+      bytes(m.indices.data(), m.indices.size() * sizeof(uint32_t));
+      bytes(m.materials.data(), m.materials.size() * sizeof(uint32_t));
+    }
+  for (const Instance& in : scene.instances) {
+    bytes(&in.prototype, sizeof in.prototype);
+    bytes(&in.xfm[0][0], sizeof in.xfm);
+  }
   for (const PointLight& pl : scene.pointLights) bytes(&pl, sizeof pl);
   for (const SpotLight& pl : scene.spotLights) bytes(&pl, sizeof pl);
   for (const DistantLight& pl : scene.distantLights) bytes(&pl, sizeof pl);

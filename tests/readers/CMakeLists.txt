@@ -1,8 +1,9 @@
-# Scene readers: PLY units, the pbrt-v4 tokenizer/parser/builder, and the field's pbrt-v4 scenes.
+# Scene readers: PLY units, the pbrt-v4 tokenizer/parser/builder, the field's pbrt-v4 scenes and
+# object instancing in every reader.
 if(NOT TARGET sph_renderer)
   return()
 endif()
-add_executable(test_readers test_ply.cpp test_pbrt.cpp)
+add_executable(test_readers test_ply.cpp test_pbrt.cpp test_instances.cpp)
 target_link_libraries(test_readers PRIVATE sph_renderer sph_imgcheck GTest::gtest GTest::gtest_main)
 target_compile_definitions(test_readers PRIVATE SPH_SOURCE_DIR="${SPH_SOURCE_DIR}")
 include(GoogleTest)

@@ -250,7 +250,7 @@ TEST(PbrtScene, RefusalsNameFileLineAndWhat) {
   has(errorOf(scene("Material \"diffuse\" \"rgb reflectance\" [2 1 1]\n")), "a reflectance must be in [0, 1]");
   has(errorOf(scene("Material \"diffuse\" \"float reflectance\" 1\n")), "expected rgb, spectrum or texture");
   has(errorOf(scene("Texture \"t\" \"spectrum\" \"imagemap\" \"string filename\" \"a.png\"\n")), "no image textures yet");
-  has(errorOf(scene("ObjectBegin \"o\"\n")), "object instancing is not supported");
+  has(errorOf(scene("ObjectBegin \"o\"\n")), "s.pbrt:3: ObjectBegin 'o' without ObjectEnd");
   has(errorOf(scene("", "MakeNamedMedium \"fog\" \"string type\" \"homogeneous\"\n")), "participating media are not supported");
   has(errorOf(scene("MediumInterface \"fog\" \"\"\n")), "participating media are not supported");
   has(errorOf(scene("LightSource \"goniometric\"\n")), "LightSource 'goniometric' is not supported");
