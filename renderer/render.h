@@ -140,6 +140,11 @@ using SceneParameters = std::vector<std::pair<std::string, std::string>>;
 std::shared_ptr<const Scene> loadScene(const std::string& path);
 // The same with scene parameters (throws std::runtime_error for a format that takes none).
 std::shared_ptr<const Scene> loadScene(const std::string& path, const SceneParameters& params);
+// What loading is doing, for a progress display: the phase ("reading", "preparing the geometry",
+// "building the BVH") and its done fraction in [0, 1], or -1 where the phase cannot tell. The BVH
+// phase calls it from Embree's build threads, concurrently: it must be thread-safe.
+using LoadProgress = std::function<void(const char* phase, double fraction)>;
+std::shared_ptr<const Scene> loadScene(const std::string& path, const SceneParameters& params, const LoadProgress& progress);
 
 // Throws std::invalid_argument on bad settings (unknown sampler/rng listing valid names, ...).
 RenderOutput render(const Scene&, const RenderSettings&, const std::atomic<bool>* cancel = nullptr,

@@ -176,6 +176,8 @@ size_t prepareMesh(Mesh& m, std::vector<bool>& used, V3& lo, V3& hi) {
   }
   m.indices = std::move(idx);
   m.materials = std::move(mats);
+  // Embree reads 16 bytes from the last vertex of a shared vertex buffer: one spare element.
+  if (m.positions.capacity() == m.positions.size()) m.positions.reserve(m.positions.size() + 1);
   m.faces.resize(m.materials.size());
   for (size_t t = 0; t < m.faces.size(); ++t) {
     const V3 p0 = m.positions[m.indices[3 * t]], p1 = m.positions[m.indices[3 * t + 1]], p2 = m.positions[m.indices[3 * t + 2]];
@@ -211,15 +213,15 @@ bool finishInstance(Instance& in) {
   return true;
 }
 
+// The mesh's own arrays are Embree's buffers (no copy: 12 bytes per vertex and per triangle
+// saved); prepareMesh left the positions the spare element Embree's 16-byte vertex loads read.
 void attachMesh(RTCDevice device, RTCScene scene, const Mesh& m) {
   RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float),
-                                                         m.positions.size()));
-  for (size_t i = 0; i < m.positions.size(); ++i)
-    vb[3 * i] = m.positions[i].x, vb[3 * i + 1] = m.positions[i].y, vb[3 * i + 2] = m.positions[i].z;
-  auto* ib = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t),
-                                                            m.indices.size() / 3));
-  std::copy(m.indices.begin(), m.indices.end(), ib);
+  static_assert(sizeof(V3) == 3 * sizeof(float));
+  rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, m.positions.data(), 0, sizeof(V3),
+                             m.positions.size());
+  rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, m.indices.data(), 0, 3 * sizeof(uint32_t),
+                             m.indices.size() / 3);
   rtcCommitGeometry(g);
   rtcAttachGeometry(scene, g);  // geomID = mesh index (attached in order)
   rtcReleaseGeometry(g);
@@ -376,9 +378,29 @@ void Scene::buildLightDistribution() {
 
 // The Embree BVH: the scene's meshes (geomID = mesh index), one user geometry for the spheres,
 // then one instance geometry per instance over its prototype's own BVH (built once).
-void Scene::buildBvh() {
+void Scene::buildBvh(const LoadProgress& progress) {
   rtc = rtcNewScene(device);
-  rtcSetSceneBuildQuality(rtc, RTC_BUILD_QUALITY_HIGH);
+  size_t triangles = 0;
+  for (const Mesh& m : meshes) triangles += m.materials.size();
+  if (triangles >= kLargeSceneTriangles) {
+    // Large meshes: Embree's compact leaves and no spatial splits (docs/benchmarks.md, "Big
+    // meshes": less memory and a faster build for a small cost per ray).
+    rtcSetSceneFlags(rtc, RTC_SCENE_FLAG_COMPACT);
+    rtcSetSceneBuildQuality(rtc, RTC_BUILD_QUALITY_MEDIUM);
+  } else {
+    rtcSetSceneBuildQuality(rtc, RTC_BUILD_QUALITY_HIGH);
+  }
+  if (progress) {
+    // Embree reports the top-level build's done fraction (from its build threads).
+    rtcSetSceneProgressMonitorFunction(
+        rtc,
+        [](void* p, double f) {
+          (*static_cast<const LoadProgress*>(p))("building the BVH", f);
+          return true;
+        },
+        const_cast<LoadProgress*>(&progress));
+    progress("building the BVH", 0);
+  }
   for (const Mesh& m : meshes) attachMesh(device, rtc, m);
   if (!spheres.empty()) {
     RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
@@ -412,16 +434,18 @@ void Scene::buildBvh() {
     if (id != firstInstanceGeomId + i) throw std::runtime_error(path + ": Embree numbered the instances out of order");
   }
   rtcCommitScene(rtc);
+  if (progress) rtcSetSceneProgressMonitorFunction(rtc, nullptr, nullptr);  // `progress` ends with this call
   if (rtcGetDeviceError(device) != RTC_ERROR_NONE) throw std::runtime_error(path + ": Embree failed to build the scene");
 }
 
-void Scene::build() {
+void Scene::build(const LoadProgress& progress) {
+  if (progress) progress("preparing the geometry", -1);
   std::vector<bool> used(materials.size(), false);
   prepareGeometry(used);
   deriveEffects(used);
   collectLights();
   buildLightDistribution();
-  buildBvh();
+  buildBvh(progress);
 }
 
 std::string effectsSummary(const Scene& s) { return effectsToString(s.effects); }

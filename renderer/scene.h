@@ -190,6 +190,10 @@ struct FileSettings {
   std::string summary;  // one line: how the file's renderer settings were mapped
 };
 
+// From this many triangles in the scene's own meshes the BVH is built compact and without spatial
+// splits (Scene::buildBvh; the measurements in docs/benchmarks.md, "Big meshes").
+inline constexpr size_t kLargeSceneTriangles = size_t(1) << 19;
+
 class Scene {
  public:
   Scene();
@@ -235,8 +239,8 @@ class Scene {
   unsigned firstInstanceGeomId = RTC_INVALID_GEOMETRY_ID;
 
   // After meshes/spheres/lights are filled: validates, drops degenerate triangles, derives the
-  // effect set and light distribution, builds the BVH.
-  void build();
+  // effect set and light distribution, builds the BVH (reporting its phases to `progress`).
+  void build(const LoadProgress& progress = {});
 
  private:
   void checkEmitterSizes() const;  // see scene.cpp
@@ -246,7 +250,7 @@ class Scene {
   void deriveEffects(const std::vector<bool>& used);
   void collectLights();
   void buildLightDistribution();
-  void buildBvh();
+  void buildBvh(const LoadProgress& progress);
 };
 
 }  // namespace sph::render

@@ -24,14 +24,17 @@ import gen_mesh  # noqa: E402
 
 
 def measure(cmd, cpu):
-    """Wall time, peak RSS (bytes) and stderr of one process pinned to `cpu`."""
-    t0 = time.perf_counter()
-    p = subprocess.Popen(["taskset", "-c", str(cpu)] + cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    err = p.stderr.read().decode(errors="replace")
-    _, status, ru = os.wait4(p.pid, 0)
-    if status != 0:
-        raise SystemExit("failed (%d): %s\n%s" % (status, " ".join(cmd), err[-2000:]))
-    return time.perf_counter() - t0, ru.ru_maxrss * 1024, err
+    """Wall time, peak RSS (bytes, GNU time's %M: a fork of this Python process would count its own
+    pages in the child's maximum) and output of one process pinned to `cpu`."""
+    with tempfile.NamedTemporaryFile("r") as rss:
+        t0 = time.perf_counter()
+        p = subprocess.run(["/usr/bin/time", "-f", "%M", "-o", rss.name, "taskset", "-c", str(cpu)] + cmd,
+                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+        t = time.perf_counter() - t0
+        out = p.stdout.decode(errors="replace")
+        if p.returncode != 0:
+            raise SystemExit("failed (%d): %s\n%s" % (p.returncode, " ".join(cmd), out[-2000:]))
+        return t, int(rss.read().split()[-1]) * 1024, out
 
 
 def render_cmd(a, path, out):
@@ -75,9 +78,9 @@ def main():
                 path = stem + "." + ext
                 tl, rl, _ = measure([a.render, "--list", path], a.cpu)
                 tr, rr, err = measure(render_cmd(a, path, os.path.join(d, "out.exr")), a.cpu)
-                mp = re.search(r"([0-9.]+) Mpaths/s", err)
+                mp = re.search(r"([0-9.]+) ([kM])paths/s", err)
                 row = {"n": n, "ext": ext, "bytes": os.path.getsize(path), "load_s": tl, "load_rss": rl,
-                       "render_s": tr, "render_rss": rr, "ns_per_path": 1e3 / float(mp.group(1)) if mp else float("nan")}
+                       "render_s": tr, "render_rss": rr, "ns_per_path": (1e3 if mp.group(2) == "M" else 1e6) / float(mp.group(1))}
                 z_t, z_r = zero[ext]
                 row["b_per_tri"] = (rl - z_r) / n
                 row["mb_per_s"] = row["bytes"] / 1e6 / max(tl - z_t, 1e-9)

@@ -47,13 +47,13 @@ def scene(mesh_file, instances):
 
 
 def measure(cmd):
-    """Wall time and peak RSS (bytes) of one process."""
-    t0 = time.perf_counter()
-    p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    _, status, ru = os.wait4(p.pid, 0)
-    if status != 0:
-        raise SystemExit("failed: " + " ".join(cmd))
-    return time.perf_counter() - t0, ru.ru_maxrss * 1024
+    """Wall time and peak RSS (bytes, GNU time's %M: a fork of this Python process would count its
+    own pages in the child's maximum) of one process."""
+    with tempfile.NamedTemporaryFile("r") as rss:
+        t0 = time.perf_counter()
+        subprocess.run(["/usr/bin/time", "-f", "%M", "-o", rss.name] + cmd, check=True, stdout=subprocess.DEVNULL,
+                       stderr=subprocess.DEVNULL)
+        return time.perf_counter() - t0, int(rss.read().split()[-1]) * 1024
 
 
 def main():

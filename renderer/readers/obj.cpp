@@ -7,6 +7,7 @@
 #include <array>
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <set>
@@ -254,7 +255,10 @@ Mesh buildMesh(Scene& scene, const std::string& file, const ObjOptions& opt, con
   Mesh mesh;
   mesh.name = fs::path(file).filename().string();
   const bool hasNormals = !attrib.normals.empty();
-  std::map<std::pair<int, int>, uint32_t> vmap;  // (v, vn) -> vertex
+  // (v, vn) -> vertex, numbered in order of first use. Without normals a table indexed by v
+  // (4 bytes per position) replaces the map (about 50 bytes per node).
+  std::map<std::pair<int, int>, uint32_t> vmap;
+  std::vector<uint32_t> byPosition(hasNormals ? 0 : attrib.vertices.size() / 3, UINT32_MAX);
   for (const auto& sh : p.shapes) {
     size_t off = 0;
     for (size_t f = 0; f < sh.mesh.num_face_vertices.size(); ++f) {
@@ -265,13 +269,22 @@ Mesh buildMesh(Scene& scene, const std::string& file, const ObjOptions& opt, con
       }
       for (int k = 0; k < 3; ++k) {
         const tinyobj::index_t ix = sh.mesh.indices[off + k];
-        const auto key = std::make_pair(ix.vertex_index, hasNormals ? ix.normal_index : -1);
-        auto [it, inserted] = vmap.emplace(key, uint32_t(mesh.positions.size()));
         // The validator checked every face; this guards the indexing should the two parsers
         // ever disagree on what a face is.
         if (ix.vertex_index < 0 || 3 * size_t(ix.vertex_index) + 2 >= attrib.vertices.size() ||
             (hasNormals && ix.normal_index >= 0 && 3 * size_t(ix.normal_index) + 2 >= attrib.normals.size()))
           failFile(file, "face refers to a vertex or normal the file does not define");
+        uint32_t vertex;
+        bool inserted;
+        if (hasNormals) {
+          const auto r = vmap.emplace(std::make_pair(ix.vertex_index, ix.normal_index), uint32_t(mesh.positions.size()));
+          vertex = r.first->second, inserted = r.second;
+        } else {
+          uint32_t& slot = byPosition[size_t(ix.vertex_index)];
+          inserted = slot == UINT32_MAX;
+          if (inserted) slot = uint32_t(mesh.positions.size());
+          vertex = slot;
+        }
         if (inserted) {
           const float* v = &attrib.vertices[size_t(3) * size_t(ix.vertex_index)];
           mesh.positions.push_back(opt.xf.apply({v[0], v[1], v[2]}));
@@ -285,7 +298,7 @@ Mesh buildMesh(Scene& scene, const std::string& file, const ObjOptions& opt, con
             }
           }
         }
-        mesh.indices.push_back(it->second);
+        mesh.indices.push_back(vertex);
       }
       const int mid = sh.mesh.material_ids[f];
       mesh.materials.push_back(mid >= 0 && size_t(mid) < matMap.size() ? uint32_t(matMap[mid]) : uint32_t(getDefault()));

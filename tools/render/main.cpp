@@ -6,11 +6,13 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <mutex>
 #include <new>
+#include <thread>
 #include <tuple>
 
 #include "common/cli.h"
@@ -140,6 +142,56 @@ void checkFiles(const std::vector<std::string>& sceneFiles, const std::string& r
   sph::checkNoAliasing(inputs, outputs);
 }
 
+// Loads the scene showing on stderr (a terminal only, like the render's bar) what loading is doing
+// once it has taken more than a second: the phase, its done fraction where known, the time.
+std::shared_ptr<const sph::render::Scene> loadShowingProgress(const std::string& path,
+                                                              const sph::render::SceneParameters& params) {
+  if (!::isatty(2) || !sph::mpi::isRoot()) return sph::render::loadScene(path, params);
+  std::atomic<const char*> phase{"reading"};
+  std::atomic<double> fraction{-1};
+  std::mutex mu;
+  std::condition_variable cv;
+  bool done = false, shown = false;
+  const auto t0 = std::chrono::steady_clock::now();
+  std::thread ticker([&] {
+    std::unique_lock<std::mutex> lock(mu);
+    // The first line after a second, then four a second.
+    for (auto wait = std::chrono::milliseconds(1000); !cv.wait_for(lock, wait, [&] { return done; });
+         wait = std::chrono::milliseconds(250)) {
+      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double f = fraction.load();
+      char pct[16] = "";
+      if (f >= 0) std::snprintf(pct, sizeof pct, " %5.1f%%", 100 * f);
+      std::fprintf(stderr, "\rloading: %-24s%s  %.1fs elapsed   ", phase.load(), pct, el);
+      std::fflush(stderr);
+      shown = true;
+    }
+  });
+  auto finish = [&] {
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      done = true;
+    }
+    cv.notify_all();
+    ticker.join();
+    if (shown) {
+      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::fprintf(stderr, "\rloading: done in %.1fs%*s\n", el, 40, "");
+    }
+  };
+  try {
+    auto scene = sph::render::loadScene(path, params, [&](const char* p, double f) {
+      phase.store(p);
+      fraction.store(f);
+    });
+    finish();
+    return scene;
+  } catch (...) {
+    finish();
+    throw;
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -233,7 +285,7 @@ int main(int argc, char** argv) {
                                               {"--checkpoint", checkpoint}};  // read and rewritten
     checkFiles({scenePath}, referencePath, outputs);
 
-    auto scene = loadScene(scenePath, params);
+    auto scene = loadShowingProgress(scenePath, params);
     checkFiles(sceneInputs(*scene), referencePath, outputs);
     for (const auto& w : sceneWarnings(*scene)) std::cerr << "warning: " << w << "\n";
     // The settings a scene file gives (pbrt-v4, Mitsuba 3) apply where the command line gives none.
