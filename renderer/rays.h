@@ -74,14 +74,15 @@ class RayQuery {
     }
     const Mesh& m = s_.meshes[rh.hit.geomID];
     const uint32_t prim = rh.hit.primID;
-    const Mesh::Face& face = m.faces[prim];
+    Mesh::Face computed;
+    const Mesh::Face& face = faceOf(m, prim, computed);
     const float u = rh.hit.u, v = rh.hit.v, w = 1.0f - u - v;
     // Barycentric point: accurate to a few ulps of the vertices, unlike o + t d.
     hit.p = w * face.p0 + u * face.p1 + v * face.p2;
     hit.scale = face.scale;
     hit.ng = face.n;
     hit.ns = hit.ng;
-    hit.face = &face;
+    hit.face = m.faces.empty() ? nullptr : &face;
     hit.sphere = nullptr;
     hit.u = u, hit.v = v;
     if ((F & kShadingNormals) && !m.normals.empty()) {
@@ -111,6 +112,13 @@ class RayQuery {
  private:
   const Scene& s_;
 
+  // The triangle's cached Face, or the same floats computed into `computed` (big meshes, see Mesh).
+  [[gnu::always_inline]] static const Mesh::Face& faceOf(const Mesh& m, uint32_t prim, Mesh::Face& computed) {
+    if (!m.faces.empty()) return m.faces[prim];
+    computed = m.faceOf(prim);
+    return computed;
+  }
+
   // A triangle of a prototype placed by an instance: the point and normals computed in
   // prototype space (as for a scene mesh), then mapped to the world (normals by the inverse
   // transpose, so a non-uniform scale keeps them perpendicular to the surface).
@@ -118,7 +126,8 @@ class RayQuery {
     const Instance& in = s_.instances[rh.hit.instID[0] - s_.firstInstanceGeomId];
     const Mesh& m = s_.prototypes[in.prototype].meshes[rh.hit.geomID];
     const uint32_t prim = rh.hit.primID;
-    const Mesh::Face& face = m.faces[prim];
+    Mesh::Face computed;
+    const Mesh::Face& face = faceOf(m, prim, computed);
     const float u = rh.hit.u, v = rh.hit.v, w = 1.0f - u - v;
     hit.p = in.point(w * face.p0 + u * face.p1 + v * face.p2);
     hit.scale = in.offsetScale(face.scale);

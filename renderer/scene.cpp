@@ -156,9 +156,9 @@ void Scene::checkEmitterSizes() const {
 
 namespace {
 
-// Drops the degenerate triangles of m (zero or non-finite area), fills its Face cache and widens
-// [lo, hi] by its triangles; returns the number dropped.
-size_t prepareMesh(Mesh& m, std::vector<bool>& used, V3& lo, V3& hi) {
+// Drops the degenerate triangles of m (zero or non-finite area), fills its Face cache (see Mesh)
+// and widens [lo, hi] by its triangles; returns the number dropped.
+size_t prepareMesh(Mesh& m, const std::vector<bool>& emissive, std::vector<bool>& used, V3& lo, V3& hi) {
   std::vector<uint32_t> idx, mats;
   idx.reserve(m.indices.size()), mats.reserve(m.materials.size());
   size_t dropped = 0;
@@ -178,12 +178,12 @@ size_t prepareMesh(Mesh& m, std::vector<bool>& used, V3& lo, V3& hi) {
   m.materials = std::move(mats);
   // Embree reads 16 bytes from the last vertex of a shared vertex buffer: one spare element.
   if (m.positions.capacity() == m.positions.size()) m.positions.reserve(m.positions.size() + 1);
-  m.faces.resize(m.materials.size());
-  for (size_t t = 0; t < m.faces.size(); ++t) {
-    const V3 p0 = m.positions[m.indices[3 * t]], p1 = m.positions[m.indices[3 * t + 1]], p2 = m.positions[m.indices[3 * t + 2]];
-    const V3 c = cross(p1 - p0, p2 - p0);
-    m.faces[t] = {p0, p1, p2, normalize(c), std::max(maxAbsComp(p0), std::max(maxAbsComp(p1), maxAbsComp(p2))),
-                  0.5f * length(c)};
+  bool emits = false;
+  for (uint32_t mat : m.materials) emits = emits || emissive[mat];
+  m.faces.clear();
+  if (emits || m.materials.size() < kFaceCacheMaxTriangles) {
+    m.faces.resize(m.materials.size());
+    for (size_t t = 0; t < m.faces.size(); ++t) m.faces[t] = m.faceOf(t);
   }
   return dropped;
 }
@@ -231,11 +231,13 @@ void attachMesh(RTCDevice device, RTCScene scene, const Mesh& m) {
 
 // Degenerate triangles (zero or non-finite area) are dropped with one warning per mesh.
 void Scene::prepareGeometry(std::vector<bool>& used) {
+  std::vector<bool> emissive(materials.size());
+  for (size_t i = 0; i < materials.size(); ++i) emissive[i] = materials[i].emissive();
   bool any = false;
   size_t degenerate = 0;
   boundsMin = V3(INFINITY), boundsMax = V3(-INFINITY);
   for (Mesh& m : meshes) {
-    const size_t dropped = prepareMesh(m, used, boundsMin, boundsMax);
+    const size_t dropped = prepareMesh(m, emissive, used, boundsMin, boundsMax);
     any = any || !m.indices.empty();
     degenerate += dropped;
     if (dropped)
@@ -247,7 +249,7 @@ void Scene::prepareGeometry(std::vector<bool>& used) {
     boundsMax = vmax(boundsMax, s.center + V3(s.radius));
     any = true;
   }
-  prepareInstances(used);
+  prepareInstances(emissive, used);
   any = any || boundsMin.x <= boundsMax.x;
   if (!any)
     throw std::runtime_error(path + ": scene has no geometry" +
@@ -262,7 +264,7 @@ void Scene::prepareGeometry(std::vector<bool>& used) {
 // Prototypes of at least one instance: their meshes as the scene's own (no emitters: pbrt-v4
 // ignores area lights in instances, here they are refused); each instance's normal map, and its
 // prototype's bounds mapped to the world.
-void Scene::prepareInstances(std::vector<bool>& used) {
+void Scene::prepareInstances(const std::vector<bool>& emissive, std::vector<bool>& used) {
   std::vector<bool> placed(prototypes.size(), false);
   for (size_t i = 0; i < instances.size(); ++i) {
     Instance& in = instances[i];
@@ -284,7 +286,7 @@ void Scene::prepareInstances(std::vector<bool>& used) {
                                    materials[mat].name +
                                    "': emitters inside instanced objects are not supported (write the emitter out "
                                    "as a shape of its own)");
-      if (const size_t dropped = prepareMesh(m, used, pr.boundsMin, pr.boundsMax))
+      if (const size_t dropped = prepareMesh(m, emissive, used, pr.boundsMin, pr.boundsMax))
         warnings.push_back("object '" + pr.name + "', mesh '" + m.name + "': skipped " + std::to_string(dropped) +
                            " degenerate triangle(s)");
     }

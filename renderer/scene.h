@@ -39,13 +39,21 @@ struct Mesh {
   std::vector<uint32_t> materials;  // per triangle
   // Per triangle, filled by Scene::build (saves a cross product, a square root, the offset scale
   // and the index indirection on every hit and light sample): vertices, unit geometric normal,
-  // ray-offset scale (max |vertex coordinate|, see Hit::scale) and area; one cache line.
+  // ray-offset scale (max |vertex coordinate|, see Hit::scale) and area; one cache line. Left
+  // empty for a mesh of at least kFaceCacheMaxTriangles triangles none of which emits (64 bytes
+  // per triangle; docs/benchmarks.md, "Big meshes"): hits then compute faceOf(), the same floats.
   struct alignas(64) Face {
     V3 p0, p1, p2, n;
     float scale = 0, area = 0;
   };
   std::vector<Face> faces;
+  Face faceOf(size_t t) const {
+    const V3 p0 = positions[indices[3 * t]], p1 = positions[indices[3 * t + 1]], p2 = positions[indices[3 * t + 2]];
+    const V3 c = cross(p1 - p0, p2 - p0);
+    return {p0, p1, p2, normalize(c), std::max(maxAbsComp(p0), std::max(maxAbsComp(p1), maxAbsComp(p2))), 0.5f * length(c)};
+  }
 };
+inline constexpr size_t kFaceCacheMaxTriangles = size_t(1) << 19;
 
 // A set of meshes built once into an Embree scene of its own and placed in the world by any number
 // of instances (object instancing: pbrt-v4's ObjectBegin, Mitsuba 3's shapegroup, the JSON
@@ -246,7 +254,7 @@ class Scene {
   void checkEmitterSizes() const;  // see scene.cpp
   // The phases of build(), in order.
   void prepareGeometry(std::vector<bool>& used);
-  void prepareInstances(std::vector<bool>& used);
+  void prepareInstances(const std::vector<bool>& emissive, std::vector<bool>& used);
   void deriveEffects(const std::vector<bool>& used);
   void collectLights();
   void buildLightDistribution();

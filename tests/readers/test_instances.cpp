@@ -1,5 +1,5 @@
 // Object instancing: hits through instances (points and normals under non-uniform scale and
-// mirroring), each reader's instanced scene against the same scene with the copies written out
+// mirroring), big meshes without the Face cache, each reader's instanced scene against the same scene with the copies written out
 // (per-pixel z-test, fixed seeds, alpha 0.01 per pixel, 99% of pixels must pass), and the refusals.
 #include <gtest/gtest.h>
 
@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <string>
 
 #include "renderer/rays.h"
@@ -123,6 +124,64 @@ TEST(Instances, HitPointAndNormalsUnderNonUniformScaleAndMirror) {
     EXPECT_FALSE(q.occluded(V3(0, 0, 0), V3(0, 0, 1), 10.0f));
     EXPECT_GT(h.scale, 4.9f);  // the translation's magnitude
   }
+}
+
+// A mesh of kFaceCacheMaxTriangles triangles without emitters keeps no Face cache; its hits
+// (computed from the indices) carry the same floats as those of the same mesh with one emissive
+// triangle, which keeps the cache.
+TEST(BigMeshes, HitsWithoutTheFaceCacheAreTheCachedOnesSlow) {
+  auto make = [](bool oneEmitter) {
+    auto s = std::make_unique<Scene>();
+    s->path = "big";
+    for (int k = 0; k < 2; ++k) {
+      Material m;
+      m.name = k ? "lamp" : "grey";
+      m.set("diffuse", V3(0.5f));
+      if (k) m.emission = V3(1.0f);
+      m.finalize();
+      s->materials.push_back(m);
+    }
+    Mesh g;
+    g.name = "grid";
+    const int n = 512;  // 2 n^2 = 2^19 triangles
+    for (int j = 0; j <= n; ++j)
+      for (int i = 0; i <= n; ++i)
+        g.positions.push_back({float(i) / n - 0.5f, 0.05f * std::sin(float(i * j) * 0.01f), float(j) / n - 0.5f});
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const uint32_t a = uint32_t(j * (n + 1) + i);
+        g.indices.insert(g.indices.end(), {a, a + n + 1, a + 1, a + 1, a + n + 1, a + n + 2});
+      }
+    g.materials.assign(g.indices.size() / 3, 0);
+    if (oneEmitter) g.materials[0] = 1;
+    s->meshes.push_back(std::move(g));
+    s->build();
+    return s;
+  };
+  const auto plain = make(false), cached = make(true);
+  ASSERT_EQ(plain->meshes[0].materials.size(), kFaceCacheMaxTriangles);
+  EXPECT_TRUE(plain->meshes[0].faces.empty());
+  EXPECT_EQ(cached->meshes[0].faces.size(), kFaceCacheMaxTriangles);
+  const RayQuery<kAllEffects> a(*plain), b(*cached);
+  int hits = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const V3 o(0.37f * std::sin(float(k)), 2.0f, 0.41f * std::cos(1.3f * float(k)));
+    const V3 d = normalize(V3(0.1f * std::sin(0.7f * float(k)), -1.0f, 0.1f * std::cos(0.3f * float(k))));
+    Hit ha, hb;
+    const bool fa = a.intersect(o, d, ha), fb = b.intersect(o, d, hb);
+    ASSERT_EQ(fa, fb);
+    if (!fa || hb.material == 1) continue;
+    ++hits;
+    EXPECT_EQ(ha.face, nullptr);
+    ASSERT_NE(hb.face, nullptr);
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_EQ(ha.p[c], hb.p[c]);
+      EXPECT_EQ(ha.ng[c], hb.ng[c]);
+    }
+    EXPECT_EQ(ha.scale, hb.scale);
+    EXPECT_EQ(ha.t, hb.t);
+  }
+  EXPECT_GT(hits, 1000);  // most rays reach the grid
 }
 
 // ---- pbrt-v4 ----
