@@ -247,7 +247,7 @@ int main(int argc, char** argv) {
       std::cout << "generators (--rng):\n";
       for (const sph::GeneratorInfo* g : sph::allGenerators()) std::cout << "  " << g->name << "  " << g->summary << "\n";
       if (!scenePath.empty()) {
-        auto scene = loadScene(scenePath, params);
+        auto scene = loadShowingProgress(scenePath, params);
         std::cout << "scene " << scenePath << ": " << sceneWidth(*scene) << "x" << sceneHeight(*scene)
                   << ", hash " << sceneHashOf(*scene) << "\n  effects: " << effectsSummary(*scene) << "\n";
         for (const auto& w : sceneWarnings(*scene)) std::cout << "  warning: " << w << "\n";
