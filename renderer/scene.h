@@ -46,12 +46,59 @@ struct Mesh {
   std::vector<tex::TexCoord> uvs;
   // Per triangle, filled by Scene::build (saves a cross product, a square root, the offset scale
   // and the index indirection on every hit and light sample): vertices, unit geometric normal,
-  // ray-offset scale (max |vertex coordinate|, see Hit::scale) and area; one cache line.
+  // ray-offset scale (max |vertex coordinate|, see Hit::scale) and area; one cache line. Left
+  // empty for a mesh of at least kFaceCacheMaxTriangles triangles none of which emits (64 bytes
+  // per triangle; docs/benchmarks.md, "Big meshes"): hits then compute faceOf(), the same floats.
   struct alignas(64) Face {
     V3 p0, p1, p2, n;
     float scale = 0, area = 0;
   };
   std::vector<Face> faces;
+  Face faceOf(size_t t) const {
+    const V3 p0 = positions[indices[3 * t]], p1 = positions[indices[3 * t + 1]], p2 = positions[indices[3 * t + 2]];
+    const V3 c = cross(p1 - p0, p2 - p0);
+    return {p0, p1, p2, normalize(c), std::max(maxAbsComp(p0), std::max(maxAbsComp(p1), maxAbsComp(p2))), 0.5f * length(c)};
+  }
+};
+inline constexpr size_t kFaceCacheMaxTriangles = size_t(1) << 19;
+
+// A set of meshes built once into an Embree scene of its own and placed in the world by any number
+// of instances (object instancing: pbrt-v4's ObjectBegin, Mitsuba 3's shapegroup, the JSON
+// scene's prototypes). Its meshes are in the prototype's own space; none may emit (light
+// sampling sees only the scene's own emitters).
+struct Prototype {
+  std::string name;
+  std::vector<Mesh> meshes;
+  V3 boundsMin{INFINITY}, boundsMax{-INFINITY};  // of its triangles (Scene::build)
+  RTCScene rtc = nullptr;                        // owned by the Scene (released with it)
+};
+
+// One placement of a prototype: the affine map p -> A p + t from prototype space to the world.
+struct Instance {
+  uint32_t prototype = 0;
+  float xfm[3][4] = {{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}};  // rows of [A | t]
+  // Filled by Scene::build: the inverse transpose of A (normals are covectors) and, per row,
+  // sum_j |A_ij| (the ray-offset scale of a transformed point, see Hit::scale).
+  float normalXfm[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  float rowAbs[3] = {1, 1, 1};
+  V3 point(V3 p) const {
+    return {xfm[0][0] * p.x + xfm[0][1] * p.y + xfm[0][2] * p.z + xfm[0][3],
+            xfm[1][0] * p.x + xfm[1][1] * p.y + xfm[1][2] * p.z + xfm[1][3],
+            xfm[2][0] * p.x + xfm[2][1] * p.y + xfm[2][2] * p.z + xfm[2][3]};
+  }
+  // A unit prototype-space normal to the world (unnormalised).
+  V3 normal(V3 n) const {
+    return {normalXfm[0][0] * n.x + normalXfm[0][1] * n.y + normalXfm[0][2] * n.z,
+            normalXfm[1][0] * n.x + normalXfm[1][1] * n.y + normalXfm[1][2] * n.z,
+            normalXfm[2][0] * n.x + normalXfm[2][1] * n.y + normalXfm[2][2] * n.z};
+  }
+  // The magnitude of the data of a world point mapped from prototype data of magnitude s: bounds
+  // the rounding error of A p + t as Face::scale does for a world-space triangle.
+  float offsetScale(float s) const {
+    float r = 0;
+    for (int i = 0; i < 3; ++i) r = std::max(r, std::fabs(xfm[i][3]) + rowAbs[i] * s);
+    return r;
+  }
 };
 
 struct Sphere {
@@ -237,6 +284,10 @@ struct FileSettings {
   std::string summary;  // one line: how the file's renderer settings were mapped
 };
 
+// From this many triangles in the scene's own meshes the BVH is built compact and without spatial
+// splits (Scene::buildBvh; the measurements in docs/benchmarks.md, "Big meshes").
+inline constexpr size_t kLargeSceneTriangles = size_t(1) << 19;
+
 class Scene {
  public:
   Scene();
@@ -254,6 +305,8 @@ class Scene {
   std::vector<Mesh> meshes;
   std::vector<Sphere> spheres;
   std::vector<Disk> disks;
+  std::vector<Prototype> prototypes;
+  std::vector<Instance> instances;  // each is one Embree instance geometry (geomID firstInstanceGeomId + index)
   std::vector<PointLight> pointLights;
   std::vector<SpotLight> spotLights;
   std::vector<DistantLight> distantLights;
@@ -279,14 +332,22 @@ class Scene {
   RTCScene rtc = nullptr;
   unsigned sphereGeomId = RTC_INVALID_GEOMETRY_ID;
   unsigned diskGeomId = RTC_INVALID_GEOMETRY_ID;
+  unsigned firstInstanceGeomId = RTC_INVALID_GEOMETRY_ID;
 
-  // After meshes/spheres/disks/lights are filled: validates, drops degenerate triangles, derives the
-  // effect set and light distribution, builds the BVH.
-  void build();
+  // After meshes/spheres/disks/instances/lights are filled: validates, drops degenerate triangles,
+  // derives the effect set and light distribution, builds the BVH (reporting its phases to
+  // `progress`).
+  void build(const LoadProgress& progress = {});
 
  private:
   void checkEmitterSizes() const;  // see scene.cpp
+  // The phases of build(), in order.
+  void prepareGeometry(std::vector<bool>& used);
+  void prepareInstances(const std::vector<bool>& emissive, std::vector<bool>& used);
+  void deriveEffects(const std::vector<bool>& used);
+  void collectLights();
   void buildLightDistribution();
+  void buildBvh(const LoadProgress& progress);
 };
 
 }  // namespace sph::render
