@@ -9,11 +9,12 @@
 #include <stdexcept>
 
 #include <boost/math/special_functions/gamma.hpp>
+#include "tests/support/support.h"
 
 namespace sph::chi2 {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using sph::test::kPi;
 
 // 3-point Gauss-Legendre on [-1, 1]: exact for polynomials of degree 5 in each variable.
 constexpr std::array<double, 3> kGaussX = {-0.77459666924148337704, 0.0, 0.77459666924148337704};

@@ -7,12 +7,13 @@
 #include <random>
 
 #include <gtest/gtest.h>
+#include "tests/support/support.h"
 
 using sph::Vec3;
 namespace c2 = sph::chi2;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+using sph::test::kPi;
 
 // Independent reference generator for the tests (not the library under test).
 struct Rng {

@@ -20,18 +20,12 @@
 #include "common/hash.h"
 #include "common/signals.h"
 #include "common/strings.h"
+#include "tests/support/support.h"
 
 namespace fs = std::filesystem;
 using namespace sph;
 
 namespace {
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 void put(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
 
@@ -117,7 +111,7 @@ TEST_F(CommonFiles, WriteFileAtomicallyReplacesAndLeavesNoTemporary) {
   const fs::path f = dir / "a.txt";
   put(f, "old");
   writeFileAtomically(f.string(), "new contents");
-  EXPECT_EQ(slurp(f), "new contents");
+  EXPECT_EQ(sph::test::readText(f), "new contents");
   EXPECT_TRUE(temporariesIn(dir).empty());
 }
 
@@ -137,18 +131,18 @@ TEST_F(CommonFiles, OneFailingOutputLeavesEveryTargetUntouched) {
                  std::runtime_error);
     // Not committed: the set goes out of scope.
   }
-  EXPECT_EQ(slurp(good), "GOOD");
-  EXPECT_EQ(slurp(other), "OTHER");
+  EXPECT_EQ(sph::test::readText(good), "GOOD");
+  EXPECT_EQ(sph::test::readText(other), "OTHER");
   EXPECT_FALSE(fs::exists(dir / "bad.png"));
   EXPECT_TRUE(temporariesIn(dir).empty());
   // The same outputs committed together: all replaced.
   OutputSet out;
   out.stageText(good.string(), "g2");
   out.stageText(other.string(), "o2");
-  EXPECT_EQ(slurp(good), "GOOD");  // nothing renamed before commit()
+  EXPECT_EQ(sph::test::readText(good), "GOOD");  // nothing renamed before commit()
   out.commit();
-  EXPECT_EQ(slurp(good), "g2");
-  EXPECT_EQ(slurp(other), "o2");
+  EXPECT_EQ(sph::test::readText(good), "g2");
+  EXPECT_EQ(sph::test::readText(other), "o2");
   EXPECT_TRUE(temporariesIn(dir).empty());
 }
 
@@ -161,7 +155,7 @@ TEST_F(CommonFiles, AnOutputInAnUnwritablePlaceFailsTheWholeSet) {
     // /proc refuses new files even to root.
     EXPECT_THROW(out.stageText("/proc/sph-common-test.txt", "x"), std::runtime_error);
   }
-  EXPECT_EQ(slurp(good), "GOOD");
+  EXPECT_EQ(sph::test::readText(good), "GOOD");
   EXPECT_TRUE(temporariesIn(dir).empty());
 }
 
@@ -241,7 +235,7 @@ TEST_F(CommonFiles, SigtermInTheWriteWindowRemovesTheTemporary) {
   ::waitpid(child, &st, 0);
   EXPECT_TRUE(WIFSIGNALED(st) && WTERMSIG(st) == SIGTERM) << st;
   EXPECT_TRUE(temporariesIn(dir).empty());
-  EXPECT_EQ(slurp(target), "OLD");
+  EXPECT_EQ(sph::test::readText(target), "OLD");
 }
 
 TEST(CommonSignals, FirstSigintOnlyRequestsAStop) {
@@ -382,8 +376,8 @@ TEST_F(CommonFiles, PropertyNoOutputEverAliasesAnInput) {
     OutputSet files;
     for (size_t k = 0; k < nOut; ++k) files.stageText(out[k].path, "output " + std::to_string(k));
     files.commit();
-    for (size_t k = 0; k < nIn; ++k) ASSERT_EQ(slurp(home[inId[k]]), "input " + std::to_string(inId[k])) << trial;
-    for (size_t k = 0; k < nOut; ++k) ASSERT_EQ(slurp(out[k].path), "output " + std::to_string(k)) << trial;
+    for (size_t k = 0; k < nIn; ++k) ASSERT_EQ(sph::test::readText(home[inId[k]]), "input " + std::to_string(inId[k])) << trial;
+    for (size_t k = 0; k < nOut; ++k) ASSERT_EQ(sph::test::readText(out[k].path), "output " + std::to_string(k)) << trial;
     reset();
   }
   // Both outcomes occur often enough for the property to mean something.
@@ -400,7 +394,7 @@ TEST_F(CommonFiles, DiscrepancyPointsIntoADirectoryIsAClearError) {
                                  .c_str());
   ASSERT_TRUE(WIFEXITED(st));
   EXPECT_NE(WEXITSTATUS(st), 0);
-  const std::string out = slurp(log);
+  const std::string out = sph::test::readText(log);
   EXPECT_NE(out.find("is a directory"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(dir / "D.tmp"));
   EXPECT_TRUE(fs::is_empty(dir / "D"));

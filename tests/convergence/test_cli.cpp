@@ -13,7 +13,7 @@
 
 #include "image/image.h"
 #include "renderer/render.h"
-#include "tests/common/command.h"
+#include "tests/support/support.h"
 
 namespace fs = std::filesystem;
 

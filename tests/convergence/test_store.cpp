@@ -9,18 +9,14 @@
 #include <sstream>
 
 #include "tools/study/store.h"
+#include "tests/support/support.h"
 
 namespace fs = std::filesystem;
 using namespace sph::conv;
 
 namespace {
 
-fs::path tempDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("sph_conv_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path tempDir(const std::string& name) { return sph::test::tempDir("sph-conv-" + name + "-"); }
 
 RunKey key(int spp, uint64_t seed, const std::string& sampler = "quad-sep") {
   RunKey k;

@@ -14,7 +14,7 @@
 #include <fstream>
 
 #include "image/image.h"
-#include "tests/common/command.h"
+#include "tests/support/support.h"
 #include "tests/environment/sky.h"
 #include "tests/physics/physics_util.h"
 

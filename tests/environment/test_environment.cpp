@@ -12,7 +12,7 @@
 #include "image/image.h"
 #include "renderer/env.h"
 #include "tests/common/chi2.h"
-#include "tests/common/command.h"
+#include "tests/support/support.h"
 #include "tests/environment/sky.h"
 
 namespace sph::envtest {

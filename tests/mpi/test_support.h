@@ -1,4 +1,5 @@
-// Test support of the distributed-layer tests: scenes, temporary folders, commands.
+// Test support of the distributed-layer tests: tests/support/support.h, and the comparison of
+// two renders.
 #pragma once
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -13,14 +14,13 @@
 #include <string>
 
 #include "renderer/render.h"
-#include "tests/common/command.h"
+#include "tests/support/support.h"
 
 namespace sph::mpi::test {
 
-inline std::string scenePath(const std::string& rel) { return std::string(SPH_SOURCE_DIR) + "/scenes/" + rel; }
-
 inline std::filesystem::path tempDir() { return sph::test::tempDir("sph-mpi-"); }
 using sph::test::readText;
+using sph::test::scenePath;
 
 // Runs `cmd` through the shell with stdout/stderr in dir/NAME.out|err; returns the exit status.
 inline int run(const std::string& cmd, const std::filesystem::path& dir, const std::string& name) {

@@ -10,7 +10,6 @@
 
 namespace sph::phys {
 
-std::string scenePath(const std::string& rel) { return std::string(SPH_SOURCE_DIR) + "/scenes/" + rel; }
 
 std::string writeTempScene(const std::string& name, const std::string& json) {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();

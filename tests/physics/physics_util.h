@@ -12,13 +12,14 @@
 #include <vector>
 
 #include "renderer/render.h"
+#include "tests/support/support.h"
 
 namespace sph::phys {
 
 using render::RenderOutput;
 using render::RenderSettings;
 
-std::string scenePath(const std::string& rel);  // SPH_SOURCE_DIR/scenes/rel
+using sph::test::scenePath;  // SPH_SOURCE_DIR/scenes/rel
 
 // Writes `json` to a fresh file in a per-test temporary folder and returns its path.
 std::string writeTempScene(const std::string& name, const std::string& json);

@@ -5,10 +5,11 @@
 #include <numbers>
 
 #include "tools/quadrature/functions.h"
+#include "tests/support/support.h"
 
 namespace sph::quad {
 namespace {
-constexpr double kPi = std::numbers::pi;
+using sph::test::kPi;
 using disc::Measure;
 
 // int f dmu by a midpoint rule in (z, phi) with n x 2n cells (z split at 0).

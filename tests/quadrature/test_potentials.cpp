@@ -9,10 +9,11 @@
 #include "discrepancy/cap.h"
 #include "discrepancy/potentials.h"
 #include "tests/quadrature/gauss_legendre.h"
+#include "tests/support/support.h"
 
 namespace sph::disc {
 namespace {
-constexpr double kPi = std::numbers::pi;
+using sph::test::kPi;
 
 // Brute force: int g(y) dmu(y) by a Gauss-Legendre product rule in (z, phi), split at z = 0.
 double bruteForce(const std::function<double(Vec3)>& g, Measure mu, int nz = 400, int nphi = 800) {

@@ -13,10 +13,11 @@
 #include "samplers/pointset.h"
 #include "samplers/registry.h"
 #include "tests/quadrature/gauss_legendre.h"
+#include "tests/support/support.h"
 
 namespace sph::disc {
 namespace {
-constexpr double kPi = std::numbers::pi;
+using sph::test::kPi;
 
 std::vector<Vec3> iid(int n, uint64_t seed) {
   std::mt19937_64 rng(seed);

@@ -12,6 +12,9 @@ the reason they do not run here (setup, the cluster, scripts that rewrite the ch
 benchmarks), each exercised by its own test or CI step.
 
 usage: check_examples.py --readme README.md --bin BUILD/bin --source ROOT --mode fast|slow [--mpiexec MPIEXEC]
+                         [--keep DIR]
+--keep DIR copies the run's out/ and docs/figures/ and every example's printed lines to DIR (empty or absent),
+so that the outputs of two builds can be compared file by file.
 """
 import argparse
 import os
@@ -98,6 +101,16 @@ def matches(expected, printed):
     return [e for e in expected.strip().splitlines() if TIMING.sub("T", e) not in got]
 
 
+def keep(work, dest, transcript):
+    """Copies the run's outputs and printed lines to dest, for comparing two builds' outputs."""
+    os.makedirs(dest, exist_ok=True)
+    for d in ("out", os.path.join("docs", "figures")):
+        shutil.copytree(os.path.join(work, d), os.path.join(dest, d), dirs_exist_ok=True)
+    with open(os.path.join(dest, "printed.txt"), "w", encoding="utf-8") as f:
+        for cmd, printed in transcript:
+            f.write(f"$ {cmd}\n{printed}\n")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--readme", required=True)
@@ -105,6 +118,7 @@ def main():
     ap.add_argument("--source", required=True)
     ap.add_argument("--mode", choices=["fast", "slow"], required=True)
     ap.add_argument("--mpiexec", default="")
+    ap.add_argument("--keep", default="", help="folder to copy out/, docs/figures/ and the printed lines to")
     a = ap.parse_args()
     readme = open(a.readme, encoding="utf-8").read()
     bl = blocks(readme)
@@ -119,6 +133,7 @@ def main():
         os.makedirs(os.path.join(work, "docs", "figures"))
         env = dict(os.environ, SPH_DATA_DIR=a.source)
         last = None  # (command, printed) of the last example run
+        transcript = []  # (command, printed) of every example run, for --keep
         for lang, text, prose in bl:
             if lang == "" and last is not None and "print" in prose.strip().split("\n\n")[-1]:
                 # The lines the README says an example prints: those of the last example run.
@@ -156,6 +171,9 @@ def main():
                 if p.returncode != 0:
                     failures.append(f"{run}: exit {p.returncode}\n{printed[-2000:]}")
                 last = (run, printed)
+                transcript.append((cmd, printed))
+        if a.keep:
+            keep(work, a.keep, transcript)
     finally:
         shutil.rmtree(work, ignore_errors=True)
     print(f"{ran} examples run, {len(failures)} failed")

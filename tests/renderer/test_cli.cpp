@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "tests/renderer/test_support.h"
+#include "tests/support/support.h"
 
 namespace sph::render::test {
 namespace {
@@ -18,11 +19,6 @@ namespace fs = std::filesystem;
 using CliRun = CommandResult;
 
 CliRun run(const std::string& args) { return runCommand(std::string(SPH_RENDER_EXE) + " " + args + " 2>&1"); }
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
 
 size_t filesIn(const fs::path& d) {
   size_t n = 0;
@@ -75,13 +71,13 @@ TEST(Cli, FailedRunLeavesOldOutputIntact) {
   const std::string o = (d / "o.exr").string();
   const std::string cb = scenePath("cornell-box/cornell-box.json");
   ASSERT_EQ(run(cb + " --spp 1 --width 8 --height 8 -o " + o).status, 0);
-  const std::string before = slurp(o);
+  const std::string before = readText(o);
   EXPECT_NE(run(cb + " --sampler=bogus -o " + o).status, 0);
   writeText(d / "bad.obj", "v 0 0 0\nv 1 0 0\nv 0 1 inf\nf 1 2 3\n");
   const CliRun r = run((d / "bad.obj").string() + " -o " + o);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.out.find("bad.obj:3:"), std::string::npos) << r.out;
-  EXPECT_EQ(slurp(o), before);
+  EXPECT_EQ(readText(o), before);
   // Library level: a write that fails (folder vanished) throws and creates nothing.
   Image img{2, 2, std::vector<float>(12, 0.5f), {}};
   EXPECT_THROW(writeExr((d / "gone" / "x.exr").string(), img, {}), std::runtime_error);
@@ -161,9 +157,10 @@ namespace {
 
 // The command line's defaults are the stratified sobol-owen path sampler, pcg32 and solid-angle
 // light sampling; naming the
-// historical settings gives the historical image bit for bit (the golden hash of the library's
-// defaults in image-hashes.txt, Cornell box, mis, cosine x mt19937, 20x12, 5 spp, seed 3).
-TEST(Cli, DefaultsAreSobolOwenPcg32SolidAngleAndIndependentKeepsTheHistoricalImage) {
+// library's settings (independent, mt19937, area) gives its golden image bit for bit (the golden
+// hash of the library's defaults in image-hashes.txt, Cornell box, mis, cosine x mt19937, 20x12,
+// 5 spp, seed 3).
+TEST(Cli, DefaultsAreSobolOwenPcg32SolidAngleAndIndependentGivesTheGoldenImage) {
   const auto d = tempDir();
   const std::string cb = scenePath("cornell-box/cornell-box.json");
   const std::string args = " --width 20 --height 12 --spp 5 --seed 3 --threads 2";

@@ -1,4 +1,4 @@
-// Test support shared by the renderer tests: scenes, temporary folders, commands.
+// Test support of the renderer tests: tests/support/support.h, and small renders.
 #pragma once
 #include <gtest/gtest.h>
 
@@ -13,23 +13,16 @@
 #include <cstdio>
 
 #include "renderer/render.h"
-#include "tests/common/command.h"
+#include "tests/support/support.h"
 
 namespace sph::render::test {
 
-inline std::string scenePath(const std::string& rel) { return std::string(SPH_SOURCE_DIR) + "/scenes/" + rel; }
-
 inline std::filesystem::path tempDir() { return sph::test::tempDir("sph-render-"); }
 using sph::test::CommandResult;
+using sph::test::floatHash;
+using sph::test::readText;
 using sph::test::runCommand;
-
-// FNV-1a over the bit patterns of the floats: equal hashes mean bit-identical images.
-inline uint64_t floatHash(const std::vector<float>& v) {
-  uint64_t h = 0xcbf29ce484222325ull;
-  const auto* b = reinterpret_cast<const unsigned char*>(v.data());
-  for (size_t i = 0; i < v.size() * sizeof(float); ++i) h = (h ^ b[i]) * 0x100000001b3ull;
-  return h;
-}
+using sph::test::scenePath;
 
 inline void writeText(const std::filesystem::path& p, const std::string& text) {
   std::ofstream(p) << text;

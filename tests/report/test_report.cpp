@@ -16,7 +16,7 @@
 #include <sstream>
 
 #include "image/image.h"
-#include "tests/common/command.h"
+#include "tests/support/support.h"
 
 namespace fs = std::filesystem;
 

@@ -15,6 +15,7 @@
 
 #include "tests/common/chi2.h"
 #include "tests/samplers/params.h"
+#include "tests/support/support.h"
 
 using sph::Domain;
 using sph::Method;
@@ -24,7 +25,7 @@ namespace c2 = sph::chi2;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using sph::test::kPi;
 constexpr double kAlpha = 0.01;
 
 c2::Region regionOf(Domain d) { return d == Domain::Sphere ? c2::Region::Sphere : c2::Region::Hemisphere; }

@@ -10,6 +10,7 @@
 #include "tests/common/chi2.h"
 #include "tests/samplers/params.h"
 #include "samplers/pointset.h"
+#include "tests/support/support.h"
 
 using sph::Domain;
 using sph::Method;
@@ -19,7 +20,7 @@ using sphtest::MethodDomain;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using sph::test::kPi;
 constexpr double kUnitTol = 1e-12;  // |‖w‖ - 1| for every output
 constexpr double kOneMinus = 0x1.fffffffffffffp-1;  // 1 - 2^-53
 

@@ -1,5 +1,4 @@
-// Path sampler: the independent kind reproduces the renderer's historical hash streams bit for
-// bit; sobol-owen and zsobol give (0,k,2)-nets in every 2-D pair of a pixel's first 2^k samples
+// Path sampler: the independent kind reproduces the hash streams written out below bit for bit; sobol-owen and zsobol give (0,k,2)-nets in every 2-D pair of a pixel's first 2^k samples
 // and stratified 1-D dimensions; all kinds are uniform, independent across dimensions (and
 // across pixels where they are meant to be), deterministic and order independent.
 // Statistical tests: fixed seeds, Pearson chi-square, family-wise level 0.01 per test (Šidák
@@ -40,7 +39,7 @@ std::string name(PathSamplerKind k) { return std::string(sph::toString(k)); }
 // mix64(sample ^ depth * 0xd1b54a32d192ed03) with the camera at depth -1; dimension k one more
 // step; 24 bits. Dimensions: lobe 0, glossy u/v 1/2, light 3, light u/v 4/5, RR 6, Fresnel 7,
 // camera u/v 8/9.
-float historical(uint64_t seed, int width, int x, int y, int i, int depth, uint32_t dim) {
+float hashStream(uint64_t seed, int width, int x, int y, int i, int depth, uint32_t dim) {
   const uint64_t pixKey = sph::hashWords({seed, uint64_t(y) * uint64_t(width) + uint64_t(x)});
   const uint64_t sampleKey = sph::mix64(pixKey + uint64_t(i) * 0x9e3779b97f4a7c15ull);
   const uint64_t bounceKey = sph::mix64(sampleKey ^ (uint64_t(depth) * 0xd1b54a32d192ed03ull));
@@ -56,18 +55,18 @@ TEST(PathSampler, IndependentReproducesTheHistoricalHashStreams) {
         for (int i = 0; i < spp; i += 3) {
           ps.startPixelSample(x, y, uint32_t(i));
           const Float2 px = ps.getPixel2D();
-          ASSERT_EQ(px.u, historical(seed, w, x, y, i, -1, 8));
-          ASSERT_EQ(px.v, historical(seed, w, x, y, i, -1, 9));
+          ASSERT_EQ(px.u, hashStream(seed, w, x, y, i, -1, 8));
+          ASSERT_EQ(px.v, hashStream(seed, w, x, y, i, -1, 9));
           for (int d = 0; d < 70; d += 7) {
-            ASSERT_EQ(ps.get1D(d, PathDim1::LobeChoice), historical(seed, w, x, y, i, d, 0));
-            ASSERT_EQ(ps.get1D(d, PathDim1::LightChoice), historical(seed, w, x, y, i, d, 3));
-            ASSERT_EQ(ps.get1D(d, PathDim1::RussianRoulette), historical(seed, w, x, y, i, d, 6));
-            ASSERT_EQ(ps.get1D(d, PathDim1::Fresnel), historical(seed, w, x, y, i, d, 7));
+            ASSERT_EQ(ps.get1D(d, PathDim1::LobeChoice), hashStream(seed, w, x, y, i, d, 0));
+            ASSERT_EQ(ps.get1D(d, PathDim1::LightChoice), hashStream(seed, w, x, y, i, d, 3));
+            ASSERT_EQ(ps.get1D(d, PathDim1::RussianRoulette), hashStream(seed, w, x, y, i, d, 6));
+            ASSERT_EQ(ps.get1D(d, PathDim1::Fresnel), hashStream(seed, w, x, y, i, d, 7));
             const Float2 l = ps.get2D(d, PathDim2::LightPoint), b = ps.get2D(d, PathDim2::BsdfDirection);
-            ASSERT_EQ(l.u, historical(seed, w, x, y, i, d, 4));
-            ASSERT_EQ(l.v, historical(seed, w, x, y, i, d, 5));
-            ASSERT_EQ(b.u, historical(seed, w, x, y, i, d, 1));
-            ASSERT_EQ(b.v, historical(seed, w, x, y, i, d, 2));
+            ASSERT_EQ(l.u, hashStream(seed, w, x, y, i, d, 4));
+            ASSERT_EQ(l.v, hashStream(seed, w, x, y, i, d, 5));
+            ASSERT_EQ(b.u, hashStream(seed, w, x, y, i, d, 1));
+            ASSERT_EQ(b.v, hashStream(seed, w, x, y, i, d, 2));
           }
         }
   }

@@ -16,6 +16,7 @@
 #include "tests/samplers/params.h"
 #include "samplers/cube_cells.h"
 #include "samplers/spherical_light.h"
+#include "tests/support/support.h"
 
 using sph::Point2;
 using sph::SphericalRectangle;
@@ -24,7 +25,7 @@ using sph::Vec3;
 
 namespace {
 
-constexpr double kPi = std::numbers::pi;
+using sph::test::kPi;
 constexpr double kAlpha = 0.01;
 
 struct Tri {

@@ -7,11 +7,12 @@
 #include "samplers/hash.h"
 #include "samplers/pixel_sampler.h"
 #include "samplers/registry.h"
+#include "tests/support/support.h"
 
 namespace sph::lobe {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+using sph::test::kPi;
 render::V3 toV3(const Vec3& v) { return {float(v.x), float(v.y), float(v.z)}; }
 Rgb toRgb(render::V3 v) { return {v.x, v.y, v.z}; }
 

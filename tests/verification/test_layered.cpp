@@ -18,6 +18,7 @@
 #include "renderer/lobes/dielectric_bxdf.h"
 #include "renderer/lobes/layered.h"
 #include "tests/common/chi2.h"
+#include "tests/support/support.h"
 
 namespace {
 namespace c2 = sph::chi2;
@@ -25,7 +26,7 @@ namespace bx = sph::render::bxdf;
 using sph::Vec3;
 using sph::render::TrowbridgeReitz;
 using sph::render::V3;
-constexpr double kPi = 3.14159265358979323846;
+using sph::test::kPi;
 
 V3 direction(double cosTheta, double phi) {
   const double s = std::sqrt(std::max(0.0, 1 - cosTheta * cosTheta));

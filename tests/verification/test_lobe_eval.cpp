@@ -10,10 +10,11 @@
 
 #include "tests/verification/lobe_driver.h"
 #include "samplers/registry.h"
+#include "tests/support/support.h"
 
 namespace {
 using namespace sph::lobe;
-constexpr double kPi = 3.14159265358979323846;
+using sph::test::kPi;
 const double kCos[] = {1.0, 0.7, 0.3, 1e-4};
 const double kPhi[] = {0.0, 0.5 * kPi, kPi};
 

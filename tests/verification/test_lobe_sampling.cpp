@@ -18,11 +18,12 @@
 #include "tests/common/chi2.h"
 #include "tests/verification/lobe_driver.h"
 #include "samplers/registry.h"
+#include "tests/support/support.h"
 
 namespace {
 using namespace sph::lobe;
 namespace c2 = sph::chi2;
-constexpr double kPi = 3.14159265358979323846;
+using sph::test::kPi;
 
 const double kAngles[] = {1.0, 0.7, 0.3, 1e-4};  // incident cos(theta); 1e-4 = grazing
 const std::string kMethods[] = {"cosine", "quad-sep", "tri-sep-ea", "uniform"};

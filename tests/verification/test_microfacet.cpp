@@ -15,13 +15,14 @@
 #include "renderer/lobes/bxdf.h"
 #include "renderer/lobes/microfacet.h"
 #include "tests/common/chi2.h"
+#include "tests/support/support.h"
 
 namespace {
 namespace c2 = sph::chi2;
 using sph::Vec3;
 using sph::render::TrowbridgeReitz;
 using sph::render::V3;
-constexpr double kPi = 3.14159265358979323846;
+using sph::test::kPi;
 
 struct Alphas {
   double ax, ay;

@@ -1,17 +1,27 @@
-// Test support shared by the command-line tests of every tool: shell commands, temporary folders,
-// whole files.
+// Test support shared by every test folder: the bundled scenes, shell commands, temporary
+// folders, whole files, pi and the bit-exact hash of an image's floats.
 #pragma once
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <numbers>
 #include <string>
+#include <vector>
 
 namespace sph::test {
+
+inline constexpr double kPi = std::numbers::pi;
+
+#ifdef SPH_SOURCE_DIR
+// A bundled scene: SPH_SOURCE_DIR/scenes/REL (the test target defines SPH_SOURCE_DIR).
+inline std::string scenePath(const std::string& rel) { return std::string(SPH_SOURCE_DIR) + "/scenes/" + rel; }
+#endif
 
 struct CommandResult {
   int status = -1;  // exit code, -1 if killed by a signal or not started
@@ -42,11 +52,20 @@ inline std::filesystem::path tempDir(const std::string& prefix) {
   return d;
 }
 
+// The whole file ("" when it cannot be read: the test's comparison then fails and names it).
 inline std::string readText(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+// FNV-1a over the bit patterns of the floats: equal hashes mean bit-identical images.
+inline uint64_t floatHash(const std::vector<float>& v) {
+  uint64_t h = 0xcbf29ce484222325ull;
+  const auto* b = reinterpret_cast<const unsigned char*>(v.data());
+  for (size_t i = 0; i < v.size() * sizeof(float); ++i) h = (h ^ b[i]) * 0x100000001b3ull;
+  return h;
 }
 
 }  // namespace sph::test
