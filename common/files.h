@@ -57,6 +57,9 @@ class OutputSet {
   std::vector<Entry> staged_;
 };
 
+// The whole file as bytes; throws std::runtime_error "cannot read 'PATH'" when it cannot be opened.
+std::string readFile(const std::string& path);
+
 // One file, atomically (an OutputSet of one).
 void writeFileAtomically(const std::string& path, const std::string& bytes);
 // Appends `bytes` with one write(2) loop on an O_APPEND descriptor, then fsync: a crash leaves at

@@ -120,6 +120,107 @@ std::string_view toString(PairKernel k) {
   return "?";
 }
 
+namespace {
+
+// Which sum each weight vector needs: slot -1 is the unit-weight sums times c^2 (constant vectors;
+// with the Log1p kernel they get a per-pair slot instead); identical vectors share a slot.
+struct SlotUse {
+  int slot;
+  double c;
+};
+
+struct WeightSlots {
+  std::vector<SlotUse> use;
+  std::vector<std::vector<double>> w;  // padded copies
+  std::vector<DD> sum;                 // sum of the weights of each slot
+  bool unit = false;                   // some vector uses the unit-weight sums
+};
+
+WeightSlots weightSlots(std::span<const std::span<const double>> weights, size_t n, const DiscrepancyOptions& opt) {
+  WeightSlots sl;
+  sl.use.resize(weights.size());
+  std::vector<size_t> slotSource;
+  for (size_t q = 0; q < weights.size(); ++q) {
+    const auto w = weights[q];
+    const bool constant = w.empty() || allEqual(w);
+    if (constant && opt.kernel != DiscrepancyKernel::Log1p) {
+      sl.use[q] = {-1, w.empty() ? 1.0 : w[0]};
+      sl.unit = true;
+      continue;
+    }
+    int same = -1;
+    for (size_t k = 0; k < slotSource.size() && same < 0; ++k) {
+      const auto o = weights[slotSource[k]];
+      if (o.size() == w.size() && std::equal(o.begin(), o.end(), w.begin())) same = int(k);
+    }
+    if (same >= 0) {
+      sl.use[q] = {same, 1.0};
+      continue;
+    }
+    sl.use[q] = {int(sl.w.size()), 1.0};
+    slotSource.push_back(q);
+    std::vector<double> pw(n + kDiscPad, 0.0);
+    if (w.empty())
+      std::fill_n(pw.begin(), n, 1.0);
+    else
+      std::copy(w.begin(), w.end(), pw.begin());
+    DD sum;
+    for (size_t i = 0; i < n; ++i) sum = detail::add(sum, DD{pw[i], 0});
+    sl.sum.push_back(sum);
+    sl.w.push_back(std::move(pw));
+  }
+  return sl;
+}
+
+// The pair sums over i < j of every slot (and of unit weights): log terms of the Cui-Freeden
+// kernel and distances, kMultiSlots slots per pass over the pairs.
+struct SlotSums {
+  DD unitLog, unitDist;
+  std::vector<DD> log, dist;
+};
+
+SlotSums slotSums(const detail::Soa& s, size_t n, const WeightSlots& sl, bool cf, bool dist,
+                  const DiscrepancyOptions& opt) {
+  SlotSums r;
+  r.log.resize(sl.w.size());
+  r.dist.resize(sl.w.size());
+  if (sl.unit && cf && !dist && sl.w.empty()) {
+    r.unitLog = detail::productLogSum(s, opt);  // exactly discrepancyKernelSum's algorithm
+    return r;
+  }
+  const int nslots = int(sl.w.size());
+  for (int g0 = 0; g0 == 0 || g0 < nslots; g0 += kMultiSlots) {
+    const int nw = std::min(kMultiSlots, nslots - g0);
+    const bool withUnit = sl.unit && g0 == 0;
+    MultiPoints mp{s.x.data(), s.y.data(), s.z.data(), {}, int(n)};
+    for (int q = 0; q < nw; ++q) mp.w[q] = sl.w[(size_t(g0) + size_t(q))].data();
+    MultiAcc acc;
+    if (opt.kernel == DiscrepancyKernel::Scalar) {
+      // The unit Cui-Freeden sum by the scalar product algorithm (as discrepancy() with this
+      // kernel), the rest per pair.
+      acc = sumMulti(int(n), [&](int i0, int i1, int j0, int j1, MultiAcc* a) {
+        scalarMultiTile(mp, nw, cf, dist, withUnit, i0, i1, j0, j1, a);
+      }, opt.parallel);
+    } else {
+      const detail::MultiTileFn tile = detail::simdMultiTile(nw, cf, dist, withUnit, simdTargetOf(opt.kernel));
+      if (!tile) throw std::invalid_argument("pairSum: no SIMD tile for this target");
+      acc = sumMulti(int(n), [&](int i0, int i1, int j0, int j1, MultiAcc* a) { tile(mp, i0, i1, j0, j1, a); },
+                     opt.parallel);
+    }
+    if (withUnit) {
+      r.unitLog = opt.kernel == DiscrepancyKernel::Scalar && cf ? detail::productLogSum(s, opt) : detail::logSumOf(acc.product);
+      r.unitDist = twice(acc.unitDist);
+    }
+    for (int q = 0; q < nw; ++q) {
+      r.log[(size_t(g0) + size_t(q))] = DD{acc.log[q].sum, acc.log[q].comp};
+      r.dist[(size_t(g0) + size_t(q))] = twice(acc.dist[q]);
+    }
+  }
+  return r;
+}
+
+}  // namespace
+
 std::vector<std::vector<double>> pairSums(std::span<const Vec3> points, std::span<const std::span<const double>> weights,
                                           std::span<const PairKernel> kernels, const DiscrepancyOptions& opt) {
   const detail::Soa s = detail::normalizedSoa(points);
@@ -133,100 +234,26 @@ std::vector<std::vector<double>> pairSums(std::span<const Vec3> points, std::spa
   if (kernels.empty() || weights.empty()) return out;
   const bool cf = std::find(kernels.begin(), kernels.end(), PairKernel::CuiFreeden) != kernels.end();
   const bool dist = std::find(kernels.begin(), kernels.end(), PairKernel::Distance) != kernels.end();
-
-  // Which sum each vector needs: slot -1 is the unit-weight sums times c^2 (constant vectors; with
-  // the Log1p kernel they get a per-pair slot instead); identical vectors share a slot.
-  struct Use {
-    int slot;
-    double c;
-  };
-  std::vector<Use> use(weights.size());
-  std::vector<std::vector<double>> slotW;  // padded copies
-  std::vector<DD> slotSum;                 // sum of the weights of each slot
-  std::vector<size_t> slotSource;
-  bool unit = false;
-  for (size_t q = 0; q < weights.size(); ++q) {
-    const auto w = weights[q];
-    const bool constant = w.empty() || allEqual(w);
-    if (constant && opt.kernel != DiscrepancyKernel::Log1p) {
-      use[q] = {-1, w.empty() ? 1.0 : w[0]};
-      unit = true;
-      continue;
-    }
-    int same = -1;
-    for (size_t k = 0; k < slotSource.size() && same < 0; ++k) {
-      const auto o = weights[slotSource[k]];
-      if (o.size() == w.size() && std::equal(o.begin(), o.end(), w.begin())) same = int(k);
-    }
-    if (same >= 0) {
-      use[q] = {same, 1.0};
-      continue;
-    }
-    use[q] = {int(slotW.size()), 1.0};
-    slotSource.push_back(q);
-    std::vector<double> pw(n + kDiscPad, 0.0);
-    if (w.empty())
-      std::fill_n(pw.begin(), n, 1.0);
-    else
-      std::copy(w.begin(), w.end(), pw.begin());
-    DD sum;
-    for (size_t i = 0; i < n; ++i) sum = detail::add(sum, DD{pw[i], 0});
-    slotSum.push_back(sum);
-    slotW.push_back(std::move(pw));
-  }
-
-  DD unitLog, unitDist;
-  std::vector<DD> slotLog(slotW.size()), slotDist(slotW.size());
-  if (unit && cf && !dist && slotW.empty()) {
-    unitLog = detail::productLogSum(s, opt);  // exactly discrepancyKernelSum's algorithm
-  } else {
-    const int nslots = int(slotW.size());
-    for (int g0 = 0; g0 == 0 || g0 < nslots; g0 += kMultiSlots) {
-      const int nw = std::min(kMultiSlots, nslots - g0);
-      const bool withUnit = unit && g0 == 0;
-      MultiPoints mp{s.x.data(), s.y.data(), s.z.data(), {}, int(n)};
-      for (int q = 0; q < nw; ++q) mp.w[q] = slotW[(size_t(g0) + size_t(q))].data();
-      MultiAcc acc;
-      if (opt.kernel == DiscrepancyKernel::Scalar) {
-        // The unit Cui-Freeden sum by the scalar product algorithm (as discrepancy() with this
-        // kernel), the rest per pair.
-        acc = sumMulti(int(n), [&](int i0, int i1, int j0, int j1, MultiAcc* a) {
-          scalarMultiTile(mp, nw, cf, dist, withUnit, i0, i1, j0, j1, a);
-        }, opt.parallel);
-      } else {
-        const detail::MultiTileFn tile = detail::simdMultiTile(nw, cf, dist, withUnit, simdTargetOf(opt.kernel));
-        if (!tile) throw std::invalid_argument("pairSum: no SIMD tile for this target");
-        acc = sumMulti(int(n), [&](int i0, int i1, int j0, int j1, MultiAcc* a) { tile(mp, i0, i1, j0, j1, a); },
-                       opt.parallel);
-      }
-      if (withUnit) {
-        unitLog = opt.kernel == DiscrepancyKernel::Scalar && cf ? detail::productLogSum(s, opt) : detail::logSumOf(acc.product);
-        unitDist = twice(acc.unitDist);
-      }
-      for (int q = 0; q < nw; ++q) {
-        slotLog[(size_t(g0) + size_t(q))] = DD{acc.log[q].sum, acc.log[q].comp};
-        slotDist[(size_t(g0) + size_t(q))] = twice(acc.dist[q]);
-      }
-    }
-  }
+  const WeightSlots sl = weightSlots(weights, n, opt);
+  const SlotSums sums = slotSums(s, n, sl, cf, dist, opt);
 
   for (size_t a = 0; a < kernels.size(); ++a)
     for (size_t q = 0; q < weights.size(); ++q) {
-      const Use u = use[q];
+      const SlotUse u = sl.use[q];
       double& r = out[a][q];
       if (kernels[a] == PairKernel::CuiFreeden) {
         if (u.slot < 0) {
           // sum_ij c^2 K_ij = c^2 (N^2 - 4L).
-          const DD total = detail::add(DD{nd * nd, 0}, DD{-4 * unitLog.hi, -4 * unitLog.lo});
+          const DD total = detail::add(DD{nd * nd, 0}, DD{-4 * sums.unitLog.hi, -4 * sums.unitLog.lo});
           r = detail::value(detail::mul(detail::mulExact(u.c, u.c), total));
         } else {
           // sum_ij w_i w_j (1 - 2 L_ij) = W^2 - 4 sum_{i<j} w_i w_j L_ij.
-          const DD w = slotSum[size_t(u.slot)], l = slotLog[size_t(u.slot)];
+          const DD w = sl.sum[size_t(u.slot)], l = sums.log[size_t(u.slot)];
           r = detail::value(detail::add(detail::mul(w, w), DD{-4 * l.hi, -4 * l.lo}));
         }
       } else {
-        r = u.slot < 0 ? detail::value(detail::mul(detail::mulExact(u.c, u.c), unitDist))
-                       : detail::value(slotDist[size_t(u.slot)]);
+        r = u.slot < 0 ? detail::value(detail::mul(detail::mulExact(u.c, u.c), sums.unitDist))
+                       : detail::value(sums.dist[size_t(u.slot)]);
       }
     }
   return out;

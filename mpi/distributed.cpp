@@ -196,19 +196,123 @@ void cancelOnSigterm(std::atomic<bool>* flag) {
   if (g_termPending.load()) flag->store(true);
 }
 
+#ifdef SPH_WITH_MPI
+namespace {
+
+using RunFn = std::function<std::string(int64_t)>;
+using ResultFn = std::function<void(int64_t, const std::string&)>;
+
+// Worker: run what arrives until the end marker; every result also asks for the next task.
+void farmWorker(const RunFn& run, const std::atomic<bool>* cancel) {
+  for (int64_t t; (t = recvTask()) >= 0;) {
+    Writer w;
+    w.put(t);
+    const bool skip = cancel && cancel->load();
+    w.put(uint8_t(skip));
+    if (!skip) w.bytes += run(t);
+    sendBytes(w.bytes, 0, kTagResult);
+  }
+}
+
+// Rank 0: a server thread answers the other ranks at once and queues their results; the main
+// thread runs tasks and hands every result to onResult, so run and onResult never race. Rank 0
+// takes its tasks from the back of the order (the short end of a longest-first order), so it
+// gets back to the queued results soon.
+class RankZeroFarm {
+ public:
+  RankZeroFarm(Queue& q, const std::atomic<bool>* cancel) : q_(q), cancel_(cancel), serverDone_(g_size == 1) {
+    if (g_size > 1) server_ = std::thread([this] { serve(); });
+  }
+  ~RankZeroFarm() { stop(); }
+  // Hands every queued result to onResult; returns how many.
+  size_t drain(const ResultFn& onResult) {
+    size_t n = 0;
+    std::unique_lock<std::mutex> lock(mu_);
+    while (!results_.empty()) {
+      auto [t, b] = std::move(results_.front());
+      results_.pop_front();
+      lock.unlock();
+      onResult(t, b);
+      ++n;
+      lock.lock();
+    }
+    return n;
+  }
+  // Waits for the other ranks' results until the server has sent every end marker.
+  size_t drainUntilDone(const ResultFn& onResult) {
+    size_t n = 0;
+    for (;;) {
+      n += drain(onResult);
+      std::unique_lock<std::mutex> lock(mu_);
+      if (serverDone_ && results_.empty()) break;
+      cv_.wait(lock, [&] { return serverDone_ || !results_.empty(); });
+    }
+    return n;
+  }
+  void stop() {
+    stopServer_ = true;
+    if (server_.joinable()) server_.join();
+  }
+  void join() {
+    if (server_.joinable()) server_.join();
+  }
+
+ private:
+  void feed(int w, std::vector<int>& outstanding, int& open) {
+    int64_t t;
+    if (q_.popFront(t, cancel_)) {
+      sendTask(t, w);
+      ++outstanding[size_t(w)];
+    } else if (outstanding[size_t(w)] == 0) {
+      sendTask(-1, w);
+      --open;
+    }
+  }
+  void serve() {
+    std::vector<int> outstanding(size_t(g_size), 0);
+    int open = g_size - 1;  // workers not yet sent the end marker
+    // A first task for every rank, then the one queued ahead (few tasks: spread, not queued).
+    for (int round = 0; round < 2; ++round)
+      for (int w = 1; w < g_size; ++w)
+        if (round == 0 || outstanding[size_t(w)] > 0) feed(w, outstanding, open);
+    while (open > 0) {
+      int from = 0;
+      std::string b;
+      if (!recvBytesUnless(MPI_ANY_SOURCE, kTagResult, stopServer_, b, &from)) break;
+      Reader r(b);
+      const auto t = r.get<int64_t>();
+      const bool skipped = r.get<uint8_t>() != 0;
+      --outstanding[size_t(from)];
+      if (!skipped) {
+        std::lock_guard<std::mutex> lock(mu_);
+        results_.emplace_back(t, b.substr(sizeof(int64_t) + 1));
+      }
+      cv_.notify_one();
+      feed(from, outstanding, open);
+    }
+    std::lock_guard<std::mutex> lock(mu_);
+    serverDone_ = true;
+    cv_.notify_one();
+  }
+
+  Queue& q_;
+  const std::atomic<bool>* cancel_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::deque<std::pair<int64_t, std::string>> results_;
+  bool serverDone_;
+  std::atomic<bool> stopServer_{false};
+  std::thread server_;
+};
+
+}  // namespace
+#endif
+
 size_t farm(const std::vector<int64_t>& order, const std::function<std::string(int64_t)>& run,
             const std::function<void(int64_t, const std::string&)>& onResult, const std::atomic<bool>* cancel) {
 #ifdef SPH_WITH_MPI
   if (g_size > 1 && g_rank != 0) {
-    // Worker: run what arrives until the end marker; every result also asks for the next task.
-    for (int64_t t; (t = recvTask()) >= 0;) {
-      Writer w;
-      w.put(t);
-      const bool skip = cancel && cancel->load();
-      w.put(uint8_t(skip));
-      if (!skip) w.bytes += run(t);
-      sendBytes(w.bytes, 0, kTagResult);
-    }
+    farmWorker(run, cancel);
     return 0;
   }
 #endif
@@ -216,88 +320,24 @@ size_t farm(const std::vector<int64_t>& order, const std::function<std::string(i
   q.tasks.assign(order.begin(), order.end());
   size_t received = 0;
 #ifdef SPH_WITH_MPI
-  // Rank 0: a server thread answers the other ranks at once and queues their results; the main
-  // thread runs tasks and hands every result to onResult, so run and onResult never race. Rank 0
-  // takes its tasks from the back of the order (the short end of a longest-first order), so it
-  // gets back to the queued results soon.
-  std::mutex mu;
-  std::condition_variable cv;
-  std::deque<std::pair<int64_t, std::string>> results;
-  bool serverDone = g_size == 1;
-  std::atomic<bool> stopServer{false};
-  std::thread server;
-  if (g_size > 1) {
-    server = std::thread([&] {
-      std::vector<int> outstanding(size_t(g_size), 0);
-      int open = g_size - 1;  // workers not yet sent the end marker
-      auto feed = [&](int w) {
-        int64_t t;
-        if (q.popFront(t, cancel)) {
-          sendTask(t, w);
-          ++outstanding[size_t(w)];
-        } else if (outstanding[size_t(w)] == 0) {
-          sendTask(-1, w);
-          --open;
-        }
-      };
-      // A first task for every rank, then the one queued ahead (few tasks: spread, not queued).
-      for (int round = 0; round < 2; ++round)
-        for (int w = 1; w < g_size; ++w)
-          if (round == 0 || outstanding[size_t(w)] > 0) feed(w);
-      while (open > 0) {
-        int from = 0;
-        std::string b;
-        if (!recvBytesUnless(MPI_ANY_SOURCE, kTagResult, stopServer, b, &from)) break;
-        Reader r(b);
-        const auto t = r.get<int64_t>();
-        const bool skipped = r.get<uint8_t>() != 0;
-        --outstanding[size_t(from)];
-        if (!skipped) {
-          std::lock_guard<std::mutex> lock(mu);
-          results.emplace_back(t, b.substr(sizeof(int64_t) + 1));
-        }
-        cv.notify_one();
-        feed(from);
-      }
-      std::lock_guard<std::mutex> lock(mu);
-      serverDone = true;
-      cv.notify_one();
-    });
-  }
-  auto drain = [&] {
-    std::unique_lock<std::mutex> lock(mu);
-    while (!results.empty()) {
-      auto [t, b] = std::move(results.front());
-      results.pop_front();
-      lock.unlock();
-      onResult(t, b);
-      ++received;
-      lock.lock();
-    }
-  };
+  RankZeroFarm f(q, cancel);
   try {
-    for (int64_t t; drain(), q.popBack(t, cancel);) {
+    for (int64_t t; received += f.drain(onResult), q.popBack(t, cancel);) {
       const std::string b = run(t);
       onResult(t, b);
       ++received;
     }
-    for (;;) {
-      drain();
-      std::unique_lock<std::mutex> lock(mu);
-      if (serverDone && results.empty()) break;
-      cv.wait(lock, [&] { return serverDone || !results.empty(); });
-    }
+    received += f.drainUntilDone(onResult);
   } catch (...) {
     // An interrupted or failed task on rank 0: keep what has arrived, stop serving, report.
-    stopServer = true;
-    if (server.joinable()) server.join();
+    f.stop();
     try {
-      drain();
+      f.drain(onResult);
     } catch (...) {
     }
     throw;
   }
-  if (server.joinable()) server.join();
+  f.join();
 #else
   for (int64_t t; q.popBack(t, cancel);) {
     const std::string b = run(t);

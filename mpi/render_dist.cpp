@@ -9,6 +9,7 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <stdexcept>
 #include <tuple>
 
@@ -134,107 +135,82 @@ std::string fmtDouble(double v) {
   return buf;
 }
 
-}  // namespace
+// Everything that determines the pixels (threads and ranks do not), as the checkpoint's key.
+std::string checkpointKey(const render::Scene& scene, const render::RenderSettings& st, int w, int h) {
+  std::string k = render::sceneHashOf(scene) + "|" + st.sampler + "|" + st.rng + "|" + std::to_string(st.spp) + "|" +
+                  std::to_string(st.seed) + "|" + std::to_string(st.maxDepth) + "|" +
+                  std::string(render::toString(st.integrator)) + "|" + std::string(render::toString(st.effects)) + "|" +
+                  std::to_string(w) + "x" + std::to_string(h) + "|bands" + std::to_string(kBandRows);
+  if (st.pixelSample != render::PixelSample::Jitter) k += "|" + std::string(render::toString(st.pixelSample));
+  if (st.pathSeed) k += "|pathseed" + std::to_string(*st.pathSeed);
+  // The path-sampling choices, named only when they differ from the library's defaults so that
+  // the keys of earlier checkpoints stay valid.
+  if (st.pathSampler != sph::PathSamplerKind::Independent) k += "|" + std::string(sph::toString(st.pathSampler));
+  if (st.lightSampling != render::LightSampling::Area) k += "|" + std::string(render::toString(st.lightSampling));
+  if (st.diffusePoints != render::DiffusePoints::Generator) k += "|" + std::string(render::toString(st.diffusePoints));
+  if (st.lightSelection != render::LightSelection::Power) k += "|" + std::string(render::toString(st.lightSelection));
+  return hex64(fnv1a64(k));
+}
 
-render::RenderOutput render(const render::Scene& scene, const render::RenderSettings& st,
-                            const std::atomic<bool>* cancel, std::function<void(double)> progress,
-                            const std::string& checkpoint, bool everywhere) {
-  if (st.debugX >= 0) {  // one traced pixel: no work to share
-    if (!checkpoint.empty()) throw std::runtime_error("--checkpoint and --debug-pixel do not combine");
-    return render::render(scene, st, cancel, std::move(progress));
-  }
-  if (size() == 1 && checkpoint.empty()) return render::render(scene, st, cancel, std::move(progress));
-  if (st.rowEnd > 0) throw std::invalid_argument("distributed render: the row range is chosen by the band split");
-  const int w = st.width > 0 ? st.width : render::sceneWidth(scene);
-  const int h = st.height > 0 ? st.height : render::sceneHeight(scene);
-  const int nBands = (h + kBandRows - 1) / kBandRows;
-  const auto t0 = std::chrono::steady_clock::now();
-
-  // Everything that determines the pixels (threads and ranks do not).
-  std::string key;
-  {
-    std::string k = render::sceneHashOf(scene) + "|" + st.sampler + "|" + st.rng + "|" + std::to_string(st.spp) +
-                    "|" + std::to_string(st.seed) + "|" + std::to_string(st.maxDepth) + "|" + std::string(render::toString(st.integrator)) + "|" +
-                    std::string(render::toString(st.effects)) + "|" + std::to_string(w) + "x" + std::to_string(h) + "|bands" +
-                    std::to_string(kBandRows);
-    if (st.pixelSample != render::PixelSample::Jitter) k += "|" + std::string(render::toString(st.pixelSample));
-    if (st.pathSeed) k += "|pathseed" + std::to_string(*st.pathSeed);
-    // The path-sampling choices, named only when they differ from the library's defaults so that
-    // the keys of earlier checkpoints stay valid.
-    if (st.pathSampler != sph::PathSamplerKind::Independent) k += "|" + std::string(sph::toString(st.pathSampler));
-    if (st.lightSampling != render::LightSampling::Area) k += "|" + std::string(render::toString(st.lightSampling));
-    if (st.diffusePoints != render::DiffusePoints::Generator) k += "|" + std::string(render::toString(st.diffusePoints));
-    if (st.lightSelection != render::LightSelection::Power) k += "|" + std::string(render::toString(st.lightSelection));
-    key = hex64(fnv1a64(k));
-  }
-
-  // Rank 0 reads the checkpoint and tells every rank which bands remain (an error ends the job).
+// The bands of this render: those a checkpoint already holds (rank 0), and those that remain,
+// which rank 0 tells every rank (an error ends the job).
+struct BandPlan {
   std::map<int64_t, Band> bands;
   std::unique_ptr<Checkpoint> ckpt;
+  std::vector<int64_t> todo;
+};
+
+BandPlan planBands(const std::string& checkpoint, const std::string& key, int nBands) {
+  BandPlan p;
   std::string todoMsg;
   if (isRoot()) {
     if (!checkpoint.empty()) {
-      ckpt = std::make_unique<Checkpoint>(checkpoint, key);
-      bands = ckpt->load(nBands);
-      ckpt->open();
-      if (!bands.empty())
+      p.ckpt = std::make_unique<Checkpoint>(checkpoint, key);
+      p.bands = p.ckpt->load(nBands);
+      p.ckpt->open();
+      if (!p.bands.empty())
         std::fprintf(stderr, "render: checkpoint %s: %zu of %d bands already done\n", checkpoint.c_str(),
-                     bands.size(), nBands);
+                     p.bands.size(), nBands);
     }
     Writer wr;
     for (int64_t b = 0; b < nBands; ++b)
-      if (!bands.count(b)) wr.put(b);
+      if (!p.bands.count(b)) wr.put(b);
     todoMsg = wr.bytes;
   }
   todoMsg = broadcast(todoMsg);
-  std::vector<int64_t> todo(todoMsg.size() / sizeof(int64_t));
-  if (!todoMsg.empty()) std::memcpy(todo.data(), todoMsg.data(), todoMsg.size());
+  p.todo.resize(todoMsg.size() / sizeof(int64_t));
+  if (!todoMsg.empty()) std::memcpy(p.todo.data(), todoMsg.data(), todoMsg.size());
+  return p;
+}
 
-  const size_t restored = bands.size();
-  uint64_t resumedPaths = 0, resumedRays = 0;
-  for (const auto& kv : bands) resumedPaths += kv.second.paths, resumedRays += kv.second.rays;
-  const uint64_t bytes0 = bytesExchanged();
-  size_t done = restored;
-  bool anyPartial = false;
-  const size_t received = farm(
-      todo,
-      [&](int64_t b) {
-        render::RenderSettings s = st;
-        s.rowBegin = int(b) * kBandRows;
-        s.rowEnd = std::min(h, s.rowBegin + kBandRows);
-        render::RenderOutput o = render::render(scene, s, cancel);
-        Band band{std::move(o.image.rgb), std::move(o.variance.rgb), o.stats.paths, o.stats.rays, o.stats.nonFinite,
-                  o.stats.seconds, o.stats.cpuSeconds, o.stats.partial, std::move(o.nonFiniteSamples),
-                  std::move(o.metadata), o.sceneHash, o.effectsSummary, o.variant};
-        return encode(band);
-      },
-      [&](int64_t b, const std::string& bytes) {
-        Band band = decode(bytes);
-        if (band.partial) anyPartial = true;
-        else if (ckpt) ckpt->append(b, bytes);
-        bands[b] = std::move(band);
-        ++done;
-        if (progress) progress(double(done) / nBands);
-      },
-      cancel);
+Band bandOf(render::RenderOutput&& o) {
+  return {std::move(o.image.rgb), std::move(o.variance.rgb), o.stats.paths, o.stats.rays, o.stats.nonFinite,
+          o.stats.seconds, o.stats.cpuSeconds, o.stats.partial, std::move(o.nonFiniteSamples),
+          std::move(o.metadata), o.sceneHash, o.effectsSummary, o.variant};
+}
 
+// The whole image as one band, and back (the broadcast of a render every rank needs).
+Band wholeBand(const render::RenderOutput& out) {
+  return {out.image.rgb, out.variance.rgb, out.stats.paths, out.stats.rays, out.stats.nonFinite,
+          out.stats.seconds, out.stats.cpuSeconds, out.stats.partial, out.nonFiniteSamples,
+          out.metadata, out.sceneHash, out.effectsSummary, out.variant};
+}
+
+render::RenderOutput outputOf(const Band& all, int w, int h) {
   render::RenderOutput out;
-  // On rank 0: complete exactly when every band is there, whole.
-  out.stats.partial = isRoot() ? anyPartial || received + restored < size_t(nBands) : cancel && cancel->load();
-  if (!isRoot()) {
-    if (everywhere) {
-      const Band all = decode(broadcast(std::string()));
-      out.image = {w, h, all.rgb, {}};
-      out.variance = {w, h, all.var, {}};
-      out.stats.paths = all.paths, out.stats.rays = all.rays, out.stats.nonFinite = all.nonFinite;
-      out.stats.seconds = all.seconds, out.stats.cpuSeconds = all.cpuSeconds, out.stats.partial = all.partial;
-      out.nonFiniteSamples = all.bad;
-      out.metadata = all.metadata;
-      out.sceneHash = all.sceneHash, out.effectsSummary = all.effectsSummary, out.variant = all.variant;
-    }
-    return out;
-  }
+  out.image = {w, h, all.rgb, {}};
+  out.variance = {w, h, all.var, {}};
+  out.stats.paths = all.paths, out.stats.rays = all.rays, out.stats.nonFinite = all.nonFinite;
+  out.stats.seconds = all.seconds, out.stats.cpuSeconds = all.cpuSeconds, out.stats.partial = all.partial;
+  out.nonFiniteSamples = all.bad;
+  out.metadata = all.metadata;
+  out.sceneHash = all.sceneHash, out.effectsSummary = all.effectsSummary, out.variant = all.variant;
+  return out;
+}
 
+// Rank 0: the bands' pixels and counts in one image; the first 32 non-finite samples in (y, x,
+// sample) order, the same list for any split. Returns the last band (for the metadata), or null.
+const Band* assemble(const std::map<int64_t, Band>& bands, int w, int h, render::RenderOutput& out) {
   out.image.width = out.variance.width = w;
   out.image.height = out.variance.height = h;
   out.image.rgb.assign(size_t(w) * h * 3, 0.0f);
@@ -251,13 +227,17 @@ render::RenderOutput render(const render::Scene& scene, const render::RenderSett
     out.nonFiniteSamples.insert(out.nonFiniteSamples.end(), band.bad.begin(), band.bad.end());
     any = &band;
   }
-  // The first 32 in (y, x, sample) order: the same list for any split.
   std::sort(out.nonFiniteSamples.begin(), out.nonFiniteSamples.end(), [](const auto& a, const auto& b) {
     return std::tie(a.y, a.x, a.sample) < std::tie(b.y, b.x, b.sample);
   });
   if (out.nonFiniteSamples.size() > 32) out.nonFiniteSamples.resize(32);
-  out.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  out.stats.resumedPaths = resumedPaths, out.stats.resumedRays = resumedRays;
+  return any;
+}
+
+// The metadata of the whole render: a band's (the settings are the same in every band), or, when
+// none finished, that of an empty render; with the whole render's time and counts.
+void wholeMetadata(const render::Scene& scene, const render::RenderSettings& st, const Band* any,
+                   render::RenderOutput& out) {
   if (any) {
     out.metadata = any->metadata;
     out.sceneHash = any->sceneHash, out.effectsSummary = any->effectsSummary, out.variant = any->variant;
@@ -276,16 +256,69 @@ render::RenderOutput render(const render::Scene& scene, const render::RenderSett
   md["paths"] = std::to_string(out.stats.paths);
   md["rays"] = std::to_string(out.stats.rays);
   md["nonFinite"] = std::to_string(out.stats.nonFinite);
+}
+
+}  // namespace
+
+render::RenderOutput renderDistributed(const render::Scene& scene, const render::RenderSettings& st,
+                                       const std::atomic<bool>* cancel, std::function<void(double)> progress,
+                                       const std::string& checkpoint, bool everywhere) {
+  if (st.debugX >= 0) {  // one traced pixel: no work to share
+    if (!checkpoint.empty()) throw std::runtime_error("--checkpoint and --debug-pixel do not combine");
+    return render::render(scene, st, cancel, std::move(progress));
+  }
+  if (size() == 1 && checkpoint.empty()) return render::render(scene, st, cancel, std::move(progress));
+  if (st.rowEnd > 0) throw std::invalid_argument("distributed render: the row range is chosen by the band split");
+  const int w = st.width > 0 ? st.width : render::sceneWidth(scene);
+  const int h = st.height > 0 ? st.height : render::sceneHeight(scene);
+  const int nBands = (h + kBandRows - 1) / kBandRows;
+  const auto t0 = std::chrono::steady_clock::now();
+  BandPlan plan = planBands(checkpoint, checkpointKey(scene, st, w, h), nBands);
+
+  const size_t restored = plan.bands.size();
+  uint64_t resumedPaths = 0, resumedRays = 0;
+  for (const auto& kv : plan.bands) resumedPaths += kv.second.paths, resumedRays += kv.second.rays;
+  const uint64_t bytes0 = bytesExchanged();
+  size_t done = restored;
+  bool anyPartial = false;
+  const size_t received = farm(
+      plan.todo,
+      [&](int64_t b) {
+        render::RenderSettings s = st;
+        s.rowBegin = int(b) * kBandRows;
+        s.rowEnd = std::min(h, s.rowBegin + kBandRows);
+        return encode(bandOf(render::render(scene, s, cancel)));
+      },
+      [&](int64_t b, const std::string& bytes) {
+        Band band = decode(bytes);
+        if (band.partial) anyPartial = true;
+        else if (plan.ckpt) plan.ckpt->append(b, bytes);
+        plan.bands[b] = std::move(band);
+        ++done;
+        if (progress) progress(double(done) / nBands);
+      },
+      cancel);
+
+  if (!isRoot()) {
+    render::RenderOutput out;
+    if (everywhere) out = outputOf(decode(broadcast(std::string())), w, h);
+    else out.stats.partial = cancel && cancel->load();
+    return out;
+  }
+  render::RenderOutput out;
+  // On rank 0: complete exactly when every band is there, whole.
+  out.stats.partial = anyPartial || received + restored < size_t(nBands);
+  const Band* any = assemble(plan.bands, w, h, out);
+  out.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.stats.resumedPaths = resumedPaths, out.stats.resumedRays = resumedRays;
+  wholeMetadata(scene, st, any, out);
   if (size() > 1) {
-    md["ranks"] = std::to_string(size());
+    out.metadata["ranks"] = std::to_string(size());
     const double moved = double(bytesExchanged() - bytes0);
     std::fprintf(stderr, "render: %d ranks, %zu bands rendered, %.3f MB exchanged by rank 0 (%.1f bytes per pixel)\n",
                  size(), size_t(received), moved / 1e6, moved / (double(w) * h));
   }
-  if (everywhere)
-    (void)broadcast(encode({out.image.rgb, out.variance.rgb, out.stats.paths, out.stats.rays, out.stats.nonFinite,
-                            out.stats.seconds, out.stats.cpuSeconds, out.stats.partial, out.nonFiniteSamples,
-                            out.metadata, out.sceneHash, out.effectsSummary, out.variant}));
+  if (everywhere) (void)broadcast(encode(wholeBand(out)));
   return out;
 }
 

@@ -20,8 +20,8 @@ inline constexpr int kBandRows = 8;
 // call with the same file renders only the missing bands. A checkpoint of other settings throws
 // std::runtime_error. With `cancel` set (Ctrl-C, SIGTERM) the result is partial on every rank.
 // everywhere: every rank gets rank 0's complete output (a reference the ranks then all use).
-render::RenderOutput render(const render::Scene& scene, const render::RenderSettings& st,
-                            const std::atomic<bool>* cancel, std::function<void(double)> progress,
-                            const std::string& checkpoint, bool everywhere = false);
+render::RenderOutput renderDistributed(const render::Scene& scene, const render::RenderSettings& st,
+                                       const std::atomic<bool>* cancel, std::function<void(double)> progress,
+                                       const std::string& checkpoint, bool everywhere = false);
 
 }  // namespace sph::mpi

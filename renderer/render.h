@@ -57,9 +57,9 @@ struct RenderSettings {
   std::string rng = "mt19937";     // registry generator feeding the method
   int spp = 16;
   uint64_t seed = 0;
-  // Extension: the seed of the path sampler's numbers alone (every dimension but the diffuse
-  // direction sets, which keep `seed`), so the two kinds of randomness can be varied apart;
-  // unset = `seed`, the historical streams.
+  // The seed of the path sampler's numbers alone (every dimension but the diffuse direction
+  // sets, which keep `seed`), so the two kinds of randomness can be varied apart; unset = `seed`
+  // for both.
   std::optional<uint64_t> pathSeed;
   int threads = 0;  // 0 = all
   int maxDepth = 8;  // maximum number of scattering events (1 = direct lighting only)
@@ -68,15 +68,16 @@ struct RenderSettings {
   PixelSample pixelSample = PixelSample::Jitter;
   int width = 0, height = 0;       // 0 = scene's
   // The numbers of the other path dimensions (pixel jitter, light choice and point, lobe choice,
-  // glossy directions, Fresnel choice, Russian roulette); independent = the historical hashes.
+  // glossy directions, Fresnel choice, Russian roulette); independent = one splitmix64 hash per
+  // number (samplers/path_sampler.h).
   PathSamplerKind pathSampler = PathSamplerKind::Independent;
   LightSampling lightSampling = LightSampling::Area;
   LightSelection lightSelection = LightSelection::Power;
   DiffusePoints diffusePoints = DiffusePoints::Generator;
-  // Extensions (not in the original contract): restrict rendering to one pixel / one sample and
-  // record a per-vertex trace of it (see debugPixel()).
+  // Debugging: restrict rendering to one pixel / one sample and record a per-vertex trace of it
+  // (see debugPixel()).
   int debugX = -1, debugY = -1, debugSample = -1;
-  // Extension (distributed rendering, mpi/): render only the image rows [rowBegin, rowEnd) of the
+  // For distributed rendering (mpi/): render only the image rows [rowBegin, rowEnd) of the
   // full width x height image; rowEnd = 0 means all rows. Every pixel keeps its full-image index
   // (its random streams), so a row's pixels are bit-identical to the same rows of a full render;
   // RenderOutput.image/variance then hold only those rows (width x (rowEnd - rowBegin)) and the
@@ -89,7 +90,7 @@ using Image = image::Image;
 
 struct RenderStats {
   double seconds = 0;
-  // Extension: CPU seconds of the whole process (all threads) spent in the render, robust to other
+  // CPU seconds of the whole process (all threads) spent in the render, robust to other
   // load on a shared machine (benchmarks use it next to the wall-clock seconds).
   double cpuSeconds = 0;
   uint64_t paths = 0, rays = 0, nonFinite = 0;

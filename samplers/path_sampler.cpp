@@ -88,7 +88,7 @@ void PathSampler::startPixel(int x, int y) {
     stamp_ = 1;
   }
   const uint64_t pixel = uint64_t(y) * uint64_t(width_) + uint64_t(x);
-  // independent: the historical per-pixel key; sobol-owen: a separate key for the scrambles.
+  // independent: the per-pixel key hashWords(seed, pixel); sobol-owen: a separate key for the scrambles.
   pixelKey_ = kind_ == PathSamplerKind::SobolOwen ? hashWords({seed_, pixel, 0x50b0e11ull}) : hashWords({seed_, pixel});
 }
 

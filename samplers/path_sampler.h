@@ -11,8 +11,8 @@
 //
 // Kinds:
 //  * independent: counter-based hashes (splitmix64) of (seed, pixel, sample, bounce, dimension),
-//    every number independent of all others. It reproduces the renderer's historical hash
-//    streams exactly, so images rendered with it are bit-for-bit the images of before.
+//    every number independent of all others. The golden images and the library's
+//    default settings use it, so its streams are fixed bit for bit (tests/samplers).
 //  * sobol-owen: every named dimension of every bounce is its own padded stream — 1-D: the
 //    van der Corput sequence, 2-D: the Sobol' (0,2)-sequence — with the sample index shuffled by
 //    a nested uniform (Owen) scramble of its bits and each coordinate Owen-scrambled, all seeds
@@ -129,9 +129,9 @@ class PathSampler {
   float sobol1D(int bounce, PathDim1 d);
   Float2 sobol2D(int bounce, PathDim2 d);
 
-  // independent: the historical hash of (bounce key, hash dimension). Bounce key mix64(sample key ^
-  // bounce * c) with the camera at bounce -1, then one splitmix64 step per dimension: the streams
-  // the renderer has always used (so images stay bit for bit).
+  // independent: the hash of (bounce key, hash dimension). Bounce key mix64(sample key ^ bounce * c)
+  // with the camera at bounce -1, then one splitmix64 step per dimension; the golden images fix
+  // these streams bit for bit.
   static constexpr uint64_t kGolden = 0x9e3779b97f4a7c15ull;
   enum HashDim : uint32_t {
     kHashLobe = 0, kHashBsdfU, kHashBsdfV, kHashLight, kHashLightU, kHashLightV, kHashRR, kHashFresnel,

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# clang-tidy (checks in .clang-tidy) over the library sources, with the compile commands of a build.
+# clang-tidy (checks in .clang-tidy) over the library and tool sources, with the compile commands of a build.
 # Usage: bash tools/run-clang-tidy.sh [BUILD_DIR]   (default: build). Exits non-zero on any finding.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -10,7 +10,7 @@ tidy="$(command -v clang-tidy || command -v clang-tidy-14 || true)"
 cd "$root"
 out="$(mktemp)"
 status=0
-find common samplers discrepancy image renderer mpi -name '*.cpp' -print0 | sort -z |
+find common samplers discrepancy image renderer mpi tools -name '*.cpp' -print0 | sort -z |
   xargs -0 -P "${TIDY_JOBS:-2}" -n 4 "$tidy" -p "$build" --quiet >"$out" 2>&1 || status=$?
 grep -v -E '^[0-9]+ warnings? generated\.$|^Suppressed [0-9]+ warnings|^Use -header-filter' "$out" || true
 rm -f "$out"

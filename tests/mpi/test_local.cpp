@@ -55,7 +55,7 @@ TEST(Bands, BandSplitEqualsOneRenderBitForBit) {
   st.rng = "halton";
   const render::RenderOutput one = render::render(*scene, st);
   st.threads = 1;  // and another thread count
-  const render::RenderOutput bands = mpi::render(*scene, st, nullptr, {}, (dir / "ck").string());
+  const render::RenderOutput bands = mpi::renderDistributed(*scene, st, nullptr, {}, (dir / "ck").string());
   EXPECT_TRUE(sameBits(one.image.rgb, bands.image.rgb));
   EXPECT_TRUE(sameBits(one.variance.rgb, bands.variance.rgb));
   EXPECT_EQ(one.stats.paths, bands.stats.paths);
@@ -71,19 +71,19 @@ TEST(Checkpoint, ResumeAfterATornWriteGivesTheSameImage) {
   const std::string ck = (dir / "render.ckpt").string();
   auto scene = render::loadScene(scenePath("cornell-box/cornell-box.json"));
   const render::RenderSettings st = small();
-  const render::RenderOutput first = mpi::render(*scene, st, nullptr, {}, ck);
+  const render::RenderOutput first = mpi::renderDistributed(*scene, st, nullptr, {}, ck);
   // A complete checkpoint: nothing left to render, so even a cancelled call is complete.
   const std::atomic<bool> stop{true};
-  const render::RenderOutput again = mpi::render(*scene, st, &stop, {}, ck);
+  const render::RenderOutput again = mpi::renderDistributed(*scene, st, &stop, {}, ck);
   EXPECT_FALSE(again.stats.partial);
   EXPECT_TRUE(sameBits(first.image.rgb, again.image.rgb));
   // Cut the file inside a record, as a crash during a write would: that band and the later ones
   // are rendered again.
   const auto size = std::filesystem::file_size(ck);
   std::filesystem::resize_file(ck, size * 3 / 5);
-  const render::RenderOutput cancelled = mpi::render(*scene, st, &stop, {}, ck);
+  const render::RenderOutput cancelled = mpi::renderDistributed(*scene, st, &stop, {}, ck);
   EXPECT_TRUE(cancelled.stats.partial);
-  const render::RenderOutput resumed = mpi::render(*scene, st, nullptr, {}, ck);
+  const render::RenderOutput resumed = mpi::renderDistributed(*scene, st, nullptr, {}, ck);
   EXPECT_FALSE(resumed.stats.partial);
   EXPECT_TRUE(sameBits(first.image.rgb, resumed.image.rgb));
   EXPECT_TRUE(sameBits(first.variance.rgb, resumed.variance.rgb));
@@ -95,9 +95,9 @@ TEST(Checkpoint, OtherSettingsAreAnError) {
   const auto dir = tempDir();
   const std::string ck = (dir / "render.ckpt").string();
   auto scene = render::loadScene(scenePath("cornell-box/cornell-box.json"));
-  (void)mpi::render(*scene, small(4), nullptr, {}, ck);
+  (void)mpi::renderDistributed(*scene, small(4), nullptr, {}, ck);
   try {
-    (void)mpi::render(*scene, small(8), nullptr, {}, ck);
+    (void)mpi::renderDistributed(*scene, small(8), nullptr, {}, ck);
     FAIL() << "a checkpoint of 4 spp was accepted for 8 spp";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("other settings or another scene"), std::string::npos) << e.what();
@@ -108,9 +108,9 @@ TEST(Checkpoint, OtherSettingsAreAnError) {
   ls.lightSampling = render::LightSampling::SolidAngle;
   dp.diffusePoints = render::DiffusePoints::PathSampler;
   for (const render::RenderSettings& other : {ps, ls, dp})
-    EXPECT_THROW(mpi::render(*scene, other, nullptr, {}, ck), std::runtime_error);
+    EXPECT_THROW(mpi::renderDistributed(*scene, other, nullptr, {}, ck), std::runtime_error);
   { std::ofstream(dir / "junk") << "not a checkpoint\n"; }
-  EXPECT_THROW(mpi::render(*scene, small(4), nullptr, {}, (dir / "junk").string()), std::runtime_error);
+  EXPECT_THROW(mpi::renderDistributed(*scene, small(4), nullptr, {}, (dir / "junk").string()), std::runtime_error);
 }
 
 // With a progress callback one process sums the engine's row tasks in chunks: the same D bit for

@@ -97,25 +97,28 @@ struct SceneCtx {
 };
 
 // The code field of the run keys: the renderer + sampler code id, and the path settings where they
-// are not the defaults (so a study with the defaults keeps its historical keys and resumes).
+// are not the defaults (so a study with the defaults keeps the keys of its earlier runs and resumes).
 std::string runCodeId(const StudyOptions& o) {
+  const render::RenderSettings& st = o.settings;
   std::string id = SPH_IMAGE_CODE_ID;
-  if (o.pathSampler != "independent" || o.lightSampling != "area" || o.diffusePoints != "generator")
-    id += "+" + o.pathSampler + "+" + o.lightSampling + "+" + o.diffusePoints;
-  if (o.lightSelection != "power") id += "+" + o.lightSelection;
+  if (st.pathSampler != PathSamplerKind::Independent || st.lightSampling != render::LightSampling::Area ||
+      st.diffusePoints != render::DiffusePoints::Generator)
+    id += "+" + std::string(toString(st.pathSampler)) + "+" + std::string(render::toString(st.lightSampling)) + "+" +
+          std::string(render::toString(st.diffusePoints));
+  if (st.lightSelection != render::LightSelection::Power) id += "+" + std::string(render::toString(st.lightSelection));
   return id;
 }
 
 render::RenderSettings baseSettings(const StudyOptions& o, const SceneCtx& s) {
   render::RenderSettings st;
-  st.threads = o.threads;
-  st.maxDepth = o.maxDepth;
-  st.integrator = render::parseIntegrator(o.integrator);
-  st.effects = render::parseEffectsMode(o.effects);
-  st.pathSampler = parsePathSamplerKind(o.pathSampler);
-  st.lightSampling = render::parseLightSampling(o.lightSampling);
-  st.diffusePoints = render::parseDiffusePoints(o.diffusePoints);
-  st.lightSelection = render::parseLightSelection(o.lightSelection);
+  st.threads = o.settings.threads;
+  st.maxDepth = o.settings.maxDepth;
+  st.integrator = o.settings.integrator;
+  st.effects = o.settings.effects;
+  st.pathSampler = o.settings.pathSampler;
+  st.lightSampling = o.settings.lightSampling;
+  st.diffusePoints = o.settings.diffusePoints;
+  st.lightSelection = o.settings.lightSelection;
   st.width = s.width;
   st.height = s.height;
   return st;
@@ -198,73 +201,42 @@ render::Image readReferenceFile(const std::string& path, const SceneCtx& s) {
   return image::readExr(path);
 }
 
-void loadReference(const StudyOptions& o, SceneCtx& s, size_t index) {
-  const render::RenderSettings base = baseSettings(o, s);
-  if (!o.references.empty()) {
-    const std::string& path = o.references[index];
-    render::Image ref;
-    try {
-      ref = readReferenceFile(path, s);
-    } catch (const std::invalid_argument&) {
-      throw;
-    } catch (const std::exception& e) {
-      throw std::invalid_argument(std::string("cannot read reference: ") + e.what());
-    }
-    try {
-      checkFinite(ref);
-    } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument(std::string("bad reference: ") + e.what());
-    }
-    if (index < o.referenceVariances.size() && !o.referenceVariances[index].empty()) {
-      const std::string& vp = o.referenceVariances[index];
-      render::Image var = readReferenceFile(vp, s);
-      checkSameSize(var, ref);
-      checkFinite(var);
-      s.noiseFloor = noiseFloorOf(var);
-      s.referenceVariance = std::move(var);
-    }
-    s.referenceId = "file:" + hex64(fnv1a64Bytes(ref.rgb.data(), ref.rgb.size() * sizeof(float)));
-    s.referenceDescription = "supplied file `" + path + "`" +
-                             (s.referenceVariance ? " with variance image" : " (treated as exact: no variance image)");
-    s.reference = std::move(ref);
-    return;
+// The reference given with --reference (and its variance image, if given).
+void loadSuppliedReference(const StudyOptions& o, SceneCtx& s, size_t index) {
+  const std::string& path = o.references[index];
+  render::Image ref;
+  try {
+    ref = readReferenceFile(path, s);
+  } catch (const std::invalid_argument&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw std::invalid_argument(std::string("cannot read reference: ") + e.what());
   }
-  // Rendered reference, cached by everything that determines it.
-  const std::string refIntegrator = o.referenceIntegrator.empty() ? o.integrator : o.referenceIntegrator;
-  std::ostringstream id;
-  id << o.referenceSampler << "/" << o.referenceRng << "/" << o.referenceSpp << "spp/seed" << o.referenceSeed;
-  if (refIntegrator != o.integrator) id << "/" << refIntegrator;
-  s.referenceId = "render:" + id.str();
-  std::ostringstream full;
-  full << s.hash << "|" << s.width << "x" << s.height << "|" << o.maxDepth << "|" << o.integrator << "|" << o.effects
-       << "|" << id.str();
-  const std::string refKey = full.str();
-  const fs::path dir = o.cacheDir.empty() ? fs::path(o.outDir) / "reference" : fs::path(o.cacheDir);
-  fs::create_directories(dir);
-  const std::string stem = s.label + "-" + hex64(fnv1a64(refKey), 12);
-  const std::string imgPath = (dir / (stem + ".exr")).string(), varPath = (dir / (stem + "-variance.exr")).string();
-  s.referenceDescription = "`" + o.referenceSampler + "` × `" + o.referenceRng + "`, " +
-                           std::to_string(o.referenceSpp) + " spp, seed " + std::to_string(o.referenceSeed) +
-                           ", integrator `" + refIntegrator + "`" +
-                           " (an unbiased independent sampler; cached as `" +
-                           fs::path(imgPath).lexically_relative(o.outDir).string() + "`)";
-  if (fs::exists(imgPath) && fs::exists(varPath)) {
-    std::map<std::string, std::string> md;
-    render::Image ref = image::readExr(imgPath, &md);
-    render::Image var = image::readExr(varPath);
-    if (md["refKey"] == refKey && ref.width == s.width && ref.height == s.height && var.width == s.width &&
-        var.height == s.height && md["partial"] != "true") {
-      checkFinite(ref);
-      s.noiseFloor = noiseFloorOf(var);
-      s.reference = std::move(ref);
-      s.referenceVariance = std::move(var);
-      std::fprintf(stderr, "convergence: %s: cached reference %s\n", s.label.c_str(), imgPath.c_str());
-      return;
-    }
-    std::fprintf(stderr, "convergence: %s: cached reference %s does not match the settings; rendering again\n",
-                 s.label.c_str(), imgPath.c_str());
+  try {
+    checkFinite(ref);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("bad reference: ") + e.what());
   }
-  render::RenderSettings st = base;
+  if (index < o.referenceVariances.size() && !o.referenceVariances[index].empty()) {
+    const std::string& vp = o.referenceVariances[index];
+    render::Image var = readReferenceFile(vp, s);
+    checkSameSize(var, ref);
+    checkFinite(var);
+    s.noiseFloor = noiseFloorOf(var);
+    s.referenceVariance = std::move(var);
+  }
+  s.referenceId = "file:" + hex64(fnv1a64Bytes(ref.rgb.data(), ref.rgb.size() * sizeof(float)));
+  s.referenceDescription = "supplied file `" + path + "`" +
+                           (s.referenceVariance ? " with variance image" : " (treated as exact: no variance image)");
+  s.reference = std::move(ref);
+}
+
+// Renders the reference with an unbiased independent sampler and writes it (with its variance) to
+// the cache, where `loadReference` finds it again by its cache key.
+void renderReference(const StudyOptions& o, SceneCtx& s, const std::string& refKey, const std::string& imgPath,
+                     const std::string& varPath) {
+  const render::Integrator refIntegrator = o.referenceIntegrator.value_or(o.settings.integrator);
+  render::RenderSettings st = baseSettings(o, s);
   // Independent samples, so that the reference's variance image estimates its pixels' variance.
   st.pathSampler = PathSamplerKind::Independent;
   st.lightSampling = render::LightSampling::Area;
@@ -274,12 +246,12 @@ void loadReference(const StudyOptions& o, SceneCtx& s, size_t index) {
   st.rng = o.referenceRng;
   st.spp = o.referenceSpp;
   st.seed = o.referenceSeed;
-  st.integrator = render::parseIntegrator(refIntegrator);
+  st.integrator = refIntegrator;
   const bool tty = ::isatty(2);
   std::fprintf(stderr, "convergence: %s: rendering the reference (%s x %s, %d spp, %dx%d)%s", s.label.c_str(),
                st.sampler.c_str(), st.rng.c_str(), st.spp, s.width, s.height, tty ? "" : "\n");
   const auto t0 = std::chrono::steady_clock::now();
-  render::RenderOutput out = mpi::render(*s.scene, st, &g_cancel, [&](double f) {
+  render::RenderOutput out = mpi::renderDistributed(*s.scene, st, &g_cancel, [&](double f) {
     if (!tty) return;
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::fprintf(stderr, "\r\033[Kconvergence: %s: reference %5.1f%%  ETA %s", s.label.c_str(), 100 * f,
@@ -298,7 +270,7 @@ void loadReference(const StudyOptions& o, SceneCtx& s, size_t index) {
   md["referenceRng"] = o.referenceRng;
   md["referenceSpp"] = std::to_string(o.referenceSpp);
   md["referenceSeed"] = std::to_string(o.referenceSeed);
-  md["referenceIntegrator"] = refIntegrator;
+  md["referenceIntegrator"] = render::toString(refIntegrator);
   md["width"] = std::to_string(s.width);
   md["height"] = std::to_string(s.height);
   auto vmd = md;
@@ -313,6 +285,49 @@ void loadReference(const StudyOptions& o, SceneCtx& s, size_t index) {
   s.noiseFloor = noiseFloorOf(out.variance);
   s.reference = std::move(out.image);
   s.referenceVariance = std::move(out.variance);
+}
+
+// The scene's reference: the supplied file, else the rendered one, cached by everything that
+// determines it (rendered again when the cache does not match).
+void loadReference(const StudyOptions& o, SceneCtx& s, size_t index) {
+  if (!o.references.empty()) {
+    loadSuppliedReference(o, s, index);
+    return;
+  }
+  const render::Integrator refIntegrator = o.referenceIntegrator.value_or(o.settings.integrator);
+  std::ostringstream id;
+  id << o.referenceSampler << "/" << o.referenceRng << "/" << o.referenceSpp << "spp/seed" << o.referenceSeed;
+  if (refIntegrator != o.settings.integrator) id << "/" << render::toString(refIntegrator);
+  s.referenceId = "render:" + id.str();
+  const std::string refKey =
+      referenceCacheKey(s.hash, s.width, s.height, o.settings.maxDepth, std::string(render::toString(o.settings.integrator)),
+                        std::string(render::toString(o.settings.effects)), id.str());
+  const fs::path dir = o.cacheDir.empty() ? fs::path(o.outDir) / "reference" : fs::path(o.cacheDir);
+  fs::create_directories(dir);
+  const std::string stem = referenceCacheStem(s.label, refKey);
+  const std::string imgPath = (dir / (stem + ".exr")).string(), varPath = (dir / (stem + "-variance.exr")).string();
+  s.referenceDescription = "`" + o.referenceSampler + "` × `" + o.referenceRng + "`, " +
+                           std::to_string(o.referenceSpp) + " spp, seed " + std::to_string(o.referenceSeed) +
+                           ", integrator `" + std::string(render::toString(refIntegrator)) + "`" +
+                           " (an unbiased independent sampler; cached as `" +
+                           fs::path(imgPath).lexically_relative(o.outDir).string() + "`)";
+  if (fs::exists(imgPath) && fs::exists(varPath)) {
+    std::map<std::string, std::string> md;
+    render::Image ref = image::readExr(imgPath, &md);
+    render::Image var = image::readExr(varPath);
+    if (md["refKey"] == refKey && ref.width == s.width && ref.height == s.height && var.width == s.width &&
+        var.height == s.height && md["partial"] != "true") {
+      checkFinite(ref);
+      s.noiseFloor = noiseFloorOf(var);
+      s.reference = std::move(ref);
+      s.referenceVariance = std::move(var);
+      std::fprintf(stderr, "convergence: %s: cached reference %s\n", s.label.c_str(), imgPath.c_str());
+      return;
+    }
+    std::fprintf(stderr, "convergence: %s: cached reference %s does not match the settings; rendering again\n",
+                 s.label.c_str(), imgPath.c_str());
+  }
+  renderReference(o, s, refKey, imgPath, varPath);
 }
 
 // D(N') of the method's N'-point set, N' the smallest full set >= n. Cached. NaN (with N' named)
@@ -440,30 +455,31 @@ void checkStudyMemory(const StudyOptions& o, const std::vector<SceneCtx>& scenes
   mem.check(o.maxMemory ? o.maxMemory : render::defaultMemoryLimit(), "this study");
 }
 
-int runStudy(const StudyOptions& o) {
+namespace {
+
+void checkStudyOptions(const StudyOptions& o) {
   if (o.scenes.empty()) throw std::invalid_argument("no scene given");
   if (o.seeds < 1) throw std::invalid_argument("--seeds must be >= 1");
   if (!o.references.empty() && o.references.size() != o.scenes.size())
     throw std::invalid_argument("--reference given " + std::to_string(o.references.size()) + " time(s) for " +
                                 std::to_string(o.scenes.size()) + " scene(s): give one per scene, in order");
-  if (o.references.empty()) {
-    findMethod(o.referenceSampler);
-    findGenerator(o.referenceRng);
-    if (o.referenceSpp < 1) throw std::invalid_argument("--reference-spp must be >= 1");
-    if (o.referenceSeed >= o.seedBase && o.referenceSeed < o.seedBase + uint64_t(o.seeds))
-      throw std::invalid_argument("--reference-seed " + std::to_string(o.referenceSeed) +
-                                  " is one of the study's seeds; the reference must be independent of the runs");
-    if (o.referenceSpp < 4 * o.spps.back())
-      std::fprintf(stderr,
-                   "convergence: warning: --reference-spp %d is less than 4x the largest study spp (%d); the "
-                   "reference noise will dominate the high-spp errors\n",
-                   o.referenceSpp, o.spps.back());
-  }
-  checkInputsSurvive(o, o.scenes);  // before the scenes are loaded: the common mistake fails at once
-  const auto wall0 = std::chrono::steady_clock::now();
-  const std::string load0 = loadAverage();
+  if (!o.references.empty()) return;
+  findMethod(o.referenceSampler);
+  findGenerator(o.referenceRng);
+  if (o.referenceSpp < 1) throw std::invalid_argument("--reference-spp must be >= 1");
+  if (o.referenceSeed >= o.seedBase && o.referenceSeed < o.seedBase + uint64_t(o.seeds))
+    throw std::invalid_argument("--reference-seed " + std::to_string(o.referenceSeed) +
+                                " is one of the study's seeds; the reference must be independent of the runs");
+  if (o.referenceSpp < 4 * o.spps.back())
+    std::fprintf(stderr,
+                 "convergence: warning: --reference-spp %d is less than 4x the largest study spp (%d); the "
+                 "reference noise will dominate the high-spp errors\n",
+                 o.referenceSpp, o.spps.back());
+}
 
-  // Scenes.
+// Loads every scene, labels them by file stem (made unique), then checks that no file a scene
+// reads is an output and that the study fits in memory.
+std::vector<SceneCtx> loadScenes(const StudyOptions& o) {
   std::vector<SceneCtx> scenes;
   std::set<std::string> labels;
   for (const std::string& p : o.scenes) {
@@ -472,8 +488,8 @@ int runStudy(const StudyOptions& o) {
     s.scene = render::loadScene(p);
     s.hash = render::sceneHashOf(*s.scene);
     s.effects = render::effectsSummary(*s.scene);
-    s.width = o.width > 0 ? o.width : render::sceneWidth(*s.scene);
-    s.height = o.height > 0 ? o.height : render::sceneHeight(*s.scene);
+    s.width = o.settings.width > 0 ? o.settings.width : render::sceneWidth(*s.scene);
+    s.height = o.settings.height > 0 ? o.settings.height : render::sceneHeight(*s.scene);
     // The sampler works on the sphere only for diffuse-transmission lobes (the renderer's rule).
     s.domain = s.effects.find("T.diffuse") != std::string::npos ? Domain::Sphere : Domain::Hemisphere;
     std::string label = fs::path(p).stem().string();
@@ -489,17 +505,21 @@ int runStudy(const StudyOptions& o) {
     for (const std::string& f : render::sceneInputs(*s.scene)) sceneFiles.push_back(f);
   checkInputsSurvive(o, sceneFiles);
   checkStudyMemory(o, scenes);
+  return scenes;
+}
 
-  // Plan.
-  struct Planned {
-    RunKey key;
-    size_t scene;
-  };
+struct Planned {
+  RunKey key;
+  size_t scene;
+};
+
+// Every run of the study, without the reference's identity (known once the references exist).
+// Seeds outermost: the 4 runs of a configuration are spread over the whole study, so slow phases
+// of a shared machine average out across samplers, and an interrupted study already has every
+// configuration at its first seeds.
+std::vector<Planned> planRuns(const StudyOptions& o, const std::vector<SceneCtx>& scenes) {
   std::vector<Planned> planned;
   const std::string codeId = runCodeId(o);
-  // Seeds outermost: the 4 runs of a configuration are spread over the whole study, so slow
-  // phases of a shared machine average out across samplers, and an interrupted study already has
-  // every configuration at its first seeds.
   for (size_t si = 0; si < scenes.size(); ++si)
     for (int k = 0; k < o.seeds; ++k)
       for (int spp : o.spps)
@@ -513,12 +533,262 @@ int runStudy(const StudyOptions& o) {
             key.seed = o.seedBase + uint64_t(k);
             key.width = scenes[si].width;
             key.height = scenes[si].height;
-            key.maxDepth = o.maxDepth;
-            key.integrator = o.integrator;
-            key.effects = o.effects;
+            key.maxDepth = o.settings.maxDepth;
+            key.integrator = render::toString(o.settings.integrator);
+            key.effects = render::toString(o.settings.effects);
             key.code = codeId;
             planned.push_back({key, si});
           }
+  return planned;
+}
+
+// The runs that render: the plan in order, each key's scene, the progress line and the D(N) cache.
+class RunRenderer {
+ public:
+  RunRenderer(const StudyOptions& o, const std::vector<SceneCtx>& scenes, const std::vector<Planned>& planned)
+      : o_(o), scenes_(scenes) {
+    for (const Planned& p : planned) {
+      plan_.push_back(p.key);
+      sceneOfKey_[p.key.str()] = p.scene;
+    }
+  }
+  const std::vector<RunKey>& plan() const { return plan_; }
+  const SceneCtx& sceneOf(const RunKey& k) { return scenes_[sceneOfKey_[k.str()]]; }
+  double workOfKey(const RunKey& k) { return workOf(k.spp, sceneOf(k)); }
+  // Renders every pending run, appending each row to the store; Interrupted on Ctrl-C.
+  size_t runAll(CsvStore& store) {
+    const std::vector<RunKey> pending = pendingRuns(store, plan_);
+    std::fprintf(stderr, "convergence: %zu runs planned, %zu already in %s, %zu to render\n", plan_.size(),
+                 plan_.size() - pending.size(), store.path().c_str(), pending.size());
+    double totalWork = 0;
+    for (const RunKey& k : pending) totalWork += workOfKey(k);
+    progress_.emplace(totalWork, pending.size());
+    return mpi::runPending(
+        store, plan_, [&](const RunKey& k, size_t i, size_t) { return renderRun(k, i); },
+        [&](const RunKey& k) { return workOfKey(k); },
+        [&](const RunKey& k, size_t i) { progress_->finish(i, workOfKey(k)); });
+  }
+  void endProgress() {
+    if (progress_) progress_->end();
+  }
+
+ private:
+  RunRow renderRun(const RunKey& k, size_t i);
+  RunRow measuredRow(const RunKey& k, const SceneCtx& s, const render::RenderOutput& out, double cpu);
+
+  const StudyOptions& o_;
+  const std::vector<SceneCtx>& scenes_;
+  std::vector<RunKey> plan_;
+  std::map<std::string, size_t> sceneOfKey_;
+  std::optional<Progress> progress_;
+  DnCache dn_;
+};
+
+RunRow RunRenderer::renderRun(const RunKey& k, size_t i) {
+  const SceneCtx& s = sceneOf(k);
+  std::ostringstream what;
+  what << s.label << " " << k.sampler << " x " << k.rng << " spp " << k.spp << " seed " << k.seed;
+  progress_->start(i, what.str());
+  render::RenderSettings st = baseSettings(o_, s);
+  st.sampler = k.sampler;
+  st.rng = k.rng;
+  st.spp = k.spp;
+  st.seed = k.seed;
+  const double cpu0 = processCpuSeconds();
+  render::RenderOutput out = render::render(*s.scene, st, &g_cancel);
+  const double cpu = processCpuSeconds() - cpu0;
+  if (out.stats.partial || g_cancel.load()) throw Interrupted{};
+  if (out.sceneHash != s.hash) throw std::runtime_error("renderer reported another scene hash for " + s.path);
+  out.image.name = what.str();
+  RunRow row = measuredRow(k, s, out, cpu);
+  const fs::path rel = fs::path("runs") / s.label /
+                       (k.sampler + "_" + k.rng + "_spp" + std::to_string(k.spp) + "_seed" + std::to_string(k.seed) +
+                        "_" + hex64(fnv1a64(k.str()), 8) + ".exr");
+  fs::create_directories((fs::path(o_.outDir) / rel).parent_path());
+  image::writeExr((fs::path(o_.outDir) / rel).string(), out.image, out.metadata);
+  row.image = rel.string();
+  progress_->finish(i, workOf(k.spp, s));
+  return row;
+}
+
+// The run's errors against the scene's reference, its cost and the D(N') of its direction set.
+RunRow RunRenderer::measuredRow(const RunKey& k, const SceneCtx& s, const render::RenderOutput& out, double cpu) {
+  RunRow row;
+  row.key = k;
+  row.scene = s.label;
+  row.threads = o_.settings.threads;
+  const Image& img = out.image;
+  const Image& ref = s.reference;
+  row.mse = mse(img, ref);
+  row.rmse = std::sqrt(row.mse);
+  row.relMse = relMse(img, ref);
+  row.mean = meanValue(img);
+  row.seconds = out.stats.seconds;
+  row.cpuSeconds = cpu;
+  row.paths = out.stats.paths;
+  row.rays = out.stats.rays;
+  row.nonFinite = out.stats.nonFinite;
+  row.pathsPerSec = out.stats.seconds > 0 ? double(out.stats.paths) / out.stats.seconds : 0.0;
+  const auto [d, n] = dn_.get(k.sampler, k.rng, k.spp, k.seed, s.domain);
+  row.dn = d;
+  row.dnN = n;
+  row.dnDomain = std::string(toString(s.domain));
+  return row;
+}
+
+// The bias test of every configuration, from the stored run images of its seeds.
+void biasTests(const StudyOptions& o, const std::vector<SceneCtx>& scenes, const std::vector<RunRow>& rows,
+               std::vector<Series>& series) {
+  std::map<std::string, size_t> sceneByHash;
+  for (size_t si = 0; si < scenes.size(); ++si) sceneByHash[scenes[si].hash] = si;
+  size_t missingImages = 0;
+  for (Series& s : series) {
+    const SceneCtx& sc = scenes[sceneByHash[s.sceneHash]];
+    for (ConfigPoint& p : s.points) {
+      std::vector<render::Image> imgs;
+      for (const RunRow& r : rows) {
+        if (r.key.sceneHash != s.sceneHash || r.key.sampler != s.sampler || r.key.rng != s.rng || r.key.spp != p.spp)
+          continue;
+        const fs::path ip = fs::path(o.outDir) / r.image;
+        if (r.image.empty() || !fs::exists(ip)) {
+          ++missingImages;
+          continue;
+        }
+        imgs.push_back(image::readExr(ip.string()));
+        imgs.back().name = s.label();
+      }
+      if (imgs.size() < 2) continue;
+      p.bias = biasTest(imgs, sc.reference, sc.referenceVariance ? &*sc.referenceVariance : nullptr, 4.0);
+    }
+  }
+  if (missingImages)
+    std::fprintf(stderr, "convergence: warning: %zu run images missing; their configurations' bias tests use fewer seeds\n",
+                 missingImages);
+}
+
+// What this invocation did, for the report; also appends its line to invocations.log (so a
+// resumed study still shows what each part cost) and lists all of them when there are several.
+struct Invocation {
+  size_t rows = 0, executed = 0, scenes = 0;
+  double wall = 0, studyRenderSeconds = 0;
+  std::string load0;
+};
+
+void invocationNotes(const StudyOptions& o, const Invocation& inv, ReportContext& ctx) {
+  std::ostringstream n;
+  n << inv.rows << " runs (" << o.samplers.size() << " samplers × " << o.rngs.size() << " rngs × " << o.spps.size()
+    << " spp levels × " << o.seeds << " seeds × " << inv.scenes << " scenes); " << inv.executed
+    << " rendered by this invocation, " << inv.rows - inv.executed << " taken from an earlier one (resume)";
+  ctx.notes.push_back(n.str());
+  std::ostringstream t;
+  t << "wall time of this invocation: " << fmtDuration(inv.wall) << " (" << std::lround(inv.wall)
+    << " s, references included); sum of the study's run render times: " << fmtDuration(inv.studyRenderSeconds);
+  ctx.notes.push_back(t.str());
+  const std::string logPath = (fs::path(o.outDir) / "invocations.log").string();
+  {
+    const std::time_t now = std::time(nullptr);
+    char when[32];
+    std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+    std::ostringstream line;
+    line << when << " wall " << std::lround(inv.wall) << " s, rendered " << inv.executed << " of " << inv.rows
+         << " runs, load " << inv.load0 << " -> " << loadAverage() << ": " << o.commandLine << "\n";
+    std::ofstream(logPath, std::ios::app) << line.str();
+  }
+  std::ifstream log(logPath);
+  std::string l;
+  std::vector<std::string> entries;
+  while (std::getline(log, l))
+    if (!l.empty()) entries.push_back(l);
+  if (entries.size() > 1) {
+    std::string all = "invocations of this study (from invocations.log):";
+    for (const std::string& e : entries) all += "<br>" + e;
+    ctx.notes.push_back(all);
+  }
+}
+
+ReportContext reportContext(const StudyOptions& o, const std::vector<SceneCtx>& scenes, const Invocation& inv) {
+  ReportContext ctx;
+  ctx.title = o.title;
+  ctx.command = o.commandLine;
+  ctx.baselineSampler = o.baselineSampler;
+  ctx.baselineRng = o.baselineRng;
+  ctx.cost = o.cost;
+  ctx.targets = o.targets;
+  invocationNotes(o, inv, ctx);
+  ctx.notes.push_back("machine: " + std::to_string(std::thread::hardware_concurrency()) +
+                      " hardware threads; load average (1/5/15 min) at start " + inv.load0 + ", at end " +
+                      loadAverage() + " (other processes share the CPU, so the seconds include their interference)");
+  ctx.notes.push_back(std::string("renderer + sampler code id (hash of renderer/ and samplers/ sources, part of "
+                                  "every run key): `") + SPH_IMAGE_CODE_ID + "`");
+  const render::RenderSettings& st = o.settings;
+  ctx.notes.push_back("path sampler `" + std::string(toString(st.pathSampler)) + "`, light sampling `" +
+                      std::string(render::toString(st.lightSampling)) + "`, diffuse points `" +
+                      std::string(render::toString(st.diffusePoints)) + "`, light selection `" +
+                      std::string(render::toString(st.lightSelection)) +
+                      "` (render's --path-sampler, --light-sampling, --diffuse-points, --light-selection; the "
+                      "reference: independent, area, power)");
+  for (const std::string& n : o.notes) ctx.notes.push_back(n);
+  for (const SceneCtx& sc : scenes) {
+    ctx.scenes.push_back({sc.label, sc.hash, sc.effects, sc.referenceDescription, sc.noiseFloor});
+    ctx.plots.push_back("");
+  }
+  return ctx;
+}
+
+// The convergence plots of summary.csv (tools/plot_convergence.py); "" or the failure's note.
+std::string plotStudy(const StudyOptions& o, const std::vector<SceneCtx>& scenes, const std::string& summaryPath,
+                      ReportContext& ctx) {
+  if (!o.plots) return "";
+  const std::string script = (dataDir() / "tools/plot_convergence.py").string();
+  const std::string plotDir = (fs::path(o.outDir) / "plots").string();
+  const int rc = runProcess({pythonExe(o), script, "--summary", summaryPath, "--out", plotDir});
+  if (rc == 0) {
+    for (size_t i = 0; i < scenes.size(); ++i)
+      if (fs::exists(fs::path(plotDir) / (scenes[i].label + ".png"))) ctx.plots[i] = "plots/" + scenes[i].label + ".png";
+    return "";
+  }
+  const std::string plotNote = "plots failed (exit " + std::to_string(rc) + " of " + script + ")";
+  std::fprintf(stderr, "convergence: warning: %s\n", plotNote.c_str());
+  ctx.notes.push_back(plotNote);
+  return plotNote;
+}
+
+// summary.csv, the plots, report.md and (with --html) the study page; returns the exit code.
+int writeStudyOutputs(const StudyOptions& o, const std::vector<SceneCtx>& scenes, const std::vector<Series>& series,
+                      const Invocation& inv) {
+  const std::string summaryPath = (fs::path(o.outDir) / "summary.csv").string();
+  writeFileAtomically(summaryPath, summaryCsv(series, o.cost));
+  ReportContext ctx = reportContext(o, scenes, inv);
+  const std::string plotNote = plotStudy(o, scenes, summaryPath, ctx);
+  const std::string reportPath = (fs::path(o.outDir) / "report.md").string();
+  writeFileAtomically(reportPath, markdownReport(series, ctx));
+  if (o.html) {
+    report::PageOptions po;
+    po.studyDir = o.outDir;
+    if (!o.cacheDir.empty()) po.referenceDirs = {o.cacheDir};
+    for (size_t i = 0; i < o.references.size(); ++i) po.references[scenes[i].label] = o.references[i];
+    const report::PageResult page = report::writeStudyPage(po);
+    std::fprintf(stderr, "convergence: page %s (%zu gap(s))\n", page.indexPath.c_str(), page.gaps.size());
+  }
+  size_t flagged = 0;
+  for (const Series& s : series)
+    for (const ConfigPoint& p : s.points)
+      if (p.bias && p.bias->flagged) ++flagged;
+  std::fprintf(stderr, "convergence: %zu runs, wall %s; report %s; %zu configuration(s) flagged as biased (>4 sigma)\n",
+               inv.rows, fmtDuration(inv.wall).c_str(), reportPath.c_str(), flagged);
+  return plotNote.empty() ? 0 : 3;
+}
+
+}  // namespace
+
+int runStudy(const StudyOptions& o) {
+  checkStudyOptions(o);
+  checkInputsSurvive(o, o.scenes);  // before the scenes are loaded: the common mistake fails at once
+  const auto wall0 = std::chrono::steady_clock::now();
+  Invocation inv;
+  inv.load0 = loadAverage();
+  std::vector<SceneCtx> scenes = loadScenes(o);
+  std::vector<Planned> planned = planRuns(o, scenes);
   if (o.dryRun) {
     double paths = 0;
     for (const Planned& p : planned) paths += double(p.key.spp) * p.key.width * p.key.height;
@@ -541,206 +811,32 @@ int runStudy(const StudyOptions& o) {
   if (store.droppedTorn())
     std::fprintf(stderr, "convergence: dropped a torn last line of %s (an interrupted write); that run is redone\n",
                  store.path().c_str());
-  std::vector<RunKey> plan;
-  std::map<std::string, size_t> sceneOfKey;
-  for (const Planned& p : planned) {
-    plan.push_back(p.key);
-    sceneOfKey[p.key.str()] = p.scene;
-  }
-  const std::vector<RunKey> pending = pendingRuns(store, plan);
-  std::fprintf(stderr, "convergence: %zu runs planned, %zu already in %s, %zu to render\n", plan.size(),
-               plan.size() - pending.size(), store.path().c_str(), pending.size());
-  double totalWork = 0;
-  for (const RunKey& k : pending) totalWork += workOf(k.spp, scenes[sceneOfKey[k.str()]]);
-  Progress progress(totalWork, pending.size());
-  DnCache dn;
-  double renderSeconds = 0;
-  size_t executed = 0;
+  RunRenderer runs(o, scenes, planned);
   try {
-    executed = mpi::runPending(store, plan, [&](const RunKey& k, size_t i, size_t) {
-      const SceneCtx& s = scenes[sceneOfKey[k.str()]];
-      std::ostringstream what;
-      what << s.label << " " << k.sampler << " x " << k.rng << " spp " << k.spp << " seed " << k.seed;
-      progress.start(i, what.str());
-      render::RenderSettings st = baseSettings(o, s);
-      st.sampler = k.sampler;
-      st.rng = k.rng;
-      st.spp = k.spp;
-      st.seed = k.seed;
-      const double cpu0 = processCpuSeconds();
-      render::RenderOutput out = render::render(*s.scene, st, &g_cancel);
-      const double cpu = processCpuSeconds() - cpu0;
-      if (out.stats.partial || g_cancel.load()) throw Interrupted{};
-      if (out.sceneHash != s.hash) throw std::runtime_error("renderer reported another scene hash for " + s.path);
-      const std::string name = what.str();
-      RunRow row;
-      row.key = k;
-      row.scene = s.label;
-      row.threads = o.threads;
-      out.image.name = name;
-      const Image& img = out.image;
-      const Image& ref = s.reference;
-      row.mse = mse(img, ref);
-      row.rmse = std::sqrt(row.mse);
-      row.relMse = relMse(img, ref);
-      row.mean = meanValue(img);
-      row.seconds = out.stats.seconds;
-      row.cpuSeconds = cpu;
-      row.paths = out.stats.paths;
-      row.rays = out.stats.rays;
-      row.nonFinite = out.stats.nonFinite;
-      row.pathsPerSec = out.stats.seconds > 0 ? double(out.stats.paths) / out.stats.seconds : 0.0;
-      const auto [d, n] = dn.get(k.sampler, k.rng, k.spp, k.seed, s.domain);
-      row.dn = d;
-      row.dnN = n;
-      row.dnDomain = std::string(toString(s.domain));
-      const fs::path rel = fs::path("runs") / s.label /
-                           (k.sampler + "_" + k.rng + "_spp" + std::to_string(k.spp) + "_seed" +
-                            std::to_string(k.seed) + "_" + hex64(fnv1a64(k.str()), 8) + ".exr");
-      fs::create_directories((fs::path(o.outDir) / rel).parent_path());
-      image::writeExr((fs::path(o.outDir) / rel).string(), out.image, out.metadata);
-      row.image = rel.string();
-      renderSeconds += out.stats.seconds;
-      progress.finish(i, workOf(k.spp, s));
-      return row;
-    }, [&](const RunKey& k) { return workOf(k.spp, scenes[sceneOfKey[k.str()]]); },
-       [&](const RunKey& k, size_t i) { progress.finish(i, workOf(k.spp, scenes[sceneOfKey[k.str()]])); });
+    inv.executed = runs.runAll(store);
   } catch (const Interrupted&) {
-    progress.end();
+    runs.endProgress();
     std::fprintf(stderr,
                  "convergence: interrupted; %zu finished runs are in %s; run the same command again to resume\n",
                  store.rows().size(), store.path().c_str());
     return 130;
   }
-  progress.end();
+  runs.endProgress();
   if (!mpi::isRoot()) return 0;  // rank 0 writes the summary and the report
   stopCatchingInterrupts();
 
   // Rows of this plan only (the CSV may also hold runs of other settings).
   std::set<std::string> planKeys;
-  for (const RunKey& k : plan) planKeys.insert(k.str());
+  for (const RunKey& k : runs.plan()) planKeys.insert(k.str());
   std::vector<RunRow> rows;
-  double studyRenderSeconds = 0;
   for (const RunRow& r : store.rows())
-    if (planKeys.count(r.key.str())) rows.push_back(r), studyRenderSeconds += r.seconds;
+    if (planKeys.count(r.key.str())) rows.push_back(r), inv.studyRenderSeconds += r.seconds;
   std::vector<Series> series = aggregate(rows, 1, o.cost);
-
-  // Bias test per configuration from the stored run images.
-  std::map<std::string, size_t> sceneByHash;
-  for (size_t si = 0; si < scenes.size(); ++si) sceneByHash[scenes[si].hash] = si;
-  size_t missingImages = 0;
-  for (Series& s : series) {
-    const SceneCtx& sc = scenes[sceneByHash[s.sceneHash]];
-    for (ConfigPoint& p : s.points) {
-      std::vector<render::Image> imgs;
-      for (const RunRow& r : rows) {
-        if (r.key.sceneHash != s.sceneHash || r.key.sampler != s.sampler || r.key.rng != s.rng || r.key.spp != p.spp)
-          continue;
-        const fs::path ip = fs::path(o.outDir) / r.image;
-        if (r.image.empty() || !fs::exists(ip)) {
-          ++missingImages;
-          continue;
-        }
-        imgs.push_back(image::readExr(ip.string()));
-        imgs.back().name = s.label();
-      }
-      if (imgs.size() < 2) continue;
-p.bias = biasTest(imgs, sc.reference, sc.referenceVariance ? &*sc.referenceVariance : nullptr, 4.0);
-    }
-  }
-  if (missingImages)
-    std::fprintf(stderr, "convergence: warning: %zu run images missing; their configurations' bias tests use fewer seeds\n",
-                 missingImages);
-
-  // Outputs.
-  const std::string summaryPath = (fs::path(o.outDir) / "summary.csv").string();
-  writeFileAtomically(summaryPath, summaryCsv(series, o.cost));
-  ReportContext ctx;
-  ctx.title = o.title;
-  ctx.command = o.commandLine;
-  ctx.baselineSampler = o.baselineSampler;
-  ctx.baselineRng = o.baselineRng;
-  ctx.cost = o.cost;
-  ctx.targets = o.targets;
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  {
-    std::ostringstream n;
-    n << rows.size() << " runs (" << o.samplers.size() << " samplers × " << o.rngs.size() << " rngs × "
-      << o.spps.size() << " spp levels × " << o.seeds << " seeds × " << scenes.size() << " scenes); " << executed
-      << " rendered by this invocation, " << rows.size() - executed << " taken from an earlier one (resume)";
-    ctx.notes.push_back(n.str());
-    std::ostringstream t;
-    t << "wall time of this invocation: " << fmtDuration(wall) << " (" << std::lround(wall)
-      << " s, references included); sum of the study's run render times: " << fmtDuration(studyRenderSeconds);
-    ctx.notes.push_back(t.str());
-    // Every invocation appends one line, so a resumed study still shows what each part cost.
-    const std::string logPath = (fs::path(o.outDir) / "invocations.log").string();
-    {
-      const std::time_t now = std::time(nullptr);
-      char when[32];
-      std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
-      std::ostringstream line;
-      line << when << " wall " << std::lround(wall) << " s, rendered " << executed << " of " << rows.size()
-           << " runs, load " << load0 << " -> " << loadAverage() << ": " << o.commandLine << "\n";
-      std::ofstream(logPath, std::ios::app) << line.str();
-    }
-    std::ifstream log(logPath);
-    std::string l;
-    std::vector<std::string> entries;
-    while (std::getline(log, l))
-      if (!l.empty()) entries.push_back(l);
-    if (entries.size() > 1) {
-      std::string all = "invocations of this study (from invocations.log):";
-      for (const std::string& e : entries) all += "<br>" + e;
-      ctx.notes.push_back(all);
-    }
-  }
-  ctx.notes.push_back("machine: " + std::to_string(std::thread::hardware_concurrency()) +
-                      " hardware threads; load average (1/5/15 min) at start " + load0 + ", at end " + loadAverage() +
-                      " (other processes share the CPU, so the seconds include their interference)");
-  ctx.notes.push_back(std::string("renderer + sampler code id (hash of renderer/ and samplers/ sources, part of "
-                                   "every run key): `") + SPH_IMAGE_CODE_ID + "`");
-  ctx.notes.push_back("path sampler `" + o.pathSampler + "`, light sampling `" + o.lightSampling +
-                      "`, diffuse points `" + o.diffusePoints + "`, light selection `" + o.lightSelection +
-                      "` (render's --path-sampler, --light-sampling, --diffuse-points, --light-selection; the "
-                      "reference: independent, area, power)");
-  for (const std::string& n : o.notes) ctx.notes.push_back(n);
-  for (const SceneCtx& sc : scenes) {
-    ctx.scenes.push_back({sc.label, sc.hash, sc.effects, sc.referenceDescription, sc.noiseFloor});
-    ctx.plots.push_back("");
-  }
-  std::string plotNote;
-  if (o.plots) {
-    const std::string script = (dataDir() / "tools/plot_convergence.py").string();
-    const std::string plotDir = (fs::path(o.outDir) / "plots").string();
-    const int rc = runProcess({pythonExe(o), script, "--summary", summaryPath, "--out", plotDir});
-    if (rc == 0) {
-      for (size_t i = 0; i < scenes.size(); ++i)
-        if (fs::exists(fs::path(plotDir) / (scenes[i].label + ".png")))
-          ctx.plots[i] = "plots/" + scenes[i].label + ".png";
-    } else {
-      plotNote = "plots failed (exit " + std::to_string(rc) + " of " + script + ")";
-      std::fprintf(stderr, "convergence: warning: %s\n", plotNote.c_str());
-      ctx.notes.push_back(plotNote);
-    }
-  }
-  const std::string reportPath = (fs::path(o.outDir) / "report.md").string();
-  writeFileAtomically(reportPath, markdownReport(series, ctx));
-  if (o.html) {
-    report::PageOptions po;
-    po.studyDir = o.outDir;
-    if (!o.cacheDir.empty()) po.referenceDirs = {o.cacheDir};
-    for (size_t i = 0; i < o.references.size(); ++i) po.references[scenes[i].label] = o.references[i];
-    const report::PageResult page = report::writeStudyPage(po);
-    std::fprintf(stderr, "convergence: page %s (%zu gap(s))\n", page.indexPath.c_str(), page.gaps.size());
-  }
-  size_t flagged = 0;
-  for (const Series& s : series)
-    for (const ConfigPoint& p : s.points)
-      if (p.bias && p.bias->flagged) ++flagged;
-  std::fprintf(stderr, "convergence: %zu runs, wall %s; report %s; %zu configuration(s) flagged as biased (>4 sigma)\n",
-               rows.size(), fmtDuration(wall).c_str(), reportPath.c_str(), flagged);
-  return plotNote.empty() ? 0 : 3;
+  biasTests(o, scenes, rows, series);
+  inv.rows = rows.size();
+  inv.scenes = scenes.size();
+  inv.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return writeStudyOutputs(o, scenes, series, inv);
 }
 
 }  // namespace sph::conv

@@ -1,9 +1,11 @@
 // The `convergence` study driver: references, the run loop with resume, bias tests, report, plots.
 #pragma once
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "renderer/render.h"
 #include "tools/study/analysis.h"
 
 namespace sph::conv {
@@ -19,16 +21,16 @@ struct StudyOptions {
   std::vector<std::string> referenceVariances;  // optional, parallel to references
   int referenceSpp = 16384;
   std::string referenceSampler = "cosine", referenceRng = "pcg32";
-  std::string referenceIntegrator;    // "" = the study's --integrator (same image either way: both unbiased)
+  // Unset = the study's --integrator (the same image either way: both are unbiased).
+  std::optional<render::Integrator> referenceIntegrator;
   uint64_t referenceSeed = 0x5EEDF00Dull;
   std::string outDir, cacheDir;       // cacheDir "" = outDir/reference
-  int threads = 0, maxDepth = 8, width = 0, height = 0;
-  std::string integrator = "mis", effects = "auto";
-  // The study renders' path sampler, light sampling and source of the sphere method's points
-  // (render's --path-sampler, --light-sampling, --diffuse-points). Other than the defaults, they
-  // are part of every run key; the reference is always the independent sampler with area lights.
-  std::string pathSampler = "independent", lightSampling = "area", diffusePoints = "generator";
-  std::string lightSelection = "power";  // render's --light-selection: power | uniform | bvh
+  // The settings every run of the study shares, resolved once from the command line
+  // (tools/render_options): threads, max depth, size (0 = the scene's), integrator, effects, and
+  // the path sampler, light sampling, diffuse points and light selection. Other than the library's
+  // defaults the last four are part of every run key; the reference is always rendered with the
+  // independent sampler, area lights and power selection. Sampler, rng, spp and seed are set per run.
+  render::RenderSettings settings;
   std::string baselineSampler = "cosine", baselineRng = "mt19937";
   bool plots = true;
   bool html = false;                  // also write the study page index.html (tools/report)

@@ -224,6 +224,217 @@ void checkTableFiles(const std::string& paperCsv, const std::string& plotScript,
   }
 }
 
+struct PointsArgs {
+  std::string method, rng, domain = "sphere", fill = "independent", out;
+  int n = 0;
+  uint64_t seed = 0;
+};
+
+struct TableArgs {
+  std::string methods, rngs, csvOut, plotOut, reportOut;
+  // Empty: looked up in the data folder (see tools/datadir) when needed.
+  std::string paperCsv, plotScript, python;
+  int nMin = 96, nMax = 12288;
+  bool compare = false;
+  std::string domain = "sphere", fill = "independent";
+  uint64_t seed = 0;
+};
+
+CLI::App* addPointsCommand(CLI::App& app, PointsArgs& a) {
+  auto* pts = app.add_subcommand("points", "write one point set as x,y,z lines (full double precision)");
+  pts->add_option("--method", a.method, "sampling method (see `samplers list`)")->required();
+  pts->add_option("--rng", a.rng, "generator")->required();
+  pts->add_option("--n", a.n, "number of points N")->required();
+  addSeedOption(pts, "--seed", a.seed, "seed (0 = the generator's default seeding; 0 .. 2^64-1)");
+  pts->add_option("--domain", a.domain, "sphere | hemisphere")->capture_default_str();
+  pts->add_option("--fill", a.fill, "independent | symmetric (the paper's copies of one sub-domain)")
+      ->capture_default_str();
+  pts->add_option("-o,--output", a.out, "output file (default: standard output)");
+  return pts;
+}
+
+CLI::App* addTableCommand(CLI::App& app, TableArgs& a) {
+  auto* tb = app.add_subcommand("table", "D(N) for methods x generators x N = n-min * 2^k <= n-max");
+  tb->add_option("--methods", a.methods, "comma-separated methods (default: the paper's six)");
+  tb->add_option("--rngs", a.rngs, "comma-separated generators (default: the paper's four)");
+  tb->add_option("--n-min", a.nMin, "smallest N")->capture_default_str();
+  tb->add_option("--n-max", a.nMax, "largest N")->capture_default_str();
+  addSeedOption(tb, "--seed", a.seed, "seed of every generator stream (0 .. 2^64-1)");
+  tb->add_option("--domain", a.domain, "sphere | hemisphere")->capture_default_str();
+  tb->add_option("--fill", a.fill, "independent | symmetric")->capture_default_str();
+  tb->add_flag("--compare-paper", a.compare, "show the paper's Figure-2 value and our/paper ratio beside each cell");
+  tb->add_option("--paper-csv", a.paperCsv,
+                 "the paper's table (method,rng,N,D); default: data/paper/figure2-discrepancy.csv in the data folder");
+  tb->add_option("--csv", a.csvOut, "also write method,rng,N,D,paper_D to this file");
+  tb->add_option("--plot", a.plotOut, "also plot (PNG; an SVG is written beside it) with tools/plot_discrepancy.py");
+  tb->add_option("--plot-script", a.plotScript, "plot script; default: tools/plot_discrepancy.py in the data folder");
+  tb->add_option("--python", a.python,
+                 "Python interpreter with matplotlib; default: $SPH_PYTHON, else the one found at configure time, "
+                 "else python3 on PATH");
+  tb->add_option("--report", a.reportOut,
+                 "write the reproduction report (Markdown: this table vs the paper, then every reading)");
+  return tb;
+}
+
+int runPoints(const PointsArgs& a) {
+  if (a.n < 1) throw UserError("--n: must be >= 1, got " + std::to_string(a.n));
+  const Domain d = forOption("--domain", [&] { return parseDomain(a.domain); });
+  const Fill fill = forOption("--fill", [&] { return parseFill(a.fill); });
+  const std::vector<Vec3> p = forOption("", [&] { return generatePoints(a.method, a.rng, a.n, a.seed, d, fill); });
+  std::string text;
+  text.reserve(p.size() * 72);
+  for (const Vec3& v : p) {
+    char b[96];
+    std::snprintf(b, sizeof b, "%.17g,%.17g,%.17g\n", v.x, v.y, v.z);
+    text += b;
+  }
+  if (a.out.empty())
+    std::cout << text;
+  else
+    writeOutput(a.out, text);
+  return 0;
+}
+
+int runEval(const std::string& evalFile, const DiscrepancyOptions& opt) {
+  // Every rank reads the file itself (a shared filesystem); standard input reaches rank 0 only.
+  if (evalFile == "-" && sph::mpi::size() > 1)
+    throw UserError("eval: standard input ('-') cannot be read by the " + std::to_string(sph::mpi::size()) +
+                    " MPI ranks (mpirun gives it to rank 0 only); write the points to a file every rank sees");
+  const std::vector<Vec3> p = forOption("", [&] { return readPointFile(evalFile).points; });
+  const double d = sph::mpi::discrepancy(p, opt, pairProgress(p.size()));  // shared over MPI ranks, if any
+  if (!sph::mpi::isRoot()) return 0;
+  std::printf("N %zu\nD %.17g\nD*sqrt(N) %.6f\n", p.size(), d, d * std::sqrt(double(p.size())));
+  return 0;
+}
+
+// The table's axes, checked, with the paper's values when they are needed.
+struct TableSpec {
+  std::vector<std::string> methods, rngs;
+  std::vector<int> ns;
+  Domain domain = Domain::Sphere;
+  Fill fill = Fill::Independent;
+  std::map<PaperKey, double> paper;
+};
+
+TableSpec tableSpec(TableArgs& a) {
+  if (a.nMin < 1) throw UserError("--n-min: must be >= 1, got " + std::to_string(a.nMin));
+  if (a.nMax < a.nMin)
+    throw UserError("--n-max: must be >= --n-min (" + std::to_string(a.nMin) + "), got " + std::to_string(a.nMax));
+  if (a.nMax > 200000) throw UserError("--n-max: at most 200000, got " + std::to_string(a.nMax));
+  TableSpec t;
+  t.methods = a.methods.empty() ? paperMethodNames() : splitComma(a.methods);
+  t.rngs = a.rngs.empty() ? paperGeneratorNames() : splitComma(a.rngs);
+  for (const auto& m : t.methods) forOption("--methods", [&] { findMethod(m); });
+  for (const auto& r : t.rngs) forOption("--rngs", [&] { findGenerator(r); });
+  t.domain = forOption("--domain", [&] { return parseDomain(a.domain); });
+  t.fill = forOption("--fill", [&] { return parseFill(a.fill); });
+  if (a.compare || !a.reportOut.empty()) {
+    if (a.paperCsv.empty()) a.paperCsv = forData("--paper-csv", "data/paper/figure2-discrepancy.csv");
+    t.paper = readPaper(a.paperCsv);
+  }
+  if (!a.plotOut.empty() && a.plotScript.empty()) a.plotScript = forData("--plot-script", "tools/plot_discrepancy.py");
+  checkTableFiles(a.paperCsv, a.plotScript, a.csvOut, a.plotOut, a.reportOut);
+  t.ns = sizes(a.nMin, a.nMax);
+  return t;
+}
+
+// The plot (tools/plot_discrepancy.py) of the table's data, written beside it and removed after.
+void plotTable(TableArgs& a, const std::vector<Cell>& cells) {
+  if (a.python.empty()) a.python = pythonInterpreter();
+  const std::string tmpCsv = a.plotOut + ".data.csv";
+  writeOutput(tmpCsv, csvOf(cells));
+  try {
+    runPlotScript("--plot", a.python, a.plotScript, {"--csv", tmpCsv, "--out", a.plotOut});
+  } catch (...) {
+    fs::remove(tmpCsv);
+    throw;
+  }
+  fs::remove(tmpCsv);
+}
+
+// Section 2 of the report: one table per reading of the paper, each cell our D / paper D / ratio.
+void writeReadings(std::ostream& r, const TableArgs& a, const TableSpec& t, const DiscrepancyOptions& opt) {
+  std::string group;
+  for (const auto& rd : readings::allReadings()) {
+    if (rd.paperMethod != group) {
+      group = rd.paperMethod;
+      r << "\n### Paper block: " << group << "\n";
+    }
+    r << "\n#### " << rd.id << "\n\n" << rd.description << ".\n\n| N |";
+    for (const auto& g : t.rngs) r << ' ' << g << " |";
+    r << "\n|---|";
+    for (size_t k = 0; k < t.rngs.size(); ++k) r << "---|";
+    r << '\n';
+    std::map<std::string, double> maxDiff;
+    for (int nn : t.ns) {
+      r << "| " << nn << " |";
+      for (const auto& g : t.rngs) {
+        const double dv = discrepancy(rd.make(g, nn, a.seed), opt);
+        auto it = t.paper.find({rd.paperMethod, g, nn});
+        if (it == t.paper.end()) {
+          r << ' ' << fmt("%.6f", dv) << " |";
+        } else {
+          maxDiff[g] = std::max(maxDiff[g], std::fabs(dv - it->second));
+          r << ' ' << fmt("%.6f", dv) << " / " << fmt("%.6f", it->second) << " / " << fmt("%.3f", dv / it->second)
+            << " |";
+        }
+      }
+      r << '\n';
+    }
+    r << "| max \\|diff\\| |";
+    for (const auto& g : t.rngs) r << ' ' << (maxDiff.count(g) ? fmt("%.2e", maxDiff[g]) : "-") << " |";
+    r << '\n';
+  }
+}
+
+void writeReport(const TableArgs& a, const TableSpec& t, const std::vector<Cell>& cells,
+                 const std::map<std::string, std::string>& notes, const DiscrepancyOptions& opt) {
+  std::ostringstream r;
+  r << "# Reproducing Figure 2 of Penzov et al.: which readings give which columns\n\n"
+    << "Generated by `discrepancy table --compare-paper --report " << a.reportOut
+    << "` (tools/discrepancy); do not edit by hand. D(N) is the Cui & Freeden (1997) discrepancy computed by "
+       "the exact engine in discrepancy/discrepancy.h; paper values from data/paper/figure2-discrepancy.csv. "
+       "Seed " << a.seed << " (each generator's default seeding), N = " << a.nMin << " ... " << a.nMax << ".\n\n"
+    << "## 1. The library's methods (" << toString(t.domain) << ", fill " << toString(t.fill)
+    << ") beside the paper\n\nEach cell: our D / the paper's D / ratio.\n"
+    << layout(cells, t.methods, t.rngs, t.ns, true, true, notes);
+  r << "\n## 2. Readings of the paper\n\nEach reading is a hypothesis about how the authors built their "
+       "point sets (tools/discrepancy/readings.cpp). Columns: generator; each cell our D / paper D / ratio. "
+       "\"max |diff|\" is the largest absolute difference from the paper over the column's eight N.\n";
+  writeReadings(r, a, t, opt);
+  // Findings, written from the numbers above (tools/discrepancy/findings.md, installed as data).
+  const std::string findings = forData("--report", "tools/discrepancy/findings.md");
+  std::ifstream ff(findings);
+  if (!ff) throw UserError("--report: cannot read '" + findings + "'");
+  r << "\n## 3. Findings\n\n" << ff.rdbuf();
+  writeOutput(a.reportOut, r.str());
+}
+
+int runTable(TableArgs& a, const DiscrepancyOptions& opt) {
+  const TableSpec t = tableSpec(a);
+  std::vector<Cell> cells;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (const auto& m : t.methods)
+    for (const auto& r : t.rngs)
+      for (int nn : t.ns) {
+        const std::vector<Vec3> p =
+            forOption("--n-min/--n-max", [&] { return generatePoints(m, r, nn, a.seed, t.domain, t.fill); });
+        auto it = t.paper.find({m, r, nn});
+        cells.push_back({m, r, nn, discrepancy(p, opt), it == t.paper.end() ? -1.0 : it->second});
+      }
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::cout << "D(N), " << toString(t.domain) << ", fill " << toString(t.fill) << ", seed " << a.seed << ", kernel "
+            << kernelDescription(opt.kernel) << ", "
+            << cells.size() << " point sets in " << fmt("%.2f", secs) << " s\n";
+  const bool compareOrReport = a.compare || !a.reportOut.empty();
+  const auto notes = compareOrReport ? readingNotes(cells, a.seed, opt) : std::map<std::string, std::string>{};
+  std::cout << layout(cells, t.methods, t.rngs, t.ns, a.compare, false, notes);
+  if (!a.csvOut.empty()) writeOutput(a.csvOut, csvOf(cells));
+  if (!a.plotOut.empty()) plotTable(a, cells);
+  if (!a.reportOut.empty()) writeReport(a, t, cells, notes, opt);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -234,53 +445,13 @@ int main(int argc, char** argv) {
   std::string kernelName = "auto";
   app.add_option("--kernel", kernelName, "engine kernel: auto, scalar, sse4, avx2, avx512, log1p")->capture_default_str();
   app.fallthrough();  // --kernel also after the subcommand (`discrepancy eval P.csv --kernel scalar`)
-
-  // points
-  auto* pts = app.add_subcommand("points", "write one point set as x,y,z lines (full double precision)");
-  std::string method, rng, domainName = "sphere", fillName = "independent", out;
-  int n = 0;
-  uint64_t seed = 0;
-  pts->add_option("--method", method, "sampling method (see `samplers list`)")->required();
-  pts->add_option("--rng", rng, "generator")->required();
-  pts->add_option("--n", n, "number of points N")->required();
-  addSeedOption(pts, "--seed", seed, "seed (0 = the generator's default seeding; 0 .. 2^64-1)");
-  pts->add_option("--domain", domainName, "sphere | hemisphere")->capture_default_str();
-  pts->add_option("--fill", fillName, "independent | symmetric (the paper's copies of one sub-domain)")
-      ->capture_default_str();
-  pts->add_option("-o,--output", out, "output file (default: standard output)");
-
-  // eval
+  PointsArgs pointsArgs;
+  auto* pts = addPointsCommand(app, pointsArgs);
   auto* ev = app.add_subcommand("eval", "print D(N) of a point set read from a CSV file of x,y,z lines");
   std::string evalFile;
   ev->add_option("file", evalFile, "CSV file (one x,y,z per line; '-' = standard input)")->required();
-
-  // table
-  auto* tb = app.add_subcommand("table", "D(N) for methods x generators x N = n-min * 2^k <= n-max");
-  std::string methodsArg, rngsArg, csvOut, plotOut, reportOut;
-  // Empty: looked up in the data folder (see tools/datadir) when needed.
-  std::string paperCsv, plotScript, python;
-  int nMin = 96, nMax = 12288;
-  bool compare = false;
-  std::string tDomain = "sphere", tFill = "independent";
-  uint64_t tSeed = 0;
-  tb->add_option("--methods", methodsArg, "comma-separated methods (default: the paper's six)");
-  tb->add_option("--rngs", rngsArg, "comma-separated generators (default: the paper's four)");
-  tb->add_option("--n-min", nMin, "smallest N")->capture_default_str();
-  tb->add_option("--n-max", nMax, "largest N")->capture_default_str();
-  addSeedOption(tb, "--seed", tSeed, "seed of every generator stream (0 .. 2^64-1)");
-  tb->add_option("--domain", tDomain, "sphere | hemisphere")->capture_default_str();
-  tb->add_option("--fill", tFill, "independent | symmetric")->capture_default_str();
-  tb->add_flag("--compare-paper", compare, "show the paper's Figure-2 value and our/paper ratio beside each cell");
-  tb->add_option("--paper-csv", paperCsv,
-                 "the paper's table (method,rng,N,D); default: data/paper/figure2-discrepancy.csv in the data folder");
-  tb->add_option("--csv", csvOut, "also write method,rng,N,D,paper_D to this file");
-  tb->add_option("--plot", plotOut, "also plot (PNG; an SVG is written beside it) with tools/plot_discrepancy.py");
-  tb->add_option("--plot-script", plotScript, "plot script; default: tools/plot_discrepancy.py in the data folder");
-  tb->add_option("--python", python,
-                 "Python interpreter with matplotlib; default: $SPH_PYTHON, else the one found at configure time, "
-                 "else python3 on PATH");
-  tb->add_option("--report", reportOut,
-                 "write the reproduction report (Markdown: this table vs the paper, then every reading)");
+  TableArgs tableArgs;
+  addTableCommand(app, tableArgs);
 
   if (const auto status = parseCommandLine(app, argc, argv, 2)) return *status;
   if (!*ev && !sph::mpi::isRoot()) return 0;  // only `eval` is shared out; rank 0 does the rest
@@ -289,137 +460,9 @@ int main(int argc, char** argv) {
     DiscrepancyOptions opt;
     opt.kernel = forOption("--kernel", [&] { return parseDiscrepancyKernel(kernelName); });
     if (!kernelAvailable(opt.kernel)) throw UserError("--kernel: '" + kernelName + "' is not available on this CPU");
-
-    if (*pts) {
-      if (n < 1) throw UserError("--n: must be >= 1, got " + std::to_string(n));
-      const Domain d = forOption("--domain", [&] { return parseDomain(domainName); });
-      const Fill fill = forOption("--fill", [&] { return parseFill(fillName); });
-      const std::vector<Vec3> p = forOption("", [&] { return generatePoints(method, rng, n, seed, d, fill); });
-      std::string text;
-      text.reserve(p.size() * 72);
-      for (const Vec3& v : p) {
-        char b[96];
-        std::snprintf(b, sizeof b, "%.17g,%.17g,%.17g\n", v.x, v.y, v.z);
-        text += b;
-      }
-      if (out.empty())
-        std::cout << text;
-      else
-        writeOutput(out, text);
-      return 0;
-    }
-
-    if (*ev) {
-      // Every rank reads the file itself (a shared filesystem); standard input reaches rank 0 only.
-      if (evalFile == "-" && sph::mpi::size() > 1)
-        throw UserError("eval: standard input ('-') cannot be read by the " + std::to_string(sph::mpi::size()) +
-                        " MPI ranks (mpirun gives it to rank 0 only); write the points to a file every rank sees");
-      const std::vector<Vec3> p = forOption("", [&] { return readPointFile(evalFile).points; });
-      const double d = sph::mpi::discrepancy(p, opt, pairProgress(p.size()));  // shared over MPI ranks, if any
-      if (!sph::mpi::isRoot()) return 0;
-      std::printf("N %zu\nD %.17g\nD*sqrt(N) %.6f\n", p.size(), d, d * std::sqrt(double(p.size())));
-      return 0;
-    }
-
-    // table
-    if (nMin < 1) throw UserError("--n-min: must be >= 1, got " + std::to_string(nMin));
-    if (nMax < nMin) throw UserError("--n-max: must be >= --n-min (" + std::to_string(nMin) + "), got " + std::to_string(nMax));
-    if (nMax > 200000) throw UserError("--n-max: at most 200000, got " + std::to_string(nMax));
-    const auto methods = methodsArg.empty() ? paperMethodNames() : splitComma(methodsArg);
-    const auto rngs = rngsArg.empty() ? paperGeneratorNames() : splitComma(rngsArg);
-    for (const auto& m : methods) forOption("--methods", [&] { findMethod(m); });
-    for (const auto& r : rngs) forOption("--rngs", [&] { findGenerator(r); });
-    const Domain d = forOption("--domain", [&] { return parseDomain(tDomain); });
-    const Fill fill = forOption("--fill", [&] { return parseFill(tFill); });
-    std::map<PaperKey, double> paper;
-    const bool needPaper = compare || !reportOut.empty();
-    if (needPaper) {
-      if (paperCsv.empty()) paperCsv = forData("--paper-csv", "data/paper/figure2-discrepancy.csv");
-      paper = readPaper(paperCsv);
-    }
-    if (!plotOut.empty() && plotScript.empty()) plotScript = forData("--plot-script", "tools/plot_discrepancy.py");
-    checkTableFiles(paperCsv, plotScript, csvOut, plotOut, reportOut);
-    const auto ns = sizes(nMin, nMax);
-    std::vector<Cell> cells;
-    const auto t0 = std::chrono::steady_clock::now();
-    for (const auto& m : methods)
-      for (const auto& r : rngs)
-        for (int nn : ns) {
-          const std::vector<Vec3> p = forOption("--n-min/--n-max", [&] { return generatePoints(m, r, nn, tSeed, d, fill); });
-          auto it = paper.find({m, r, nn});
-          cells.push_back({m, r, nn, discrepancy(p, opt), it == paper.end() ? -1.0 : it->second});
-        }
-    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::cout << "D(N), " << toString(d) << ", fill " << toString(fill) << ", seed " << tSeed << ", kernel "
-              << kernelDescription(opt.kernel) << ", "
-              << cells.size() << " point sets in " << fmt("%.2f", secs) << " s\n";
-    const auto notes = compare || !reportOut.empty() ? readingNotes(cells, tSeed, opt) : std::map<std::string, std::string>{};
-    std::cout << layout(cells, methods, rngs, ns, compare, false, notes);
-    if (!csvOut.empty()) writeOutput(csvOut, csvOf(cells));
-    if (!plotOut.empty()) {
-      if (python.empty()) python = pythonInterpreter();
-      const std::string tmpCsv = plotOut + ".data.csv";
-      writeOutput(tmpCsv, csvOf(cells));
-      try {
-        runPlotScript("--plot", python, plotScript, {"--csv", tmpCsv, "--out", plotOut});
-      } catch (...) {
-        fs::remove(tmpCsv);
-        throw;
-      }
-      fs::remove(tmpCsv);
-    }
-    if (!reportOut.empty()) {
-      std::ostringstream r;
-      r << "# Reproducing Figure 2 of Penzov et al.: which readings give which columns\n\n"
-        << "Generated by `discrepancy table --compare-paper --report " << reportOut
-        << "` (tools/discrepancy); do not edit by hand. D(N) is the Cui & Freeden (1997) discrepancy computed by "
-           "the exact engine in discrepancy/discrepancy.h; paper values from data/paper/figure2-discrepancy.csv. "
-           "Seed " << tSeed << " (each generator's default seeding), N = " << nMin << " ... " << nMax << ".\n\n"
-        << "## 1. The library's methods (" << toString(d) << ", fill " << toString(fill)
-        << ") beside the paper\n\nEach cell: our D / the paper's D / ratio.\n"
-        << layout(cells, methods, rngs, ns, true, true, notes);
-      r << "\n## 2. Readings of the paper\n\nEach reading is a hypothesis about how the authors built their "
-           "point sets (tools/discrepancy/readings.cpp). Columns: generator; each cell our D / paper D / ratio. "
-           "\"max |diff|\" is the largest absolute difference from the paper over the column's eight N.\n";
-      std::string group;
-      for (const auto& rd : readings::allReadings()) {
-        if (rd.paperMethod != group) {
-          group = rd.paperMethod;
-          r << "\n### Paper block: " << group << "\n";
-        }
-        r << "\n#### " << rd.id << "\n\n" << rd.description << ".\n\n| N |";
-        for (const auto& g : rngs) r << ' ' << g << " |";
-        r << "\n|---|";
-        for (size_t k = 0; k < rngs.size(); ++k) r << "---|";
-        r << '\n';
-        std::map<std::string, double> maxDiff;
-        for (int nn : ns) {
-          r << "| " << nn << " |";
-          for (const auto& g : rngs) {
-            const double dv = discrepancy(rd.make(g, nn, tSeed), opt);
-            auto it = paper.find({rd.paperMethod, g, nn});
-            if (it == paper.end()) {
-              r << ' ' << fmt("%.6f", dv) << " |";
-            } else {
-              maxDiff[g] = std::max(maxDiff[g], std::fabs(dv - it->second));
-              r << ' ' << fmt("%.6f", dv) << " / " << fmt("%.6f", it->second) << " / " << fmt("%.3f", dv / it->second)
-                << " |";
-            }
-          }
-          r << '\n';
-        }
-        r << "| max \\|diff\\| |";
-        for (const auto& g : rngs) r << ' ' << (maxDiff.count(g) ? fmt("%.2e", maxDiff[g]) : "-") << " |";
-        r << '\n';
-      }
-      // Findings, written from the numbers above (tools/discrepancy/findings.md, installed as data).
-      const std::string findings = forData("--report", "tools/discrepancy/findings.md");
-      std::ifstream ff(findings);
-      if (!ff) throw UserError("--report: cannot read '" + findings + "'");
-      r << "\n## 3. Findings\n\n" << ff.rdbuf();
-      writeOutput(reportOut, r.str());
-    }
-    return 0;
+    if (*pts) return runPoints(pointsArgs);
+    if (*ev) return runEval(evalFile, opt);
+    return runTable(tableArgs, opt);
   } catch (const UserError& e) {
     std::cerr << "discrepancy: error: " << sph::mpi::who() << e.what() << '\n';
     return mpiSession.fail(2);

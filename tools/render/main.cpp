@@ -140,197 +140,248 @@ void checkFiles(const std::vector<std::string>& sceneFiles, const std::string& r
   sph::checkNoAliasing(inputs, outputs);
 }
 
+// The command line besides the render settings (tools/render_options).
+struct RenderArgs {
+  std::string scenePath, out, preview, variancePath, debugPixel, dumpDirections, referencePath, checkpoint;
+  std::string seedText = "0", pathSeedText, maxMemory = "auto";
+  std::vector<std::string> defines;
+  int debugSample = -1;
+  bool list = false;
+};
+
+void addRenderArgs(CLI::App& app, RenderArgs& a) {
+  app.add_option("scene", a.scenePath, "scene file (.json, .pbrt, Mitsuba 3 .xml) or model (.obj, .ply)");
+  app.add_option("-D", a.defines, "NAME=VALUE: a parameter of a Mitsuba 3 scene ($NAME; wins over its <default>)")
+      ->allow_extra_args(false)  // one NAME=VALUE per -D: the scene path after it stays positional
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  app.add_option("--seed", a.seedText, "seed of every random stream (0 .. 2^64-1)")->capture_default_str();
+  app.add_option("--path-seed", a.pathSeedText,
+                 "seed of the path sampler's numbers alone (pixel jitter, light choice/point, lobe choice, Russian "
+                 "roulette); --seed then seeds only the diffuse direction sets (default: --seed for both)");
+  app.add_option("--max-memory", a.maxMemory,
+                 "refuse a render whose estimated memory exceeds this (bytes, or with K/M/G/T; auto = 3/4 of the "
+                 "machine's memory)")
+      ->capture_default_str();
+  app.add_option("-o,--output", a.out, "output EXR (float32, metadata)");
+  app.add_option("--preview", a.preview, "sRGB PNG preview");
+  app.add_option("--variance", a.variancePath, "EXR of the per-pixel variance of the pixel mean");
+  app.add_option("--reference", a.referencePath, "EXR to compare with: prints RMSE and relative MSE against it");
+  app.add_option("--debug-pixel", a.debugPixel, "X,Y: render only this pixel and print a per-vertex trace");
+  app.add_option("--debug-sample", a.debugSample, "with --debug-pixel: only this sample index")
+      ->check(CLI::Range(0, (1 << 24) - 1));
+  app.add_option("--dump-directions", a.dumpDirections,
+                 "with --debug-pixel: write the pixel's first-bounce directions (shading frame, z = normal) as x,y,z "
+                 "lines, one per sample, for `quadrature`");
+  app.add_option("--checkpoint", a.checkpoint, "file of finished bands: a rerun resumes from it (docs/mpi.md)");
+  app.add_flag("--list", a.list, "list sampler methods, generators and (with SCENE) the scene's effect set");
+}
+
+sph::render::SceneParameters sceneParameters(const std::vector<std::string>& defines) {
+  sph::render::SceneParameters params;
+  for (const std::string& d : defines) {
+    const size_t eq = d.find('=');
+    if (eq == std::string::npos || eq == 0) throw std::runtime_error("-D " + d + ": expected NAME=VALUE");
+    params.emplace_back(d.substr(0, eq), d.substr(eq + 1));
+  }
+  return params;
+}
+
+// --list: the methods, the generators and, with a scene, its size, hash, effects and file settings.
+void listChoices(const RenderArgs& a, const sph::render::SceneParameters& params) {
+  using namespace sph::render;
+  std::cout << "methods (--sampler):\n";
+  for (const sph::Method* m : sph::allMethods()) std::cout << "  " << m->name() << "  " << m->summary() << "\n";
+  std::cout << "generators (--rng):\n";
+  for (const sph::GeneratorInfo* g : sph::allGenerators()) std::cout << "  " << g->name << "  " << g->summary << "\n";
+  if (a.scenePath.empty()) return;
+  auto scene = loadScene(a.scenePath, params);
+  std::cout << "scene " << a.scenePath << ": " << sceneWidth(*scene) << "x" << sceneHeight(*scene) << ", hash "
+            << sceneHashOf(*scene) << "\n  effects: " << effectsSummary(*scene) << "\n";
+  for (const auto& w : sceneWarnings(*scene)) std::cout << "  warning: " << w << "\n";
+  if (const auto f = sceneFileSettings(*scene); !f.summary.empty()) std::cout << "  " << f.summary << "\n";
+}
+
+// Bad names and output paths fail before anything is loaded or rendered; returns the outputs
+// that checkFiles compares with the inputs.
+std::vector<sph::PathParam> checkArgs(const RenderArgs& a, sph::render::RenderSettings& st, uint64_t& memoryLimit) {
+  st.seed = sph::parseU64(a.seedText, "--seed");
+  if (!a.pathSeedText.empty()) st.pathSeed = sph::parseU64(a.pathSeedText, "--path-seed");
+  memoryLimit = sph::parseMemoryLimit(a.maxMemory, "--max-memory");
+  sph::findMethod(st.sampler);
+  sph::findGenerator(st.rng);
+  if (!a.debugPixel.empty()) {
+    std::tie(st.debugX, st.debugY) = sph::parsePixel(a.debugPixel, "--debug-pixel");
+    st.debugSample = a.debugSample;
+    if (!a.dumpDirections.empty()) sph::checkOutputPath("--dump-directions", a.dumpDirections);
+  } else if (!a.dumpDirections.empty()) {
+    throw std::runtime_error("--dump-directions needs --debug-pixel");
+  } else if (a.debugSample >= 0) {
+    throw std::runtime_error("--debug-sample needs --debug-pixel");
+  } else {
+    if (a.out.empty()) throw std::runtime_error("no output given (-o out.exr)");
+    checkExt(a.out, ".exr", "output");
+    sph::checkOutputPath("-o", a.out);
+    if (!a.preview.empty()) checkExt(a.preview, ".png", "--preview"), sph::checkOutputPath("--preview", a.preview);
+    if (!a.variancePath.empty())
+      checkExt(a.variancePath, ".exr", "--variance"), sph::checkOutputPath("--variance", a.variancePath);
+  }
+  return {{"-o", a.out},
+          {"--variance", a.variancePath},
+          {"--preview", a.preview},
+          {"--dump-directions", a.dumpDirections},
+          {"--checkpoint", a.checkpoint}};  // read and rewritten
+}
+
+// The settings a scene file gives (pbrt-v4, Mitsuba 3) apply where the command line gives none.
+void applySceneFileSettings(const CLI::App& app, const sph::render::Scene& scene, sph::render::RenderSettings& st) {
+  const auto fileSet = sph::render::sceneFileSettings(scene);
+  if (app.count("--spp") == 0 && fileSet.spp) st.spp = *fileSet.spp;
+  if (app.count("--max-depth") == 0 && fileSet.maxDepth) st.maxDepth = *fileSet.maxDepth;
+  if (app.count("--path-sampler") == 0 && fileSet.pathSampler) st.pathSampler = *fileSet.pathSampler;
+  if (!fileSet.summary.empty()) std::cerr << fileSet.summary << " (the command line overrides)\n";
+}
+
+// Everything large is estimated before it is allocated.
+void checkRenderMemory(const RenderArgs& a, const sph::render::Scene& scene, const sph::render::RenderSettings& st,
+                       uint64_t memoryLimit) {
+  using namespace sph::render;
+  MemoryEstimate mem;
+  addRenderMemory(mem, scene, st);
+  const double px = double(st.width > 0 ? st.width : sceneWidth(scene)) * (st.height > 0 ? st.height : sceneHeight(scene));
+  if (!a.referencePath.empty()) mem.add("--reference image, decoded (up to 6 floats per pixel while read)", px * 24.0);
+  if (st.debugX < 0) mem.add("output encoding (one image copy)", px * 12.0);
+  const int n = discrepancyN(st, sceneHasDiffuseTransmission(scene));
+  if (n <= kMaxDiagnosticDiscrepancyN) mem.add("D(N) diagnostic point set", double(n) * 48.0);
+  mem.check(memoryLimit, "this render");
+}
+
+// The render, with a progress bar on a terminal; Ctrl-C and SIGTERM stop it.
+sph::render::RenderOutput renderWithProgress(const sph::render::Scene& scene, const sph::render::RenderSettings& st,
+                                             const std::string& checkpoint, bool tty) {
+  sph::installInterruptHandlers();  // Ctrl-C stops the render; SIGTERM removes temporary files
+  sph::mpi::cancelOnSigterm(&sph::interruptRequested());  // ... but stops a render like Ctrl-C (mpirun, Slurm)
+  const auto t0 = std::chrono::steady_clock::now();
+  std::mutex mu;
+  auto progress = [&](double f) {
+    if (!tty) return;
+    std::lock_guard<std::mutex> lock(mu);
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double eta = f > 0 ? el * (1 - f) / f : 0;
+    const int bar = int(f * 40);
+    std::fprintf(stderr, "\r[%.*s%*s] %5.1f%%  %.1fs elapsed, ETA %.1fs ", bar,
+                 "########################################", 40 - bar, "", 100 * f, el, eta);
+    std::fflush(stderr);
+  };
+  return sph::mpi::renderDistributed(scene, st, &sph::interruptRequested(), progress, checkpoint);
+}
+
+void warnNonFinite(const sph::render::RenderOutput& r) {
+  if (!r.stats.nonFinite) return;
+  std::cerr << "warning: " << r.stats.nonFinite << " non-finite sample(s) excluded; first:";
+  for (size_t i = 0; i < r.nonFiniteSamples.size() && i < 8; ++i)
+    std::cerr << " (" << r.nonFiniteSamples[i].x << "," << r.nonFiniteSamples[i].y << ") sample "
+              << r.nonFiniteSamples[i].sample << ";";
+  std::cerr << " reproduce with --debug-pixel X,Y --debug-sample S\n";
+}
+
+// All outputs or none: each goes to its temporary file, all are renamed once all are written.
+void writeOutputs(const RenderArgs& a, const sph::render::RenderOutput& r) {
+  sph::OutputSet files;
+  files.stage(a.out, [&](const std::string& tmp) { sph::image::writeExrFile(tmp, r.image, r.metadata); });
+  if (!a.variancePath.empty()) {
+    auto md = r.metadata;
+    md["content"] = "variance of the pixel mean";
+    files.stage(a.variancePath, [&](const std::string& tmp) { sph::image::writeExrFile(tmp, r.variance, md); });
+  }
+  if (!a.preview.empty()) files.stage(a.preview, [&](const std::string& tmp) { sph::image::writePngFile(tmp, r.image); });
+  files.commit();
+}
+
+// The summary line, the error against the reference and the D(N) diagnostic of the direction sets.
+void printResults(const RenderArgs& a, const sph::render::Scene& scene, const sph::render::RenderSettings& st,
+                  sph::render::RenderOutput& r, const sph::render::Image& reference) {
+  using namespace sph::render;
+  // Rates of the paths traced in this run (bands resumed from a checkpoint took no time here).
+  const double s = std::max(r.stats.seconds, 1e-9);
+  const double paths = double(r.stats.paths - r.stats.resumedPaths), rays = double(r.stats.rays - r.stats.resumedRays);
+  const std::string resumed =
+      r.stats.resumedPaths ? ", " + std::to_string(r.stats.resumedPaths) + " of the paths from the checkpoint" : "";
+  std::printf("render: %dx%d, %d spp, %s/%s, %s, %.3f s, %spaths/s, %srays/s%s, effects: %s%s\n", r.image.width,
+              r.image.height, st.spp, st.sampler.c_str(), st.rng.c_str(), std::string(toString(st.integrator)).c_str(),
+              r.stats.seconds, human(paths / s).c_str(), human(rays / s).c_str(), resumed.c_str(),
+              r.effectsSummary.c_str(), r.stats.partial ? " [PARTIAL: interrupted]" : "");
+  if (!a.referencePath.empty() && !r.stats.partial) {
+    r.image.name = a.out;
+    std::printf("RMSE vs %s: %.6g (relative MSE %.6g)\n", a.referencePath.c_str(), sph::image::rmse(r.image, reference),
+                sph::image::relMse(r.image, reference));
+  }
+  printDiscrepancy(st, sceneHasDiffuseTransmission(scene));  // sphere sampling only at diffuse BTDFs
+  if (st.integrator == Integrator::Mis && sceneEnvironmentUsesSampler(scene)) printDiscrepancy(st, true, "environment");
+}
+
+int runRender(const CLI::App& app, const RenderArgs& a, sph::render::RenderSettings st) {
+  using namespace sph::render;
+  const SceneParameters params = sceneParameters(a.defines);
+  if (a.list) {
+    listChoices(a, params);
+    return 0;
+  }
+  if (a.scenePath.empty()) throw std::runtime_error("no scene given (render SCENE -o out.exr)");
+  uint64_t memoryLimit = 0;
+  const std::vector<sph::PathParam> outputs = checkArgs(a, st, memoryLimit);
+  checkFiles({a.scenePath}, a.referencePath, outputs);
+  auto scene = loadScene(a.scenePath, params);
+  checkFiles(sceneInputs(*scene), a.referencePath, outputs);
+  for (const auto& w : sceneWarnings(*scene)) std::cerr << "warning: " << w << "\n";
+  applySceneFileSettings(app, *scene, st);
+  checkRenderMemory(a, *scene, st, memoryLimit);
+  // A reference that cannot be compared is an error before any rendering time is spent.
+  Image reference;
+  if (!a.referencePath.empty()) {
+    checkRegularFile(a.referencePath, "--reference");
+    reference = loadReference(a.referencePath, st.width > 0 ? st.width : sceneWidth(*scene),
+                              st.height > 0 ? st.height : sceneHeight(*scene));
+  }
+  if (st.integrator == Integrator::Bsdf && sceneHasPointLight(*scene))
+    std::cerr << "warning: point lights contribute only through next-event estimation (--integrator=mis)\n";
+
+  const bool tty = ::isatty(2) && st.debugX < 0 && sph::mpi::isRoot();
+  RenderOutput r = renderWithProgress(*scene, st, a.checkpoint, tty);
+  if (!sph::mpi::isRoot()) return r.stats.partial ? 130 : 0;  // rank 0 reports and writes
+  // From here on (writing, the D(N) diagnostic) Ctrl-C ends the process at once, removing the
+  // outputs' temporaries: an interrupted write leaves any old file intact.
+  sph::stopCatchingInterrupts();
+  if (tty) std::fprintf(stderr, "\r%*s\r", 90, "");
+  if (st.debugX >= 0) {
+    if (!a.dumpDirections.empty()) writeDirections(a.dumpDirections, st, r);
+    std::cout << r.debugTrace;
+    return r.stats.nonFinite ? 3 : 0;
+  }
+  warnNonFinite(r);
+  writeOutputs(a, r);
+  printResults(a, *scene, st, r, reference);
+  if (r.stats.partial) {
+    std::cerr << "interrupted: partial image written to " << a.out << " (metadata partial=true)\n";
+    return 130;
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  using namespace sph::render;
   sph::mpi::Session mpiSession(argc, argv, /*cancellable=*/true);
-  std::string checkpoint;
   CLI::App app{"spheresample path tracer: renders a JSON scene or an OBJ model to a float32 EXR"};
   // --sampler, --rng, --spp, --threads, --width, --height, --max-depth, --integrator, --effects,
   // --path-sampler, --light-sampling, --diffuse-points, --pixel-sample: declared once with
   // convergence, with the command line's defaults (tools/render_options).
   sph::cli::RenderOptions renderOptions(app, sph::cli::RenderOptions::Scope::Render);
-  std::string scenePath, out, preview, variancePath, debugPixel, dumpDirections, referencePath, seedText = "0", pathSeedText, maxMemory = "auto";
-  int debugSample = -1;
-  bool list = false;
-  app.add_option("scene", scenePath, "scene file (.json, .pbrt, Mitsuba 3 .xml) or model (.obj, .ply)");
-  std::vector<std::string> defines;
-  app.add_option("-D", defines, "NAME=VALUE: a parameter of a Mitsuba 3 scene ($NAME; wins over its <default>)")
-      ->allow_extra_args(false)  // one NAME=VALUE per -D: the scene path after it stays positional
-      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  app.add_option("--seed", seedText, "seed of every random stream (0 .. 2^64-1)")->capture_default_str();
-  app.add_option("--path-seed", pathSeedText,
-                 "seed of the path sampler's numbers alone (pixel jitter, light choice/point, lobe choice, Russian "
-                 "roulette); --seed then seeds only the diffuse direction sets (default: --seed for both)");
-  app.add_option("--max-memory", maxMemory,
-                 "refuse a render whose estimated memory exceeds this (bytes, or with K/M/G/T; auto = 3/4 of the "
-                 "machine's memory)")
-      ->capture_default_str();
-  app.add_option("-o,--output", out, "output EXR (float32, metadata)");
-  app.add_option("--preview", preview, "sRGB PNG preview");
-  app.add_option("--variance", variancePath, "EXR of the per-pixel variance of the pixel mean");
-  app.add_option("--reference", referencePath, "EXR to compare with: prints RMSE and relative MSE against it");
-  app.add_option("--debug-pixel", debugPixel, "X,Y: render only this pixel and print a per-vertex trace");
-  app.add_option("--debug-sample", debugSample, "with --debug-pixel: only this sample index")->check(CLI::Range(0, (1 << 24) - 1));
-  app.add_option("--dump-directions", dumpDirections,
-                 "with --debug-pixel: write the pixel's first-bounce directions (shading frame, z = normal) as x,y,z "
-                 "lines, one per sample, for `quadrature`");
-  app.add_option("--checkpoint", checkpoint, "file of finished bands: a rerun resumes from it (docs/mpi.md)");
-  app.add_flag("--list", list, "list sampler methods, generators and (with SCENE) the scene's effect set");
+  RenderArgs args;
+  addRenderArgs(app, args);
   if (const auto status = sph::parseCommandLine(app, argc, argv, 1)) return *status;
-  RenderSettings st = renderOptions.settings();
-
   try {
     const sph::mpi::QuietOtherRanks quiet;
-    sph::render::SceneParameters params;
-    for (const std::string& d : defines) {
-      const size_t eq = d.find('=');
-      if (eq == std::string::npos || eq == 0) throw std::runtime_error("-D " + d + ": expected NAME=VALUE");
-      params.emplace_back(d.substr(0, eq), d.substr(eq + 1));
-    }
-    if (list) {
-      std::cout << "methods (--sampler):\n";
-      for (const sph::Method* m : sph::allMethods()) std::cout << "  " << m->name() << "  " << m->summary() << "\n";
-      std::cout << "generators (--rng):\n";
-      for (const sph::GeneratorInfo* g : sph::allGenerators()) std::cout << "  " << g->name << "  " << g->summary << "\n";
-      if (!scenePath.empty()) {
-        auto scene = loadScene(scenePath, params);
-        std::cout << "scene " << scenePath << ": " << sceneWidth(*scene) << "x" << sceneHeight(*scene)
-                  << ", hash " << sceneHashOf(*scene) << "\n  effects: " << effectsSummary(*scene) << "\n";
-        for (const auto& w : sceneWarnings(*scene)) std::cout << "  warning: " << w << "\n";
-        if (const auto f = sph::render::sceneFileSettings(*scene); !f.summary.empty()) std::cout << "  " << f.summary << "\n";
-      }
-      return 0;
-    }
-    if (scenePath.empty()) throw std::runtime_error("no scene given (render SCENE -o out.exr)");
-    st.seed = sph::parseU64(seedText, "--seed");
-    if (!pathSeedText.empty()) st.pathSeed = sph::parseU64(pathSeedText, "--path-seed");
-    const uint64_t memoryLimit = parseMemoryLimit(maxMemory, "--max-memory");
-    // Fail on bad names / paths before loading or rendering anything.
-    sph::findMethod(st.sampler);
-    sph::findGenerator(st.rng);
-    if (!debugPixel.empty()) {
-      std::tie(st.debugX, st.debugY) = sph::parsePixel(debugPixel, "--debug-pixel");
-      st.debugSample = debugSample;
-      if (!dumpDirections.empty()) sph::checkOutputPath("--dump-directions", dumpDirections);
-    } else if (!dumpDirections.empty()) {
-      throw std::runtime_error("--dump-directions needs --debug-pixel");
-    } else if (debugSample >= 0) {
-      throw std::runtime_error("--debug-sample needs --debug-pixel");
-    } else {
-      if (out.empty()) throw std::runtime_error("no output given (-o out.exr)");
-      checkExt(out, ".exr", "output");
-      sph::checkOutputPath("-o", out);
-      if (!preview.empty()) checkExt(preview, ".png", "--preview"), sph::checkOutputPath("--preview", preview);
-      if (!variancePath.empty())
-        checkExt(variancePath, ".exr", "--variance"), sph::checkOutputPath("--variance", variancePath);
-    }
-    const std::vector<sph::PathParam> outputs{{"-o", out},
-                                              {"--variance", variancePath},
-                                              {"--preview", preview},
-                                              {"--dump-directions", dumpDirections},
-                                              {"--checkpoint", checkpoint}};  // read and rewritten
-    checkFiles({scenePath}, referencePath, outputs);
-
-    auto scene = loadScene(scenePath, params);
-    checkFiles(sceneInputs(*scene), referencePath, outputs);
-    for (const auto& w : sceneWarnings(*scene)) std::cerr << "warning: " << w << "\n";
-    // The settings a scene file gives (pbrt-v4, Mitsuba 3) apply where the command line gives none.
-    const auto fileSet = sph::render::sceneFileSettings(*scene);
-    if (app.count("--spp") == 0 && fileSet.spp) st.spp = *fileSet.spp;
-    if (app.count("--max-depth") == 0 && fileSet.maxDepth) st.maxDepth = *fileSet.maxDepth;
-    if (app.count("--path-sampler") == 0 && fileSet.pathSampler) st.pathSampler = *fileSet.pathSampler;
-    if (!fileSet.summary.empty()) std::cerr << fileSet.summary << " (the command line overrides)\n";
-    // Everything large is estimated before it is allocated.
-    {
-      MemoryEstimate mem;
-      addRenderMemory(mem, *scene, st);
-      const double px = double(st.width > 0 ? st.width : sceneWidth(*scene)) * (st.height > 0 ? st.height : sceneHeight(*scene));
-      if (!referencePath.empty()) mem.add("--reference image, decoded (up to 6 floats per pixel while read)", px * 24.0);
-      if (st.debugX < 0) mem.add("output encoding (one image copy)", px * 12.0);
-      const int n = discrepancyN(st, sceneHasDiffuseTransmission(*scene));
-      if (n <= sph::render::kMaxDiagnosticDiscrepancyN) mem.add("D(N) diagnostic point set", double(n) * 48.0);
-      mem.check(memoryLimit, "this render");
-    }
-    // A reference that cannot be compared is an error before any rendering time is spent.
-    Image reference;
-    if (!referencePath.empty()) {
-      checkRegularFile(referencePath, "--reference");
-      reference = loadReference(referencePath, st.width > 0 ? st.width : sceneWidth(*scene),
-                                st.height > 0 ? st.height : sceneHeight(*scene));
-    }
-    if (st.integrator == Integrator::Bsdf && sceneHasPointLight(*scene))
-      std::cerr << "warning: point lights contribute only through next-event estimation (--integrator=mis)\n";
-
-    sph::installInterruptHandlers();  // Ctrl-C stops the render; SIGTERM removes temporary files
-    sph::mpi::cancelOnSigterm(&sph::interruptRequested());  // ... but stops a render like Ctrl-C (mpirun, Slurm)
-    const bool tty = ::isatty(2) && st.debugX < 0 && sph::mpi::isRoot();
-    const auto t0 = std::chrono::steady_clock::now();
-    std::mutex mu;
-    auto progress = [&](double f) {
-      if (!tty) return;
-      std::lock_guard<std::mutex> lock(mu);
-      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      const double eta = f > 0 ? el * (1 - f) / f : 0;
-      const int bar = int(f * 40);
-      std::fprintf(stderr, "\r[%.*s%*s] %5.1f%%  %.1fs elapsed, ETA %.1fs ", bar,
-                   "########################################", 40 - bar, "", 100 * f, el, eta);
-      std::fflush(stderr);
-    };
-    RenderOutput r = sph::mpi::render(*scene, st, &sph::interruptRequested(), progress, checkpoint);
-    if (!sph::mpi::isRoot()) return r.stats.partial ? 130 : 0;  // rank 0 reports and writes
-    // From here on (writing, the D(N) diagnostic) Ctrl-C ends the process at once, removing the
-    // outputs' temporaries: an interrupted write leaves any old file intact.
-    sph::stopCatchingInterrupts();
-    if (tty) std::fprintf(stderr, "\r%*s\r", 90, "");
-
-    if (st.debugX >= 0) {
-      if (!dumpDirections.empty()) writeDirections(dumpDirections, st, r);
-      std::cout << r.debugTrace;
-      return r.stats.nonFinite ? 3 : 0;
-    }
-    if (r.stats.nonFinite) {
-      std::cerr << "warning: " << r.stats.nonFinite << " non-finite sample(s) excluded; first:";
-      for (size_t i = 0; i < r.nonFiniteSamples.size() && i < 8; ++i)
-        std::cerr << " (" << r.nonFiniteSamples[i].x << "," << r.nonFiniteSamples[i].y << ") sample "
-                  << r.nonFiniteSamples[i].sample << ";";
-      std::cerr << " reproduce with --debug-pixel X,Y --debug-sample S\n";
-    }
-    {
-      // All outputs or none: each goes to its temporary file, all are renamed once all are written.
-      sph::OutputSet files;
-      files.stage(out, [&](const std::string& tmp) { sph::image::writeExrFile(tmp, r.image, r.metadata); });
-      if (!variancePath.empty()) {
-        auto md = r.metadata;
-        md["content"] = "variance of the pixel mean";
-        files.stage(variancePath, [&](const std::string& tmp) { sph::image::writeExrFile(tmp, r.variance, md); });
-      }
-      if (!preview.empty())
-        files.stage(preview, [&](const std::string& tmp) { sph::image::writePngFile(tmp, r.image); });
-      files.commit();
-    }
-    // Rates of the paths traced in this run (bands resumed from a checkpoint took no time here).
-    const double s = std::max(r.stats.seconds, 1e-9);
-    const double paths = double(r.stats.paths - r.stats.resumedPaths), rays = double(r.stats.rays - r.stats.resumedRays);
-    const std::string resumed =
-        r.stats.resumedPaths ? ", " + std::to_string(r.stats.resumedPaths) + " of the paths from the checkpoint" : "";
-    std::printf("render: %dx%d, %d spp, %s/%s, %s, %.3f s, %spaths/s, %srays/s%s, effects: %s%s\n", r.image.width,
-                r.image.height, st.spp, st.sampler.c_str(), st.rng.c_str(), std::string(toString(st.integrator)).c_str(), r.stats.seconds,
-                human(paths / s).c_str(), human(rays / s).c_str(), resumed.c_str(),
-                r.effectsSummary.c_str(), r.stats.partial ? " [PARTIAL: interrupted]" : "");
-    if (!referencePath.empty() && !r.stats.partial) {
-      r.image.name = out;
-      std::printf("RMSE vs %s: %.6g (relative MSE %.6g)\n", referencePath.c_str(), sph::image::rmse(r.image, reference),
-                  sph::image::relMse(r.image, reference));
-    }
-    printDiscrepancy(st, sceneHasDiffuseTransmission(*scene));  // sphere sampling only at diffuse BTDFs
-    if (st.integrator == Integrator::Mis && sceneEnvironmentUsesSampler(*scene)) printDiscrepancy(st, true, "environment");
-    if (r.stats.partial) {
-      std::cerr << "interrupted: partial image written to " << out << " (metadata partial=true)\n";
-      return 130;
-    }
-    return 0;
+    return runRender(app, args, renderOptions.settings());
   } catch (const std::bad_alloc&) {
     std::cerr << "render: error: " << sph::mpi::who()
               << "out of memory: the system refused an allocation that --max-memory admitted (physical memory, "

@@ -64,8 +64,8 @@ RenderOptions::RenderOptions(CLI::App& app, Scope scope)
       ->check(CLI::IsMember(effectsModeNames()))
       ->capture_default_str();
   app.add_option("--path-sampler", pathSampler_,
-                 "numbers of pixel jitter, light choice/point, lobe choice, Russian roulette: independent (the "
-                 "historical hashes), sobol-owen (padded Owen-scrambled Sobol'), zsobol (Morton-ordered pixels)")
+                 "numbers of pixel jitter, light choice/point, lobe choice, Russian roulette: independent (a "
+                 "splitmix64 hash of seed, pixel, sample, bounce and dimension per number), sobol-owen (padded Owen-scrambled Sobol'), zsobol (Morton-ordered pixels)")
       ->check(CLI::IsMember(pathSamplerNames()))
       ->capture_default_str();
   app.add_option("--light-sampling", lightSampling_,

@@ -12,8 +12,8 @@
 
 namespace sph::cli {
 
-// The library's RenderSettings keep the historical streams (independent path sampler, mt19937,
-// area lights), which its callers and the golden images name. The command line's defaults: the
+// The library's RenderSettings default to the independent path sampler, mt19937 and area
+// lights, the settings its callers and the golden images name. The command line's defaults: the
 // stratified sobol-owen path sampler for every path dimension but the diffuse direction, the
 // fastest generator (pcg32, not one of the paper's) for that, and solid-angle sampling of
 // triangle and quad lights near them (docs/renderer.md, "Defaults of render").

@@ -32,17 +32,11 @@ using nlohmann::json;
 namespace {
 
 constexpr const char* kGenerator = "<meta name=\"generator\" content=\"spheresample report\">";
-constexpr double kRelEps = 1e-2;  // the epsilon of the study's relative MSE (metrics.h kRelMseEpsilon)
 
-// The one place that reads an EXR: linear RGB, 3 floats per pixel (the image layer's type).
-struct Linear {
-  int w = 0, h = 0;
-  std::vector<float> rgb;
-};
 // The header is checked before any pixel is decoded (a small file may declare a huge image); a
 // NaN or Inf pixel makes the image unusable for the error maps and the colour scale. Throws
 // std::runtime_error with the reason.
-Linear readLinear(const std::string& path, int w, int h) {
+image::Image readLinear(const std::string& path, int w, int h) {
   const image::ExrHeader hd = image::readExrHeader(path);
   if (hd.width != w || hd.height != h)
     throw std::runtime_error(path + " is " + std::to_string(hd.width) + "x" + std::to_string(hd.height) + ", not " +
@@ -53,13 +47,7 @@ Linear readLinear(const std::string& path, int w, int h) {
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(e.what());
   }
-  return Linear{im.width, im.height, std::move(im.rgb)};
-}
-
-std::string readFile(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read '" + p.string() + "'");
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  return im;
 }
 
 void writeFile(const fs::path& p, const std::string& text) {
@@ -68,7 +56,6 @@ void writeFile(const fs::path& p, const std::string& text) {
   out.flush();
   if (!out) throw std::runtime_error("cannot write '" + p.string() + "'");
 }
-
 
 std::string base64(const std::string& in) {
   static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -108,16 +95,16 @@ std::pair<char, std::string> packValues(const std::vector<float>& v) {
 }
 
 // Box average by `f` (edge blocks average the pixels they have).
-std::vector<float> downscale(const Linear& im, int f, int pw, int ph) {
+std::vector<float> downscale(const image::Image& im, int f, int pw, int ph) {
   if (f == 1) return im.rgb;
   std::vector<float> out(size_t(pw) * ph * 3, 0.f);
   for (int py = 0; py < ph; ++py)
     for (int px = 0; px < pw; ++px) {
       double s[3] = {0, 0, 0};
       int n = 0;
-      for (int y = py * f; y < std::min(im.h, (py + 1) * f); ++y)
-        for (int x = px * f; x < std::min(im.w, (px + 1) * f); ++x, ++n)
-          for (int c = 0; c < 3; ++c) s[c] += im.rgb[(size_t(y) * im.w + x) * 3 + c];
+      for (int y = py * f; y < std::min(im.height, (py + 1) * f); ++y)
+        for (int x = px * f; x < std::min(im.width, (px + 1) * f); ++x, ++n)
+          for (int c = 0; c < 3; ++c) s[c] += im.rgb[(size_t(y) * im.width + x) * 3 + c];
       for (int c = 0; c < 3; ++c) out[(size_t(py) * pw + px) * 3 + c] = float(s[c] / std::max(n, 1));
     }
   return out;
@@ -141,48 +128,26 @@ struct RunsFile {
   std::vector<std::string> gaps;
 };
 
+// runs.csv read with the study's own reader; what it leaves out becomes the page's gaps.
 RunsFile readRuns(const fs::path& path) {
   RunsFile out;
-  std::string content = readFile(path);
-  std::string header;
-  for (const std::string& c : conv::csvColumns()) header += (header.empty() ? "" : ",") + c;
+  const std::string content = readFile(path.string());
   if (content.empty()) {
     out.gaps.push_back("runs.csv is empty: the study has not finished a run");
     return out;
   }
-  if (content.back() != '\n') {
-    const size_t cut = content.rfind('\n');
-    const size_t lines = size_t(std::count(content.begin(), content.end(), '\n')) + 1;
-    out.gaps.push_back("runs.csv: line " + std::to_string(lines) +
+  conv::RunsCsvText text = conv::parseRunsCsv(content, "runs.csv");
+  if (text.tornLine)
+    out.gaps.push_back("runs.csv: line " + std::to_string(text.tornLine) +
                        " is incomplete (a torn write or a truncated file); that run is left out");
-    content.resize(cut == std::string::npos ? 0 : cut + 1);
-  }
-  std::istringstream in(content);
-  std::string line;
-  size_t lineNo = 0;
-  std::set<std::string> seen;
-  std::vector<std::string> malformed;
-  while (std::getline(in, line)) {
-    ++lineNo;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (lineNo == 1) {
-      if (line != header)
-        throw NotAStudy("'" + path.string() + "' is not a convergence runs.csv: its header differs from '" +
-                        header.substr(0, 40) + "...'");
-      continue;
-    }
-    if (line.empty()) continue;
-    const std::string where = "runs.csv:" + std::to_string(lineNo);
-    try {
-      conv::RunRow r = conv::fromCsvFields(conv::splitCsvLine(line, where), where);
-      if (seen.insert(r.key.str()).second) out.rows.push_back(std::move(r));
-    } catch (const std::invalid_argument& e) {
-      malformed.push_back(e.what());
-    }
-  }
-  if (lineNo == 0) throw NotAStudy("'" + path.string() + "' has no header line");
-  if (!malformed.empty())
-    out.gaps.push_back(std::to_string(malformed.size()) + " malformed row(s) left out: " + listSome(malformed, 3));
+  if (!text.hasHeader) throw NotAStudy("'" + path.string() + "' has no header line");
+  if (!text.headerMatches)
+    throw NotAStudy("'" + path.string() + "' is not a convergence runs.csv: its header differs from '" +
+                    conv::csvHeaderLine().substr(0, 40) + "...'");
+  out.rows = std::move(text.rows);
+  if (!text.malformed.empty())
+    out.gaps.push_back(std::to_string(text.malformed.size()) + " malformed row(s) left out: " +
+                       listSome(text.malformed, 3));
   return out;
 }
 
@@ -197,7 +162,7 @@ std::map<std::string, BiasCell> readBias(const fs::path& path, std::vector<std::
     gaps.push_back("summary.csv is missing: the table has no bias tests (the other columns come from runs.csv)");
     return out;
   }
-  std::string content = readFile(path);
+  std::string content = readFile(path.string());
   if (!content.empty() && content.back() != '\n') {
     gaps.push_back("summary.csv: the last line is incomplete (a truncated file); bias tests of that row are left out");
     const size_t cut = content.rfind('\n');
@@ -261,280 +226,392 @@ struct Chunk {
   int count = 0;
 };
 
-}  // namespace
-
-PageResult writeStudyPage(const PageOptions& o) {
-  const fs::path dir = o.studyDir;
-  if (!fs::is_directory(dir)) throw NotAStudy("'" + o.studyDir + "' is not a directory");
-  if (!fs::exists(dir / "runs.csv"))
-    throw NotAStudy("'" + o.studyDir + "' is not a convergence study: it has no runs.csv (expected the --out folder of `convergence`)");
-  if (o.maxPreview < 8) throw std::invalid_argument("--max-preview must be >= 8");
-  PageResult result;
-  std::vector<std::string>& gaps = result.gaps;
-  std::vector<std::string> notes;
-
-  RunsFile runs = readRuns(dir / "runs.csv");
-  gaps.insert(gaps.end(), runs.gaps.begin(), runs.gaps.end());
-  std::string costKind = "cpu";
-  const std::map<std::string, BiasCell> bias = readBias(dir / "summary.csv", gaps, costKind);
-
-  // Per scene label, the rows of the settings of its latest run (a study folder may also hold runs
-  // of older code or other options).
-  auto groupOf = [](const conv::RunRow& r) {
-    const conv::RunKey& k = r.key;
-    return r.scene + "|" + k.sceneHash + "|" + std::to_string(k.width) + "x" + std::to_string(k.height) + "|" +
-           std::to_string(k.maxDepth) + "|" + k.integrator + "|" + k.effects + "|" + k.reference + "|" + k.code;
-  };
-  std::vector<std::string> sceneOrder;
-  std::map<std::string, std::string> latestGroup;
-  for (const conv::RunRow& r : runs.rows) {
-    if (!latestGroup.count(r.scene)) sceneOrder.push_back(r.scene);
-    latestGroup[r.scene] = groupOf(r);
+// index_data/ is written beside the old one (index_data.tmp-PID) and swapped in by renames once the
+// page is complete; until then a failure removes the new folder and leaves the old page as it was.
+class DataFolder {
+ public:
+  explicit DataFolder(const fs::path& dir) : tmp_(dir / ("index_data.tmp-" + std::to_string(::getpid()))) {
+    fs::remove_all(tmp_);
+    fs::create_directories(tmp_);
   }
-  if (runs.rows.empty()) gaps.push_back("runs.csv holds no finished run: there is nothing to show");
-  for (const auto& [label, path] : o.references)
-    if (std::find(sceneOrder.begin(), sceneOrder.end(), label) == sceneOrder.end()) {
-      std::string all;
-      for (const std::string& l : sceneOrder) all += (all.empty() ? "" : ", ") + l;
-      throw std::invalid_argument("--reference " + label + "=" + path + ": the study has no scene '" + label +
-                                  "' (its scenes: " + (all.empty() ? "none" : all) + ")");
-    }
-
-  std::vector<fs::path> refDirs;
-  for (const std::string& d : o.referenceDirs) refDirs.push_back(d);
-  if (refDirs.empty()) refDirs.push_back(dir / "reference");
-
-  const fs::path dataDir = dir / "index_data";
-  const fs::path tmpData = dir / ("index_data.tmp-" + std::to_string(::getpid()));
-  fs::remove_all(tmpData);
-  fs::create_directories(tmpData);
-  auto writeChunk = [&](const Chunk& c) {
-    const fs::path p = tmpData / fs::path(c.file).lexically_relative("index_data");
+  DataFolder(const DataFolder&) = delete;
+  DataFolder& operator=(const DataFolder&) = delete;
+  ~DataFolder() {
+    std::error_code ec;
+    if (!swapped_) fs::remove_all(tmp_, ec);
+  }
+  void write(const Chunk& c) const {
+    const fs::path p = tmp_ / fs::path(c.file).lexically_relative("index_data");
     fs::create_directories(p.parent_path());
     const auto [kind, data] = packValues(c.data);
     writeFile(p, "SPH.chunk(" + json(c.file).dump() + "," + std::to_string(c.count) + ",\"" + kind + "\",\"" + data +
                      "\");\n");
-  };
-
-  json jscenes = json::array();
-  try {
-    for (const std::string& label : sceneOrder) {
-      std::vector<conv::RunRow> rows;
-      size_t other = 0;
-      for (const conv::RunRow& r : runs.rows)
-        if (r.scene == label) (groupOf(r) == latestGroup[label] ? rows.push_back(r) : void(++other));
-      if (other)
-        notes.push_back(label + ": runs.csv also holds " + std::to_string(other) +
-                        " run(s) of other settings or older code; the page shows the latest settings");
-      const conv::RunKey& k0 = rows.front().key;
-      const int W = k0.width, H = k0.height;
-      int f = 1;
-      while ((W + f - 1) / f > o.maxPreview || (H + f - 1) / f > o.maxPreview) ++f;
-      const int pw = (W + f - 1) / f, ph = (H + f - 1) / f;
-
-      // Axes in the order the study ran them.
-      std::vector<std::string> methods, rngs;
-      std::set<int> sppSet;
-      std::set<uint64_t> seedSet;
-      for (const conv::RunRow& r : rows) {
-        if (std::find(methods.begin(), methods.end(), r.key.sampler) == methods.end()) methods.push_back(r.key.sampler);
-        if (std::find(rngs.begin(), rngs.end(), r.key.rng) == rngs.end()) rngs.push_back(r.key.rng);
-        sppSet.insert(r.key.spp);
-        seedSet.insert(r.key.seed);
-      }
-      const std::vector<int> spps(sppSet.begin(), sppSet.end());
-      const std::vector<uint64_t> seeds(seedSet.begin(), seedSet.end());
-      auto idx = [](const auto& v, const auto& x) { return size_t(std::find(v.begin(), v.end(), x) - v.begin()); };
-
-      // The reference.
-      const std::string sd = "index_data/" + safeName(label);
-      json jref = nullptr;
-      Linear ref;
-      std::string refPath;
-      if (o.references.count(label)) {
-        refPath = o.references.at(label);
-      } else if (k0.reference.rfind("render:", 0) == 0) {
-        const std::string refKey = k0.sceneHash + "|" + std::to_string(W) + "x" + std::to_string(H) + "|" +
-                                   std::to_string(k0.maxDepth) + "|" + k0.integrator + "|" + k0.effects + "|" +
-                                   k0.reference.substr(7);
-        const std::string stem = label + "-" + hex64(fnv1a64(refKey), 12) + ".exr";
-        for (const fs::path& d : refDirs)
-          if (fs::exists(d / stem)) refPath = (d / stem).string();
-        if (refPath.empty())
-          gaps.push_back(label + ": reference image " + stem + " not found in " + refDirs.front().string() +
-                         " (pass --reference " + label + "=FILE): no error maps");
-      } else {
-        gaps.push_back(label + ": the study used a supplied reference (" + k0.reference +
-                       "); pass --reference " + label + "=FILE for error maps");
-      }
-      if (!refPath.empty()) {
-        try {
-          ref = readLinear(refPath, W, H);
-          if (k0.reference.rfind("file:", 0) == 0 &&
-              k0.reference != "file:" + hex64(fnv1a64Bytes(ref.rgb.data(), ref.rgb.size() * sizeof(float)), 16))
-            throw std::runtime_error("reference '" + refPath + "' is not the image the study measured against (" +
-                                     k0.reference + ")");
-          Chunk c{sd + "/reference.js", downscale(ref, f, pw, ph), 1};
-          writeChunk(c);
-          jref = {{"chunk", c.file}, {"exr", fs::relative(refPath, dir).string()}};
-          if (f > 1) {
-            Chunk full{sd + "/full/reference.js", ref.rgb, 1};
-            writeChunk(full);
-            jref["full"] = full.file;
-          }
-        } catch (const std::runtime_error& e) {
-          gaps.push_back(label + ": " + e.what() + ": no error maps");
-          ref = {};
-        }
-      }
-
-      // Run images, one chunk per (seed, sampler, rng): the spp ladder of one series.
-      std::map<std::string, const conv::RunRow*> cell;
-      for (const conv::RunRow& r : rows)
-        cell[r.key.sampler + "|" + r.key.rng + "|" + std::to_string(r.key.spp) + "|" + std::to_string(r.key.seed)] = &r;
-      json jruns = json::array(), chunkFiles = json::array();
-      std::vector<std::string> missingFiles, missingRuns;
-      std::vector<double> relErr, absErr;
-      for (uint64_t seed : seeds)
-        for (const std::string& m : methods)
-          for (const std::string& g : rngs) {
-            Chunk c{sd + "/" + safeName(m + "_" + g) + "_seed" + std::to_string(seed) + ".js", {}, 0};
-            for (int spp : spps) {
-              auto it = cell.find(m + "|" + g + "|" + std::to_string(spp) + "|" + std::to_string(seed));
-              if (it == cell.end()) {
-                missingRuns.push_back(m + " × " + g + " " + std::to_string(spp) + " spp seed " + std::to_string(seed));
-                continue;
-              }
-              const conv::RunRow& r = *it->second;
-              json jr = {{"m", idx(methods, m)}, {"g", idx(rngs, g)},        {"s", idx(spps, spp)},
-                         {"k", idx(seeds, seed)}, {"rmse", r.rmse},         {"rel", r.relMse},
-                         {"cpu", r.cpuSeconds},   {"wall", r.seconds},      {"exr", r.image}};
-              Linear im;
-              std::string why;
-              // runs.csv names images inside the study folder; a path that leaves it (absolute, "..", a
-              // symlink out) is not the study's and is not read.
-              if (r.image.empty()) why = "the study kept no image of this run";
-              else if (fs::path(r.image).is_absolute() || !insideFolder((dir / r.image).string(), dir.string()))
-                why = "image path " + quotedForMessage(r.image, 80) + " lies outside the study folder; not read";
-              else if (!fs::exists(dir / r.image)) why = "image file " + r.image + " is missing";
-              else {
-                try {
-                  im = readLinear((dir / r.image).string(), W, H);
-                } catch (const std::runtime_error& e) {
-                  why = e.what();
-                }
-              }
-              if (!why.empty()) {
-                jr["missing"] = why;
-                missingFiles.push_back(why);
-              } else {
-                const std::vector<float> p = downscale(im, f, pw, ph);
-                jr["chunk"] = chunkFiles.size();
-                jr["slot"] = c.count++;
-                c.data.insert(c.data.end(), p.begin(), p.end());
-                if (f > 1) {
-                  Chunk full{sd + "/full/" + safeName(m + "_" + g + "_spp" + std::to_string(spp) + "_seed" + std::to_string(seed)) + ".js", im.rgb, 1};
-                  writeChunk(full);
-                  jr["full"] = full.file;
-                }
-                ++result.images;
-                // Colour-scale statistics from the first seed at the lowest spp (the largest errors).
-                if (!ref.rgb.empty() && seed == seeds.front() && spp == spps.front())
-                  for (size_t px = 0; px < ref.rgb.size() / 3; ++px) {
-                    double rs = 0, as = 0;
-                    for (int ch = 0; ch < 3; ++ch) {
-                      const double d = double(im.rgb[px * 3 + ch]) - ref.rgb[px * 3 + ch];
-                      rs += d * d / (double(ref.rgb[px * 3 + ch]) * ref.rgb[px * 3 + ch] + kRelEps);
-                      as += std::abs(d);
-                    }
-                    relErr.push_back(rs / 3);
-                    absErr.push_back(as / 3);
-                  }
-              }
-              jruns.push_back(std::move(jr));
-            }
-            if (c.count) {
-              writeChunk(c);
-              chunkFiles.push_back(c.file);
-            }
-          }
-      if (!missingRuns.empty())
-        gaps.push_back(label + ": " + std::to_string(missingRuns.size()) + " of " +
-                       std::to_string(methods.size() * rngs.size() * spps.size() * seeds.size()) +
-                       " runs of the grid are not in runs.csv: " + listSome(missingRuns));
-      if (!missingFiles.empty())
-        gaps.push_back(label + ": " + std::to_string(missingFiles.size()) + " run image(s) unavailable: " +
-                       listSome(missingFiles));
-
-      // The table: the study's aggregation of these rows, with its bias tests.
-      const auto series = conv::aggregate(rows, 1, costKind == "wall" ? conv::CostKind::Wall : conv::CostKind::Cpu);
-      json table = json::array();
-      for (const conv::Series& s : series)
-        for (const conv::ConfigPoint& p : s.points) {
-          auto b = bias.find(s.sceneHash + "|" + s.sampler + "|" + s.rng + "|" + std::to_string(p.spp));
-          auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
-          table.push_back({s.sampler, s.rng, p.spp, p.seeds, num(p.dn), p.dnN, num(p.rmse), num(p.rmseMin),
-                           num(p.rmseMax), num(p.relMse), num(p.seconds), num(p.efficiency), num(s.slope),
-                           b == bias.end() ? json(nullptr) : b->second.sigma,
-                           b == bias.end() ? json(nullptr) : b->second.flag});
-        }
-
-      json plots = json::object();
-      for (const char* ext : {"png", "svg"})
-        if (fs::exists(dir / "plots" / (label + "." + ext))) plots[ext] = "plots/" + label + "." + ext;
-      if (plots.empty()) gaps.push_back(label + ": no convergence plot in plots/ (the study ran with --no-plots, or the plot failed)");
-
-      jscenes.push_back({{"label", label},
-                         {"hash", k0.sceneHash},
-                         {"width", W},
-                         {"height", H},
-                         {"factor", f},
-                         {"pw", pw},
-                         {"ph", ph},
-                         {"integrator", k0.integrator},
-                         {"methods", methods},
-                         {"rngs", rngs},
-                         {"spps", spps},
-                         {"seeds", seeds},
-                         {"reference", jref},
-                         {"chunks", chunkFiles},
-                         {"runs", jruns},
-                         {"table", table},
-                         {"plots", plots},
-                         {"relHi", relErr.empty() ? 1.0 : std::max(1e-12, percentile(relErr, 0.99))},
-                         {"absHi", absErr.empty() ? 1.0 : std::max(1e-12, percentile(absErr, 0.99))}});
-    }
-  } catch (...) {
-    fs::remove_all(tmpData);
-    throw;
+  }
+  // Renames the new folder over `dataDir` (the old one, if any, is removed after).
+  void swapInto(const fs::path& dataDir, const fs::path& old) {
+    if (fs::exists(dataDir)) fs::rename(dataDir, old);
+    fs::rename(tmp_, dataDir);
+    swapped_ = true;
   }
 
-  // Title and command lines from the study's own files.
+ private:
+  fs::path tmp_;
+  bool swapped_ = false;
+};
+
+// What the page reads of the study: runs.csv, summary.csv's bias tests and the cost kind.
+struct StudyFiles {
+  RunsFile runs;
+  std::map<std::string, BiasCell> bias;
+  std::string costKind = "cpu";
+};
+
+// Scene labels in the order of their first run, and each one's settings group of its latest run
+// (a study folder may also hold runs of older code or other options).
+struct SceneGroups {
+  std::vector<std::string> order;
+  std::map<std::string, std::string> latest;
+  static std::string of(const conv::RunRow& r) {
+    const conv::RunKey& k = r.key;
+    return r.scene + "|" + k.sceneHash + "|" + std::to_string(k.width) + "x" + std::to_string(k.height) + "|" +
+           std::to_string(k.maxDepth) + "|" + k.integrator + "|" + k.effects + "|" + k.reference + "|" + k.code;
+  }
+};
+
+// One scene's runs of its latest settings, the grid's axes in the order the study ran them, and
+// the preview size (box factor f, pw x ph).
+struct SceneGrid {
+  std::string label, dataDir;  // dataDir: "index_data/LABEL"
+  std::vector<conv::RunRow> rows;
+  int width = 0, height = 0, f = 1, pw = 0, ph = 0;
+  std::vector<std::string> methods, rngs;
+  std::vector<int> spps;
+  std::vector<uint64_t> seeds;
+};
+
+// The reference as the page shows it: its chunk entry (null when absent) and its pixels (empty
+// when the error maps cannot be made).
+struct PageReference {
+  json entry = nullptr;
+  image::Image image;
+};
+
+// The run images of one scene: the manifest's run entries and chunk files, and the pixel errors of
+// the first seed at the lowest spp (the largest errors), which set the error maps' colour scale.
+struct RunImages {
+  json runs = json::array(), chunkFiles = json::array();
+  std::vector<std::string> missingFiles, missingRuns;
+  std::vector<double> relErr, absErr;
+};
+
+void checkStudyFolder(const PageOptions& o, const fs::path& dir) {
+  if (!fs::is_directory(dir)) throw NotAStudy("'" + o.studyDir + "' is not a directory");
+  if (!fs::exists(dir / "runs.csv"))
+    throw NotAStudy("'" + o.studyDir + "' is not a convergence study: it has no runs.csv (expected the --out folder of `convergence`)");
+  if (o.maxPreview < 8) throw std::invalid_argument("--max-preview must be >= 8");
+}
+
+StudyFiles readStudyFiles(const fs::path& dir, std::vector<std::string>& gaps) {
+  StudyFiles s;
+  s.runs = readRuns(dir / "runs.csv");
+  gaps.insert(gaps.end(), s.runs.gaps.begin(), s.runs.gaps.end());
+  s.bias = readBias(dir / "summary.csv", gaps, s.costKind);
+  return s;
+}
+
+SceneGroups latestSettings(const PageOptions& o, const std::vector<conv::RunRow>& rows,
+                           std::vector<std::string>& gaps) {
+  SceneGroups g;
+  for (const conv::RunRow& r : rows) {
+    if (!g.latest.count(r.scene)) g.order.push_back(r.scene);
+    g.latest[r.scene] = SceneGroups::of(r);
+  }
+  if (rows.empty()) gaps.push_back("runs.csv holds no finished run: there is nothing to show");
+  for (const auto& [label, path] : o.references)
+    if (std::find(g.order.begin(), g.order.end(), label) == g.order.end()) {
+      std::string all;
+      for (const std::string& l : g.order) all += (all.empty() ? "" : ", ") + l;
+      throw std::invalid_argument("--reference " + label + "=" + path + ": the study has no scene '" + label +
+                                  "' (its scenes: " + (all.empty() ? "none" : all) + ")");
+    }
+  return g;
+}
+
+template <class T>
+void addOnce(std::vector<T>& v, const T& x) {
+  if (std::find(v.begin(), v.end(), x) == v.end()) v.push_back(x);
+}
+
+template <class V, class T>
+size_t indexOf(const V& v, const T& x) {
+  return size_t(std::find(v.begin(), v.end(), x) - v.begin());
+}
+
+SceneGrid sceneGrid(const PageOptions& o, const std::string& label, const std::vector<conv::RunRow>& all,
+                    const SceneGroups& groups, std::vector<std::string>& notes) {
+  SceneGrid g;
+  g.label = label;
+  g.dataDir = "index_data/" + safeName(label);
+  size_t other = 0;
+  for (const conv::RunRow& r : all)
+    if (r.scene == label) (SceneGroups::of(r) == groups.latest.at(label) ? g.rows.push_back(r) : void(++other));
+  if (other)
+    notes.push_back(label + ": runs.csv also holds " + std::to_string(other) +
+                    " run(s) of other settings or older code; the page shows the latest settings");
+  g.width = g.rows.front().key.width;
+  g.height = g.rows.front().key.height;
+  while ((g.width + g.f - 1) / g.f > o.maxPreview || (g.height + g.f - 1) / g.f > o.maxPreview) ++g.f;
+  g.pw = (g.width + g.f - 1) / g.f;
+  g.ph = (g.height + g.f - 1) / g.f;
+  std::set<int> sppSet;
+  std::set<uint64_t> seedSet;
+  for (const conv::RunRow& r : g.rows) {
+    addOnce(g.methods, r.key.sampler);
+    addOnce(g.rngs, r.key.rng);
+    sppSet.insert(r.key.spp);
+    seedSet.insert(r.key.seed);
+  }
+  g.spps.assign(sppSet.begin(), sppSet.end());
+  g.seeds.assign(seedSet.begin(), seedSet.end());
+  return g;
+}
+
+// The reference file: the one given with --reference, else the study's cached rendered reference
+// (found by its cache key in the reference folders). "" with a gap when there is none.
+std::string referencePath(const PageOptions& o, const SceneGrid& g, const std::vector<fs::path>& refDirs,
+                          std::vector<std::string>& gaps) {
+  const conv::RunKey& k0 = g.rows.front().key;
+  if (o.references.count(g.label)) return o.references.at(g.label);
+  if (k0.reference.rfind("render:", 0) != 0) {
+    gaps.push_back(g.label + ": the study used a supplied reference (" + k0.reference + "); pass --reference " +
+                   g.label + "=FILE for error maps");
+    return "";
+  }
+  const std::string stem =
+      conv::referenceCacheStem(g.label, conv::referenceCacheKey(k0.sceneHash, g.width, g.height, k0.maxDepth,
+                                                                k0.integrator, k0.effects, k0.reference.substr(7))) +
+      ".exr";
+  std::string path;
+  for (const fs::path& d : refDirs)
+    if (fs::exists(d / stem)) path = (d / stem).string();
+  if (path.empty())
+    gaps.push_back(g.label + ": reference image " + stem + " not found in " + refDirs.front().string() +
+                   " (pass --reference " + g.label + "=FILE): no error maps");
+  return path;
+}
+
+PageReference pageReference(const PageOptions& o, const fs::path& dir, const SceneGrid& g,
+                            const std::vector<fs::path>& refDirs, const DataFolder& data,
+                            std::vector<std::string>& gaps) {
+  PageReference ref;
+  const std::string path = referencePath(o, g, refDirs, gaps);
+  if (path.empty()) return ref;
+  const std::string& id = g.rows.front().key.reference;
+  try {
+    ref.image = readLinear(path, g.width, g.height);
+    const std::vector<float>& rgb = ref.image.rgb;
+    if (id.rfind("file:", 0) == 0 && id != "file:" + hex64(fnv1a64Bytes(rgb.data(), rgb.size() * sizeof(float)), 16))
+      throw std::runtime_error("reference '" + path + "' is not the image the study measured against (" + id + ")");
+    Chunk c{g.dataDir + "/reference.js", downscale(ref.image, g.f, g.pw, g.ph), 1};
+    data.write(c);
+    ref.entry = {{"chunk", c.file}, {"exr", fs::relative(path, dir).string()}};
+    if (g.f > 1) {
+      Chunk full{g.dataDir + "/full/reference.js", rgb, 1};
+      data.write(full);
+      ref.entry["full"] = full.file;
+    }
+  } catch (const std::runtime_error& e) {
+    gaps.push_back(g.label + ": " + e.what() + ": no error maps");
+    ref.image = {};
+  }
+  return ref;
+}
+
+// A run's image, or "" in `why` with the reason it is unavailable. runs.csv names images inside
+// the study folder; a path that leaves it (absolute, "..", a symlink out) is not the study's and
+// is not read.
+image::Image runImage(const fs::path& dir, const conv::RunRow& r, const SceneGrid& g, std::string& why) {
+  if (r.image.empty()) why = "the study kept no image of this run";
+  else if (fs::path(r.image).is_absolute() || !insideFolder((dir / r.image).string(), dir.string()))
+    why = "image path " + quotedForMessage(r.image, 80) + " lies outside the study folder; not read";
+  else if (!fs::exists(dir / r.image)) why = "image file " + r.image + " is missing";
+  else {
+    try {
+      return readLinear((dir / r.image).string(), g.width, g.height);
+    } catch (const std::runtime_error& e) {
+      why = e.what();
+    }
+  }
+  return {};
+}
+
+// Per pixel, the relative squared error (the study's relative MSE) and the absolute error, each
+// averaged over the channels.
+void pixelErrors(const image::Image& im, const image::Image& ref, RunImages& out) {
+  for (size_t px = 0; px < ref.rgb.size() / 3; ++px) {
+    double rs = 0, as = 0;
+    for (int ch = 0; ch < 3; ++ch) {
+      const double d = double(im.rgb[px * 3 + ch]) - ref.rgb[px * 3 + ch];
+      rs += d * d / (double(ref.rgb[px * 3 + ch]) * ref.rgb[px * 3 + ch] + image::kRelMseEpsilon);
+      as += std::abs(d);
+    }
+    out.relErr.push_back(rs / 3);
+    out.absErr.push_back(as / 3);
+  }
+}
+
+// One series (seed, sampler, rng): its spp ladder's previews in one chunk, full-size images in
+// chunks of their own when the previews are reduced.
+void seriesImages(const fs::path& dir, const SceneGrid& g, const std::map<std::string, const conv::RunRow*>& cell,
+                  uint64_t seed, const std::string& m, const std::string& rng, const image::Image& ref,
+                  const DataFolder& data, RunImages& out, size_t& images) {
+  Chunk c{g.dataDir + "/" + safeName(m + "_" + rng) + "_seed" + std::to_string(seed) + ".js", {}, 0};
+  for (int spp : g.spps) {
+    auto it = cell.find(m + "|" + rng + "|" + std::to_string(spp) + "|" + std::to_string(seed));
+    if (it == cell.end()) {
+      out.missingRuns.push_back(m + " × " + rng + " " + std::to_string(spp) + " spp seed " + std::to_string(seed));
+      continue;
+    }
+    const conv::RunRow& r = *it->second;
+    json jr = {{"m", indexOf(g.methods, m)}, {"g", indexOf(g.rngs, rng)}, {"s", indexOf(g.spps, spp)},
+               {"k", indexOf(g.seeds, seed)}, {"rmse", r.rmse},           {"rel", r.relMse},
+               {"cpu", r.cpuSeconds},         {"wall", r.seconds},        {"exr", r.image}};
+    std::string why;
+    const image::Image im = runImage(dir, r, g, why);
+    if (!why.empty()) {
+      jr["missing"] = why;
+      out.missingFiles.push_back(why);
+    } else {
+      const std::vector<float> p = downscale(im, g.f, g.pw, g.ph);
+      jr["chunk"] = out.chunkFiles.size();
+      jr["slot"] = c.count++;
+      c.data.insert(c.data.end(), p.begin(), p.end());
+      if (g.f > 1) {
+        Chunk full{g.dataDir + "/full/" +
+                       safeName(m + "_" + rng + "_spp" + std::to_string(spp) + "_seed" + std::to_string(seed)) + ".js",
+                   im.rgb, 1};
+        data.write(full);
+        jr["full"] = full.file;
+      }
+      ++images;
+      if (!ref.rgb.empty() && seed == g.seeds.front() && spp == g.spps.front()) pixelErrors(im, ref, out);
+    }
+    out.runs.push_back(std::move(jr));
+  }
+  if (c.count) {
+    data.write(c);
+    out.chunkFiles.push_back(c.file);
+  }
+}
+
+RunImages runImages(const fs::path& dir, const SceneGrid& g, const image::Image& ref, const DataFolder& data,
+                    std::vector<std::string>& gaps, size_t& images) {
+  std::map<std::string, const conv::RunRow*> cell;
+  for (const conv::RunRow& r : g.rows)
+    cell[r.key.sampler + "|" + r.key.rng + "|" + std::to_string(r.key.spp) + "|" + std::to_string(r.key.seed)] = &r;
+  RunImages out;
+  for (uint64_t seed : g.seeds)
+    for (const std::string& m : g.methods)
+      for (const std::string& rng : g.rngs) seriesImages(dir, g, cell, seed, m, rng, ref, data, out, images);
+  if (!out.missingRuns.empty())
+    gaps.push_back(g.label + ": " + std::to_string(out.missingRuns.size()) + " of " +
+                   std::to_string(g.methods.size() * g.rngs.size() * g.spps.size() * g.seeds.size()) +
+                   " runs of the grid are not in runs.csv: " + listSome(out.missingRuns));
+  if (!out.missingFiles.empty())
+    gaps.push_back(g.label + ": " + std::to_string(out.missingFiles.size()) + " run image(s) unavailable: " +
+                   listSome(out.missingFiles));
+  return out;
+}
+
+// The table: the study's aggregation of these rows, with its bias tests.
+json sceneTable(const SceneGrid& g, const StudyFiles& study) {
+  const auto series =
+      conv::aggregate(g.rows, 1, study.costKind == "wall" ? conv::CostKind::Wall : conv::CostKind::Cpu);
+  json table = json::array();
+  for (const conv::Series& s : series)
+    for (const conv::ConfigPoint& p : s.points) {
+      auto b = study.bias.find(s.sceneHash + "|" + s.sampler + "|" + s.rng + "|" + std::to_string(p.spp));
+      auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+      table.push_back({s.sampler, s.rng, p.spp, p.seeds, num(p.dn), p.dnN, num(p.rmse), num(p.rmseMin),
+                       num(p.rmseMax), num(p.relMse), num(p.seconds), num(p.efficiency), num(s.slope),
+                       b == study.bias.end() ? json(nullptr) : b->second.sigma,
+                       b == study.bias.end() ? json(nullptr) : b->second.flag});
+    }
+  return table;
+}
+
+json scenePlots(const fs::path& dir, const std::string& label, std::vector<std::string>& gaps) {
+  json plots = json::object();
+  for (const char* ext : {"png", "svg"})
+    if (fs::exists(dir / "plots" / (label + "." + ext))) plots[ext] = "plots/" + label + "." + ext;
+  if (plots.empty())
+    gaps.push_back(label + ": no convergence plot in plots/ (the study ran with --no-plots, or the plot failed)");
+  return plots;
+}
+
+json sceneManifest(const fs::path& dir, const SceneGrid& g, const PageReference& ref, const RunImages& runs,
+                   const StudyFiles& study, std::vector<std::string>& gaps) {
+  const conv::RunKey& k0 = g.rows.front().key;
+  const json table = sceneTable(g, study);
+  const json plots = scenePlots(dir, g.label, gaps);
+  return {{"label", g.label},
+          {"hash", k0.sceneHash},
+          {"width", g.width},
+          {"height", g.height},
+          {"factor", g.f},
+          {"pw", g.pw},
+          {"ph", g.ph},
+          {"integrator", k0.integrator},
+          {"methods", g.methods},
+          {"rngs", g.rngs},
+          {"spps", g.spps},
+          {"seeds", g.seeds},
+          {"reference", ref.entry},
+          {"chunks", runs.chunkFiles},
+          {"runs", runs.runs},
+          {"table", table},
+          {"plots", plots},
+          {"relHi", runs.relErr.empty() ? 1.0 : std::max(1e-12, percentile(runs.relErr, 0.99))},
+          {"absHi", runs.absErr.empty() ? 1.0 : std::max(1e-12, percentile(runs.absErr, 0.99))}};
+}
+
+// Title, command lines and links, from the study's own files.
+struct PageText {
   std::string title = "Convergence study";
+  json invocations = json::array(), links = json::object();
+};
+
+PageText pageText(const PageOptions& o, const fs::path& dir, std::vector<std::string>& gaps) {
+  PageText t;
   if (fs::exists(dir / "report.md")) {
-    std::istringstream md(readFile(dir / "report.md"));
+    std::istringstream md(readFile((dir / "report.md").string()));
     std::string l;
-    if (std::getline(md, l) && l.rfind("# ", 0) == 0) title = l.substr(2);
+    if (std::getline(md, l) && l.rfind("# ", 0) == 0) t.title = l.substr(2);
   } else {
     gaps.push_back("report.md is missing (the study did not finish its report)");
   }
-  json invocations = json::array();
   if (fs::exists(dir / "invocations.log")) {
-    std::istringstream log(readFile(dir / "invocations.log"));
+    std::istringstream log(readFile((dir / "invocations.log").string()));
     for (std::string l; std::getline(log, l);)
-      if (!l.empty()) invocations.push_back(l);
+      if (!l.empty()) t.invocations.push_back(l);
   }
-  json links = json::object();
   for (const char* f : {"report.md", "runs.csv", "summary.csv"})
-    if (fs::exists(dir / f)) links[f] = f;
+    if (fs::exists(dir / f)) t.links[f] = f;
   const std::string quad = quadratureLink(o, dir);
-  if (!quad.empty()) links["quadrature report"] = quad;
+  if (!quad.empty()) t.links["quadrature report"] = quad;
+  return t;
+}
 
+// The page: the template with the viewer's style and script and the manifest (with "</" escaped,
+// so the study's text cannot close the script element).
+std::string pageHtml(const PageText& t, const json& scenes, const std::vector<std::string>& gaps,
+                     const std::vector<std::string>& notes, const std::string& costKind) {
   const std::time_t now = std::time(nullptr);
   char when[32];
   std::strftime(when, sizeof when, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
-  const json manifest = {{"title", title},   {"generated", when}, {"scenes", jscenes},     {"gaps", gaps},
-                         {"notes", notes},   {"links", links},    {"invocations", invocations}, {"relEps", kRelEps},
+  const json manifest = {{"title", t.title}, {"generated", when}, {"scenes", scenes},
+                         {"gaps", gaps},     {"notes", notes},    {"links", t.links},
+                         {"invocations", t.invocations},          {"relEps", image::kRelMseEpsilon},
                          {"cost", costKind}};
   std::string mj = manifest.dump();
   for (size_t p = 0; (p = mj.find("</", p)) != std::string::npos; p += 3) mj.replace(p, 2, "<\\/");
@@ -546,7 +623,7 @@ PageResult writeStudyPage(const PageOptions& o) {
     html.replace(p, slot.size(), text);
   };
   std::string escTitle;
-  for (char c : title)
+  for (char c : t.title)
     escTitle += c == '<' ? "&lt;" : c == '>' ? "&gt;" : c == '&' ? "&amp;" : c == '@' ? "&#64;" : std::string(1, c);
   // Our own text first, the study's text last, so no placeholder is looked for inside it.
   fill("@GENERATOR@", kGenerator);
@@ -554,27 +631,48 @@ PageResult writeStudyPage(const PageOptions& o) {
   fill("@SCRIPT@", web::kViewerJs);
   fill("@TITLE@", escTitle);
   fill("@MANIFEST@", mj);
+  return html;
+}
 
-  // Replace the old page only if this tool wrote it; swap index_data/ in by renames.
-  const fs::path index = dir / "index.html";
-  try {
-    if (fs::exists(index) && readFile(index).find(kGenerator) == std::string::npos)
-      throw std::runtime_error("'" + index.string() + "' exists and was not written by `report`; not overwriting it");
-    writeFile(dir / "index.html.tmp", html);
-  } catch (...) {
-    fs::remove_all(tmpData);
-    throw;
-  }
+// Replaces the old page only if this tool wrote it; swaps index_data/ in by renames.
+void publish(const fs::path& dir, const std::string& html, DataFolder& data, PageResult& result) {
+  const fs::path index = dir / "index.html", dataDir = dir / "index_data";
+  if (fs::exists(index) && readFile(index.string()).find(kGenerator) == std::string::npos)
+    throw std::runtime_error("'" + index.string() + "' exists and was not written by `report`; not overwriting it");
+  writeFile(dir / "index.html.tmp", html);
   const fs::path old = dir / ("index_data.old-" + std::to_string(::getpid()));
-  if (fs::exists(dataDir)) fs::rename(dataDir, old);
-  fs::rename(tmpData, dataDir);
+  data.swapInto(dataDir, old);
   fs::rename(dir / "index.html.tmp", index);
   fs::remove_all(old);
-
   result.indexPath = index.string();
   result.bytes = fs::file_size(index);
   for (const auto& e : fs::recursive_directory_iterator(dataDir))
     if (e.is_regular_file()) result.bytes += e.file_size();
+}
+
+}  // namespace
+
+PageResult writeStudyPage(const PageOptions& o) {
+  const fs::path dir = o.studyDir;
+  checkStudyFolder(o, dir);
+  PageResult result;
+  std::vector<std::string>& gaps = result.gaps;
+  std::vector<std::string> notes;
+  const StudyFiles study = readStudyFiles(dir, gaps);
+  const SceneGroups groups = latestSettings(o, study.runs.rows, gaps);
+  std::vector<fs::path> refDirs(o.referenceDirs.begin(), o.referenceDirs.end());
+  if (refDirs.empty()) refDirs.push_back(dir / "reference");
+
+  DataFolder data(dir);
+  json scenes = json::array();
+  for (const std::string& label : groups.order) {
+    const SceneGrid g = sceneGrid(o, label, study.runs.rows, groups, notes);
+    const PageReference ref = pageReference(o, dir, g, refDirs, data, gaps);
+    const RunImages runs = runImages(dir, g, ref.image, data, gaps, result.images);
+    scenes.push_back(sceneManifest(dir, g, ref, runs, study, gaps));
+  }
+  const PageText text = pageText(o, dir, gaps);
+  publish(dir, pageHtml(text, scenes, gaps, notes, study.costKind), data, result);
   return result;
 }
 

@@ -38,16 +38,19 @@ std::string seriesId(const RunRow& r) {
   return os.str();
 }
 
+// Built by append: GCC 12 warns (-Wrestrict, a false positive) on "literal" + std::string&& once
+// this is inlined into the table writer.
 std::string timeCell(const TimeToRmse& t) {
+  std::string s;
   switch (t.kind) {
     case TimeToRmse::Kind::Interpolated:
-      return fmtSeconds(t.seconds) + " (" + g(t.spp, 3) + " spp)";
+      return s.append(fmtSeconds(t.seconds)).append(" (").append(g(t.spp, 3)).append(" spp)");
     case TimeToRmse::Kind::Extrapolated:
-      return "~" + fmtSeconds(t.seconds) + " (" + g(t.spp, 3) + " spp, extrap.)";
+      return s.append("~").append(fmtSeconds(t.seconds)).append(" (").append(g(t.spp, 3)).append(" spp, extrap.)");
     case TimeToRmse::Kind::AtFirstPoint:
-      return "≤ " + fmtSeconds(t.seconds);
+      return s.append("≤ ").append(fmtSeconds(t.seconds));
     case TimeToRmse::Kind::NotReached:
-      return "not reached (best " + g(t.bestRmse) + ")";
+      return s.append("not reached (best ").append(g(t.bestRmse)).append(")");
   }
   return "";
 }
@@ -188,12 +191,10 @@ std::vector<double> defaultTargets(const std::vector<Series>& sceneSeries, const
   return t;
 }
 
-std::string markdownReport(const std::vector<Series>& series, const ReportContext& ctx) {
-  std::ostringstream md;
-  md << "# " << ctx.title << "\n\n";
-  if (!ctx.command.empty()) md << "Command:\n\n```sh\n" << ctx.command << "\n```\n\n";
-  for (const std::string& n : ctx.notes) md << "- " << n << "\n";
-  if (!ctx.notes.empty()) md << "\n";
+namespace {
+
+// "How the numbers are made": what each column of the report means.
+void writeMethods(std::ostream& md, const ReportContext& ctx) {
   md << "## How the numbers are made\n\n"
      << "- **RMSE**: root mean square over all pixels and the three linear-RGB channels of (run − reference); "
         "per configuration it is sqrt(mean MSE over seeds), i.e. the RMS error of one run.\n"
@@ -223,175 +224,219 @@ std::string markdownReport(const std::vector<Series>& series, const ReportContex
      << " (p < 6.3e-5). \"σ max\" is the largest over the spp levels. Per pixel, the fraction of |t| > 4 is "
         "listed in the bias section next to its expectation without bias.\n\n";
 
+}
+
+// One scene's part of the report: its series ranked by RMSE at the largest spp, the baseline and
+// the RMSE targets with the baseline's time to each.
+struct SceneReport {
+  const SceneInfo& info;
+  std::vector<Series> series;
+  std::vector<const Series*> ranked;
+  const Series* base = nullptr;
+  std::vector<double> targets;
+  std::vector<TimeToRmse> baseTimes;
+  std::vector<int> spps;  // every spp of the scene's series, ascending
+};
+
+bool reached(const TimeToRmse& t) {
+  return t.kind == TimeToRmse::Kind::Interpolated || t.kind == TimeToRmse::Kind::Extrapolated;
+}
+
+void writeSceneHeader(std::ostream& md, const SceneReport& r, const ReportContext& ctx, size_t si) {
+  const SceneInfo& sc = r.info;
+  const Series& any = r.series.front();
+  md << "- scene hash `" << sc.sceneHash << "`, " << any.width << "×" << any.height << " px, max depth "
+     << any.maxDepth << ", integrator `" << any.integrator << "`, effects `" << any.effects << "`";
+  if (!sc.effectsSummary.empty()) md << " (" << sc.effectsSummary << ")";
+  md << "\n";
+  if (!any.points.empty()) md << "- D(N′) domain: " << any.points.front().dnDomain << "\n";
+  md << "- reference: " << sc.referenceDescription << "\n";
+  if (sc.referenceNoiseRmse >= 0)
+    md << "- reference noise floor (RMS standard error of its pixels): " << g(sc.referenceNoiseRmse) << "\n";
+  md << "- RMSE targets: ";
+  for (size_t i = 0; i < r.targets.size(); ++i) md << (i ? ", " : "") << "T" << i + 1 << " = " << g(r.targets[i]);
+  md << "\n\n";
+  if (si < ctx.plots.size() && !ctx.plots[si].empty()) md << "![" << sc.scene << "](" << ctx.plots[si] << ")\n\n";
+}
+
+// Headline: who wins at which cost.
+void writeHeadline(std::ostream& md, const SceneReport& r, const ReportContext& ctx) {
+  const Series* base = r.base;
+  const Series* bestRmse = r.ranked.front();
+  const Series* bestEff = nullptr;
+  for (const Series* s : r.ranked)
+    if (!bestEff || s->points.back().efficiency > bestEff->points.back().efficiency) bestEff = s;
+  md << "- lowest RMSE at " << bestRmse->points.back().spp << " spp: **" << bestRmse->label() << "** ("
+     << g(bestRmse->points.back().rmse, 4);
+  if (base) md << " vs " << g(base->points.back().rmse, 4) << " for the baseline";
+  md << ")\n- highest efficiency 1/(MSE·s) at that spp: **" << bestEff->label() << "** ("
+     << g(bestEff->points.back().efficiency, 3);
+  if (base) md << " vs " << g(base->points.back().efficiency, 3) << " for the baseline";
+  md << ")\n";
+  for (size_t i = 0; i < r.targets.size(); ++i) {
+    const Series* fastest = nullptr;
+    double best = std::numeric_limits<double>::infinity();
+    for (const Series* s : r.ranked) {
+      const TimeToRmse t = timeToReach(*s, r.targets[i]);
+      if (reached(t) && t.seconds < best) best = t.seconds, fastest = s;
+    }
+    if (!fastest) continue;
+    md << "- fastest to T" << i + 1 << " = " << g(r.targets[i]) << ": **" << fastest->label() << "** ("
+       << fmtSeconds(best);
+    if (reached(r.baseTimes[i]))
+      md << " vs " << fmtSeconds(r.baseTimes[i].seconds) << " for the baseline, "
+         << g(r.baseTimes[i].seconds / best, 3) << "× faster";
+    md << ")\n";
+  }
+  size_t nFlag = 0;
+  for (const Series* s : r.ranked)
+    for (const ConfigPoint& q : s->points)
+      if (q.bias && q.bias->flagged) ++nFlag;
+  md << "- configurations flagged as biased (> " << g(ctx.flagSigma) << "σ): " << nFlag << "\n\n";
+}
+
+// The main table: one row per configuration at its largest spp.
+void writeSceneTable(std::ostream& md, const SceneReport& r) {
+  md << "| sampler | rng | slope | spp | RMSE | rel. MSE | cost s | wall s | paths/s (wall) | 1/(MSE·s) | D(N′) (N′)";
+  for (size_t i = 0; i < r.targets.size(); ++i) md << " | time to T" << i + 1 << " | ×";
+  md << " | bias σ max (spp) | 4σ flag |\n|---|---|---|---|---|---|---|---|---|---|---";
+  for (size_t i = 0; i < r.targets.size(); ++i) md << "|---|---";
+  md << "|---|---|\n";
+  for (const Series* s : r.ranked) {
+    const ConfigPoint& p = s->points.back();
+    md << "| " << s->sampler << " | " << s->rng << " | " << g(s->slope, 3) << " | " << p.spp << " | " << g(p.rmse, 4)
+       << " | " << g(p.relMse, 3) << " | " << fmtSeconds(p.seconds) << " | " << fmtSeconds(p.wallSeconds) << " | "
+       << g(p.pathsPerSec, 3) << " | "
+       << g(p.efficiency, 3) << " | " << g(p.dn, 3) << " (" << p.dnN << ")";
+    for (size_t i = 0; i < r.targets.size(); ++i) {
+      const TimeToRmse t = timeToReach(*s, r.targets[i]);
+      md << " | " << timeCell(t) << " | ";
+      if (t.kind != TimeToRmse::Kind::NotReached && r.baseTimes[i].kind != TimeToRmse::Kind::NotReached &&
+          t.seconds > 0)
+        md << g(r.baseTimes[i].seconds / t.seconds, 3);
+      else
+        md << "–";
+    }
+    double worst = -1;
+    int worstSpp = 0;
+    bool flagged = false;
+    for (const ConfigPoint& q : s->points)
+      if (q.bias) {
+        if (q.bias->sigma > worst) worst = q.bias->sigma, worstSpp = q.spp;
+        flagged = flagged || q.bias->flagged;
+      }
+    md << " | " << (worst >= 0 ? g(worst, 3) + " (" + std::to_string(worstSpp) + ")" : "–") << " | "
+       << (worst < 0 ? "n/a" : (flagged ? "**BIASED?**" : "no")) << " |\n";
+  }
+  md << "\n";
+}
+
+void writeRmsePerSpp(std::ostream& md, const SceneReport& r) {
+  md << "<details><summary>RMSE at every spp (" << r.info.scene << ")</summary>\n\n| sampler × rng";
+  for (int n : r.spps) md << " | " << n;
+  md << " |\n|---";
+  for (size_t i = 0; i < r.spps.size(); ++i) md << "|---";
+  md << "|\n";
+  for (const Series* s : r.ranked) {
+    md << "| " << s->label();
+    for (int n : r.spps) {
+      auto it = std::find_if(s->points.begin(), s->points.end(), [&](const ConfigPoint& p) { return p.spp == n; });
+      md << " | " << (it == s->points.end() ? "" : g(it->rmse, 3));
+    }
+    md << " |\n";
+  }
+  md << "\n</details>\n\n";
+}
+
+// Heavy tails: a seed whose RMSE is far above what the other configurations at that spp reach
+// is a firefly (a rare sample with a huge weight f/pdf), typical of maps whose pdf gets small.
+void writeOutliers(std::ostream& md, const SceneReport& r) {
+  std::ostringstream out;
+  size_t n = 0;
+  for (int spp : r.spps) {
+    std::vector<double> all;
+    for (const Series* s : r.ranked)
+      for (const ConfigPoint& p : s->points)
+        if (p.spp == spp) all.push_back(p.rmse);
+    if (all.size() < 3) continue;
+    std::nth_element(all.begin(), all.begin() + all.size() / 2, all.end());
+    const double med = all[all.size() / 2];
+    for (const Series* s : r.ranked)
+      for (const ConfigPoint& p : s->points)
+        if (p.spp == spp && p.rmseMax > 2.0 * med) {
+          out << "| " << s->label() << " | " << spp << " | " << g(p.rmseMax, 3) << " | " << g(p.rmseMin, 3) << " | "
+              << g(med, 3) << " |\n";
+          ++n;
+        }
+  }
+  md << "Outlier runs (a seed with RMSE > 2× the median RMSE of all configurations at that spp: fireflies): "
+     << n << (n ? "\n\n| sampler × rng | spp | worst seed RMSE | best seed RMSE | median at spp |\n|---|---|---|---|---|\n" +
+                      out.str()
+                : std::string("\n"))
+     << "\n";
+}
+
+// Bias details: every flagged configuration, and the per-pixel diagnostic at the largest spp.
+void writeBiasDetails(std::ostream& md, const SceneReport& r) {
+  md << "<details><summary>Bias test details (" << r.info.scene << ")</summary>\n\n"
+     << "| sampler × rng | spp | seeds | mean bias | rel. bias | SE | dof | σ | pixels |t|>4 | expected |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const Series* s : r.ranked)
+    for (const ConfigPoint& q : s->points) {
+      if (!q.bias) continue;
+      if (!(q.bias->flagged || &q == &s->points.back())) continue;
+      const BiasResult& b = *q.bias;
+      md << "| " << s->label() << (b.flagged ? " **(flag)**" : "") << " | " << q.spp << " | " << b.runs << " | "
+         << g(b.meanBias, 3) << " | " << g(b.relBias, 3) << " | " << g(b.stdError, 3) << " | " << g(b.dof, 3)
+         << " | " << g(b.sigma, 3) << " | "
+         << g(b.pixelsTested ? double(b.pixelsOver4) / double(b.pixelsTested) : 0.0, 3) << " | "
+         << g(b.expectedFracOver4, 3) << " |\n";
+    }
+  md << "\n</details>\n\n";
+}
+
+SceneReport sceneReport(const SceneInfo& sc, const std::vector<Series>& series, const ReportContext& ctx) {
+  SceneReport r{sc, {}, {}, nullptr, {}, {}, {}};
+  for (const Series& s : series)
+    if (s.sceneHash == sc.sceneHash) r.series.push_back(s);
+  if (r.series.empty()) return r;
+  r.targets = ctx.targets.empty() ? defaultTargets(r.series, ctx) : ctx.targets;
+  for (const Series& s : r.series) r.ranked.push_back(&s);
+  r.base = findSeries(r.ranked, ctx.baselineSampler, ctx.baselineRng);
+  for (double t : r.targets) r.baseTimes.push_back(r.base ? timeToReach(*r.base, t) : TimeToRmse{});
+  // Rank by RMSE at the largest spp common to the scene.
+  std::sort(r.ranked.begin(), r.ranked.end(), [](const Series* a, const Series* b) {
+    return a->points.back().rmse < b->points.back().rmse;
+  });
+  for (const Series& s : r.series)
+    for (const ConfigPoint& p : s.points)
+      if (std::find(r.spps.begin(), r.spps.end(), p.spp) == r.spps.end()) r.spps.push_back(p.spp);
+  std::sort(r.spps.begin(), r.spps.end());
+  return r;
+}
+
+}  // namespace
+
+std::string markdownReport(const std::vector<Series>& series, const ReportContext& ctx) {
+  std::ostringstream md;
+  md << "# " << ctx.title << "\n\n";
+  if (!ctx.command.empty()) md << "Command:\n\n```sh\n" << ctx.command << "\n```\n\n";
+  for (const std::string& n : ctx.notes) md << "- " << n << "\n";
+  if (!ctx.notes.empty()) md << "\n";
+  writeMethods(md, ctx);
   for (size_t si = 0; si < ctx.scenes.size(); ++si) {
-    const SceneInfo& sc = ctx.scenes[si];
-    std::vector<Series> ss;
-    for (const Series& s : series)
-      if (s.sceneHash == sc.sceneHash) ss.push_back(s);
-    md << "## Scene `" << sc.scene << "`\n\n";
-    if (ss.empty()) {
+    const SceneReport r = sceneReport(ctx.scenes[si], series, ctx);
+    md << "## Scene `" << r.info.scene << "`\n\n";
+    if (r.series.empty()) {
       md << "No finished runs.\n\n";
       continue;
     }
-    const Series& any = ss.front();
-    md << "- scene hash `" << sc.sceneHash << "`, " << any.width << "×" << any.height << " px, max depth "
-       << any.maxDepth << ", integrator `" << any.integrator << "`, effects `" << any.effects << "`";
-    if (!sc.effectsSummary.empty()) md << " (" << sc.effectsSummary << ")";
-    md << "\n";
-    if (!any.points.empty()) md << "- D(N′) domain: " << any.points.front().dnDomain << "\n";
-    md << "- reference: " << sc.referenceDescription << "\n";
-    if (sc.referenceNoiseRmse >= 0)
-      md << "- reference noise floor (RMS standard error of its pixels): " << g(sc.referenceNoiseRmse) << "\n";
-    const std::vector<double> targets = ctx.targets.empty() ? defaultTargets(ss, ctx) : ctx.targets;
-    md << "- RMSE targets: ";
-    for (size_t i = 0; i < targets.size(); ++i) md << (i ? ", " : "") << "T" << i + 1 << " = " << g(targets[i]);
-    md << "\n\n";
-    if (si < ctx.plots.size() && !ctx.plots[si].empty()) md << "![" << sc.scene << "](" << ctx.plots[si] << ")\n\n";
-
-    std::vector<const Series*> ptrs;
-    for (const Series& s : ss) ptrs.push_back(&s);
-    const Series* base = findSeries(ptrs, ctx.baselineSampler, ctx.baselineRng);
-    std::vector<TimeToRmse> baseTimes;
-    for (double t : targets) baseTimes.push_back(base ? timeToReach(*base, t) : TimeToRmse{});
-    // Rank by RMSE at the largest spp common to the scene.
-    std::sort(ptrs.begin(), ptrs.end(), [](const Series* a, const Series* b) {
-      return a->points.back().rmse < b->points.back().rmse;
-    });
-    // Headline: who wins at which cost.
-    {
-      const Series* bestRmse = ptrs.front();
-      const Series* bestEff = nullptr;
-      for (const Series* s : ptrs)
-        if (!bestEff || s->points.back().efficiency > bestEff->points.back().efficiency) bestEff = s;
-      md << "- lowest RMSE at " << bestRmse->points.back().spp << " spp: **" << bestRmse->label() << "** ("
-         << g(bestRmse->points.back().rmse, 4);
-      if (base) md << " vs " << g(base->points.back().rmse, 4) << " for the baseline";
-      md << ")\n- highest efficiency 1/(MSE·s) at that spp: **" << bestEff->label() << "** ("
-         << g(bestEff->points.back().efficiency, 3);
-      if (base) md << " vs " << g(base->points.back().efficiency, 3) << " for the baseline";
-      md << ")\n";
-      for (size_t i = 0; i < targets.size(); ++i) {
-        const Series* fastest = nullptr;
-        double best = std::numeric_limits<double>::infinity();
-        for (const Series* s : ptrs) {
-          const TimeToRmse t = timeToReach(*s, targets[i]);
-          if ((t.kind == TimeToRmse::Kind::Interpolated || t.kind == TimeToRmse::Kind::Extrapolated) &&
-              t.seconds < best)
-            best = t.seconds, fastest = s;
-        }
-        if (fastest) {
-          md << "- fastest to T" << i + 1 << " = " << g(targets[i]) << ": **" << fastest->label() << "** ("
-             << fmtSeconds(best);
-          if (baseTimes[i].kind == TimeToRmse::Kind::Interpolated || baseTimes[i].kind == TimeToRmse::Kind::Extrapolated)
-            md << " vs " << fmtSeconds(baseTimes[i].seconds) << " for the baseline, " << g(baseTimes[i].seconds / best, 3)
-               << "× faster";
-          md << ")\n";
-        }
-      }
-      size_t nFlag = 0;
-      for (const Series* s : ptrs)
-        for (const ConfigPoint& q : s->points)
-          if (q.bias && q.bias->flagged) ++nFlag;
-      md << "- configurations flagged as biased (> " << g(ctx.flagSigma) << "σ): " << nFlag << "\n\n";
-    }
-    md << "| sampler | rng | slope | spp | RMSE | rel. MSE | cost s | wall s | paths/s (wall) | 1/(MSE·s) | D(N′) (N′)";
-    for (size_t i = 0; i < targets.size(); ++i) md << " | time to T" << i + 1 << " | ×";
-    md << " | bias σ max (spp) | 4σ flag |\n|---|---|---|---|---|---|---|---|---|---|---";
-    for (size_t i = 0; i < targets.size(); ++i) md << "|---|---";
-    md << "|---|---|\n";
-    for (const Series* s : ptrs) {
-      const ConfigPoint& p = s->points.back();
-      md << "| " << s->sampler << " | " << s->rng << " | " << g(s->slope, 3) << " | " << p.spp << " | " << g(p.rmse, 4)
-         << " | " << g(p.relMse, 3) << " | " << fmtSeconds(p.seconds) << " | " << fmtSeconds(p.wallSeconds) << " | "
-         << g(p.pathsPerSec, 3) << " | "
-         << g(p.efficiency, 3) << " | " << g(p.dn, 3) << " (" << p.dnN << ")";
-      for (size_t i = 0; i < targets.size(); ++i) {
-        const TimeToRmse t = timeToReach(*s, targets[i]);
-        md << " | " << timeCell(t) << " | ";
-        if (t.kind != TimeToRmse::Kind::NotReached && baseTimes[i].kind != TimeToRmse::Kind::NotReached &&
-            t.seconds > 0)
-          md << g(baseTimes[i].seconds / t.seconds, 3);
-        else
-          md << "–";
-      }
-      double worst = -1;
-      int worstSpp = 0;
-      bool flagged = false;
-      for (const ConfigPoint& q : s->points)
-        if (q.bias) {
-          if (q.bias->sigma > worst) worst = q.bias->sigma, worstSpp = q.spp;
-          flagged = flagged || q.bias->flagged;
-        }
-      md << " | " << (worst >= 0 ? g(worst, 3) + " (" + std::to_string(worstSpp) + ")" : "–") << " | "
-         << (worst < 0 ? "n/a" : (flagged ? "**BIASED?**" : "no")) << " |\n";
-    }
-    md << "\n";
-
-    // RMSE per spp.
-    std::vector<int> spps;
-    for (const Series& s : ss)
-      for (const ConfigPoint& p : s.points)
-        if (std::find(spps.begin(), spps.end(), p.spp) == spps.end()) spps.push_back(p.spp);
-    std::sort(spps.begin(), spps.end());
-    md << "<details><summary>RMSE at every spp (" << sc.scene << ")</summary>\n\n| sampler × rng";
-    for (int n : spps) md << " | " << n;
-    md << " |\n|---";
-    for (size_t i = 0; i < spps.size(); ++i) md << "|---";
-    md << "|\n";
-    for (const Series* s : ptrs) {
-      md << "| " << s->label();
-      for (int n : spps) {
-        auto it = std::find_if(s->points.begin(), s->points.end(), [&](const ConfigPoint& p) { return p.spp == n; });
-        md << " | " << (it == s->points.end() ? "" : g(it->rmse, 3));
-      }
-      md << " |\n";
-    }
-    md << "\n</details>\n\n";
-
-    // Heavy tails: a seed whose RMSE is far above what the other configurations at that spp reach
-    // is a firefly (a rare sample with a huge weight f/pdf), typical of maps whose pdf gets small.
-    {
-      std::ostringstream out;
-      size_t n = 0;
-      for (int spp : spps) {
-        std::vector<double> all;
-        for (const Series* s : ptrs)
-          for (const ConfigPoint& p : s->points)
-            if (p.spp == spp) all.push_back(p.rmse);
-        if (all.size() < 3) continue;
-        std::nth_element(all.begin(), all.begin() + all.size() / 2, all.end());
-        const double med = all[all.size() / 2];
-        for (const Series* s : ptrs)
-          for (const ConfigPoint& p : s->points)
-            if (p.spp == spp && p.rmseMax > 2.0 * med) {
-              out << "| " << s->label() << " | " << spp << " | " << g(p.rmseMax, 3) << " | " << g(p.rmseMin, 3) << " | "
-                  << g(med, 3) << " |\n";
-              ++n;
-            }
-      }
-      md << "Outlier runs (a seed with RMSE > 2× the median RMSE of all configurations at that spp: fireflies): "
-         << n << (n ? "\n\n| sampler × rng | spp | worst seed RMSE | best seed RMSE | median at spp |\n|---|---|---|---|---|\n" +
-                          out.str()
-                    : std::string("\n"))
-         << "\n";
-    }
-
-    // Bias details: every flagged configuration, and the per-pixel diagnostic at the largest spp.
-    md << "<details><summary>Bias test details (" << sc.scene << ")</summary>\n\n"
-       << "| sampler × rng | spp | seeds | mean bias | rel. bias | SE | dof | σ | pixels |t|>4 | expected |\n"
-       << "|---|---|---|---|---|---|---|---|---|---|\n";
-    for (const Series* s : ptrs)
-      for (const ConfigPoint& q : s->points) {
-        if (!q.bias) continue;
-        if (!(q.bias->flagged || &q == &s->points.back())) continue;
-        const BiasResult& b = *q.bias;
-        md << "| " << s->label() << (b.flagged ? " **(flag)**" : "") << " | " << q.spp << " | " << b.runs << " | "
-           << g(b.meanBias, 3) << " | " << g(b.relBias, 3) << " | " << g(b.stdError, 3) << " | " << g(b.dof, 3)
-           << " | " << g(b.sigma, 3) << " | "
-           << g(b.pixelsTested ? double(b.pixelsOver4) / double(b.pixelsTested) : 0.0, 3) << " | "
-           << g(b.expectedFracOver4, 3) << " |\n";
-      }
-    md << "\n</details>\n\n";
+    writeSceneHeader(md, r, ctx, si);
+    writeHeadline(md, r, ctx);
+    writeSceneTable(md, r);
+    writeRmsePerSpp(md, r);
+    writeOutliers(md, r);
+    writeBiasDetails(md, r);
   }
   return md.str();
 }

@@ -1,17 +1,18 @@
 #include "tools/study/store.h"
 
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <stdexcept>
 #include <unordered_set>
 
 #include "common/files.h"
+#include "common/hash.h"
 #include "common/strings.h"
 
 namespace sph::conv {
@@ -170,6 +171,52 @@ RunRow fromCsvFields(const std::vector<std::string>& f, const std::string& where
   return r;
 }
 
+std::string referenceCacheKey(const std::string& sceneHash, int width, int height, int maxDepth,
+                              const std::string& integrator, const std::string& effects, const std::string& renderId) {
+  return sceneHash + "|" + std::to_string(width) + "x" + std::to_string(height) + "|" + std::to_string(maxDepth) +
+         "|" + integrator + "|" + effects + "|" + renderId;
+}
+
+std::string referenceCacheStem(const std::string& label, const std::string& cacheKey) {
+  return label + "-" + hex64(fnv1a64(cacheKey), 12);
+}
+
+RunsCsvText parseRunsCsv(const std::string& content, const std::string& name) {
+  RunsCsvText out;
+  out.completeBytes = content.size();
+  if (!content.empty() && content.back() != '\n') {
+    const size_t cut = content.rfind('\n');
+    out.completeBytes = cut == std::string::npos ? 0 : cut + 1;  // npos: even the header is incomplete
+    out.tornLine = size_t(std::count(content.begin(), content.end(), '\n')) + 1;
+  }
+  std::istringstream lines(content.substr(0, out.completeBytes));
+  std::string line;
+  size_t lineNo = 0;
+  std::unordered_set<std::string> seen;
+  while (std::getline(lines, line)) {
+    ++lineNo;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (lineNo == 1) {
+      out.hasHeader = true;
+      out.headerMatches = line == headerLine();
+      if (!out.headerMatches) return out;
+      continue;
+    }
+    if (line.empty()) continue;
+    const std::string where = name + ":" + std::to_string(lineNo);
+    try {
+      RunRow row = fromCsvFields(splitCsvLine(line, where), where);
+      if (seen.insert(row.key.str()).second) out.rows.push_back(std::move(row));
+      else ++out.duplicates;
+    } catch (const std::invalid_argument& e) {
+      out.malformed.push_back(e.what());
+    }
+  }
+  return out;
+}
+
+std::string csvHeaderLine() { return headerLine(); }
+
 CsvStore::CsvStore(std::string path) : path_(std::move(path)) {
   namespace fs = std::filesystem;
   if (!fs::exists(path_)) {
@@ -177,57 +224,23 @@ CsvStore::CsvStore(std::string path) : path_(std::move(path)) {
     writeFileAtomically(path_, headerLine() + "\n");
     return;
   }
-  std::ifstream in(path_, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read '" + path_ + "'");
-  std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string content = readFile(path_);
   if (content.empty()) {
     writeFileAtomically(path_, headerLine() + "\n");
     return;
   }
-  // A last line without its newline is a torn append: drop it and rewrite the file without it.
-  bool torn = false;
-  if (content.back() != '\n') {
-    const size_t cut = content.rfind('\n');
-    if (cut == std::string::npos) {
-      content.clear();  // even the header is incomplete
-    } else {
-      content.resize(cut + 1);
-    }
-    torn = true;
-    droppedTorn_ = 1;
-  }
-  std::istringstream lines(content);
-  std::string line;
-  size_t lineNo = 0;
-  bool sawHeader = false;
-  while (std::getline(lines, line)) {
-    ++lineNo;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    const std::string where = path_ + ":" + std::to_string(lineNo);
-    if (!sawHeader) {
-      if (line != headerLine())
-        throw std::runtime_error(where + ": header does not match this tool's columns (expected '" + headerLine() +
-                                 "'); use another --out directory or remove the file");
-      sawHeader = true;
-      continue;
-    }
-    if (line.empty()) continue;
-    RunRow row;
-    try {
-      row = fromCsvFields(splitCsvLine(line, where), where);
-    } catch (const std::invalid_argument& e) {
-      throw std::runtime_error(std::string("malformed row: ") + e.what());
-    }
-    const std::string k = row.key.str();
-    if (index_.count(k)) {
-      ++droppedDup_;
-      continue;
-    }
-    index_.emplace(k, rows_.size());
-    rows_.push_back(std::move(row));
-  }
-  if (!sawHeader) content = headerLine() + "\n";
-  if (torn || !sawHeader) writeFileAtomically(path_, content);
+  RunsCsvText text = parseRunsCsv(content, path_);
+  if (text.hasHeader && !text.headerMatches)
+    throw std::runtime_error(path_ + ":1: header does not match this tool's columns (expected '" + headerLine() +
+                             "'); use another --out directory or remove the file");
+  if (!text.malformed.empty()) throw std::runtime_error("malformed row: " + text.malformed.front());
+  droppedTorn_ = text.tornLine ? 1 : 0;
+  droppedDup_ = text.duplicates;
+  rows_ = std::move(text.rows);
+  for (size_t i = 0; i < rows_.size(); ++i) index_.emplace(rows_[i].key.str(), i);
+  // A torn append is dropped by rewriting the file without it; a file without a header gets one.
+  if (!text.hasHeader) writeFileAtomically(path_, headerLine() + "\n");
+  else if (text.tornLine) writeFileAtomically(path_, content.substr(0, text.completeBytes));
 }
 
 void CsvStore::append(const RunRow& row) {

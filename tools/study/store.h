@@ -53,6 +53,29 @@ RunRow fromCsvFields(const std::vector<std::string>& fields, const std::string& 
 // Split one CSV line, honouring double-quoted fields ("" escapes a quote).
 std::vector<std::string> splitCsvLine(const std::string& line, const std::string& where);
 
+// The rendered reference's cache: its key (everything that determines the reference image) and
+// the file stem "LABEL-HASH" of its EXRs in the reference folder. `renderId` is the part of the
+// run key's reference after "render:".
+std::string referenceCacheKey(const std::string& sceneHash, int width, int height, int maxDepth,
+                              const std::string& integrator, const std::string& effects, const std::string& renderId);
+std::string referenceCacheStem(const std::string& label, const std::string& cacheKey);
+
+// A runs.csv's text as read, without changing the file: the store (which then repairs the file)
+// and the study page (which only reads it) share it. A last line without its newline is a torn
+// append and is left out; reading stops at a header of another column layout.
+struct RunsCsvText {
+  bool hasHeader = false;      // a complete first line is there
+  bool headerMatches = false;  // ... and it names this tool's columns
+  size_t tornLine = 0;         // line number of the torn last line (0: none)
+  size_t completeBytes = 0;    // bytes of the complete lines (the file without its torn line)
+  std::vector<RunRow> rows;    // the first row of each key, in file order
+  size_t duplicates = 0;       // later rows of a key already read
+  std::vector<std::string> malformed;  // one message per malformed row, naming "NAME:LINE"
+};
+RunsCsvText parseRunsCsv(const std::string& content, const std::string& name);
+// The header line of csvColumns(), without its newline.
+std::string csvHeaderLine();
+
 class CsvStore {
  public:
   // Opens (creating with a header if absent) and loads `path`. Throws std::runtime_error with the
