@@ -747,7 +747,7 @@ std::string plotStudy(const StudyOptions& o, const std::vector<SceneCtx>& scenes
       if (fs::exists(fs::path(plotDir) / (scenes[i].label + ".png"))) ctx.plots[i] = "plots/" + scenes[i].label + ".png";
     return "";
   }
-  const std::string plotNote = "plots failed (exit " + std::to_string(rc) + " of " + script + ")";
+  std::string plotNote = "plots failed (exit " + std::to_string(rc) + " of " + script + ")";
   std::fprintf(stderr, "convergence: warning: %s\n", plotNote.c_str());
   ctx.notes.push_back(plotNote);
   return plotNote;
