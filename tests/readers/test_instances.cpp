@@ -12,6 +12,7 @@
 
 #include "renderer/rays.h"
 #include "renderer/render.h"
+#include "tests/readers/scene_files.h"
 #include "renderer/scene.h"
 #include "tools/imgcheck/imgcheck.h"
 
@@ -19,6 +20,8 @@ namespace sph::render {
 namespace {
 
 namespace fs = std::filesystem;
+using scene_files::errorOf;
+using scene_files::write;
 
 fs::path tempDir() {
   const fs::path d = fs::temp_directory_path() /
@@ -27,20 +30,6 @@ fs::path tempDir() {
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
-}
-
-std::string write(const fs::path& dir, const std::string& name, const std::string& text) {
-  std::ofstream(dir / name) << text;
-  return (dir / name).string();
-}
-
-std::string errorOf(const std::string& path) {
-  try {
-    loadScene(path);
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
 }
 
 void has(const std::string& text, const std::string& part) {

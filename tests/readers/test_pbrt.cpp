@@ -18,6 +18,7 @@
 #include "renderer/readers/pbrt_parser.h"
 #include "renderer/rays.h"
 #include "renderer/render.h"
+#include "tests/readers/scene_files.h"
 #include "renderer/scene.h"
 #include "tools/imgcheck/imgcheck.h"
 
@@ -25,6 +26,8 @@ namespace sph::render {
 namespace {
 
 namespace fs = std::filesystem;
+using scene_files::errorOf;
+using scene_files::write;
 
 fs::path tempDir() {
   static int n = 0;
@@ -34,23 +37,9 @@ fs::path tempDir() {
   return d;
 }
 
-std::string write(const fs::path& dir, const std::string& name, const std::string& text) {
-  std::ofstream(dir / name) << text;
-  return (dir / name).string();
-}
-
 // A scene of the header (options) and the world block; returns its path.
 std::string scene(const std::string& world, const std::string& options = "", const std::string& name = "s.pbrt") {
   return write(tempDir(), name, options + "\nWorldBegin\n" + world + "\n");
-}
-
-std::string errorOf(const std::string& path) {
-  try {
-    loadScene(path);
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
 }
 
 std::vector<pbrt::Directive> parse(const std::string& text) {

@@ -18,6 +18,7 @@
 #include "image/image.h"
 #include "renderer/rays.h"
 #include "renderer/render.h"
+#include "tests/readers/scene_files.h"
 #include "renderer/scene.h"
 #include "renderer/textures/imagemap.h"
 #include "tools/imgcheck/imgcheck.h"
@@ -26,6 +27,8 @@ namespace sph::render {
 namespace {
 
 namespace fs = std::filesystem;
+using scene_files::errorOf;
+using scene_files::write;
 
 fs::path tempDir() {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
@@ -33,19 +36,6 @@ fs::path tempDir() {
   fs::create_directories(d);
   return d;
 }
-std::string write(const fs::path& dir, const std::string& name, const std::string& text) {
-  std::ofstream(dir / name, std::ios::binary) << text;
-  return (dir / name).string();
-}
-std::string errorOf(const std::string& path) {
-  try {
-    loadScene(path);
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
-}
-
 // ---------------------------------------------------------------- texture coordinates at hits
 
 Hit shoot(const Scene& s, V3 o, V3 d) {
