@@ -13,7 +13,7 @@ namespace {
 
 // x = m (p, w): the linear part (w = 0) or the affine map (w = 1) of a row-major 3 x 4 matrix.
 void apply(const double m[12], const double p[3], double w, double out[3]) {
-  for (int i = 0; i < 3; ++i) out[i] = m[4 * i] * p[0] + m[4 * i + 1] * p[1] + m[4 * i + 2] * p[2] + m[4 * i + 3] * w;
+  for (size_t i = 0; i < 3; ++i) out[i] = m[4 * i] * p[0] + m[4 * i + 1] * p[1] + m[4 * i + 2] * p[2] + m[4 * i + 3] * w;
 }
 
 // The inverse of a row-major 3 x 4 affine map (false: singular or not finite).
@@ -26,8 +26,8 @@ bool invertAffine(const double m[12], double out[12]) {
                          B / det, (a * k - c * g) / det, (c * d - a * f) / det,
                          C / det, (b * g - a * h) / det, (a * e - b * d) / det};
   const double t[3] = {m[3], m[7], m[11]};
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) out[4 * i + j] = inv[3 * i + j];
+  for (size_t i = 0; i < 3; ++i) {
+    for (size_t j = 0; j < 3; ++j) out[4 * i + j] = inv[3 * i + j];
     out[4 * i + 3] = -(inv[3 * i] * t[0] + inv[3 * i + 1] * t[1] + inv[3 * i + 2] * t[2]);
   }
   for (int i = 0; i < 12; ++i)
@@ -60,7 +60,7 @@ Disk makeDisk(const double m[12], float radius, float innerRadius, float height,
   double wc[3];
   apply(m, c, 1, wc);
   float big = 0;
-  for (int i = 0; i < 3; ++i) {
+  for (size_t i = 0; i < 3; ++i) {
     const double ext = r * std::sqrt(m[4 * i] * m[4 * i] + m[4 * i + 1] * m[4 * i + 1]);
     const double pad = 1e-6 * (std::fabs(wc[i]) + ext) + 1e-30;
     dk.lo[i] = float(wc[i] - ext - pad), dk.hi[i] = float(wc[i] + ext + pad);
