@@ -11,26 +11,15 @@
 #include <string>
 
 #include "renderer/render.h"
-#include "tools/imgcheck/imgcheck.h"
+#include "tests/readers/scene_files.h"
 
 namespace sph::render {
 namespace {
 
 namespace fs = std::filesystem;
 
-// Renders a at seed 1 and b at seed 2 with the same settings and compares them.
-void expectSameImage(const Scene& a, const Scene& b, RenderSettings st) {
-  st.seed = 1;
-  const RenderOutput ra = render(a, st);
-  st.seed = 2;
-  const RenderOutput rb = render(b, st);
-  const imgcheck::Result r = imgcheck::compare(ra.image, rb.image, rb.variance, &ra.variance, imgcheck::Options{});
-  EXPECT_TRUE(r.ok) << "pass fraction " << r.passFraction() << ", max |z| " << r.maxAbsZ;
-  // The images' means agree too (a scale error shows here even where noise hides it per pixel).
-  double sumA = 0, sumB = 0;
-  for (size_t i = 0; i < ra.image.rgb.size(); ++i) sumA += ra.image.rgb[i], sumB += rb.image.rgb[i];
-  EXPECT_GT(sumA, 0);
-  EXPECT_NEAR(sumA / sumB, 1, 0.02) << "mean pixel values differ";
+void expectSameImage(const Scene& a, const Scene& b, const RenderSettings& st) {
+  scene_files::expectSameImage(a, b, st, 1, 2, 0.02);
 }
 
 TEST(CrossFormat, FieldCornellBoxPbrtMatchesMitsuba) {

@@ -573,17 +573,8 @@ TEST(PbrtScene, EnvSkyTwinMatchesItsJsonTwinSlow) {
   const std::string dir = std::string(SPH_SOURCE_DIR) + "/scenes/pbrt/";
   const auto p = loadScene(dir + "env-sky.pbrt"), j = loadScene(dir + "env-sky.json");
   RenderSettings st;
-  st.spp = 128, st.maxDepth = 5, st.threads = 2, st.seed = 21;
-  const RenderOutput a = render(*p, st);
-  st.seed = 22;
-  const RenderOutput b = render(*j, st);
-  ASSERT_EQ(a.image.width, 64);
-  imgcheck::Options o;
-  const imgcheck::Result r = imgcheck::compare(a.image, b.image, b.variance, &a.variance, o);
-  EXPECT_TRUE(r.ok) << "pass fraction " << r.passFraction() << ", max |z| " << r.maxAbsZ;
-  double sa = 0, sb = 0;
-  for (size_t i = 0; i < a.image.rgb.size(); ++i) sa += a.image.rgb[i], sb += b.image.rgb[i];
-  EXPECT_NEAR(sa / sb, 1.0, 0.01);
+  st.spp = 128, st.maxDepth = 5, st.threads = 2;
+  EXPECT_EQ(scene_files::expectSameImage(*p, *j, st, 21, 22, 0.01).image.width, 64);
 }
 
 TEST(PbrtScene, PixelFilterOffsetsFollowTheirDistributions) {
@@ -622,17 +613,10 @@ TEST(PbrtScene, CornellTwinMatchesItsJsonTwinSlow) {
   const std::string dir = std::string(SPH_SOURCE_DIR) + "/scenes/pbrt/";
   const auto p = loadScene(dir + "cornell-box.pbrt"), j = loadScene(dir + "cornell-box.json");
   RenderSettings st;
-  st.spp = 256, st.maxDepth = 5, st.threads = 2, st.seed = 11;
-  const RenderOutput a = render(*p, st);
-  st.seed = 12;
-  const RenderOutput b = render(*j, st);
+  st.spp = 256, st.maxDepth = 5, st.threads = 2;
+  const RenderOutput a = scene_files::expectSameImage(*p, *j, st, 11, 12, 0.01);
   ASSERT_EQ(a.image.width, 48);
-  imgcheck::Options o;
-  const imgcheck::Result r = imgcheck::compare(a.image, b.image, b.variance, &a.variance, o);
-  EXPECT_TRUE(r.ok) << "pass fraction " << r.passFraction() << ", max |z| " << r.maxAbsZ;
-  double sa = 0, sb = 0;
-  for (size_t i = 0; i < a.image.rgb.size(); ++i) sa += a.image.rgb[i], sb += b.image.rgb[i];
-  EXPECT_NEAR(sa / sb, 1.0, 0.01);
+  st.seed = 12;
   // The JSON camera (right = forward x up) looking +z sees the red wall (x = 0) on the right;
   // without Scale -1 1 1, pbrt-v4's left-handed camera (right = up x forward) sees it on the left.
   std::ifstream in(dir + "cornell-box.pbrt");
