@@ -25,17 +25,6 @@ namespace fs = std::filesystem;
 
 void failAt(const Loc& at, const std::string& msg) { readers::failAt(at.file, at.line, msg); }
 
-Mat4 operator*(const Mat4& a, const Mat4& b) {
-  Mat4 r;
-  for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j) {
-      double s = 0;
-      for (int k = 0; k < 4; ++k) s += a(i, k) * b(k, j);
-      r(i, j) = s;
-    }
-  return r;
-}
-
 std::array<double, 3> applyPoint(const Mat4& m, const std::array<double, 3>& p) {
   std::array<double, 3> r{};
   for (int i = 0; i < 3; ++i) r[size_t(i)] = m(i, 0) * p[0] + m(i, 1) * p[1] + m(i, 2) * p[2] + m(i, 3);

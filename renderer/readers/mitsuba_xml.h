@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "renderer/readers/mat4.h"
 #include "renderer/vecmath.h"
 
 namespace sph::render::readers::mitsuba {
@@ -24,14 +25,7 @@ struct Loc {
 };
 [[noreturn]] void failAt(const Loc& at, const std::string& msg);
 
-// A 4x4 affine matrix, row-major, double (Mitsuba composes in float; the renderer's meshes are
-// float: double keeps the composition from adding error).
-struct Mat4 {
-  std::array<double, 16> m{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
-  double operator()(int r, int c) const { return m[size_t(4 * r + c)]; }
-  double& operator()(int r, int c) { return m[size_t(4 * r + c)]; }
-};
-Mat4 operator*(const Mat4& a, const Mat4& b);
+using readers::Mat4;  // the readers' affine matrix (renderer/readers/mat4.h)
 // The point / direction / normal (inverse transpose) images of v.
 std::array<double, 3> applyPoint(const Mat4& m, const std::array<double, 3>& p);
 std::array<double, 3> applyVector(const Mat4& m, const std::array<double, 3>& v);

@@ -16,6 +16,7 @@
 #include "image/image.h"
 #include "renderer/env.h"
 #include "renderer/readers/loop_subdiv.h"
+#include "renderer/readers/mat4.h"
 #include "renderer/readers/obj.h"
 #include "renderer/readers/pbrt_parser.h"
 #include "renderer/readers/ply.h"
@@ -33,22 +34,7 @@ namespace fs = std::filesystem;
 namespace {
 
 // ---- 4x4 transforms (row-major, column vectors: p' = M p) ----
-struct M4 {
-  std::array<double, 16> m{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
-  double operator()(int r, int c) const { return m[size_t(r) * 4 + size_t(c)]; }
-  double& operator()(int r, int c) { return m[size_t(r) * 4 + size_t(c)]; }
-};
-
-M4 operator*(const M4& a, const M4& b) {
-  M4 r;
-  for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j) {
-      double s = 0;
-      for (int k = 0; k < 4; ++k) s += a(i, k) * b(k, j);
-      r(i, j) = s;
-    }
-  return r;
-}
+using M4 = readers::Mat4;
 
 // Gauss-Jordan elimination with partial pivoting; false if singular.
 bool inverse(const M4& a, M4& out) {

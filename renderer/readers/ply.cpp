@@ -12,6 +12,9 @@
 #include <cstring>
 #include <fcntl.h>
 #include <stdexcept>
+#include <string>
+#include <string_view>
+#include <type_traits>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -214,34 +217,8 @@ class Data {
     return w + ": element '" + e.name + "' entry " + std::to_string(i);
   }
 
-  double number(Type t, const Element& e, uint64_t i) {
-    if (!ascii()) {
-      need(sizeOf(t), e, i);
-      const double v = loadNumber(b_.data() + pos_, t, swap_);
-      pos_ += sizeOf(t);
-      return v;
-    }
-    const std::string_view tok = token(e, i);
-    double v = 0;
-    const auto r = std::from_chars(tok.data(), tok.data() + tok.size(), v);
-    if (r.ec != std::errc() || r.ptr != tok.data() + tok.size())
-      throw std::runtime_error(where(e, i) + ": '" + std::string(tok) + "' is not a number");
-    return v;
-  }
-  int64_t integer(Type t, const Element& e, uint64_t i) {
-    if (!ascii()) {
-      need(sizeOf(t), e, i);
-      const int64_t v = loadInt(b_.data() + pos_, t, swap_);
-      pos_ += sizeOf(t);
-      return v;
-    }
-    const std::string_view tok = token(e, i);
-    int64_t v = 0;
-    const auto r = std::from_chars(tok.data(), tok.data() + tok.size(), v);
-    if (r.ec != std::errc() || r.ptr != tok.data() + tok.size())
-      throw std::runtime_error(where(e, i) + ": '" + std::string(tok) + "' is not an integer");
-    return v;
-  }
+  double number(Type t, const Element& e, uint64_t i) { return value<double>(t, e, i, "a number"); }
+  int64_t integer(Type t, const Element& e, uint64_t i) { return value<int64_t>(t, e, i, "an integer"); }
   void skip(Type t, const Element& e, uint64_t i) {
     if (!ascii()) {
       need(sizeOf(t), e, i);
@@ -260,6 +237,25 @@ class Data {
   bool swap() const { return swap_; }
 
  private:
+  // The next value as T (double or int64_t): binary in the file's byte order, or an ASCII token
+  // that must be entirely `what`.
+  template <class T>
+  T value(Type t, const Element& e, uint64_t i, const char* what) {
+    if (!ascii()) {
+      need(sizeOf(t), e, i);
+      T v;
+      if constexpr (std::is_same_v<T, double>) v = loadNumber(b_.data() + pos_, t, swap_);
+      else v = loadInt(b_.data() + pos_, t, swap_);
+      pos_ += sizeOf(t);
+      return v;
+    }
+    const std::string_view tok = token(e, i);
+    T v = 0;
+    const auto r = std::from_chars(tok.data(), tok.data() + tok.size(), v);
+    if (r.ec != std::errc() || r.ptr != tok.data() + tok.size())
+      throw std::runtime_error(where(e, i) + ": '" + std::string(tok) + "' is not " + what);
+    return v;
+  }
   const std::string& file_;
   std::string_view b_;
   size_t pos_;
