@@ -7,11 +7,19 @@
 
 namespace sph::render {
 
-std::string_view toString(EnvMapping m) { return m == EnvMapping::EqualArea ? "equal-area" : "latlong"; }
+std::string_view toString(EnvMapping m) {
+  switch (m) {
+    case EnvMapping::EqualArea: return "equal-area";
+    case EnvMapping::LatLong: return "latlong";
+    case EnvMapping::MitsubaLatLong: return "mitsuba-latlong";
+  }
+  return "?";
+}
 EnvMapping parseEnvMapping(std::string_view s) {
-  if (s == "equal-area") return EnvMapping::EqualArea;
-  if (s == "latlong") return EnvMapping::LatLong;
-  throw std::invalid_argument("unknown environment mapping '" + std::string(s) + "' (valid: equal-area, latlong)");
+  for (const EnvMapping m : {EnvMapping::EqualArea, EnvMapping::LatLong, EnvMapping::MitsubaLatLong})
+    if (s == toString(m)) return m;
+  throw std::invalid_argument("unknown environment mapping '" + std::string(s) +
+                              "' (valid: equal-area, latlong, mitsuba-latlong)");
 }
 
 // Clarberg's map: |u| + |v| <= 1 (in [-1, 1]^2) is the +z hemisphere; the distance r from the
@@ -112,35 +120,62 @@ float PiecewiseConstant2D::pdf(Uv p) const {
 EnvironmentMap::EnvironmentMap(image::Image texels, EnvMapping mapping, const Frame& toWorld)
     : img_(std::move(texels)), mapping_(mapping), toWorld_(toWorld) {
   image::checkShape(img_);
+  checkTexels();
   const int w = img_.width, h = img_.height;
-  std::vector<double> f(size_t(w) * h);
+  dist_ = gridTexels() ? PiecewiseConstant2D(cellDensity(), w, h - 1) : PiecewiseConstant2D(cellDensity(), w, h);
   double sa = 0, sum[3] = {0, 0, 0};
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
-      double mean = 0;
       const double omega = texelSolidAngle(x, y);
+      for (int c = 0; c < 3; ++c) sum[c] += img_.at(x, y, c) * omega;
+      sa += omega;
+    }
+  average_ = V3(float(sum[0] / sa), float(sum[1] / sa), float(sum[2] / sa));
+}
+
+void EnvironmentMap::checkTexels() const {
+  if (gridTexels() && (img_.width < 2 || img_.height < 3))
+    throw std::invalid_argument(img_.name + ": a mitsuba-latlong map needs at least 2 x 3 texels (Mitsuba's envmap), not " +
+                                std::to_string(img_.width) + " x " + std::to_string(img_.height));
+  for (int y = 0; y < img_.height; ++y)
+    for (int x = 0; x < img_.width; ++x)
       for (int c = 0; c < 3; ++c) {
         const float t = img_.at(x, y, c);
         if (!std::isfinite(t) || t < 0)
           throw std::invalid_argument(img_.name + ": texel (" + std::to_string(x) + ", " + std::to_string(y) +
                                       ") is negative or not finite (an environment's radiance must be >= 0)");
-        mean += t / 3.0;
-        sum[c] += t * omega;
       }
-      sa += omega;
-      // Density in (u, v) proportional to the radiance per unit of (u, v) area.
-      const double jac = mapping_ == EnvMapping::LatLong ? std::sin(kPi * (y + 0.5) / h) : 1.0;
-      f[size_t(y) * w + x] = mean * jac;
+}
+
+// Density in (u, v) proportional to the radiance per unit of (u, v) area (see env.h).
+std::vector<double> EnvironmentMap::cellDensity() const {
+  const int w = img_.width, h = img_.height, rows = gridTexels() ? h - 1 : h;
+  const auto mean = [&](int x, int y) { return img_.at(x, y, 0) / 3.0 + img_.at(x, y, 1) / 3.0 + img_.at(x, y, 2) / 3.0; };
+  std::vector<double> f(size_t(w) * rows);
+  for (int y = 0; y < rows; ++y) {
+    const double jac = mapping_ == EnvMapping::EqualArea ? 1.0 : std::sin(kPi * (y + 0.5) / rows);
+    for (int x = 0; x < w; ++x) {
+      double m = mean(x, y);
+      if (gridTexels()) m = std::max({m, mean((x + 1) % w, y), mean(x, y + 1), mean((x + 1) % w, y + 1)});
+      f[size_t(y) * w + x] = m * jac;
     }
-  dist_ = PiecewiseConstant2D(f, w, h);  // throws on an all-black map
-  average_ = V3(float(sum[0] / sa), float(sum[1] / sa), float(sum[2] / sa));
+  }
+  return f;
 }
 
 double EnvironmentMap::texelSolidAngle(int x, int y) const {
   (void)x;
   const int w = img_.width, h = img_.height;
   if (mapping_ == EnvMapping::EqualArea) return 4 * M_PI / (double(w) * h);
-  return 2 * M_PI / w * (std::cos(M_PI * y / h) - std::cos(M_PI * (y + 1) / h));
+  if (mapping_ == EnvMapping::LatLong) return 2 * M_PI / w * (std::cos(M_PI * y / h) - std::cos(M_PI * (y + 1) / h));
+  // A grid point's band: halfway to the neighbouring rows, the poles' rows half as wide.
+  const double lo = std::max(0.0, y - 0.5) / (h - 1), hi = std::min(h - 1.0, y + 0.5) / (h - 1);
+  return 2 * M_PI / w * (std::cos(M_PI * lo) - std::cos(M_PI * hi));
+}
+
+Uv EnvironmentMap::texelPosition(int x, int y) const {
+  const float u = (x + 0.5f) / float(img_.width);
+  return {u, gridTexels() ? float(y) / float(img_.height - 1) : (y + 0.5f) / float(img_.height)};
 }
 
 Uv EnvironmentMap::uvOf(V3 l) const { return mapping_ == EnvMapping::EqualArea ? equalAreaSphereToSquare(l) : sphereToLatLong(l); }
@@ -149,18 +184,36 @@ V3 EnvironmentMap::dirOf(Uv p) const { return mapping_ == EnvMapping::EqualArea 
 V3 EnvironmentMap::texel(Uv p) const {
   const int x = std::clamp(int(p.u * float(img_.width)), 0, img_.width - 1);
   const int y = std::clamp(int(p.v * float(img_.height)), 0, img_.height - 1);
-  return {img_.at(x, y, 0), img_.at(x, y, 1), img_.at(x, y, 2)};
+  return texelAt(x, y);
 }
 
-V3 EnvironmentMap::radiance(V3 d) const { return texel(uvOf(toWorld_.toLocal(d))); }
+V3 EnvironmentMap::bilinear(Uv p) const {
+  const int w = img_.width, h = img_.height;
+  float u = p.u - halfTexelU();
+  u -= std::floor(u);
+  const float fx = u * float(w), fy = std::clamp(p.v, 0.0f, 1.0f) * float(h - 1);
+  const int x = std::min(int(fx), w - 1), y = std::min(int(fy), h - 2);
+  const float ax = fx - float(x), ay = fy - float(y);
+  const int x1 = (x + 1) % w;  // the repeated first column
+  const V3 top = texelAt(x, y) * (1 - ax) + texelAt(x1, y) * ax;
+  const V3 bottom = texelAt(x, y + 1) * (1 - ax) + texelAt(x1, y + 1) * ax;
+  return top * (1 - ay) + bottom * ay;
+}
+
+V3 EnvironmentMap::radiance(V3 d) const {
+  const Uv p = uvOf(toWorld_.toLocal(d));
+  return gridTexels() ? bilinear(p) : texel(p);
+}
 
 EnvironmentMap::Sample EnvironmentMap::sample(float u1, float u2) const {
   // The density and radiance are those of the direction as pdf() and radiance() find it (its
-  // own texel after the round trip through the mapping), so next-event estimation and a BSDF ray
+  // own cell after the round trip through the mapping), so next-event estimation and a BSDF ray
   // that escapes in the same direction weigh it identically in MIS.
   Sample s;
   float pdfUv = 0;
-  s.wi = toWorld_.toWorld(dirOf(dist_.sample(u1, u2, pdfUv)));
+  Uv p = dist_.sample(u1, u2, pdfUv);
+  if (gridTexels()) p.u = p.u + halfTexelU() - (p.u + halfTexelU() >= 1 ? 1.0f : 0.0f);
+  s.wi = toWorld_.toWorld(dirOf(p));
   s.pdf = pdf(s.wi);
   s.texel = radiance(s.wi);
   return s;
@@ -168,7 +221,12 @@ EnvironmentMap::Sample EnvironmentMap::sample(float u1, float u2) const {
 
 float EnvironmentMap::pdf(V3 d) const {
   const V3 l = toWorld_.toLocal(d);
-  const float pdfUv = dist_.pdf(uvOf(l));
+  Uv p = uvOf(l);
+  if (gridTexels()) {
+    p.u -= halfTexelU();
+    p.u -= std::floor(p.u);
+  }
+  const float pdfUv = dist_.pdf(p);
   if (mapping_ == EnvMapping::EqualArea) return pdfUv * (0.25f * kInvPi);
   // sin(theta) from the components around the pole axis: accurate near the poles, where 1 - y^2
   // rounds to 0.
@@ -179,14 +237,23 @@ float EnvironmentMap::pdf(V3 d) const {
 double EnvironmentMap::upIlluminance() const {
   // Sum over texels of L cos(theta) d(omega), with cos at the texel centre (each texel's exact
   // solid angle); pbrt-v4 (lights.cpp) sums the same with 2 pi / (w h) as the texel's solid
-  // angle, half the equal-area map's 4 pi / (w h).
+  // angle, half the equal-area map's 4 pi / (w h). A grid point's band has cos(theta) d(omega)
+  // integrated exactly: (2 pi / w) (sin^2 theta_hi - sin^2 theta_lo) / 2 over its upper part.
   double e = 0;
-  for (int y = 0; y < img_.height; ++y)
-    for (int x = 0; x < img_.width; ++x) {
-      const V3 l = dirOf({(x + 0.5f) / img_.width, (y + 0.5f) / img_.height});
+  const int w = img_.width, h = img_.height;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const double lum = luminance(texelAt(x, y));
+      if (gridTexels()) {
+        const double lo = std::min(0.5, std::max(0.0, y - 0.5) / (h - 1)), hi = std::min(0.5, (y + 0.5) / (h - 1));
+        const double slo = std::sin(M_PI * lo), shi = std::sin(M_PI * hi);
+        e += lum * (M_PI / w * (shi * shi - slo * slo));
+        continue;
+      }
+      const V3 l = dirOf(texelPosition(x, y));
       const float up = mapping_ == EnvMapping::EqualArea ? l.z : l.y;
       if (up <= 0) continue;
-      e += double(luminance({img_.at(x, y, 0), img_.at(x, y, 1), img_.at(x, y, 2)})) * up * texelSolidAngle(x, y);
+      e += lum * up * texelSolidAngle(x, y);
     }
   return e;
 }

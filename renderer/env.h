@@ -7,13 +7,21 @@
 //    of the (Hemi)Sphere using SIMD", JGT 2008) in pbrt-v4's conventions (util/math.cpp
 //    EqualAreaSquareToSphere / EqualAreaSphereToSquare: z up, the +z hemisphere the inner
 //    diamond). Every texel has the solid angle 4 pi / (w h): pdf_solid = pdf_uv / (4 pi).
-//  - latlong: Mitsuba 3's `envmap`: u = atan2(d.x, -d.z) / (2 pi) (mod 1), v = acos(d.y) / pi,
-//    y up. pdf_solid = pdf_uv / (2 pi^2 sin theta).
-// Radiance is the nearest texel's value (as pbrt-v4's image infinite light looks it up), so the
-// map is piecewise constant over its texels. The sampling density is proportional to the mean of
-// a texel's three channels (positive wherever the radiance is not black), times sin theta at the
-// texel centre for latlong (Mitsuba's weighting): the Jacobian's variation inside a texel is
-// what the estimator then carries.
+//  - latlong: Mitsuba 3's `envmap` direction <-> (u, v): u = atan2(d.x, -d.z) / (2 pi) (mod 1),
+//    v = acos(d.y) / pi, y up. pdf_solid = pdf_uv / (2 pi^2 sin theta). Texels are cells: texel
+//    (x, y) covers [x / w, (x + 1) / w) x [y / h, (y + 1) / h).
+//  - mitsuba-latlong: the same directions, with Mitsuba 3's own lookup (src/emitters/envmap.cpp):
+//    texels are grid points, texel (x, y) sits at u = (x + 0.5) / w, v = y / (h - 1) (the first
+//    and last rows at the poles), the first column repeats after the last, and the radiance is
+//    bilinear between the four surrounding texels. h >= 3 and w >= 2, as Mitsuba requires.
+// For equal-area and latlong the radiance is the nearest texel's value (as pbrt-v4's image
+// infinite light looks it up), so the map is piecewise constant over its texels. The sampling
+// density is piecewise constant over the cells (the texels; for mitsuba-latlong the w x (h - 1)
+// cells between grid points), proportional to the mean of the three channels (positive wherever
+// the radiance is not black; for mitsuba-latlong the largest of the cell's four corners, which
+// bounds the bilinear radiance inside), times sin theta at the cell centre for the latlong
+// mappings (Mitsuba's weighting): the Jacobian's variation inside a cell is what the estimator
+// then carries. Mitsuba's own sampler is piecewise bilinear; the expected image is the same.
 #pragma once
 #include <cstdint>
 #include <string>
@@ -29,9 +37,10 @@ namespace sph::render {
 // (8192 x 4096) is 0.8 GB, the most a scene may declare.
 inline constexpr uint64_t kMaxEnvironmentPixels = uint64_t(1) << 25;
 
-enum class EnvMapping { EqualArea, LatLong };
+enum class EnvMapping { EqualArea, LatLong, MitsubaLatLong };
 std::string_view toString(EnvMapping);
-EnvMapping parseEnvMapping(std::string_view s);  // "equal-area" | "latlong"; throws std::invalid_argument
+// "equal-area" | "latlong" | "mitsuba-latlong"; throws std::invalid_argument
+EnvMapping parseEnvMapping(std::string_view s);
 
 struct Uv {
   float u = 0, v = 0;
@@ -71,7 +80,8 @@ class EnvironmentMap {
 
   EnvMapping mapping() const { return mapping_; }
   const image::Image& texels() const { return img_; }
-  // Texel value seen along the world direction d (unit).
+  // Radiance seen along the world direction d (unit): the nearest texel, or Mitsuba's bilinear
+  // lookup for mitsuba-latlong.
   V3 radiance(V3 d) const;
   struct Sample {
     V3 wi;       // world, unit
@@ -81,7 +91,8 @@ class EnvironmentMap {
   Sample sample(float u1, float u2) const;
   float pdf(V3 d) const;  // solid-angle density of sample() at the world direction d
   // Mean texel value over the sphere (by solid angle), and the illuminance (Rec. 709 luminance)
-  // the map gives a surface facing the map's up axis (z for equal-area, y for latlong).
+  // the map gives a surface facing the map's up axis (z for equal-area, y for the latlongs); for
+  // mitsuba-latlong each grid point weighs the solid angle of its Voronoi band.
   V3 average() const { return average_; }
   double upIlluminance() const;
 
@@ -94,7 +105,14 @@ class EnvironmentMap {
   Uv uvOf(V3 local) const;
   V3 dirOf(Uv p) const;
   V3 texel(Uv p) const;
+  V3 bilinear(Uv p) const;
+  V3 texelAt(int x, int y) const { return {img_.at(x, y, 0), img_.at(x, y, 1), img_.at(x, y, 2)}; }
   double texelSolidAngle(int x, int y) const;
+  Uv texelPosition(int x, int y) const;
+  bool gridTexels() const { return mapping_ == EnvMapping::MitsubaLatLong; }
+  float halfTexelU() const { return 0.5f / float(img_.width); }
+  std::vector<double> cellDensity() const;
+  void checkTexels() const;
 };
 
 }  // namespace sph::render

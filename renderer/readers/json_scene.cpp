@@ -472,7 +472,7 @@ uint64_t hashFile(uint64_t h, const std::string& path) {
 
 
 // {"type": "environment", "radiance": RGB} or {"type": "environment", "image": FILE, "mapping":
-// "equal-area" | "latlong", "to_world": 3x3 or 4x4 rows (rotation part)}, both with optional
+// "equal-area" | "latlong" | "mitsuba-latlong", "to_world": 3x3 or 4x4 rows (rotation part)}, both with optional
 // "scale" (number or RGB) and "illuminance" (pbrt-v4: scaled to give this illuminance to a
 // surface facing the map's up axis). docs/renderer.md, "Environment lights".
 void loadEnvironment(const JsonCtx& c, const json& l, const std::string& ptr, const fs::path& dir, Scene& s, uint64_t& hash) {
@@ -493,7 +493,7 @@ void loadEnvironment(const JsonCtx& c, const json& l, const std::string& ptr, co
     }
     return;
   }
-  if (!l.contains("mapping")) c.fail(ptr, "an image environment needs 'mapping' (equal-area | latlong)");
+  if (!l.contains("mapping")) c.fail(ptr, "an image environment needs 'mapping' (equal-area | latlong | mitsuba-latlong)");
   EnvMapping mapping;
   try {
     mapping = parseEnvMapping(c.string(l["mapping"], ptr + "/mapping"));

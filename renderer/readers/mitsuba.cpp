@@ -454,8 +454,9 @@ void Builder::directionalEmitter(const Plugin& p) {
   s_.distantLights.push_back({toV3({-d[0], -d[1], -d[2]}), e});
 }
 
-// Mitsuba 3 src/emitters/envmap.cpp: a latitude-longitude image (renderer/env.h's latlong
-// mapping is Mitsuba's), radiance times `scale`, rotated by to_world.
+// Mitsuba 3 src/emitters/envmap.cpp: a latitude-longitude image looked up as Mitsuba does
+// (renderer/env.h's mitsuba-latlong: texels are grid points, bilinear), radiance times `scale`,
+// rotated by to_world.
 void Builder::envmapEmitter(const Plugin& p) {
   if (s_.hasEnv) p.refuse("only one environment emitter (constant or envmap) per scene");
   const std::string file = p.string("filename", "");
@@ -471,7 +472,7 @@ void Builder::envmapEmitter(const Plugin& p) {
   const fs::path fp = d_.resolve(file);
   if (std::error_code ec; !fs::is_regular_file(fp, ec)) p.refuse("environment image " + shown(fp.string()) + " is not a regular file");
   try {
-    s_.envMap = std::make_shared<EnvironmentMap>(image::readLinearImage(fp.string(), kMaxEnvironmentPixels), EnvMapping::LatLong, toWorld);
+    s_.envMap = std::make_shared<EnvironmentMap>(image::readLinearImage(fp.string(), kMaxEnvironmentPixels), EnvMapping::MitsubaLatLong, toWorld);
   } catch (const std::exception& e) {
     p.refuse("cannot use " + shown(file) + ": " + e.what());
   }

@@ -78,6 +78,7 @@ TEST(EnvironmentFurnace, EveryKindAndDirectionSourceGivesTheEnvironmentsRadiance
       {"equal-area", R"({"type": "environment", "image": ")" + ea + R"(", "mapping": "equal-area"})", 0.75},
       {"latlong", R"({"type": "environment", "image": ")" + ll +
                       R"(", "mapping": "latlong", "to_world": [[0, 1, 0], [0, 0, 1], [1, 0, 0]]})", 0.75},
+      {"mitsuba-latlong", R"({"type": "environment", "image": ")" + ll + R"(", "mapping": "mitsuba-latlong"})", 0.75},
       {"scaled", R"({"type": "environment", "image": ")" + ea + R"(", "mapping": "equal-area", "scale": 2})", 1.5},
   };
   struct Source {
@@ -219,16 +220,19 @@ TEST(EnvironmentCli, DiscrepancyLineReportsTheEnvironmentsSphereSets) {
   EXPECT_EQ(r.out.find("(environment)"), std::string::npos) << r.out;  // an image map samples itself
 }
 
-// The bundled maps are sky.h's sky at texel centres; SPH_WRITE_ENV_MAPS=1 rewrites them.
+// The bundled maps are sky.h's skies at texel centres; SPH_WRITE_ENV_MAPS=1 rewrites them.
 TEST(EnvironmentScene, BundledSkyMapsAreTheAnalyticSky) {
   struct Map {
     const char* file;
     render::EnvMapping mapping;
     int w, h;
+    V3 (*radiance)(V3);
   };
-  for (const Map& m : {Map{"sky-equal-area.exr", render::EnvMapping::EqualArea, 32, 32},
-                       Map{"sky-latlong.exr", render::EnvMapping::LatLong, 64, 32}}) {
-    const image::Image want = skyMap(m.mapping, m.w, m.h);
+  for (const Map& m : {Map{"sky-equal-area.exr", render::EnvMapping::EqualArea, 32, 32, skyRadiance},
+                       Map{"sky-latlong.exr", render::EnvMapping::LatLong, 64, 32, skyRadiance},
+                       Map{"soft-sky-equal-area.exr", render::EnvMapping::EqualArea, 64, 64, softSkyRadiance},
+                       Map{"soft-sky-latlong.exr", render::EnvMapping::MitsubaLatLong, 128, 64, softSkyRadiance}}) {
+    const image::Image want = skyMap(m.mapping, m.w, m.h, m.radiance);
     const std::string path = sceneDir() + m.file;
     if (const char* w = std::getenv("SPH_WRITE_ENV_MAPS"); w && std::string(w) == "1") image::writeExr(path, want, {});
     const image::Image got = image::readExr(path);

@@ -115,10 +115,18 @@ render::Frame tilted() {
   return f;
 }
 
+int mapHeight(EnvMapping m, int w) { return m == EnvMapping::EqualArea ? w : w / 2; }
+
+V3 mapDirection(EnvMapping m, Uv p) {
+  return tilted().toWorld(m == EnvMapping::EqualArea ? render::equalAreaSquareToSphere(p) : render::latLongToSphere(p));
+}
+
+V3 texelOf(const image::Image& img, int x, int y) { return {img.at(x, y, 0), img.at(x, y, 1), img.at(x, y, 2)}; }
+
 class MapSampling : public ::testing::TestWithParam<EnvMapping> {};
 
 TEST_P(MapSampling, SampledDirectionsFollowThePdfByChiSquare) {
-  const EnvironmentMap map(skyMap(GetParam(), 32, GetParam() == EnvMapping::EqualArea ? 32 : 16), GetParam(), tilted());
+  const EnvironmentMap map(skyMap(GetParam(), 32, mapHeight(GetParam(), 32)), GetParam(), tilted());
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<float> u01(0.0f, 1.0f);
   chi2::Options o;
@@ -136,18 +144,34 @@ TEST_P(MapSampling, SampledDirectionsFollowThePdfByChiSquare) {
   EXPECT_NEAR(r.pdfIntegral, 1.0, 2e-3);
 }
 
-TEST_P(MapSampling, RadianceIsTheNearestTexelAndTheAverageIsBySolidAngle) {
+TEST_P(MapSampling, RadianceIsTheTexelAtItsPositionAndTheAverageIsBySolidAngle) {
   const EnvMapping m = GetParam();
-  image::Image img = skyMap(m, 16, m == EnvMapping::EqualArea ? 16 : 8);
+  image::Image img = skyMap(m, 16, mapHeight(m, 16));
   const EnvironmentMap map(img, m, tilted());
-  // Each texel centre's world direction returns that texel.
+  const bool grid = m == EnvMapping::MitsubaLatLong;
+  // Each texel's position (a cell centre; a grid point for Mitsuba's lookup) returns that texel.
   for (int y = 0; y < img.height; ++y)
     for (int x = 0; x < img.width; ++x) {
-      const Uv p{(x + 0.5f) / img.width, (y + 0.5f) / img.height};
-      const V3 l = m == EnvMapping::EqualArea ? render::equalAreaSquareToSphere(p) : render::latLongToSphere(p);
-      const V3 L = map.radiance(tilted().toWorld(l));
-      for (int c = 0; c < 3; ++c) EXPECT_EQ(L[c], img.at(x, y, c)) << x << " " << y;
+      const Uv p{(x + 0.5f) / img.width, grid ? float(y) / float(img.height - 1) : (y + 0.5f) / img.height};
+      const V3 L = map.radiance(mapDirection(m, p));
+      for (int c = 0; c < 3; ++c) {
+        if (grid)
+          EXPECT_NEAR(L[c], img.at(x, y, c), 1e-4f * (1 + img.at(x, y, c))) << x << " " << y;
+        else
+          EXPECT_EQ(L[c], img.at(x, y, c)) << x << " " << y;
+      }
     }
+  if (grid) {
+    // Mitsuba's lookup halfway between four grid points is their mean; past the last column it
+    // wraps to the first.
+    for (int y = 1; y + 1 < img.height; y += 3)
+      for (int x : {2, img.width - 1}) {
+        const int x1 = (x + 1) % img.width;
+        const V3 want = (texelOf(img, x, y) + texelOf(img, x1, y) + texelOf(img, x, y + 1) + texelOf(img, x1, y + 1)) * 0.25f;
+        const V3 L = map.radiance(mapDirection(m, {(x + 1.0f) / img.width, (y + 0.5f) / float(img.height - 1)}));
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(L[c], want[c], 1e-4f * (1 + want[c])) << x << " " << y;
+      }
+  }
   // A constant map: average = the constant, and the upward illuminance = pi (up to the texel-centre cosines).
   image::Image flat = img;
   std::fill(flat.rgb.begin(), flat.rgb.end(), 1.0f);
@@ -156,8 +180,13 @@ TEST_P(MapSampling, RadianceIsTheNearestTexelAndTheAverageIsBySolidAngle) {
   EXPECT_NEAR(one.upIlluminance(), M_PI, 0.02 * M_PI);
 }
 
-INSTANTIATE_TEST_SUITE_P(Mappings, MapSampling, ::testing::Values(EnvMapping::EqualArea, EnvMapping::LatLong),
-                         [](const auto& info) { return info.param == EnvMapping::EqualArea ? "EqualArea" : "LatLong"; });
+INSTANTIATE_TEST_SUITE_P(Mappings, MapSampling,
+                         ::testing::Values(EnvMapping::EqualArea, EnvMapping::LatLong, EnvMapping::MitsubaLatLong),
+                         [](const auto& info) {
+                           return info.param == EnvMapping::EqualArea ? "EqualArea"
+                                  : info.param == EnvMapping::LatLong ? "LatLong"
+                                                                       : "MitsubaLatLong";
+                         });
 
 TEST(EnvironmentMap, RefusesNegativeNonFiniteAndAllBlackMaps) {
   image::Image img;
@@ -168,6 +197,14 @@ TEST(EnvironmentMap, RefusesNegativeNonFiniteAndAllBlackMaps) {
   EXPECT_THROW(EnvironmentMap(img, EnvMapping::EqualArea, zUpToYUp()), std::invalid_argument);
   img.rgb[4] = NAN;
   EXPECT_THROW(EnvironmentMap(img, EnvMapping::EqualArea, zUpToYUp()), std::invalid_argument);
+  // Mitsuba's lookup needs two columns and three rows (its envmap's own limit), named with the file.
+  img.rgb.assign(12, 1.0f);
+  try {
+    EnvironmentMap(img, EnvMapping::MitsubaLatLong, zUpToYUp());
+    ADD_FAILURE() << "a 2 x 2 mitsuba-latlong map loaded";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("m.exr: a mitsuba-latlong map needs at least 2 x 3 texels"), std::string::npos) << e.what();
+  }
 }
 
 // ---------------------------------------------------------------- image decoding for scene inputs

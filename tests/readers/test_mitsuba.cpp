@@ -229,7 +229,7 @@ TEST(Mitsuba, MaterialsAndEmittersBeyondPbrt) {
   Dir d;
   {
     image::Image env;
-    env.width = 4, env.height = 2, env.rgb.assign(4 * 2 * 3, 0.5f);
+    env.width = 4, env.height = 3, env.rgb.assign(4 * 3 * 3, 0.5f);  // Mitsuba needs 2 x 3 texels
     image::writeExr((d.p / "sky.exr").string(), env, {});
   }
   auto s = read(d.write("s.xml", scene(R"(
@@ -277,7 +277,7 @@ TEST(Mitsuba, MaterialsAndEmittersBeyondPbrt) {
   EXPECT_FLOAT_EQ(s->distantLights[0].toLight.y, 1);
   EXPECT_FLOAT_EQ(s->distantLights[0].radiance.x, 3);
   ASSERT_TRUE(s->envMap != nullptr);
-  EXPECT_EQ(s->envMap->mapping(), EnvMapping::LatLong);
+  EXPECT_EQ(s->envMap->mapping(), EnvMapping::MitsubaLatLong);
   EXPECT_FLOAT_EQ(s->envRadiance.x, 2);
   EXPECT_FALSE(s->warnings.empty());  // the anisotropic conductor's tangent frame
 }

@@ -250,21 +250,24 @@ TEST(TexturedScenes, MitsubaCheckerboardThroughKnownPixels) {
 
 // ---------------------------------------------------------------- the bundled twins
 
-// scenes/pbrt/textured-env.pbrt and scenes/mitsuba/textured-env.xml are one scene: per-pixel
-// z-test of two renders of independent seeds with both variances (alpha 0.01 per pixel, 99% of
-// the pixels must pass).
+// scenes/pbrt/textured-env.pbrt and scenes/mitsuba/textured-env.xml are one scene (a constant
+// environment), and so are textured-sky.pbrt and textured-sky.xml (one smooth sky as pbrt-v4's
+// equal-area map and as Mitsuba's latitude-longitude map): per-pixel z-test of two renders of
+// independent seeds with both variances (alpha 0.01 per pixel, 99% of the pixels must pass).
 TEST(TexturedScenes, BundledPbrtAndMitsubaTwinsAgree) {
   const std::string dir = std::string(SPH_SOURCE_DIR) + "/scenes/";
-  const auto p = loadScene(dir + "pbrt/textured-env.pbrt");
-  const auto m = loadScene(dir + "mitsuba/textured-env.xml");
-  RenderSettings st;
-  st.spp = 64, st.maxDepth = 4, st.seed = 1;
-  const RenderOutput a = render(*p, st);
-  st.seed = 2;
-  const RenderOutput b = render(*m, st);
-  EXPECT_NE(a.effectsSummary.find("textures=yes"), std::string::npos);
-  const imgcheck::Result r = imgcheck::compare(a.image, b.image, b.variance, &a.variance, imgcheck::Options{});
-  EXPECT_TRUE(r.ok) << "pass fraction " << r.passFraction() << ", max |z| " << r.maxAbsZ;
+  for (const char* name : {"textured-env", "textured-sky"}) {
+    const auto p = loadScene(dir + "pbrt/" + name + ".pbrt");
+    const auto m = loadScene(dir + "mitsuba/" + name + ".xml");
+    RenderSettings st;
+    st.spp = 64, st.maxDepth = 4, st.seed = 1;
+    const RenderOutput a = render(*p, st);
+    st.seed = 2;
+    const RenderOutput b = render(*m, st);
+    EXPECT_NE(a.effectsSummary.find("textures=yes"), std::string::npos) << name;
+    const imgcheck::Result r = imgcheck::compare(a.image, b.image, b.variance, &a.variance, imgcheck::Options{});
+    EXPECT_TRUE(r.ok) << name << ": pass fraction " << r.passFraction() << ", max |z| " << r.maxAbsZ;
+  }
 }
 
 // The textured variant (auto) and the general one (all) draw the same numbers: bit-identical.
