@@ -10,12 +10,14 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <set>
 #include <stdexcept>
 #include <tuple>
 
 #include "common/hash.h"
 #include "common/strings.h"
 #include "mpi/distributed.h"
+#include "samplers/registry.h"
 
 namespace sph::mpi {
 
@@ -60,7 +62,34 @@ Band decode(const std::string& bytes) {
   return b;
 }
 
-// Checkpoint file: a header line naming the settings key, then records
+// The fields of two checkpoint keys that differ, e.g. "'spp' is '4' in the file, '8' here".
+std::string keyDifference(const std::string& file, const std::string& here) {
+  auto fields = [](const std::string& key) {
+    std::map<std::string, std::string> m;
+    for (const std::string& f : splitTrimmed(key, ';', EmptyFields::Drop)) {
+      const size_t eq = f.find('=');
+      m[f.substr(0, eq)] = eq == std::string::npos ? "" : f.substr(eq + 1);
+    }
+    return m;
+  };
+  const auto a = fields(file), b = fields(here);
+  std::set<std::string> names;
+  for (const auto& m : {a, b})
+    for (const auto& kv : m) names.insert(kv.first);
+  std::string out;
+  auto shown = [](const std::map<std::string, std::string>& m, const std::string& n) {
+    const auto it = m.find(n);
+    return it == m.end() ? std::string("unset") : quotedForMessage(it->second, 40);
+  };
+  for (const std::string& n : names) {
+    if (a.count(n) && b.count(n) && a.at(n) == b.at(n)) continue;
+    if (!out.empty()) out += ", ";
+    out += quotedForMessage(n, 40) + " is " + shown(a, n) + " in the file, " + shown(b, n) + " here";
+  }
+  return out;
+}
+
+// Checkpoint file: a header line naming the settings key (format 2: "name=value;..."), then records
 //   "BAND" | band (int64) | length (uint64) | payload | FNV-1a of the payload (uint64),
 // each written with one write(2) + fsync, so a crash leaves at most one torn record at the end,
 // which loading ignores (that band is rendered again).
@@ -73,14 +102,7 @@ class Checkpoint {
     if (!in) return bands;  // absent: a fresh render
     std::string header;
     std::getline(in, header);
-    const std::string want = "spheresample-checkpoint 1 " + key_;
-    if (header.rfind("spheresample-checkpoint 1 ", 0) != 0)
-      throw std::runtime_error("--checkpoint " + path_ + ": not a render checkpoint (first line " +
-                               quotedForMessage(header, 60) + ")");
-    if (header != want)
-      throw std::runtime_error("--checkpoint " + path_ + ": made for other settings or another scene (key " +
-                               header.substr(26) + ", this render " + key_ +
-                               "); remove it or give another file to start afresh");
+    checkHeader(header);
     good_ = size_t(in.tellg());
     for (;;) {
       char tag[4];
@@ -101,7 +123,7 @@ class Checkpoint {
     fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT, 0644);
     if (fd_ < 0) throw std::runtime_error("--checkpoint " + path_ + ": cannot open for writing: " + std::strerror(errno));
     if (good_ == 0) {  // new file
-      const std::string h = "spheresample-checkpoint 1 " + key_ + "\n";
+      const std::string h = kMagic + key_ + "\n";
       writeAll(h);
     } else if (::ftruncate(fd_, off_t(good_)) != 0 || ::lseek(fd_, off_t(good_), SEEK_SET) < 0) {
       throw std::runtime_error("--checkpoint " + path_ + ": cannot drop a torn last record");
@@ -120,6 +142,22 @@ class Checkpoint {
   }
 
  private:
+  static constexpr const char* kMagic = "spheresample-checkpoint 2 ";
+  // The header names every identifying setting, so a checkpoint of another render is refused
+  // naming the settings that differ.
+  void checkHeader(const std::string& header) const {
+    if (header.rfind("spheresample-checkpoint 1 ", 0) == 0)
+      throw std::runtime_error("--checkpoint " + path_ + ": written by an earlier version of render (checkpoint format "
+                               "1, whose key names no setting, so it cannot be matched to this render); remove it or "
+                               "give another file to start afresh");
+    if (header.rfind(kMagic, 0) != 0)
+      throw std::runtime_error("--checkpoint " + path_ + ": not a render checkpoint (first line " +
+                               quotedForMessage(header, 60) + ")");
+    const std::string theirs = header.substr(std::strlen(kMagic));
+    if (theirs != key_)
+      throw std::runtime_error("--checkpoint " + path_ + ": made for other settings or another scene (" +
+                               keyDifference(theirs, key_) + "); remove it or give another file to start afresh");
+  }
   void writeAll(const std::string& s) {
     if (::write(fd_, s.data(), s.size()) != ssize_t(s.size()) || ::fsync(fd_) != 0)
       throw std::runtime_error("--checkpoint " + path_ + ": write failed: " + std::strerror(errno));
@@ -135,21 +173,11 @@ std::string fmtDouble(double v) {
   return buf;
 }
 
-// Everything that determines the pixels (threads and ranks do not), as the checkpoint's key.
+// Everything that determines the pixels (threads and ranks do not), as the checkpoint's key:
+// the scene, the render's identity (render::renderIdentity) and the band height.
 std::string checkpointKey(const render::Scene& scene, const render::RenderSettings& st, int w, int h) {
-  std::string k = render::sceneHashOf(scene) + "|" + st.sampler + "|" + st.rng + "|" + std::to_string(st.spp) + "|" +
-                  std::to_string(st.seed) + "|" + std::to_string(st.maxDepth) + "|" +
-                  std::string(render::toString(st.integrator)) + "|" + std::string(render::toString(st.effects)) + "|" +
-                  std::to_string(w) + "x" + std::to_string(h) + "|bands" + std::to_string(kBandRows);
-  if (st.pixelSample != render::PixelSample::Jitter) k += "|" + std::string(render::toString(st.pixelSample));
-  if (st.pathSeed) k += "|pathseed" + std::to_string(*st.pathSeed);
-  // The path-sampling choices, named only when they differ from the library's defaults so that
-  // the keys of earlier checkpoints stay valid.
-  if (st.pathSampler != sph::PathSamplerKind::Independent) k += "|" + std::string(sph::toString(st.pathSampler));
-  if (st.lightSampling != render::LightSampling::Area) k += "|" + std::string(render::toString(st.lightSampling));
-  if (st.diffusePoints != render::DiffusePoints::Generator) k += "|" + std::string(render::toString(st.diffusePoints));
-  if (st.lightSelection != render::LightSelection::Power) k += "|" + std::string(render::toString(st.lightSelection));
-  return hex64(fnv1a64(k));
+  return "sceneHash=" + render::sceneHashOf(scene) + ";" + render::identityText(render::renderIdentity(st, w, h), ";") +
+         ";bands=" + std::to_string(kBandRows);
 }
 
 // The bands of this render: those a checkpoint already holds (rank 0), and those that remain,
@@ -272,6 +300,8 @@ render::RenderOutput renderDistributed(const render::Scene& scene, const render:
   const int w = st.width > 0 ? st.width : render::sceneWidth(scene);
   const int h = st.height > 0 ? st.height : render::sceneHeight(scene);
   const int nBands = (h + kBandRows - 1) / kBandRows;
+  // Known names only in a checkpoint's header (which names them): the render would refuse others.
+  if (!checkpoint.empty()) (void)findMethod(st.sampler), (void)findGenerator(st.rng);
   const auto t0 = std::chrono::steady_clock::now();
   BandPlan plan = planBands(checkpoint, checkpointKey(scene, st, w, h), nBands);
 

@@ -69,6 +69,33 @@ DiffusePoints parseDiffusePoints(std::string_view s) {
   throw std::invalid_argument("unknown diffuse points '" + std::string(s) + "' (valid: generator, path-sampler)");
 }
 
+std::vector<IdentityField> renderIdentity(const RenderSettings& st, int width, int height) {
+  std::vector<IdentityField> f = {
+      {"sampler", st.sampler}, {"rng", st.rng}, {"spp", std::to_string(st.spp)}, {"seed", std::to_string(st.seed)}};
+  if (st.pathSeed) f.push_back({"pathSeed", std::to_string(*st.pathSeed)});
+  f.push_back({"maxDepth", std::to_string(st.maxDepth)});
+  f.push_back({"integrator", std::string(toString(st.integrator))});
+  f.push_back({"effectsMode", std::string(toString(st.effects))});
+  if (st.pixelSample != PixelSample::Jitter) f.push_back({"pixelSample", std::string(toString(st.pixelSample))});
+  f.push_back({"pathSampler", std::string(toString(st.pathSampler))});
+  f.push_back({"lightSampling", std::string(toString(st.lightSampling))});
+  f.push_back({"diffusePoints", std::string(toString(st.diffusePoints))});
+  if (st.lightSelection != LightSelection::Power) f.push_back({"lightSelection", std::string(toString(st.lightSelection))});
+  f.push_back({"size", std::to_string(width) + "x" + std::to_string(height), /*inMetadata=*/false});
+  return f;
+}
+
+std::string identityText(const std::vector<IdentityField>& fields, std::string_view sep,
+                         std::initializer_list<std::string_view> skip) {
+  std::string text;
+  for (const IdentityField& f : fields) {
+    if (std::find(skip.begin(), skip.end(), f.name) != skip.end()) continue;
+    if (!text.empty()) text += sep;
+    text.append(f.name).append("=").append(f.value);
+  }
+  return text;
+}
+
 namespace {
 
 // Compiled variants, cheapest first; a scene uses the first whose bits cover its effect set.
@@ -305,24 +332,11 @@ void finishImages(const std::vector<double>& sum, const std::vector<uint32_t>& c
   }
 }
 
-void fillMetadata(const Scene& scene, const RenderSettings& st, RenderOutput& out) {
+void fillMetadata(const Scene& scene, const RenderSettings& st, int w, int h, RenderOutput& out) {
   auto& md = out.metadata;
-  md["sampler"] = st.sampler;
-  md["rng"] = st.rng;
-  md["spp"] = std::to_string(st.spp);
-  md["seed"] = std::to_string(st.seed);
-  if (st.pathSeed) md["pathSeed"] = std::to_string(*st.pathSeed);  // only when set: older files stay byte for byte
-  md["maxDepth"] = std::to_string(st.maxDepth);
-  md["integrator"] = toString(st.integrator);
+  for (const IdentityField& f : renderIdentity(st, w, h))
+    if (f.inMetadata) md[std::string(f.name)] = f.value;
   md["effects"] = out.effectsSummary;
-  md["effectsMode"] = toString(st.effects);
-  md["pathSampler"] = toString(st.pathSampler);
-  md["lightSampling"] = toString(st.lightSampling);
-  md["diffusePoints"] = toString(st.diffusePoints);
-  // Only when not the default, so that files rendered by power selection stay byte for byte.
-  if (st.lightSelection != LightSelection::Power) md["lightSelection"] = toString(st.lightSelection);
-  // Only when not the default, so that jittered renders keep their files byte for byte.
-  if (st.pixelSample != PixelSample::Jitter) md["pixelSample"] = toString(st.pixelSample);
   md["variant"] = out.variant;
   md["renderSeconds"] = sph::fmtDouble(out.stats.seconds, 6);
   md["renderCpuSeconds"] = sph::fmtDouble(out.stats.cpuSeconds, 6);
@@ -383,7 +397,7 @@ RenderOutput render(const Scene& scene, const RenderSettings& st, const std::ato
   out.sceneHash = scene.hash;
   out.effectsSummary = effectsToString(scene.effects);
   out.variant = effectsToString(variant);
-  fillMetadata(scene, st, out);
+  fillMetadata(scene, st, w, h, out);
   return out;
 }
 

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <initializer_list>
 #include <map>
 #include <memory>
 #include <optional>
@@ -84,6 +85,25 @@ struct RenderSettings {
   // stats count only their samples. Not combinable with debugX/debugY.
   int rowBegin = 0, rowEnd = 0;
 };
+
+// What identifies the image of a render: every RenderSettings field that changes a pixel, each
+// once, with its name and its value as printed, for the settings resolved against the scene
+// (width x height: the image's size). The EXR metadata (render), the checkpoint key (mpi/) and the
+// convergence study's run key are all made from it, so a new setting that changes the image is
+// added to renderIdentity() alone (test RenderIdentity.EverySettingIsIdentifyingOrSaidNotToBe
+// fails until it is). Not in it: threads (any count gives the same image), the debug pixel and the
+// row range (they choose which pixels are rendered, not their values).
+struct IdentityField {
+  std::string_view name;  // the EXR metadata key, e.g. "spp"
+  std::string value;      // as printed, e.g. "16"
+  bool inMetadata = true;  // false for the size, which an image carries as its own dimensions
+};
+// In a fixed order. pathSeed, pixelSample and lightSelection are there only when not at their
+// defaults, so the files and keys made before those settings existed stay as they were.
+std::vector<IdentityField> renderIdentity(const RenderSettings& st, int width, int height);
+// The fields as "name=value" joined by `sep`, leaving out those named in `skip`.
+std::string identityText(const std::vector<IdentityField>& fields, std::string_view sep,
+                         std::initializer_list<std::string_view> skip = {});
 
 // Linear RGB float, row-major, 3 floats per pixel (the image layer's type).
 using Image = image::Image;

@@ -6,14 +6,12 @@
 // copper's spectrum): interface roughness 0, interface eta 1.5, thickness 0.01, conductor
 // roughness 0, albedo 0, g 0, maxdepth 10, nsamples 1, remaproughness true.
 #pragma once
-#include <array>
-
 #include "renderer/lobes/coated_diffuse.h"
 #include "renderer/lobes/conductor_bxdf.h"
 
 namespace sph::render {
 
-struct CoatedConductor {
+struct CoatedConductor : CoatedLobe<bxdf::Dielectric, bxdf::Conductor> {
   struct Params {
     Param<V3> eta, k, albedo;
     Param<float> iu, iv, ieta, cu, cv, thickness, g, maxDepth, nSamples, remap;
@@ -58,31 +56,15 @@ struct CoatedConductor {
   static constexpr const char* kName = "R.coated-conductor";  // in effect summaries
   static constexpr const char* kTraceName = "coated conductor";
   static constexpr const char* kDescription = "a coated conductor lobe";
-  static constexpr bool kDelta = false, kAlone = true, kDirectionSource = false, kConservesEnergy = false;
-  static constexpr bool kOwnWeight = true;
-  static constexpr Domain kDomain = Domain::Hemisphere;
-  static constexpr std::array<int, 0> kMtlIllum{};  // no MTL illumination model
-
-  using Bsdf = bxdf::Layered<bxdf::Dielectric, bxdf::Conductor>;
-  Bsdf l;
-  CoatedConductor(const Params& p, const BsdfContext& c) : l(make(p, c.at)) {}
-
-  template <class Draw>
-  bool sample(V3 wo, Draw& draw, LobeSample& s) const {
-    return LayeredLobe<Bsdf>::sample(l, wo, draw, s);
-  }
-  template <bool kPdf>
-  V3 evalPdf(V3 wo, V3 wi, float pSelect, float& pdf, const LobeSample*) const {
-    return LayeredLobe<Bsdf>::template evalPdf<kPdf>(l, wo, wi, pSelect, pdf);
-  }
+  CoatedConductor(const Params& p, const BsdfContext& c) : CoatedLobe(top(p, c.at), base(p, c.at), p, c.at) {}
 
  private:
-  static Bsdf make(const Params& p, const ShadingContext& at) {
-    const float ieta = p.ieta.eval(at), remap = p.remap.eval(at);
-    const bxdf::Dielectric top{ieta, remappedDistribution(p.iu.eval(at), p.iv.eval(at), remap)};
-    const bxdf::Conductor base{remappedDistribution(p.cu.eval(at), p.cv.eval(at), remap), p.eta.eval(at) / ieta,
-                               p.k.eval(at) / ieta};
-    return Bsdf(top, base, layerParams(p.thickness.eval(at), p.albedo.eval(at), p.g.eval(at), p.maxDepth.eval(at), p.nSamples.eval(at)));
+  static bxdf::Dielectric top(const Params& p, const ShadingContext& at) {
+    return {p.ieta.eval(at), remappedDistribution(p.iu.eval(at), p.iv.eval(at), p.remap.eval(at))};
+  }
+  static bxdf::Conductor base(const Params& p, const ShadingContext& at) {
+    const float ieta = p.ieta.eval(at);
+    return {remappedDistribution(p.cu.eval(at), p.cv.eval(at), p.remap.eval(at)), p.eta.eval(at) / ieta, p.k.eval(at) / ieta};
   }
 };
 

@@ -16,14 +16,20 @@
 // caller's numbers for sample()), so f and pdf are deterministic functions of their arguments:
 // MIS weights built from them still sum to one, which keeps the estimator unbiased.
 // Two-sided (pbrt-v4's coated materials): wo below the surface is mirrored to the top.
+//
+// CoatedLobe (at the end): such a BSDF as a lobe of the lobe list, the part every coated material
+// shares (renderer/lobes/coated_diffuse.h, coated_conductor.h).
 #pragma once
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 
 #include "renderer/lobes/bxdf.h"
+#include "renderer/lobes/lobe.h"
+#include "renderer/lobes/microfacet.h"
 #include "samplers/hash.h"
 
 namespace sph::render::bxdf {
@@ -367,3 +373,63 @@ float Layered<Top, Bottom>::pdfTerm(V3 wo, V3 wi, Mode mode, bool enteredTop, Wa
 }
 
 }  // namespace sph::render::bxdf
+
+namespace sph::render {
+
+// A two-sided layered BSDF as a lobe (pbrt-v4's coated materials, LayeredBxDF<..., twoSided>):
+// the traits, sample and evalPdf every coated lobe shares. A coated lobe derives from it and adds
+// its parameter table, its three names and a constructor giving the interface, the base and its
+// Params, whose slab members (thickness, albedo, g, maxDepth, nSamples) this reads.
+// The sample is one random walk whose weight is exact for the walk; its pdf is not the BSDF's
+// density, so the lobe sets its own weight (kOwnWeight) and gives the walk-independent pdf()
+// estimate as the density for MIS. A walk that met only specular events (the reflection at a
+// smooth coat) is a Dirac sample. The walks use their own generator, not the direction source.
+template <class Top, class Bottom>
+struct CoatedLobe {
+  static constexpr bool kDelta = false, kAlone = true, kDirectionSource = false, kConservesEnergy = false;
+  static constexpr bool kOwnWeight = true;
+  static constexpr Domain kDomain = Domain::Hemisphere;
+  static constexpr std::array<int, 0> kMtlIllum{};  // no MTL illumination model
+
+  bxdf::Layered<Top, Bottom> l;
+  template <class Params>
+  CoatedLobe(const Top& top, const Bottom& bottom, const Params& p, const ShadingContext& at)
+      : l(top, bottom, slab(p, at)) {}
+
+  template <class Draw>
+  bool sample(V3 wo, Draw& draw, LobeSample& s) const {
+    const float uc = draw(LobeU::Fresnel), u0 = draw(LobeU::GlossyU), u1 = draw(LobeU::GlossyV);
+    const bxdf::Sample bs = l.sample(wo, uc, u0, u1, bxdf::Mode::Radiance);
+    if (!bs.valid || !(bs.wi.z > 0)) return false;  // reflection only: the bases do not transmit
+    s.wi = bs.wi;
+    s.weight = bs.f * (std::fabs(bs.wi.z) / bs.pdf);
+    s.delta = bs.specular;
+    s.pdf = bs.specular ? 0.0f : l.pdf(wo, bs.wi, bxdf::Mode::Radiance);
+    return s.delta || s.pdf > 0;
+  }
+  template <bool kPdf>
+  V3 evalPdf(V3 wo, V3 wi, float pSelect, float& pdf, const LobeSample*) const {
+    if (!(wo.z > 0 && wi.z > 0)) return V3(0.0f);
+    if constexpr (kPdf) pdf += pSelect * l.pdf(wo, wi, bxdf::Mode::Radiance);
+    return l.f(wo, wi, bxdf::Mode::Radiance);
+  }
+
+ private:
+  // Walk depth and count are parameters like the others (a texture may bind them), rounded here.
+  template <class Params>
+  static bxdf::LayerParams slab(const Params& p, const ShadingContext& at) {
+    bxdf::LayerParams s;
+    s.thickness = p.thickness.eval(at), s.albedo = p.albedo.eval(at), s.g = p.g.eval(at);
+    s.maxDepth = int(std::lround(p.maxDepth.eval(at))), s.nSamples = int(std::lround(p.nSamples.eval(at)));
+    return s;
+  }
+};
+
+// A coat's microfacet distribution from its roughness pair: remapped (alpha = sqrt(roughness),
+// pbrt-v4's remaproughness) unless `remap` is 0.
+inline TrowbridgeReitz remappedDistribution(float u, float v, float remap) {
+  if (remap != 0) u = TrowbridgeReitz::roughnessToAlpha(u), v = TrowbridgeReitz::roughnessToAlpha(v);
+  return {u, v};
+}
+
+}  // namespace sph::render

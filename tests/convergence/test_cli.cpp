@@ -145,7 +145,8 @@ TEST_F(ConvergenceCli, PathSamplerIsPartOfTheRunKeys) {
   std::ifstream csv(out / "runs.csv");
   std::stringstream cs;
   cs << csv.rdbuf();
-  EXPECT_NE(cs.str().find("+sobol-owen+area+generator,"), std::string::npos) << cs.str();
+  EXPECT_NE(cs.str().find("+pathSampler=sobol-owen+lightSampling=area+diffusePoints=generator,"), std::string::npos)
+      << cs.str();
   std::ifstream rep(out / "report.md");
   std::stringstream rs;
   rs << rep.rdbuf();

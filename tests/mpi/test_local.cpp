@@ -101,6 +101,7 @@ TEST(Checkpoint, OtherSettingsAreAnError) {
     FAIL() << "a checkpoint of 4 spp was accepted for 8 spp";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("other settings or another scene"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'spp' is '4' in the file, '8' here"), std::string::npos) << e.what();
   }
   // Every path-sampling choice is part of the key: each of these alone would mix bands of two images.
   render::RenderSettings ps = small(4), ls = small(4), dp = small(4);
@@ -111,6 +112,15 @@ TEST(Checkpoint, OtherSettingsAreAnError) {
     EXPECT_THROW(mpi::renderDistributed(*scene, other, nullptr, {}, ck), std::runtime_error);
   { std::ofstream(dir / "junk") << "not a checkpoint\n"; }
   EXPECT_THROW(mpi::renderDistributed(*scene, small(4), nullptr, {}, (dir / "junk").string()), std::runtime_error);
+  // A checkpoint of the earlier format, keyed by a hash alone, is refused as such.
+  { std::ofstream(dir / "v1") << "spheresample-checkpoint 1 0123456789abcdef\n"; }
+  try {
+    (void)mpi::renderDistributed(*scene, small(4), nullptr, {}, (dir / "v1").string());
+    FAIL() << "a checkpoint of format 1 was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("earlier version of render (checkpoint format 1"), std::string::npos)
+        << e.what();
+  }
 }
 
 // With a progress callback one process sums the engine's row tasks in chunks: the same D bit for

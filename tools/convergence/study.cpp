@@ -96,32 +96,42 @@ struct SceneCtx {
   double noiseFloor = -1;
 };
 
-// The code field of the run keys: the renderer + sampler code id, and the path settings where they
-// are not the defaults (so a study with the defaults keeps the keys of its earlier runs and resumes).
-std::string runCodeId(const StudyOptions& o) {
-  const render::RenderSettings& st = o.settings;
-  std::string id = SPH_IMAGE_CODE_ID;
-  if (st.pathSampler != PathSamplerKind::Independent || st.lightSampling != render::LightSampling::Area ||
-      st.diffusePoints != render::DiffusePoints::Generator)
-    id += "+" + std::string(toString(st.pathSampler)) + "+" + std::string(render::toString(st.lightSampling)) + "+" +
-          std::string(render::toString(st.diffusePoints));
-  if (st.lightSelection != render::LightSelection::Power) id += "+" + std::string(render::toString(st.lightSelection));
-  return id;
-}
-
+// The settings every render of the scene shares: the study's, at the scene's size (sampler, rng,
+// spp and seed are set per run or for the reference).
 render::RenderSettings baseSettings(const StudyOptions& o, const SceneCtx& s) {
-  render::RenderSettings st;
-  st.threads = o.settings.threads;
-  st.maxDepth = o.settings.maxDepth;
-  st.integrator = o.settings.integrator;
-  st.effects = o.settings.effects;
-  st.pathSampler = o.settings.pathSampler;
-  st.lightSampling = o.settings.lightSampling;
-  st.diffusePoints = o.settings.diffusePoints;
-  st.lightSelection = o.settings.lightSelection;
+  render::RenderSettings st = o.settings;
   st.width = s.width;
   st.height = s.height;
   return st;
+}
+
+// The settings of one run.
+render::RenderSettings runSettings(const StudyOptions& o, const SceneCtx& s, const std::string& sampler,
+                                   const std::string& rng, int spp, uint64_t seed) {
+  render::RenderSettings st = baseSettings(o, s);
+  st.sampler = sampler, st.rng = rng, st.spp = spp, st.seed = seed;
+  return st;
+}
+
+// A run's key from its settings' identity (render::renderIdentity): the identifying settings the
+// CSV has columns for in them, and every other one, as "+name=value", after the renderer + sampler
+// code id in the code field (so a setting added to the identity is part of every key at once).
+RunKey runKeyOf(const render::RenderSettings& st, const SceneCtx& s) {
+  RunKey key;
+  key.sceneHash = s.hash;
+  key.sampler = st.sampler;
+  key.rng = st.rng;
+  key.spp = st.spp;
+  key.seed = st.seed;
+  key.width = s.width;
+  key.height = s.height;
+  key.maxDepth = st.maxDepth;
+  key.integrator = render::toString(st.integrator);
+  key.effects = render::toString(st.effects);
+  const std::string rest = render::identityText(render::renderIdentity(st, s.width, s.height), "+",
+                                                {"sampler", "rng", "spp", "seed", "size", "maxDepth", "integrator", "effectsMode"});
+  key.code = std::string(SPH_IMAGE_CODE_ID) + (rest.empty() ? "" : "+" + rest);
+  return key;
 }
 
 double noiseFloorOf(const render::Image& var) {
@@ -519,26 +529,12 @@ struct Planned {
 // configuration at its first seeds.
 std::vector<Planned> planRuns(const StudyOptions& o, const std::vector<SceneCtx>& scenes) {
   std::vector<Planned> planned;
-  const std::string codeId = runCodeId(o);
   for (size_t si = 0; si < scenes.size(); ++si)
     for (int k = 0; k < o.seeds; ++k)
       for (int spp : o.spps)
         for (const std::string& m : o.samplers)
-          for (const std::string& r : o.rngs) {
-            RunKey key;
-            key.sceneHash = scenes[si].hash;
-            key.sampler = m;
-            key.rng = r;
-            key.spp = spp;
-            key.seed = o.seedBase + uint64_t(k);
-            key.width = scenes[si].width;
-            key.height = scenes[si].height;
-            key.maxDepth = o.settings.maxDepth;
-            key.integrator = render::toString(o.settings.integrator);
-            key.effects = render::toString(o.settings.effects);
-            key.code = codeId;
-            planned.push_back({key, si});
-          }
+          for (const std::string& r : o.rngs)
+            planned.push_back({runKeyOf(runSettings(o, scenes[si], m, r, spp, o.seedBase + uint64_t(k)), scenes[si]), si});
   return planned;
 }
 
@@ -589,11 +585,7 @@ RunRow RunRenderer::renderRun(const RunKey& k, size_t i) {
   std::ostringstream what;
   what << s.label << " " << k.sampler << " x " << k.rng << " spp " << k.spp << " seed " << k.seed;
   progress_->start(i, what.str());
-  render::RenderSettings st = baseSettings(o_, s);
-  st.sampler = k.sampler;
-  st.rng = k.rng;
-  st.spp = k.spp;
-  st.seed = k.seed;
+  const render::RenderSettings st = runSettings(o_, s, k.sampler, k.rng, k.spp, k.seed);
   const double cpu0 = processCpuSeconds();
   render::RenderOutput out = render::render(*s.scene, st, &g_cancel);
   const double cpu = processCpuSeconds() - cpu0;
