@@ -113,6 +113,20 @@ render::RenderSettings runSettings(const StudyOptions& o, const SceneCtx& s, con
   return st;
 }
 
+// The settings of the scene's rendered reference: independent samples (so that its variance image
+// estimates its pixels' variance), area light points, power light selection, and the reference's
+// sampler, generator, spp, seed and integrator.
+render::RenderSettings referenceSettings(const StudyOptions& o, const SceneCtx& s) {
+  render::RenderSettings st = baseSettings(o, s);
+  st.pathSampler = PathSamplerKind::Independent;
+  st.lightSampling = render::LightSampling::Area;
+  st.diffusePoints = render::DiffusePoints::Generator;
+  st.lightSelection = render::LightSelection::Power;
+  st.sampler = o.referenceSampler, st.rng = o.referenceRng, st.spp = o.referenceSpp, st.seed = o.referenceSeed;
+  st.integrator = o.referenceIntegrator.value_or(o.settings.integrator);
+  return st;
+}
+
 // A run's key from its settings' identity (render::renderIdentity): the identifying settings the
 // CSV has columns for in them, and every other one, as "+name=value", after the renderer + sampler
 // code id in the code field (so a setting added to the identity is part of every key at once).
@@ -245,18 +259,7 @@ void loadSuppliedReference(const StudyOptions& o, SceneCtx& s, size_t index) {
 // the cache, where `loadReference` finds it again by its cache key.
 void renderReference(const StudyOptions& o, SceneCtx& s, const std::string& refKey, const std::string& imgPath,
                      const std::string& varPath) {
-  const render::Integrator refIntegrator = o.referenceIntegrator.value_or(o.settings.integrator);
-  render::RenderSettings st = baseSettings(o, s);
-  // Independent samples, so that the reference's variance image estimates its pixels' variance.
-  st.pathSampler = PathSamplerKind::Independent;
-  st.lightSampling = render::LightSampling::Area;
-  st.diffusePoints = render::DiffusePoints::Generator;
-  st.lightSelection = render::LightSelection::Power;
-  st.sampler = o.referenceSampler;
-  st.rng = o.referenceRng;
-  st.spp = o.referenceSpp;
-  st.seed = o.referenceSeed;
-  st.integrator = refIntegrator;
+  const render::RenderSettings st = referenceSettings(o, s);
   const bool tty = ::isatty(2);
   std::fprintf(stderr, "convergence: %s: rendering the reference (%s x %s, %d spp, %dx%d)%s", s.label.c_str(),
                st.sampler.c_str(), st.rng.c_str(), st.spp, s.width, s.height, tty ? "" : "\n");
@@ -280,7 +283,7 @@ void renderReference(const StudyOptions& o, SceneCtx& s, const std::string& refK
   md["referenceRng"] = o.referenceRng;
   md["referenceSpp"] = std::to_string(o.referenceSpp);
   md["referenceSeed"] = std::to_string(o.referenceSeed);
-  md["referenceIntegrator"] = render::toString(refIntegrator);
+  md["referenceIntegrator"] = render::toString(st.integrator);
   md["width"] = std::to_string(s.width);
   md["height"] = std::to_string(s.height);
   auto vmd = md;
@@ -442,19 +445,15 @@ void checkStudyMemory(const StudyOptions& o, const std::vector<SceneCtx>& scenes
                 " x 24 B",
             px * 24.0);
     render::MemoryEstimate peak;
-    render::RenderSettings st = baseSettings(o, s);
-    if (o.references.empty()) {
-      st.sampler = o.referenceSampler, st.rng = o.referenceRng, st.spp = o.referenceSpp;
-      st.pathSampler = PathSamplerKind::Independent, st.diffusePoints = render::DiffusePoints::Generator;
-      render::addRenderMemory(peak, *s.scene, st, s.label + " reference render");
-    } else {
+    if (o.references.empty())
+      render::addRenderMemory(peak, *s.scene, referenceSettings(o, s), s.label + " reference render");
+    else
       peak.add(s.label + ": supplied reference while decoded (6 floats per pixel)", px * 24.0);
-    }
     for (const std::string& m : o.samplers)
       for (const std::string& r : o.rngs) {
         render::MemoryEstimate run;
-        st.sampler = m, st.rng = r, st.spp = o.spps.back();
-        render::addRenderMemory(run, *s.scene, st, s.label + " run " + m + " x " + r);
+        render::addRenderMemory(run, *s.scene, runSettings(o, s, m, r, o.spps.back(), o.seedBase),
+                                s.label + " run " + m + " x " + r);
         if (run.total() > peak.total()) peak = run;
       }
     peak.add(s.label + ": run images of one bias test, " + std::to_string(o.seeds) + " seeds x 12 B per pixel",
