@@ -130,21 +130,15 @@ render::RenderSettings referenceSettings(const StudyOptions& o, const SceneCtx& 
 // A run's key from its settings' identity (render::renderIdentity): the identifying settings the
 // CSV has columns for in them, and every other one, as "+name=value", after the renderer + sampler
 // code id in the code field (so a setting added to the identity is part of every key at once).
+// The reference's identity is filled in once the references exist.
 RunKey runKeyOf(const render::RenderSettings& st, const SceneCtx& s) {
-  RunKey key;
-  key.sceneHash = s.hash;
-  key.sampler = st.sampler;
-  key.rng = st.rng;
-  key.spp = st.spp;
-  key.seed = st.seed;
-  key.width = s.width;
-  key.height = s.height;
-  key.maxDepth = st.maxDepth;
-  key.integrator = render::toString(st.integrator);
-  key.effects = render::toString(st.effects);
+  RunKey key{.sceneHash = s.hash, .sampler = st.sampler, .rng = st.rng, .spp = st.spp, .seed = st.seed,
+             .width = s.width, .height = s.height, .maxDepth = st.maxDepth,
+             .integrator = std::string(render::toString(st.integrator)),
+             .effects = std::string(render::toString(st.effects)), .reference = "", .code = SPH_IMAGE_CODE_ID};
   const std::string rest = render::identityText(render::renderIdentity(st, s.width, s.height), "+",
                                                 {"sampler", "rng", "spp", "seed", "size", "maxDepth", "integrator", "effectsMode"});
-  key.code = std::string(SPH_IMAGE_CODE_ID) + (rest.empty() ? "" : "+" + rest);
+  if (!rest.empty()) key.code += "+" + rest;
   return key;
 }
 
