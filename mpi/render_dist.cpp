@@ -13,6 +13,7 @@
 #include <set>
 #include <stdexcept>
 #include <tuple>
+#include <vector>
 
 #include "common/hash.h"
 #include "common/strings.h"
@@ -76,16 +77,20 @@ std::string keyDifference(const std::string& file, const std::string& here) {
   std::set<std::string> names;
   for (const auto& m : {a, b})
     for (const auto& kv : m) names.insert(kv.first);
-  std::string out;
   auto shown = [](const std::map<std::string, std::string>& m, const std::string& n) {
     const auto it = m.find(n);
     return it == m.end() ? std::string("unset") : quotedForMessage(it->second, 40);
   };
-  for (const std::string& n : names) {
-    if (a.count(n) && b.count(n) && a.at(n) == b.at(n)) continue;
-    if (!out.empty()) out += ", ";
-    out += quotedForMessage(n, 40) + " is " + shown(a, n) + " in the file, " + shown(b, n) + " here";
-  }
+  std::vector<std::string> diffs;
+  for (const std::string& n : names)
+    if (!(a.count(n) && b.count(n) && a.at(n) == b.at(n)))
+      diffs.push_back(quotedForMessage(n, 40) + " is " + shown(a, n) + " in the file, " + shown(b, n) + " here");
+  if (diffs.empty())  // the same fields, written otherwise
+    return "key " + quotedForMessage(file, 80) + ", this render " + quotedForMessage(here, 80);
+  std::string out;
+  constexpr size_t kShown = 8;  // a foreign header may hold any number of fields
+  for (size_t i = 0; i < std::min(diffs.size(), kShown); ++i) out += (i ? ", " : "") + diffs[i];
+  if (diffs.size() > kShown) out += " and " + std::to_string(diffs.size() - kShown) + " more";
   return out;
 }
 
@@ -100,8 +105,9 @@ class Checkpoint {
     std::map<int64_t, Band> bands;
     std::ifstream in(path_, std::ios::binary);
     if (!in) return bands;  // absent: a fresh render
+    // The header line, read to a bound (a foreign file need have no newline).
     std::string header;
-    std::getline(in, header);
+    for (char c = 0; header.size() < kMaxHeader && in.get(c) && c != '\n';) header += c;
     checkHeader(header);
     good_ = size_t(in.tellg());
     for (;;) {
@@ -143,6 +149,7 @@ class Checkpoint {
 
  private:
   static constexpr const char* kMagic = "spheresample-checkpoint 2 ";
+  static constexpr size_t kMaxHeader = 1 << 16;
   // The header names every identifying setting, so a checkpoint of another render is refused
   // naming the settings that differ.
   void checkHeader(const std::string& header) const {
