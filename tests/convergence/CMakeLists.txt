@@ -2,8 +2,9 @@
 # renderer exists) the CLI's error handling.
 pkg_check_modules(OIIO IMPORTED_TARGET OpenImageIO)
 
-add_executable(test_convergence test_metrics.cpp test_store.cpp test_analysis.cpp)
+add_executable(test_convergence test_metrics.cpp test_store.cpp test_analysis.cpp test_committed_studies.cpp)
 target_link_libraries(test_convergence PRIVATE sph_study GTest::gtest_main)
+target_compile_definitions(test_convergence PRIVATE SPH_SOURCE_DIR="${SPH_SOURCE_DIR}")
 if(OIIO_FOUND)
   # Cross-check of RMSE against OpenImageIO's ImageBufAlgo::compare.
   target_link_libraries(test_convergence PRIVATE PkgConfig::OIIO)

@@ -27,9 +27,10 @@ struct StudyOptions {
   std::string outDir, cacheDir;       // cacheDir "" = outDir/reference
   // The settings every run of the study shares, resolved once from the command line
   // (tools/render_options): threads, max depth, size (0 = the scene's), integrator, effects, and
-  // the path sampler, light sampling, diffuse points and light selection. Other than the library's
-  // defaults the last four are part of every run key; the reference is always rendered with the
-  // independent sampler, area lights and power selection. Sampler, rng, spp and seed are set per run.
+  // the path sampler, light sampling, diffuse points and light selection. Every render of the study
+  // starts from them: a run sets its sampler, rng, spp and seed (and the scene's size), and its key
+  // is made from the identity of those settings (render::renderIdentity); the reference is always
+  // rendered with the independent sampler, area lights and power selection.
   render::RenderSettings settings;
   std::string baselineSampler = "cosine", baselineRng = "mt19937";
   bool plots = true;
