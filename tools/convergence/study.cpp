@@ -96,32 +96,50 @@ struct SceneCtx {
   double noiseFloor = -1;
 };
 
-// The code field of the run keys: the renderer + sampler code id, and the path settings where they
-// are not the defaults (so a study with the defaults keeps the keys of its earlier runs and resumes).
-std::string runCodeId(const StudyOptions& o) {
-  const render::RenderSettings& st = o.settings;
-  std::string id = SPH_IMAGE_CODE_ID;
-  if (st.pathSampler != PathSamplerKind::Independent || st.lightSampling != render::LightSampling::Area ||
-      st.diffusePoints != render::DiffusePoints::Generator)
-    id += "+" + std::string(toString(st.pathSampler)) + "+" + std::string(render::toString(st.lightSampling)) + "+" +
-          std::string(render::toString(st.diffusePoints));
-  if (st.lightSelection != render::LightSelection::Power) id += "+" + std::string(render::toString(st.lightSelection));
-  return id;
-}
-
+// The settings every render of the scene shares: the study's, at the scene's size (sampler, rng,
+// spp and seed are set per run or for the reference).
 render::RenderSettings baseSettings(const StudyOptions& o, const SceneCtx& s) {
-  render::RenderSettings st;
-  st.threads = o.settings.threads;
-  st.maxDepth = o.settings.maxDepth;
-  st.integrator = o.settings.integrator;
-  st.effects = o.settings.effects;
-  st.pathSampler = o.settings.pathSampler;
-  st.lightSampling = o.settings.lightSampling;
-  st.diffusePoints = o.settings.diffusePoints;
-  st.lightSelection = o.settings.lightSelection;
+  render::RenderSettings st = o.settings;
   st.width = s.width;
   st.height = s.height;
   return st;
+}
+
+// The settings of one run.
+render::RenderSettings runSettings(const StudyOptions& o, const SceneCtx& s, const std::string& sampler,
+                                   const std::string& rng, int spp, uint64_t seed) {
+  render::RenderSettings st = baseSettings(o, s);
+  st.sampler = sampler, st.rng = rng, st.spp = spp, st.seed = seed;
+  return st;
+}
+
+// The settings of the scene's rendered reference: independent samples (so that its variance image
+// estimates its pixels' variance), area light points, power light selection, and the reference's
+// sampler, generator, spp, seed and integrator.
+render::RenderSettings referenceSettings(const StudyOptions& o, const SceneCtx& s) {
+  render::RenderSettings st = baseSettings(o, s);
+  st.pathSampler = PathSamplerKind::Independent;
+  st.lightSampling = render::LightSampling::Area;
+  st.diffusePoints = render::DiffusePoints::Generator;
+  st.lightSelection = render::LightSelection::Power;
+  st.sampler = o.referenceSampler, st.rng = o.referenceRng, st.spp = o.referenceSpp, st.seed = o.referenceSeed;
+  st.integrator = o.referenceIntegrator.value_or(o.settings.integrator);
+  return st;
+}
+
+// A run's key from its settings' identity (render::renderIdentity): the identifying settings the
+// CSV has columns for in them, and every other one, as "+name=value", after the renderer + sampler
+// code id in the code field (so a setting added to the identity is part of every key at once).
+// The reference's identity is filled in once the references exist.
+RunKey runKeyOf(const render::RenderSettings& st, const SceneCtx& s) {
+  RunKey key{.sceneHash = s.hash, .sampler = st.sampler, .rng = st.rng, .spp = st.spp, .seed = st.seed,
+             .width = s.width, .height = s.height, .maxDepth = st.maxDepth,
+             .integrator = std::string(render::toString(st.integrator)),
+             .effects = std::string(render::toString(st.effects)), .reference = "", .code = SPH_IMAGE_CODE_ID};
+  const std::string rest = render::identityText(render::renderIdentity(st, s.width, s.height), "+",
+                                                {"sampler", "rng", "spp", "seed", "size", "maxDepth", "integrator", "effectsMode"});
+  if (!rest.empty()) key.code += "+" + rest;
+  return key;
 }
 
 double noiseFloorOf(const render::Image& var) {
@@ -235,18 +253,7 @@ void loadSuppliedReference(const StudyOptions& o, SceneCtx& s, size_t index) {
 // the cache, where `loadReference` finds it again by its cache key.
 void renderReference(const StudyOptions& o, SceneCtx& s, const std::string& refKey, const std::string& imgPath,
                      const std::string& varPath) {
-  const render::Integrator refIntegrator = o.referenceIntegrator.value_or(o.settings.integrator);
-  render::RenderSettings st = baseSettings(o, s);
-  // Independent samples, so that the reference's variance image estimates its pixels' variance.
-  st.pathSampler = PathSamplerKind::Independent;
-  st.lightSampling = render::LightSampling::Area;
-  st.diffusePoints = render::DiffusePoints::Generator;
-  st.lightSelection = render::LightSelection::Power;
-  st.sampler = o.referenceSampler;
-  st.rng = o.referenceRng;
-  st.spp = o.referenceSpp;
-  st.seed = o.referenceSeed;
-  st.integrator = refIntegrator;
+  const render::RenderSettings st = referenceSettings(o, s);
   const bool tty = ::isatty(2);
   std::fprintf(stderr, "convergence: %s: rendering the reference (%s x %s, %d spp, %dx%d)%s", s.label.c_str(),
                st.sampler.c_str(), st.rng.c_str(), st.spp, s.width, s.height, tty ? "" : "\n");
@@ -270,7 +277,7 @@ void renderReference(const StudyOptions& o, SceneCtx& s, const std::string& refK
   md["referenceRng"] = o.referenceRng;
   md["referenceSpp"] = std::to_string(o.referenceSpp);
   md["referenceSeed"] = std::to_string(o.referenceSeed);
-  md["referenceIntegrator"] = render::toString(refIntegrator);
+  md["referenceIntegrator"] = render::toString(st.integrator);
   md["width"] = std::to_string(s.width);
   md["height"] = std::to_string(s.height);
   auto vmd = md;
@@ -432,19 +439,15 @@ void checkStudyMemory(const StudyOptions& o, const std::vector<SceneCtx>& scenes
                 " x 24 B",
             px * 24.0);
     render::MemoryEstimate peak;
-    render::RenderSettings st = baseSettings(o, s);
-    if (o.references.empty()) {
-      st.sampler = o.referenceSampler, st.rng = o.referenceRng, st.spp = o.referenceSpp;
-      st.pathSampler = PathSamplerKind::Independent, st.diffusePoints = render::DiffusePoints::Generator;
-      render::addRenderMemory(peak, *s.scene, st, s.label + " reference render");
-    } else {
+    if (o.references.empty())
+      render::addRenderMemory(peak, *s.scene, referenceSettings(o, s), s.label + " reference render");
+    else
       peak.add(s.label + ": supplied reference while decoded (6 floats per pixel)", px * 24.0);
-    }
     for (const std::string& m : o.samplers)
       for (const std::string& r : o.rngs) {
         render::MemoryEstimate run;
-        st.sampler = m, st.rng = r, st.spp = o.spps.back();
-        render::addRenderMemory(run, *s.scene, st, s.label + " run " + m + " x " + r);
+        render::addRenderMemory(run, *s.scene, runSettings(o, s, m, r, o.spps.back(), o.seedBase),
+                                s.label + " run " + m + " x " + r);
         if (run.total() > peak.total()) peak = run;
       }
     peak.add(s.label + ": run images of one bias test, " + std::to_string(o.seeds) + " seeds x 12 B per pixel",
@@ -519,26 +522,12 @@ struct Planned {
 // configuration at its first seeds.
 std::vector<Planned> planRuns(const StudyOptions& o, const std::vector<SceneCtx>& scenes) {
   std::vector<Planned> planned;
-  const std::string codeId = runCodeId(o);
   for (size_t si = 0; si < scenes.size(); ++si)
     for (int k = 0; k < o.seeds; ++k)
       for (int spp : o.spps)
         for (const std::string& m : o.samplers)
-          for (const std::string& r : o.rngs) {
-            RunKey key;
-            key.sceneHash = scenes[si].hash;
-            key.sampler = m;
-            key.rng = r;
-            key.spp = spp;
-            key.seed = o.seedBase + uint64_t(k);
-            key.width = scenes[si].width;
-            key.height = scenes[si].height;
-            key.maxDepth = o.settings.maxDepth;
-            key.integrator = render::toString(o.settings.integrator);
-            key.effects = render::toString(o.settings.effects);
-            key.code = codeId;
-            planned.push_back({key, si});
-          }
+          for (const std::string& r : o.rngs)
+            planned.push_back({runKeyOf(runSettings(o, scenes[si], m, r, spp, o.seedBase + uint64_t(k)), scenes[si]), si});
   return planned;
 }
 
@@ -589,11 +578,7 @@ RunRow RunRenderer::renderRun(const RunKey& k, size_t i) {
   std::ostringstream what;
   what << s.label << " " << k.sampler << " x " << k.rng << " spp " << k.spp << " seed " << k.seed;
   progress_->start(i, what.str());
-  render::RenderSettings st = baseSettings(o_, s);
-  st.sampler = k.sampler;
-  st.rng = k.rng;
-  st.spp = k.spp;
-  st.seed = k.seed;
+  const render::RenderSettings st = runSettings(o_, s, k.sampler, k.rng, k.spp, k.seed);
   const double cpu0 = processCpuSeconds();
   render::RenderOutput out = render::render(*s.scene, st, &g_cancel);
   const double cpu = processCpuSeconds() - cpu0;
