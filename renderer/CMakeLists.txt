@@ -11,7 +11,7 @@ endif()
 # plus its line in readers.def.
 file(GLOB _sph_readers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/readers/*.cpp)
 add_library(sph_renderer STATIC
-  scene.cpp disk.cpp scene_load.cpp bsdf.cpp env.cpp render.cpp trace.cpp render_limits.cpp light_bvh.cpp spectra.cpp textures/imagemap.cpp ${_sph_readers})
+  scene.cpp disk.cpp scene_load.cpp bsdf.cpp env.cpp render.cpp trace.cpp render_limits.cpp light_bvh.cpp spectra.cpp textures/imagemap.cpp lobes/rough_plastic.cpp ${_sph_readers})
 target_include_directories(sph_renderer PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(sph_renderer PUBLIC sph_samplers sph_image sph_common embree tinyobjloader::tinyobjloader
   TBB::tbb nlohmann_json::nlohmann_json ZLIB::ZLIB pugixml::pugixml)

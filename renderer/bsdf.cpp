@@ -22,12 +22,15 @@ constexpr auto makeInfos(LobeList<L...>) {
 }
 const auto kInfos = makeInfos(BsdfLobes{});
 
-// Presence of each lobe: requested and made a lobe by its parameters; a lobe used alone excludes
+// The derived data of the requested lobes (prepare), then presence of each lobe: requested and made a lobe by its parameters; a lobe used alone excludes
 // the others (the readers refuse such combinations); a lobe that replaces another removes it.
 template <class... L>
 void finalizeImpl(Material& m, LobeList<L...>) {
   m.lobes = 0, m.lobeSet = 0;
   for (float& p : m.select) p = 0;
+  [&]<size_t... I>(std::index_sequence<I...>) {
+    ((((m.requested >> I) & 1u) ? lobePrepare<L>(std::get<I>(m.params)) : void()), ...);
+  }(std::index_sequence_for<L...>{});
   uint32_t wanted = 0;
   [&]<size_t... I>(std::index_sequence<I...>) {
     ((wanted |= ((m.requested >> I) & 1u) && lobePresent<L>(std::get<I>(m.params)) ? 1u << I : 0u), ...);

@@ -106,7 +106,7 @@ struct ParamInfo {
   bool colour;
   float lo, hi, def;
   ParamRole role;
-  bool energy;
+  bool energy, perMaterial;
   const char* mtlKey;
   float (*fromMtl)(float);
   const char* doc;
@@ -123,7 +123,7 @@ void forEachParam(M& m, Fn& fn, LobeList<L...>) {
           auto& p = std::get<I>(m.params);
           for (const auto& s : X::kParams) {
             const ParamInfo info{s.key, s.what, s.colour != nullptr, s.lo, s.hi, s.def, s.role, s.energy,
-                                 s.mtlKey, s.fromMtl, s.doc, I};
+                                 s.perMaterial, s.mtlKey, s.fromMtl, s.doc, I};
             fn(info, s.colour ? &(p.*s.colour) : nullptr, s.scalar ? &(p.*s.scalar) : nullptr);
           }
         }(),

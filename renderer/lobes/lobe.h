@@ -27,6 +27,9 @@
 // and optionally
 //   static bool present(const Params&)  whether requested parameters make a lobe (e.g. non-black)
 //   static float selectWeight(const Params&)  its weight in the lobe choice (default 1)
+//   static void prepare(Params&)    derives data from the parameters when a material that requests
+//                                   the lobe is finalized, before present() and selectWeight() (the
+//                                   rough plastic's interface tables)
 //   using Replaces = OtherLobe;     when present, OtherLobe is not (its effect bit is reported)
 //
 // The lobe's effect bit is its position in the list; the Bsdf sets LobeSample::flag.
@@ -86,6 +89,7 @@ struct ParamSpec {
   float lo = 0, hi = 1, def = 0;  // range of each component, default (grey for colours)
   ParamRole role = ParamRole::Optional;
   bool energy = false;              // part of the material's reflected + transmitted sum (<= 1)
+  bool perMaterial = false;         // one value per material: a texture is refused (prepare() uses it)
   const char* mtlKey = nullptr;     // the MTL statement it comes from, if any
   float (*fromMtl)(float) = nullptr;  // MTL value -> parameter (scalars; null: as is)
   const char* doc = "";
@@ -171,6 +175,10 @@ template <class L>
 bool lobePresent(const typename L::Params& p) {
   if constexpr (requires { L::present(p); }) return L::present(p);
   else return true;
+}
+template <class L>
+void lobePrepare(typename L::Params& p) {
+  if constexpr (requires { L::prepare(p); }) L::prepare(p);
 }
 template <class L>
 float lobeSelectWeight(const typename L::Params& p) {

@@ -16,12 +16,13 @@
 #include "renderer/lobes/mirror.h"
 #include "renderer/lobes/plastic.h"
 #include "renderer/lobes/rough_dielectric.h"
+#include "renderer/lobes/rough_plastic.h"
 #include "renderer/lobes/smooth_dielectric.h"
 #include "renderer/lobes/thin_dielectric.h"
 
 namespace sph::render {
 
-inline constexpr size_t kMaxLobes = 16;
+inline constexpr size_t kMaxLobes = 20;
 
 template <Lobe... L>
 struct LobeList {
@@ -47,7 +48,7 @@ struct LobeList {
 // The lobes, in the order of the lobe choice (u < p0 -> lobe 0, u < p0 + p1 -> lobe 1, ...).
 using BsdfLobes = LobeList<Lambert, DiffuseTransmission, Ggx, Mirror, SmoothDielectric, Conductor, RoughConductor,
                            RoughDielectric, CoatedDiffuse, CoatedConductor, PlasticSpecular, PlasticDiffuse, ThinDielectric,
-                           RoughConductorBeckmann, RoughDielectricBeckmann>;
+                           RoughConductorBeckmann, RoughDielectricBeckmann, RoughPlasticSpecular, RoughPlasticDiffuse>;
 
 // A lobe's effect bit: its position in the list (the low bits of the scene's effect set; scene.h
 // puts the light and geometry bits above them).

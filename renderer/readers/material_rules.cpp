@@ -124,6 +124,8 @@ void checkMaterial(const Material& m, const FieldFail& fail) {
   V3 total(0.f);
   forEachParam(m, [&](const ParamInfo& info, const Param<V3>* colour, const Param<float>* scalar) {
     const bool present = (m.lobeSet >> info.lobe) & 1u;
+    if (info.perMaterial && (colour ? colour->texture != nullptr : scalar->texture != nullptr))
+      fail(info.key, std::string(info.what) + " is one value per material (the lobe is tabulated from it): a texture is not supported");
     if (colour) {
       const V3 v = colour->value;
       for (int c = 0; c < 3; ++c)

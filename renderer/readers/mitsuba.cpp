@@ -193,7 +193,6 @@ struct Geometry {
   // uv with v turned over (v' = 1 - v: Mitsuba's images have v = 0 at the top row and its mesh
   // loaders flip the files' v, the renderer keeps the files' v with v = 0 at the bottom row).
   std::vector<tex::TexCoord> uvs;
-  bool noUv = false;  // a shape whose Mitsuba uv the renderer does not reproduce (cube, disk)
 };
 
 class Builder {
@@ -232,6 +231,7 @@ class Builder {
   std::map<std::pair<std::string, bool>, std::shared_ptr<const tex::TexelImage>> images_;  // (file, raw)
   void conductor(const Plugin& p, Material& m, bool rough);
   void dielectric(const Plugin& p, Material& m, const std::string& type);
+  void roughPlastic(const Plugin& p, Material& m);
   uint32_t material(const Plugin& shape);
   Geometry analytic(const Plugin& p, const std::string& type);
   void addMesh(const Plugin& p, Geometry g, const Mat4& m, bool reverse, uint32_t mat);
@@ -615,6 +615,24 @@ void Builder::dielectric(const Plugin& p, Material& m, const std::string& t) {
   }
 }
 
+// roughplastic (Mitsuba 3 src/bsdfs/roughplastic.cpp): polypropylene over air, beckmann of alpha
+// 0.1 by default; alpha is a number there (the interface tables are made from it), isotropic,
+// and held to >= 1e-4 as Mitsuba's microfacet distribution does.
+void Builder::roughPlastic(const Plugin& p, Material& m) {
+  const double intIor = iorParam(p, "int_ior", "polypropylene"), extIor = iorParam(p, "ext_ior", "air");
+  if (intIor == extIor) p.refuse("the interior and exterior indices of refraction must differ (as in Mitsuba)");
+  if (const Property* a = p.find("alpha"); a && a->kind == Property::Kind::Object)
+    p.refuse("'alpha' of a roughplastic is a number in Mitsuba 3 (a texture is not supported)");
+  const Alpha alpha = microfacetAlpha(p);
+  if (alpha.u != alpha.v) p.refuse("anisotropic roughness is not supported by Mitsuba's roughplastic");
+  colourParam(m, p, "roughplastic.diffuse", "diffuse_reflectance", V3(0.5f));
+  colourParam(m, p, "roughplastic.specular", "specular_reflectance", V3(1.f));
+  m.set("roughplastic.ior", float(intIor / extIor));
+  m.set("roughplastic.alpha", std::max(alpha.u, 1e-4f));
+  m.set("roughplastic.ggx", alpha.beckmann ? 0.0f : 1.0f);
+  m.set("roughplastic.nonlinear", p.boolean("nonlinear", false) ? 1.0f : 0.0f);
+}
+
 // The 2-D part of Mitsuba's to_uv (scale and translation; a rotation or shear is refused).
 struct UvAffine {
   double a = 1, d = 1, tx = 0, ty = 0;  // u' = a u + tx, v' = d v + ty (Mitsuba's uv)
@@ -729,9 +747,11 @@ Material Builder::bsdf(const Object& o, bool twoSided) {
     colourParam(m, p, "plastic.specular", "specular_reflectance", V3(1.f));
     m.set("plastic.ior", float(iorParam(p, "int_ior", "polypropylene") / iorParam(p, "ext_ior", "air")));
     m.set("plastic.nonlinear", p.boolean("nonlinear", false) ? 1.0f : 0.0f);
+  } else if (t == "roughplastic") {
+    roughPlastic(p, m);
   } else {
-    p.refuse("unsupported bsdf (supported: diffuse, plastic, dielectric, thindielectric, roughdielectric and roughconductor "
-             "with ggx, conductor, twosided)");
+    p.refuse("unsupported bsdf (supported: diffuse, plastic, roughplastic, dielectric, thindielectric, roughdielectric, "
+             "conductor, roughconductor, twosided)");
   }
   if (!twoSided && oneSidedMatters)
     s_.warnings.push_back(located(o.loc, describe(o) + " is one-sided in Mitsuba (black from behind); the renderer shades both sides (wrap it in twosided)"));
@@ -787,6 +807,19 @@ uint32_t Builder::material(const Plugin& shape) {
 }
 
 // The analytic shapes of Mitsuba as triangles in object space (rectangle, cube).
+// Mitsuba 3's cube (src/shapes/cube.cpp) maps every face onto [0, 1]^2, linearly in the face's
+// two coordinates; its per-corner uv, written per face as a function of the corner q (outward
+// normal: u, v): -y: ((z+1)/2, (x+1)/2); +y: ((1-x)/2, (1-z)/2); +x: ((y+1)/2, (1-z)/2);
+// -x: ((y+1)/2, (z+1)/2); +z: ((y+1)/2, (x+1)/2); -z: ((1-y)/2, (x+1)/2). v turned over (Geometry).
+// The corner q of the face whose outward normal is s e_axis.
+tex::TexCoord cubeUv(V3 q, int axis, float s) {
+  float u, v;
+  if (axis == 1) u = s < 0 ? q.z : -q.x, v = s < 0 ? q.x : -q.z;
+  else if (axis == 0) u = q.y, v = s > 0 ? -q.z : q.z;
+  else u = s > 0 ? q.y : -q.y, v = q.x;
+  return {0.5f * (u + 1), 1 - 0.5f * (v + 1)};
+}
+
 Geometry Builder::analytic(const Plugin& p, const std::string& type) {
   Geometry g;
   auto quad = [&](V3 a, V3 b, V3 c, V3 d) {
@@ -799,7 +832,6 @@ Geometry Builder::analytic(const Plugin& p, const std::string& type) {
     // Mitsuba's rectangle.cpp: uv = ((x + 1) / 2, (y + 1) / 2); v turned over (see Geometry).
     for (uint32_t k : g.indices) g.uvs.push_back({0.5f * (g.positions[k].x + 1), 0.5f * (1 - g.positions[k].y)});
   } else if (type == "cube") {
-    g.noUv = true;
     for (int a = 0; a < 3; ++a)
       for (float s : {1.0f, -1.0f}) {
         const int u = (a + 1) % 3, v = (a + 2) % 3;
@@ -810,6 +842,7 @@ Geometry Builder::analytic(const Plugin& p, const std::string& type) {
         };
         if (s > 0) quad(c(-1, -1), c(1, -1), c(1, 1), c(-1, 1));  // e_u x e_v = e_a: outward
         else quad(c(-1, -1), c(-1, 1), c(1, 1), c(1, -1));
+        for (size_t i = g.indices.size() - 6; i < g.indices.size(); ++i) g.uvs.push_back(cubeUv(g.positions[g.indices[i]], a, s));
       }
   }
   (void)p;
@@ -817,9 +850,7 @@ Geometry Builder::analytic(const Plugin& p, const std::string& type) {
 }
 
 void Builder::addMesh(const Plugin& p, Geometry g, const Mat4& m, bool reverse, uint32_t mat) {
-  if (g.noUv && s_.materials[mat].hasTextures())
-    p.refuse("a textured bsdf on this shape is not supported (its Mitsuba texture coordinates are not reproduced; use a rectangle, sphere, obj or ply)");
-  if (g.uvs.empty() && !g.noUv && s_.materials[mat].hasTextures())  // Mitsuba's mesh.cpp without uv: (b1, b2)
+  if (g.uvs.empty() && s_.materials[mat].hasTextures())  // Mitsuba's mesh.cpp without uv: (b1, b2)
     for (size_t i = 0; i + 2 < g.indices.size(); i += 3) g.uvs.insert(g.uvs.end(), {{0, 1}, {1, 1}, {0, 0}});
   Mesh mesh;
   mesh.name = p.object().id;

@@ -12,7 +12,7 @@ gtest_discover_tests(test_readers TEST_FILTER "*Slow*" PROPERTIES LABELS slow DI
 
 # Mitsuba 3 reader (test_mitsuba.cpp): its own executable, as it compares images with imgcheck.
 if(TARGET sph_imgcheck)
-  add_executable(test_mitsuba test_mitsuba.cpp test_cross_format.cpp)
+  add_executable(test_mitsuba test_mitsuba.cpp test_cross_format.cpp test_rough_plastic_scene.cpp)
   target_link_libraries(test_mitsuba PRIVATE sph_renderer sph_imgcheck GTest::gtest GTest::gtest_main)
   target_compile_definitions(test_mitsuba PRIVATE SPH_SOURCE_DIR="${SPH_SOURCE_DIR}")
   gtest_discover_tests(test_mitsuba DISCOVERY_TIMEOUT 60)

@@ -6,7 +6,7 @@ add_library(sph_lobe_driver STATIC lobe_driver.cpp)
 target_link_libraries(sph_lobe_driver PUBLIC sph_renderer sph_testcommon)
 
 add_executable(test_lobes test_lobe_family.cpp test_lobe_sampling.cpp test_lobe_delta.cpp test_lobe_eval.cpp
-  test_mitsuba_lobes.cpp)
+  test_mitsuba_lobes.cpp test_rough_plastic.cpp)
 target_link_libraries(test_lobes PRIVATE sph_lobe_driver GTest::gtest GTest::gtest_main)
 # Test names containing "Slow" carry the `slow` label (skipped by the ASan pass).
 gtest_discover_tests(test_lobes TEST_FILTER "-*Slow*" DISCOVERY_TIMEOUT 60)
