@@ -1,5 +1,10 @@
 // loadScene: the reader of the file's extension (renderer/readers/readers.def), then the build,
 // reporting the phases to a progress callback.
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <filesystem>
 #include <stdexcept>
 
@@ -9,6 +14,36 @@
 #include "renderer/scene.h"
 
 namespace sph::render {
+
+namespace {
+
+// The scene's identity (EXR metadata, checkpoint and study keys): the reader's own digest (its
+// text, Mitsuba's parameters) folded with the bytes of every file the scene read, in the order
+// read, so that an edited mesh, texture or include changes it and nothing in it depends on the
+// process (addresses, padding). Read in 1 MiB chunks: a big mesh costs no second copy in memory.
+std::string sceneIdentity(const Scene& s) {
+  uint64_t h = readers::hashBytes(0, s.hash);
+  std::string chunk;
+  for (const std::string& file : s.inputs) {
+    // Only regular files: the readers refused the others, and a FIFO must not block here.
+    const int fd = ::open(file.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) throw std::runtime_error(file + ":0: cannot read it again to identify the scene");
+    struct stat st {};
+    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+      ::close(fd);
+      continue;
+    }
+    for (;;) {
+      chunk = readers::readUpTo(fd, size_t(1) << 20);
+      if (chunk.empty()) break;
+      h = readers::hashBytes(h, chunk);
+    }
+    ::close(fd);
+  }
+  return readers::hashHex(h);
+}
+
+}  // namespace
 
 std::shared_ptr<const Scene> loadScene(const std::string& path) { return loadScene(path, {}, {}); }
 
@@ -38,6 +73,9 @@ std::shared_ptr<const Scene> loadScene(const std::string& path, const SceneParam
                                readers::knownExtensions() + ")");
     scene = reader->read(path);
   }
+  if (std::find(scene->inputs.begin(), scene->inputs.end(), path) == scene->inputs.end())
+    scene->inputs.insert(scene->inputs.begin(), path);
+  scene->hash = sceneIdentity(*scene);
   scene->build(progress);
   return scene;
 }

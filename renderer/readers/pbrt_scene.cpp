@@ -1547,75 +1547,14 @@ void Builder::finish() {
   s_.fileSettings.summary = line;
 }
 
-// The scene's identity: FNV-1a over what was built (geometry, materials, lights, camera, size).
-std::string hashOfBuilt(const Scene& scene, uint64_t salt) {
-  uint64_t h = 0xcbf29ce484222325ull ^ salt;
-  auto bytes = [&](const void* p, size_t n) {
-    const auto* c = static_cast<const unsigned char*>(p);
-    for (size_t i = 0; i < n; ++i) h = (h ^ c[i]) * 0x100000001b3ull;
-  };
-  for (const Mesh& m : scene.meshes) {
-    bytes(m.positions.data(), m.positions.size() * sizeof(V3));
-    bytes(m.normals.data(), m.normals.size() * sizeof(V3));
-    bytes(m.indices.data(), m.indices.size() * sizeof(uint32_t));
-    bytes(m.materials.data(), m.materials.size() * sizeof(uint32_t));
-  }
-  for (const Material& m : scene.materials) {
-    bytes(&m.params, sizeof m.params);
-    bytes(&m.emission, sizeof m.emission);
-    const uint8_t flags = uint8_t(m.twoSidedEmission);
-    bytes(&flags, 1);
-  }
-  for (const Sphere& sp : scene.spheres) {  // field by field: the struct has padding
-    bytes(&sp.center, sizeof sp.center), bytes(&sp.radius, sizeof sp.radius), bytes(&sp.material, sizeof sp.material);
-    if (sp.partial)
-      for (float f : {sp.zMin, sp.zMax, sp.phiMax, sp.axisX.x, sp.axisX.y, sp.axisX.z, sp.axisZ.x, sp.axisZ.y, sp.axisZ.z})
-        bytes(&f, sizeof f);
-  }
-  for (const Disk& dk : scene.disks) {  // field by field: the struct has padding
-    bytes(dk.toWorld, sizeof dk.toWorld);
-    for (float f : {dk.radius, dk.innerRadius, dk.height, dk.phiMax, dk.n.x, dk.n.y, dk.n.z}) bytes(&f, sizeof f);
-    bytes(&dk.material, sizeof dk.material);
-  }
-  for (const Prototype& p : scene.prototypes)
-    for (const Mesh& m : p.meshes) {
-      bytes(m.positions.data(), m.positions.size() * sizeof(V3));
-      bytes(m.normals.data(), m.normals.size() * sizeof(V3));
-      bytes(m.indices.data(), m.indices.size() * sizeof(uint32_t));
-      bytes(m.materials.data(), m.materials.size() * sizeof(uint32_t));
-    }
-  for (const Instance& in : scene.instances) {
-    bytes(&in.prototype, sizeof in.prototype);
-    bytes(&in.xfm[0][0], sizeof in.xfm);
-  }
-  for (const PointLight& pl : scene.pointLights) bytes(&pl, sizeof pl);
-  for (const SpotLight& pl : scene.spotLights) bytes(&pl, sizeof pl);
-  for (const DistantLight& pl : scene.distantLights) bytes(&pl, sizeof pl);
-  const Camera& c = scene.camera;
-  for (V3 v : {c.position, c.axisX, c.axisY, c.axisZ, scene.envRadiance}) bytes(&v, sizeof v);
-  if (scene.envMap) bytes(scene.envMap->texels().rgb.data(), scene.envMap->texels().rgb.size() * sizeof(float));
-  for (const Mesh& m : scene.meshes) bytes(m.uvs.data(), m.uvs.size() * sizeof(tex::TexCoord));
-  bytes(&c.fovDeg, sizeof c.fovDeg);
-  bytes(&c.filter.rx, sizeof(float));
-  bytes(&c.filter.ry, sizeof(float));
-  bytes(c.filter.name.data(), c.filter.name.size());
-  bytes(&scene.width, sizeof(int));
-  bytes(&scene.height, sizeof(int));
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
-}
-
 }  // namespace
 
 std::shared_ptr<Scene> loadPbrtScene(const std::string& path) {
   auto scene = std::make_shared<Scene>();
   scene->path = path;
   Builder b(*scene, fs::path(path).parent_path().string());
-  uint64_t directives = 0;
   const std::string* lastFile = nullptr;
   parseFile(path, [&](Directive& d) {
-    ++directives;
     if (d.loc.file && d.loc.file.get() != lastFile) {  // the main file and every Include / Import
       lastFile = d.loc.file.get();
       if (std::find(scene->inputs.begin(), scene->inputs.end(), *lastFile) == scene->inputs.end())
@@ -1624,7 +1563,7 @@ std::shared_ptr<Scene> loadPbrtScene(const std::string& path) {
     b.directive(d);
   });
   b.finish();
-  scene->hash = hashOfBuilt(*scene, directives);
+  scene->hash = "pbrt-v4";  // with the bytes of every file read (loadScene)
   return scene;
 }
 
@@ -1648,7 +1587,8 @@ std::shared_ptr<Scene> loadPlyModel(const std::string& path) {
   if (m.skippedFaces)
     scene->warnings.push_back(path + ": ignored " + std::to_string(m.skippedFaces) + " face(s) that are neither triangles nor quads");
   readers::frameBareModel(*scene);
-  scene->hash = hashOfBuilt(*scene, 0);
+  scene->inputs.push_back(path);
+  scene->hash = "ply model";  // with the file's bytes (loadScene)
   return scene;
 }
 
