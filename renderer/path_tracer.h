@@ -84,9 +84,55 @@ class PathTracer {
     tanHalf_ = std::tan(0.5f * fov);
   }
 
+  // Whether samplePacket() may trace packets: Embree calls the user geometry's functions (spheres,
+  // disks) with single rays only.
+  bool packets() const { return packets_; }
+
   // Radiance of sample i of pixel (x, y) of a w x h image (ps: made for that image size and spp).
   template <class Tr>
   V3 sample(PixelSampler& dirs, PathSampler& ps, int x, int y, int w, int h, int i, uint64_t& rays, Tr& tr) const {
+    Path path = cameraPath(ps, x, y, w, h, i);
+    Hit hit;
+    ++rays;
+    const bool found = rays_.intersect(path.org, path.dir, hit);
+    return follow(dirs, ps, i, path, hit, found, rays, tr);
+  }
+
+  static constexpr int kPacket = RayQuery<F>::kPacket;
+  // The radiances L[0, n) of samples [i0, i0 + n) of pixel (x, y), n <= kPacket, as sample()
+  // gives them: the camera rays are traced as one packet, then each path is followed alone, in
+  // sample order (the order the pixel's direction stream is drawn in).
+  void samplePacket(PixelSampler& dirs, PathSampler& ps, int x, int y, int w, int h, int i0, int n, V3* L,
+                    uint64_t& rays) const {
+    Path path[kPacket];
+    V3 org[kPacket], dir[kPacket];
+    Hit hit[kPacket];
+    bool found[kPacket];
+    for (int j = 0; j < n; ++j) {
+      path[j] = cameraPath(ps, x, y, w, h, i0 + j);
+      org[j] = path[j].org, dir[j] = path[j].dir;
+    }
+    rays_.intersectPacket(org, dir, n, hit, found);
+    rays += uint64_t(n);
+    NoTrace quiet;
+    for (int j = 0; j < n; ++j) {
+      ps.startPixelSample(x, y, uint32_t(i0 + j));
+      L[j] = follow(dirs, ps, i0 + j, path[j], hit[j], found[j], rays, quiet);
+    }
+  }
+
+ private:
+  struct Path {
+    V3 org, dir;
+    V3 beta{1.0f}, L{0.0f};
+    bool specular = true;  // previous bounce was a delta lobe (or the camera)
+    float prevPdf = 0;     // solid-angle pdf of the previous BSDF sample (for MIS)
+    V3 prevP{0.f};         // the previous vertex (where NEE ran; for solid-angle light pdfs)
+    V3 prevN{0.f};         // its shading normal (the light BVH's importance depends on it)
+  };
+
+  // The camera ray of sample i of pixel (x, y); starts the path sampler's sample.
+  Path cameraPath(PathSampler& ps, int x, int y, int w, int h, int i) const {
     ps.startPixelSample(x, y, uint32_t(i));
     const Float2 jitter = ps.getPixel2D();
     const PixelFilter& filter = s_.camera.filter;
@@ -97,12 +143,19 @@ class PathTracer {
     const float sx = portrait ? 1.0f : float(w) / float(h), sy = portrait ? float(h) / float(w) : 1.0f;
     const float px = (2.0f * (float(x) + ju) / float(w) - 1.0f) * tanHalf_ * sx;
     const float py = (1.0f - 2.0f * (float(y) + jv) / float(h)) * tanHalf_ * sy;
-    Path path{s_.camera.position, normalize(fwd_ + px * right_ + py * up_)};
+    return Path{s_.camera.position, normalize(fwd_ + px * right_ + py * up_)};
+  }
+
+  // The path from its first hit (found: the camera ray hit something) to its end; its radiance.
+  template <class Tr>
+  V3 follow(PixelSampler& dirs, PathSampler& ps, int i, Path& path, Hit& hit, bool found, uint64_t& rays, Tr& tr) const {
     for (int depth = 0;; ++depth) {
       const BounceRng br{&ps, depth};
-      Hit hit;
-      ++rays;
-      if (!rays_.intersect(path.org, path.dir, hit)) {
+      if (depth > 0) {
+        ++rays;
+        found = rays_.intersect(path.org, path.dir, hit);
+      }
+      if (!found) {
         addEnvironment(path, depth, tr);
         break;
       }
@@ -144,16 +197,6 @@ class PathTracer {
     return path.L;
   }
 
- private:
-  struct Path {
-    V3 org, dir;
-    V3 beta{1.0f}, L{0.0f};
-    bool specular = true;  // previous bounce was a delta lobe (or the camera)
-    float prevPdf = 0;     // solid-angle pdf of the previous BSDF sample (for MIS)
-    V3 prevP{0.f};         // the previous vertex (where NEE ran; for solid-angle light pdfs)
-    V3 prevN{0.f};         // its shading normal (the light BVH's importance depends on it)
-  };
-
   const Scene& s_;
   const Method& m_;
   int maxDepth_;
@@ -162,6 +205,7 @@ class PathTracer {
   LightSampler<F> lights_;
   V3 fwd_, right_, up_;
   float tanHalf_;
+  bool packets_ = s_.spheres.empty() && s_.disks.empty();
 
   V3 shadingNormal(const Hit& hit, V3 wo, bool front, V3 nGeo) const {
     if constexpr (E::kSmoothShading) {

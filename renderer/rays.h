@@ -57,6 +57,44 @@ class RayQuery {
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
     rtcIntersect1(s_.rtc, &ctx, &rh);
+    return toHit(rh, hit);
+  }
+
+  // The closest hits of n <= kPacket rays in one packet query: for coherent rays (the camera
+  // rays of one pixel's samples start at one point and pass through one pixel) one traversal of
+  // the BVH serves all of them. Each ray's hit is the single-ray query's, bit for bit (Embree's
+  // packet and single-ray triangle tests evaluate the same expressions per ray; the golden
+  // images check it). found[j]: ray j hit something.
+  static constexpr int kPacket = 8;
+  void intersectPacket(const V3* o, const V3* d, int n, Hit* hit, bool* found) const {
+    alignas(32) int valid[kPacket];
+    alignas(32) RTCRayHit8 rh;
+    for (int j = 0; j < kPacket; ++j) {
+      const int k = j < n ? j : 0;  // idle lanes repeat ray 0 (finite data; masked off by `valid`)
+      valid[j] = j < n ? -1 : 0;
+      rh.ray.org_x[j] = o[k].x, rh.ray.org_y[j] = o[k].y, rh.ray.org_z[j] = o[k].z;
+      rh.ray.dir_x[j] = d[k].x, rh.ray.dir_y[j] = d[k].y, rh.ray.dir_z[j] = d[k].z;
+      rh.ray.tnear[j] = 0, rh.ray.tfar[j] = INFINITY, rh.ray.time[j] = 0, rh.ray.mask[j] = ~0u, rh.ray.id[j] = 0;
+      rh.ray.flags[j] = 0;
+      rh.hit.geomID[j] = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.instID[0][j] = RTC_INVALID_GEOMETRY_ID;
+    }
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    rtcIntersect8(valid, s_.rtc, &ctx, &rh);
+    for (int j = 0; j < n; ++j) {
+      RTCRayHit one;
+      one.ray.tfar = rh.ray.tfar[j];
+      one.hit.Ng_x = rh.hit.Ng_x[j], one.hit.Ng_y = rh.hit.Ng_y[j], one.hit.Ng_z = rh.hit.Ng_z[j];
+      one.hit.u = rh.hit.u[j], one.hit.v = rh.hit.v[j];
+      one.hit.primID = rh.hit.primID[j], one.hit.geomID = rh.hit.geomID[j], one.hit.instID[0] = rh.hit.instID[0][j];
+      found[j] = toHit(one, hit[j]);
+    }
+  }
+
+  // The surface point of a single-ray query's result (false: the ray missed).
+  bool toHit(const RTCRayHit& rh, Hit& hit) const {
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
     hit.t = rh.ray.tfar;
     if (rh.hit.instID[0] != RTC_INVALID_GEOMETRY_ID) return instanceHit(rh, hit);

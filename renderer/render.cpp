@@ -191,7 +191,6 @@ constexpr int kTile = 8;  // 8x8: a short tail when the last tiles run (2 cores,
 template <uint32_t F, bool MIS>
 bool renderTile(Job& job, const PathTracer<F, MIS>& pt, PixelSampler& dirs, PathSampler& ps, int t,
                 std::atomic<bool>& stop, TileStats& ts) {
-  NoTrace quiet;
   const int tx = (job.w + kTile - 1) / kTile;
   const int x0 = (t % tx) * kTile, y0 = job.row0 + (t / tx) * kTile;
   for (int y = y0; y < std::min(y0 + kTile, job.row0 + job.rows); ++y)
@@ -205,13 +204,23 @@ bool renderTile(Job& job, const PathTracer<F, MIS>& pt, PixelSampler& dirs, Path
       const uint64_t local = pix - uint64_t(job.row0) * uint64_t(job.w);  // index in the rendered rows
       double* acc = job.sum->data() + 6 * local;
       uint32_t n = 0;
-      for (int i = 0; i < job.st.spp; ++i) {
-        const V3 L = pt.sample(dirs, ps, x, y, job.w, job.h, i, ts.rays, quiet);
-        if (accumulate(acc, L)) {
-          ++n;
+      constexpr int kPacket = PathTracer<F, MIS>::kPacket;
+      for (int i0 = 0; i0 < job.st.spp; i0 += kPacket) {
+        V3 L[kPacket];
+        const int m = std::min(kPacket, job.st.spp - i0);
+        if (pt.packets()) {
+          pt.samplePacket(dirs, ps, x, y, job.w, job.h, i0, m, L, ts.rays);
         } else {
-          ++ts.nonFinite;
-          if (ts.bad.size() < 32) ts.bad.push_back({x, y, i});
+          NoTrace quiet;
+          for (int j = 0; j < m; ++j) L[j] = pt.sample(dirs, ps, x, y, job.w, job.h, i0 + j, ts.rays, quiet);
+        }
+        for (int j = 0; j < m; ++j) {  // in sample order: the sums are the same doubles for any packet size
+          if (accumulate(acc, L[j])) {
+            ++n;
+          } else {
+            ++ts.nonFinite;
+            if (ts.bad.size() < 32) ts.bad.push_back({x, y, i0 + j});
+          }
         }
       }
       ts.paths += uint64_t(job.st.spp);
