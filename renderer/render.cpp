@@ -208,7 +208,7 @@ bool renderTile(Job& job, const PathTracer<F, MIS>& pt, PixelSampler& dirs, Path
       for (int i0 = 0; i0 < job.st.spp; i0 += kPacket) {
         V3 L[kPacket];
         const int m = std::min(kPacket, job.st.spp - i0);
-        if (pt.packets()) {
+        if (pt.packets() && m > 1) {  // a packet of one ray would cost more than the single-ray query
           pt.samplePacket(dirs, ps, x, y, job.w, job.h, i0, m, L, ts.rays);
         } else {
           NoTrace quiet;
