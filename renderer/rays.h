@@ -63,8 +63,9 @@ class RayQuery {
   // The closest hits of n <= kPacket rays in one packet query: for coherent rays (the camera
   // rays of one pixel's samples start at one point and pass through one pixel) one traversal of
   // the BVH serves all of them. Each ray's hit is the single-ray query's, bit for bit (Embree's
-  // packet and single-ray triangle tests evaluate the same expressions per ray; the golden
-  // images check it). found[j]: ray j hit something.
+  // packet and single-ray triangle tests evaluate the same expressions per ray; tests RayPackets
+  // and GoldenImages check it). Triangles and instances only: the user geometry (spheres, disks)
+  // takes single rays. found[j]: ray j hit something.
   static constexpr int kPacket = 8;
   void intersectPacket(const V3* o, const V3* d, int n, Hit* hit, bool* found) const {
     alignas(32) int valid[kPacket];
