@@ -235,6 +235,10 @@ class Data {
     return p;
   }
   bool swap() const { return swap_; }
+  // Bulk reads: the bytes from the read position on, and a move past n of them (checked by the
+  // caller against remaining()).
+  const char* cursor() const { return b_.data() + pos_; }
+  void advance(size_t n) { pos_ += n; }
 
  private:
   // The next value as T (double or int64_t): binary in the file's byte order, or an ASCII token
@@ -304,6 +308,46 @@ void checkCounts(const std::string& file, const Header& h, size_t dataBytes) {
   }
 }
 
+uint32_t bswap(uint32_t v) { return __builtin_bswap32(v); }
+
+// Binary vertices whose used properties are all float and no property is a list: whole rows at a
+// time. Positions alone (x y z, 12 bytes a row, as most writers store them) are one block copy
+// (and a byte swap per value for the other byte order); other rows copy each used float from its
+// offset. The values are the file's floats bit for bit, as the per-value reads gave them.
+bool readFloatVertices(Data& d, const Element& e, PlyMesh& m, bool normals, bool uv) {
+  size_t stride = 0, offset[kSlots] = {};
+  for (const Property& p : e.props) {
+    if (p.list || (p.slot != kNone && p.type != Type::F32)) return false;
+    if (p.slot != kNone) offset[p.slot] = stride;
+    stride += sizeOf(p.type);
+  }
+  if (stride == 0 || d.remaining() / stride < e.count) return false;  // the general path says where it ends
+  const char* base = d.cursor();
+  const bool swap = d.swap();
+  auto get = [&](const char* row, Slot s) {
+    uint32_t u;
+    std::memcpy(&u, row + offset[s], 4);
+    return std::bit_cast<float>(swap ? bswap(u) : u);
+  };
+  static_assert(sizeof(V3) == 12);
+  if (stride == 12 && offset[kX] == 0 && offset[kY] == 4 && offset[kZ] == 8) {
+    if (!swap) {
+      std::memcpy(static_cast<void*>(m.positions.data()), base, 12 * e.count);
+    } else {
+      for (uint64_t i = 0; i < e.count; ++i) m.positions[i] = {get(base + 12 * i, kX), get(base + 12 * i, kY), get(base + 12 * i, kZ)};
+    }
+  } else {
+    for (uint64_t i = 0; i < e.count; ++i) {
+      const char* row = base + i * stride;
+      m.positions[i] = {get(row, kX), get(row, kY), get(row, kZ)};
+      if (normals) m.normals[i] = {get(row, kNx), get(row, kNy), get(row, kNz)};
+      if (uv) m.uv[2 * i] = get(row, kU), m.uv[2 * i + 1] = get(row, kV);
+    }
+  }
+  d.advance(stride * e.count);
+  return true;
+}
+
 void readVertices(Data& d, const Element& e, PlyMesh& m) {
   bool has[kSlots] = {};
   for (const Property& p : e.props)
@@ -313,6 +357,7 @@ void readVertices(Data& d, const Element& e, PlyMesh& m) {
   m.positions.resize(e.count);
   if (normals) m.normals.resize(e.count);
   if (uv) m.uv.resize(2 * e.count);
+  if (!d.ascii() && readFloatVertices(d, e, m, normals, uv)) return;
   bool fixed = !d.ascii();
   size_t stride = 0;
   for (const Property& p : e.props) fixed = fixed && !p.list, stride += sizeOf(p.type);
@@ -348,12 +393,49 @@ void addFace(const uint32_t* f, int64_t n, PlyMesh& m) {
   else m.quads.insert(m.quads.end(), {f[0], f[1], f[2], f[3]});
 }
 
+[[noreturn]] void indexOutOfRange(const Data& d, const Element& e, uint64_t i, int64_t idx, uint64_t nVertices) {
+  throw std::runtime_error(d.where(e, i) + ": vertex index " + std::to_string(idx) + " out of range (" +
+                           std::to_string(nVertices) + " vertices)");
+}
+
+// Binary faces of the usual layout, the one property 'vertex_indices' as a uchar count and 32-bit
+// indices: face by face without a per-value type switch (the same checks, the same messages).
+// Stops at the first face it does not take (another count than 3 or 4, or one the rest of the
+// file does not hold), which the general path then reads; returns the faces taken.
+uint64_t readUsualFaces(Data& d, const Element& e, uint64_t nVertices, PlyMesh& m) {
+  if (d.ascii() || e.props.size() != 1 || !e.isIndexList(e.props[0]) || e.props[0].countType != Type::U8 ||
+      (e.props[0].type != Type::I32 && e.props[0].type != Type::U32))
+    return 0;
+  const bool isSigned = e.props[0].type == Type::I32, swap = d.swap();
+  const char* p = d.cursor();
+  const char* const end = p + d.remaining();
+  uint64_t i = 0;
+  for (; i < e.count; ++i) {
+    if (p == end) break;
+    const unsigned n = uint8_t(*p);
+    if ((n != 3 && n != 4) || size_t(end - p) < 1 + 4 * size_t(n)) break;
+    uint32_t f[4];
+    std::memcpy(f, p + 1, 4 * size_t(n));
+    for (unsigned k = 0; k < n; ++k) {
+      const uint32_t u = swap ? bswap(f[k]) : f[k];
+      const int64_t idx = isSigned ? int64_t(int32_t(u)) : int64_t(u);
+      if (idx < 0 || uint64_t(idx) >= nVertices) indexOutOfRange(d, e, i, idx, nVertices);
+      f[k] = u;
+    }
+    addFace(f, n, m);
+    p += 1 + 4 * size_t(n);
+  }
+  d.advance(size_t(p - d.cursor()));
+  return i;
+}
+
 void readFaces(Data& d, const Element& e, uint64_t nVertices, PlyMesh& m, size_t& skipped) {
   const bool any = std::any_of(e.props.begin(), e.props.end(), [&](const Property& p) { return e.isIndexList(p); });
   if (!any) throw std::runtime_error("element 'face' has no list property 'vertex_indices'");
   m.indices.reserve(3 * std::min<uint64_t>(e.count, d.remaining() / 2 + 1));
+  const uint64_t first = readUsualFaces(d, e, nVertices, m);
   uint32_t f[4];
-  for (uint64_t i = 0; i < e.count; ++i) {
+  for (uint64_t i = first; i < e.count; ++i) {
     for (const Property& p : e.props) {
       if (!p.list) {
         d.skip(p.type, e, i);

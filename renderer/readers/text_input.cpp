@@ -3,6 +3,7 @@
 #include "common/strings.h"
 
 #include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -10,7 +11,9 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <new>
 #include <stdexcept>
+#include <utility>
 
 #include "common/hash.h"
 #include "samplers/hash.h"
@@ -30,9 +33,13 @@ std::string fmtNum(double v) {
   return b;
 }
 
-// Size caps of the text inputs (docs/renderer.md, "Input limits"). Geometry beyond a few hundred
+namespace {
 
-std::string readText(const std::string& path, const char* what, const char* article, uint64_t cap) {
+// Reads the regular file `path` into s (std::string or TextBuffer: size(), data(), resize(n)
+// keeping the bytes), checked as readText says; returns how many leading bytes are a UTF-8
+// byte-order mark (0 or 3), which the caller drops.
+template <class Buffer>
+size_t readTextInto(const std::string& path, const char* what, const char* article, uint64_t cap, Buffer& s) {
   const std::string aWhat = std::string(article) + " " + what;
   // O_NONBLOCK: opening a FIFO for reading must not wait for a writer.
   const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
@@ -52,7 +59,7 @@ std::string readText(const std::string& path, const char* what, const char* arti
   if (uint64_t(st.st_size) > cap)
     failFile(path, std::string(what) + " is " + std::to_string(st.st_size) + " bytes; the limit is " +
                        std::to_string(cap) + " bytes");
-  std::string s(size_t(st.st_size), '\0');
+  s.resize(size_t(st.st_size));
   size_t got = 0;
   while (true) {  // the file may change while read: never past the cap
     if (got == s.size()) {
@@ -66,18 +73,66 @@ std::string readText(const std::string& path, const char* what, const char* arti
     got += size_t(n);
   }
   s.resize(got);
-  if (s.size() > cap) failFile(path, std::string(what) + " is larger than the limit of " + std::to_string(cap) + " bytes");
-  if (s.size() >= 2 && ((s[0] == '\xff' && s[1] == '\xfe') || (s[0] == '\xfe' && s[1] == '\xff')))
+  const std::string_view v(s.data(), s.size());
+  if (v.size() > cap) failFile(path, std::string(what) + " is larger than the limit of " + std::to_string(cap) + " bytes");
+  if (v.size() >= 2 && ((v[0] == '\xff' && v[1] == '\xfe') || (v[0] == '\xfe' && v[1] == '\xff')))
     failFile(path, std::string(what) + " is UTF-16 or UTF-32 text; save it as UTF-8");
-  if (s.size() >= 3 && s.compare(0, 3, "\xef\xbb\xbf") == 0) s.erase(0, 3);
-  if (const size_t z = s.find('\0'); z != std::string::npos)
-    failAt(path, 1 + int(std::count(s.begin(), s.begin() + long(z), '\n')),
+  const size_t bom = v.substr(0, 3) == "\xef\xbb\xbf" ? 3 : 0;
+  if (const size_t z = v.find('\0', bom); z != std::string_view::npos)
+    failAt(path, 1 + int(std::count(v.begin() + std::ptrdiff_t(bom), v.begin() + std::ptrdiff_t(z), '\n')),
            std::string("NUL byte: not a text file (") + what + " must be UTF-8 text)");
+  return bom;
+}
+
+}  // namespace
+
+std::string readText(const std::string& path, const char* what, const char* article, uint64_t cap) {
+  std::string s;
+  if (const size_t bom = readTextInto(path, what, article, cap, s)) s.erase(0, bom);
   return s;
 }
 
+TextBuffer readTextBuffer(const std::string& path, const char* what, const char* article, uint64_t cap) {
+  TextBuffer b;
+  b.begin_ = readTextInto(path, what, article, cap, b);
+  return b;
+}
+
+TextBuffer::TextBuffer(TextBuffer&& o) noexcept
+    : data_(std::exchange(o.data_, nullptr)), size_(std::exchange(o.size_, 0)), mapped_(std::exchange(o.mapped_, 0)),
+      begin_(std::exchange(o.begin_, 0)) {}
+
+TextBuffer& TextBuffer::operator=(TextBuffer&& o) noexcept {
+  if (this != &o) {
+    if (data_) ::munmap(data_, mapped_);
+    data_ = std::exchange(o.data_, nullptr), size_ = std::exchange(o.size_, 0);
+    mapped_ = std::exchange(o.mapped_, 0), begin_ = std::exchange(o.begin_, 0);
+  }
+  return *this;
+}
+
+TextBuffer::~TextBuffer() {
+  if (data_) ::munmap(data_, mapped_);
+}
+
+void TextBuffer::resize(size_t n) {
+  if (n > mapped_) {
+    const size_t page = size_t(::sysconf(_SC_PAGESIZE));
+    const size_t want = (n + 65536 + page - 1) / page * page;  // room for the read that sees the end
+    void* p = data_ ? ::mremap(data_, mapped_, want, MREMAP_MAYMOVE)
+                    : ::mmap(nullptr, want, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (p == MAP_FAILED) throw std::bad_alloc();
+    data_ = static_cast<char*>(p), mapped_ = want;
+    adviseHugePages(data_, mapped_);
+  }
+  size_ = n;
+}
+
 std::string readUpTo(int fd, size_t size) {
-  std::string s(size, '\0');
+  std::string s;
+  s.reserve(size);
+  if (size >= kOwnMappingBytes) adviseHugePages(s.data(), s.capacity());
+  s.resize(size);
   size_t got = 0;
   while (got < s.size()) {
     const ssize_t r = ::read(fd, s.data() + got, s.size() - got);
@@ -89,7 +144,16 @@ std::string readUpTo(int fd, size_t size) {
   return s;
 }
 
-uint64_t hashBytes(uint64_t h, const std::string& s) {
+void adviseHugePages(const void* p, size_t bytes) {
+  // Only buffers that are mappings of their own: advice on heap memory would outlive the buffer
+  // and give later small allocations there 2 MiB pages.
+  constexpr uintptr_t kHuge = uintptr_t(2) << 20;
+  if (bytes < 2 * kHuge) return;
+  const uintptr_t a = (uintptr_t(p) + kHuge - 1) & ~(kHuge - 1), b = (uintptr_t(p) + bytes) & ~(kHuge - 1);
+  if (b > a) ::madvise(reinterpret_cast<void*>(a), b - a, MADV_HUGEPAGE);  // advice: a refusal changes nothing
+}
+
+uint64_t hashBytes(uint64_t h, std::string_view s) {
   // FNV-1a over the bytes, folded through splitmix so the digest mixes well.
   const uint64_t f = sph::fnv1a64(s);
   return sph::mix64(h ^ f ^ sph::mix64(s.size()));
@@ -104,13 +168,7 @@ std::string hashHex(uint64_t h) {
 
 std::vector<std::string_view> words(std::string_view s) {
   std::vector<std::string_view> out;
-  for (size_t i = 0; i < s.size();) {
-    const size_t a = s.find_first_not_of(" \t", i);
-    if (a == std::string_view::npos) break;
-    const size_t b = std::min(s.find_first_of(" \t", a), s.size());
-    out.push_back(s.substr(a, b - a));
-    i = b;
-  }
+  for (std::string_view w = nextWord(s); !w.empty(); w = nextWord(s)) out.push_back(w);
   return out;
 }
 

@@ -2,7 +2,9 @@
 // bounded reading of text inputs, the statement splitter of the line-based formats (OBJ, MTL) and
 // a per-file warning cap. Format and input limits documented in docs/renderer.md.
 #pragma once
+#include <algorithm>
 #include <cstdint>
+#include <cstring>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -31,12 +33,54 @@ std::string fmtNum(double v);
 // parsers would read them differently and neither as the user meant). `what` names the kind of
 // file in messages ("OBJ file"), `article` its article ("an").
 std::string readText(const std::string& path, const char* what, const char* article, uint64_t cap);
+// Text bytes in anonymous memory of their own (a mapping of their own, huge pages advised; the
+// memory returns to the system when the buffer goes): what readTextBuffer reads a big text into.
+class TextBuffer {
+ public:
+  TextBuffer() = default;
+  TextBuffer(TextBuffer&& o) noexcept;
+  TextBuffer& operator=(TextBuffer&& o) noexcept;
+  TextBuffer(const TextBuffer&) = delete;
+  TextBuffer& operator=(const TextBuffer&) = delete;
+  ~TextBuffer();
+  std::string_view view() const { return {data_ + begin_, size_ - begin_}; }
+  // The whole mapping's bytes (with a byte-order mark, if any) while it is read.
+  char* data() { return data_; }
+  const char* data() const { return data_; }
+  size_t size() const { return size_; }
+  void resize(size_t n);  // keeps the bytes
+
+ private:
+  friend TextBuffer readTextBuffer(const std::string&, const char*, const char*, uint64_t);
+  char* data_ = nullptr;
+  size_t size_ = 0, mapped_ = 0, begin_ = 0;  // begin_: after the byte-order mark
+};
+// readText into a TextBuffer (no copy of a 1 GiB OBJ through the heap).
+TextBuffer readTextBuffer(const std::string& path, const char* what, const char* article, uint64_t cap);
 // At most `size` bytes from the open file descriptor (a read interrupted by a signal is retried;
 // an error or the end of the file ends it early): what the binary and pbrt-v4 readers load.
 std::string readUpTo(int fd, size_t size);
 
+// Asks the kernel for transparent huge pages (2 MiB) in the whole pages of [p, p + bytes) where it
+// offers them on request (Linux's "madvise" mode): the first touch of a 4 KiB page costs about as
+// much as parsing its bytes on a virtual machine, and a big mesh's text and arrays are touched
+// once each. [p, p + bytes) must be a mapping of its own (a TextBuffer, or a heap block of at least
+// kOwnMappingBytes). Below 4 MiB, and where the kernel declines, nothing changes.
+void adviseHugePages(const void* p, size_t bytes);
+// glibc's malloc serves a block of at least this size by a mapping of its own (its largest
+// dynamic mmap threshold, DEFAULT_MMAP_THRESHOLD_MAX on 64-bit systems).
+inline constexpr size_t kOwnMappingBytes = size_t(32) << 20;
+// v.reserve(n), with huge pages advised for the new buffer (before any of it is touched) when it
+// is a mapping of its own.
+template <class T>
+void reserveHuge(std::vector<T>& v, size_t n) {
+  if (n <= v.capacity()) return;
+  v.reserve(n);
+  if (v.capacity() * sizeof(T) >= kOwnMappingBytes) adviseHugePages(v.data(), v.capacity() * sizeof(T));
+}
+
 // The scene digest: folds the bytes of one more input file into h.
-uint64_t hashBytes(uint64_t h, const std::string& s);
+uint64_t hashBytes(uint64_t h, std::string_view s);
 // The digest as the scene stores it (16 hex digits).
 std::string hashHex(uint64_t h);
 
@@ -45,28 +89,56 @@ struct Statement {
   int line;
   std::string_view text;  // the line without leading blanks; starts with the keyword
   std::string_view key;
-  std::string_view rest;  // after the keyword and one separator (what tinyobjloader parses)
+  std::string_view rest;  // after the keyword and one separator
 };
 
 // Calls fn(statement) for every non-blank, non-comment line of an OBJ or MTL text. Lines end at
 // "\n", "\r\n" or a lone "\r", as tinyobjloader splits them (a validator that kept "#...\rf 1 2 3"
 // as one comment line let tinyobjloader parse a face it had never checked); words are separated
-// by spaces and tabs only, as in tinyobjloader. The validators and tinyobjloader see the same
-// bytes through this one splitter, so they cannot disagree on what a line is.
+// by spaces and tabs only, as in tinyobjloader. The OBJ reader and the MTL validator both read
+// through this one splitter, and tinyobjloader's MTL reader gets the very bytes validated, so they
+// cannot disagree on what a line is. Each line end is found by memchr from a remembered position,
+// so every byte is scanned about once whatever the line ends.
 template <class Fn>
-void forEachStatement(const std::string& text, Fn fn) {
+void forEachStatement(std::string_view text, Fn fn) {
+  const char* const base = text.data();
+  const size_t size = text.size();
+  size_t nextLf = 0, nextCr = 0;  // the next '\n' and '\r' at or after where they were last searched
+  bool lfKnown = false, crKnown = false;
+  auto find = [&](size_t from, char c, size_t& at, bool& known) {
+    if (known && at >= from) return;
+    const void* q = std::memchr(base + from, c, size - from);
+    at = q ? size_t(static_cast<const char*>(q) - base) : size;
+    known = true;
+  };
   int ln = 0;
-  for (size_t pos = 0; pos < text.size();) {
-    const size_t end = std::min(text.find_first_of("\r\n", pos), text.size());
-    std::string_view line(text.data() + pos, end - pos);
-    pos = end == text.size() ? end : end + ((text[end] == '\r' && end + 1 < text.size() && text[end + 1] == '\n') ? 2 : 1);
+  for (size_t pos = 0; pos < size;) {
+    find(pos, '\n', nextLf, lfKnown);
+    find(pos, '\r', nextCr, crKnown);
+    const size_t end = std::min(nextLf, nextCr);
+    std::string_view line(base + pos, end - pos);
+    pos = end == size ? end : end + ((base[end] == '\r' && end + 1 < size && base[end + 1] == '\n') ? 2 : 1);
     ++ln;
-    const size_t a = line.find_first_not_of(" \t");
-    if (a == std::string_view::npos || line[a] == '#') continue;
+    size_t a = 0;
+    while (a < line.size() && (line[a] == ' ' || line[a] == '\t')) ++a;
+    if (a == line.size() || line[a] == '#') continue;
     line.remove_prefix(a);
-    const size_t k = std::min(line.find_first_of(" \t"), line.size());
+    size_t k = 0;
+    while (k < line.size() && line[k] != ' ' && line[k] != '\t') ++k;
     fn(Statement{ln, line, line.substr(0, k), line.substr(std::min(k + 1, line.size()))});
   }
+}
+
+// The next blank-separated word of s (spaces and tabs), removed from s with the blanks before
+// it; empty at the end.
+inline std::string_view nextWord(std::string_view& s) {
+  size_t a = 0;
+  while (a < s.size() && (s[a] == ' ' || s[a] == '\t')) ++a;
+  size_t b = a;
+  while (b < s.size() && s[b] != ' ' && s[b] != '\t') ++b;
+  const std::string_view w = s.substr(a, b - a);
+  s.remove_prefix(b);
+  return w;
 }
 
 // The blank-separated words of s (spaces and tabs).

@@ -3,7 +3,7 @@
 if(NOT TARGET sph_renderer)
   return()
 endif()
-add_executable(test_readers test_ply.cpp test_pbrt.cpp test_instances.cpp)
+add_executable(test_readers test_ply.cpp test_pbrt.cpp test_instances.cpp test_obj.cpp test_ply_bulk.cpp)
 target_link_libraries(test_readers PRIVATE sph_renderer sph_imgcheck GTest::gtest GTest::gtest_main)
 target_compile_definitions(test_readers PRIVATE SPH_SOURCE_DIR="${SPH_SOURCE_DIR}")
 include(GoogleTest)
