@@ -233,10 +233,9 @@ namespace {
 size_t prepareMesh(Mesh& m, const std::vector<bool>& emissive, std::vector<bool>& used, V3& lo, V3& hi) {
   if (!m.uvs.empty() && m.uvs.size() != m.indices.size())
     throw std::logic_error("mesh '" + m.name + "': texture coordinates are not 3 per triangle");
-  std::vector<uint32_t> idx, mats;
-  std::vector<tex::TexCoord> uvs;
-  idx.reserve(m.indices.size()), mats.reserve(m.materials.size()), uvs.reserve(m.uvs.size());
-  size_t dropped = 0;
+  // Compacted in place (no second copy of a big mesh's indices, materials and uvs).
+  const bool hasUv = !m.uvs.empty();
+  size_t kept = 0, dropped = 0;
   for (size_t t = 0; t * 3 < m.indices.size(); ++t) {
     const V3 a = m.positions[m.indices[3 * t]], b = m.positions[m.indices[3 * t + 1]], c = m.positions[m.indices[3 * t + 2]];
     const float len = length(cross(b - a, c - a));
@@ -244,15 +243,19 @@ size_t prepareMesh(Mesh& m, const std::vector<bool>& emissive, std::vector<bool>
       ++dropped;
       continue;
     }
-    for (int k = 0; k < 3; ++k) idx.push_back(m.indices[3 * t + k]);
-    if (!m.uvs.empty()) uvs.insert(uvs.end(), m.uvs.begin() + std::ptrdiff_t(3 * t), m.uvs.begin() + std::ptrdiff_t(3 * t + 3));
-    mats.push_back(m.materials[t]);
-    used[m.materials[t]] = true;
+    if (kept != t) {
+      for (int k = 0; k < 3; ++k) m.indices[3 * kept + k] = m.indices[3 * t + k];
+      if (hasUv)
+        for (int k = 0; k < 3; ++k) m.uvs[3 * kept + k] = m.uvs[3 * t + k];
+      m.materials[kept] = m.materials[t];
+    }
+    used[m.materials[kept]] = true;
     for (V3 p : {a, b, c}) lo = vmin(lo, p), hi = vmax(hi, p);
+    ++kept;
   }
-  m.indices = std::move(idx);
-  m.materials = std::move(mats);
-  if (!m.uvs.empty()) m.uvs = std::move(uvs);
+  m.indices.resize(3 * kept);
+  m.materials.resize(kept);
+  if (hasUv) m.uvs.resize(3 * kept);
   // Embree reads 16 bytes from the last vertex of a shared vertex buffer: one spare element.
   if (m.positions.capacity() == m.positions.size()) m.positions.reserve(m.positions.size() + 1);
   bool emits = false;

@@ -498,7 +498,7 @@ void loadObj(Scene& scene, const std::string& file, const ObjOptions& opt, uint6
   ObjMeshBuilder builder(mesh, opt.xf);
   ObjPass pass{file, fs::path(file).parent_path(), scene.warnings, hash, builder};
   {
-    const TextBuffer bytes = [&] {
+    const ByteBuffer bytes = [&] {
       try {
         return readTextBuffer(file, "OBJ file", "an", kMaxObjBytes);
       } catch (const std::exception& e) {

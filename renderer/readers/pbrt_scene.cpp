@@ -1187,7 +1187,7 @@ void Builder::plyShape(Directive& d) {
   if (const size_t np = ply::nonPlanarQuads(m))
     warn(d.loc, file + ": " + std::to_string(np) + " non-planar quad(s) approximated by two triangles each");
   const bool haveN = !m.normals.empty();
-  std::vector<uint32_t> tris = ply::triangles(m);
+  std::vector<uint32_t> tris = ply::takeTriangles(m);
   std::vector<tex::TexCoord> corners = cornerUvs(tris, std::vector<double>(m.uv.begin(), m.uv.end()));
   addTriangles(d, std::move(m.positions), std::move(m.normals), std::move(tris), haveN, std::move(corners));
 }
@@ -1634,7 +1634,7 @@ std::shared_ptr<Scene> loadPlyModel(const std::string& path) {
   ply::PlyMesh m = ply::readPly(path);
   Mesh mesh;
   mesh.name = path;
-  mesh.indices = ply::triangles(m);
+  mesh.indices = ply::takeTriangles(m);
   mesh.positions = std::move(m.positions);
   mesh.normals = std::move(m.normals);
   Material grey;

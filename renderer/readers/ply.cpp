@@ -354,9 +354,10 @@ void readVertices(Data& d, const Element& e, PlyMesh& m) {
     if (p.slot != kNone) has[p.slot] = true;
   if (!has[kX] || !has[kY] || !has[kZ]) throw std::runtime_error("element 'vertex' lacks one of the properties x, y, z");
   const bool normals = has[kNx] && has[kNy] && has[kNz], uv = has[kU] && has[kV];
+  readers::reserveHuge(m.positions, e.count);
   m.positions.resize(e.count);
-  if (normals) m.normals.resize(e.count);
-  if (uv) m.uv.resize(2 * e.count);
+  if (normals) readers::reserveHuge(m.normals, e.count), m.normals.resize(e.count);
+  if (uv) readers::reserveHuge(m.uv, 2 * e.count), m.uv.resize(2 * e.count);
   if (!d.ascii() && readFloatVertices(d, e, m, normals, uv)) return;
   bool fixed = !d.ascii();
   size_t stride = 0;
@@ -432,7 +433,7 @@ uint64_t readUsualFaces(Data& d, const Element& e, uint64_t nVertices, PlyMesh& 
 void readFaces(Data& d, const Element& e, uint64_t nVertices, PlyMesh& m, size_t& skipped) {
   const bool any = std::any_of(e.props.begin(), e.props.end(), [&](const Property& p) { return e.isIndexList(p); });
   if (!any) throw std::runtime_error("element 'face' has no list property 'vertex_indices'");
-  m.indices.reserve(3 * std::min<uint64_t>(e.count, d.remaining() / 2 + 1));
+  readers::reserveHuge(m.indices, 3 * std::min<uint64_t>(e.count, d.remaining() / 2 + 1));
   const uint64_t first = readUsualFaces(d, e, nVertices, m);
   uint32_t f[4];
   for (uint64_t i = first; i < e.count; ++i) {
@@ -492,7 +493,7 @@ void skipElement(Data& d, const Element& e) {
     }
 }
 
-std::string readFile(const std::string& path) {
+readers::ByteBuffer readFile(const std::string& path) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);  // a FIFO must not block the open
   if (fd < 0) fail(path, std::string("cannot open: ") + std::strerror(errno));
   struct stat st {};
@@ -504,7 +505,7 @@ std::string readFile(const std::string& path) {
     ::close(fd);
     fail(path, "larger than the " + std::to_string(kMaxPlyBytes >> 30) + " GiB limit of a PLY file");
   }
-  std::string s = readers::readUpTo(fd, size_t(st.st_size));
+  readers::ByteBuffer s = readers::readBytesUpTo(fd, size_t(st.st_size));
   ::close(fd);
   return s;
 }
@@ -560,13 +561,30 @@ PlyMesh parsePly(const std::string& name, std::string_view bytes) {
   return m;
 }
 
-std::vector<uint32_t> triangles(const PlyMesh& m) {
-  std::vector<uint32_t> t = m.indices;
+namespace {
+
+// Each quad v0 v1 v2 v3 as v0 v1 v2 and v0 v2 v3, after the triangles in t.
+void appendQuadTriangles(const PlyMesh& m, std::vector<uint32_t>& t) {
   t.reserve(t.size() + m.quads.size() / 4 * 6);
   for (size_t q = 0; q + 3 < m.quads.size(); q += 4) {
     const uint32_t* v = &m.quads[q];
     t.insert(t.end(), {v[0], v[1], v[2], v[0], v[2], v[3]});
   }
+}
+
+}  // namespace
+
+std::vector<uint32_t> triangles(const PlyMesh& m) {
+  std::vector<uint32_t> t = m.indices;
+  appendQuadTriangles(m, t);
+  return t;
+}
+
+std::vector<uint32_t> takeTriangles(PlyMesh& m) {
+  std::vector<uint32_t> t = std::move(m.indices);
+  m.indices = {};
+  appendQuadTriangles(m, t);
+  m.quads = {};
   return t;
 }
 
@@ -584,8 +602,9 @@ size_t nonPlanarQuads(const PlyMesh& m) {
 
 PlyMesh readPly(const std::string& path) {
   const bool gz = path.size() > 3 && path.compare(path.size() - 3, 3, ".gz") == 0;
-  const std::string bytes = gz ? readGzip(path) : readFile(path);
-  return parsePly(path, bytes);
+  if (gz) return parsePly(path, readGzip(path));
+  const readers::ByteBuffer bytes = readFile(path);
+  return parsePly(path, bytes.view());
 }
 
 }  // namespace sph::render::ply

@@ -25,6 +25,8 @@ struct PlyMesh {
 // (exact for planar quads; pbrt-v4 makes a bilinear patch of a quad, which a non-planar quad's two
 // triangles approximate).
 std::vector<uint32_t> triangles(const PlyMesh& m);
+// The same, moved out of m (its indices and quads are left empty): no copy of a big mesh's indices.
+std::vector<uint32_t> takeTriangles(PlyMesh& m);
 // How many quads are not planar to 1e-5 of their size (so two triangles only approximate them).
 size_t nonPlanarQuads(const PlyMesh& m);
 

@@ -35,7 +35,7 @@ std::string fmtNum(double v) {
 
 namespace {
 
-// Reads the regular file `path` into s (std::string or TextBuffer: size(), data(), resize(n)
+// Reads the regular file `path` into s (std::string or ByteBuffer: size(), data(), resize(n)
 // keeping the bytes), checked as readText says; returns how many leading bytes are a UTF-8
 // byte-order mark (0 or 3), which the caller drops.
 template <class Buffer>
@@ -92,17 +92,17 @@ std::string readText(const std::string& path, const char* what, const char* arti
   return s;
 }
 
-TextBuffer readTextBuffer(const std::string& path, const char* what, const char* article, uint64_t cap) {
-  TextBuffer b;
+ByteBuffer readTextBuffer(const std::string& path, const char* what, const char* article, uint64_t cap) {
+  ByteBuffer b;
   b.begin_ = readTextInto(path, what, article, cap, b);
   return b;
 }
 
-TextBuffer::TextBuffer(TextBuffer&& o) noexcept
+ByteBuffer::ByteBuffer(ByteBuffer&& o) noexcept
     : data_(std::exchange(o.data_, nullptr)), size_(std::exchange(o.size_, 0)), mapped_(std::exchange(o.mapped_, 0)),
       begin_(std::exchange(o.begin_, 0)) {}
 
-TextBuffer& TextBuffer::operator=(TextBuffer&& o) noexcept {
+ByteBuffer& ByteBuffer::operator=(ByteBuffer&& o) noexcept {
   if (this != &o) {
     if (data_) ::munmap(data_, mapped_);
     data_ = std::exchange(o.data_, nullptr), size_ = std::exchange(o.size_, 0);
@@ -111,11 +111,11 @@ TextBuffer& TextBuffer::operator=(TextBuffer&& o) noexcept {
   return *this;
 }
 
-TextBuffer::~TextBuffer() {
+ByteBuffer::~ByteBuffer() {
   if (data_) ::munmap(data_, mapped_);
 }
 
-void TextBuffer::resize(size_t n) {
+void ByteBuffer::resize(size_t n) {
   if (n > mapped_) {
     const size_t page = size_t(::sysconf(_SC_PAGESIZE));
     const size_t want = (n + 65536 + page - 1) / page * page;  // room for the read that sees the end
@@ -126,6 +126,20 @@ void TextBuffer::resize(size_t n) {
     adviseHugePages(data_, mapped_);
   }
   size_ = n;
+}
+
+ByteBuffer readBytesUpTo(int fd, size_t size) {
+  ByteBuffer s;
+  s.resize(size);
+  size_t got = 0;
+  while (got < s.size()) {
+    const ssize_t r = ::read(fd, s.data() + got, s.size() - got);
+    if (r < 0 && errno == EINTR) continue;
+    if (r <= 0) break;
+    got += size_t(r);
+  }
+  s.resize(got);
+  return s;
 }
 
 std::string readUpTo(int fd, size_t size) {

@@ -33,30 +33,34 @@ std::string fmtNum(double v);
 // parsers would read them differently and neither as the user meant). `what` names the kind of
 // file in messages ("OBJ file"), `article` its article ("an").
 std::string readText(const std::string& path, const char* what, const char* article, uint64_t cap);
-// Text bytes in anonymous memory of their own (a mapping of their own, huge pages advised; the
-// memory returns to the system when the buffer goes): what readTextBuffer reads a big text into.
-class TextBuffer {
+// File bytes in anonymous memory of their own (a mapping of their own, huge pages advised, not
+// zeroed by hand; the memory returns to the system when the buffer goes): what the OBJ and PLY
+// readers read a big file into.
+class ByteBuffer {
  public:
-  TextBuffer() = default;
-  TextBuffer(TextBuffer&& o) noexcept;
-  TextBuffer& operator=(TextBuffer&& o) noexcept;
-  TextBuffer(const TextBuffer&) = delete;
-  TextBuffer& operator=(const TextBuffer&) = delete;
-  ~TextBuffer();
+  ByteBuffer() = default;
+  ByteBuffer(ByteBuffer&& o) noexcept;
+  ByteBuffer& operator=(ByteBuffer&& o) noexcept;
+  ByteBuffer(const ByteBuffer&) = delete;
+  ByteBuffer& operator=(const ByteBuffer&) = delete;
+  ~ByteBuffer();
   std::string_view view() const { return {data_ + begin_, size_ - begin_}; }
-  // The whole mapping's bytes (with a byte-order mark, if any) while it is read.
+  // All the bytes read (with a text's byte-order mark, if any).
   char* data() { return data_; }
   const char* data() const { return data_; }
   size_t size() const { return size_; }
   void resize(size_t n);  // keeps the bytes
 
  private:
-  friend TextBuffer readTextBuffer(const std::string&, const char*, const char*, uint64_t);
+  friend ByteBuffer readTextBuffer(const std::string&, const char*, const char*, uint64_t);
+  friend ByteBuffer readBytesUpTo(int fd, size_t size);
   char* data_ = nullptr;
   size_t size_ = 0, mapped_ = 0, begin_ = 0;  // begin_: after the byte-order mark
 };
-// readText into a TextBuffer (no copy of a 1 GiB OBJ through the heap).
-TextBuffer readTextBuffer(const std::string& path, const char* what, const char* article, uint64_t cap);
+// readText into a ByteBuffer (no copy of a 1 GiB OBJ through the heap).
+ByteBuffer readTextBuffer(const std::string& path, const char* what, const char* article, uint64_t cap);
+// readUpTo into a ByteBuffer.
+ByteBuffer readBytesUpTo(int fd, size_t size);
 // At most `size` bytes from the open file descriptor (a read interrupted by a signal is retried;
 // an error or the end of the file ends it early): what the binary and pbrt-v4 readers load.
 std::string readUpTo(int fd, size_t size);
@@ -64,7 +68,7 @@ std::string readUpTo(int fd, size_t size);
 // Asks the kernel for transparent huge pages (2 MiB) in the whole pages of [p, p + bytes) where it
 // offers them on request (Linux's "madvise" mode): the first touch of a 4 KiB page costs about as
 // much as parsing its bytes on a virtual machine, and a big mesh's text and arrays are touched
-// once each. [p, p + bytes) must be a mapping of its own (a TextBuffer, or a heap block of at least
+// once each. [p, p + bytes) must be a mapping of its own (a ByteBuffer, or a heap block of at least
 // kOwnMappingBytes). Below 4 MiB, and where the kernel declines, nothing changes.
 void adviseHugePages(const void* p, size_t bytes);
 // glibc's malloc serves a block of at least this size by a mapping of its own (its largest
