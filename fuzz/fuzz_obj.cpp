@@ -1,4 +1,5 @@
-// libFuzzer target: the OBJ/MTL loader (line validation, then tinyobjloader, then mesh building).
+// libFuzzer target: the OBJ/MTL loader (the one pass that checks and builds the mesh, the MTL
+// checks and tinyobjloader's MTL reader).
 // The input is an OBJ file, optionally followed by a line "#--mtl--" and the text of a material
 // library that is written next to it as m.mtl (the seeds say "mtllib m.mtl"); without the marker
 // no m.mtl exists, which exercises the missing-library error.

@@ -1,5 +1,5 @@
-// OBJ models (tinyobjloader after a line-level validation of everything it would accept), as a
-// mesh of a scene or as a scene of their own (a bare .obj file).
+// OBJ models (one pass over the file that checks every statement and builds the mesh; MTL
+// libraries through mtl.h), as a mesh of a scene or as a scene of their own (a bare .obj file).
 #pragma once
 #include <cstdint>
 #include <functional>
