@@ -128,8 +128,11 @@ void ByteBuffer::resize(size_t n) {
   size_ = n;
 }
 
-ByteBuffer readBytesUpTo(int fd, size_t size) {
-  ByteBuffer s;
+namespace {
+
+// At most `size` bytes from fd into s (std::string or ByteBuffer).
+template <class Buffer>
+void readUpToInto(int fd, size_t size, Buffer& s) {
   s.resize(size);
   size_t got = 0;
   while (got < s.size()) {
@@ -139,22 +142,19 @@ ByteBuffer readBytesUpTo(int fd, size_t size) {
     got += size_t(r);
   }
   s.resize(got);
+}
+
+}  // namespace
+
+ByteBuffer readBytesUpTo(int fd, size_t size) {
+  ByteBuffer s;
+  readUpToInto(fd, size, s);
   return s;
 }
 
 std::string readUpTo(int fd, size_t size) {
   std::string s;
-  s.reserve(size);
-  if (size >= kOwnMappingBytes) adviseHugePages(s.data(), s.capacity());
-  s.resize(size);
-  size_t got = 0;
-  while (got < s.size()) {
-    const ssize_t r = ::read(fd, s.data() + got, s.size() - got);
-    if (r < 0 && errno == EINTR) continue;
-    if (r <= 0) break;
-    got += size_t(r);
-  }
-  s.resize(got);
+  readUpToInto(fd, size, s);
   return s;
 }
 
