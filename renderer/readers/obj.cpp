@@ -13,8 +13,9 @@
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
+#include <istream>
 #include <set>
-#include <sstream>
+#include <streambuf>
 #include <unordered_map>
 
 #include "renderer/readers/mtl.h"
