@@ -168,9 +168,8 @@ void adviseHugePages(const void* p, size_t bytes) {
 }
 
 uint64_t hashBytes(uint64_t h, std::string_view s) {
-  // FNV-1a over the bytes, folded through splitmix so the digest mixes well.
-  const uint64_t f = sph::fnv1a64(s);
-  return sph::mix64(h ^ f ^ sph::mix64(s.size()));
+  // The wide digest: a scene's identity reads every byte of its meshes and images.
+  return sph::wideDigest64(s.data(), s.size(), h);
 }
 
 

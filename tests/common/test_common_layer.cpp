@@ -97,6 +97,24 @@ TEST(CommonHash, Fnv1a64MatchesPublishedValues) {
   EXPECT_EQ(fnv1a64Bytes("foobar", 6), fnv1a64("foobar"));
 }
 
+// The wide digest: every byte and the length matter (in the 32-byte blocks and in the tail), and
+// a seed continues it.
+TEST(CommonHash, WideDigestSeesEveryByteAndTheLength) {
+  EXPECT_EQ(wideDigest64("", 0), wideDigest64("", 0));
+  std::string s(100, 'x');
+  const uint64_t base = wideDigest64(s.data(), s.size());
+  for (size_t i = 0; i < s.size(); ++i) {
+    std::string t = s;
+    t[i] ^= 1;
+    EXPECT_NE(wideDigest64(t.data(), t.size()), base) << "byte " << i;
+  }
+  EXPECT_NE(wideDigest64(s.data(), 99), base);
+  EXPECT_NE(wideDigest64(std::string(101, 'x').data(), 101), base);
+  EXPECT_NE(wideDigest64(s.data(), s.size(), 1), base);
+  const std::string zeros(64, '\0');
+  EXPECT_NE(wideDigest64(zeros.data(), 32), wideDigest64(zeros.data(), 64));  // zero words still count
+}
+
 TEST(CommonClock, ProcessCpuSecondsGrowsWithWork) {
   const double t0 = processCpuSeconds();
   volatile double x = 0;
