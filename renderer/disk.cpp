@@ -104,7 +104,9 @@ void Disk::surfaceUv(float x, float y, float& u, float& v) const {
   if (phi < 0) phi += 2 * kPi;
   const float r = std::sqrt(x * x + y * y);
   if (uv == Uv::Mitsuba) {
-    u = r, v = phi * (0.5f * kInvPi);
+    // Mitsuba's (r, phi / 2 pi), whose images have v = 0 at the top row: in the renderer's
+    // texture coordinates (v = 0 at the bottom row, as pbrt-v4) the same texel is 1 - v.
+    u = r, v = 1.0f - phi * (0.5f * kInvPi);
     return;
   }
   u = phi / phiMax, v = (radius - r) / (radius - innerRadius);

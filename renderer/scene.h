@@ -158,8 +158,9 @@ struct Disk {
   // The ray o + t d hits the disk at t in (tnear, tfar), at the object point (x, y, height).
   bool intersect(const float o[3], const float d[3], double tnear, double tfar, double& t, double& x, double& y) const;
   V3 pointAt(double x, double y) const;  // the world point of the object point (x, y, height)
-  // Surface parameters at the object point (x, y): pbrt-v4's u = phi / phiMax, v = (radius - r) /
-  // (radius - innerRadius), or Mitsuba 3's (r, phi / 2 pi).
+  // Texture coordinates at the object point (x, y): pbrt-v4's u = phi / phiMax, v = (radius - r) /
+  // (radius - innerRadius), or Mitsuba 3's (r, phi / 2 pi) with v turned over (1 - v: Mitsuba reads
+  // images from the top row, the renderer from the bottom row, as pbrt-v4).
   void surfaceUv(float x, float y, float& u, float& v) const;
   // A world point uniform by area (pbrt-v4's concentric map for a whole disk; the polar map
   // r^2 uniform in [innerRadius^2, radius^2], phi uniform in [0, phiMax] otherwise).

@@ -972,11 +972,9 @@ void Builder::shape(const Object& o) {
     sp.axisX = axis(0), sp.axisY = axis(1), sp.axisZ = axis(2);  // the uv's object frame (Mitsuba's sphere.cpp)
     s_.spheres.push_back(sp);
   } else if (t == "disk") {
-    // Its uv (Mitsuba's (r, phi / 2 pi), images read from the top row) are not converted to the
-    // renderer's texture convention: a textured bsdf on it is refused.
-    if (s_.materials[mat].hasTextures()) p.refuse("a textured bsdf on a disk is not supported");
     // Mitsuba 3's disk (src/shapes/disk.cpp): the unit disk at z = 0 under to_world, exact; its
-    // normal the transformed +z (inverse transpose), reversed by flip_normals only.
+    // normal the transformed +z (inverse transpose), reversed by flip_normals only; its uv
+    // (r, phi / 2 pi) (Disk::Uv::Mitsuba).
     if (m(3, 0) != 0 || m(3, 1) != 0 || m(3, 2) != 0 || m(3, 3) != 1) p.refuse("a disk's to_world must be affine");
     double a[12];
     for (int i = 0; i < 3; ++i)

@@ -379,7 +379,6 @@ TEST(Mitsuba, RefusalsNameFileLineAndPlugin) {
       {"\n<shape type=\"cube\"><bsdf type=\"principled\"/></shape>", ":2: <bsdf type=\"principled\">: unsupported bsdf"},
       {"\n<shape type=\"cube\"><bsdf type=\"roughconductor\"><string name=\"distribution\" value=\"phong\"/></bsdf></shape>", "distribution 'phong' (valid: beckmann, ggx)"},
       {"\n<shape type=\"cube\"><bsdf type=\"diffuse\"><texture type=\"bitmap\" name=\"reflectance\"/></bsdf></shape>", "<texture type=\"bitmap\">: needs a 'filename'"},
-      {"\n<shape type=\"disk\"><bsdf type=\"diffuse\"><texture type=\"checkerboard\" name=\"reflectance\"/></bsdf></shape>", "a textured bsdf on a disk is not supported"},
       {"\n<emitter type=\"area\"/>", ":2: <emitter type=\"area\">: an area emitter belongs inside a <shape>"},
       {"\n<emitter type=\"projector\"/>", ":2: <emitter type=\"projector\">: unsupported emitter"},
       {"\n<emitter type=\"spot\"><float name=\"cutoff_angle\" value=\"10\"/><float name=\"beam_width\" value=\"20\"/></emitter>", "must not exceed 'cutoff_angle'"},

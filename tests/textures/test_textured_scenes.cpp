@@ -174,6 +174,51 @@ TEST(TexturedScenes, PbrtCheckerboardThroughKnownPixels) {
   expectCheckerQuadrants(*loadScene(f), kTex1, kTex2, 1);
 }
 
+// Mitsuba 3's disk carries (r, phi / 2 pi) and Mitsuba reads images from the top row: a 2 x 2
+// image on the unit disk facing the camera shows its top row on the half y > 0 (phi < pi), its
+// left column inside r < 1/2. Four 6 x 6-pixel blocks (inner/outer ring, upper/lower half) under
+// a constant environment of radiance 1 show the texels (|z| < 4 per channel, fixed seed).
+TEST(TexturedScenes, MitsubaDiskShowsItsImageWhereMitsubaPutsIt) {
+  const fs::path d = tempDir();
+  image::Image img;
+  img.width = 2, img.height = 2;
+  const V3 texels[4] = {{0.9f, 0.1f, 0.1f}, {0.1f, 0.9f, 0.1f}, {0.1f, 0.1f, 0.9f}, {0.8f, 0.8f, 0.2f}};  // row-major, top row first
+  for (const V3& t : texels) img.rgb.insert(img.rgb.end(), {t.x, t.y, t.z});
+  image::writeExr((d / "quads.exr").string(), img, {});
+  const auto s = loadScene(write(d, "disk.xml", R"(<scene version="3.0.0">
+  <sensor type="perspective"><float name="fov" value="40"/>
+    <transform name="to_world"><lookat origin="0, 0, 3" target="0, 0, 0" up="0, 1, 0"/></transform>
+    <film type="hdrfilm"><integer name="width" value="64"/><integer name="height" value="64"/><rfilter type="box"/></film></sensor>
+  <emitter type="constant"><rgb name="radiance" value="1, 1, 1"/></emitter>
+  <shape type="disk"><bsdf type="diffuse"><texture type="bitmap" name="reflectance">
+    <string name="filename" value="quads.exr"/><string name="filter_type" value="nearest"/></texture></bsdf></shape>
+</scene>
+)"));
+  RenderSettings st;
+  st.spp = 64, st.maxDepth = 2, st.seed = 3;
+  const RenderOutput r = render(*s, st);
+  ASSERT_EQ(r.image.width, 64);
+  // The unit disk spans 64 / (2 * 3 tan 20 deg) = 29.3 pixels per unit about the image centre.
+  struct Block {
+    int y0;
+    V3 want;
+    const char* name;
+  } blocks[] = {{6, texels[1], "outer upper (top right)"}, {22, texels[0], "inner upper (top left)"},
+                {36, texels[2], "inner lower (bottom left)"}, {52, texels[3], "outer lower (bottom right)"}};
+  for (const Block& b : blocks)
+    for (int c = 0; c < 3; ++c) {
+      double mean = 0, var = 0;
+      for (int y = b.y0; y < b.y0 + 6; ++y)
+        for (int x = 29; x < 35; ++x) {
+          const size_t i = 3 * (size_t(y) * 64 + size_t(x)) + size_t(c);
+          mean += r.image.rgb[i], var += r.variance.rgb[i];
+        }
+      mean /= 36, var /= 36.0 * 36.0;
+      const double z = (mean - b.want[c]) / std::sqrt(std::max(var, 1e-30));
+      EXPECT_LT(std::fabs(z), 4.0) << b.name << " channel " << c << ": mean " << mean << ", want " << b.want[c];
+    }
+}
+
 std::string jsonScene(const std::string& diffuse, const std::string& meshes) {
   return "{\"image\": {\"width\": 32, \"height\": 32},\n"
          " \"camera\": {\"position\": [0.5, 0.5, 1.2], \"look_at\": [0.5, 0.5, 0], \"up\": [0, 1, 0], \"fov\": 40},\n"
