@@ -345,7 +345,7 @@ TEST(Mitsuba, DiskIsExactWithItsNormalAndParameters) {
   ASSERT_EQ(h.disk, &s->disks[0]);
   EXPECT_EQ(h.p.z, 1.0f);
   EXPECT_NEAR(h.uv.u, std::sqrt(0.5), 1e-6);
-  EXPECT_NEAR(h.uv.v, 0.125, 1e-6);
+  EXPECT_NEAR(h.uv.v, 1 - 0.125, 1e-6);  // Mitsuba's v = phi / 2 pi, read from the top row
   EXPECT_FALSE(rays.intersect({1.9f, 0.5f, 4}, {0, 0, -1}, h));  // object r = 1.07
   const std::string e = errorOf(d.write("e.xml", scene(R"(<shape type="disk"><transform name="to_world"><scale y="0"/></transform></shape>)")));
   EXPECT_NE(e.find("disk: the transform is singular"), std::string::npos) << e;
