@@ -14,7 +14,7 @@ namespace {
 using namespace sph;
 
 // The engine tests' iid points, seed 42.
-std::vector<Vec3> randomSphere(int n) { return test::randomSphere(n, 42); }
+std::vector<Vec3> randomSphere(int n) { return sph::test::discrepancy::randomSphere(n, 42); }
 
 void setRate(benchmark::State& st, int n) {
   st.counters["pair_terms_per_s"] =

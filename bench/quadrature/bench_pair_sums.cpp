@@ -15,7 +15,7 @@ namespace {
 using namespace sph;
 
 // The engine tests' iid points, seed 42.
-std::vector<Vec3> randomSphere(int n) { return test::randomSphere(n, 42); }
+std::vector<Vec3> randomSphere(int n) { return sph::test::discrepancy::randomSphere(n, 42); }
 
 void setPerPair(benchmark::State& st, int n) {
   st.counters["ns_per_pair"] = benchmark::Counter(0.5 * double(n) * double(n - 1) * 1e-9,

@@ -11,10 +11,10 @@
 #include <boost/math/special_functions/gamma.hpp>
 #include "tests/support/support.h"
 
-namespace sph::chi2 {
+namespace sph::test::common {
 namespace {
 
-using sph::test::kPi;
+using sph::test::support::kPi;
 
 // 3-point Gauss-Legendre on [-1, 1]: exact for polynomials of degree 5 in each variable.
 constexpr std::array<double, 3> kGaussX = {-0.77459666924148337704, 0.0, 0.77459666924148337704};
@@ -366,4 +366,4 @@ Result test(const SampleFn& sampler, const PdfFn& pdf, const Options& o,
   return res;
 }
 
-}  // namespace sph::chi2
+}  // namespace sph::test::common

@@ -17,8 +17,7 @@
 
 #include "samplers/vec3.h"  // sph::Vec3, header only
 
-namespace sph::chi2 {
-
+namespace sph::test::common {
 // Region the histogram covers. Hemisphere means z >= 0: a sample with z < 0 counts as lying
 // outside, where the pdf callback is not integrated.
 enum class Region { Sphere, Hemisphere };
@@ -116,4 +115,4 @@ void resolution(const Options& options, int& thetaBins, int& phiBins);
 std::vector<double> expectedProbabilities(const PdfFn& pdf, const Options& options,
                                           IntegrationStats* stats = nullptr);
 
-}  // namespace sph::chi2
+}  // namespace sph::test::common

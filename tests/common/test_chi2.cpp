@@ -9,11 +9,12 @@
 #include <gtest/gtest.h>
 #include "tests/support/support.h"
 
+namespace sph::test::common {
 using sph::Vec3;
-namespace c2 = sph::chi2;
+namespace c2 = sph::test::common;
 
 namespace {
-using sph::test::kPi;
+using sph::test::support::kPi;
 
 // Independent reference generator for the tests (not the library under test).
 struct Rng {
@@ -218,3 +219,5 @@ TEST(Chi2Integration, ExpectedCountsAreAccurateEnoughForTheStatistic) {
   }
   EXPECT_LT(bias, 1.0);
 }
+
+}  // namespace sph::test::common

@@ -22,6 +22,7 @@
 #include "common/strings.h"
 #include "tests/support/support.h"
 
+namespace sph::test::common {
 namespace fs = std::filesystem;
 using namespace sph;
 
@@ -111,7 +112,7 @@ TEST_F(CommonFiles, WriteFileAtomicallyReplacesAndLeavesNoTemporary) {
   const fs::path f = dir / "a.txt";
   put(f, "old");
   writeFileAtomically(f.string(), "new contents");
-  EXPECT_EQ(sph::test::readText(f), "new contents");
+  EXPECT_EQ(sph::test::support::readText(f), "new contents");
   EXPECT_TRUE(temporariesIn(dir).empty());
 }
 
@@ -131,18 +132,18 @@ TEST_F(CommonFiles, OneFailingOutputLeavesEveryTargetUntouched) {
                  std::runtime_error);
     // Not committed: the set goes out of scope.
   }
-  EXPECT_EQ(sph::test::readText(good), "GOOD");
-  EXPECT_EQ(sph::test::readText(other), "OTHER");
+  EXPECT_EQ(sph::test::support::readText(good), "GOOD");
+  EXPECT_EQ(sph::test::support::readText(other), "OTHER");
   EXPECT_FALSE(fs::exists(dir / "bad.png"));
   EXPECT_TRUE(temporariesIn(dir).empty());
   // The same outputs committed together: all replaced.
   OutputSet out;
   out.stageText(good.string(), "g2");
   out.stageText(other.string(), "o2");
-  EXPECT_EQ(sph::test::readText(good), "GOOD");  // nothing renamed before commit()
+  EXPECT_EQ(sph::test::support::readText(good), "GOOD");  // nothing renamed before commit()
   out.commit();
-  EXPECT_EQ(sph::test::readText(good), "g2");
-  EXPECT_EQ(sph::test::readText(other), "o2");
+  EXPECT_EQ(sph::test::support::readText(good), "g2");
+  EXPECT_EQ(sph::test::support::readText(other), "o2");
   EXPECT_TRUE(temporariesIn(dir).empty());
 }
 
@@ -155,7 +156,7 @@ TEST_F(CommonFiles, AnOutputInAnUnwritablePlaceFailsTheWholeSet) {
     // /proc refuses new files even to root.
     EXPECT_THROW(out.stageText("/proc/sph-common-test.txt", "x"), std::runtime_error);
   }
-  EXPECT_EQ(sph::test::readText(good), "GOOD");
+  EXPECT_EQ(sph::test::support::readText(good), "GOOD");
   EXPECT_TRUE(temporariesIn(dir).empty());
 }
 
@@ -235,7 +236,7 @@ TEST_F(CommonFiles, SigtermInTheWriteWindowRemovesTheTemporary) {
   ::waitpid(child, &st, 0);
   EXPECT_TRUE(WIFSIGNALED(st) && WTERMSIG(st) == SIGTERM) << st;
   EXPECT_TRUE(temporariesIn(dir).empty());
-  EXPECT_EQ(sph::test::readText(target), "OLD");
+  EXPECT_EQ(sph::test::support::readText(target), "OLD");
 }
 
 TEST(CommonSignals, FirstSigintOnlyRequestsAStop) {
@@ -376,8 +377,8 @@ TEST_F(CommonFiles, PropertyNoOutputEverAliasesAnInput) {
     OutputSet files;
     for (size_t k = 0; k < nOut; ++k) files.stageText(out[k].path, "output " + std::to_string(k));
     files.commit();
-    for (size_t k = 0; k < nIn; ++k) ASSERT_EQ(sph::test::readText(home[inId[k]]), "input " + std::to_string(inId[k])) << trial;
-    for (size_t k = 0; k < nOut; ++k) ASSERT_EQ(sph::test::readText(out[k].path), "output " + std::to_string(k)) << trial;
+    for (size_t k = 0; k < nIn; ++k) ASSERT_EQ(sph::test::support::readText(home[inId[k]]), "input " + std::to_string(inId[k])) << trial;
+    for (size_t k = 0; k < nOut; ++k) ASSERT_EQ(sph::test::support::readText(out[k].path), "output " + std::to_string(k)) << trial;
     reset();
   }
   // Both outcomes occur often enough for the property to mean something.
@@ -394,10 +395,12 @@ TEST_F(CommonFiles, DiscrepancyPointsIntoADirectoryIsAClearError) {
                                  .c_str());
   ASSERT_TRUE(WIFEXITED(st));
   EXPECT_NE(WEXITSTATUS(st), 0);
-  const std::string out = sph::test::readText(log);
+  const std::string out = sph::test::support::readText(log);
   EXPECT_NE(out.find("is a directory"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(dir / "D.tmp"));
   EXPECT_TRUE(fs::is_empty(dir / "D"));
   EXPECT_EQ(temporariesIn(dir).size(), 0u);
 }
 #endif
+
+}  // namespace sph::test::common

@@ -4,6 +4,7 @@
 
 #include "tools/study/analysis.h"
 
+namespace sph::test::convergence {
 using namespace sph::conv;
 
 namespace {
@@ -125,3 +126,5 @@ TEST(ConvergenceAnalysis, ReportHasTablePerSceneTimesAndFlags) {
   const std::string csv = summaryCsv(s);
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 10);
 }
+
+}  // namespace sph::test::convergence

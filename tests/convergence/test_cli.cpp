@@ -15,12 +15,13 @@
 #include "renderer/render.h"
 #include "tests/support/support.h"
 
+namespace sph::test::convergence {
 namespace fs = std::filesystem;
 
 namespace {
 
-using Result = sph::test::CommandResult;
-Result run(const std::string& args) { return sph::test::runCommand(std::string(CONVERGENCE_EXE) + " " + args + " 2>&1"); }
+using Result = sph::test::support::CommandResult;
+Result run(const std::string& args) { return sph::test::support::runCommand(std::string(CONVERGENCE_EXE) + " " + args + " 2>&1"); }
 
 class ConvergenceCli : public ::testing::Test {
  protected:
@@ -187,3 +188,5 @@ TEST_F(ConvergenceCli, APngReferenceIsRefusedNamingIt) {
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find(png + ": not an OpenEXR file"), std::string::npos) << r.out;
 }
+
+}  // namespace sph::test::convergence

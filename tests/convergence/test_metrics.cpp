@@ -12,6 +12,7 @@
 #include <OpenImageIO/imagebufalgo.h>
 #endif
 
+namespace sph::test::convergence {
 using namespace sph::conv;
 
 namespace {
@@ -224,3 +225,5 @@ TEST(ConvergenceMetrics, CorrelatedPixelsFallBackToSeedVariance) {
   EXPECT_DOUBLE_EQ(b.dof, K - 1.0);
   EXPECT_FALSE(b.flagged) << "sigma " << b.sigma;
 }
+
+}  // namespace sph::test::convergence

@@ -11,12 +11,13 @@
 #include "tools/study/store.h"
 #include "tests/support/support.h"
 
+namespace sph::test::convergence {
 namespace fs = std::filesystem;
 using namespace sph::conv;
 
 namespace {
 
-fs::path tempDir(const std::string& name) { return sph::test::tempDir("sph-conv-" + name + "-"); }
+fs::path tempDir(const std::string& name) { return sph::test::support::tempDir("sph-conv-" + name + "-"); }
 
 RunKey key(int spp, uint64_t seed, const std::string& sampler = "quad-sep") {
   RunKey k;
@@ -240,3 +241,5 @@ TEST(ConvergenceStore, SplitCsvLineHandlesQuotes) {
   EXPECT_THROW(splitCsvLine("a,\"b", "t"), std::invalid_argument);
   EXPECT_THROW(splitCsvLine("a,\"b\"x", "t"), std::invalid_argument);
 }
+
+}  // namespace sph::test::convergence

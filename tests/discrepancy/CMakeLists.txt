@@ -3,6 +3,11 @@ add_executable(test_discrepancy test_engine.cpp test_pair_sum.cpp)
 target_link_libraries(test_discrepancy PRIVATE sph_discrepancy GTest::gtest GTest::gtest_main)
 gtest_discover_tests(test_discrepancy DISCOVERY_TIMEOUT 60)
 
+# The potentials, constants and zonal integrals of the worst-case error library.
+add_executable(test_potentials test_potentials.cpp)
+target_link_libraries(test_potentials PRIVATE sph_worst_case GTest::gtest GTest::gtest_main)
+gtest_discover_tests(test_potentials DISCOVERY_TIMEOUT 60)
+
 # Statistical and large-N value checks (seconds in Release, much slower under ASan).
 add_executable(test_discrepancy_values test_values.cpp)
 target_link_libraries(test_discrepancy_values PRIVATE sph_discrepancy GTest::gtest GTest::gtest_main)

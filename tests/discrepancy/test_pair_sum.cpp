@@ -17,11 +17,11 @@
 #include "discrepancy/pair_sum.h"
 #include "tests/discrepancy/test_points.h"
 
-namespace sph {
+namespace sph::test::discrepancy {
 namespace {
 
-using test::fibonacci;
-using test::randomSphere;
+using sph::test::discrepancy::fibonacci;
+using sph::test::discrepancy::randomSphere;
 
 // Importance-like weights 1/(N p) with p varying over [0.2, 1.8].
 std::vector<double> distinctWeights(int n, uint64_t seed) {
@@ -199,7 +199,7 @@ TEST(PairSum, UnitWeightsGiveTheDiscrepancySum) {
   const double s = pairSum(pts, {}, PairKernel::CuiFreeden);
   EXPECT_EQ(s, discrepancyKernelSum(pts));
   const double n = double(pts.size());
-  EXPECT_NEAR(std::sqrt(s / (n * n)) * kDiscrepancyOnePoint / discrepancy(pts), 1.0, 1e-15);
+  EXPECT_NEAR(std::sqrt(s / (n * n)) * kDiscrepancyOnePoint / sph::discrepancy(pts), 1.0, 1e-15);
   // Equal weights c: c^2 times the unit sum.
   const std::vector<double> c(pts.size(), 0.25);
   EXPECT_NEAR(pairSum(pts, c, PairKernel::CuiFreeden) / s, 0.0625, 1e-16);
@@ -285,4 +285,4 @@ TEST(PairSum, RejectsBadInput) {
 }
 
 }  // namespace
-}  // namespace sph
+}  // namespace sph::test::discrepancy

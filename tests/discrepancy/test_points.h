@@ -8,8 +8,7 @@
 
 #include "samplers/vec3.h"
 
-namespace sph::test {
-
+namespace sph::test::discrepancy {
 inline std::vector<Vec3> randomSphere(int n, uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> g;
@@ -29,4 +28,4 @@ inline std::vector<Vec3> fibonacci(int n) {
   return p;
 }
 
-}  // namespace sph::test
+}  // namespace sph::test::discrepancy

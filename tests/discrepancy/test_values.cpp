@@ -9,7 +9,7 @@
 #include "discrepancy/discrepancy.h"
 #include "samplers/pointset.h"
 
-namespace sph {
+namespace sph::test::discrepancy {
 namespace {
 
 // iid uniform points: E[D^2] = 1/(4 pi N) exactly. 400 fixed seeds; the mean must lie within 3
@@ -25,7 +25,7 @@ TEST(DiscrepancyValues, IidUniformMeanSquareIsOneOverFourPiN) {
       std::normal_distribution<double> g;
       std::vector<Vec3> p(static_cast<size_t>(n));
       for (Vec3& v : p) v = Vec3{g(rng), g(rng), g(rng)};  // the engine renormalizes
-      const double d = discrepancy(p);
+      const double d = sph::discrepancy(p);
       sum += d * d;
       sum2 += d * d * d * d;
     }
@@ -42,7 +42,7 @@ TEST(DiscrepancyValues, LibraryUniformSphereMatchesIidLaw) {
   const int n = 256, m = 300;
   double sum = 0, sum2 = 0;
   for (int s = 0; s < m; ++s) {
-    const double d = discrepancy(generatePoints("uniform", "mt19937", n, 77 + s, Domain::Sphere));
+    const double d = sph::discrepancy(generatePoints("uniform", "mt19937", n, 77 + s, Domain::Sphere));
     sum += d * d;
     sum2 += d * d * d * d;
   }
@@ -60,7 +60,7 @@ TEST(DiscrepancyValues, SphericalFibonacciDecaysLikeNToMinusThreeQuarters) {
       const double phi = 2 * std::numbers::pi * i / std::numbers::phi;
       p[size_t(i)] = {r * std::cos(phi), r * std::sin(phi), z};
     }
-    const double c = discrepancy(p) * std::pow(n, 0.75);
+    const double c = sph::discrepancy(p) * std::pow(n, 0.75);
     EXPECT_NEAR(c, 0.255, 0.05 * 0.255) << "n=" << n;
   }
 }
@@ -98,7 +98,7 @@ TEST(DiscrepancyValues, HemispherePlateauSeries) {
 void expectPlateau(const char* method, double dInf) {
   double prevGap = 1;
   for (int n : {96, 768, 12288}) {
-    const double d = discrepancy(generatePoints(method, "halton", n, 0, Domain::Hemisphere));
+    const double d = sph::discrepancy(generatePoints(method, "halton", n, 0, Domain::Hemisphere));
     const double gap = std::fabs(d - dInf);
     EXPECT_LT(gap, prevGap) << method << " n=" << n << " D=" << d;
     prevGap = gap;
@@ -112,8 +112,8 @@ TEST(DiscrepancyValues, UniformHemispherePlateau) { expectPlateau("uniform", hem
 // log-log slope between N = 96 and 12288 lies in [-0.95, -0.6] (iid would be -0.5).
 TEST(DiscrepancyValues, ExactSeparationVariantsDecay) {
   for (const char* m : {"tri-sep-ea", "quad-sep-ea", "combined-sep-ea"}) {
-    const double d0 = discrepancy(generatePoints(m, "halton", 96, 0, Domain::Sphere));
-    const double d1 = discrepancy(generatePoints(m, "halton", 12288, 0, Domain::Sphere));
+    const double d0 = sph::discrepancy(generatePoints(m, "halton", 96, 0, Domain::Sphere));
+    const double d1 = sph::discrepancy(generatePoints(m, "halton", 12288, 0, Domain::Sphere));
     const double slope = std::log(d1 / d0) / std::log(128.0);
     EXPECT_GE(slope, -0.95) << m;
     EXPECT_LE(slope, -0.6) << m << " D(96)=" << d0 << " D(12288)=" << d1;
@@ -121,4 +121,4 @@ TEST(DiscrepancyValues, ExactSeparationVariantsDecay) {
 }
 
 }  // namespace
-}  // namespace sph
+}  // namespace sph::test::discrepancy

@@ -7,8 +7,7 @@
 #include "image/image.h"
 #include "renderer/env.h"
 
-namespace sph::envtest {
-
+namespace sph::test::environment {
 using render::V3;
 
 inline V3 skyRadiance(V3 d) {
@@ -40,4 +39,4 @@ inline image::Image skyMap(render::EnvMapping m, int w, int h) {
   return img;
 }
 
-}  // namespace sph::envtest
+}  // namespace sph::test::environment

@@ -18,13 +18,13 @@
 #include "tests/environment/sky.h"
 #include "tests/physics/physics_util.h"
 
-namespace sph::envtest {
+namespace sph::test::environment {
 namespace {
 
-using phys::allFinite;
-using phys::normalTwoSided;
-using phys::settings;
-using phys::sidak;
+using sph::test::physics::allFinite;
+using sph::test::physics::normalTwoSided;
+using sph::test::physics::settings;
+using sph::test::physics::sidak;
 using render::RenderOutput;
 using render::RenderSettings;
 
@@ -52,7 +52,7 @@ std::string furnace(const std::string& light) {
 }
 
 std::string writeMap(const std::string& name, const image::Image& img) {
-  const std::string p = phys::writeTempScene(name, "");
+  const std::string p = sph::test::physics::writeTempScene(name, "");
   image::writeExr(p, img, {});
   return p;
 }
@@ -90,7 +90,7 @@ TEST(EnvironmentFurnace, EveryKindAndDirectionSourceGivesTheEnvironmentsRadiance
                                        {"combined-sep", "pcg32", render::DiffusePoints::PathSampler}};
   const double zCrit = normalTwoSided(sidak(kAlphaFamily, double(cases.size() * sources.size() * 2)));
   for (const Furnace& f : cases) {
-    auto scene = render::loadScene(phys::writeTempScene(f.name + ".json", furnace(f.light)));
+    auto scene = render::loadScene(sph::test::physics::writeTempScene(f.name + ".json", furnace(f.light)));
     for (const Source& src : sources)
       for (const char* integ : {"mis", "bsdf"}) {
         RenderSettings st = settings(16, 16, 16, 5, integ);
@@ -111,7 +111,7 @@ TEST(EnvironmentFurnace, IlluminanceScalesToTheRequestedValue) {
   for (const std::string& light : {std::string(R"({"type": "environment", "radiance": [2, 2, 2], "illuminance": 5})"),
                                    R"({"type": "environment", "image": ")" + ea +
                                        R"(", "mapping": "equal-area", "illuminance": 5})"}) {
-    auto scene = render::loadScene(phys::writeTempScene("e.json", furnace(light)));
+    auto scene = render::loadScene(sph::test::physics::writeTempScene("e.json", furnace(light)));
     const RenderOutput out = render::render(*scene, settings(16, 16, 16, 3, "bsdf"));
     double se;
     // The map's upward illuminance uses texel-centre cosines: within 2% of pi L at 16 x 16.
@@ -133,7 +133,7 @@ TEST(EnvironmentUnbiased, MapSamplingAgreesWithUniformBruteForceSlow) {
     const RenderOutput ra = render::render(*scene, a), rb = render::render(*scene, b);
     ASSERT_TRUE(allFinite(ra));
     ASSERT_TRUE(allFinite(rb));
-    const phys::BlockResult br = phys::compareBlocks(phys::toRef(ra), phys::toRef(rb), 4, 1e-5);
+    const sph::test::physics::BlockResult br = sph::test::physics::compareBlocks(sph::test::physics::toRef(ra), sph::test::physics::toRef(rb), 4, 1e-5);
     EXPECT_LT(br.maxAbsZ, zCrit) << file << ": " << br.describe();
     std::printf("%s: MIS with map sampling vs uniform brute force: %s\n", file, br.describe().c_str());
   }
@@ -164,7 +164,7 @@ TEST(EnvironmentUnbiased, MapSamplingMeanAgreesWithUniformBruteForce) {
 
 std::string loadError(const std::string& json) {
   try {
-    render::loadScene(phys::writeTempScene("bad.json", json));
+    render::loadScene(sph::test::physics::writeTempScene("bad.json", json));
   } catch (const std::runtime_error& e) {
     return e.what();
   }
@@ -203,17 +203,17 @@ TEST(EnvironmentScene, BadKeysAreErrorsNamingFileLineAndParameter) {
 
 // The render's D(N) lines name the environment's sphere sets where NEE draws from them.
 TEST(EnvironmentCli, DiscrepancyLineReportsTheEnvironmentsSphereSets) {
-  const auto d = test::tempDir("sph-env-");
+  const auto d = sph::test::support::tempDir("sph-env-");
   const std::string furnaceEnv = std::string(SPH_SOURCE_DIR) + "/scenes/furnace/furnace-env.json";
   const std::string cmd = std::string(SPH_RENDER_EXE) + " " + furnaceEnv + " --spp 4 --width 8 --height 8 --sampler=quad-sep -o " +
                           (d / "o.exr").string() + " 2>&1";
-  test::CommandResult r = test::runCommand(cmd);
+  sph::test::support::CommandResult r = sph::test::support::runCommand(cmd);
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("hemisphere:"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find(", sphere (environment): "), std::string::npos) << r.out;
-  r = test::runCommand(cmd + " --integrator=bsdf");
+  r = sph::test::support::runCommand(cmd + " --integrator=bsdf");
   EXPECT_EQ(r.out.find("(environment)"), std::string::npos) << r.out;  // no NEE, no environment sets
-  r = test::runCommand(std::string(SPH_RENDER_EXE) + " " + sceneDir() + "env-sky-latlong.json --spp 4 --width 8 --height 8 -o " +
+  r = sph::test::support::runCommand(std::string(SPH_RENDER_EXE) + " " + sceneDir() + "env-sky-latlong.json --spp 4 --width 8 --height 8 -o " +
                        (d / "p.exr").string() + " 2>&1");
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_EQ(r.out.find("(environment)"), std::string::npos) << r.out;  // an image map samples itself
@@ -239,4 +239,4 @@ TEST(EnvironmentScene, BundledSkyMapsAreTheAnalyticSky) {
 }
 
 }  // namespace
-}  // namespace sph::envtest
+}  // namespace sph::test::environment

@@ -15,7 +15,7 @@
 #include "tests/support/support.h"
 #include "tests/environment/sky.h"
 
-namespace sph::envtest {
+namespace sph::test::environment {
 namespace {
 
 using render::EnvironmentMap;
@@ -73,11 +73,11 @@ TEST(EnvMapping, LatLongMatchesMitsubaConventions) {
 TEST(EnvMapping, EqualAreaMapIsEqualAreaByChiSquare) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<float> u01(0.0f, 1.0f);
-  chi2::Options o;
+  sph::test::common::Options o;
   o.samples = 400000, o.alpha = kAlpha;
-  const chi2::Result r = chi2::test(
+  const sph::test::common::Result r = sph::test::common::test(
       [&](int64_t) {
-        chi2::Sample s;
+        sph::test::common::Sample s;
         s.valid = true, s.w = toVec3(render::equalAreaSquareToSphere({u01(rng), u01(rng)}));
         return s;
       },
@@ -121,13 +121,13 @@ TEST_P(MapSampling, SampledDirectionsFollowThePdfByChiSquare) {
   const EnvironmentMap map(skyMap(GetParam(), 32, GetParam() == EnvMapping::EqualArea ? 32 : 16), GetParam(), tilted());
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<float> u01(0.0f, 1.0f);
-  chi2::Options o;
+  sph::test::common::Options o;
   o.samples = 1000000, o.alpha = kAlpha, o.thetaBins = 24, o.phiBins = 48;
-  const chi2::Result r = chi2::test(
+  const sph::test::common::Result r = sph::test::common::test(
       [&](int64_t) {
         const float u1 = u01(rng), u2 = u01(rng);
         const EnvironmentMap::Sample s = map.sample(u1, u2);
-        chi2::Sample c;
+        sph::test::common::Sample c;
         c.valid = s.pdf > 0, c.w = toVec3(s.wi), c.pdf = s.pdf;
         return c;
       },
@@ -187,7 +187,7 @@ TEST(ImageDecoding, AHugeImageDeclaredInASmallFileIsAnErrorBeforeDecoding) {
   const std::string ihdr = "IHDR" + be32(100000) + be32(100000) + std::string("\x08\x02\x00\x00\x00", 5);
   const std::string png = std::string("\x89PNG\r\n\x1a\n", 8) + be32(13) + ihdr + be32(crc32(ihdr)) + be32(0) + "IDAT" +
                           be32(crc32("IDAT")) + be32(0) + "IEND" + be32(crc32("IEND"));
-  const auto dir = test::tempDir("sph-env-");
+  const auto dir = sph::test::support::tempDir("sph-env-");
   const std::string path = (dir / "huge.png").string();
   std::ofstream(path, std::ios::binary) << png;
   const image::ImageFileInfo info = image::readImageInfo(path);
@@ -212,7 +212,7 @@ TEST(ImageDecoding, PngIsDecodedFromSrgbAndExrIsKept) {
   EXPECT_FLOAT_EQ(image::srgbToLinear(1), 1);
   EXPECT_NEAR(image::srgbToLinear(0.5f), 0.214041, 1e-6);      // ((0.5 + 0.055) / 1.055)^2.4
   EXPECT_NEAR(image::srgbToLinear(0.04f), 0.04 / 12.92, 1e-9);  // the linear segment
-  const auto dir = test::tempDir("sph-env-");
+  const auto dir = sph::test::support::tempDir("sph-env-");
   image::Image img;
   img.width = 2, img.height = 1;
   img.rgb = {0.0f, 0.2140411f, 1.0f, 0.5f, 0.05f, 0.9f};
@@ -227,4 +227,4 @@ TEST(ImageDecoding, PngIsDecodedFromSrgbAndExrIsKept) {
 }
 
 }  // namespace
-}  // namespace sph::envtest
+}  // namespace sph::test::environment

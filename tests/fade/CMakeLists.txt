@@ -1,4 +1,4 @@
-# The fade study: its statistics, the renderer's path seed, an end-to-end run, the CLI.
+# The fade study: its statistics, an end-to-end run, the CLI (and render's --path-seed error).
 include(GoogleTest)
 add_executable(test_fade_stats test_fade_stats.cpp)
 target_link_libraries(test_fade_stats PRIVATE sph_fade_stats GTest::gtest GTest::gtest_main)
@@ -7,7 +7,7 @@ gtest_discover_tests(test_fade_stats DISCOVERY_TIMEOUT 60)
 if(NOT TARGET sph_fade)
   return()
 endif()
-add_executable(test_fade test_path_seed.cpp test_fade_run.cpp)
+add_executable(test_fade test_fade_run.cpp)
 target_link_libraries(test_fade PRIVATE sph_fade GTest::gtest GTest::gtest_main)
 target_compile_definitions(test_fade PRIVATE SPH_SOURCE_DIR="${SPH_SOURCE_DIR}")
 gtest_discover_tests(test_fade DISCOVERY_TIMEOUT 60)

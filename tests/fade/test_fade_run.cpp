@@ -8,7 +8,8 @@
 
 #include "tools/fade/fade.h"
 
-namespace sph::fade {
+namespace sph::test::fade {
+using namespace sph::fade;
 namespace {
 
 Options tiny() {
@@ -94,4 +95,4 @@ TEST(FadeRun, BadOptionsNameTheOption) {
 }
 
 }  // namespace
-}  // namespace sph::fade
+}  // namespace sph::test::fade

@@ -9,7 +9,8 @@
 
 #include "tools/fade/stats.h"
 
-namespace sph::fade {
+namespace sph::test::fade {
+using namespace sph::fade;
 namespace {
 
 TEST(FadeStats, TiesShareTheirMeanRank) {
@@ -83,4 +84,4 @@ TEST(FadeStats, DecompositionRecoversKnownVariances) {
 }
 
 }  // namespace
-}  // namespace sph::fade
+}  // namespace sph::test::fade

@@ -14,11 +14,12 @@
 #include "image/image.h"
 #include "tests/renderer/test_support.h"
 
+namespace sph::test::hemisphere {
 namespace {
 
-using sph::render::test::runCommand;
-using sph::render::test::scenePath;
-using sph::render::test::tempDir;
+using sph::test::renderer::runCommand;
+using sph::test::renderer::scenePath;
+using sph::test::renderer::tempDir;
 
 constexpr double kRho = 0.8, kEnv = 1.0;   // the plane's albedo, the environment's radiance
 const std::array<double, 3> kCentre{0, 1, 0};  // the occluder
@@ -164,3 +165,4 @@ INSTANTIATE_TEST_SUITE_P(Methods, HemisphereRender,
                          });
 
 }  // namespace
+}  // namespace sph::test::hemisphere

@@ -16,8 +16,7 @@
 
 #include "renderer/render.h"
 
-namespace sph::hostile {
-
+namespace sph::test::hostile {
 namespace fs = std::filesystem;
 
 inline std::string sourcePath(const std::string& rel) { return std::string(SPH_SOURCE_DIR) + "/" + rel; }
@@ -143,4 +142,4 @@ inline ToolRun render(const std::string& args) { return runArgs(splitArgs(SPH_RE
 inline ToolRun convergence(const std::string& args) { return runArgs(splitArgs(SPH_CONVERGENCE_EXE, args)); }
 #endif
 
-}  // namespace sph::hostile
+}  // namespace sph::test::hostile

@@ -9,7 +9,7 @@
 
 #include "tests/hostile/hostile.h"
 
-namespace sph::hostile {
+namespace sph::test::hostile {
 namespace {
 
 const std::string kCornell = sourcePath("scenes/cornell-box/cornell-box.json");
@@ -239,4 +239,4 @@ TEST(ConvergenceMemory, RefusedWithTheFigureAndTheLimit) {
 #endif
 
 }  // namespace
-}  // namespace sph::hostile
+}  // namespace sph::test::hostile

@@ -7,7 +7,7 @@
 #include "renderer/path_tracer.h"
 #include "tests/hostile/hostile.h"
 
-namespace sph::hostile {
+namespace sph::test::hostile {
 namespace {
 
 using namespace std::string_literals;
@@ -261,4 +261,4 @@ TEST(FromHell, PowerHeuristicOfHugePdfs) {
 }
 
 }  // namespace
-}  // namespace sph::hostile
+}  // namespace sph::test::hostile

@@ -7,7 +7,7 @@
 
 #include "tests/hostile/hostile.h"
 
-namespace sph::hostile {
+namespace sph::test::hostile {
 namespace {
 
 // Deep JSON nesting: refused by a depth pre-scan before any recursive code sees it; the line of
@@ -352,4 +352,4 @@ TEST(Limits, PolygonVertexCap) {
 }
 
 }  // namespace
-}  // namespace sph::hostile
+}  // namespace sph::test::hostile

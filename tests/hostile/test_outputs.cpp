@@ -8,7 +8,7 @@
 
 #include "tests/hostile/hostile.h"
 
-namespace sph::hostile {
+namespace sph::test::hostile {
 namespace {
 
 // Where an output option writes: the file given, a file beside it with another extension (a
@@ -215,4 +215,4 @@ TEST(OutputOverInput, ForeignCheckpointIsNamedWithoutRawBytes) {
 }
 
 }  // namespace
-}  // namespace sph::hostile
+}  // namespace sph::test::hostile

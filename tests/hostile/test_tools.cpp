@@ -5,7 +5,7 @@
 // the rate of what it traced, and a dry run writes nothing.
 #include "tests/hostile/hostile.h"
 
-namespace sph::hostile {
+namespace sph::test::hostile {
 namespace {
 
 const std::string kCornell = sourcePath("scenes/cornell-box/cornell-box.json");
@@ -219,4 +219,4 @@ TEST(ConvergenceOptions, DryRunWritesNothing) {
 #endif
 
 }  // namespace
-}  // namespace sph::hostile
+}  // namespace sph::test::hostile

@@ -22,6 +22,7 @@
 #include <OpenImageIO/imageio.h>
 #endif
 
+namespace sph::test::image {
 namespace fs = std::filesystem;
 using namespace sph::image;
 
@@ -221,3 +222,5 @@ TEST(ImageMetrics, RmseNamesImagesAndNonFinitePixels) {
     EXPECT_NE(std::string(e.what()).find("(1, 0) channel G"), std::string::npos) << e.what();
   }
 }
+
+}  // namespace sph::test::image

@@ -13,6 +13,7 @@
 
 #include "tools/imgcheck/imgcheck.h"
 
+namespace sph::test::imgcheck {
 namespace fs = std::filesystem;
 using sph::imgcheck::Image;
 
@@ -236,3 +237,4 @@ TEST_F(ImgcheckTool, NegativeVarianceAndBadOptionsAreErrors) {
 }
 
 }  // namespace
+}  // namespace sph::test::imgcheck

@@ -3,7 +3,9 @@
 // A library folder includes only its own folder and the layers below it (discrepancy and image are
 // siblings and do not include each other); tools/ may include every library, and the folders inside
 // tools/ include each other without a cycle. Every quoted include names its folder from the root
-// ("renderer/scene.h"), so no two headers are reached by the same name.
+// ("renderer/scene.h"), so no two headers are reached by the same name. The test code of each folder
+// tests/F/ sits in one namespace, sph::test::F (file-local helpers in an anonymous one inside it), so
+// a reader knows a test's component from its namespace and two folders' helpers never collide.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -15,7 +17,7 @@
 #include <string>
 #include <vector>
 
-namespace sph::layout {
+namespace sph::test::layout {
 namespace {
 
 namespace fs = std::filesystem;
@@ -113,6 +115,47 @@ std::vector<std::string> violations(const fs::path& root) {
   return bad;
 }
 
+// Test files whose code is not in their folder's namespace, one line each ("file:line: why"): every
+// named namespace a file of tests/F/ opens is sph::test::F, and no code sits outside it (only
+// comments, blank lines and preprocessor lines do). Line-based: the project writes a namespace's
+// opening and its closing comment alone on a line at column 0.
+std::vector<std::string> namespaceViolations(const fs::path& root) {
+  static const std::regex open(R"(^namespace ([A-Za-z_][\w:]*) \{)"), close(R"(^\}\s*// namespace ([\w:]+))");
+  std::vector<std::string> bad;
+  if (!fs::is_directory(root / "tests")) return bad;
+  for (auto it = fs::recursive_directory_iterator(root / "tests"); it != fs::recursive_directory_iterator(); ++it) {
+    const std::string ext = it->path().extension().string();
+    if (!it->is_regular_file() || (ext != ".cpp" && ext != ".h")) continue;
+    const std::string rel = fs::relative(it->path(), root).generic_string();
+    const std::string dir = head(rel, 2);  // tests/F
+    if (dir.empty()) continue;              // a file directly in tests/ belongs to no folder
+    const std::string folder = dir.substr(std::string("tests/").size());
+    const std::string want = "sph::test::" + folder;
+    std::ifstream in(it->path());
+    std::string line;
+    int n = 0, depth = 0;
+    bool opened = false, outside = false;
+    while (std::getline(in, line)) {
+      ++n;
+      std::smatch m;
+      const std::string where = rel + ":" + std::to_string(n) + ": ";
+      if (std::regex_search(line, m, open)) {
+        if (m[1].str() == want) ++depth, opened = true;
+        else bad.push_back(where + "namespace " + m[1].str() + " (the folder's namespace is " + want + ")");
+      } else if (std::regex_search(line, m, close) && m[1].str() == want) {
+        --depth;
+      } else if (depth == 0 && !outside) {
+        const size_t c = line.find_first_not_of(" \t");
+        const bool code = c != std::string::npos && line[c] != '#' && line.compare(c, 2, "//") != 0 &&
+                          line.compare(c, 2, "/*") != 0 && line[c] != '*';
+        if (code) bad.push_back(where + "code outside namespace " + want), outside = true;
+      }
+    }
+    if (!opened) bad.push_back(rel + ": lacks namespace " + want);
+  }
+  return bad;
+}
+
 std::string joined(const std::vector<std::string>& v) {
   std::string s;
   for (const std::string& x : v) s += x + "\n";
@@ -121,6 +164,11 @@ std::string joined(const std::vector<std::string>& v) {
 
 TEST(Layers, SourceTreeIncludesPointOneWay) {
   const std::vector<std::string> bad = violations(SPH_SOURCE_DIR);
+  EXPECT_TRUE(bad.empty()) << joined(bad);
+}
+
+TEST(Layers, TestCodeSitsInItsFolderNamespace) {
+  const std::vector<std::string> bad = namespaceViolations(SPH_SOURCE_DIR);
   EXPECT_TRUE(bad.empty()) << joined(bad);
 }
 
@@ -164,5 +212,29 @@ TEST_F(LayersChecker, FlagsUpwardSiblingShortAndCyclicIncludes) {
   EXPECT_EQ(violations(root).size(), 5u) << all;
 }
 
+TEST_F(LayersChecker, AcceptsTestCodeInItsFolderNamespace) {
+  write("tests/alpha/a.h",
+        "// a\n#pragma once\nnamespace sph::test::alpha {\nint f();\n}  // namespace sph::test::alpha\n");
+  write("tests/alpha/a.cpp",
+        "#include \"tests/alpha/a.h\"\nnamespace sph::test::alpha {\nnamespace {\nint g() { return 1; }\n"
+        "}  // namespace\nint f() { return g(); }\n}  // namespace sph::test::alpha\n");
+  EXPECT_TRUE(namespaceViolations(root).empty()) << joined(namespaceViolations(root));
+}
+
+TEST_F(LayersChecker, FlagsTestCodeOutsideItsFolderNamespace) {
+  // Another namespace; none at all; code after the folder's namespace closes.
+  write("tests/alpha/wrong.cpp", "namespace sph::render {\nint f();\n}  // namespace sph::render\n");
+  write("tests/alpha/global.cpp", "#include <vector>\nnamespace {\nint g();\n}  // namespace\n");
+  write("tests/alpha/after.cpp", "namespace sph::test::alpha {\n}  // namespace sph::test::alpha\nint h();\n");
+  const std::string all = joined(namespaceViolations(root));
+  EXPECT_NE(all.find("tests/alpha/wrong.cpp:1: namespace sph::render (the folder's namespace is sph::test::alpha)"),
+            std::string::npos) << all;
+  EXPECT_NE(all.find("tests/alpha/global.cpp:2: code outside namespace sph::test::alpha"), std::string::npos) << all;
+  EXPECT_NE(all.find("tests/alpha/global.cpp: lacks namespace sph::test::alpha"), std::string::npos) << all;
+  EXPECT_NE(all.find("tests/alpha/wrong.cpp: lacks namespace sph::test::alpha"), std::string::npos) << all;
+  EXPECT_NE(all.find("tests/alpha/after.cpp:3: code outside namespace sph::test::alpha"), std::string::npos) << all;
+  EXPECT_EQ(namespaceViolations(root).size(), 6u) << all;  // wrong.cpp: the namespace, its code, none of its own
+}
+
 }  // namespace
-}  // namespace sph::layout
+}  // namespace sph::test::layout

@@ -9,7 +9,8 @@
 #include "mpi/render_dist.h"
 #include "samplers/pointset.h"
 
-namespace sph::mpi::test {
+namespace sph::test::mpi {
+using namespace sph::mpi;
 namespace {
 
 render::RenderSettings small(int spp = 4) {
@@ -127,4 +128,4 @@ TEST(Discrepancy, ProgressChunksGiveTheEngineValueBitForBit) {
 }
 
 }  // namespace
-}  // namespace sph::mpi::test
+}  // namespace sph::test::mpi

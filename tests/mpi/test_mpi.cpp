@@ -9,7 +9,7 @@
 
 #include "tests/mpi/test_support.h"
 
-namespace sph::mpi::test {
+namespace sph::test::mpi {
 namespace {
 
 namespace fs = std::filesystem;
@@ -275,4 +275,4 @@ TEST(MpiDiscrepancy, StandardInputIsRefusedUnderMpi) {
 }
 
 }  // namespace
-}  // namespace sph::mpi::test
+}  // namespace sph::test::mpi

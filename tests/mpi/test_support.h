@@ -16,11 +16,10 @@
 #include "renderer/render.h"
 #include "tests/support/support.h"
 
-namespace sph::mpi::test {
-
-inline std::filesystem::path tempDir() { return sph::test::tempDir("sph-mpi-"); }
-using sph::test::readText;
-using sph::test::scenePath;
+namespace sph::test::mpi {
+inline std::filesystem::path tempDir() { return sph::test::support::tempDir("sph-mpi-"); }
+using sph::test::support::readText;
+using sph::test::support::scenePath;
 
 // Runs `cmd` through the shell with stdout/stderr in dir/NAME.out|err; returns the exit status.
 inline int run(const std::string& cmd, const std::filesystem::path& dir, const std::string& name) {
@@ -44,4 +43,4 @@ inline void expectSameExr(const std::string& a, const std::string& b) {
   EXPECT_EQ(ma, mb) << a << " vs " << b;
 }
 
-}  // namespace sph::mpi::test
+}  // namespace sph::test::mpi

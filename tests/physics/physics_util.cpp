@@ -8,8 +8,7 @@
 #include <random>
 #include <sstream>
 
-namespace sph::phys {
-
+namespace sph::test::physics {
 
 std::string writeTempScene(const std::string& name, const std::string& json) {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
@@ -252,8 +251,6 @@ FootprintMean footprint(int x, int y, int k, const std::function<std::array<doub
   return m;
 }
 
-}  // namespace sph::phys
-
 namespace {
 // Removes this process's temporary scene folder at the end of the run.
 class TempCleanup : public ::testing::Environment {
@@ -265,3 +262,4 @@ class TempCleanup : public ::testing::Environment {
 };
 [[maybe_unused]] ::testing::Environment* const kCleanup = ::testing::AddGlobalTestEnvironment(new TempCleanup);
 }  // namespace
+}  // namespace sph::test::physics

@@ -14,12 +14,11 @@
 #include "renderer/render.h"
 #include "tests/support/support.h"
 
-namespace sph::phys {
-
+namespace sph::test::physics {
 using render::RenderOutput;
 using render::RenderSettings;
 
-using sph::test::scenePath;  // SPH_SOURCE_DIR/scenes/rel
+using sph::test::support::scenePath;  // SPH_SOURCE_DIR/scenes/rel
 
 // Writes `json` to a fresh file in a per-test temporary folder and returns its path.
 std::string writeTempScene(const std::string& name, const std::string& json);
@@ -110,4 +109,4 @@ struct FootprintMean {
 };
 FootprintMean footprint(int x, int y, int k, const std::function<std::array<double, 3>(double, double)>& f);
 
-}  // namespace sph::phys
+}  // namespace sph::test::physics

@@ -21,7 +21,7 @@
 #include "tests/physics/physics_util.h"
 #include "samplers/registry.h"
 
-namespace sph::phys {
+namespace sph::test::physics {
 namespace {
 
 constexpr double kAlphaFamily = 0.01;
@@ -146,4 +146,4 @@ TEST(Energy, DiffusePlusGlossyForEveryMethod) {
 }
 
 }  // namespace
-}  // namespace sph::phys
+}  // namespace sph::test::physics

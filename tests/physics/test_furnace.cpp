@@ -20,14 +20,14 @@
 #include "tests/physics/physics_util.h"
 #include "samplers/registry.h"
 
-namespace sph::phys {
+namespace sph::test::physics {
 namespace {
 
 constexpr double kAlphaFamily = 0.01;
 
 std::string vec(const double (&v)[3]) { return jsonVec({v[0], v[1], v[2]}); }
 std::string sphereInEnv(const std::string& material, const double (&env)[3]) {
-  return phys::sphereInEnv(material, {env[0], env[1], env[2]});
+  return sph::test::physics::sphereInEnv(material, {env[0], env[1], env[2]});
 }
 
 struct FurnaceCase {
@@ -190,4 +190,4 @@ TEST(Furnace, InsideSphereFollowsTheGeometricSeriesInMaxDepth) {
 }
 
 }  // namespace
-}  // namespace sph::phys
+}  // namespace sph::test::physics

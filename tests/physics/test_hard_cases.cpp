@@ -18,7 +18,7 @@
 #include "tests/physics/physics_util.h"
 #include "samplers/registry.h"
 
-namespace sph::phys {
+namespace sph::test::physics {
 namespace {
 
 using json = nlohmann::json;
@@ -396,4 +396,4 @@ TEST(HardCases, DegenerateTrianglesSkippedImageUnchanged) {
 }
 
 }  // namespace
-}  // namespace sph::phys
+}  // namespace sph::test::physics

@@ -25,7 +25,7 @@
 
 #include "tests/physics/physics_util.h"
 
-namespace sph::phys {
+namespace sph::test::physics {
 namespace {
 
 using D3 = std::array<double, 3>;
@@ -220,4 +220,4 @@ TEST(Lights, InsideEmissiveSphereWithSolidAngleSampling) {
 }
 
 }  // namespace
-}  // namespace sph::phys
+}  // namespace sph::test::physics

@@ -13,7 +13,7 @@
 
 #include "tests/physics/physics_util.h"
 
-namespace sph::phys {
+namespace sph::test::physics {
 namespace {
 
 constexpr double kAlphaFamily = 0.01;
@@ -316,4 +316,4 @@ TEST(PathSamplingSlow, SobolOwenLowersTheCornellBoxError) {
 }
 
 }  // namespace
-}  // namespace sph::phys
+}  // namespace sph::test::physics

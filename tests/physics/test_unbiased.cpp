@@ -18,7 +18,7 @@
 #include "tests/physics/physics_util.h"
 #include "samplers/registry.h"
 
-namespace sph::phys {
+namespace sph::test::physics {
 namespace {
 
 constexpr double kAlphaFamily = 0.01;
@@ -112,4 +112,4 @@ TEST(UnbiasedSlow, EveryMethodEveryGeneratorMis) {
 }
 
 }  // namespace
-}  // namespace sph::phys
+}  // namespace sph::test::physics

@@ -1,8 +1,4 @@
 include(GoogleTest)
-add_executable(test_quadrature_potentials test_potentials.cpp)
-target_link_libraries(test_quadrature_potentials PRIVATE sph_worst_case GTest::gtest GTest::gtest_main)
-gtest_discover_tests(test_quadrature_potentials DISCOVERY_TIMEOUT 60)
-
 if(NOT TARGET sph_quadrature)
   return()
 endif()

@@ -5,8 +5,7 @@
 #include <numbers>
 #include <vector>
 
-namespace sph::test {
-
+namespace sph::test::quadrature {
 inline void gaussLegendre(int n, std::vector<double>& x, std::vector<double>& w) {
   x.assign(size_t(n), 0.0);
   w.assign(size_t(n), 0.0);
@@ -29,4 +28,4 @@ inline void gaussLegendre(int n, std::vector<double>& x, std::vector<double>& w)
   }
 }
 
-}  // namespace sph::test
+}  // namespace sph::test::quadrature

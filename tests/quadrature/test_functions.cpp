@@ -7,9 +7,10 @@
 #include "tools/quadrature/functions.h"
 #include "tests/support/support.h"
 
-namespace sph::quad {
+namespace sph::test::quadrature {
+using namespace sph::quad;
 namespace {
-using sph::test::kPi;
+using sph::test::support::kPi;
 using disc::Measure;
 
 // int f dmu by a midpoint rule in (z, phi) with n x 2n cells (z split at 0).
@@ -91,4 +92,4 @@ TEST(Functions, BadSpecsNameTheProblem) {
 }
 
 }  // namespace
-}  // namespace sph::quad
+}  // namespace sph::test::quadrature

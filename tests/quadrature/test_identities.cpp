@@ -14,7 +14,8 @@
 #include "samplers/pointset.h"
 #include "samplers/registry.h"
 
-namespace sph::quad {
+namespace sph::test::quadrature {
+using namespace sph::quad;
 namespace {
 using disc::Measure;
 
@@ -78,4 +79,4 @@ TEST(Identities, CapMeanSquaredErrorIsHalfStolarskyCapDiscrepancy) {
 }
 
 }  // namespace
-}  // namespace sph::quad
+}  // namespace sph::test::quadrature

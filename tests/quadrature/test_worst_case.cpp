@@ -15,9 +15,10 @@
 #include "tests/quadrature/gauss_legendre.h"
 #include "tests/support/support.h"
 
-namespace sph::disc {
+namespace sph::test::quadrature {
+using namespace sph::disc;
 namespace {
-using sph::test::kPi;
+using sph::test::support::kPi;
 
 std::vector<Vec3> iid(int n, uint64_t seed) {
   std::mt19937_64 rng(seed);
@@ -132,7 +133,7 @@ TEST(Harmonics, OrthonormalOnTheSphere) {
   // Gauss-Legendre in z (40 nodes) x uniform in phi (40): exact for degree <= 2L.
   const int nz = 40, nphi = 40;
   std::vector<double> x, w;
-  test::gaussLegendre(nz, x, w);
+  sph::test::quadrature::gaussLegendre(nz, x, w);
   for (int i = 0; i < nz; ++i)
     for (int j = 0; j < nphi; ++j) {
       const double phi = 2 * kPi * j / nphi, r = std::sqrt(1 - x[i] * x[i]);
@@ -159,4 +160,4 @@ TEST(Weights, BadInputIsRejected) {
 }
 
 }  // namespace
-}  // namespace sph::disc
+}  // namespace sph::test::quadrature

@@ -12,8 +12,9 @@
 #include "renderer/render.h"
 #include "tools/imgcheck/imgcheck.h"
 
-namespace sph::render::scene_files {
-
+namespace sph::test::readers {
+using namespace sph::render;
+using sph::render::render;  // the function, not the namespace
 // Writes `text` to dir/name (bytes as given); returns the path.
 inline std::string write(const std::filesystem::path& dir, const std::string& name, const std::string& text) {
   std::ofstream(dir / name, std::ios::binary) << text;
@@ -49,4 +50,4 @@ inline RenderOutput expectSameImage(const Scene& a, const Scene& b, RenderSettin
   return ra;
 }
 
-}  // namespace sph::render::scene_files
+}  // namespace sph::test::readers

@@ -13,13 +13,14 @@
 #include "renderer/render.h"
 #include "tests/readers/scene_files.h"
 
-namespace sph::render {
+namespace sph::test::readers {
+using namespace sph::render;
 namespace {
 
 namespace fs = std::filesystem;
 
 void expectSameImage(const Scene& a, const Scene& b, const RenderSettings& st) {
-  scene_files::expectSameImage(a, b, st, 1, 2, 0.02);
+  sph::test::readers::expectSameImage(a, b, st, 1, 2, 0.02);
 }
 
 TEST(CrossFormat, FieldCornellBoxPbrtMatchesMitsuba) {
@@ -48,4 +49,4 @@ TEST(CrossFormat, ThinGoldPbrtMatchesMitsuba) {
 }
 
 }  // namespace
-}  // namespace sph::render
+}  // namespace sph::test::readers

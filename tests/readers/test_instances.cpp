@@ -16,12 +16,14 @@
 #include "renderer/scene.h"
 #include "tools/imgcheck/imgcheck.h"
 
-namespace sph::render {
+namespace sph::test::readers {
+using namespace sph::render;
+using sph::render::render;  // the function, not the namespace
 namespace {
 
 namespace fs = std::filesystem;
-using scene_files::errorOf;
-using scene_files::write;
+using sph::test::readers::errorOf;
+using sph::test::readers::write;
 
 fs::path tempDir() {
   const fs::path d = fs::temp_directory_path() /
@@ -379,4 +381,4 @@ TEST(Instances, MitsubaRefusalsNameFileLineAndWhat) {
 }
 
 }  // namespace
-}  // namespace sph::render
+}  // namespace sph::test::readers

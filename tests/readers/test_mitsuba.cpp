@@ -14,7 +14,9 @@
 #include "renderer/scene.h"
 #include "tools/imgcheck/imgcheck.h"
 
-namespace sph::render {
+namespace sph::test::readers {
+using namespace sph::render;
+using sph::render::render;  // the function, not the namespace
 namespace {
 
 namespace fs = std::filesystem;
@@ -51,7 +53,7 @@ std::string scene(const std::string& body) { return std::string("<scene version=
 const char* kQuad = "<shape type=\"rectangle\"><bsdf type=\"twosided\"><bsdf type=\"diffuse\"/></bsdf></shape>";
 
 std::shared_ptr<Scene> read(const std::string& path, const SceneParameters& params = {}) {
-  return readers::readMitsubaScene(path, params);
+  return sph::render::readers::readMitsubaScene(path, params);
 }
 
 std::string errorOf(const std::string& path, const SceneParameters& params = {}) {
@@ -469,4 +471,4 @@ TEST(Mitsuba, FieldCornellBoxReads) {
 }
 
 }  // namespace
-}  // namespace sph::render
+}  // namespace sph::test::readers

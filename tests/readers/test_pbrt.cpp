@@ -22,12 +22,14 @@
 #include "renderer/scene.h"
 #include "tools/imgcheck/imgcheck.h"
 
-namespace sph::render {
+namespace sph::test::readers {
+using namespace sph::render;
+using sph::render::render;  // the function, not the namespace
 namespace {
 
 namespace fs = std::filesystem;
-using scene_files::errorOf;
-using scene_files::write;
+using sph::test::readers::errorOf;
+using sph::test::readers::write;
 
 fs::path tempDir() {
   static int n = 0;
@@ -574,7 +576,7 @@ TEST(PbrtScene, EnvSkyTwinMatchesItsJsonTwinSlow) {
   const auto p = loadScene(dir + "env-sky.pbrt"), j = loadScene(dir + "env-sky.json");
   RenderSettings st;
   st.spp = 128, st.maxDepth = 5, st.threads = 2;
-  EXPECT_EQ(scene_files::expectSameImage(*p, *j, st, 21, 22, 0.01).image.width, 64);
+  EXPECT_EQ(sph::test::readers::expectSameImage(*p, *j, st, 21, 22, 0.01).image.width, 64);
 }
 
 TEST(PbrtScene, PixelFilterOffsetsFollowTheirDistributions) {
@@ -614,7 +616,7 @@ TEST(PbrtScene, CornellTwinMatchesItsJsonTwinSlow) {
   const auto p = loadScene(dir + "cornell-box.pbrt"), j = loadScene(dir + "cornell-box.json");
   RenderSettings st;
   st.spp = 256, st.maxDepth = 5, st.threads = 2;
-  const RenderOutput a = scene_files::expectSameImage(*p, *j, st, 11, 12, 0.01);
+  const RenderOutput a = sph::test::readers::expectSameImage(*p, *j, st, 11, 12, 0.01);
   ASSERT_EQ(a.image.width, 48);
   st.seed = 12;
   // The JSON camera (right = forward x up) looking +z sees the red wall (x = 0) on the right;
@@ -679,4 +681,4 @@ TEST(PbrtField, EveryFieldSceneRendersFiniteOrIsRefusedClearlySlow) {
 }
 
 }  // namespace
-}  // namespace sph::render
+}  // namespace sph::test::readers

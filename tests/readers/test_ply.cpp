@@ -11,7 +11,9 @@
 
 #include "renderer/readers/ply.h"
 
-namespace sph::render::ply {
+namespace sph::test::readers {
+using namespace sph::render;
+using namespace sph::render::ply;
 namespace {
 
 std::string errorOf(const std::string& name, const std::string& bytes) {
@@ -157,4 +159,4 @@ TEST(Ply, HeaderErrors) {
 }
 
 }  // namespace
-}  // namespace sph::render::ply
+}  // namespace sph::test::readers

@@ -11,7 +11,8 @@
 #include "tests/renderer/test_support.h"
 #include "tests/support/support.h"
 
-namespace sph::render::test {
+namespace sph::test::renderer {
+using namespace sph::render;
 namespace {
 
 namespace fs = std::filesystem;
@@ -119,9 +120,7 @@ TEST(CliSlow, InterruptWritesPartialImage) {
 }
 
 }  // namespace
-}  // namespace sph::render::test
 
-namespace sph::render::test {
 namespace {
 
 // The main job's comparison: RMSE against a reference and D(N) of the sampler's set; a reference
@@ -150,9 +149,7 @@ TEST(Cli, ReferenceComparisonAndDiscrepancyLine) {
 }
 
 }  // namespace
-}  // namespace sph::render::test
 
-namespace sph::render::test {
 namespace {
 
 // The command line's defaults are the stratified sobol-owen path sampler, pcg32 and solid-angle
@@ -187,4 +184,4 @@ TEST(Cli, DefaultsAreSobolOwenPcg32SolidAngleAndIndependentGivesTheGoldenImage) 
 }
 
 }  // namespace
-}  // namespace sph::render::test
+}  // namespace sph::test::renderer

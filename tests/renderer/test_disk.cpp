@@ -11,7 +11,10 @@
 #include "samplers/registry.h"
 #include "tests/renderer/test_support.h"
 
-namespace sph::render::test {
+namespace sph::test::renderer {
+using namespace sph::render;
+using sph::render::render;  // the function, not the namespace
+using sph::render::LightSampling;  // not sph::LightSampling of the samplers
 namespace {
 
 // A diffuse floor at z = 0 and one disk light facing down onto it; `disk` holds the transform
@@ -239,4 +242,4 @@ TEST(DiskLight, PbrtAndMitsubaScenesGiveTheAnalyticFloorRadiance) {
 }
 
 }  // namespace
-}  // namespace sph::render::test
+}  // namespace sph::test::renderer

@@ -12,7 +12,9 @@
 #include "samplers/registry.h"
 #include "tests/renderer/test_support.h"
 
-namespace sph::render::test {
+namespace sph::test::renderer {
+using namespace sph::render;
+using sph::render::LightSampling;  // not sph::LightSampling of the samplers
 namespace {
 
 // 60 quads (120 triangles) of random orientation and size, 12 spheres, 10 point, 10 spot and 2
@@ -213,4 +215,4 @@ TEST(LightBvh, EmitterPdfOfAHitRepeatsTheSampledDensity) {
 }
 
 }  // namespace
-}  // namespace sph::render::test
+}  // namespace sph::test::renderer

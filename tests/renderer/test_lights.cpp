@@ -5,7 +5,8 @@
 #include "renderer/scene.h"
 #include "tests/renderer/test_support.h"
 
-namespace sph::render::test {
+namespace sph::test::renderer {
+using namespace sph::render;
 namespace {
 
 std::string sceneWith(const std::string& lights) {
@@ -89,9 +90,9 @@ TEST(SceneLights, RenderLightSelectionOption) {
   // probability 1/2, power selection in proportion to its power.
   const std::string exe = std::string(SPH_RENDER_EXE) + " " + scenePath("hemisphere/hemisphere-sun.json") +
                           " --width 16 --height 12 --spp 4 --threads 2";
-  ASSERT_EQ(sph::test::runCommand(exe + " -o " + (d / "p.exr").string() + " 2>&1").status, 0);
-  ASSERT_EQ(sph::test::runCommand(exe + " --light-selection power -o " + (d / "q.exr").string() + " 2>&1").status, 0);
-  ASSERT_EQ(sph::test::runCommand(exe + " --light-selection bvh -o " + (d / "b.exr").string() + " 2>&1").status, 0);
+  ASSERT_EQ(sph::test::support::runCommand(exe + " -o " + (d / "p.exr").string() + " 2>&1").status, 0);
+  ASSERT_EQ(sph::test::support::runCommand(exe + " --light-selection power -o " + (d / "q.exr").string() + " 2>&1").status, 0);
+  ASSERT_EQ(sph::test::support::runCommand(exe + " --light-selection bvh -o " + (d / "b.exr").string() + " 2>&1").status, 0);
   std::map<std::string, std::string> mp, mb;
   const Image p = readExr((d / "p.exr").string(), &mp), q = readExr((d / "q.exr").string());
   const Image b = readExr((d / "b.exr").string(), &mb);
@@ -99,11 +100,11 @@ TEST(SceneLights, RenderLightSelectionOption) {
   EXPECT_EQ(mb["lightSelection"], "bvh");
   EXPECT_EQ(p.rgb, q.rgb);
   EXPECT_NE(p.rgb, b.rgb);
-  const auto bad = sph::test::runCommand(exe + " --light-selection nearest -o " + (d / "x.exr").string() + " 2>&1");
+  const auto bad = sph::test::support::runCommand(exe + " --light-selection nearest -o " + (d / "x.exr").string() + " 2>&1");
   EXPECT_NE(bad.status, 0);
   EXPECT_NE(bad.out.find("bvh"), std::string::npos) << bad.out;
   EXPECT_FALSE(std::filesystem::exists(d / "x.exr"));
 }
 
 }  // namespace
-}  // namespace sph::render::test
+}  // namespace sph::test::renderer

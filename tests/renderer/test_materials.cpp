@@ -12,7 +12,9 @@
 
 #include "tests/renderer/test_support.h"
 
-namespace sph::render::test {
+namespace sph::test::renderer {
+using namespace sph::render;
+using sph::render::render;  // the function, not the namespace
 namespace {
 
 struct MaterialScene {
@@ -59,4 +61,4 @@ INSTANTIATE_TEST_SUITE_P(Lobes, MaterialScenes, ::testing::ValuesIn(kScenes), []
 });
 
 }  // namespace
-}  // namespace sph::render::test
+}  // namespace sph::test::renderer

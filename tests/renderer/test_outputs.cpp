@@ -9,7 +9,9 @@
 #include "tests/renderer/test_support.h"
 #include "image/image.h"
 
-namespace sph::render::test {
+namespace sph::test::renderer {
+using namespace sph::render;
+using sph::render::render;  // the function, not the namespace
 namespace {
 
 namespace fs = std::filesystem;
@@ -136,4 +138,4 @@ TEST(RenderOutputs, AnOutputFolderThatIsAFileOrADirectoryAsOutputIsAnError) {
 }
 
 }  // namespace
-}  // namespace sph::render::test
+}  // namespace sph::test::renderer

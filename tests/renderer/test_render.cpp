@@ -13,7 +13,9 @@
 #include "renderer/vecmath.h"
 #include "samplers/registry.h"
 
-namespace sph::render::test {
+namespace sph::test::renderer {
+using namespace sph::render;
+using sph::render::render;  // the function, not the namespace
 namespace {
 
 constexpr double kSigmas = 5.0;
@@ -286,9 +288,7 @@ TEST(Settings, UnknownNamesListValidOnes) {
 
 
 }  // namespace
-}  // namespace sph::render::test
 
-namespace sph::render::test {
 namespace {
 
 // Per-pixel consistency: two renders with different seeds must differ only by their noise, i.e.
@@ -374,4 +374,4 @@ TEST(GoldenImages, EveryBundledSceneMatchesRecordedHashes) {
 }
 
 }  // namespace
-}  // namespace sph::render::test
+}  // namespace sph::test::renderer

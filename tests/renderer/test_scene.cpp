@@ -6,7 +6,9 @@
 #include "renderer/scene.h"
 #include "tests/renderer/test_support.h"
 
-namespace sph::render::test {
+namespace sph::test::renderer {
+using namespace sph::render;
+using sph::render::render;  // the function, not the namespace
 namespace {
 
 // Loads `path`, expects a std::runtime_error whose text starts with `prefix` and contains `part`.
@@ -222,4 +224,4 @@ TEST(Effects, VariantCoversSceneAndIsRecorded) {
 }
 
 }  // namespace
-}  // namespace sph::render::test
+}  // namespace sph::test::renderer

@@ -15,14 +15,14 @@
 #include "renderer/render.h"
 #include "tests/support/support.h"
 
-namespace sph::render::test {
-
-inline std::filesystem::path tempDir() { return sph::test::tempDir("sph-render-"); }
-using sph::test::CommandResult;
-using sph::test::floatHash;
-using sph::test::readText;
-using sph::test::runCommand;
-using sph::test::scenePath;
+namespace sph::test::renderer {
+using namespace sph::render;
+inline std::filesystem::path tempDir() { return sph::test::support::tempDir("sph-render-"); }
+using sph::test::support::CommandResult;
+using sph::test::support::floatHash;
+using sph::test::support::readText;
+using sph::test::support::runCommand;
+using sph::test::support::scenePath;
 
 inline void writeText(const std::filesystem::path& p, const std::string& text) {
   std::ofstream(p) << text;
@@ -45,4 +45,4 @@ inline Mean imageMean(const RenderOutput& r) {
   return {s / double(n), std::sqrt(v) / double(n)};
 }
 
-}  // namespace sph::render::test
+}  // namespace sph::test::renderer

@@ -18,15 +18,16 @@
 #include "image/image.h"
 #include "tests/support/support.h"
 
+namespace sph::test::report {
 namespace fs = std::filesystem;
 
 namespace {
 
-using Result = sph::test::CommandResult;
-Result sh(const std::string& cmd) { return sph::test::runCommand(cmd + " 2>&1"); }
+using Result = sph::test::support::CommandResult;
+Result sh(const std::string& cmd) { return sph::test::support::runCommand(cmd + " 2>&1"); }
 
 nlohmann::json manifestOf(const fs::path& index) {
-  const std::string html = sph::test::readText(index);
+  const std::string html = sph::test::support::readText(index);
   const std::string open = "<script id=\"study\" type=\"application/json\">";
   const size_t a = html.find(open), b = html.find("</script>", a);
   if (a == std::string::npos || b == std::string::npos) return nullptr;
@@ -119,20 +120,20 @@ TEST(Report, RefusesToOverwriteAForeignIndexHtml) {
   const Result r = sh(report(d.string()));
   EXPECT_EQ(r.status, 1) << r.out;
   EXPECT_NE(r.out.find("not written by `report`"), std::string::npos) << r.out;
-  EXPECT_EQ(sph::test::readText(d / "index.html"), "<html>someone else's page</html>\n");
+  EXPECT_EQ(sph::test::support::readText(d / "index.html"), "<html>someone else's page</html>\n");
 }
 
 // A copy of the study with one image deleted and runs.csv cut in the middle of a line.
 fs::path gappyStudy(std::string* deleted) {
   const fs::path d = study().parent_path() / "gappy";
   if (fs::exists(d / "index.html")) {
-    *deleted = sph::test::readText(d / "deleted.txt");
+    *deleted = sph::test::support::readText(d / "deleted.txt");
     return d;
   }
   fs::remove_all(d);
   fs::copy(study(), d, fs::copy_options::recursive);
   fs::remove(d / "index.html");
-  std::string csv = sph::test::readText(d / "runs.csv");
+  std::string csv = sph::test::support::readText(d / "runs.csv");
   std::istringstream lines(csv);
   std::string header, first;
   std::getline(lines, header);
@@ -169,7 +170,7 @@ TEST(Report, NonFiniteAndOutsideImagesAreGaps) {
   fs::remove_all(d);
   fs::copy(study(), d, fs::copy_options::recursive);
   fs::remove(d / "index.html");
-  std::istringstream lines(sph::test::readText(d / "runs.csv"));
+  std::istringstream lines(sph::test::support::readText(d / "runs.csv"));
   std::vector<std::string> rows;
   for (std::string l; std::getline(lines, l);) rows.push_back(l);
   ASSERT_GT(rows.size(), 4u);
@@ -236,7 +237,7 @@ TEST(Report, BrowserShowsTheRightPixels) {
   sph::image::writeExr((bright / brightExr).string(), bi, md);
   const Result rb = sh(report(bright.string()));
   ASSERT_EQ(rb.status, 0) << rb.out;
-  EXPECT_NE(sph::test::readText(bright / "index_data" / "cornell-box" / "cosine_halton_seed0.js").find(",2,\"f\","), std::string::npos);
+  EXPECT_NE(sph::test::support::readText(bright / "index_data" / "cornell-box" / "cosine_halton_seed0.js").find(",2,\"f\","), std::string::npos);
   nlohmann::json expect = {{"brightPage", (bright / "index.html").string()},{"page", (study() / "index.html").string()},
                            {"gapsPage", (gappy / "index.html").string()},
                            {"previewPage", (preview / "index.html").string()},
@@ -244,7 +245,7 @@ TEST(Report, BrowserShowsTheRightPixels) {
                            {"width", sc["width"]},
                            {"height", sc["height"]},
                            {"images", nlohmann::json::object()}};
-  const std::string csv = sph::test::readText(study() / "runs.csv");
+  const std::string csv = sph::test::support::readText(study() / "runs.csv");
   std::istringstream lines(csv);
   std::string line;
   std::getline(lines, line);
@@ -263,3 +264,5 @@ TEST(Report, BrowserShowsTheRightPixels) {
   EXPECT_EQ(r.status, 0) << r.out;
   std::printf("%s", r.out.c_str());
 }
+
+}  // namespace sph::test::report

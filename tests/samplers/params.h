@@ -8,8 +8,7 @@
 #include "samplers/method.h"
 #include "samplers/registry.h"
 
-namespace sphtest {
-
+namespace sph::test::samplers {
 // Independent reference randomness (not the library's generators): std::mt19937_64.
 struct Rng {
   std::mt19937_64 e;
@@ -60,4 +59,4 @@ inline const std::vector<int>& setSizes() {
   return s;
 }
 
-}  // namespace sphtest
+}  // namespace sph::test::samplers

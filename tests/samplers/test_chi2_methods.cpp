@@ -17,15 +17,16 @@
 #include "tests/samplers/params.h"
 #include "tests/support/support.h"
 
+namespace sph::test::samplers {
 using sph::Domain;
 using sph::Method;
 using sph::Point2;
 using sph::Vec3;
-namespace c2 = sph::chi2;
+namespace c2 = sph::test::common;
 
 namespace {
 
-using sph::test::kPi;
+using sph::test::support::kPi;
 constexpr double kAlpha = 0.01;
 
 c2::Region regionOf(Domain d) { return d == Domain::Sphere ? c2::Region::Sphere : c2::Region::Hemisphere; }
@@ -52,7 +53,7 @@ struct IidSetSampler {
   Domain d;
   int n;
   sph::Fill fill;
-  sphtest::Rng rng;
+  sph::test::samplers::Rng rng;
   std::vector<Point2> pts;
   IidSetSampler(const Method& m_, Domain d_, int n_, sph::Fill f, uint64_t seed)
       : m(m_), d(d_), n(n_), fill(f), rng(seed), pts(size_t(n_)) {}
@@ -66,22 +67,22 @@ struct IidSetSampler {
 
 // ---------------------------------------------------------------------------------------------
 struct PdfCase {
-  sphtest::MethodDomain md;
+  sph::test::samplers::MethodDomain md;
   int n;
   sph::Fill fill;
 };
 
 std::vector<PdfCase> pdfCases() {
   std::vector<PdfCase> out;
-  for (const auto& md : sphtest::allMethodDomains()) {
-    for (int n : sphtest::setSizes()) out.push_back({md, n, sph::Fill::Independent});
+  for (const auto& md : sph::test::samplers::allMethodDomains()) {
+    for (int n : sph::test::samplers::setSizes()) out.push_back({md, n, sph::Fill::Independent});
     out.push_back({md, 96, sph::Fill::Symmetric});
   }
   return out;
 }
 
 std::string pdfCaseName(const ::testing::TestParamInfo<PdfCase>& i) {
-  return sphtest::methodDomainName(i.param.md) + "_n" + std::to_string(i.param.n) + "_" +
+  return sph::test::samplers::methodDomainName(i.param.md) + "_n" + std::to_string(i.param.n) + "_" +
          std::string(sph::toString(i.param.fill));
 }
 
@@ -110,7 +111,7 @@ TEST_P(MatchesPdf, ChiSquare) {
 INSTANTIATE_TEST_SUITE_P(AllMethods, MatchesPdf, ::testing::ValuesIn(pdfCases()), pdfCaseName);
 
 // ---------------------------------------------------------------------------------------------
-class Uniformity : public ::testing::TestWithParam<sphtest::MethodDomain> {};
+class Uniformity : public ::testing::TestWithParam<sph::test::samplers::MethodDomain> {};
 
 TEST_P(Uniformity, ChiSquareAgainstConstantDensity) {
   const Method& m = *GetParam().method;
@@ -119,7 +120,7 @@ TEST_P(Uniformity, ChiSquareAgainstConstantDensity) {
   o.region = regionOf(d);
   o.samples = 100'000;
   o.alpha = kAlpha;
-  o.numTests = int(sphtest::allMethodDomains().size());
+  o.numTests = int(sph::test::samplers::allMethodDomains().size());
   const double density = 1 / (d == Domain::Sphere ? 4 * kPi : 2 * kPi);
   auto constant = [&](const Vec3& w) { return d == Domain::Hemisphere && w.z < 0 ? 0.0 : density; };
   IidSetSampler s(m, d, 7, sph::Fill::Independent, 77);
@@ -135,8 +136,8 @@ TEST_P(Uniformity, ChiSquareAgainstConstantDensity) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(AllMethods, Uniformity, ::testing::ValuesIn(sphtest::allMethodDomains()),
-                         [](const auto& i) { return sphtest::methodDomainName(i.param); });
+INSTANTIATE_TEST_SUITE_P(AllMethods, Uniformity, ::testing::ValuesIn(sph::test::samplers::allMethodDomains()),
+                         [](const auto& i) { return sph::test::samplers::methodDomainName(i.param); });
 
 // ---------------------------------------------------------------------------------------------
 struct GenCase {
@@ -170,7 +171,7 @@ TEST_P(WithGenerators, StreamsFollowThePdf) {
   auto pdf = [&](const Vec3& w) { return m.pdf(w, d); };
   const auto& expected = cachedExpected(std::string(m.name()) + "/gen/" + optionsKey(o), pdf, o);
   std::vector<Point2> pts(static_cast<size_t>(n));
-  sphtest::Rng rng(4242);
+  sph::test::samplers::Rng rng(4242);
   auto sampler = [&](int64_t k) {
     auto gen = g.make(31337, uint64_t(k));
     gen->fill(pts);
@@ -182,7 +183,8 @@ TEST_P(WithGenerators, StreamsFollowThePdf) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllGenerators, WithGenerators, ::testing::ValuesIn(genCases()), [](const auto& i) {
-  return sphtest::safeName(i.param.gen->name) + "_" + sphtest::safeName(i.param.method->name());
+  return sph::test::samplers::safeName(i.param.gen->name) + "_" + sph::test::samplers::safeName(i.param.method->name());
 });
 
 }  // namespace
+}  // namespace sph::test::samplers

@@ -10,6 +10,7 @@
 #include "tests/samplers/params.h"
 #include "samplers/registry.h"
 
+namespace sph::test::samplers {
 using sph::GeneratorInfo;
 using sph::Point2;
 
@@ -110,9 +111,9 @@ TEST_P(GeneratorTest, GridChiSquare) {
     const double e = double(n) / (k * k);
     double stat = 0;
     for (double c : count) stat += (c - e) * (c - e) / e;
-    return sph::chi2::chiSquareSurvival(k * k - 1, stat);
+    return sph::test::common::chiSquareSurvival(k * k - 1, stat);
   };
-  const double thr = sph::chi2::sidak(kAlpha, 2 * numGenerators());
+  const double thr = sph::test::common::sidak(kAlpha, 2 * numGenerators());
   EXPECT_GE(pearson([&](int i) { return pts[size_t(i)].u; }, [&](int i) { return pts[size_t(i)].v; }), thr);
   // Successive points of a low-discrepancy sequence are correlated by design (van der Corput:
   // u_{i+1} - u_i is almost always 1/2 mod 1), so the serial test is for pseudo-random streams.
@@ -134,7 +135,7 @@ TEST_P(GeneratorTest, NeighbouringStreamsAreIndependent) {
   const double e = double(n) / (k * k);
   double stat = 0;
   for (double c : count) stat += (c - e) * (c - e) / e;
-  EXPECT_GE(sph::chi2::chiSquareSurvival(k * k - 1, stat), sph::chi2::sidak(kAlpha, numGenerators()));
+  EXPECT_GE(sph::test::common::chiSquareSurvival(k * k - 1, stat), sph::test::common::sidak(kAlpha, numGenerators()));
 }
 
 // Quasi-random sequences must actually be low-discrepancy: a 2^12-point prefix puts exactly
@@ -153,6 +154,7 @@ TEST_P(GeneratorTest, QuasiRandomSequencesAreStratified) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllGenerators, GeneratorTest, ::testing::ValuesIn(sph::allGenerators()),
-                         [](const auto& i) { return sphtest::safeName(i.param->name); });
+                         [](const auto& i) { return sph::test::samplers::safeName(i.param->name); });
 
 }  // namespace
+}  // namespace sph::test::samplers

@@ -12,15 +12,16 @@
 #include "samplers/pointset.h"
 #include "tests/support/support.h"
 
+namespace sph::test::samplers {
 using sph::Domain;
 using sph::Method;
 using sph::Point2;
 using sph::Vec3;
-using sphtest::MethodDomain;
+using sph::test::samplers::MethodDomain;
 
 namespace {
 
-using sph::test::kPi;
+using sph::test::support::kPi;
 constexpr double kUnitTol = 1e-12;  // |‖w‖ - 1| for every output
 constexpr double kOneMinus = 0x1.fffffffffffffp-1;  // 1 - 2^-53
 
@@ -38,13 +39,13 @@ class MethodTest : public ::testing::TestWithParam<MethodDomain> {
 };
 
 std::string paramName(const ::testing::TestParamInfo<MethodDomain>& info) {
-  return sphtest::methodDomainName(info.param);
+  return sph::test::samplers::methodDomainName(info.param);
 }
 
 // map(): every slot, random (u, v): unit, in the domain, in the slot's cell.
 TEST_P(MethodTest, MapGivesUnitVectorsInTheSlotsCell) {
-  sphtest::Rng rng(11);
-  for (int n : sphtest::setSizes()) {
+  sph::test::samplers::Rng rng(11);
+  for (int n : sph::test::samplers::setSizes()) {
     const int slots = m().slots(d(), n);
     ASSERT_GE(slots, 1);
     for (int k = 0; k < 20000; ++k) {
@@ -65,9 +66,9 @@ TEST_P(MethodTest, MapGivesUnitVectorsInTheSlotsCell) {
 
 // setSample(): both fills, random offsets: unit, in the domain, in the cell of slotOf().
 TEST_P(MethodTest, SetSamplesAreUnitAndInTheirSlotsCell) {
-  sphtest::Rng rng(12);
+  sph::test::samplers::Rng rng(12);
   for (sph::Fill fill : {sph::Fill::Independent, sph::Fill::Symmetric}) {
-    for (int n : sphtest::setSizes()) {
+    for (int n : sph::test::samplers::setSizes()) {
       std::vector<Point2> pts(static_cast<size_t>(n));
       const int slots = m().slots(d(), n);
       for (int set = 0; set < 200; ++set) {
@@ -114,8 +115,8 @@ TEST_P(MethodTest, FullSetVisitsEverySlotEqually) {
 // Random directions away from boundaries lie in exactly one cell; directions below the
 // hemisphere lie in none.
 TEST_P(MethodTest, CellsPartitionTheDomain) {
-  sphtest::Rng rng(13);
-  for (int n : sphtest::setSizes()) {
+  sph::test::samplers::Rng rng(13);
+  for (int n : sph::test::samplers::setSizes()) {
     const int cells = m().cells(d(), n);
     for (int k = 0; k < 20000; ++k) {
       const Vec3 w = rng.direction(Domain::Sphere);
@@ -135,7 +136,7 @@ TEST_P(MethodTest, CellsPartitionTheDomain) {
 // equator, phi = 0) lie in at least one cell.
 TEST_P(MethodTest, BoundaryDirectionsAreCovered) {
   const double c[] = {-1, -0.5, 0, 0.5, 1};
-  for (int n : sphtest::setSizes()) {
+  for (int n : sph::test::samplers::setSizes()) {
     const int cells = m().cells(d(), n);
     for (double x : c)
       for (double y : c)
@@ -153,13 +154,13 @@ TEST_P(MethodTest, BoundaryDirectionsAreCovered) {
 // The pdf is a density on the domain: finite, >= 0, zero below the hemisphere, integral 1.
 TEST_P(MethodTest, PdfIntegratesToOne) {
   auto pdf = [&](const Vec3& w) { return m().pdf(w, d()); };
-  const auto region = d() == Domain::Sphere ? sph::chi2::Region::Sphere : sph::chi2::Region::Hemisphere;
+  const auto region = d() == Domain::Sphere ? sph::test::common::Region::Sphere : sph::test::common::Region::Hemisphere;
   // Tolerance 1e-5: adaptive cubature to 1e-7 per bin over 16 x 32 bins (measured error of the
   // cubature itself <= 2e-6 here; the paper's triangle map has an integrable 1/r singularity
   // at every face centre and the separation pdfs jump across cube edges).
-  const double integral = sph::chi2::integrate(pdf, region, 1e-7, 16, 32);
+  const double integral = sph::test::common::integrate(pdf, region, 1e-7, 16, 32);
   EXPECT_NEAR(integral, 1.0, 1e-5);
-  sphtest::Rng rng(14);
+  sph::test::samplers::Rng rng(14);
   for (int k = 0; k < 20000; ++k) {
     const Vec3 w = rng.direction(Domain::Sphere);
     const double p = m().pdf(w, d());
@@ -173,7 +174,7 @@ TEST_P(MethodTest, PdfIntegratesToOne) {
 // uniform() is exactly the claim that pdf() is constant 1/|domain|.
 TEST_P(MethodTest, UniformFlagMatchesPdf) {
   const double area = d() == Domain::Sphere ? 4 * kPi : 2 * kPi;
-  sphtest::Rng rng(15);
+  sph::test::samplers::Rng rng(15);
   double lo = INFINITY, hi = 0;
   for (int k = 0; k < 20000; ++k) {
     const double p = m().pdf(rng.direction(d()), d());
@@ -190,7 +191,7 @@ TEST_P(MethodTest, UniformFlagMatchesPdf) {
 // u, v in {0, 1 - 2^-53, 1} for every slot: finite, unit, in the domain and the cell.
 TEST_P(MethodTest, CornersAndEdgesOfTheUnitSquare) {
   const double e[] = {0.0, kOneMinus, 1.0};
-  for (int n : sphtest::setSizes()) {
+  for (int n : sph::test::samplers::setSizes()) {
     const int slots = m().slots(d(), n);
     for (int slot = 0; slot < slots; ++slot)
       for (double u : e)
@@ -225,9 +226,9 @@ double jacobianArea(const Method& m, int slot, Point2 uv, Domain d, int n) {
 // a small positive integer. Central differences (h = 1e-6): relative tolerance 1e-5. Skipped
 // where the map is degenerate (area scale < 1e-3) and near the square's edges.
 TEST_P(MethodTest, PdfIsTheInverseJacobianOfMap) {
-  sphtest::Rng rng(18);
+  sph::test::samplers::Rng rng(18);
   int checked = 0;
-  for (int n : sphtest::setSizes()) {
+  for (int n : sph::test::samplers::setSizes()) {
     const int slots = m().slots(d(), n);
     for (int k = 0; k < 5000; ++k) {
       const int slot = rng.below(slots);
@@ -250,9 +251,9 @@ TEST_P(MethodTest, PdfIsTheInverseJacobianOfMap) {
 // slot is the one sampled, the (u, v) itself comes back to 1e-7. Skipped: methods without an
 // inverse (checked to return nullopt consistently).
 TEST_P(MethodTest, InverseOfMapIsIdentity) {
-  sphtest::Rng rng(16);
+  sph::test::samplers::Rng rng(16);
   int inverted = 0, compared = 0;
-  for (int n : sphtest::setSizes()) {
+  for (int n : sph::test::samplers::setSizes()) {
     const int slots = m().slots(d(), n);
     for (int k = 0; k < 5000; ++k) {
       const int slot = rng.below(slots);
@@ -281,9 +282,9 @@ TEST_P(MethodTest, InverseOfMapIsIdentity) {
 
 // map(invert(w)) = w for random directions of the domain (not only images of map()).
 TEST_P(MethodTest, MapOfInverseIsIdentity) {
-  sphtest::Rng rng(17);
+  sph::test::samplers::Rng rng(17);
   int inverted = 0;
-  for (int n : sphtest::setSizes()) {
+  for (int n : sph::test::samplers::setSizes()) {
     for (int k = 0; k < 5000; ++k) {
       const Vec3 w = rng.direction(d());
       const auto r = m().invert(w, d(), n);
@@ -335,7 +336,7 @@ TEST_P(MethodTest, PointSetsAreDeterministicAndCheckTheirSize) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(AllMethods, MethodTest, ::testing::ValuesIn(sphtest::allMethodDomains()), paramName);
+INSTANTIATE_TEST_SUITE_P(AllMethods, MethodTest, ::testing::ValuesIn(sph::test::samplers::allMethodDomains()), paramName);
 
 TEST(Registry, UnknownMethodListsValidNames) {
   try {
@@ -386,3 +387,4 @@ TEST(Registry, BadSlotIsAnErrorNotUndefinedBehaviour) {
 }
 
 }  // namespace
+}  // namespace sph::test::samplers

@@ -17,6 +17,7 @@
 #include "samplers/hash.h"
 #include "samplers/path_sampler.h"
 
+namespace sph::test::samplers {
 using sph::Float2;
 using sph::PathDim1;
 using sph::PathDim2;
@@ -285,7 +286,7 @@ double pairPValue(const std::vector<std::pair<double, double>>& pairs, int b) {
   const double e = double(pairs.size()) / (b * b);
   double x2 = 0;
   for (double c : count) x2 += (c - e) * (c - e) / e;
-  return sph::chi2::chiSquareSurvival(b * b - 1, x2);
+  return sph::test::common::chiSquareSurvival(b * b - 1, x2);
 }
 
 // Uniform marginals and independence between the dimensions of one sample: pairs of different
@@ -310,7 +311,7 @@ TEST(PathSampler, DimensionsAreUniformAndMutuallyIndependent) {
   };
   constexpr int nPick = int(std::size(picks));
   const int tests = 3 * (nPick * (nPick - 1) / 2 - 2);  // the two within-pair (u, v) tuples are nets, left out
-  const double level = sph::chi2::sidak(kAlpha, tests);
+  const double level = sph::test::common::sidak(kAlpha, tests);
   for (PathSamplerKind k : kAll) {
     PathSampler ps(k, 2024, 64, 64, 16);
     std::vector<std::vector<double>> v(nPick);
@@ -335,7 +336,7 @@ TEST(PathSampler, DimensionsAreUniformAndMutuallyIndependent) {
 // sobol-owen (each pixel has its own scramble). zsobol is meant to correlate neighbouring pixels
 // (their blocks are adjacent pieces of one net: ZSobolWholeImageIsOneNet), so it is left out.
 TEST(PathSampler, PixelsAreIndependent) {
-  const double level = sph::chi2::sidak(kAlpha, 2 * 3);
+  const double level = sph::test::common::sidak(kAlpha, 2 * 3);
   for (PathSamplerKind k : {PathSamplerKind::Independent, PathSamplerKind::SobolOwen}) {
     PathSampler ps(k, 77, 128, 128, 8);
     for (auto [dx, dy] : {std::pair{1, 0}, {0, 1}, {64, 64}}) {
@@ -400,3 +401,4 @@ TEST(PathSampler, StratifiedKindsIntegrateASmoothFunctionWithLowerError) {
 }
 
 }  // namespace
+}  // namespace sph::test::samplers

@@ -18,6 +18,7 @@
 #include "samplers/spherical_light.h"
 #include "tests/support/support.h"
 
+namespace sph::test::samplers {
 using sph::Point2;
 using sph::SphericalRectangle;
 using sph::SphericalTriangle;
@@ -25,7 +26,7 @@ using sph::Vec3;
 
 namespace {
 
-using sph::test::kPi;
+using sph::test::support::kPi;
 constexpr double kAlpha = 0.01;
 
 struct Tri {
@@ -62,7 +63,7 @@ std::vector<Tri> triangles() {
   const Vec3 c = (1.0 / 3) * (t.v0 + t.v1 + t.v2);
   out.push_back({"at-lower-threshold", c + Vec3{0, 0, heightFor(t, 1.05 * sph::kMinSolidAngle)}, t.v0, t.v1, t.v2});
   out.push_back({"at-upper-threshold", c + Vec3{0, 0, heightFor(t, sph::kMaxSolidAngle - 1e-3)}, t.v0, t.v1, t.v2});
-  sphtest::Rng rng(1995);
+  sph::test::samplers::Rng rng(1995);
   for (int k = 0; k < 4; ++k) {
     auto r = [&] { return 4 * rng.u01() - 2; };
     out.push_back({"random-" + std::to_string(k), {r(), r(), r()}, {r(), r(), r()}, {r(), r(), r()}, {r(), r(), r()}});
@@ -288,7 +289,7 @@ Chi2Out chiSquare(const AreaParam& ap, Vec3 p, double omega, const std::function
     }
   for (double e : expected) out.integral += e;
   std::vector<double> observed(expected.size(), 0);
-  sphtest::Rng rng(seed);
+  sph::test::samplers::Rng rng(seed);
   for (int i = 0; i < n; ++i) {
     const Point2 st = ap.coords(samplePoint(rng.point()));
     if (!(st.u >= -1e-9 && st.u <= 1 + 1e-9 && st.v >= -1e-9 && st.v <= 1 + 1e-9)) {
@@ -312,7 +313,7 @@ Chi2Out chiSquare(const AreaParam& ap, Vec3 p, double omega, const std::function
   }
   if (poolE > 0) x2 += (poolO - poolE) * (poolO - poolE) / std::max(poolE, 1e-300), ++cells;
   out.dof = cells - 1;
-  out.pValue = sph::chi2::chiSquareSurvival(out.dof, x2);
+  out.pValue = sph::test::common::chiSquareSurvival(out.dof, x2);
   return out;
 }
 
@@ -346,7 +347,7 @@ AreaParam rectParam(const Rect& r) {
 
 TEST(SphericalTriangle, ChiSquareAgainstOneOverSolidAngle) {
   const auto tris = triangles();
-  const double level = sph::chi2::sidak(kAlpha, int(tris.size()));
+  const double level = sph::test::common::sidak(kAlpha, int(tris.size()));
   uint64_t seed = 100;
   for (const Tri& t : tris) {
     const SphericalTriangle st(t.p, t.v0, t.v1, t.v2);
@@ -361,7 +362,7 @@ TEST(SphericalTriangle, ChiSquareAgainstOneOverSolidAngle) {
 
 TEST(SphericalRectangle, ChiSquareAgainstOneOverSolidAngle) {
   const auto rects = rectangles();
-  const double level = sph::chi2::sidak(kAlpha, int(rects.size()));
+  const double level = sph::test::common::sidak(kAlpha, int(rects.size()));
   uint64_t seed = 200;
   for (const Rect& rc : rects) {
     const SphericalRectangle sr(rc.p, rc.s, rc.ex, rc.ey);
@@ -397,15 +398,15 @@ TEST(SphericalTriangle, SphereHistogramChiSquare) {
     auto inside = [&](Vec3 w) {
       return orient * dot(w, cross(a, b)) >= 0 && orient * dot(w, cross(b, c)) >= 0 && orient * dot(w, cross(c, a)) >= 0;
     };
-    sphtest::Rng rng(31);
-    sph::chi2::Options o;
-    o.region = sph::chi2::Region::Sphere;
+    sph::test::samplers::Rng rng(31);
+    sph::test::common::Options o;
+    o.region = sph::test::common::Region::Sphere;
     o.samples = 200000;
     o.numTests = int(big.size());
     o.alpha = kAlpha;
-    const auto res = sph::chi2::test(
+    const auto res = sph::test::common::test(
         [&](int64_t) {
-          sph::chi2::Sample s;
+          sph::test::common::Sample s;
           s.valid = true, s.w = st.sample(rng.point()), s.pdf = st.pdf();
           return s;
         },
@@ -436,7 +437,7 @@ TEST(TriangleLight, SwitchFollowsTheDocumentedThresholds) {
 TEST(TriangleLight, SampleAndHitPdfsAgree) {
   for (const Tri& t : triangles())
     for (auto mode : {sph::LightSampling::Area, sph::LightSampling::SolidAngle, sph::LightSampling::Auto}) {
-      sphtest::Rng rng(8);
+      sph::test::samplers::Rng rng(8);
       for (int i = 0; i < 200; ++i) {
         const auto s = sph::sampleTriangleLight(t.p, t.v0, t.v1, t.v2, rng.point(), mode);
         ASSERT_GT(s.pdf, 0) << t.name;
@@ -461,7 +462,7 @@ TEST(TriangleLight, IrradianceMatchesLambertsFormulaForEveryStrategy) {
     if (ok) cases.push_back({t, n});
   }
   ASSERT_GE(cases.size(), 6u);
-  const double level = sph::chi2::sidak(kAlpha, int(cases.size()) * 3);
+  const double level = sph::test::common::sidak(kAlpha, int(cases.size()) * 3);
   for (const auto& [t, n] : cases) {
     const Vec3 a[3] = {sph::normalize(t.v0 - t.p), sph::normalize(t.v1 - t.p), sph::normalize(t.v2 - t.p)};
     double e = 0;
@@ -471,7 +472,7 @@ TEST(TriangleLight, IrradianceMatchesLambertsFormulaForEveryStrategy) {
     }
     e = std::fabs(e);
     for (auto mode : {sph::LightSampling::Area, sph::LightSampling::SolidAngle, sph::LightSampling::Auto}) {
-      sphtest::Rng rng(77);
+      sph::test::samplers::Rng rng(77);
       const int N = 100000;
       double sum = 0, sum2 = 0;
       for (int i = 0; i < N; ++i) {
@@ -481,7 +482,7 @@ TEST(TriangleLight, IrradianceMatchesLambertsFormulaForEveryStrategy) {
       }
       const double mean = sum / N, var = std::max(0.0, sum2 / N - mean * mean) / (N - 1);
       const double z = var > 0 ? (mean - e) / std::sqrt(var) : (std::fabs(mean - e) < 1e-12 * e ? 0 : 1e9);
-      EXPECT_GT(sph::chi2::chiSquareSurvival(1, z * z), level)
+      EXPECT_GT(sph::test::common::chiSquareSurvival(1, z * z), level)
           << t.name << " mode " << int(mode) << ": estimate " << mean << " vs closed form " << e << " (z " << z << ")";
     }
   }
@@ -499,7 +500,7 @@ TEST(RectangleLight, SampleAndHitPdfsAgreeAndIrradianceMatchesLambert) {
     if (ok) cases.push_back({r, n});
   }
   ASSERT_GE(cases.size(), 5u);
-  const double level = sph::chi2::sidak(kAlpha, int(cases.size()) * 3);
+  const double level = sph::test::common::sidak(kAlpha, int(cases.size()) * 3);
   for (const auto& [r, n] : cases) {
     const Vec3 poly[4] = {r.s, r.s + r.ex, r.s + r.ex + r.ey, r.s + r.ey};
     double e = 0;
@@ -509,7 +510,7 @@ TEST(RectangleLight, SampleAndHitPdfsAgreeAndIrradianceMatchesLambert) {
     }
     e = std::fabs(e);
     for (auto mode : {sph::LightSampling::Area, sph::LightSampling::SolidAngle, sph::LightSampling::Auto}) {
-      sphtest::Rng rng(91);
+      sph::test::samplers::Rng rng(91);
       const int N = 100000;
       double sum = 0, sum2 = 0;
       for (int i = 0; i < N; ++i) {
@@ -524,10 +525,11 @@ TEST(RectangleLight, SampleAndHitPdfsAgreeAndIrradianceMatchesLambert) {
       }
       const double mean = sum / N, var = std::max(0.0, sum2 / N - mean * mean) / (N - 1);
       const double z = var > 0 ? (mean - e) / std::sqrt(var) : (std::fabs(mean - e) < 1e-12 * e ? 0 : 1e9);
-      EXPECT_GT(sph::chi2::chiSquareSurvival(1, z * z), level)
+      EXPECT_GT(sph::test::common::chiSquareSurvival(1, z * z), level)
           << r.name << " mode " << int(mode) << ": estimate " << mean << " vs closed form " << e << " (z " << z << ")";
     }
   }
 }
 
 }  // namespace
+}  // namespace sph::test::samplers

@@ -14,8 +14,7 @@
 #include <string>
 #include <vector>
 
-namespace sph::test {
-
+namespace sph::test::support {
 inline constexpr double kPi = std::numbers::pi;
 
 #ifdef SPH_SOURCE_DIR
@@ -68,4 +67,4 @@ inline uint64_t floatHash(const std::vector<float>& v) {
   return h;
 }
 
-}  // namespace sph::test
+}  // namespace sph::test::support

@@ -23,12 +23,14 @@
 #include "renderer/textures/imagemap.h"
 #include "tools/imgcheck/imgcheck.h"
 
-namespace sph::render {
+namespace sph::test::textures {
+using namespace sph::render;
+using sph::render::render;  // the function, not the namespace
 namespace {
 
 namespace fs = std::filesystem;
-using scene_files::errorOf;
-using scene_files::write;
+using sph::test::readers::errorOf;
+using sph::test::readers::write;
 
 fs::path tempDir() {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
@@ -372,4 +374,4 @@ TEST(TexturedScenes, HugeDeclaredTexturesAndBadParametersAreClearErrors) {
 }
 
 }  // namespace
-}  // namespace sph::render
+}  // namespace sph::test::textures

@@ -15,7 +15,9 @@
 #include "renderer/textures/mix.h"
 #include "renderer/textures/scale.h"
 
-namespace sph::render::tex {
+namespace sph::test::textures {
+using namespace sph::render;
+using namespace sph::render::tex;
 namespace {
 
 // A 4 x 2 image whose texel (x, y) (y = 0 the file's first row) is (x, y, 10 x + y).
@@ -161,4 +163,4 @@ TEST(Compositions, ScaleAndMixAsPbrtV4) {
 }
 
 }  // namespace
-}  // namespace sph::render::tex
+}  // namespace sph::test::textures

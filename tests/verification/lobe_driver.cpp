@@ -9,10 +9,9 @@
 #include "samplers/registry.h"
 #include "tests/support/support.h"
 
-namespace sph::lobe {
-
+namespace sph::test::verification {
 namespace {
-using sph::test::kPi;
+using sph::test::support::kPi;
 render::V3 toV3(const Vec3& v) { return {float(v.x), float(v.y), float(v.z)}; }
 Rgb toRgb(render::V3 v) { return {v.x, v.y, v.z}; }
 
@@ -132,4 +131,4 @@ double normalQuantileTwoSided(double p) {
   return std::sqrt(2.0) * boost::math::erfc_inv(p);
 }
 
-}  // namespace sph::lobe
+}  // namespace sph::test::verification

@@ -14,8 +14,7 @@
 #include "renderer/bsdf.h"
 #include "samplers/vec3.h"
 
-namespace sph::lobe {
-
+namespace sph::test::verification {
 using Vec3 = sph::Vec3;
 using Rgb = std::array<double, 3>;
 
@@ -87,4 +86,4 @@ struct Rotation {
 // Two-sided standard-normal quantile z with P(|Z| > z) = p.
 double normalQuantileTwoSided(double p);
 
-}  // namespace sph::lobe
+}  // namespace sph::test::verification

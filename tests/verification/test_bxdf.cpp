@@ -17,8 +17,9 @@
 #include "renderer/lobes/dielectric_bxdf.h"
 #include "tests/common/chi2.h"
 
+namespace sph::test::verification {
 namespace {
-namespace c2 = sph::chi2;
+namespace c2 = sph::test::common;
 namespace bx = sph::render::bxdf;
 using sph::Vec3;
 using sph::render::TrowbridgeReitz;
@@ -279,3 +280,4 @@ TEST(HardCases, FinitePdfFAndSamples) {
 }
 
 }  // namespace
+}  // namespace sph::test::verification

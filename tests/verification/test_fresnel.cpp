@@ -9,6 +9,7 @@
 
 #include "renderer/lobes/fresnel.h"
 
+namespace sph::test::verification {
 namespace {
 using sph::render::frComplex;
 using sph::render::frDielectric;
@@ -94,3 +95,4 @@ TEST(FresnelConductor, PerChannelAndGrazingLimit) {
 }
 
 }  // namespace
+}  // namespace sph::test::verification

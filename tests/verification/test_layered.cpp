@@ -20,13 +20,14 @@
 #include "tests/common/chi2.h"
 #include "tests/support/support.h"
 
+namespace sph::test::verification {
 namespace {
-namespace c2 = sph::chi2;
+namespace c2 = sph::test::common;
 namespace bx = sph::render::bxdf;
 using sph::Vec3;
 using sph::render::TrowbridgeReitz;
 using sph::render::V3;
-using sph::test::kPi;
+using sph::test::support::kPi;
 
 V3 direction(double cosTheta, double phi) {
   const double s = std::sqrt(std::max(0.0, 1 - cosTheta * cosTheta));
@@ -224,3 +225,4 @@ TEST(Layered, HardCasesStayFinite) {
 }
 
 }  // namespace
+}  // namespace sph::test::verification

@@ -14,8 +14,8 @@
 #include "tests/common/chi2.h"
 #include "tests/verification/lobe_driver.h"
 
+namespace sph::test::verification {
 namespace {
-using namespace sph::lobe;
 
 const double kAngles[] = {1.0, 0.7, 0.3, 1e-4};
 constexpr double kIor = 1.5;
@@ -135,7 +135,7 @@ DielectricResult runDielectric(double cosTheta, bool back, uint64_t seed) {
     EXPECT_EQ(res.fresnel, 1.0);
   } else {
     // Reflect with probability F: binomial z-test.
-    const double z = normalQuantileTwoSided(sph::chi2::sidak(0.01, kNumDielectricCases));
+    const double z = normalQuantileTwoSided(sph::test::common::sidak(0.01, kNumDielectricCases));
     const double sd = std::sqrt(F * (1 - F) * double(res.n));
     EXPECT_LE(std::fabs(double(res.reflect) - F * double(res.n)), z * sd + 0.5)
         << res.reflect << " of " << res.n << " reflected, F = " << F;
@@ -180,3 +180,4 @@ TEST(DielectricLobe, EnteringAndLeavingAlongTheSamePathAgree) {
 }
 
 }  // namespace
+}  // namespace sph::test::verification

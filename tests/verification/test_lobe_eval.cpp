@@ -12,9 +12,9 @@
 #include "samplers/registry.h"
 #include "tests/support/support.h"
 
+namespace sph::test::verification {
 namespace {
-using namespace sph::lobe;
-using sph::test::kPi;
+using sph::test::support::kPi;
 const double kCos[] = {1.0, 0.7, 0.3, 1e-4};
 const double kPhi[] = {0.0, 0.5 * kPi, kPi};
 
@@ -137,3 +137,4 @@ TEST(LobeEvaluation, FinitePdfFAndWeightsAtExtremeGrazing) {
 }
 
 }  // namespace
+}  // namespace sph::test::verification

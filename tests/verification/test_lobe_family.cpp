@@ -22,9 +22,9 @@
 #include "tests/common/chi2.h"
 #include "tests/verification/lobe_driver.h"
 
+namespace sph::test::verification {
 namespace {
-using namespace sph::lobe;
-namespace c2 = sph::chi2;
+namespace c2 = sph::test::common;
 namespace r = sph::render;
 
 const double kAngles[] = {0.9, 0.5, 0.1};  // incident cos(theta)
@@ -197,3 +197,4 @@ TYPED_TEST(LobeFamily, WhiteFurnace) {
 }
 
 }  // namespace
+}  // namespace sph::test::verification

@@ -20,10 +20,10 @@
 #include "samplers/registry.h"
 #include "tests/support/support.h"
 
+namespace sph::test::verification {
 namespace {
-using namespace sph::lobe;
-namespace c2 = sph::chi2;
-using sph::test::kPi;
+namespace c2 = sph::test::common;
+using sph::test::support::kPi;
 
 const double kAngles[] = {1.0, 0.7, 0.3, 1e-4};  // incident cos(theta); 1e-4 = grazing
 const std::string kMethods[] = {"cosine", "quad-sep", "tri-sep-ea", "uniform"};
@@ -336,3 +336,4 @@ INSTANTIATE_TEST_SUITE_P(Lobes, GgxLobe, ::testing::Combine(::testing::ValuesIn(
                          });
 
 }  // namespace
+}  // namespace sph::test::verification

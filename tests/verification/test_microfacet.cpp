@@ -17,13 +17,14 @@
 #include "tests/common/chi2.h"
 #include "tests/support/support.h"
 
+namespace sph::test::verification {
 namespace {
-namespace c2 = sph::chi2;
+namespace c2 = sph::test::common;
 using sph::Vec3;
 using sph::render::Beckmann;
 using sph::render::TrowbridgeReitz;
 using sph::render::V3;
-using sph::test::kPi;
+using sph::test::support::kPi;
 
 struct Alphas {
   double ax, ay;
@@ -245,3 +246,4 @@ INSTANTIATE_TEST_SUITE_P(Microfacet, Vndf,
                          });
 
 }  // namespace
+}  // namespace sph::test::verification

@@ -19,8 +19,8 @@
 #include "tests/common/chi2.h"
 #include "tests/verification/lobe_driver.h"
 
+namespace sph::test::verification {
 namespace {
-using namespace sph::lobe;
 namespace r = sph::render;
 
 const double kEtas[] = {1.0001, 1.49, 40.0};        // thin dielectric
@@ -28,7 +28,7 @@ const double kPlasticEtas[] = {1.0001, 1.49, 2.0};  // plastic: its range ends a
 const double kCosines[] = {1.0, 0.5, 1e-6};
 constexpr int kCountingTests = 3 * 3 * 2 + 3 * 3;  // thin dielectric: etas x cosines x sides; plastic: etas x cosines
 constexpr double kAlpha = 0.01;
-double zCount() { return normalQuantileTwoSided(sph::chi2::sidak(kAlpha, kCountingTests)); }
+double zCount() { return normalQuantileTwoSided(sph::test::common::sidak(kAlpha, kCountingTests)); }
 
 // Mitsuba's diffuse Fresnel reflectance fits, evaluated in double (Egan and Hilgeman 1973 below
 // eta = 1, d'Eon and Irving 2011 above).
@@ -187,3 +187,4 @@ TEST(ThinDielectricLobe, ReflectsTwoROverOnePlusR) {
 }
 
 }  // namespace
+}  // namespace sph::test::verification

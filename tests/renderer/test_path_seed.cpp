@@ -6,7 +6,9 @@
 
 #include "renderer/render.h"
 
-namespace sph::render {
+namespace sph::test::renderer {
+using namespace sph::render;
+using sph::render::render;  // the function, not the namespace
 namespace {
 
 std::string scene(const char* rel) { return std::string(SPH_SOURCE_DIR) + "/scenes/" + rel; }
@@ -97,4 +99,4 @@ TEST(PathSeed, PathSamplerPointsOfTheSetsStayOnTheSeed) {
 }
 
 }  // namespace
-}  // namespace sph::render
+}  // namespace sph::test::renderer

@@ -11,14 +11,15 @@
 #include "tests/quadrature/gauss_legendre.h"
 #include "tests/support/support.h"
 
-namespace sph::disc {
+namespace sph::test::discrepancy {
+using namespace sph::disc;
 namespace {
-using sph::test::kPi;
+using sph::test::support::kPi;
 
 // Brute force: int g(y) dmu(y) by a Gauss-Legendre product rule in (z, phi), split at z = 0.
 double bruteForce(const std::function<double(Vec3)>& g, Measure mu, int nz = 400, int nphi = 800) {
   std::vector<double> x, w;
-  test::gaussLegendre(nz, x, w);
+  sph::test::quadrature::gaussLegendre(nz, x, w);
   double sum = 0;
   for (int half = 0; half < 2; ++half) {
     if (mu != Measure::Sphere && half == 0) continue;
@@ -138,4 +139,4 @@ TEST(Cap, MeasureMatchesBruteForceAndKernelIdentity) {
 }
 
 }  // namespace
-}  // namespace sph::disc
+}  // namespace sph::test::discrepancy
