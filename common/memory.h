@@ -23,7 +23,7 @@ struct MemoryEstimate {
   };
   std::vector<Item> items;
   double total() const;
-  void add(std::string what, double bytes) { items.push_back({std::move(what), bytes}); }
+  void add(std::string what, double bytes) { items.push_back(Item{std::move(what), bytes}); }
   // Throws std::runtime_error listing the items, the total and the limit if total() > limit.
   void check(uint64_t limit, const std::string& context) const;
 };

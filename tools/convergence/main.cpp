@@ -140,7 +140,7 @@ void resolveStudyOptions(sph::conv::StudyOptions& o, const StudyArgs& a) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   sph::mpi::Session mpiSession(argc, argv, /*cancellable=*/true);  // runs shared over MPI ranks (docs/mpi.md)
   sph::conv::StudyOptions o;
   CLI::App app{
@@ -168,4 +168,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "convergence: error: %s%s\n", sph::mpi::who().c_str(), e.what());
     return mpiSession.fail(2);
   }
+} catch (const std::exception& e) {  // from declaring the options, before the run's own handlers
+  std::fprintf(stderr, "convergence: error: %s\n", e.what());
+  return 2;
 }

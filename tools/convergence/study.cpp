@@ -69,6 +69,7 @@ std::string fmtDuration(double s) {
 // fork/exec without a shell, so paths need no quoting. Returns the exit status (or -1).
 int runProcess(const std::vector<std::string>& argv) {
   std::vector<char*> args;
+  args.reserve(argv.size() + 1);
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
   const pid_t pid = ::fork();
@@ -175,6 +176,7 @@ double workOf(int spp, const SceneCtx& s) { return double(spp + 1) * s.width * s
 // supplied reference or variance) may be one of them, or the study would overwrite what it reads.
 void checkInputsSurvive(const StudyOptions& o, const std::vector<std::string>& sceneFiles) {
   std::vector<PathParam> inputs;
+  inputs.reserve(sceneFiles.size() + o.references.size() + o.referenceVariances.size());
   for (const std::string& p : sceneFiles) inputs.push_back({"scene file", p});
   for (const std::string& p : o.references) inputs.push_back({"--reference", p});
   for (const std::string& p : o.referenceVariances) inputs.push_back({"--reference-variance", p});
@@ -377,7 +379,8 @@ std::vector<int> parseSppList(const std::string& s) {
         pos = std::string::npos;
       }
       if (pos != t.size() || v < 1 || v > (1 << 24))
-        throw std::invalid_argument("--spp: '" + t + "' in '" + s + "' is not an integer in [1, 16777216]");
+        throw std::invalid_argument(
+            std::string("--spp: '").append(t).append("' in '").append(s).append("' is not an integer in [1, 16777216]"));
       return int(v);
     };
     if (dots == std::string::npos) {
@@ -444,7 +447,7 @@ void checkStudyMemory(const StudyOptions& o, const std::vector<SceneCtx>& scenes
       for (const std::string& r : o.rngs) {
         render::MemoryEstimate run;
         st.sampler = m, st.rng = r, st.spp = o.spps.back();
-        render::addRenderMemory(run, *s.scene, st, s.label + " run " + m + " x " + r);
+        render::addRenderMemory(run, *s.scene, st, std::string(s.label).append(" run ").append(m).append(" x ").append(r));
         if (run.total() > peak.total()) peak = run;
       }
     peak.add(s.label + ": run images of one bias test, " + std::to_string(o.seeds) + " seeds x 12 B per pixel",

@@ -28,7 +28,7 @@ fs::path dataDir() {
 }
 
 fs::path dataFile(const std::string& rel) {
-  const fs::path p = dataDir() / rel;
+  fs::path p = dataDir() / rel;  // not const: returned by move
   std::error_code ec;
   if (!fs::is_regular_file(p, ec))
     throw std::runtime_error("data file '" + p.string() + "' not found (" +
@@ -42,7 +42,7 @@ fs::path dataFile(const std::string& rel) {
 std::string pythonInterpreter() {
   if (std::string p = env("SPH_PYTHON"); !p.empty()) return p;
   std::error_code ec;
-  const std::string configured = SPH_CONFIGURED_PYTHON;
+  std::string configured = SPH_CONFIGURED_PYTHON;  // not const: returned by move
   if (!configured.empty() && fs::exists(configured, ec)) return configured;
   return "python3";
 }

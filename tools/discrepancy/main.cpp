@@ -437,7 +437,7 @@ int runTable(TableArgs& a, const DiscrepancyOptions& opt) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   sph::mpi::Session mpiSession(argc, argv);  // distributed `eval` under mpirun / srun (docs/mpi.md)
   CLI::App app{"Generalized discrepancy D(N) of point sets on the sphere (Cui & Freeden 1997), and the\n"
                "reproduction of Figure 2 of Penzov et al."};
@@ -470,4 +470,7 @@ int main(int argc, char** argv) {
     std::cerr << "discrepancy: error: " << sph::mpi::who() << e.what() << '\n';
     return mpiSession.fail(1);
   }
+} catch (const std::exception& e) {  // from declaring the options, before the run's own handlers
+  std::fprintf(stderr, "discrepancy: error: %s\n", e.what());
+  return 1;
 }

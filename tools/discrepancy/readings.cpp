@@ -59,7 +59,8 @@ std::vector<Vec3> gridSet(const GridReading& r, bool stratified, std::string_vie
   for (int h = 0; h < halves; ++h) {
     const size_t base = stratified ? size_t(h) * size_t(std::max(n1, n2)) : size_t(h);
     const double t1 = r.phiDegrees ? 360.0 / n1 : 2 * kPi / n1;
-    const double t2 = r.t2IntDiv ? double(1 / n2) : r.t2OverN ? 1.0 / n : 1.0 / n2;
+    // t2IntDiv: the quotient 1 / n2 in integer arithmetic, 1 for n2 = 1 and 0 above.
+    const double t2 = r.t2IntDiv ? (n2 == 1 ? 1.0 : 0.0) : r.t2OverN ? 1.0 / n : 1.0 / n2;
     // Column i's azimuth and row j's polar angle; an index past its array's end reads 0 (only the
     // indexed-arrays reading goes there).
     auto point = [&](int i, int j) {
@@ -120,14 +121,14 @@ std::vector<Vec3> quadSet(bool printed, bool symmetric, std::string_view rng, in
 
 Reading lib(std::string id, std::string paper, std::string desc, std::string method, Domain d, Fill f) {
   return {std::move(id), std::move(paper), std::move(desc),
-          [method, d, f](std::string_view rng, int n, uint64_t seed) {
+          [method = std::move(method), d, f](std::string_view rng, int n, uint64_t seed) {
             return generatePoints(method, rng, n, seed, d, f);
           }};
 }
 
 Reading grid(std::string id, std::string paper, std::string desc, GridReading g) {
   const bool strat = paper == "stratified";
-  return {std::move(id), paper, std::move(desc),
+  return {std::move(id), std::move(paper), std::move(desc),
           [g, strat](std::string_view rng, int n, uint64_t seed) { return gridSet(g, strat, rng, n, seed); }};
 }
 

@@ -51,8 +51,8 @@ constexpr double kAoCentre[3] = {0, 1, 0};
 // grid has its own, so the rows are independent; a path seed shared by the rows would put a
 // common error in every row, which the decomposition would count as bias); references
 // 0xFADE0000 + half. No two kinds of render share a stream.
-uint64_t dirSeed(int s) { return uint64_t(1 + s); }
-uint64_t pathSeed(int s, int t, int B) { return uint64_t(1001 + s * B + t); }
+uint64_t dirSeed(int s) { return 1 + uint64_t(s); }
+uint64_t pathSeed(int s, int t, int B) { return 1001 + uint64_t(s) * uint64_t(B) + uint64_t(t); }
 constexpr uint64_t kReferenceSeed = 0xFADE0000ull;
 
 RenderSettings baseSettings(const Options& o, const Step& st) {
@@ -250,6 +250,7 @@ StepSummary summarize(const Step& st, int n, const std::vector<const SamplerRow*
   s.rhoSplit = spearman(h0, h1);
   for (int i = 0; i < kDiscrepancies; ++i) {
     std::vector<double> d;
+    d.reserve(rows.size());
     for (const SamplerRow* r : rows) d.push_back(r->d[i]);
     s.rhoMse[i] = spearman(mse, d);
     s.rhoSphere[i] = spearman(sphere, d);

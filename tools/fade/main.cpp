@@ -2,6 +2,7 @@
 // --plot-dir, the plots (tools/plot_fade.py).
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <iostream>
 
@@ -15,7 +16,7 @@ namespace fs = std::filesystem;
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   using namespace sph;
   fade::Options o;
   std::string out, plotDir, plotScript, python;
@@ -107,4 +108,7 @@ int main(int argc, char** argv) {
     std::cerr << "fade: error: " << e.what() << '\n';
     return 1;
   }
+} catch (const std::exception& e) {  // from declaring the options, before the run's own handlers
+  std::fprintf(stderr, "fade: error: %s\n", e.what());
+  return 1;
 }

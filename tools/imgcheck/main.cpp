@@ -62,7 +62,7 @@ double autoVarianceFloor(const sph::image::ExrHeader& test, const sph::image::Ex
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   CLI::App app{"Per-pixel z-test of a render against a reference with a variance image"};
   std::string test, ref, refVar, testVar, heat;
   sph::imgcheck::Options o;
@@ -117,4 +117,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "imgcheck: error: %s\n", e.what());
     return 2;
   }
+} catch (const std::exception& e) {  // from declaring the options, before the run's own handlers
+  std::fprintf(stderr, "imgcheck: error: %s\n", e.what());
+  return 2;
 }

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <numbers>
 #include <random>
 #include <stdexcept>
@@ -17,6 +18,9 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 
 double lambda(int n) { return n == 0 ? 4 * kPi : 4 * kPi / ((2.0 * n + 1) * n * (n + 1.0)); }
+
+// Index n^2 + n + m of Y_nm (|m| <= n), formed in ptrdiff_t: no int product is widened afterwards.
+size_t harmonicIndex(int n, int m) { return size_t(std::ptrdiff_t(n) * n + n + m); }
 }  // namespace
 
 HarmonicBasis::HarmonicBasis(int L) : L_(L), a_(size()), b_(size()), mm_(size_t(L) + 1) {
@@ -24,8 +28,8 @@ HarmonicBasis::HarmonicBasis(int L) : L_(L), a_(size()), b_(size()), mm_(size_t(
   for (int m = 0; m <= L; ++m) {
     mm_[size_t(m)] = m == 0 ? 0.0 : -std::sqrt((2.0 * m + 1) / (2.0 * m));
     for (int n = m + 2; n <= L; ++n) {
-      a_[size_t(n * n + n + m)] = std::sqrt((4.0 * n * n - 1) / (double(n) * n - double(m) * m));
-      b_[size_t(n * n + n + m)] = std::sqrt((double(n - 1) * (n - 1) - double(m) * m) / (4.0 * (n - 1) * (n - 1) - 1));
+      a_[harmonicIndex(n, m)] = std::sqrt((4.0 * n * n - 1) / (double(n) * n - double(m) * m));
+      b_[harmonicIndex(n, m)] = std::sqrt((double(n - 1) * (n - 1) - double(m) * m) / (4.0 * (n - 1) * (n - 1) - 1));
     }
   }
 }
@@ -59,7 +63,7 @@ void HarmonicBasis::eval(Vec3 x, double* out) const {
     double p2 = pmm, p1 = std::sqrt(2.0 * m + 3) * z * pmm;  // P_{n-2}^m, P_{n-1}^m
     store(m + 1, p1);
     for (int n = m + 2; n <= L; ++n) {
-      const size_t k = size_t(n * n + n + m);
+      const size_t k = harmonicIndex(n, m);
       const double p = a_[k] * (z * p1 - b_[k] * p2);
       store(n, p);
       p2 = p1;
@@ -101,7 +105,7 @@ std::vector<std::vector<double>> harmonicErrors(std::span<const Vec3> pts, std::
     for (size_t b = 0; b < nb; ++b)
       for (size_t k = 0; k < nh; ++k) e[q][k] += partial[(b * nv + of[q]) * nh + k];
     const auto c = disc::legendreMoments(mus[q], L);
-    for (int n = 0; n <= L; ++n) e[q][size_t(n * n + n)] -= std::sqrt((2.0 * n + 1) / (4 * kPi)) * c[size_t(n)];
+    for (int n = 0; n <= L; ++n) e[q][harmonicIndex(n, 0)] -= std::sqrt((2.0 * n + 1) / (4 * kPi)) * c[size_t(n)];
   }
   return e;
 }
@@ -115,7 +119,7 @@ double truncatedWce2Spectral(std::span<const double> e, int L) {
   double s = 0;
   for (int n = 0; n <= L; ++n) {
     double sn = 0;
-    for (int m = -n; m <= n; ++m) sn += e[size_t(n * n + n + m)] * e[size_t(n * n + n + m)];
+    for (int m = -n; m <= n; ++m) sn += e[harmonicIndex(n, m)] * e[harmonicIndex(n, m)];
     s += lambda(n) * sn;
   }
   return s;
@@ -162,7 +166,7 @@ GpResult gpExperiment(std::span<const double> e, int L, int M, uint64_t seed) {
   std::normal_distribution<double> g;
   std::vector<double> scale(e.size());
   for (int n = 0; n <= L; ++n)
-    for (int m = -n; m <= n; ++m) scale[size_t(n * n + n + m)] = std::sqrt(lambda(n)) * e[size_t(n * n + n + m)];
+    for (int m = -n; m <= n; ++m) scale[harmonicIndex(n, m)] = std::sqrt(lambda(n)) * e[harmonicIndex(n, m)];
   double sum2 = 0;
   for (int k = 0; k < M; ++k) {
     double err = 0;
@@ -206,8 +210,8 @@ std::vector<std::vector<double>> capWeightSums(std::span<const Vec3> pts, std::s
     double s[4];
     for (size_t v0 = 0; v0 < nv; v0 += 4) {  // up to 4 vectors per sweep over the points
       const size_t m = std::min<size_t>(4, nv - v0);
-      const double* w[4] = {ws[v0].data(), ws[v0 + (m > 1)].data(), ws[v0 + 2 * (m > 2)].data(),
-                            ws[v0 + 3 * (m > 3)].data()};
+      const double* w[4] = {ws[v0].data(), ws[v0 + (m > 1)].data(), ws[v0 + (m > 2 ? 2 : 0)].data(),
+                            ws[v0 + (m > 3 ? 3 : 0)].data()};
       s[0] = s[1] = s[2] = s[3] = 0;
       for (size_t i = 0; i < pts.size(); ++i)
         if (dot(c.c, pts[i]) >= c.t)

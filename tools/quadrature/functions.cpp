@@ -6,6 +6,7 @@
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace sph::quad {
@@ -47,6 +48,17 @@ double number(const std::string& spec, const std::string& key, const std::string
     throw std::invalid_argument("function '" + spec + "': " + key + "='" + v + "' is not a number");
   return x;
 }
+
+// The error "function 'SPEC': " followed by the pieces, appended one by one: it is raised inside the
+// parameter loop, where a chain of + would make a temporary string per piece.
+template <class... Pieces>
+std::invalid_argument specError(const std::string& spec, const Pieces&... pieces) {
+  std::string m = "function '";
+  m += spec;
+  m += "': ";
+  ((m += pieces), ...);
+  return std::invalid_argument(m);
+}
 }  // namespace
 
 FunctionSpec parseFunction(std::string_view specView) {
@@ -69,29 +81,29 @@ FunctionSpec parseFunction(std::string_view specView) {
   f.text = name;
   for (size_t i = 1; i < parts.size(); ++i) {
     const auto eq = parts[i].find('=');
-    if (eq == std::string::npos) throw std::invalid_argument("function '" + spec + "': expected key=value, got '" + parts[i] + "'");
+    if (eq == std::string::npos) throw specError(spec, "expected key=value, got '", parts[i], "'");
     const std::string key = parts[i].substr(0, eq), val = parts[i].substr(eq + 1);
     if (key == "axis") {
       const auto c = split(val, '/');
-      if (c.size() != 3) throw std::invalid_argument("function '" + spec + "': axis must be X/Y/Z, got '" + val + "'");
+      if (c.size() != 3) throw specError(spec, "axis must be X/Y/Z, got '", val, "'");
       Vec3 a{number(spec, "axis", c[0]), number(spec, "axis", c[1]), number(spec, "axis", c[2])};
-      if (length(a) == 0) throw std::invalid_argument("function '" + spec + "': axis is the zero vector");
+      if (length(a) == 0) throw specError(spec, "axis is the zero vector");
       f.axis = normalize(a);
       continue;
     }
     if (key != need)
-      throw std::invalid_argument("function '" + spec + "': unknown parameter '" + key + "' for " + name +
-                                  (need.empty() ? " (it takes only axis)" : " (it takes " + need + " and axis)"));
+      throw specError(spec, "unknown parameter '", key, "' for ", name, " (it takes ", need,
+                      need.empty() ? "only axis)" : " and axis)");
     const double x = number(spec, key, val);
     if (key == "l") {
       if (x != std::floor(x) || x < 0 || x > 1000)
-        throw std::invalid_argument("function '" + spec + "': l must be an integer in [0, 1000]");
+        throw specError(spec, "l must be an integer in [0, 1000]");
       f.l = int(x);
     } else if (key == "kappa") {
-      if (!(x > 0) || x > 1e4) throw std::invalid_argument("function '" + spec + "': kappa must be in (0, 1e4]");
+      if (!(x > 0) || x > 1e4) throw specError(spec, "kappa must be in (0, 1e4]");
       f.kappa = x;
     } else if (key == "h") {
-      if (x < -1 || x > 1) throw std::invalid_argument("function '" + spec + "': h must be in [-1, 1]");
+      if (x < -1 || x > 1) throw specError(spec, "h must be in [-1, 1]");
       f.h = x;
     } else {
       // The lobe's width in t = cos(angle to the axis) is about alpha^2, so below alpha = 1e-3 it
@@ -99,12 +111,12 @@ FunctionSpec parseFunction(std::string_view specView) {
       // relative at 1e-4, 5e-5 at 1e-6, a wrong value or a failed integration below); at 1e-3 it
       // still matches the normalization to 1e-11.
       if (!(x >= 1e-3) || x > 1)
-        throw std::invalid_argument("function '" + spec + "': alpha must be in [0.001, 1] (narrower lobes are beyond "
-                                    "the exact integral's double precision)");
+        throw specError(spec, "alpha must be in [0.001, 1] (narrower lobes are beyond the exact integral's double "
+                              "precision)");
       f.alpha = x;
     }
     have = true;
-    f.text += ":" + key + "=" + val;
+    f.text.append(":").append(key).append("=").append(val);
   }
   if (!need.empty() && !have) throw std::invalid_argument("function '" + spec + "': " + name + " needs " + need + "=...");
   return f;

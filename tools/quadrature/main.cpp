@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <iostream>
 #include <numbers>
@@ -298,7 +299,7 @@ int runStudyCommand(StudyArgs& a) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   CLI::App app{"Worst-case errors and exact error identities of sphere quadrature rules: the Cui-Freeden worst-case\n"
                "error (D_sphere, D_hemi, D_cos with equal or pdf weights), the L2 cap discrepancy (Stolarsky), test\n"
                "integrands with exact integrals, and the quadrature study."};
@@ -330,4 +331,7 @@ int main(int argc, char** argv) {
     std::cerr << "quadrature: error: " << e.what() << '\n';
     return 1;
   }
+} catch (const std::exception& e) {  // from declaring the options, before the run's own handlers
+  std::fprintf(stderr, "quadrature: error: %s\n", e.what());
+  return 1;
 }

@@ -162,7 +162,7 @@ std::vector<std::vector<std::vector<double>>> estimates(const std::vector<Vec3>&
       // additions instead of one sum waiting on the previous addition.
       for (size_t v0 = 0; v0 < dws.size(); v0 += 3) {
         const size_t m = std::min<size_t>(3, dws.size() - v0);
-        const double* w[3] = {dws[v0].data(), dws[v0 + (m > 1)].data(), dws[v0 + 2 * (m > 2)].data()};
+        const double* w[3] = {dws[v0].data(), dws[v0 + (m > 1)].data(), dws[v0 + (m > 2 ? 2 : 0)].data()};
         double e[3] = {};
         for (size_t i = 0; i < pts.size(); ++i)
           for (size_t l = 0; l < 3; ++l) e[l] += w[l][i] * v[i];

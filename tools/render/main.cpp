@@ -8,6 +8,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <iostream>
 #include <mutex>
@@ -137,6 +138,7 @@ void writeDirections(const std::string& path, const sph::render::RenderSettings&
 void checkFiles(const std::vector<std::string>& sceneFiles, const std::string& reference,
                 const std::vector<sph::PathParam>& outputs) {
   std::vector<sph::PathParam> inputs;
+  inputs.reserve(sceneFiles.size() + 1);
   for (const std::string& f : sceneFiles) inputs.push_back({"scene file", f});
   inputs.push_back({"--reference", reference});
   sph::checkNoAliasing(inputs, outputs);
@@ -422,7 +424,7 @@ int runRender(const CLI::App& app, const RenderArgs& a, sph::render::RenderSetti
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   sph::mpi::Session mpiSession(argc, argv, /*cancellable=*/true);
   CLI::App app{"spheresample path tracer: renders a JSON scene or an OBJ model to a float32 EXR"};
   // --sampler, --rng, --spp, --threads, --width, --height, --max-depth, --integrator, --effects,
@@ -445,4 +447,7 @@ int main(int argc, char** argv) {
     std::cerr << "render: error: " << sph::mpi::who() << e.what() << "\n";
     return mpiSession.fail(1);
   }
+} catch (const std::exception& e) {  // from declaring the options, before the run's own handlers
+  std::fprintf(stderr, "render: error: %s\n", e.what());
+  return 1;
 }

@@ -7,7 +7,7 @@
 #include "common/cli_app.h"
 #include "tools/report/report.h"
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   sph::report::PageOptions o;
   CLI::App app{
       "Writes STUDY_DIR/index.html (+ STUDY_DIR/index_data/) from a convergence study folder: an image viewer "
@@ -50,4 +50,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "report: error: %s\n", e.what());
     return 1;
   }
+} catch (const std::exception& e) {  // from declaring the options, before the run's own handlers
+  std::fprintf(stderr, "report: error: %s\n", e.what());
+  return 1;
 }

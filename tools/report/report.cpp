@@ -151,6 +151,7 @@ RunsFile readRuns(const fs::path& path) {
   return out;
 }
 
+// NOLINTNEXTLINE(bugprone-exception-escape): its implicit moves and destructor are nlohmann::json's, noexcept
 struct BiasCell {
   json sigma, flag;
 };
@@ -291,6 +292,7 @@ struct SceneGrid {
 
 // The reference as the page shows it: its chunk entry (null when absent) and its pixels (empty
 // when the error maps cannot be made).
+// NOLINTNEXTLINE(bugprone-exception-escape): as BiasCell's, its members' moves are noexcept
 struct PageReference {
   json entry = nullptr;
   image::Image image;
@@ -331,8 +333,9 @@ SceneGroups latestSettings(const PageOptions& o, const std::vector<conv::RunRow>
     if (std::find(g.order.begin(), g.order.end(), label) == g.order.end()) {
       std::string all;
       for (const std::string& l : g.order) all += (all.empty() ? "" : ", ") + l;
-      throw std::invalid_argument("--reference " + label + "=" + path + ": the study has no scene '" + label +
-                                  "' (its scenes: " + (all.empty() ? "none" : all) + ")");
+      throw std::invalid_argument(std::string("--reference ").append(label).append("=").append(path)
+                                      .append(": the study has no scene '").append(label).append("' (its scenes: ")
+                                      .append(all.empty() ? "none" : all).append(")"));
     }
   return g;
 }
@@ -467,9 +470,11 @@ void seriesImages(const fs::path& dir, const SceneGrid& g, const std::map<std::s
                   const DataFolder& data, RunImages& out, size_t& images) {
   Chunk c{g.dataDir + "/" + safeName(m + "_" + rng) + "_seed" + std::to_string(seed) + ".js", {}, 0};
   for (int spp : g.spps) {
-    auto it = cell.find(m + "|" + rng + "|" + std::to_string(spp) + "|" + std::to_string(seed));
+    auto it = cell.find(std::string(m).append("|").append(rng).append("|").append(std::to_string(spp)).append("|")
+                            .append(std::to_string(seed)));
     if (it == cell.end()) {
-      out.missingRuns.push_back(m + " × " + rng + " " + std::to_string(spp) + " spp seed " + std::to_string(seed));
+      out.missingRuns.push_back(std::string(m).append(" × ").append(rng).append(" ").append(std::to_string(spp))
+                                    .append(" spp seed ").append(std::to_string(seed)));
       continue;
     }
     const conv::RunRow& r = *it->second;
@@ -488,7 +493,8 @@ void seriesImages(const fs::path& dir, const SceneGrid& g, const std::map<std::s
       c.data.insert(c.data.end(), p.begin(), p.end());
       if (g.f > 1) {
         Chunk full{g.dataDir + "/full/" +
-                       safeName(m + "_" + rng + "_spp" + std::to_string(spp) + "_seed" + std::to_string(seed)) + ".js",
+                       safeName(std::string(m).append("_").append(rng).append("_spp").append(std::to_string(spp))
+                                    .append("_seed").append(std::to_string(seed))) + ".js",
                    im.rgb, 1};
         data.write(full);
         jr["full"] = full.file;

@@ -179,6 +179,7 @@ TimeToRmse timeToReach(const Series& s, double target, double maxExtrapolation) 
 
 std::vector<double> defaultTargets(const std::vector<Series>& sceneSeries, const ReportContext& ctx) {
   std::vector<const Series*> ptrs;
+  ptrs.reserve(sceneSeries.size());
   for (const Series& s : sceneSeries) ptrs.push_back(&s);
   const Series* base = findSeries(ptrs, ctx.baselineSampler, ctx.baselineRng);
   if (!base && !ptrs.empty()) base = ptrs.front();

@@ -136,7 +136,7 @@ RunRow fromCsvFields(const std::vector<std::string>& f, const std::string& where
   size_t i = 0;
   auto next = [&]() -> const std::string& { return f[i++]; };
   auto col = [&]() -> const std::string& { return cols[i - 1]; };
-  const std::string key = next();
+  const std::string& key = next();
   r.scene = next();
   r.key.sceneHash = next();
   r.key.sampler = next();
