@@ -12,8 +12,7 @@
 #include "image/image.h"
 #include "renderer/env.h"
 
-namespace sph::envtest {
-
+namespace sph::test::environment {
 using render::V3;
 
 inline V3 skyRadiance(V3 d) {
@@ -55,4 +54,4 @@ inline image::Image skyMap(render::EnvMapping m, int w, int h, V3 (*radiance)(V3
   return img;
 }
 
-}  // namespace sph::envtest
+}  // namespace sph::test::environment
