@@ -10,6 +10,7 @@
 #include "common/files.h"
 #include "tools/study/store.h"
 
+namespace sph::test::convergence {
 namespace {
 
 namespace fs = std::filesystem;
@@ -31,3 +32,4 @@ TEST(CommittedStudies, EveryRunsCsvParsesWithThisStore) {
 }
 
 }  // namespace
+}  // namespace sph::test::convergence

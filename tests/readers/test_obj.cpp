@@ -18,7 +18,9 @@
 #include "renderer/readers/obj.h"
 #include "tests/readers/scene_files.h"
 
-namespace sph::render::readers {
+namespace sph::test::readers {
+using namespace sph::render;
+using namespace sph::render::readers;
 namespace {
 
 namespace fs = std::filesystem;
@@ -146,7 +148,7 @@ TEST(ObjReader, MeshEqualsTinyobjloadersOnRandomPolygons) {
     std::string name = "r";
     name += std::to_string(seed);
     name += ".obj";
-    expectSameMesh(scene_files::write(d.p, name, randomObj(seed)));
+    expectSameMesh(sph::test::readers::write(d.p, name, randomObj(seed)));
   }
 }
 
@@ -159,10 +161,10 @@ TEST(ObjReader, MeshEqualsTinyobjloadersOnTheBundledModels) {
 // and a file with vn lines that no face uses has zero normals (the geometric normal).
 TEST(ObjReader, NormalsOfEveryVertex) {
   TempDir d;
-  auto s = readObjScene(scene_files::write(d.p, "a.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 2\nf 1//1 2//1 3//1\n"));
+  auto s = readObjScene(sph::test::readers::write(d.p, "a.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 2\nf 1//1 2//1 3//1\n"));
   ASSERT_EQ(s->meshes[0].normals.size(), 3u);
   for (V3 n : s->meshes[0].normals) EXPECT_TRUE(n.x == 0 && n.y == 0 && n.z == 1) << n.x << " " << n.y << " " << n.z;
-  s = readObjScene(scene_files::write(d.p, "b.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nvn 0 0 1\n"));
+  s = readObjScene(sph::test::readers::write(d.p, "b.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nvn 0 0 1\n"));
   ASSERT_EQ(s->meshes[0].normals.size(), 3u);
   for (V3 n : s->meshes[0].normals) EXPECT_TRUE(n.x == 0 && n.y == 0 && n.z == 0);
 }
@@ -176,13 +178,13 @@ TEST(ObjReader, NumbersAsStrtodReadsThem) {
   const char* tokens[] = {"+1.5", ".25", "-0", "1e-400", "3.4028234e38", "0.1", "123456789.123456789", "-7.0e-3", "1E2",
                           "0.30000000000000004", "1.00000005960464477539062"};
   for (const char* t : tokens) {
-    const auto s = readObjScene(scene_files::write(d.p, "n.obj", std::string("v ") + t + " 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"));
+    const auto s = readObjScene(sph::test::readers::write(d.p, "n.obj", std::string("v ") + t + " 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"));
     const float want = Transform{}.apply(V3(float(std::strtod(t, nullptr)), 0, 0)).x;
     const float got = s->meshes[0].positions[0].x;
     EXPECT_EQ(std::memcmp(&got, &want, 4), 0) << t << ": " << got << " vs " << want;
   }
   auto err = [&](const char* t) {
-    return scene_files::errorOf(scene_files::write(d.p, "e.obj", std::string("v 1 ") + t + " 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"));
+    return sph::test::readers::errorOf(sph::test::readers::write(d.p, "e.obj", std::string("v 1 ") + t + " 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"));
   };
   EXPECT_NE(err("0x10").find("e.obj:1: malformed number '0x10' in 'v' line"), std::string::npos) << err("0x10");
   EXPECT_NE(err("1e39").find("e.obj:1: non-finite coordinate '1e39' in 'v' line"), std::string::npos) << err("1e39");
@@ -200,11 +202,11 @@ TEST(ObjReader, LoneCrLinesCostLinearTime) {
   for (int i = 0; i < 399999; ++i) s += "v 0 0 0\r";
   s += "f 1 2 3\r";
   const auto t0 = std::chrono::steady_clock::now();
-  const auto scene = readObjScene(scene_files::write(d.p, "cr.obj", s));
+  const auto scene = readObjScene(sph::test::readers::write(d.p, "cr.obj", s));
   const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(scene->meshes[0].indices.size(), 3u);
   EXPECT_LT(sec, 20.0);
 }
 
 }  // namespace
-}  // namespace sph::render::readers
+}  // namespace sph::test::readers

@@ -12,7 +12,9 @@
 
 #include "renderer/readers/ply.h"
 
-namespace sph::render::ply {
+namespace sph::test::readers {
+using namespace sph::render;
+using namespace sph::render::ply;
 namespace {
 
 enum class Fmt { Ascii, Little, Big };
@@ -149,4 +151,4 @@ TEST(PlyBulk, ErrorsNameTheEntry) {
 }
 
 }  // namespace
-}  // namespace sph::render::ply
+}  // namespace sph::test::readers

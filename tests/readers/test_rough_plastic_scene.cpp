@@ -15,14 +15,16 @@
 #include "tests/readers/scene_files.h"
 #include "tests/support/support.h"
 
-namespace sph::render {
+namespace sph::test::readers {
+using namespace sph::render;
+using sph::render::render;  // the function, not the namespace
 namespace {
 
 namespace fs = std::filesystem;
 
 // A fresh folder for the test's scene files; removed at the end.
 struct TempDir {
-  fs::path p = sph::test::tempDir("sph-roughplastic-");
+  fs::path p = sph::test::support::tempDir("sph-roughplastic-");
   ~TempDir() { fs::remove_all(p); }
 };
 
@@ -39,7 +41,7 @@ const RoughPlasticParams& paramsOfMesh(const Scene& s, size_t mesh) {
 
 TEST(MitsubaRoughPlastic, DefaultsAndMappings) {
   TempDir d;
-  const auto s = readers::readMitsubaScene(scene_files::write(d.p, "s.xml", scene(R"(
+  const auto s = sph::render::readers::readMitsubaScene(sph::test::readers::write(d.p, "s.xml", scene(R"(
     <shape type="rectangle"><bsdf type="twosided"><bsdf type="roughplastic"/></bsdf></shape>
     <shape type="rectangle"><bsdf type="twosided"><bsdf type="roughplastic"><string name="distribution" value="ggx"/>
       <float name="alpha" value="0.00001"/><string name="int_ior" value="diamond"/><float name="ext_ior" value="1.2"/>
@@ -87,8 +89,8 @@ TEST(MitsubaRoughPlastic, RefusalsNameTheParameter) {
       {"<bsdf type=\"roughplastic\"><string name=\"distribution\" value=\"phong\"/></bsdf>", "distribution 'phong' (valid: beckmann, ggx)"},
   };
   for (const auto& c : cases) {
-    const std::string path = scene_files::write(d.p, "r.xml", scene(std::string("\n<shape type=\"rectangle\">\n") + c.bsdf + "</shape>"));
-    const std::string e = scene_files::errorOf(path);
+    const std::string path = sph::test::readers::write(d.p, "r.xml", scene(std::string("\n<shape type=\"rectangle\">\n") + c.bsdf + "</shape>"));
+    const std::string e = sph::test::readers::errorOf(path);
     EXPECT_NE(e.find(c.needle), std::string::npos) << c.bsdf << "\n -> " << e;
     EXPECT_NE(e.find("r.xml:"), std::string::npos) << e;
   }
@@ -109,7 +111,7 @@ TEST(MitsubaCube, UvIsMitsubasPerFaceLayout) {
       {{1, 1, -1}, {0, 0, -1}, {0, 1}},  {{1, -1, -1}, {0, 0, -1}, {1, 1}}, {{-1, -1, -1}, {0, 0, -1}, {1, 0}}, {{-1, 1, -1}, {0, 0, -1}, {0, 0}},
   };
   TempDir d;
-  const auto s = readers::readMitsubaScene(scene_files::write(d.p, "c.xml", scene(R"(
+  const auto s = sph::render::readers::readMitsubaScene(sph::test::readers::write(d.p, "c.xml", scene(R"(
     <shape type="cube"><bsdf type="twosided"><bsdf type="diffuse"><texture type="checkerboard" name="reflectance"/></bsdf></bsdf></shape>)")), {});
   ASSERT_EQ(s->meshes.size(), 1u);
   const Mesh& m = s->meshes[0];
@@ -145,8 +147,8 @@ TEST(MitsubaRoughPlastic, SceneMatchesItsJsonTwin) {
   EXPECT_EQ(plastics, 4);
   RenderSettings st;
   st.spp = *h.spp, st.maxDepth = *h.maxDepth, st.width = 80, st.height = 60;
-  scene_files::expectSameImage(*xml, *json, st, 1, 2, 0.02);
+  sph::test::readers::expectSameImage(*xml, *json, st, 1, 2, 0.02);
 }
 
 }  // namespace
-}  // namespace sph::render
+}  // namespace sph::test::readers

@@ -10,11 +10,13 @@
 #include "renderer/scene.h"
 #include "tests/readers/scene_files.h"
 
-namespace sph::render {
+namespace sph::test::readers {
+using namespace sph::render;
+using sph::render::render;  // the function, not the namespace
 namespace {
 
 namespace fs = std::filesystem;
-using scene_files::write;
+using sph::test::readers::write;
 
 fs::path tempDir(const std::string& leaf) {
   const fs::path d = fs::temp_directory_path() /
@@ -79,4 +81,4 @@ TEST(SceneIdentity, EveryFileTheSceneReadsIsPartOfIt) {
 }
 
 }  // namespace
-}  // namespace sph::render
+}  // namespace sph::test::readers

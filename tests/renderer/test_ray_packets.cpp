@@ -8,7 +8,9 @@
 #include "renderer/scene.h"
 #include "tests/renderer/test_support.h"
 
-namespace sph::render::test {
+namespace sph::test::renderer {
+using namespace sph::render;
+using sph::render::render;  // the function, not the namespace
 namespace {
 
 uint32_t bits(float x) { return std::bit_cast<uint32_t>(x); }
@@ -103,4 +105,4 @@ TEST(RayPackets, InstanceHitsAsSingleRays) {
 }
 
 }  // namespace
-}  // namespace sph::render::test
+}  // namespace sph::test::renderer

@@ -13,7 +13,9 @@
 #include "renderer/render.h"
 #include "tests/renderer/test_support.h"
 
-namespace sph::render::test {
+namespace sph::test::renderer {
+using namespace sph::render;
+using sph::render::render;  // the function, not the namespace
 namespace {
 
 // The number of fields of an aggregate: the most initialisers it takes, each of which converts
@@ -128,4 +130,4 @@ TEST(RenderIdentity, MetadataHoldsTheIdentity) {
 }
 
 }  // namespace
-}  // namespace sph::render::test
+}  // namespace sph::test::renderer

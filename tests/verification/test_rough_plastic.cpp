@@ -27,8 +27,8 @@
 #include "tests/quadrature/gauss_legendre.h"
 #include "tests/verification/lobe_driver.h"
 
+namespace sph::test::verification {
 namespace {
-using namespace sph::lobe;
 namespace r = sph::render;
 constexpr double kPi = std::numbers::pi;
 
@@ -60,7 +60,7 @@ double fresnelIn(double c, double eta) { return fresnelDielectric(c, 1 / eta); }
 // in phi -> -phi.
 double hemisphere(const std::function<double(const Vec3&)>& f, bool lower, int panels, int order = 16) {
   std::vector<double> x, w;
-  sph::test::gaussLegendre(order, x, w);
+  sph::test::quadrature::gaussLegendre(order, x, w);
   double sum = 0;
   for (int pc = 0; pc < panels; ++pc)
     for (int i = 0; i < order; ++i) {
@@ -212,8 +212,8 @@ TEST(RoughPlasticLobe, WhiteFurnaceMatchesTheDirectionIntegrals) {
       const int k = std::min(int(x), 62);
       const double to = T[size_t(k)] + (x - k) * (T[size_t(k) + 1] - T[size_t(k)]);
       const double want = reflectanceByDirections(mf, co, eta) + to * hemi / (eta * eta * (1 - rint));
-      const double got = sph::chi2::integrate([&](const Vec3& w) { return w.z > 0 ? evaluate(m, wo, w, {}).f[1] * w.z : 0.0; },
-                                              sph::chi2::Region::Hemisphere, 1e-6);
+      const double got = sph::test::common::integrate([&](const Vec3& w) { return w.z > 0 ? evaluate(m, wo, w, {}).f[1] * w.z : 0.0; },
+                                              sph::test::common::Region::Hemisphere, 1e-6);
       EXPECT_NEAR(got, want, 1e-3) << "cos_o " << co;
       EXPECT_LE(got, 1 + 1e-4) << "cos_o " << co;
     }
@@ -231,16 +231,16 @@ TEST(RoughPlasticLobe, GgxPairSamplesFollowPdf) {
     const Vec3 wo = asFloat(incident(c));
     constexpr int64_t kN = 400000;
     const auto samples = drawMany(m, wo, {}, kN, 256, 0x9f1aull + uint64_t(c * 1000));
-    sph::chi2::Options o;
-    o.region = sph::chi2::Region::Sphere;
+    sph::test::common::Options o;
+    o.region = sph::test::common::Region::Sphere;
     o.samples = kN;
     o.alpha = 0.01, o.numTests = int(std::size(angles));
     o.allowFailures = true;  // reflections below the horizon
     o.pdfTolerance = 1e-3;   // the sample's own half vector vs normalize(wo + wi)
-    const sph::chi2::Result res = sph::chi2::test(
+    const sph::test::common::Result res = sph::test::common::test(
         [&](int64_t i) {
           const LobeDraw& d = samples[size_t(i)];
-          sph::chi2::Sample s;
+          sph::test::common::Sample s;
           s.valid = d.kind != LobeDraw::None;
           s.w = d.wiLocal, s.pdf = d.pdf;
           return s;
@@ -275,3 +275,4 @@ TEST(RoughPlasticLobe, PerMaterialParametersRefuseTextures) {
 }
 
 }  // namespace
+}  // namespace sph::test::verification
