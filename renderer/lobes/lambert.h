@@ -28,13 +28,11 @@ struct Lambert {
 
   template <class Draw>
   [[gnu::always_inline]] bool sample(V3, Draw& draw, LobeSample& s) const {
-    const DirectionSample d = draw.direction(kDomain);
-    s.wi = toV3(d.w), s.pdf = float(d.pdf);
-    return true;
+    return drawByMethod<kDomain>(draw, s);
   }
   template <bool kPdf>
   [[gnu::always_inline]] V3 evalPdf(V3, V3 wi, float pSelect, float& pdf, const LobeSample* own) const {
-    if constexpr (kPdf) pdf += pSelect * (own ? own->pdf : float(method->pdf(toVec3(wi), kDomain)));
+    if constexpr (kPdf) pdf += pSelect * methodPdf<kDomain>(method, wi, own);
     return wi.z > 0 ? r * kInvPi : V3(0.0f);
   }
 };

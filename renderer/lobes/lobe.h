@@ -143,6 +143,19 @@ struct LobeSample {
   uint32_t flag = 0;      // the effect bit of the lobe that sampled wi (set by the Bsdf)
 };
 
+// The lobes whose directions the sphere method draws (the diffuse bases): the method's point and
+// its pdf are the sample, and a direction that another lobe sampled gets the method's exact pdf.
+template <Domain D, class Draw>
+[[gnu::always_inline]] inline bool drawByMethod(Draw& draw, LobeSample& s) {
+  const DirectionSample d = draw.direction(D);
+  s.wi = toV3(d.w), s.pdf = float(d.pdf);
+  return true;
+}
+template <Domain D>
+[[gnu::always_inline]] inline float methodPdf(const Method* method, V3 wi, const LobeSample* own) {
+  return own ? own->pdf : float(method->pdf(toVec3(wi), D));
+}
+
 // The interface the concept checks sample() against: any draw object offers these two.
 struct LobeDrawArchetype {
   DirectionSample direction(Domain);

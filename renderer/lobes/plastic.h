@@ -103,13 +103,11 @@ struct PlasticDiffuse {
 
   template <class Draw>
   [[gnu::always_inline]] bool sample(V3, Draw& draw, LobeSample& s) const {
-    const DirectionSample d = draw.direction(kDomain);
-    s.wi = toV3(d.w), s.pdf = float(d.pdf);
-    return true;
+    return drawByMethod<kDomain>(draw, s);
   }
   template <bool kPdf>
   V3 evalPdf(V3 wo, V3 wi, float pSelect, float& pdf, const LobeSample* own) const {
-    if constexpr (kPdf) pdf += pSelect * (own ? own->pdf : float(method->pdf(toVec3(wi), kDomain)));
+    if constexpr (kPdf) pdf += pSelect * methodPdf<kDomain>(method, wi, own);
     if (!(wo.z > 0 && wi.z > 0)) return V3(0.0f);
     float cosT;
     const float to = 1.0f - fresnelDielectric(wo.z, eta, cosT), ti = 1.0f - fresnelDielectric(wi.z, eta, cosT);
