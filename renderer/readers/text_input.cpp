@@ -163,8 +163,11 @@ void adviseHugePages(const void* p, size_t bytes) {
   // and give later small allocations there 2 MiB pages.
   constexpr uintptr_t kHuge = uintptr_t(2) << 20;
   if (bytes < 2 * kHuge) return;
-  const uintptr_t a = (uintptr_t(p) + kHuge - 1) & ~(kHuge - 1), b = (uintptr_t(p) + bytes) & ~(kHuge - 1);
-  if (b > a) ::madvise(reinterpret_cast<void*>(a), b - a, MADV_HUGEPAGE);  // advice: a refusal changes nothing
+  const uintptr_t start = reinterpret_cast<uintptr_t>(p);
+  const uintptr_t a = (start + kHuge - 1) & ~(kHuge - 1), b = (start + bytes) & ~(kHuge - 1);
+  // The aligned start as an offset into the buffer (pointer arithmetic, not an integer cast).
+  auto* first = const_cast<char*>(static_cast<const char*>(p)) + (a - start);
+  if (b > a) ::madvise(first, b - a, MADV_HUGEPAGE);  // advice: a refusal changes nothing
 }
 
 uint64_t hashBytes(uint64_t h, std::string_view s) {
