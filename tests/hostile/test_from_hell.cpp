@@ -2,6 +2,7 @@
 // very long names, byte-order marks, UTF-16, NUL bytes, control characters, truncations. Each
 // either loads or fails with a short, printable message; none crashes or hangs. The slow tests
 // check that the loaders' memory grows linearly with the input.
+#include <algorithm>
 #include <random>
 
 #include "renderer/path_tracer.h"
@@ -167,11 +168,16 @@ TEST(FromHell, RandomBytesAndMutations) {
 
 // Memory grows linearly with the input: four times the input needs at most six times the extra
 // peak memory of the loader (a quadratic loader would need sixteen). Measured on `render --list`
-// in a child process (peak resident set size).
+// in a child process (peak resident set size), the largest of three runs: the kernel's reclaim
+// can page a run's memory out before its peak is reached, which lowers a single figure.
 long listRssKb(const fs::path& scene) {
-  const ToolRun r = runArgs({SPH_RENDER_EXE, "--list", scene.string()});
-  EXPECT_EQ(r.status, 0) << r.out.substr(0, 500);
-  return r.maxRssKb;
+  long most = 0;
+  for (int run = 0; run < 3; ++run) {
+    const ToolRun r = runArgs({SPH_RENDER_EXE, "--list", scene.string()});
+    EXPECT_EQ(r.status, 0) << r.out.substr(0, 500);
+    most = std::max(most, r.maxRssKb);
+  }
+  return most;
 }
 
 TEST(FromHellSlow, LoaderMemoryIsLinearInInputSize) {
