@@ -4,8 +4,8 @@
 // siblings and do not include each other); tools/ may include every library, and the folders inside
 // tools/ include each other without a cycle. Every quoted include names its folder from the root
 // ("renderer/scene.h"), so no two headers are reached by the same name. The test code of each folder
-// tests/F/ sits in one namespace, sph::test::F (file-local helpers in an anonymous one inside it), so
-// a reader knows a test's component from its namespace and two folders' helpers never collide.
+// tests/F/ sits in one namespace, sph::test::F (file-local functions in an anonymous one inside it), so
+// a reader knows a test's component from its namespace and two folders' local functions never collide.
 #include <gtest/gtest.h>
 
 #include <filesystem>

@@ -13,6 +13,7 @@
 #include "renderer/rays.h"
 #include "renderer/render.h"
 #include "tests/readers/scene_files.h"
+#include "tests/support/support.h"
 #include "renderer/scene.h"
 #include "tools/imgcheck/imgcheck.h"
 
@@ -25,32 +26,17 @@ namespace fs = std::filesystem;
 using sph::test::readers::errorOf;
 using sph::test::readers::write;
 
-fs::path tempDir() {
-  const fs::path d = fs::temp_directory_path() /
-                     ("sph-instances-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "-" +
-                      ::testing::UnitTest::GetInstance()->current_test_info()->name());
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path tempDir() { return sph::test::support::tempDir("sph-instances-"); }
 
 void has(const std::string& text, const std::string& part) {
   EXPECT_NE(text.find(part), std::string::npos) << "'" << text << "' lacks '" << part << "'";
 }
 
-// Renders both scenes with different seeds and compares them pixel by pixel.
+// Renders both scenes with different seeds and compares them pixel by pixel (and their means).
 void expectSameImage(const Scene& a, const Scene& b, int spp = 64) {
   RenderSettings st;
-  st.width = 32, st.height = 32, st.spp = spp, st.maxDepth = 6, st.threads = 2, st.seed = 3;
-  const RenderOutput ra = render(a, st);
-  st.seed = 4;
-  const RenderOutput rb = render(b, st);
-  const imgcheck::Result r = imgcheck::compare(ra.image, rb.image, rb.variance, &ra.variance, imgcheck::Options{});
-  EXPECT_TRUE(r.ok) << "pass fraction " << r.passFraction() << ", max |z| " << r.maxAbsZ;
-  double sa = 0, sb = 0;
-  for (size_t i = 0; i < ra.image.rgb.size(); ++i) sa += ra.image.rgb[i], sb += rb.image.rgb[i];
-  EXPECT_GT(sa, 0);
-  EXPECT_NEAR(sa / sb, 1.0, 0.03);
+  st.width = 32, st.height = 32, st.spp = spp, st.maxDepth = 6, st.threads = 2;
+  sph::test::readers::expectSameImage(a, b, st, 3, 4, 0.03);
 }
 
 // A triangle with vertex normals in prototype space, placed by a rotation times a non-uniform

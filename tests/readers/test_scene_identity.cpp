@@ -9,6 +9,7 @@
 #include "renderer/render.h"
 #include "renderer/scene.h"
 #include "tests/readers/scene_files.h"
+#include "tests/support/support.h"
 
 namespace sph::test::readers {
 using namespace sph::render;
@@ -17,15 +18,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using sph::test::readers::write;
-
-fs::path tempDir(const std::string& leaf) {
-  const fs::path d = fs::temp_directory_path() /
-                     ("sph-identity-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "-" +
-                      ::testing::UnitTest::GetInstance()->current_test_info()->name()) / leaf;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
 
 std::string hashOf(const std::string& path) { return loadScene(path)->hash; }
 
@@ -59,9 +51,11 @@ TEST(SceneIdentity, EveryFileTheSceneReadsIsPartOfIt) {
                  " \"materials\": {\"m\": {\"diffuse\": 0.5}}, \"meshes\": [{\"file\": \"m.obj\", \"material\": \"m\"}]}\n",
        "m.obj", obj},
   };
+  const fs::path root = sph::test::support::tempDir("sph-identity-");
   for (const Case& c : cases) {
-    const fs::path a = tempDir("a" + c.main), b = tempDir("b" + c.main);
+    const fs::path a = root / ("a" + c.main), b = root / ("b" + c.main);
     for (const fs::path& d : {a, b}) {
+      fs::create_directories(d);
       write(d, c.main, c.mainText);
       write(d, c.ref, c.refText);
       write(d, "lights.pbrt", "LightSource \"distant\" \"point3 to\" [0 0 -1]\n");

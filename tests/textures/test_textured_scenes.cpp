@@ -8,7 +8,6 @@
 // z-test of the block mean against R with the renders' own variance of the mean, |z| < 4 per
 // channel (two-sided alpha 6.3e-5 each; fixed seeds, so the outcome is deterministic).
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -19,6 +18,7 @@
 #include "renderer/rays.h"
 #include "renderer/render.h"
 #include "tests/readers/scene_files.h"
+#include "tests/support/support.h"
 #include "renderer/scene.h"
 #include "renderer/textures/imagemap.h"
 #include "tools/imgcheck/imgcheck.h"
@@ -32,12 +32,7 @@ namespace fs = std::filesystem;
 using sph::test::readers::errorOf;
 using sph::test::readers::write;
 
-fs::path tempDir() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path d = fs::temp_directory_path() / ("sph-texscene-" + std::string(info->name()) + "-" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
-}
+fs::path tempDir() { return sph::test::support::tempDir("sph-texscene-"); }
 // ---------------------------------------------------------------- texture coordinates at hits
 
 Hit shoot(const Scene& s, V3 o, V3 d) {
